@@ -1,0 +1,62 @@
+cmake_minimum_required(VERSION 3.25)
+project(cloudforge VERSION 0.1.0 LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+option(CLOUDFORGE_WERROR "Treat warnings as errors (CI)" OFF)
+option(CLOUDFORGE_BUILD_TESTS "Build the GoogleTest suite" ON)
+option(CLOUDFORGE_BUILD_BENCH "Build the Google Benchmark programs" ON)
+option(CLOUDFORGE_BUILD_FUZZ "Build libFuzzer targets (needs clang)" OFF)
+
+find_program(CCACHE_PROGRAM ccache)
+if(CCACHE_PROGRAM)
+  set(CMAKE_CXX_COMPILER_LAUNCHER "${CCACHE_PROGRAM}")
+endif()
+
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+find_package(TBB REQUIRED)
+find_package(nanoflann REQUIRED)
+find_package(liblzf REQUIRED)
+find_package(CLI11 REQUIRED)
+find_package(nlohmann_json 3 REQUIRED)
+
+set(CLOUDFORGE_WARNINGS -Wall -Wextra -Wpedantic -Wshadow -Wconversion -Wno-sign-conversion)
+if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+  # GCC 12 reports std::string concatenation as overlapping memcpy (GCC bug 105329).
+  list(APPEND CLOUDFORGE_WARNINGS -Wno-restrict)
+endif()
+if(CLOUDFORGE_WERROR)
+  list(APPEND CLOUDFORGE_WARNINGS -Werror)
+endif()
+
+file(GLOB_RECURSE CLOUDFORGE_SOURCES CONFIGURE_DEPENDS src/*.cpp)
+add_library(cloudforge ${CLOUDFORGE_SOURCES})
+add_library(cloudforge::cloudforge ALIAS cloudforge)
+target_include_directories(cloudforge
+  PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:include>
+  PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
+target_link_libraries(cloudforge PUBLIC Eigen3::Eigen PRIVATE TBB::tbb nanoflann::nanoflann liblzf::liblzf)
+target_compile_options(cloudforge PRIVATE ${CLOUDFORGE_WARNINGS})
+set_target_properties(cloudforge PROPERTIES POSITION_INDEPENDENT_CODE ON)
+
+add_subdirectory(apps/cloudforge)
+
+if(CLOUDFORGE_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+if(CLOUDFORGE_BUILD_BENCH)
+  find_package(benchmark QUIET)
+  if(benchmark_FOUND)
+    add_subdirectory(bench)
+  endif()
+endif()
+if(CLOUDFORGE_BUILD_FUZZ)
+  add_subdirectory(fuzz)
+endif()

@@ -1,0 +1,7 @@
+file(GLOB CLOUDFORGE_BENCH_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/bench_*.cpp)
+foreach(src ${CLOUDFORGE_BENCH_SOURCES})
+  get_filename_component(name ${src} NAME_WE)
+  add_executable(${name} ${src})
+  target_link_libraries(${name} PRIVATE cloudforge::cloudforge benchmark::benchmark)
+  target_compile_options(${name} PRIVATE ${CLOUDFORGE_WARNINGS})
+endforeach()

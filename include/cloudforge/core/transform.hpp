@@ -1,0 +1,30 @@
+#pragma once
+// Rigid and similarity transforms and their application to clouds and meshes.
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+
+#include "cloudforge/core/point_cloud.hpp"
+#include "cloudforge/core/triangle_mesh.hpp"
+
+namespace cloudforge {
+
+using RigidTransform = Eigen::Isometry3d;
+
+// x -> scale * R x + t.
+struct SimilarityTransform {
+  double scale = 1.0;
+  Eigen::Matrix3d rotation = Eigen::Matrix3d::Identity();
+  Eigen::Vector3d translation = Eigen::Vector3d::Zero();
+
+  Eigen::Vector3d apply(const Eigen::Vector3d& x) const { return scale * rotation * x + translation; }
+  SimilarityTransform inverse() const;
+  Eigen::Matrix4d matrix() const;
+  static SimilarityTransform from_rigid(const RigidTransform& t);
+};
+
+// Transforms points and rotates normals; the sensor pose moves with the cloud. Parallel, O(n).
+void transform_in_place(PointCloud& cloud, const RigidTransform& t);
+void transform_in_place(PointCloud& cloud, const SimilarityTransform& t);
+void transform_in_place(TriangleMesh& mesh, const RigidTransform& t);
+
+}  // namespace cloudforge

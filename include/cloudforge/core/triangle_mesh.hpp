@@ -1,0 +1,35 @@
+#pragma once
+// Indexed triangle mesh with optional per-vertex normals/colours and per-corner UVs.
+#include <array>
+#include <cstdint>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "cloudforge/core/attributes.hpp"
+#include "cloudforge/core/point_cloud.hpp"
+
+namespace cloudforge {
+
+using Triangle = std::array<std::uint32_t, 3>;
+
+struct TriangleMesh {
+  std::vector<Eigen::Vector3f> vertices;
+  std::vector<Triangle> triangles;              // counter-clockwise seen from outside
+  std::vector<Eigen::Vector3f> vertex_normals;  // empty or vertices.size()
+  std::vector<Rgb8> vertex_colors;              // empty or vertices.size()
+  std::vector<Eigen::Vector2f> triangle_uvs;    // empty or 3 * triangles.size() (one per corner)
+  AttributeMap vertex_extra;                    // other named per-vertex fields
+
+  bool empty() const { return vertices.empty(); }
+  // Throws InvalidArgument on an index out of range or a mis-sized optional array.
+  void validate() const;
+  // The vertices (with normals, colours, extra fields) as a point cloud.
+  PointCloud to_point_cloud() const;
+  bool identical_to(const TriangleMesh& other) const;
+};
+
+// Per-vertex normals as the area-weighted mean of incident face normals (NaN for isolated vertices).
+std::vector<Eigen::Vector3f> compute_vertex_normals(const TriangleMesh& mesh);
+
+}  // namespace cloudforge

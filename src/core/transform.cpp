@@ -1,0 +1,57 @@
+#include "cloudforge/core/transform.hpp"
+
+#include "cloudforge/core/parallel.hpp"
+
+namespace cloudforge {
+
+SimilarityTransform SimilarityTransform::inverse() const {
+  SimilarityTransform inv;
+  inv.scale = 1.0 / scale;
+  inv.rotation = rotation.transpose();
+  inv.translation = -(inv.scale * (inv.rotation * translation));
+  return inv;
+}
+
+Eigen::Matrix4d SimilarityTransform::matrix() const {
+  Eigen::Matrix4d m = Eigen::Matrix4d::Identity();
+  m.topLeftCorner<3, 3>() = scale * rotation;
+  m.topRightCorner<3, 1>() = translation;
+  return m;
+}
+
+SimilarityTransform SimilarityTransform::from_rigid(const RigidTransform& t) {
+  SimilarityTransform s;
+  s.rotation = t.rotation();
+  s.translation = t.translation();
+  return s;
+}
+
+void transform_in_place(PointCloud& cloud, const SimilarityTransform& t) {
+  const Eigen::Matrix3f sr = (t.scale * t.rotation).cast<float>();
+  const Eigen::Matrix3f r = t.rotation.cast<float>();
+  const Eigen::Vector3f tr = t.translation.cast<float>();
+  parallel_for(cloud.size(), 4096, [&](std::size_t b, std::size_t e) {
+    for (std::size_t i = b; i < e; ++i) {
+      cloud.points[i] = sr * cloud.points[i] + tr;
+      if (!cloud.normals.empty()) cloud.normals[i] = r * cloud.normals[i];
+    }
+  });
+  Eigen::Isometry3f pose = Eigen::Isometry3f::Identity();
+  pose.linear() = r;
+  pose.translation() = sr * cloud.sensor_pose.translation() + tr;
+  pose.linear() = r * cloud.sensor_pose.linear();
+  cloud.sensor_pose = pose;
+}
+
+void transform_in_place(PointCloud& cloud, const RigidTransform& t) {
+  transform_in_place(cloud, SimilarityTransform::from_rigid(t));
+}
+
+void transform_in_place(TriangleMesh& mesh, const RigidTransform& t) {
+  const Eigen::Matrix3f r = t.rotation().cast<float>();
+  const Eigen::Vector3f tr = t.translation().cast<float>();
+  for (auto& v : mesh.vertices) v = r * v + tr;
+  for (auto& n : mesh.vertex_normals) n = r * n;
+}
+
+}  // namespace cloudforge

@@ -1,0 +1,63 @@
+#include "cloudforge/io/format.hpp"
+
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+
+#include "cloudforge/core/error.hpp"
+#include "io/text_scan.hpp"
+
+namespace cloudforge {
+
+std::string_view format_name(FileFormat format) {
+  switch (format) {
+    case FileFormat::Pcd: return "pcd";
+    case FileFormat::Ply: return "ply";
+    case FileFormat::Obj: return "obj";
+    case FileFormat::Xyz: return "xyz";
+  }
+  return "?";
+}
+
+std::string_view encoding_name(Encoding encoding) {
+  switch (encoding) {
+    case Encoding::Ascii: return "ascii";
+    case Encoding::Binary: return "binary";
+    case Encoding::BinaryBigEndian: return "binary_big_endian";
+    case Encoding::Compressed: return "binary_compressed";
+  }
+  return "?";
+}
+
+FileFormat format_from_extension(const std::string& path) {
+  const std::string ext = io_detail::lowercase(std::filesystem::path(path).extension().string());
+  if (ext == ".pcd") return FileFormat::Pcd;
+  if (ext == ".ply") return FileFormat::Ply;
+  if (ext == ".obj") return FileFormat::Obj;
+  if (ext == ".xyz" || ext == ".xyzn" || ext == ".xyzrgb" || ext == ".txt" || ext == ".csv" ||
+      ext == ".pts") {
+    return FileFormat::Xyz;
+  }
+  throw IoError(path, "unknown file extension '" + ext +
+                          "' (expected .pcd, .ply, .obj, .xyz, .xyzn, .xyzrgb, .txt, .csv or .pts)");
+}
+
+FileFormat detect_format(const std::string& path) {
+  const FileFormat by_extension = format_from_extension(path);
+  std::ifstream in(path, std::ios::binary);
+  if (!in) return by_extension;  // the reader reports missing / unreadable files itself
+  char head[64] = {};
+  in.read(head, sizeof(head) - 1);
+  const std::string_view text(head, static_cast<std::size_t>(in.gcount()));
+  const bool looks_ply = text.starts_with("ply\n") || text.starts_with("ply\r\n");
+  if (by_extension == FileFormat::Ply && !text.empty() && !looks_ply) {
+    throw IoError(path, PositionKind::Line, 1, "not a PLY file: expected 'ply' as the first line");
+  }
+  if (by_extension != FileFormat::Ply && looks_ply) {
+    throw IoError(path, PositionKind::Line, 1,
+                  "the file is PLY but its extension says " + std::string(format_name(by_extension)));
+  }
+  return by_extension;
+}
+
+}  // namespace cloudforge
