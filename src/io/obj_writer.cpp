@@ -1,0 +1,139 @@
+// Wavefront OBJ writer: shortest round-trip floats, text built in large chunks, atomic replace.
+#include <cstdint>
+#include <string>
+
+#include "cloudforge/io/obj.hpp"
+#include "io/atomic_file.hpp"
+#include "io/text_scan.hpp"
+
+namespace cloudforge {
+namespace {
+
+using io_detail::append_number;
+
+constexpr std::size_t kFlushBytes = std::size_t{1} << 20;
+
+// Collects text and hands it to the file a megabyte at a time, checking for cancellation.
+class ChunkedText {
+ public:
+  ChunkedText(io_detail::AtomicFile& file, const Progress& progress, std::size_t total_lines)
+      : file_(file), progress_(progress), total_lines_(total_lines) {
+    text_.reserve(kFlushBytes + 4096);
+  }
+  std::string& text() { return text_; }
+  // Call after each line.
+  void line_done() {
+    ++lines_;
+    if (text_.size() < kFlushBytes) return;
+    flush();
+    progress_.check_cancelled();
+    progress_.update(static_cast<double>(lines_) / static_cast<double>(total_lines_),
+                     "writing OBJ");
+  }
+  void flush() {
+    file_.write(text_);
+    text_.clear();
+  }
+
+ private:
+  io_detail::AtomicFile& file_;
+  const Progress& progress_;
+  std::size_t total_lines_;
+  std::size_t lines_ = 0;
+  std::string text_;
+};
+
+void append_floats(std::string& out, std::initializer_list<float> values) {
+  for (float value : values) {
+    out.push_back(' ');
+    append_number(out, value);
+  }
+}
+
+void write_vertices(const TriangleMesh& mesh, ChunkedText& out) {
+  const bool colored = !mesh.vertex_colors.empty();
+  for (std::size_t i = 0; i < mesh.vertices.size(); ++i) {
+    const Eigen::Vector3f& p = mesh.vertices[i];
+    out.text() += 'v';
+    append_floats(out.text(), {p.x(), p.y(), p.z()});
+    if (colored) {
+      // c / 255 as a float reads back to c after * 255 and rounding, for every byte value.
+      const Rgb8 c = mesh.vertex_colors[i];
+      append_floats(out.text(), {static_cast<float>(c.r) / 255.0f,
+                                 static_cast<float>(c.g) / 255.0f,
+                                 static_cast<float>(c.b) / 255.0f});
+    }
+    out.text() += '\n';
+    out.line_done();
+  }
+}
+
+void write_normals(const TriangleMesh& mesh, ChunkedText& out) {
+  for (const Eigen::Vector3f& n : mesh.vertex_normals) {
+    out.text() += "vn";
+    append_floats(out.text(), {n.x(), n.y(), n.z()});
+    out.text() += '\n';
+    out.line_done();
+  }
+}
+
+void write_uvs(const TriangleMesh& mesh, ChunkedText& out) {
+  for (const Eigen::Vector2f& uv : mesh.triangle_uvs) {
+    out.text() += "vt";
+    append_floats(out.text(), {uv.x(), uv.y()});
+    out.text() += '\n';
+    out.line_done();
+  }
+}
+
+// " v", " v/t", " v//n" or " v/t/n", all 1-based; normals share the vertex's index.
+void append_corner(std::string& out, std::uint64_t vertex, std::uint64_t uv, bool has_uv,
+                   bool has_normal) {
+  out.push_back(' ');
+  append_number(out, vertex + 1);
+  if (has_uv) {
+    out.push_back('/');
+    append_number(out, uv + 1);
+  } else if (has_normal) {
+    out.push_back('/');
+  }
+  if (has_normal) {
+    out.push_back('/');
+    append_number(out, vertex + 1);
+  }
+}
+
+void write_faces(const TriangleMesh& mesh, ChunkedText& out) {
+  const bool has_uv = !mesh.triangle_uvs.empty();
+  const bool has_normal = !mesh.vertex_normals.empty();
+  for (std::size_t t = 0; t < mesh.triangles.size(); ++t) {
+    out.text() += 'f';
+    for (std::size_t c = 0; c < 3; ++c) {
+      append_corner(out.text(), mesh.triangles[t][c], 3 * t + c, has_uv, has_normal);
+    }
+    out.text() += '\n';
+    out.line_done();
+  }
+}
+
+}  // namespace
+
+void write_obj(const std::string& path, const TriangleMesh& mesh, const Progress& progress) {
+  mesh.validate();
+  io_detail::AtomicFile file(path);
+  const std::size_t total_lines = mesh.vertices.size() + mesh.vertex_normals.size() +
+                                  mesh.triangle_uvs.size() + mesh.triangles.size() + 1;
+  ChunkedText out(file, progress, total_lines);
+  out.text() += "# cloudforge\n";
+  out.text() += "# " + std::to_string(mesh.vertices.size()) + " vertices, " +
+                std::to_string(mesh.triangles.size()) + " triangles\n";
+  write_vertices(mesh, out);
+  write_normals(mesh, out);
+  write_uvs(mesh, out);
+  write_faces(mesh, out);
+  out.flush();
+  file.commit();
+  progress.update(1.0, "writing OBJ");
+}
+
+}  // namespace cloudforge
