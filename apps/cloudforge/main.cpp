@@ -1,1 +1,52 @@
-int main() { return 0; }
+// cloudforge: one subcommand per capability. Exit codes: 0 ok, 1 bad input or failure, 2 usage.
+#include <cstdio>
+#include <map>
+
+#include "cli_context.hpp"
+#include "cloudforge/core/error.hpp"
+#include "cloudforge/core/parallel.hpp"
+
+int main(int argc, char** argv) {
+  using namespace cloudforge;
+  CLI::App app{"cloudforge: turn raw 3D captures into finished 3D models"};
+  app.set_version_flag("--version", "cloudforge 0.1.0");
+  app.require_subcommand(1);
+  app.fallthrough();  // global flags may follow the subcommand
+  cli::GlobalOptions global;
+  app.add_option("--threads", global.threads, "Worker threads (0 = all hardware threads)")
+      ->default_val(0)
+      ->check(CLI::Range(0, 1024));
+  app.add_flag("-q,--quiet", global.quiet, "No progress bars or notes on stderr");
+  app.footer("Exit codes: 0 success, 1 bad input or failed operation, 2 usage error.");
+
+  std::map<CLI::App*, cli::Runner> runners;
+  auto add = [&](cli::Runner (*adder)(CLI::App&, const cli::GlobalOptions&)) {
+    const std::size_t before = app.get_subcommands({}).size();
+    cli::Runner runner = adder(app, global);
+    runners[app.get_subcommands({})[before]] = std::move(runner);
+  };
+  add(cli::add_info_command);
+  add(cli::add_convert_command);
+  add(cli::add_sample_command);
+
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    const int code = app.exit(e);
+    return code == 0 ? 0 : 2;
+  }
+  set_thread_limit(global.threads);
+  try {
+    for (CLI::App* sub : app.get_subcommands()) return runners.at(sub)();
+  } catch (const Error& e) {
+    std::fprintf(stderr, "cloudforge: error: %s\n", e.what());
+    return 1;
+  } catch (const std::bad_alloc&) {
+    std::fprintf(stderr, "cloudforge: error: out of memory\n");
+    return 1;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "cloudforge: error: %s\n", e.what());
+    return 1;
+  }
+  return 0;
+}

@@ -178,7 +178,10 @@ class ObjParser {
     for (const Corner& corner : corners_) remember_vertex_normal(corner);
     const bool face_has_uv =
         std::any_of(corners_.begin(), corners_.end(), [](const Corner& c) { return c.uv != kNone; });
-    if (face_has_uv && corner_uvs_.empty()) corner_uvs_.assign(3 * mesh_.triangles.size(), kNone);
+    if (face_has_uv && !any_uv_) {
+      corner_uvs_.assign(3 * mesh_.triangles.size(), kNone);  // earlier corners had no vt
+      any_uv_ = true;
+    }
     // Fan triangulation keeps the polygon's winding.
     for (std::size_t i = 1; i + 1 < corners_.size(); ++i) {
       add_triangle(corners_[0], corners_[i], corners_[i + 1]);
@@ -187,7 +190,7 @@ class ObjParser {
 
   void add_triangle(const Corner& a, const Corner& b, const Corner& c) {
     mesh_.triangles.push_back({a.vertex, b.vertex, c.vertex});
-    if (corner_uvs_.empty()) return;
+    if (!any_uv_) return;
     corner_uvs_.push_back(a.uv);
     corner_uvs_.push_back(b.uv);
     corner_uvs_.push_back(c.uv);
@@ -257,7 +260,7 @@ class ObjParser {
   }
 
   void finish_uvs() {
-    if (corner_uvs_.empty()) return;
+    if (!any_uv_) return;
     const float nan = std::numeric_limits<float>::quiet_NaN();
     mesh_.triangle_uvs.resize(corner_uvs_.size());
     for (std::size_t i = 0; i < corner_uvs_.size(); ++i) {
@@ -302,7 +305,8 @@ class ObjParser {
   std::vector<Eigen::Vector3f> normals_;          // vn lines
   std::vector<Eigen::Vector2f> uvs_;              // vt lines
   std::vector<std::uint32_t> vertex_normal_index_;  // vn per vertex; empty until a corner has one
-  std::vector<std::uint32_t> corner_uvs_;         // vt per corner; empty until a corner has one
+  std::vector<std::uint32_t> corner_uvs_;         // vt per corner, kept once any_uv_
+  bool any_uv_ = false;                           // some corner so far references a vt
   std::vector<Eigen::Vector3f> raw_colors_;       // v-line colours as written
   float max_color_ = 0.0f;
   bool colors_complete_ = true;

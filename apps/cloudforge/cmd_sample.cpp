@@ -1,0 +1,65 @@
+// `cloudforge sample DIR`: synthetic range scans of the built-in scene, as PCD and PLY.
+#include <cstdio>
+#include <filesystem>
+
+#include "cli_context.hpp"
+#include "cloudforge/core/error.hpp"
+#include "cloudforge/io/pcd.hpp"
+#include "cloudforge/io/ply.hpp"
+#include "cloudforge/synth/range_scanner.hpp"
+
+namespace cloudforge::cli {
+namespace {
+
+struct SampleOptions {
+  std::string directory;
+  std::size_t scans = 3;
+  RangeScanOptions scan;
+};
+
+}  // namespace
+
+Runner add_sample_command(CLI::App& app, const GlobalOptions& global) {
+  auto o = std::make_shared<SampleOptions>();
+  CLI::App* sub = app.add_subcommand(
+      "sample", "Write synthetic organized range scans of a built-in scene (PCD + PLY)");
+  sub->add_option("directory", o->directory, "Folder to write scan_NN.pcd / scan_NN.ply into")
+      ->required();
+  sub->add_option("--scans", o->scans, "Number of scans from viewpoints around the scene")
+      ->capture_default_str()
+      ->check(CLI::Range(1, 360));
+  sub->add_option("--width", o->scan.width, "Scan width in pixels")
+      ->capture_default_str()
+      ->check(CLI::Range(1, 20000));
+  sub->add_option("--height", o->scan.height, "Scan height in pixels")
+      ->capture_default_str()
+      ->check(CLI::Range(1, 20000));
+  sub->add_option("--noise", o->scan.noise_sigma, "Range noise sigma in metres")
+      ->capture_default_str()
+      ->check(CLI::Range(0.0, 1.0));
+  sub->add_option("--fov", o->scan.horizontal_fov_deg, "Horizontal field of view in degrees")
+      ->capture_default_str()
+      ->check(CLI::Range(1.0, 179.0));
+  sub->add_option("--seed", o->scan.seed, "Noise seed")->capture_default_str();
+  return [o, &global]() {
+    std::error_code ec;
+    std::filesystem::create_directories(o->directory, ec);
+    if (ec) throw IoError(o->directory, "cannot create the folder: " + ec.message());
+    const auto poses = sample_scene_viewpoints(o->scans);
+    for (std::size_t i = 0; i < poses.size(); ++i) {
+      RangeScanOptions scan = o->scan;
+      scan.sensor_to_world = poses[i];
+      scan.seed = o->scan.seed + i;
+      const PointCloud cloud = scan_sample_scene(scan);
+      char stem[32];
+      std::snprintf(stem, sizeof(stem), "scan_%02zu", i);
+      const std::string base = (std::filesystem::path(o->directory) / stem).string();
+      write_pcd(base + ".pcd", cloud, {.encoding = Encoding::Compressed});
+      write_ply(base + ".ply", cloud);
+      if (!global.quiet) std::printf("%s.pcd\n%s.ply\n", base.c_str(), base.c_str());
+    }
+    return 0;
+  };
+}
+
+}  // namespace cloudforge::cli

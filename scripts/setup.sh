@@ -1,0 +1,24 @@
+#!/usr/bin/env bash
+# Installs every Debian package the build, the tests and the main job need. Idempotent; run as
+# root or with sudo on Debian 12. `scripts/setup.sh --bench` also installs the peers the
+# side-by-side benchmarks compare against (PCL, Open3D: several hundred MB).
+set -euo pipefail
+packages=(cmake ninja-build g++ ccache pkg-config
+  libeigen3-dev libnanoflann-dev liblzf-dev libcli11-dev nlohmann-json3-dev libtbb-dev
+  libgtest-dev libbenchmark-dev clang libclang-rt-14-dev util-linux)
+if [[ "${1:-}" == "--bench" ]]; then
+  packages+=(libpcl-dev pcl-tools python3-open3d hyperfine)
+fi
+missing=()
+for p in "${packages[@]}"; do
+  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
+done
+if ((${#missing[@]} == 0)); then
+  exit 0
+fi
+sudo=()
+if [[ $(id -u) -ne 0 ]]; then sudo=(sudo); fi
+echo "setup: installing ${missing[*]}" >&2
+export DEBIAN_FRONTEND=noninteractive
+"${sudo[@]}" apt-get update -qq
+"${sudo[@]}" apt-get install -y -qq --no-install-recommends "${missing[@]}" >/dev/null
