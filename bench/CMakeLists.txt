@@ -5,3 +5,7 @@ foreach(src ${CLOUDFORGE_BENCH_SOURCES})
   target_link_libraries(${name} PRIVATE cloudforge::cloudforge benchmark::benchmark)
   target_compile_options(${name} PRIVATE ${CLOUDFORGE_WARNINGS})
 endforeach()
+
+add_executable(read_timer read_timer.cpp)
+target_link_libraries(read_timer PRIVATE cloudforge::cloudforge)
+target_compile_options(read_timer PRIVATE ${CLOUDFORGE_WARNINGS})

@@ -176,8 +176,8 @@ class ObjParser {
     corners_.clear();
     for (std::string_view token : values) corners_.push_back(parse_corner(token));
     for (const Corner& corner : corners_) remember_vertex_normal(corner);
-    const bool face_has_uv =
-        std::any_of(corners_.begin(), corners_.end(), [](const Corner& c) { return c.uv != kNone; });
+    const bool face_has_uv = std::any_of(corners_.begin(), corners_.end(),
+                                         [](const Corner& c) { return c.uv != kNone; });
     if (face_has_uv && !any_uv_) {
       corner_uvs_.assign(3 * mesh_.triangles.size(), kNone);  // earlier corners had no vt
       any_uv_ = true;
@@ -255,7 +255,8 @@ class ObjParser {
     const float nan = std::numeric_limits<float>::quiet_NaN();
     mesh_.vertex_normals.assign(n, Eigen::Vector3f::Constant(nan));
     for (std::size_t v = 0; v < n; ++v) {
-      if (vertex_normal_index_[v] != kNone) mesh_.vertex_normals[v] = normals_[vertex_normal_index_[v]];
+      if (vertex_normal_index_[v] != kNone)
+        mesh_.vertex_normals[v] = normals_[vertex_normal_index_[v]];
     }
   }
 
@@ -302,12 +303,12 @@ class ObjParser {
   const Progress& progress_;
 
   TriangleMesh mesh_;
-  std::vector<Eigen::Vector3f> normals_;          // vn lines
-  std::vector<Eigen::Vector2f> uvs_;              // vt lines
+  std::vector<Eigen::Vector3f> normals_;            // vn lines
+  std::vector<Eigen::Vector2f> uvs_;                // vt lines
   std::vector<std::uint32_t> vertex_normal_index_;  // vn per vertex; empty until a corner has one
-  std::vector<std::uint32_t> corner_uvs_;         // vt per corner, kept once any_uv_
-  bool any_uv_ = false;                           // some corner so far references a vt
-  std::vector<Eigen::Vector3f> raw_colors_;       // v-line colours as written
+  std::vector<std::uint32_t> corner_uvs_;           // vt per corner, kept once any_uv_
+  bool any_uv_ = false;                             // some corner so far references a vt
+  std::vector<Eigen::Vector3f> raw_colors_;         // v-line colours as written
   float max_color_ = 0.0f;
   bool colors_complete_ = true;
   std::size_t face_lines_ = 0;
@@ -315,9 +316,9 @@ class ObjParser {
   bool seen_content_ = false;
 
   std::size_t line_ = 0;
-  std::string joined_;                        // a logical line built from '\' continuations
-  std::vector<std::string_view> tokens_;      // reused for every line
-  std::vector<Corner> corners_;               // reused for every face
+  std::string joined_;                    // a logical line built from '\' continuations
+  std::vector<std::string_view> tokens_;  // reused for every line
+  std::vector<Corner> corners_;           // reused for every face
 };
 
 }  // namespace

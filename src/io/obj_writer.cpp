@@ -59,8 +59,7 @@ void write_vertices(const TriangleMesh& mesh, ChunkedText& out) {
     if (colored) {
       // c / 255 as a float reads back to c after * 255 and rounding, for every byte value.
       const Rgb8 c = mesh.vertex_colors[i];
-      append_floats(out.text(), {static_cast<float>(c.r) / 255.0f,
-                                 static_cast<float>(c.g) / 255.0f,
+      append_floats(out.text(), {static_cast<float>(c.r) / 255.0f, static_cast<float>(c.g) / 255.0f,
                                  static_cast<float>(c.b) / 255.0f});
     }
     out.text() += '\n';

@@ -197,7 +197,7 @@ PcdHeader parse_pcd_header(std::span<const std::byte> bytes, const std::string& 
       continue;
     }
     p.parse_line(t);
-    if (lowercase(p.tokens[0]) == "data") {
+    if (!p.tokens.empty() && lowercase(p.tokens[0]) == "data") {
       p.build_fields();
       p.check_layout();
       p.header.data_offset = p.lines.offset();

@@ -84,9 +84,9 @@ void split_tokens(std::string_view line, std::vector<std::string_view>& out, boo
 }
 
 std::string_view trim(std::string_view s) {
-  const std::size_t b = s.find_first_not_of(" \t\r\n");
+  const std::size_t b = s.find_first_not_of(" \t\r\n\f\v");
   if (b == std::string_view::npos) return {};
-  const std::size_t e = s.find_last_not_of(" \t\r\n");
+  const std::size_t e = s.find_last_not_of(" \t\r\n\f\v");
   return s.substr(b, e - b + 1);
 }
 

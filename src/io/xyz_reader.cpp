@@ -54,17 +54,28 @@ struct Layout {
 
 std::string_view role_name(Role role) {
   switch (role) {
-    case Role::X: return "x";
-    case Role::Y: return "y";
-    case Role::Z: return "z";
-    case Role::Nx: return "nx";
-    case Role::Ny: return "ny";
-    case Role::Nz: return "nz";
-    case Role::R: return "r";
-    case Role::G: return "g";
-    case Role::B: return "b";
-    case Role::Intensity: return "intensity";
-    case Role::Extra: break;
+    case Role::X:
+      return "x";
+    case Role::Y:
+      return "y";
+    case Role::Z:
+      return "z";
+    case Role::Nx:
+      return "nx";
+    case Role::Ny:
+      return "ny";
+    case Role::Nz:
+      return "nz";
+    case Role::R:
+      return "r";
+    case Role::G:
+      return "g";
+    case Role::B:
+      return "b";
+    case Role::Intensity:
+      return "intensity";
+    case Role::Extra:
+      break;
   }
   return "extra";
 }
@@ -83,7 +94,9 @@ Role role_from_name(const std::string& lower) {
   return Role::Extra;
 }
 
-Column column(Role role) { return {role, std::string(role_name(role))}; }
+Column column(Role role) {
+  return {role, std::string(role_name(role))};
+}
 
 Layout layout_of(std::initializer_list<Role> roles) {
   Layout layout;
@@ -99,7 +112,11 @@ bool is_number(std::string_view token) {
 // Digits with an optional sign: the form of a 0..255 colour value.
 bool is_integer_text(std::string_view token) {
   if (!token.empty() && (token.front() == '+' || token.front() == '-')) token.remove_prefix(1);
-  return !token.empty() && token.find_first_not_of("0123456789") == std::string_view::npos;
+  // A plain loop: find_first_not_of costs a memchr per character on this hot path.
+  for (char ch : token) {
+    if (ch < '0' || ch > '9') return false;
+  }
+  return !token.empty();
 }
 
 bool is_color_byte(std::string_view token) {
@@ -166,8 +183,10 @@ std::optional<Layout> layout_from_count(const std::vector<std::string_view>& tok
                                         bool pts_order) {
   using enum Role;
   switch (tokens.size()) {
-    case 3: return layout_of({X, Y, Z});
-    case 4: return layout_of({X, Y, Z, Intensity});
+    case 3:
+      return layout_of({X, Y, Z});
+    case 4:
+      return layout_of({X, Y, Z, Intensity});
     case 6:
       if (is_color_byte(tokens[3]) && is_color_byte(tokens[4]) && is_color_byte(tokens[5])) {
         return layout_of({X, Y, Z, R, G, B});
@@ -177,8 +196,10 @@ std::optional<Layout> layout_from_count(const std::vector<std::string_view>& tok
       // Leica .pts lines are x y z intensity r g b.
       if (pts_order) return layout_of({X, Y, Z, Intensity, R, G, B});
       return layout_of({X, Y, Z, R, G, B, Intensity});
-    case 9: return layout_of({X, Y, Z, Nx, Ny, Nz, R, G, B});
-    default: return std::nullopt;
+    case 9:
+      return layout_of({X, Y, Z, Nx, Ny, Nz, R, G, B});
+    default:
+      return std::nullopt;
   }
 }
 
@@ -210,6 +231,7 @@ class PreambleScanner {
         continue;
       }
       split_tokens(content, tokens_, /*csv=*/true);
+      if (tokens_.empty()) continue;  // only separators (",,,"): an empty CSV row
       if (content_line()) {
         result_.has_data = true;
         result_.data_begin = line_begin;
@@ -286,7 +308,7 @@ struct Chunk {
   std::size_t begin = 0, end = 0;  // byte range in the text, whole lines
   std::vector<float> values;
   std::size_t rows = 0;
-  bool fractional_colors = false;  // some colour value has a fraction or exponent
+  bool fractional_colors = false;   // some colour value has a fraction or exponent
   std::optional<ParseError> error;  // line relative to the chunk's first line
 };
 
@@ -320,6 +342,7 @@ class ChunkParser {
       const std::string_view content = io_detail::trim(line);
       if (content.empty() || comment_body(content)) continue;
       split_tokens(content, tokens_, /*csv=*/true);
+      if (tokens_.empty()) continue;  // only separators (",,,"): an empty CSV row
       if (tokens_.size() != columns) {
         chunk.error = ParseError{scanner.line_number(), "expected " + std::to_string(columns) +
                                                             " values, found " +
@@ -336,8 +359,9 @@ class ChunkParser {
     for (std::size_t c = 0; c < tokens_.size(); ++c) {
       float value = 0.0f;
       if (!parse_number(tokens_[c], value)) {
-        chunk.error = ParseError{line, "'" + std::string(tokens_[c]) + "' is not a number (column " +
-                                           layout_.columns[c].name + ")"};
+        chunk.error =
+            ParseError{line, "'" + std::string(tokens_[c]) + "' is not a number (column " +
+                                 layout_.columns[c].name + ")"};
         return false;
       }
       if (color_[c] && !check_color(tokens_[c], value, chunk, line)) return false;
@@ -454,9 +478,9 @@ void throw_first_error(std::string_view text, const Preamble& preamble,
   for (const Chunk& chunk : chunks) {
     if (!chunk.error) continue;
     const auto data_before = text.substr(preamble.data_begin, chunk.begin - preamble.data_begin);
-    const std::size_t lines_before = preamble.lines_before +
-                                     static_cast<std::size_t>(std::count(data_before.begin(),
-                                                                         data_before.end(), '\n'));
+    const std::size_t lines_before =
+        preamble.lines_before +
+        static_cast<std::size_t>(std::count(data_before.begin(), data_before.end(), '\n'));
     throw IoError(std::string(name), PositionKind::Line, lines_before + chunk.error->line,
                   chunk.error->message);
   }

@@ -3,13 +3,16 @@
 #include <bit>
 #include <cmath>
 #include <cstdint>
+#include <cstdlib>
 #include <cstring>
+#include <filesystem>
 #include <fstream>
 #include <limits>
 #include <random>
 #include <span>
 #include <sstream>
 #include <string>
+#include <vector>
 
 #include <gtest/gtest.h>
 
@@ -37,7 +40,9 @@ std::string parse_error(const std::string& text) {
   return "";
 }
 
-bool is_nan3(const Eigen::Vector3f& v) { return v.array().isNaN().all(); }
+bool is_nan3(const Eigen::Vector3f& v) {
+  return v.array().isNaN().all();
+}
 
 TriangleMesh random_mesh(std::size_t vertices, std::size_t triangles, std::uint32_t seed) {
   std::mt19937 rng(seed);
@@ -80,7 +85,7 @@ TEST(ObjRead, ParsesEveryFaceCornerForm) {
   EXPECT_TRUE(mesh.triangle_uvs[0].array().isNaN().all());  // "f 1 2 3" has no vt
   EXPECT_EQ(mesh.triangle_uvs[3], Eigen::Vector2f(0.25f, 0.5f));
   EXPECT_EQ(mesh.triangle_uvs[4], Eigen::Vector2f(0.75f, 0.0f));  // missing v defaults to 0
-  EXPECT_TRUE(mesh.triangle_uvs[6].array().isNaN().all());   // "1//1" has no vt
+  EXPECT_TRUE(mesh.triangle_uvs[6].array().isNaN().all());        // "1//1" has no vt
   EXPECT_EQ(mesh.triangle_uvs[9], Eigen::Vector2f(0.75f, 0.0f));
   ASSERT_EQ(mesh.vertex_normals.size(), 4u);
   for (const auto& n : mesh.vertex_normals) EXPECT_EQ(n, Eigen::Vector3f(0, 0, 1));
@@ -162,9 +167,10 @@ TEST(ObjRead, IgnoresCommentsGroupsMaterialsAndJoinsContinuations) {
 
 TEST(ObjRead, DescriptionCountsFaceLinesAndNamesFields) {
   FileDescription description;
-  parse_text("v 0 0 0 1 1 1\nv 1 0 0 1 1 1\nv 0 1 0 1 1 1\nv 1 1 0 1 1 1\nvn 0 0 1\n"
-             "f 1//1 2//1 3//1 4//1\n",
-             &description);
+  parse_text(
+      "v 0 0 0 1 1 1\nv 1 0 0 1 1 1\nv 0 1 0 1 1 1\nv 1 1 0 1 1 1\nvn 0 0 1\n"
+      "f 1//1 2//1 3//1 4//1\n",
+      &description);
   EXPECT_EQ(description.format, FileFormat::Obj);
   EXPECT_EQ(description.encoding, Encoding::Ascii);
   EXPECT_EQ(description.points, 4u);
@@ -324,8 +330,9 @@ TEST(ObjBadInput, CancelledRead) {
   Progress progress;
   progress.cancel = &cancel;
   const auto* data = reinterpret_cast<const std::byte*>(text.data());
-  EXPECT_THROW(parse_obj(std::span<const std::byte>(data, text.size()), "big.obj", nullptr, progress),
-               Cancelled);
+  EXPECT_THROW(
+      parse_obj(std::span<const std::byte>(data, text.size()), "big.obj", nullptr, progress),
+      Cancelled);
 }
 
 // --- Real meshes -------------------------------------------------------------------------------
@@ -334,6 +341,8 @@ namespace {
 
 struct ObjCounts {
   std::size_t vertices = 0, triangles = 0, faces = 0, normals = 0, uvs = 0;
+  std::vector<std::string> vt_lines;            // "u v" text of each vt line
+  std::vector<std::string> first_face_corners;  // tokens of the first f line
 };
 
 // A deliberately naive count, independent of the parser: "v " lines, and corners per "f " line.
@@ -347,14 +356,36 @@ ObjCounts count_by_scanning(const std::string& path) {
     words >> keyword;
     if (keyword == "v") ++counts.vertices;
     if (keyword == "vn") ++counts.normals;
-    if (keyword == "vt") ++counts.uvs;
+    if (keyword == "vt") {
+      ++counts.uvs;
+      counts.vt_lines.push_back(line.substr(3));
+    }
     if (keyword != "f") continue;
     std::size_t corners = 0;
-    while (words >> word) ++corners;
+    while (words >> word) {
+      ++corners;
+      if (counts.faces == 0) counts.first_face_corners.push_back(word);
+    }
     ++counts.faces;
     counts.triangles += corners - 2;
   }
   return counts;
+}
+
+// The first triangle's uvs against the vt lines its corners name (positive indices assumed).
+void expect_first_triangle_uvs(const TriangleMesh& mesh, const ObjCounts& counts) {
+  ASSERT_GE(counts.first_face_corners.size(), 3u);
+  for (std::size_t c = 0; c < 3; ++c) {
+    const std::string& corner = counts.first_face_corners[c];
+    const std::size_t slash = corner.find('/');
+    EXPECT_EQ(std::stoul(corner.substr(0, slash)) - 1, mesh.triangles[0][c]);
+    if (counts.uvs == 0) continue;
+    const std::string& vt = counts.vt_lines.at(std::stoul(corner.substr(slash + 1)) - 1);
+    char* rest = nullptr;
+    const float u = std::strtof(vt.c_str(), &rest);
+    const float v = std::strtof(rest, nullptr);
+    EXPECT_EQ(mesh.triangle_uvs[c], Eigen::Vector2f(u, v)) << corner;
+  }
 }
 
 }  // namespace
@@ -375,6 +406,7 @@ TEST_P(ObjRealData, CountsIndicesBoundsAndRoundTrip) {
   for (const Triangle& t : mesh.triangles) {
     for (std::uint32_t v : t) ASSERT_LT(v, mesh.vertices.size());
   }
+  expect_first_triangle_uvs(mesh, expected);
   Eigen::AlignedBox3f box;
   for (const auto& p : mesh.vertices) box.extend(p);
   EXPECT_TRUE(box.min().allFinite() && box.max().allFinite());

@@ -75,8 +75,8 @@ TEST(XyzRoundTrip, RandomCloudCoreArraysAreBitExact) {
   const PointCloud cloud = test::random_cloud(3000, 11);
   write_xyz(dir.file("cloud.xyz"), cloud);
   const std::string text = test::read_bytes(dir.file("cloud.xyz"));
-  EXPECT_TRUE(text.starts_with(
-      "# x y z nx ny nz r g b intensity curvature label hist_0 hist_1 hist_2\n"))
+  EXPECT_TRUE(
+      text.starts_with("# x y z nx ny nz r g b intensity curvature label hist_0 hist_1 hist_2\n"))
       << text.substr(0, 100);
   const PointCloud back = read_xyz(dir.file("cloud.xyz"));
   expect_core_arrays_bit_exact(back, cloud);
@@ -112,7 +112,8 @@ TEST(XyzRoundTrip, PointsOnlyAndNonFiniteValues) {
   PointCloud cloud = test::random_cloud(100, 14, /*with_attributes=*/false);
   const float inf = std::numeric_limits<float>::infinity();
   cloud.points[3] = {inf, -inf, std::numeric_limits<float>::denorm_min()};
-  cloud.points[4] = {-0.0f, std::numeric_limits<float>::max(), std::numeric_limits<float>::lowest()};
+  cloud.points[4] = {-0.0f, std::numeric_limits<float>::max(),
+                     std::numeric_limits<float>::lowest()};
   write_xyz(dir.file("p.txt"), cloud);
   EXPECT_TRUE(read_xyz(dir.file("p.txt")).identical_to(cloud));
 }
@@ -238,6 +239,12 @@ TEST(XyzRead, CommentsBlankLinesAndMixedSeparators) {
   EXPECT_EQ(cloud.intensity[1], 8.0f);
   ASSERT_EQ(description.comments.size(), 1u);
   EXPECT_EQ(description.comments[0], "exported by a scanner");
+}
+
+TEST(XyzRead, RowsOfOnlySeparatorsAreBlank) {
+  const PointCloud cloud = parse_text(",;,\nx,y,z\n1,2,3\n , ,\n4,5,6\n", nullptr, "a.csv");
+  ASSERT_EQ(cloud.size(), 2u);
+  EXPECT_EQ(cloud.points[1], Eigen::Vector3f(4, 5, 6));
 }
 
 TEST(XyzRead, LargeFileKeepsOrderAndLineNumbersAcrossChunks) {

@@ -14,12 +14,24 @@ namespace cloudforge {
 // Vertices keep the file's v order; a vertex's normal is the vn its face corners reference (the
 // last one wins when corners disagree); vt go to triangle_uvs per corner. Throws IoError with the
 // line number.
+// - vertex_normals: empty when no corner references a vn, except that a file with as many vn as v
+//   lines and no vn references (a point-only OBJ) pairs them in order; otherwise NaN for vertices
+//   no corner references.
+// - triangle_uvs: empty when no corner references a vt; otherwise corners without one get NaN.
+// - vertex_colors (v x y z r g b): kept only when every v line has them, else dropped; values are
+//   0..1 floats (rounded to bytes), or 0..255 when any value in the file exceeds 1.
+// - Face indices refer to elements defined above the face; index 0, an index out of range, a
+//   negative index reaching before the first element and a face with fewer than 3 corners are
+//   errors. '#' starts a comment anywhere; a line ending in '\' continues on the next one. An
+//   empty file is an empty mesh. Cost: one pass, O(file size).
 TriangleMesh read_obj(const std::string& path, FileDescription* description = nullptr,
                       const Progress& progress = {});
 TriangleMesh parse_obj(std::span<const std::byte> bytes, std::string_view name,
                        FileDescription* description = nullptr, const Progress& progress = {});
 
-// Writes v (with colours when present), vn per vertex, vt per corner and f v/vt/vn. Atomic.
+// Writes v (with colours when present, as c / 255 floats), vn per vertex, vt per corner and
+// f v/vt/vn, floats in shortest round-trip form, so read_obj gives back an identical mesh when
+// every vertex with a normal is used by a face. Validates the mesh first. Atomic.
 void write_obj(const std::string& path, const TriangleMesh& mesh, const Progress& progress = {});
 
 }  // namespace cloudforge

@@ -1,0 +1,32 @@
+#!/usr/bin/env bash
+# Side-by-side read times of cloudforge, PCL 1.13 and Open3D 0.16 on the same files, in one run,
+# with the ratios the foundation issue targets. Usage: bench/compare_io.sh [POINTS] [RUNS]
+# (defaults 10000000 and 5). Needs `scripts/setup.sh --bench` (libpcl-dev, python3-open3d).
+set -euo pipefail
+points=${1:-10000000}
+runs=${2:-5}
+root=$(cd "$(dirname "$0")/.." && pwd)
+"$root/scripts/setup.sh" --bench
+"$root/scripts/build.sh" read_timer >/dev/null
+work=$(mktemp -d)
+trap 'rm -rf "$work"' EXIT
+g++ -O2 -std=c++17 "$root/bench/peers/pcl_read.cpp" -o "$work/pcl_read" \
+  $(pkg-config --cflags --libs pcl_io pcl_common) -w
+timer="$root/build/bench/read_timer"
+"$timer" make "$points" "$work"
+export OMP_NUM_THREADS=$(nproc)
+
+median() { awk '{print $1}'; }
+printf '%-22s %10s %10s %10s %10s %12s %12s %12s\n' file cloudforge pcl open3d copy \
+  pcl/ours open3d/ours ours/copy
+for f in xyz_binary.pcd xyz_binary.ply xyz_compressed.pcd; do
+  path="$work/$f"
+  cat "$path" >/dev/null  # warm the page cache for every reader alike
+  ours=$("$timer" ours "$path" "$runs" | median)
+  pcl=$("$work/pcl_read" "$path" "$runs" | median)
+  o3d=$(/usr/bin/python3 "$root/bench/peers/open3d_read.py" "$path" "$runs" | median)
+  copy=$("$timer" copy "$path" "$runs" | median)
+  awk -v f="$f" -v a="$ours" -v p="$pcl" -v o="$o3d" -v c="$copy" 'BEGIN {
+    printf "%-22s %9.3fs %9.3fs %9.3fs %9.3fs %11.2fx %11.2fx %11.2fx\n", f, a, p, o, c, p/a, o/a, a/c }'
+done
+echo "($points points, median of $runs runs, $(nproc) cores, $(date -u +%F))"

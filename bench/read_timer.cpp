@@ -1,0 +1,84 @@
+// Times whole-file reads for bench/compare_io.sh: `read_timer ours FILE N` and `read_timer copy
+// FILE N` print the median seconds of N runs; `read_timer make POINTS DIR` writes the test files.
+#include <fcntl.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <cstdlib>
+#include <random>
+#include <string>
+#include <vector>
+
+#include "cloudforge/io/io.hpp"
+#include "cloudforge/io/pcd.hpp"
+#include "cloudforge/io/ply.hpp"
+
+namespace {
+
+template <typename F>
+double median_seconds(int runs, F&& f) {
+  std::vector<double> t;
+  for (int i = 0; i < runs; ++i) {
+    const auto start = std::chrono::steady_clock::now();
+    f();
+    t.push_back(std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
+  }
+  std::sort(t.begin(), t.end());
+  return t[t.size() / 2];
+}
+
+// The floor any reader is measured against: the file's bytes copied from the page cache into a
+// freshly allocated buffer.
+void copy_file(const char* path) {
+  const int fd = ::open(path, O_RDONLY);
+  const off_t size = ::lseek(fd, 0, SEEK_END);
+  ::lseek(fd, 0, SEEK_SET);
+  std::vector<char> buffer(static_cast<std::size_t>(size));
+  std::size_t done = 0;
+  while (done < buffer.size()) {
+    const ssize_t got = ::read(fd, buffer.data() + done, buffer.size() - done);
+    if (got <= 0) break;
+    done += static_cast<std::size_t>(got);
+  }
+  ::close(fd);
+  if (done != buffer.size()) std::abort();
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  if (argc < 4) {
+    std::fprintf(stderr, "usage: read_timer ours|copy FILE RUNS | read_timer make POINTS DIR\n");
+    return 2;
+  }
+  const std::string mode = argv[1];
+  if (mode == "make") {
+    const std::size_t n = std::strtoull(argv[2], nullptr, 10);
+    const std::string dir = argv[3];
+    cloudforge::PointCloud cloud;
+    cloud.points.resize(n);
+    std::mt19937 rng(1);
+    std::uniform_real_distribution<float> u(-50.0f, 50.0f);
+    for (auto& p : cloud.points) p = {u(rng), u(rng), u(rng)};
+    cloud.set_unorganized();
+    cloudforge::write_pcd(dir + "/xyz_binary.pcd", cloud, {.encoding = cloudforge::Encoding::Binary});
+    cloudforge::write_pcd(dir + "/xyz_compressed.pcd", cloud,
+                          {.encoding = cloudforge::Encoding::Compressed});
+    cloudforge::write_ply(dir + "/xyz_binary.ply", cloud);
+    return 0;
+  }
+  const char* file = argv[2];
+  const int runs = std::atoi(argv[3]);
+  std::size_t points = 0;
+  const double seconds = median_seconds(runs, [&] {
+    if (mode == "copy") {
+      copy_file(file);
+    } else {
+      points = cloudforge::read_point_cloud(file).size();
+    }
+  });
+  std::printf("%.6f %zu\n", seconds, points);
+  return 0;
+}

@@ -1,0 +1,50 @@
+#!/usr/bin/env bash
+# Builds the libFuzzer targets (clang, ASan + UBSan) and fuzzes each parser for SECONDS (default
+# 60). A crash input is copied into tests/fixtures/fuzz_regressions/<format>/, where the test
+# suite replays it, and the script fails.
+set -euo pipefail
+seconds=${1:-60}
+root=$(cd "$(dirname "$0")/.." && pwd)
+build="$root/build-fuzz"
+sanitize="-fsanitize=address,undefined -fno-sanitize-recover=undefined -fsanitize=fuzzer-no-link"
+cmake -S "$root" -B "$build" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo \
+  -DCMAKE_CXX_COMPILER=clang++ -DCMAKE_CXX_FLAGS="$sanitize" \
+  -DCLOUDFORGE_BUILD_FUZZ=ON -DCLOUDFORGE_BUILD_TESTS=OFF -DCLOUDFORGE_BUILD_BENCH=OFF >/dev/null
+ninja -C "$build" fuzz_pcd fuzz_ply fuzz_obj fuzz_xyz cloudforge_cli >/dev/null
+
+# Seed corpora: small files of every encoding from our own writers, plus the regressions.
+seeds="$build/seeds"
+rm -rf "$seeds"
+mkdir -p "$seeds"/{pcd,ply,obj,xyz}
+"$build/cloudforge" -q sample "$seeds/scan" --scans 1 --width 6 --height 4 >/dev/null
+for enc in ascii binary compressed; do
+  "$build/cloudforge" -q convert "$seeds/scan/scan_00.pcd" "$seeds/pcd/$enc.pcd" --$enc
+done
+for enc in ascii binary big-endian; do
+  "$build/cloudforge" -q convert "$seeds/scan/scan_00.pcd" "$seeds/ply/$enc.ply" --$enc
+done
+printf 'v 0 0 0\nv 1 0 0\nv 0 1 0\nv 1 1 0\nvt 0 0\nvn 0 0 1\nf 1/1/1 2/1/1 3/1/1\nf -1 -2 -3 1\n' \
+  >"$seeds/obj/quad.obj"
+"$build/cloudforge" -q convert "$seeds/scan/scan_00.pcd" "$seeds/xyz/scan.xyz"
+printf 'X,Y,Z,R,G,B\n1,2,3,4,5,6\n' >"$seeds/xyz/header.csv"
+status=0
+for name in pcd ply obj xyz; do
+  regress="$root/tests/fixtures/fuzz_regressions/$name"
+  [[ -d "$regress" ]] && cp "$regress"/* "$seeds/$name/" 2>/dev/null || true
+  corpus="$build/corpus-$name"
+  mkdir -p "$corpus"
+  artifacts="$build/artifacts-$name/"
+  rm -rf "$artifacts" && mkdir -p "$artifacts"
+  echo "fuzz: $name for ${seconds}s" >&2
+  if ! "$build/fuzz/fuzz_$name" "$corpus" "$seeds/$name" -max_total_time="$seconds" \
+      -rss_limit_mb=2048 -timeout=10 -max_len=65536 -artifact_prefix="$artifacts" \
+      -print_final_stats=1 2>"$build/fuzz-$name.log"; then
+    status=1
+    mkdir -p "$regress"
+    cp "$artifacts"* "$regress/" 2>/dev/null || true
+    echo "fuzz: $name found a failure; input kept in $regress" >&2
+    grep -E "ERROR|SUMMARY" "$build/fuzz-$name.log" | head -5 >&2
+  fi
+  grep -E "stat::number_of_executed_units|cov:" "$build/fuzz-$name.log" | tail -2 >&2 || true
+done
+exit $status
