@@ -1,8 +1,12 @@
 #include "cloudforge/search/kdtree.hpp"
 
 #include <algorithm>
+#include <cmath>
 
 #include <nanoflann.hpp>
+
+#include "cloudforge/core/error.hpp"
+#include "cloudforge/core/parallel.hpp"
 
 namespace cloudforge {
 namespace {
@@ -22,7 +26,19 @@ using Index = nanoflann::KDTreeSingleIndexAdaptor<
     nanoflann::L2_Simple_Adaptor<float, FinitePoints, float, std::uint32_t>, FinitePoints, 3,
     std::uint32_t>;
 
+bool nearer(const Neighbor& a, const Neighbor& b) {
+  return a.squared_distance != b.squared_distance ? a.squared_distance < b.squared_distance
+                                                  : a.index < b.index;
+}
+
 }  // namespace
+
+void Neighborhood::validate() const {
+  if (!(radius >= 0) || !std::isfinite(radius)) {
+    throw InvalidArgument("radius", "must be a finite distance >= 0");
+  }
+  if (k == 0 && radius == 0) throw InvalidArgument("k/radius", "set k > 0, radius > 0, or both");
+}
 
 struct KdTree::Impl {
   FinitePoints data;
@@ -31,6 +47,45 @@ struct KdTree::Impl {
       : data(std::move(d)), index(3, data, nanoflann::KDTreeSingleIndexAdaptorParams(16)) {
     index.buildIndex();
   }
+
+  // Our own distance for nanoflann's candidate i (nanoflann may round differently).
+  Neighbor exact(const Eigen::Vector3f& q, std::uint32_t i) const {
+    const std::uint32_t id = data.ids[i];
+    return {id, squared_distance(data.points[id], q)};
+  }
+
+  void knn(const Eigen::Vector3f& q, std::size_t k, std::vector<Neighbor>& out) const {
+    // One extra candidate reveals ties at the k-th distance, which are then resolved by index.
+    const std::size_t want = std::min(k + 1, data.ids.size());
+    std::vector<std::uint32_t> ids(want);
+    std::vector<float> dists(want);
+    const std::size_t found = index.knnSearch(q.data(), want, ids.data(), dists.data());
+    for (std::size_t i = 0; i < found; ++i) out.push_back(exact(q, ids[i]));
+    std::sort(out.begin(), out.end(), nearer);
+    if (out.size() > k) {
+      const float last = out[k - 1].squared_distance;
+      if (out[k].squared_distance <= last * (1 + kSlack)) {
+        out.clear();
+        within(q, last, out);
+      }
+      out.resize(k);
+    }
+  }
+
+  void within(const Eigen::Vector3f& q, float squared_radius, std::vector<Neighbor>& out) const {
+    std::vector<std::pair<std::uint32_t, float>> matches;
+    nanoflann::SearchParams params;
+    params.sorted = false;
+    // Search a hair wider, then filter by our own distance, so rounding never drops a point.
+    index.radiusSearch(q.data(), squared_radius * (1 + kSlack) + 1e-30f, matches, params);
+    for (const auto& m : matches) {
+      const Neighbor n = exact(q, m.first);
+      if (n.squared_distance <= squared_radius) out.push_back(n);
+    }
+    std::sort(out.begin(), out.end(), nearer);
+  }
+
+  static constexpr float kSlack = 1e-5f;  // relative; far above float rounding of a distance
 };
 
 KdTree::KdTree(std::span<const Eigen::Vector3f> points) {
@@ -46,19 +101,55 @@ KdTree::~KdTree() = default;
 
 std::size_t KdTree::size() const { return impl_->data.ids.size(); }
 
-void KdTree::knn(const Eigen::Vector3f& query, std::size_t k, std::vector<Neighbor>& out) const {
+void KdTree::search(const Eigen::Vector3f& query, const Neighborhood& hood,
+                    std::vector<Neighbor>& out) const {
+  hood.validate();
   out.clear();
-  k = std::min(k, size());
-  if (k == 0) return;
-  std::vector<std::uint32_t> ids(k);
-  std::vector<float> dists(k);
-  const std::size_t found = impl_->index.knnSearch(query.data(), k, ids.data(), dists.data());
-  out.reserve(found);
-  for (std::size_t i = 0; i < found; ++i) out.push_back({impl_->data.ids[ids[i]], dists[i]});
-  std::sort(out.begin(), out.end(), [](const Neighbor& a, const Neighbor& b) {
-    return a.squared_distance != b.squared_distance ? a.squared_distance < b.squared_distance
-                                                    : a.index < b.index;
+  if (size() == 0 || !query.allFinite()) return;
+  if (hood.radius == 0) {
+    impl_->knn(query, hood.k, out);
+    return;
+  }
+  const float r2 = hood.radius * hood.radius;
+  if (hood.k == 0) {
+    impl_->within(query, r2, out);
+    return;
+  }
+  impl_->knn(query, hood.k, out);
+  while (!out.empty() && out.back().squared_distance > r2) out.pop_back();
+}
+
+NeighborLists KdTree::search_all(std::span<const Eigen::Vector3f> queries,
+                                 const Neighborhood& hood) const {
+  hood.validate();
+  const std::size_t n = queries.size();
+  constexpr std::size_t kChunk = 2048;
+  const std::size_t chunks = (n + kChunk - 1) / kChunk;
+  // Each chunk fills its own lists; concatenating them in chunk order keeps the output fixed.
+  std::vector<NeighborLists> parts(chunks);
+  parallel_for(chunks, 1, [&](std::size_t cb, std::size_t ce) {
+    std::vector<Neighbor> found;
+    for (std::size_t c = cb; c < ce; ++c) {
+      NeighborLists& part = parts[c];
+      const std::size_t lo = c * kChunk, hi = std::min(n, lo + kChunk);
+      for (std::size_t q = lo; q < hi; ++q) {
+        search(queries[q], hood, found);
+        part.items.insert(part.items.end(), found.begin(), found.end());
+        part.offsets.push_back(part.items.size());
+      }
+    }
   });
+  NeighborLists all;
+  std::size_t total = 0;
+  for (const auto& p : parts) total += p.items.size();
+  all.items.reserve(total);
+  all.offsets.reserve(n + 1);
+  for (const auto& p : parts) {
+    const std::size_t base = all.items.size();
+    for (std::size_t i = 1; i < p.offsets.size(); ++i) all.offsets.push_back(base + p.offsets[i]);
+    all.items.insert(all.items.end(), p.items.begin(), p.items.end());
+  }
+  return all;
 }
 
 }  // namespace cloudforge

@@ -14,6 +14,39 @@ namespace cloudforge {
 struct Neighbor {
   std::uint32_t index;  // into the points the tree was built from
   float squared_distance;
+  bool operator==(const Neighbor&) const = default;
+};
+
+// The distance every search reports, computed in this exact order so results are reproducible
+// (and comparable with a brute-force reference) to the last bit.
+inline float squared_distance(const Eigen::Vector3f& a, const Eigen::Vector3f& b) {
+  const float dx = a.x() - b.x(), dy = a.y() - b.y(), dz = a.z() - b.z();
+  return dx * dx + dy * dy + dz * dz;
+}
+
+// One neighbourhood description for every search: k nearest (radius 0), all within a radius
+// (k 0), or hybrid: the k nearest among those within the radius (both set).
+struct Neighborhood {
+  std::size_t k = 0;   // neighbours wanted; 0 = no count limit
+  float radius = 0;    // metres; 0 = no distance limit
+
+  static Neighborhood knn(std::size_t k) { return {k, 0}; }
+  static Neighborhood within(float radius) { return {0, radius}; }
+  static Neighborhood hybrid(std::size_t k, float radius) { return {k, radius}; }
+  // Throws InvalidArgument unless k > 0 or radius > 0 (and radius is finite and not negative).
+  void validate() const;
+};
+
+// Neighbour lists of many queries in one flat array: the list of query q is
+// items[offsets[q] .. offsets[q + 1]).
+struct NeighborLists {
+  std::vector<std::size_t> offsets{0};
+  std::vector<Neighbor> items;
+
+  std::size_t size() const { return offsets.size() - 1; }
+  std::span<const Neighbor> of(std::size_t q) const {
+    return {items.data() + offsets[q], offsets[q + 1] - offsets[q]};
+  }
 };
 
 class KdTree {
@@ -24,9 +57,15 @@ class KdTree {
   KdTree(const KdTree&) = delete;
   KdTree& operator=(const KdTree&) = delete;
 
-  // The k nearest indexed points to `query`, nearest first (fewer when the tree is smaller).
-  // Ties are broken by index so results do not depend on the build. O(log n + k) expected.
-  void knn(const Eigen::Vector3f& query, std::size_t k, std::vector<Neighbor>& out) const;
+  // Neighbours of `query`, nearest first, ties broken by index so results never depend on the
+  // build. A query point that is itself indexed is its own first neighbour (distance 0).
+  // O(log n + result) expected.
+  void search(const Eigen::Vector3f& query, const Neighborhood& hood, std::vector<Neighbor>& out) const;
+  void knn(const Eigen::Vector3f& query, std::size_t k, std::vector<Neighbor>& out) const {
+    search(query, Neighborhood::knn(k), out);
+  }
+  // Every query in parallel; non-finite queries get empty lists. Deterministic.
+  NeighborLists search_all(std::span<const Eigen::Vector3f> queries, const Neighborhood& hood) const;
   // Number of indexed (finite) points.
   std::size_t size() const;
 

@@ -1,0 +1,92 @@
+// kd-tree results must equal brute force exactly (same neighbours, same order, ties by index).
+#include <algorithm>
+#include <cmath>
+#include <random>
+
+#include <gtest/gtest.h>
+
+#include "cloudforge/core/error.hpp"
+#include "cloudforge/core/parallel.hpp"
+#include "cloudforge/search/kdtree.hpp"
+
+using namespace cloudforge;
+
+namespace {
+
+std::vector<Neighbor> brute_force(const std::vector<Eigen::Vector3f>& pts, const Eigen::Vector3f& q,
+                                  const Neighborhood& hood) {
+  std::vector<Neighbor> all;
+  for (std::size_t i = 0; i < pts.size(); ++i) {
+    if (!pts[i].allFinite()) continue;
+    const float d = squared_distance(pts[i], q);
+    if (hood.radius > 0 && d > hood.radius * hood.radius) continue;
+    all.push_back({static_cast<std::uint32_t>(i), d});
+  }
+  std::sort(all.begin(), all.end(), [](const Neighbor& a, const Neighbor& b) {
+    return a.squared_distance != b.squared_distance ? a.squared_distance < b.squared_distance
+                                                    : a.index < b.index;
+  });
+  if (hood.k > 0 && all.size() > hood.k) all.resize(hood.k);
+  return all;
+}
+
+std::vector<Eigen::Vector3f> random_points(std::size_t n, std::uint32_t seed, bool on_grid) {
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<float> u(-1.0f, 1.0f);
+  std::uniform_int_distribution<int> gi(-4, 4);
+  auto g = [&] { return static_cast<float>(gi(rng)); };
+  std::vector<Eigen::Vector3f> pts(n);
+  for (auto& p : pts) {
+    // Grid points create many exactly tied distances.
+    p = on_grid ? Eigen::Vector3f(g(), g(), g()) * 0.25f
+                : Eigen::Vector3f(u(rng), u(rng), u(rng));
+  }
+  return pts;
+}
+
+}  // namespace
+
+TEST(KdTree, MatchesBruteForceForKnnRadiusAndHybrid) {
+  for (bool grid : {false, true}) {
+    auto pts = random_points(3000, 5, grid);
+    pts[17] = Eigen::Vector3f::Constant(std::nanf(""));
+    const KdTree tree(pts);
+    EXPECT_EQ(tree.size(), 2999u);
+    const auto queries = random_points(200, 6, grid);
+    for (const Neighborhood hood : {Neighborhood::knn(1), Neighborhood::knn(10),
+                                    Neighborhood::within(0.2f), Neighborhood::hybrid(8, 0.3f)}) {
+      std::vector<Neighbor> got;
+      for (const auto& q : queries) {
+        tree.search(q, hood, got);
+        ASSERT_EQ(got, brute_force(pts, q, hood)) << "k=" << hood.k << " r=" << hood.radius;
+      }
+    }
+  }
+}
+
+TEST(KdTree, BatchSearchIsDeterministicAndMatchesSingleQueries) {
+  const auto pts = random_points(20000, 9, false);
+  const KdTree tree(pts);
+  set_thread_limit(1);
+  const NeighborLists one = tree.search_all(pts, Neighborhood::knn(10));
+  set_thread_limit(0);
+  const NeighborLists all = tree.search_all(pts, Neighborhood::knn(10));
+  ASSERT_EQ(one.size(), pts.size());
+  EXPECT_EQ(one.offsets, all.offsets);
+  EXPECT_EQ(one.items, all.items);
+  std::vector<Neighbor> single;
+  tree.knn(pts[1234], 10, single);
+  EXPECT_TRUE(std::equal(single.begin(), single.end(), all.of(1234).begin()));
+  EXPECT_EQ(all.of(1234)[0].index, 1234u);  // a point is its own nearest neighbour
+}
+
+TEST(KdTree, EmptyTreeAndInvalidNeighborhood) {
+  const std::vector<Eigen::Vector3f> none;
+  const KdTree tree(none);
+  std::vector<Neighbor> out;
+  tree.knn(Eigen::Vector3f::Zero(), 5, out);
+  EXPECT_TRUE(out.empty());
+  EXPECT_THROW(tree.search(Eigen::Vector3f::Zero(), {}, out), InvalidArgument);
+  EXPECT_THROW(tree.search(Eigen::Vector3f::Zero(), Neighborhood::within(-1.0f), out),
+               InvalidArgument);
+}
