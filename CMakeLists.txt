@@ -43,7 +43,7 @@ add_library(cloudforge::cloudforge ALIAS cloudforge)
 target_include_directories(cloudforge
   PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:include>
   PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
-target_link_libraries(cloudforge PUBLIC Eigen3::Eigen PRIVATE TBB::tbb nanoflann::nanoflann liblzf::liblzf)
+target_link_libraries(cloudforge PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json PRIVATE TBB::tbb nanoflann::nanoflann liblzf::liblzf)
 target_compile_options(cloudforge PRIVATE ${CLOUDFORGE_WARNINGS})
 set_target_properties(cloudforge PROPERTIES POSITION_INDEPENDENT_CODE ON)
 

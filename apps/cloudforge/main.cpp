@@ -5,6 +5,7 @@
 #include "cli_context.hpp"
 #include "cloudforge/core/error.hpp"
 #include "cloudforge/core/parallel.hpp"
+#include "cloudforge/pipeline/pipeline.hpp"
 
 int main(int argc, char** argv) {
   using namespace cloudforge;
@@ -28,6 +29,9 @@ int main(int argc, char** argv) {
   add(cli::add_info_command);
   add(cli::add_convert_command);
   add(cli::add_sample_command);
+  add(cli::add_run_command);
+  add(cli::add_validate_command);
+  add(cli::add_stages_command);
 
   try {
     app.parse(argc, argv);
@@ -38,6 +42,11 @@ int main(int argc, char** argv) {
   set_thread_limit(global.threads);
   try {
     for (CLI::App* sub : app.get_subcommands()) return runners.at(sub)();
+  } catch (const pipeline::PipelineError& e) {
+    for (const std::string& problem : e.problems()) {
+      std::fprintf(stderr, "cloudforge: error: %s\n", problem.c_str());
+    }
+    return 1;
   } catch (const Error& e) {
     std::fprintf(stderr, "cloudforge: error: %s\n", e.what());
     return 1;

@@ -12,6 +12,7 @@ extern "C" {
 #include "cloudforge/core/parallel.hpp"
 #include "cloudforge/io/pcd.hpp"
 #include "io/field_codec.hpp"
+#include "io/fresh_array.hpp"
 #include "io/mapped_file.hpp"
 #include "io/pcd_header.hpp"
 #include "io/text_scan.hpp"
@@ -85,7 +86,7 @@ void extract_floats(Column c, ScalarType type, std::size_t n, float* out, std::s
 void extract_vectors(const PcdHeader& h, const std::vector<Column>& cols, int ix, int iy, int iz,
                      std::vector<Eigen::Vector3f>& out) {
   const std::size_t n = h.points;
-  out.resize(n);
+  io_detail::allocate_array(out, n);
   float* dst = out.data()->data();
   const PcdField& fx = h.fields[ix];
   const bool contiguous_floats =
@@ -114,7 +115,7 @@ void extract_vectors(const PcdHeader& h, const std::vector<Column>& cols, int ix
 // alpha of an `rgba` field as the extra field "alpha".
 void extract_colors(const PcdHeader& h, Column c, const PcdField& f, PointCloud& cloud) {
   const std::size_t n = h.points;
-  cloud.colors.resize(n);
+  io_detail::allocate_array(cloud.colors, n);
   std::vector<std::uint8_t> alpha(f.name == "rgba" ? n : 0);
   parallel_for(n, kGrain, [&](std::size_t b, std::size_t e) {
     for (std::size_t i = b; i < e; ++i) {
@@ -135,7 +136,7 @@ void extract_colors(const PcdHeader& h, Column c, const PcdField& f, PointCloud&
 void extract_extra(const PcdHeader& h, Column c, const PcdField& f, PointCloud& cloud) {
   Attribute& a = cloud.extra.add(f.name, f.type, f.count, 0);
   const std::size_t bytes = f.bytes();
-  a.bytes.resize(h.points * bytes);
+  io_detail::allocate_array(a.bytes, h.points * bytes);
   std::byte* dst = a.bytes.data();
   parallel_for(h.points, kGrain, [&](std::size_t b, std::size_t e) {
     if (c.stride == bytes) {
@@ -202,12 +203,13 @@ std::vector<std::byte> decompress(const PcdHeader& h, std::span<const std::byte>
                   "binary_compressed says " + pts(packed) + " compressed bytes but the file has " +
                       pts(bytes.size() - start - 8) + " after the size prefix");
   }
-  std::vector<std::byte> out(expected);
+  std::vector<std::byte> out;
   if (expected == 0) return out;
   // LZF cannot expand data by more than ~100x; a larger claim is a lie, not worth allocating for.
   if (packed == 0 || expected / packed > 104) {
     throw IoError(file, PositionKind::Byte, start, "binary_compressed sizes are inconsistent");
   }
+  io_detail::allocate_array(out, expected);
   const unsigned got = lzf_decompress(bytes.data() + start + 8, packed, out.data(),
                                       static_cast<unsigned>(expected));
   if (got != expected) {
@@ -326,7 +328,7 @@ PointCloud parse_pcd(std::span<const std::byte> bytes, std::string_view name,
   if (roles.nx >= 0) extract_vectors(h, cols, roles.nx, roles.ny, roles.nz, cloud.normals);
   if (roles.color >= 0) extract_colors(h, cols[roles.color], h.fields[roles.color], cloud);
   if (roles.intensity >= 0) {
-    cloud.intensity.resize(h.points);
+    io_detail::allocate_array(cloud.intensity, h.points);
     extract_floats(cols[roles.intensity], h.fields[roles.intensity].type, h.points,
                    cloud.intensity.data(), 1);
   }

@@ -16,15 +16,24 @@ struct TypeName {
 };
 
 constexpr std::array<TypeName, 18> kTypeNames{{
-    {"char", ScalarType::Int8},      {"int8", ScalarType::Int8},
-    {"uchar", ScalarType::UInt8},    {"uint8", ScalarType::UInt8},
-    {"short", ScalarType::Int16},    {"int16", ScalarType::Int16},
-    {"ushort", ScalarType::UInt16},  {"uint16", ScalarType::UInt16},
-    {"int", ScalarType::Int32},      {"int32", ScalarType::Int32},
-    {"uint", ScalarType::UInt32},    {"uint32", ScalarType::UInt32},
-    {"float", ScalarType::Float32},  {"float32", ScalarType::Float32},
-    {"double", ScalarType::Float64}, {"float64", ScalarType::Float64},
-    {"int64", ScalarType::Int64},    {"uint64", ScalarType::UInt64},
+    {"char", ScalarType::Int8},
+    {"int8", ScalarType::Int8},
+    {"uchar", ScalarType::UInt8},
+    {"uint8", ScalarType::UInt8},
+    {"short", ScalarType::Int16},
+    {"int16", ScalarType::Int16},
+    {"ushort", ScalarType::UInt16},
+    {"uint16", ScalarType::UInt16},
+    {"int", ScalarType::Int32},
+    {"int32", ScalarType::Int32},
+    {"uint", ScalarType::UInt32},
+    {"uint32", ScalarType::UInt32},
+    {"float", ScalarType::Float32},
+    {"float32", ScalarType::Float32},
+    {"double", ScalarType::Float64},
+    {"float64", ScalarType::Float64},
+    {"int64", ScalarType::Int64},
+    {"uint64", ScalarType::UInt64},
 }};
 
 // Collects the header while remembering the current line for error messages.
@@ -197,16 +206,26 @@ std::optional<ScalarType> ply_type_from_name(std::string_view name) {
 
 std::string_view ply_type_name(ScalarType type) {
   switch (type) {
-    case ScalarType::Int8: return "char";
-    case ScalarType::UInt8: return "uchar";
-    case ScalarType::Int16: return "short";
-    case ScalarType::UInt16: return "ushort";
-    case ScalarType::Int32: return "int";
-    case ScalarType::UInt32: return "uint";
-    case ScalarType::Int64: return "int64";
-    case ScalarType::UInt64: return "uint64";
-    case ScalarType::Float32: return "float";
-    case ScalarType::Float64: return "double";
+    case ScalarType::Int8:
+      return "char";
+    case ScalarType::UInt8:
+      return "uchar";
+    case ScalarType::Int16:
+      return "short";
+    case ScalarType::UInt16:
+      return "ushort";
+    case ScalarType::Int32:
+      return "int";
+    case ScalarType::UInt32:
+      return "uint";
+    case ScalarType::Int64:
+      return "int64";
+    case ScalarType::UInt64:
+      return "uint64";
+    case ScalarType::Float32:
+      return "float";
+    case ScalarType::Float64:
+      return "double";
   }
   return "float";
 }

@@ -17,9 +17,9 @@ namespace cloudforge::io_detail {
 
 struct PlyProperty {
   std::string name;
-  ScalarType type = ScalarType::Float32;        // the scalar type, or a list's item type
+  ScalarType type = ScalarType::Float32;  // the scalar type, or a list's item type
   bool is_list = false;
-  ScalarType count_type = ScalarType::UInt8;    // a list's count type (always an integer type)
+  ScalarType count_type = ScalarType::UInt8;  // a list's count type (always an integer type)
 };
 
 struct PlyElement {
@@ -40,10 +40,10 @@ struct PlyElement {
 struct PlyHeader {
   Encoding encoding = Encoding::Ascii;  // Ascii, Binary (little endian) or BinaryBigEndian
   std::string version;
-  std::vector<std::string> comments;    // comment and obj_info lines
+  std::vector<std::string> comments;  // comment and obj_info lines
   std::vector<PlyElement> elements;
-  std::size_t data_offset = 0;          // first byte after the end_header line
-  std::size_t header_lines = 0;         // lines up to and including end_header
+  std::size_t data_offset = 0;   // first byte after the end_header line
+  std::size_t header_lines = 0;  // lines up to and including end_header
 
   const PlyElement* find(std::string_view element) const;
 };
@@ -59,21 +59,37 @@ std::optional<ScalarType> ply_type_from_name(std::string_view name);
 std::string_view ply_type_name(ScalarType type);
 
 // Byte order helpers shared by the reader's and the writer's inner loops (inlined, no dispatch).
-inline std::uint8_t swap_bytes(std::uint8_t v) { return v; }
-inline std::uint16_t swap_bytes(std::uint16_t v) { return __builtin_bswap16(v); }
-inline std::uint32_t swap_bytes(std::uint32_t v) { return __builtin_bswap32(v); }
-inline std::uint64_t swap_bytes(std::uint64_t v) { return __builtin_bswap64(v); }
+inline std::uint8_t swap_bytes(std::uint8_t v) {
+  return v;
+}
+inline std::uint16_t swap_bytes(std::uint16_t v) {
+  return __builtin_bswap16(v);
+}
+inline std::uint32_t swap_bytes(std::uint32_t v) {
+  return __builtin_bswap32(v);
+}
+inline std::uint64_t swap_bytes(std::uint64_t v) {
+  return __builtin_bswap64(v);
+}
 
 template <std::size_t Size>
 struct UnsignedOfSize;
 template <>
-struct UnsignedOfSize<1> { using type = std::uint8_t; };
+struct UnsignedOfSize<1> {
+  using type = std::uint8_t;
+};
 template <>
-struct UnsignedOfSize<2> { using type = std::uint16_t; };
+struct UnsignedOfSize<2> {
+  using type = std::uint16_t;
+};
 template <>
-struct UnsignedOfSize<4> { using type = std::uint32_t; };
+struct UnsignedOfSize<4> {
+  using type = std::uint32_t;
+};
 template <>
-struct UnsignedOfSize<8> { using type = std::uint64_t; };
+struct UnsignedOfSize<8> {
+  using type = std::uint64_t;
+};
 
 // Reads a T at an unaligned address, reversing its bytes when Swap.
 template <typename T, bool Swap>
@@ -104,16 +120,26 @@ inline void copy_strided(const std::byte* src, std::size_t src_step, std::byte* 
 template <typename F>
 decltype(auto) with_scalar_type(ScalarType type, F&& f) {
   switch (type) {
-    case ScalarType::Int8: return f(std::int8_t{});
-    case ScalarType::UInt8: return f(std::uint8_t{});
-    case ScalarType::Int16: return f(std::int16_t{});
-    case ScalarType::UInt16: return f(std::uint16_t{});
-    case ScalarType::Int32: return f(std::int32_t{});
-    case ScalarType::UInt32: return f(std::uint32_t{});
-    case ScalarType::Int64: return f(std::int64_t{});
-    case ScalarType::UInt64: return f(std::uint64_t{});
-    case ScalarType::Float32: return f(float{});
-    case ScalarType::Float64: break;
+    case ScalarType::Int8:
+      return f(std::int8_t{});
+    case ScalarType::UInt8:
+      return f(std::uint8_t{});
+    case ScalarType::Int16:
+      return f(std::int16_t{});
+    case ScalarType::UInt16:
+      return f(std::uint16_t{});
+    case ScalarType::Int32:
+      return f(std::int32_t{});
+    case ScalarType::UInt32:
+      return f(std::uint32_t{});
+    case ScalarType::Int64:
+      return f(std::int64_t{});
+    case ScalarType::UInt64:
+      return f(std::uint64_t{});
+    case ScalarType::Float32:
+      return f(float{});
+    case ScalarType::Float64:
+      break;
   }
   return f(double{});
 }

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <bit>
 #include <cmath>
+#include <cstdint>
 #include <cstring>
 #include <exception>
 #include <limits>
@@ -13,16 +14,25 @@
 #include <utility>
 #include <vector>
 
+#if defined(__linux__)
+#include <sys/mman.h>
+#endif
+
 #include "cloudforge/core/error.hpp"
 #include "cloudforge/core/parallel.hpp"
 #include "cloudforge/io/ply.hpp"
 #include "io/field_codec.hpp"
 #include "io/mapped_file.hpp"
+#include "io/fresh_array.hpp"
 #include "io/ply_header.hpp"
 #include "io/text_scan.hpp"
 
 namespace cloudforge {
 namespace {
+
+using io_detail::advise_huge_pages;
+using io_detail::allocate_array;
+
 
 using io_detail::load_value;
 using io_detail::PlyElement;
@@ -41,7 +51,9 @@ constexpr std::size_t kNoProperty = std::numeric_limits<std::size_t>::max();
 // Meshes have no intensity array, so there intensity stays an extra with its own type.
 enum class ReadTarget : std::uint8_t { Cloud, Mesh };
 
-std::string quoted(std::string_view s) { return "\"" + std::string(s) + "\""; }
+std::string quoted(std::string_view s) {
+  return "\"" + std::string(s) + "\"";
+}
 
 // ---------------------------------------------------------------------------------------------
 // Value conversions used by the column decoders.
@@ -94,10 +106,10 @@ enum class Slot : std::uint8_t { Point, Normal, Color, Alpha, Intensity, Extra }
 
 struct VertexColumn {
   Slot slot = Slot::Extra;
-  std::size_t lane = 0;         // x/y/z or r/g/b index, or the component of an extra
+  std::size_t lane = 0;  // x/y/z or r/g/b index, or the component of an extra
   ScalarType type = ScalarType::Float32;
-  std::size_t offset = 0;       // byte offset in a packed row of the element's scalars
-  std::string extra_name;       // Slot::Alpha and Slot::Extra
+  std::size_t offset = 0;  // byte offset in a packed row of the element's scalars
+  std::string extra_name;  // Slot::Alpha and Slot::Extra
 };
 
 struct ExtraSpec {
@@ -112,16 +124,15 @@ struct VertexLayout {
   bool normals = false;
   bool colors = false;
   bool intensity = false;
-  std::size_t stride = 0;         // bytes per packed scalar row
+  std::size_t stride = 0;  // bytes per packed scalar row
 };
 
 using NameTriple = std::array<std::string_view, 3>;
 constexpr std::array<NameTriple, 1> kPointNames{{{"x", "y", "z"}}};
-constexpr std::array<NameTriple, 2> kNormalNames{{{"nx", "ny", "nz"},
-                                                  {"normal_x", "normal_y", "normal_z"}}};
-constexpr std::array<NameTriple, 3> kColorNames{{{"red", "green", "blue"},
-                                                 {"diffuse_red", "diffuse_green", "diffuse_blue"},
-                                                 {"r", "g", "b"}}};
+constexpr std::array<NameTriple, 2> kNormalNames{
+    {{"nx", "ny", "nz"}, {"normal_x", "normal_y", "normal_z"}}};
+constexpr std::array<NameTriple, 3> kColorNames{
+    {{"red", "green", "blue"}, {"diffuse_red", "diffuse_green", "diffuse_blue"}, {"r", "g", "b"}}};
 
 class VertexLayoutBuilder {
  public:
@@ -275,11 +286,15 @@ struct BoundLayout {
 };
 
 void allocate(const VertexLayout& layout, std::size_t n, VertexArrays& out) {
-  out.points.resize(n);
-  if (layout.normals) out.normals.resize(n);
-  if (layout.colors) out.colors.resize(n);
-  if (layout.intensity) out.intensity.resize(n);
-  for (const ExtraSpec& spec : layout.extras) out.extra.add(spec.name, spec.type, spec.count, n);
+  allocate_array(out.points, n);
+  if (layout.normals) allocate_array(out.normals, n);
+  if (layout.colors) allocate_array(out.colors, n);
+  if (layout.intensity) allocate_array(out.intensity, n);
+  for (const ExtraSpec& spec : layout.extras) {
+    std::vector<std::byte> bytes;
+    allocate_array(bytes, n * spec.count * scalar_size(spec.type));
+    out.extra.add(spec.name, spec.type, spec.count, 0).bytes = std::move(bytes);
+  }
 }
 
 std::byte* float_lanes(std::vector<Eigen::Vector3f>& v) {
@@ -294,7 +309,8 @@ BoundColumn bind_column(const VertexColumn& c, VertexArrays& out) {
     case Slot::Point:
     case Slot::Normal:
       b.kind = DecodeKind::Float;
-      b.dst = float_lanes(c.slot == Slot::Point ? out.points : out.normals) + c.lane * sizeof(float);
+      b.dst =
+          float_lanes(c.slot == Slot::Point ? out.points : out.normals) + c.lane * sizeof(float);
       b.dst_step = sizeof(Eigen::Vector3f);
       break;
     case Slot::Color:
@@ -384,8 +400,10 @@ void decode_column(const BoundColumn& c, const std::byte* rows, std::size_t stri
   with_scalar_type(c.type, [&](auto tag) {
     using T = decltype(tag);
     switch (c.kind) {
-      case DecodeKind::Float: return decode_floats<T, Swap>(src, stride, dst, c.dst_step, count);
-      case DecodeKind::Color8: return decode_colors<T, Swap>(src, stride, dst, c.dst_step, count);
+      case DecodeKind::Float:
+        return decode_floats<T, Swap>(src, stride, dst, c.dst_step, count);
+      case DecodeKind::Color8:
+        return decode_colors<T, Swap>(src, stride, dst, c.dst_step, count);
       case DecodeKind::Raw:
         return io_detail::copy_strided<sizeof(T), Swap>(src, stride, dst, c.dst_step, count);
     }
@@ -525,7 +543,8 @@ struct AsciiText {
 // The tokens of one ascii line, consumed property by property.
 class AsciiRowSource {
  public:
-  AsciiRowSource(const AsciiText& text, std::string_view element) : text_(text), element_(element) {}
+  AsciiRowSource(const AsciiText& text, std::string_view element)
+      : text_(text), element_(element) {}
 
   void load(std::string_view line) {
     line_ = line;
@@ -651,7 +670,10 @@ class FaceBuilder {
   void reserve(std::uint64_t faces, bool with_uvs) {
     if (!keep_) return;
     out_.triangles.reserve(static_cast<std::size_t>(faces));
-    if (with_uvs) out_.uvs.reserve(3 * static_cast<std::size_t>(faces));
+    advise_huge_pages(out_.triangles.data(), out_.triangles.capacity() * sizeof(Triangle));
+    if (!with_uvs) return;
+    out_.uvs.reserve(3 * static_cast<std::size_t>(faces));
+    advise_huge_pages(out_.uvs.data(), out_.uvs.capacity() * sizeof(Eigen::Vector2f));
   }
 
   // Empty when the index of `face` is valid, else the error message naming the face.
@@ -758,7 +780,8 @@ std::size_t read_simple_faces(std::span<const std::byte> bytes, std::size_t pos,
     }
     const std::byte* src = bytes.data() + pos + 1;
     for (std::size_t k = 0; k < n; ++k) {
-      const auto index = static_cast<std::int64_t>(load_value<Index, Swap>(src + k * sizeof(Index)));
+      const auto index =
+          static_cast<std::int64_t>(load_value<Index, Swap>(src + k * sizeof(Index)));
       if (auto error = builder.check_index(face, index)) fail(pos, *error);
       corners[k] = static_cast<std::uint32_t>(index);
     }
@@ -886,9 +909,9 @@ class PlyBodyReader {
     if (min_row == 0 || element.count <= remaining() / min_row) return;
     const std::uint64_t needed = element.count * min_row;  // exact when it does not overflow
     const bool overflow = needed / min_row != element.count;
-    fail_byte(pos_, "expected " + (overflow ? std::string("more than 2^64") : std::to_string(needed)) +
-                        " bytes for " + element.name + " data, file has " +
-                        std::to_string(remaining()));
+    fail_byte(pos_,
+              "expected " + (overflow ? std::string("more than 2^64") : std::to_string(needed)) +
+                  " bytes for " + element.name + " data, file has " + std::to_string(remaining()));
   }
 
   // Ascii: a row of `tokens` values takes at least 2 * tokens bytes (value, separator or newline).
@@ -911,6 +934,7 @@ class PlyBodyReader {
     check_binary_count(element, element.min_binary_row_size());
     const auto n = static_cast<std::size_t>(element.count);
     allocate(layout, n, contents_.vertices);
+    if (n == 0) return;  // empty arrays have no addresses to bind
     const BoundLayout bound = bind(layout, contents_.vertices, swap());
     if (!element.has_lists()) {
       decode_rows(bytes_.data() + pos_, layout.stride, n, swap(), bound, progress_);
@@ -918,9 +942,13 @@ class PlyBodyReader {
       return;
     }
     // Lists make rows variable-sized: gather the scalars into fixed rows first.
-    std::vector<std::byte> packed(n * layout.stride);
+    std::vector<std::byte> packed;
+    allocate_array(packed, n * layout.stride);
     BinarySource source(bytes_, pos_, swap(), file_);
-    for (std::size_t i = 0; i < n; ++i) pack_row(source, element, packed.data() + i * layout.stride);
+    for (std::size_t i = 0; i < n; ++i) {
+      if ((i & 0xFFFF) == 0) progress_.check_cancelled();
+      pack_row(source, element, packed.data() + i * layout.stride);
+    }
     pos_ = source.position();
     decode_rows(packed.data(), layout.stride, n, swap(), bound, progress_);
   }
@@ -928,7 +956,8 @@ class PlyBodyReader {
   void read_vertices_ascii(const PlyElement& element, const VertexLayout& layout) {
     const std::vector<std::string_view> rows = collect_ascii_rows(element);
     const std::size_t n = rows.size();
-    std::vector<std::byte> packed(n * layout.stride);
+    std::vector<std::byte> packed;
+    allocate_array(packed, n * layout.stride);
     FirstError first_error;
     parallel_for(n, kAsciiRowsPerTask, [&](std::size_t begin, std::size_t end) {
       progress_.check_cancelled();
@@ -946,13 +975,15 @@ class PlyBodyReader {
     });
     first_error.rethrow_if_any();
     allocate(layout, n, contents_.vertices);
+    if (n == 0) return;
     decode_rows(packed.data(), layout.stride, n, false, bind(layout, contents_.vertices, false),
                 progress_);
   }
 
   std::vector<std::string_view> collect_ascii_rows(const PlyElement& element) {
     std::vector<std::string_view> rows;
-    rows.reserve(std::min<std::uint64_t>(element.count, ascii_row_bound(element.properties.size())));
+    rows.reserve(
+        std::min<std::uint64_t>(element.count, ascii_row_bound(element.properties.size())));
     std::string_view line;
     while (rows.size() < element.count) {
       if (!lines_.next_row(line)) lines_.fail_at_end(element, rows.size());
@@ -1025,8 +1056,8 @@ class PlyBodyReader {
     if (p.type == ScalarType::UInt32) {
       pos_ = swap() ? read_simple_faces<std::uint32_t, true>(bytes_, pos_, element.count, builder,
                                                              file_, progress_)
-                    : read_simple_faces<std::uint32_t, false>(bytes_, pos_, element.count,
-                                                              builder, file_, progress_);
+                    : read_simple_faces<std::uint32_t, false>(bytes_, pos_, element.count, builder,
+                                                              file_, progress_);
       return true;
     }
     return false;
@@ -1043,8 +1074,7 @@ class PlyBodyReader {
     pos_ = source.position();
   }
 
-  void read_faces_ascii(const PlyElement& element, const FaceLayout& layout,
-                        FaceBuilder& builder) {
+  void read_faces_ascii(const PlyElement& element, const FaceLayout& layout, FaceBuilder& builder) {
     AsciiRowSource source(text_, element.name);
     FaceRowReader reader(element, layout, builder);
     std::string_view line;

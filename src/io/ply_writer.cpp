@@ -39,12 +39,15 @@ struct VertexSource {
   const AttributeMap* extra = nullptr;
 };
 
-const std::byte* bytes_of(const void* p) { return static_cast<const std::byte*>(p); }
+// Address `offset` bytes into an array; null for an empty array (no arithmetic on null).
+const std::byte* at_offset(const void* base, std::size_t offset) {
+  return base == nullptr ? nullptr : static_cast<const std::byte*>(base) + offset;
+}
 
 void add_vector_columns(std::vector<WriteColumn>& out, const std::vector<Eigen::Vector3f>& v,
                         const char* const (&names)[3]) {
   for (std::size_t lane = 0; lane < 3; ++lane) {
-    out.push_back({names[lane], ScalarType::Float32, bytes_of(v.data()) + lane * sizeof(float),
+    out.push_back({names[lane], ScalarType::Float32, at_offset(v.data(), lane * sizeof(float)),
                    sizeof(Eigen::Vector3f)});
   }
 }
@@ -60,26 +63,32 @@ const Attribute* colour_alpha(const VertexSource& s) {
 void check_extra_name(const std::string& name) {
   const bool blank = name.empty() || name.find_first_of(" \t\r\n") != std::string::npos;
   if (blank) {
-    throw InvalidArgument("extra", "attribute name " + std::string("\"") + name +
-                                       "\" cannot be a PLY property name");
+    throw InvalidArgument("extra", "attribute name \"" + name + "\" cannot be a PLY property name");
   }
 }
 
-void add_extra_columns(std::vector<WriteColumn>& out, const VertexSource& s, const Attribute* alpha) {
+// Meshes do not validate their extras; an undersized one must not be read past its end.
+void check_extra_sizes(const VertexSource& s) {
   const std::size_t n = s.points->size();
   for (const auto& entry : *s.extra) {
     const Attribute& a = entry.attribute;
-    if (&a == alpha) continue;
-    check_extra_name(entry.name);
-    // Meshes do not validate their extras; an undersized one must not be read past its end.
     if (a.bytes.size() != n * a.element_stride()) {
       throw InvalidArgument(entry.name, "holds " + std::to_string(a.element_count()) +
                                             " elements but there are " + std::to_string(n) +
                                             " vertices");
     }
+  }
+}
+
+void add_extra_columns(std::vector<WriteColumn>& out, const VertexSource& s,
+                       const Attribute* alpha) {
+  for (const auto& entry : *s.extra) {
+    const Attribute& a = entry.attribute;
+    if (&a == alpha) continue;
+    check_extra_name(entry.name);
     for (std::size_t c = 0; c < a.count; ++c) {
       std::string name = a.count == 1 ? entry.name : entry.name + "_" + std::to_string(c);
-      out.push_back({std::move(name), a.type, a.bytes.data() + c * a.value_size(),
+      out.push_back({std::move(name), a.type, at_offset(a.bytes.data(), c * a.value_size()),
                      a.element_stride()});
     }
   }
@@ -97,6 +106,7 @@ void check_unique_names(const std::vector<WriteColumn>& columns) {
 }
 
 std::vector<WriteColumn> vertex_columns(const VertexSource& s) {
+  check_extra_sizes(s);
   std::vector<WriteColumn> columns;
   add_vector_columns(columns, *s.points, {"x", "y", "z"});
   if (s.normals != nullptr && !s.normals->empty()) {
@@ -104,16 +114,16 @@ std::vector<WriteColumn> vertex_columns(const VertexSource& s) {
   }
   const Attribute* alpha = colour_alpha(s);
   if (s.colors != nullptr && !s.colors->empty()) {
-    const std::byte* rgb = bytes_of(s.colors->data());
     const char* names[3] = {"red", "green", "blue"};
     for (std::size_t lane = 0; lane < 3; ++lane) {
-      columns.push_back({names[lane], ScalarType::UInt8, rgb + lane, sizeof(Rgb8)});
+      columns.push_back(
+          {names[lane], ScalarType::UInt8, at_offset(s.colors->data(), lane), sizeof(Rgb8)});
     }
     if (alpha != nullptr) columns.push_back({"alpha", ScalarType::UInt8, alpha->bytes.data(), 1});
   }
   if (s.intensity != nullptr && !s.intensity->empty()) {
-    columns.push_back({"intensity", ScalarType::Float32, bytes_of(s.intensity->data()),
-                       sizeof(float)});
+    columns.push_back(
+        {"intensity", ScalarType::Float32, at_offset(s.intensity->data(), 0), sizeof(float)});
   }
   add_extra_columns(columns, s, alpha);
   check_unique_names(columns);
@@ -125,13 +135,18 @@ std::vector<WriteColumn> vertex_columns(const VertexSource& s) {
 
 std::string_view format_keyword(Encoding encoding) {
   switch (encoding) {
-    case Encoding::Ascii: return "ascii";
-    case Encoding::Binary: return "binary_little_endian";
-    case Encoding::BinaryBigEndian: return "binary_big_endian";
-    case Encoding::Compressed: break;
+    case Encoding::Ascii:
+      return "ascii";
+    case Encoding::Binary:
+      return "binary_little_endian";
+    case Encoding::BinaryBigEndian:
+      return "binary_big_endian";
+    case Encoding::Compressed:
+      break;
   }
-  throw InvalidArgument("encoding", "PLY has no compressed encoding (use ascii, binary or "
-                                    "binary big endian)");
+  throw InvalidArgument("encoding",
+                        "PLY has no compressed encoding (use ascii, binary or "
+                        "binary big endian)");
 }
 
 // Index type of the face lists: int, or uint when the vertex count needs it.
@@ -187,14 +202,20 @@ void fill_column(const WriteColumn& c, std::size_t first, std::size_t rows, std:
                  std::size_t row_stride) {
   const std::byte* src = c.src + first * c.src_step;
   switch (scalar_size(c.type)) {
-    case 1: return copy_strided<1, Swap>(src, c.src_step, dst, row_stride, rows);
-    case 2: return copy_strided<2, Swap>(src, c.src_step, dst, row_stride, rows);
-    case 4: return copy_strided<4, Swap>(src, c.src_step, dst, row_stride, rows);
-    default: return copy_strided<8, Swap>(src, c.src_step, dst, row_stride, rows);
+    case 1:
+      return copy_strided<1, Swap>(src, c.src_step, dst, row_stride, rows);
+    case 2:
+      return copy_strided<2, Swap>(src, c.src_step, dst, row_stride, rows);
+    case 4:
+      return copy_strided<4, Swap>(src, c.src_step, dst, row_stride, rows);
+    default:
+      return copy_strided<8, Swap>(src, c.src_step, dst, row_stride, rows);
   }
 }
 
-bool big_endian_output(Encoding encoding) { return encoding == Encoding::BinaryBigEndian; }
+bool big_endian_output(Encoding encoding) {
+  return encoding == Encoding::BinaryBigEndian;
+}
 bool needs_swap(Encoding encoding) {
   return big_endian_output(encoding) != (std::endian::native == std::endian::big);
 }
@@ -222,8 +243,7 @@ void write_binary_vertices(io_detail::AtomicFile& file, const std::vector<WriteC
       }
     }
     file.write(block.data(), rows * stride);
-    progress.update(static_cast<double>(first + rows) / static_cast<double>(n),
-                    "writing vertices");
+    progress.update(static_cast<double>(first + rows) / static_cast<double>(n), "writing vertices");
   }
 }
 

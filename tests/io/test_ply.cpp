@@ -57,6 +57,33 @@ std::string binary_xyz_header(const std::string& format, std::size_t vertices) {
          "\nproperty float x\nproperty float y\nproperty float z\nend_header\n";
 }
 
+// random_cloud(n, seed, false) plus every optional array. test::random_cloud(n, seed, true) keeps
+// references into the AttributeMap across add() calls (dangling once the map grows), so the
+// attributes are added here one lookup at a time.
+PointCloud attributed_cloud(std::size_t n, std::uint32_t seed) {
+  PointCloud cloud = test::random_cloud(n, seed, false);
+  std::mt19937 rng(seed + 1);
+  std::uniform_real_distribution<float> coord(-10.0f, 10.0f);
+  std::uniform_int_distribution<int> byte(0, 255);
+  cloud.extra.add("curvature", ScalarType::Float32, 1, n);
+  cloud.extra.add("label", ScalarType::UInt16, 1, n);
+  cloud.extra.add("hist", ScalarType::Float64, 3, n);
+  Attribute& curvature = *cloud.extra.find("curvature");
+  Attribute& label = *cloud.extra.find("label");
+  Attribute& hist = *cloud.extra.find("hist");
+  for (std::size_t i = 0; i < n; ++i) {
+    cloud.normals.push_back(Eigen::Vector3f(coord(rng), coord(rng), coord(rng)).normalized());
+    cloud.colors.push_back({static_cast<std::uint8_t>(byte(rng)),
+                            static_cast<std::uint8_t>(byte(rng)),
+                            static_cast<std::uint8_t>(byte(rng))});
+    cloud.intensity.push_back(coord(rng) * 100.0f);
+    curvature.set(i, 0, coord(rng) * 0.01);
+    label.set(i, 0, byte(rng) * 200);
+    for (std::size_t c = 0; c < 3; ++c) hist.set(i, c, static_cast<double>(coord(rng)) / 3.0);
+  }
+  return cloud;
+}
+
 PointCloud round_trip(const PointCloud& cloud, Encoding encoding) {
   test::TempDir dir;
   const std::string path = dir.file("cloud.ply");
@@ -93,7 +120,7 @@ TriangleMesh textured_mesh() {
 class PlyRoundTrip : public ::testing::TestWithParam<Encoding> {};
 
 TEST_P(PlyRoundTrip, RandomCloudIsIdentical) {
-  const PointCloud cloud = test::random_cloud(2500, 7);
+  const PointCloud cloud = attributed_cloud(2500, 7);
   const PointCloud back = round_trip(cloud, GetParam());
   EXPECT_TRUE(back.identical_to(cloud));
   EXPECT_EQ(back.extra.find("hist")->count, 3u);
@@ -143,19 +170,22 @@ TEST_P(PlyRoundTrip, MeshReadAsCloudGivesVertices) {
 
 std::string encoding_label(const ::testing::TestParamInfo<Encoding>& info) {
   switch (info.param) {
-    case Encoding::Binary: return "BinaryLittleEndian";
-    case Encoding::BinaryBigEndian: return "BinaryBigEndian";
-    default: return "Ascii";
+    case Encoding::Binary:
+      return "BinaryLittleEndian";
+    case Encoding::BinaryBigEndian:
+      return "BinaryBigEndian";
+    default:
+      return "Ascii";
   }
 }
 
-INSTANTIATE_TEST_SUITE_P(Encodings, PlyRoundTrip,
+INSTANTIATE_TEST_SUITE_P(Ply, PlyRoundTrip,
                          ::testing::Values(Encoding::Binary, Encoding::BinaryBigEndian,
                                            Encoding::Ascii),
                          encoding_label);
 
 TEST(PlyWrite, HeaderNamesTypesAndAlphaOnce) {
-  PointCloud cloud = test::random_cloud(3, 1);
+  PointCloud cloud = attributed_cloud(3, 1);
   cloud.extra.add("alpha", ScalarType::UInt8, 1, 3);
   test::TempDir dir;
   write_ply(dir.file("c.ply"), cloud, {.encoding = Encoding::Ascii, .comment = "hello\nworld"});
@@ -175,9 +205,9 @@ TEST(PlyWrite, HeaderNamesTypesAndAlphaOnce) {
 
 TEST(PlyWrite, CompressedEncodingIsRejected) {
   test::TempDir dir;
-  EXPECT_THROW(write_ply(dir.file("c.ply"), test::random_cloud(3, 1),
-                         {.encoding = Encoding::Compressed}),
-               InvalidArgument);
+  EXPECT_THROW(
+      write_ply(dir.file("c.ply"), attributed_cloud(3, 1), {.encoding = Encoding::Compressed}),
+      InvalidArgument);
   EXPECT_FALSE(std::filesystem::exists(dir.file("c.ply")));
 }
 
@@ -195,11 +225,21 @@ TEST(PlyWrite, FailedWriteKeepsTheOldFile) {
             1);  // no temporary left behind
 }
 
-TEST(PlyWrite, UndersizedMeshExtraIsRejected) {
+TEST(PlyWrite, UnwritableExtrasAreRejected) {
   TriangleMesh mesh = textured_mesh();
   mesh.vertex_extra.add("short", ScalarType::Float32, 1, 2);
   test::TempDir dir;
   EXPECT_THROW(write_ply(dir.file("m.ply"), mesh), InvalidArgument);
+  TriangleMesh with_alpha = textured_mesh();
+  with_alpha.vertex_extra.add("alpha", ScalarType::UInt8, 1, 1);  // goes beside the colours
+  EXPECT_THROW(write_ply(dir.file("m.ply"), with_alpha), InvalidArgument);
+  EXPECT_FALSE(std::filesystem::exists(dir.file("m.ply")));
+  PointCloud clash = attributed_cloud(4, 2);
+  clash.extra.add("intensity", ScalarType::Float32, 1, 4);  // the cloud has intensity already
+  EXPECT_THROW(write_ply(dir.file("c.ply"), clash), InvalidArgument);
+  PointCloud spaced = attributed_cloud(4, 2);
+  spaced.extra.add("two words", ScalarType::Float32, 1, 4);
+  EXPECT_THROW(write_ply(dir.file("c.ply"), spaced), InvalidArgument);
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -396,7 +436,7 @@ TEST(PlyRead, RealCubeFile) {
 
 TEST(PlyRead, ParallelDecodeMatchesForLargeClouds) {
   // Larger than one parallel chunk, so several threads decode different row ranges.
-  const PointCloud cloud = test::random_cloud(100000, 5);
+  const PointCloud cloud = attributed_cloud(100000, 5);
   EXPECT_TRUE(round_trip(cloud, Encoding::Binary).identical_to(cloud));
   EXPECT_TRUE(round_trip(cloud, Encoding::BinaryBigEndian).identical_to(cloud));
 }
@@ -484,8 +524,9 @@ TEST(PlyErrors, MissingAsciiRows) {
 }
 
 TEST(PlyErrors, FirstBadAsciiRowIsReportedWhateverTheThreads) {
-  std::string text = "ply\nformat ascii 1.0\nelement vertex 20000\nproperty float x\n"
-                     "property float y\nproperty float z\nend_header\n";
+  std::string text =
+      "ply\nformat ascii 1.0\nelement vertex 20000\nproperty float x\n"
+      "property float y\nproperty float z\nend_header\n";
   for (int i = 0; i < 20000; ++i) text += (i == 15000 || i == 19000) ? "1 x 2\n" : "1 2 3\n";
   const std::string m = io_error(text);
   EXPECT_NE(m.find("mem.ply:" + std::to_string(7 + 15000 + 1) + ":"), std::string::npos) << m;
@@ -496,8 +537,9 @@ TEST(PlyErrors, HugeDeclaredVertexCountThrowsBeforeAllocating) {
   put(bytes, 1.0f);
   const std::string m = io_error(bytes);
   EXPECT_NE(m.find("expected 48000000000 bytes for vertex data"), std::string::npos) << m;
-  std::string text = "ply\nformat ascii 1.0\nelement vertex 4000000000\nproperty float x\n"
-                     "property float y\nproperty float z\nend_header\n1 2 3\n";
+  std::string text =
+      "ply\nformat ascii 1.0\nelement vertex 4000000000\nproperty float x\n"
+      "property float y\nproperty float z\nend_header\n1 2 3\n";
   EXPECT_NE(io_error(text).find("mem.ply:9:"), std::string::npos);
   // A count whose byte size overflows 64 bits.
   std::string huge = binary_xyz_header("binary_little_endian", 0);

@@ -3,6 +3,7 @@
 // `classification`): one contiguous array each, kept through I/O and pipelines.
 #include <cstddef>
 #include <cstring>
+#include <deque>
 #include <span>
 #include <string>
 #include <string_view>
@@ -49,7 +50,8 @@ class AttributeMap {
     bool operator==(const Entry&) const = default;
   };
 
-  // Adds (or replaces) an attribute of `elements` zeroed elements and returns it.
+  // Adds (or replaces) an attribute of `elements` zeroed elements and returns it. References stay
+  // valid across later add() calls (not across remove()).
   Attribute& add(std::string_view name, ScalarType type, std::size_t count, std::size_t elements);
   Attribute* find(std::string_view name);
   const Attribute* find(std::string_view name) const;
@@ -71,7 +73,7 @@ class AttributeMap {
   bool operator==(const AttributeMap&) const = default;
 
  private:
-  std::vector<Entry> entries_;
+  std::deque<Entry> entries_;  // a deque keeps references stable as attributes are added
 };
 
 }  // namespace cloudforge

@@ -1,0 +1,230 @@
+// `cloudforge run`, `cloudforge validate`: pipelines from JSON files.
+#include <unistd.h>
+
+#include <csignal>
+#include <cstdio>
+#include <fstream>
+#include <map>
+
+#include "cli_context.hpp"
+#include "cloudforge/core/error.hpp"
+#include "cloudforge/pipeline/executor.hpp"
+
+namespace cloudforge::cli {
+namespace {
+
+using nlohmann::json;
+using namespace cloudforge::pipeline;
+
+std::atomic<bool> g_interrupted{false};
+
+extern "C" void on_interrupt(int) {
+  // The first Ctrl-C stops cleanly (atomic writes finish or vanish); a second one leaves at once.
+  if (g_interrupted.exchange(true)) ::_exit(130);
+}
+
+struct RunCliOptions {
+  std::string pipeline;
+  std::vector<std::string> set, vars;
+  std::string input, output, events, workdir;
+  bool keep_intermediate = false, resume = false;
+  std::size_t jobs = 2;
+};
+
+std::pair<std::string, std::string> split_assignment(const std::string& text, const char* flag) {
+  const std::size_t eq = text.find('=');
+  if (eq == std::string::npos || eq == 0) {
+    throw InvalidArgument(flag, "expected NAME=VALUE, got '" + text + "'");
+  }
+  return {text.substr(0, eq), text.substr(eq + 1)};
+}
+
+PipelineOverrides overrides_from(const RunCliOptions& o) {
+  PipelineOverrides ov;
+  for (const auto& s : o.set) ov.set.push_back(split_assignment(s, "--set"));
+  for (const auto& v : o.vars) ov.variables.insert(split_assignment(v, "--var"));
+  if (!o.input.empty()) ov.input = o.input;
+  if (!o.output.empty()) ov.output = o.output;
+  return ov;
+}
+
+void add_pipeline_options(CLI::App* sub, RunCliOptions& o) {
+  sub->add_option("pipeline", o.pipeline, "Pipeline JSON file")->required();
+  sub->add_option("--set", o.set, "Override a parameter: STAGE.PARAM=VALUE (STAGE: tag or type)");
+  sub->add_option("--var", o.vars, "Replace ${NAME} in the pipeline's strings: NAME=VALUE");
+  sub->add_option("--input", o.input, "Filename of the pipeline's only reader");
+  sub->add_option("--output", o.output, "Filename of the pipeline's only writer");
+}
+
+// Live terminal view: a status line of running stages, a line per finished stage.
+class TerminalView {
+ public:
+  TerminalView(bool quiet) : quiet_(quiet), tty_(::isatty(STDERR_FILENO) == 1) {}
+
+  void operator()(const json& e) {
+    if (quiet_) return;
+    const std::string kind = e["event"];
+    if (kind == "stage_started") {
+      running_[e["stage"]] = 0.0;
+    } else if (kind == "progress") {
+      running_[e["stage"]] = e["fraction"].get<double>();
+    } else if (kind == "stage_finished" || kind == "error" || kind == "stage_cancelled") {
+      running_.erase(e["stage"].get<std::string>());
+      clear();
+      print_finished(e);
+    } else if (kind == "warning") {
+      clear();
+      std::fprintf(stderr, "cloudforge: warning: %s%s\n",
+                   e.contains("stage") ? (e["stage"].get<std::string>() + ": ").c_str() : "",
+                   e["message"].get<std::string>().c_str());
+    }
+    draw();
+  }
+
+  void clear() {
+    if (drawn_) std::fprintf(stderr, "\r\033[K");
+    drawn_ = false;
+  }
+
+ private:
+  bool quiet_, tty_, drawn_ = false;
+  std::map<std::string, double> running_;
+
+  void draw() {
+    if (!tty_ || running_.empty()) return;
+    std::string line;
+    for (const auto& [tag, f] : running_) {
+      const int filled = static_cast<int>(f * 10 + 0.5);
+      line += "[" + std::string(static_cast<std::size_t>(filled), '#') +
+              std::string(static_cast<std::size_t>(10 - filled), '.') + "] " + tag + "  ";
+    }
+    std::fprintf(stderr, "\r\033[K%s", line.substr(0, 200).c_str());
+    std::fflush(stderr);
+    drawn_ = true;
+  }
+
+  static void print_finished(const json& e) {
+    const std::string kind = e["event"];
+    if (kind == "error") {
+      std::fprintf(stderr, "  failed    %s: %s\n", e["stage"].get<std::string>().c_str(),
+                   e["message"].get<std::string>().c_str());
+    } else if (kind == "stage_cancelled") {
+      std::fprintf(stderr, "  cancelled %s\n", e["stage"].get<std::string>().c_str());
+    } else {
+      std::fprintf(stderr, "  %-9s %s (%.2f s)\n", e["status"].get<std::string>().c_str(),
+                   e["stage"].get<std::string>().c_str(), e["wall_s"].get<double>());
+    }
+  }
+};
+
+std::string describe_output(const json& s) {
+  if (s.is_null()) return "";
+  if (s["type"] == "mesh") {
+    return std::to_string(s["vertices"].get<std::size_t>()) + " vertices, " +
+           std::to_string(s["triangles"].get<std::size_t>()) + " triangles";
+  }
+  std::string text = std::to_string(s["points"].get<std::size_t>()) + " points";
+  if (s.contains("organized")) {
+    text += " (" + std::to_string(s["organized"][0].get<unsigned>()) + "x" +
+            std::to_string(s["organized"][1].get<unsigned>()) + ")";
+  }
+  return text;
+}
+
+void print_table(const RunReport& report) {
+  std::printf("%-24s %-20s %-9s %9s %9s %9s  %s\n", "stage", "type", "status", "wall s", "cpu s",
+              "rss MB", "output");
+  for (const StageReport& s : report.stages) {
+    std::printf("%-24s %-20s %-9s %9.3f %9.3f %9.1f  %s\n", s.tag.c_str(), s.type.c_str(),
+                stage_status_name(s.status), s.wall_seconds, s.cpu_seconds, s.peak_rss_mb,
+                describe_output(s.summary).c_str());
+  }
+  std::printf("total %.3f s\n", report.wall_seconds);
+}
+
+}  // namespace
+
+Runner add_run_command(CLI::App& app, const GlobalOptions& global) {
+  auto o = std::make_shared<RunCliOptions>();
+  CLI::App* sub = app.add_subcommand("run", "Run a pipeline (JSON): validate it, then run its stages");
+  add_pipeline_options(sub, *o);
+  sub->add_option("--events", o->events, "Write run events as JSON lines to this file");
+  sub->add_option("--workdir", o->workdir,
+                  "Run folder: previews, events.jsonl, saved stage outputs for --resume");
+  sub->add_flag("--keep-intermediate", o->keep_intermediate,
+                "Keep every stage's output in WORKDIR/stages after success");
+  sub->add_flag("--resume", o->resume,
+                "Skip stages whose inputs and parameters are unchanged since the last run in WORKDIR");
+  sub->add_option("--jobs", o->jobs, "Stages run at the same time")
+      ->capture_default_str()
+      ->check(CLI::Range(1, 64));
+  return [o, &global]() {
+    if ((o->resume || o->keep_intermediate) && o->workdir.empty()) {
+      throw InvalidArgument("--resume/--keep-intermediate", "need --workdir");
+    }
+    const Pipeline pipeline = load_pipeline(o->pipeline, StageRegistry::builtin(), overrides_from(*o));
+    RunOptions run;
+    run.workdir = o->workdir;
+    run.keep_intermediate = o->keep_intermediate;
+    run.resume = o->resume;
+    run.jobs = o->jobs;
+    run.cancel = &g_interrupted;
+    std::vector<std::unique_ptr<std::ofstream>> logs;
+    auto log_to = [&](const std::string& path) {
+      logs.push_back(std::make_unique<std::ofstream>(path, std::ios::trunc));
+      if (!*logs.back()) throw IoError(path, "cannot write the event log");
+      std::ofstream* out = logs.back().get();
+      run.sinks.push_back([out](const json& e) { *out << e.dump() << '\n' << std::flush; });
+    };
+    if (!o->workdir.empty()) {
+      std::filesystem::create_directories(o->workdir);
+      log_to((std::filesystem::path(o->workdir) / "events.jsonl").string());
+    }
+    if (!o->events.empty()) log_to(o->events);
+    auto view = std::make_shared<TerminalView>(global.quiet);
+    run.sinks.push_back([view](const json& e) { (*view)(e); });
+
+    std::signal(SIGINT, on_interrupt);
+    std::signal(SIGTERM, on_interrupt);
+    const RunReport report = run_pipeline(pipeline, run);
+    std::signal(SIGINT, SIG_DFL);
+    std::signal(SIGTERM, SIG_DFL);
+    view->clear();
+    if (!global.quiet) print_table(report);
+    if (report.cancelled) {
+      std::fprintf(stderr, "cloudforge: interrupted; finished outputs are kept%s\n",
+                   o->workdir.empty() ? "" : " (rerun with --resume to go on)");
+      return 130;
+    }
+    if (!report.ok) {
+      std::fprintf(stderr, "cloudforge: error: %s\n", report.error.c_str());
+      return 1;
+    }
+    if (!global.quiet && !o->workdir.empty()) {
+      std::printf("run folder: %s (events.jsonl, previews/)\n", o->workdir.c_str());
+    }
+    return 0;
+  };
+}
+
+Runner add_validate_command(CLI::App& app, const GlobalOptions& global) {
+  auto o = std::make_shared<RunCliOptions>();
+  CLI::App* sub = app.add_subcommand("validate", "Check a pipeline without running it");
+  add_pipeline_options(sub, *o);
+  return [o, &global]() {
+    const Pipeline p = load_pipeline(o->pipeline, StageRegistry::builtin(), overrides_from(*o));
+    for (const std::string& w : p.warnings) std::fprintf(stderr, "cloudforge: warning: %s\n", w.c_str());
+    if (!global.quiet) {
+      std::printf("%s: valid, %zu stages\n", o->pipeline.c_str(), p.nodes.size());
+      for (std::size_t i : p.order) {
+        const StageNode& n = p.nodes[i];
+        std::string inputs;
+        for (std::size_t j : n.inputs) inputs += (inputs.empty() ? " <- " : ", ") + p.nodes[j].tag;
+        std::printf("  %-24s %s%s\n", n.tag.c_str(), n.definition->name.c_str(), inputs.c_str());
+      }
+    }
+    return 0;
+  };
+}
+
+}  // namespace cloudforge::cli

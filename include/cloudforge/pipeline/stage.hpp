@@ -1,0 +1,68 @@
+#pragma once
+// The stage model: a declaration (name, ports, parameters) and the function that runs it.
+#include <atomic>
+#include <filesystem>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "cloudforge/core/progress.hpp"
+#include "cloudforge/pipeline/data.hpp"
+#include "cloudforge/pipeline/param_spec.hpp"
+
+namespace cloudforge::pipeline {
+
+struct PortSpec {
+  std::string name;
+  PortTypes types = kPointCloud;
+  bool variadic = false;  // takes one or more inputs (e.g. a merge)
+};
+
+// Parameter values after validation: every declared parameter present (defaults filled in).
+class ParamValues {
+ public:
+  ParamValues() = default;
+  explicit ParamValues(nlohmann::json values) : values_(std::move(values)) {}
+  double number(const std::string& name) const { return values_.at(name).get<double>(); }
+  long long integer(const std::string& name) const { return values_.at(name).get<long long>(); }
+  bool flag(const std::string& name) const { return values_.at(name).get<bool>(); }
+  std::string text(const std::string& name) const { return values_.at(name).get<std::string>(); }
+  std::vector<double> numbers(const std::string& name) const {
+    return values_.at(name).get<std::vector<double>>();
+  }
+  bool has(const std::string& name) const { return values_.contains(name) && !values_[name].is_null(); }
+  const nlohmann::json& json() const { return values_; }
+
+ private:
+  nlohmann::json values_ = nlohmann::json::object();
+};
+
+// What a running stage may use besides its inputs and parameters.
+struct StageContext {
+  Progress progress;                                 // report fraction; honours cancellation
+  std::function<void(const std::string&)> warn;      // non-fatal problems, shown and logged
+};
+
+enum class StageKind { Reader, Filter, Writer };
+
+struct StageDefinition {
+  std::string name;         // dotted, PDAL style: readers.pcd, filters.voxel, writers.ply
+  std::string description;  // one line
+  StageKind kind = StageKind::Filter;
+  std::vector<PortSpec> inputs;
+  PortTypes output = kPointCloud;  // one output per stage; writers pass their input through
+  std::vector<ParamSpec> params;
+  std::vector<std::string> adds_attributes;  // per-point arrays or fields the stage creates
+  // For readers and writers: the file extensions a bare filename maps to this stage.
+  std::vector<std::string> extensions;
+  // For readers: the output type depends on the file (readers.auto); report it from params.
+  std::function<PortTypes(const ParamValues&)> output_for;
+  std::function<Data(const std::vector<Data>& inputs, const ParamValues&, StageContext&)> run;
+
+  const ParamSpec* param(const std::string& n) const;
+  nlohmann::json to_json() const;
+};
+
+}  // namespace cloudforge::pipeline

@@ -1,0 +1,185 @@
+#include "cloudforge/pipeline/param_spec.hpp"
+
+#include <cmath>
+#include <sstream>
+
+namespace cloudforge::pipeline {
+namespace {
+
+std::string number_text(double v) {
+  std::ostringstream s;
+  s << v;
+  return s.str();
+}
+
+// Short JSON text of a value for messages ("abc" stays quoted, long values are cut).
+std::string shown(const nlohmann::json& v) {
+  std::string s = v.dump();
+  if (s.size() > 60) s = s.substr(0, 57) + "...";
+  return s;
+}
+
+bool is_integer(const nlohmann::json& v) {
+  if (v.is_number_integer()) return true;
+  if (!v.is_number_float()) return false;
+  const double d = v.get<double>();
+  return std::isfinite(d) && d == std::floor(d) && std::abs(d) < 9e15;
+}
+
+bool all_numbers(const nlohmann::json& v, std::size_t n) {
+  if (!v.is_array() || v.size() != n) return false;
+  for (const auto& e : v) {
+    if (!e.is_number() || !std::isfinite(e.get<double>())) return false;
+  }
+  return true;
+}
+
+}  // namespace
+
+const char* param_type_name(ParamType type) {
+  switch (type) {
+    case ParamType::Bool: return "bool";
+    case ParamType::Integer: return "integer";
+    case ParamType::Number: return "number";
+    case ParamType::String: return "string";
+    case ParamType::Path: return "path";
+    case ParamType::Choice: return "choice";
+    case ParamType::Vector3: return "vector3";
+    case ParamType::Matrix4: return "matrix4";
+  }
+  return "?";
+}
+
+std::string ParamSpec::expectation() const {
+  std::string base;
+  switch (type) {
+    case ParamType::Bool: return "true or false";
+    case ParamType::Integer: base = "an integer"; break;
+    case ParamType::Number: base = "a number"; break;
+    case ParamType::String: return "a string";
+    case ParamType::Path: return "a file path (string)";
+    case ParamType::Vector3: return "an array of 3 numbers";
+    case ParamType::Matrix4: return "an array of 16 numbers (a row-major 4x4 matrix)";
+    case ParamType::Choice: {
+      std::string s = "one of ";
+      for (std::size_t i = 0; i < choices.size(); ++i) s += (i ? ", " : "") + choices[i];
+      return s;
+    }
+  }
+  if (min && max) {
+    return base + " in " + (min_exclusive ? "(" : "[") + number_text(*min) + ", " +
+           number_text(*max) + (max_exclusive ? ")" : "]");
+  }
+  if (min) return base + (min_exclusive ? " > " : " >= ") + number_text(*min);
+  if (max) return base + (max_exclusive ? " < " : " <= ") + number_text(*max);
+  return base;
+}
+
+std::optional<std::string> ParamSpec::check(const nlohmann::json& v) const {
+  const std::string wrong = "expected " + expectation() + ", got " + shown(v);
+  switch (type) {
+    case ParamType::Bool:
+      if (!v.is_boolean()) return wrong;
+      return std::nullopt;
+    case ParamType::String:
+    case ParamType::Path:
+      if (!v.is_string()) return wrong;
+      if (type == ParamType::Path && v.get<std::string>().empty()) return wrong;
+      return std::nullopt;
+    case ParamType::Choice:
+      if (!v.is_string()) return wrong;
+      for (const auto& c : choices) {
+        if (c == v.get<std::string>()) return std::nullopt;
+      }
+      return wrong;
+    case ParamType::Vector3:
+      return all_numbers(v, 3) ? std::nullopt : std::optional(wrong);
+    case ParamType::Matrix4:
+      return all_numbers(v, 16) ? std::nullopt : std::optional(wrong);
+    case ParamType::Integer:
+      if (!is_integer(v)) return wrong;
+      break;
+    case ParamType::Number:
+      if (!v.is_number() || !std::isfinite(v.get<double>())) return wrong;
+      break;
+  }
+  const double d = v.get<double>();
+  if (min && (min_exclusive ? !(d > *min) : !(d >= *min))) return wrong;
+  if (max && (max_exclusive ? !(d < *max) : !(d <= *max))) return wrong;
+  return std::nullopt;
+}
+
+std::optional<nlohmann::json> ParamSpec::parse_text(const std::string& text) const {
+  switch (type) {
+    case ParamType::String:
+    case ParamType::Path:
+    case ParamType::Choice:
+      return nlohmann::json(text);
+    default:
+      break;
+  }
+  // Numbers, booleans and arrays are JSON; "1,2,3" is accepted for vectors too.
+  nlohmann::json v = nlohmann::json::parse(text, nullptr, false);
+  if (v.is_discarded() && (type == ParamType::Vector3 || type == ParamType::Matrix4)) {
+    v = nlohmann::json::parse("[" + text + "]", nullptr, false);
+  }
+  if (v.is_discarded()) return nlohmann::json(text);  // let check() report the type error
+  return v;
+}
+
+nlohmann::json ParamSpec::to_json() const {
+  nlohmann::json j = {{"name", name},
+                      {"type", param_type_name(type)},
+                      {"default", default_value},
+                      {"unit", unit},
+                      {"description", description},
+                      {"required", required},
+                      {"expects", expectation()}};
+  if (min) j["min"] = *min, j["min_exclusive"] = min_exclusive;
+  if (max) j["max"] = *max, j["max_exclusive"] = max_exclusive;
+  if (!choices.empty()) j["choices"] = choices;
+  return j;
+}
+
+ParamSpec number_param(std::string name, double def, std::string unit, std::string help) {
+  return {std::move(name), ParamType::Number, def, std::move(unit), std::move(help)};
+}
+ParamSpec integer_param(std::string name, long long def, std::string unit, std::string help) {
+  return {std::move(name), ParamType::Integer, def, std::move(unit), std::move(help)};
+}
+ParamSpec bool_param(std::string name, bool def, std::string help) {
+  return {std::move(name), ParamType::Bool, def, "", std::move(help)};
+}
+ParamSpec string_param(std::string name, std::string def, std::string help) {
+  return {std::move(name), ParamType::String, std::move(def), "", std::move(help)};
+}
+ParamSpec path_param(std::string name, std::string help) {
+  ParamSpec p{std::move(name), ParamType::Path, nullptr, "", std::move(help)};
+  p.required = true;
+  return p;
+}
+ParamSpec choice_param(std::string name, std::string def, std::vector<std::string> choices,
+                       std::string help) {
+  ParamSpec p{std::move(name), ParamType::Choice, std::move(def), "", std::move(help)};
+  p.choices = std::move(choices);
+  return p;
+}
+ParamSpec vector3_param(std::string name, std::vector<double> def, std::string unit,
+                        std::string help) {
+  return {std::move(name), ParamType::Vector3, def, std::move(unit), std::move(help)};
+}
+ParamSpec matrix4_param(std::string name, std::string help) {
+  return {std::move(name), ParamType::Matrix4,
+          std::vector<double>{1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1}, "", std::move(help)};
+}
+
+ParamSpec with_range(ParamSpec spec, std::optional<double> min, bool min_exclusive,
+                     std::optional<double> max, bool max_exclusive) {
+  spec.min = min;
+  spec.min_exclusive = min_exclusive;
+  spec.max = max;
+  spec.max_exclusive = max_exclusive;
+  return spec;
+}
+
+}  // namespace cloudforge::pipeline

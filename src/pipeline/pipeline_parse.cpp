@@ -1,0 +1,454 @@
+// Pipeline files to a validated DAG: JSON -> stage objects -> overrides -> parameters -> inputs
+// -> order -> port types. Every problem is collected; nothing runs unless there are none.
+#include <algorithm>
+#include <fstream>
+#include <set>
+#include <sstream>
+
+#include "cloudforge/pipeline/pipeline.hpp"
+
+namespace cloudforge::pipeline {
+namespace {
+
+using nlohmann::json;
+
+std::string join_lines(const std::vector<std::string>& lines) {
+  std::string s;
+  for (const auto& l : lines) s += (s.empty() ? "" : "\n") + l;
+  return s;
+}
+
+struct Problems {
+  std::string source;
+  std::vector<std::string> list;
+  void add(const std::string& where, const std::string& message) {
+    list.push_back(source + ": " + where + ": " + message);
+  }
+  bool any() const { return !list.empty(); }
+};
+
+std::string did_you_mean(const std::string& name, const std::vector<std::string>& candidates) {
+  const std::string near = nearest_name(name, candidates);
+  return near.empty() ? "" : " (did you mean '" + near + "'?)";
+}
+
+// Replaces ${name} in every string of `v`; unknown names are reported.
+void substitute(json& v, const std::map<std::string, std::string>& vars, const std::string& path,
+                Problems& problems) {
+  if (v.is_string()) {
+    std::string s = v.get<std::string>();
+    std::size_t at = 0;
+    while ((at = s.find("${", at)) != std::string::npos) {
+      const std::size_t end = s.find('}', at);
+      if (end == std::string::npos) break;
+      const std::string name = s.substr(at + 2, end - at - 2);
+      auto it = vars.find(name);
+      if (it == vars.end()) {
+        problems.add(path, "unknown variable ${" + name + "} (set it with --var " + name + "=VALUE)");
+        return;
+      }
+      s.replace(at, end - at + 1, it->second);
+      at += it->second.size();
+    }
+    v = s;
+  } else if (v.is_array()) {
+    for (std::size_t i = 0; i < v.size(); ++i) substitute(v[i], vars, path + "[" + std::to_string(i) + "]", problems);
+  } else if (v.is_object()) {
+    for (auto& [k, e] : v.items()) substitute(e, vars, path + "." + k, problems);
+  }
+}
+
+struct Draft {
+  std::string path;
+  json object;
+  const StageDefinition* def = nullptr;
+  std::map<std::string, std::string> origin;  // param -> "--set ..." when overridden
+};
+
+const std::set<std::string> kReserved = {"type", "tag", "inputs"};
+
+class Parser {
+ public:
+  Parser(const StageRegistry& r, const PipelineOverrides& o, Problems& p)
+      : registry_(r), overrides_(o), problems_(p) {}
+
+  Pipeline run(json stages) {
+    resolve_types(stages);
+    assign_tags();
+    apply_overrides();
+    validate_params();
+    Pipeline out;
+    out.source = problems_.source;
+    for (const Draft& d : drafts_) {
+      StageNode n;
+      n.tag = tags_[&d - drafts_.data()];
+      n.json_path = d.path;
+      n.definition = d.def;
+      out.nodes.push_back(std::move(n));
+    }
+    if (problems_.any()) return out;
+    for (std::size_t i = 0; i < drafts_.size(); ++i) out.nodes[i].params = ParamValues(params_[i]);
+    connect(out);
+    if (problems_.any()) return out;
+    order(out);
+    if (problems_.any()) return out;
+    resolve_ports(out);
+    warn_unused(out);
+    return out;
+  }
+
+ private:
+  const StageRegistry& registry_;
+  const PipelineOverrides& overrides_;
+  Problems& problems_;
+  std::vector<Draft> drafts_;
+  std::vector<std::string> tags_;
+  std::vector<json> params_;
+
+  std::vector<std::string> stage_names() const {
+    std::vector<std::string> names;
+    for (const auto* s : registry_.all()) names.push_back(s->name);
+    return names;
+  }
+
+  const StageDefinition* from_filename(const std::string& file, bool writer, const std::string& path) {
+    const StageDefinition* def =
+        registry_.for_extension(file, writer ? StageKind::Writer : StageKind::Reader);
+    if (def == nullptr) {
+      problems_.add(path, "cannot tell the format of '" + file +
+                              "' from its extension (name a \"type\" such as readers.pcd)");
+    }
+    return def;
+  }
+
+  void resolve_types(json& stages) {
+    bool after_filter = false;
+    for (std::size_t i = 0; i < stages.size(); ++i) {
+      Draft d;
+      d.path = "pipeline[" + std::to_string(i) + "]";
+      json& e = stages[i];
+      if (e.is_string()) {
+        d.def = from_filename(e.get<std::string>(), after_filter, d.path);
+        d.object = {{"filename", e}};
+      } else if (e.is_object()) {
+        d.object = e;
+        if (e.contains("type")) {
+          if (!e["type"].is_string()) {
+            problems_.add(d.path + ".type", "expected a stage name string, got " + e["type"].dump());
+          } else {
+            const std::string type = e["type"].get<std::string>();
+            d.def = registry_.find(type);
+            if (d.def == nullptr) {
+              problems_.add(d.path + ".type",
+                            "unknown stage '" + type + "'" + did_you_mean(type, stage_names()) +
+                                "; `cloudforge stages` lists them");
+            }
+          }
+        } else if (e.contains("filename") && e["filename"].is_string()) {
+          d.def = from_filename(e["filename"].get<std::string>(), after_filter, d.path);
+        } else {
+          problems_.add(d.path, "a stage needs a \"type\" (or a \"filename\" to infer it from)");
+        }
+        d.object.erase("type");
+      } else {
+        problems_.add(d.path, "expected a filename string or a stage object, got " + e.dump());
+      }
+      if (d.def == nullptr || d.def->kind != StageKind::Reader) after_filter = true;
+      drafts_.push_back(std::move(d));
+    }
+  }
+
+  void assign_tags() {
+    std::map<std::string, int> seen_types;
+    std::set<std::string> given;
+    for (const Draft& d : drafts_) {
+      if (d.object.contains("tag") && d.object["tag"].is_string()) given.insert(d.object["tag"].get<std::string>());
+    }
+    std::set<std::string> used;
+    for (Draft& d : drafts_) {
+      std::string tag;
+      if (d.object.contains("tag")) {
+        if (!d.object["tag"].is_string() || d.object["tag"].get<std::string>().empty()) {
+          problems_.add(d.path + ".tag", "expected a non-empty string, got " + d.object["tag"].dump());
+        } else {
+          tag = d.object["tag"].get<std::string>();
+          if (tag.find('.') != std::string::npos) {
+            problems_.add(d.path + ".tag", "'" + tag + "': tags may not contain '.' (it separates "
+                                           "the tag from the parameter in --set TAG.PARAM=VALUE)");
+          }
+          if (!used.insert(tag).second) problems_.add(d.path + ".tag", "tag '" + tag + "' is used twice");
+        }
+      }
+      if (tag.empty()) {
+        const std::string type = d.def ? d.def->name : "stage";
+        const int n = ++seen_types[type];
+        tag = n == 1 ? type : type + "#" + std::to_string(n);
+        while (given.count(tag) || used.count(tag)) tag += "'";
+        used.insert(tag);
+      }
+      tags_.push_back(tag);
+    }
+  }
+
+  // The one stage a --set / --input / --output refers to, or nullptr (reported).
+  Draft* target(const std::string& ref, const std::string& flag) {
+    for (std::size_t i = 0; i < drafts_.size(); ++i) {
+      if (tags_[i] == ref) return &drafts_[i];
+    }
+    std::vector<Draft*> by_type;
+    for (Draft& d : drafts_) {
+      if (d.def && d.def->name == ref) by_type.push_back(&d);
+    }
+    if (by_type.size() == 1) return by_type[0];
+    if (by_type.size() > 1) {
+      problems_.add(flag, "several stages are " + ref + "; name one by its tag");
+    } else {
+      problems_.add(flag, "no stage is tagged or typed '" + ref + "'" + did_you_mean(ref, tags_));
+    }
+    return nullptr;
+  }
+
+  void set_param(Draft& d, const std::string& param, const std::string& text, const std::string& flag) {
+    const ParamSpec* spec = d.def ? d.def->param(param) : nullptr;
+    if (spec == nullptr) {
+      std::vector<std::string> names;
+      if (d.def) for (const auto& p : d.def->params) names.push_back(p.name);
+      problems_.add(flag, "stage " + (d.def ? d.def->name : std::string("?")) + " has no parameter '" +
+                              param + "'" + did_you_mean(param, names));
+      return;
+    }
+    d.object[param] = *spec->parse_text(text);
+    d.origin[param] = flag;
+  }
+
+  void override_file(const std::optional<std::string>& file, StageKind kind, const std::string& flag) {
+    if (!file) return;
+    std::vector<Draft*> matches;
+    for (Draft& d : drafts_) {
+      if (d.def && d.def->kind == kind && d.def->param("filename")) matches.push_back(&d);
+    }
+    if (matches.size() != 1) {
+      problems_.add(flag, "applies to a pipeline with exactly one " +
+                              std::string(kind == StageKind::Reader ? "reader" : "writer") +
+                              " with a filename; this one has " + std::to_string(matches.size()) +
+                              " (use --set TAG.filename=...)");
+      return;
+    }
+    matches[0]->object["filename"] = *file;
+    matches[0]->origin["filename"] = flag;
+  }
+
+  void apply_overrides() {
+    for (const auto& [key, text] : overrides_.set) {
+      const std::string flag = "--set " + key + "=" + text;
+      const std::size_t dot = key.rfind('.');
+      if (dot == std::string::npos || dot == 0 || dot + 1 == key.size()) {
+        problems_.add(flag, "expected STAGE.PARAM=VALUE (STAGE a tag or a stage type)");
+        continue;
+      }
+      if (Draft* d = target(key.substr(0, dot), flag)) set_param(*d, key.substr(dot + 1), text, flag);
+    }
+    override_file(overrides_.input, StageKind::Reader, "--input");
+    override_file(overrides_.output, StageKind::Writer, "--output");
+  }
+
+  void validate_params() {
+    for (Draft& d : drafts_) {
+      json values = json::object();
+      if (d.def) {
+        std::vector<std::string> names;
+        for (const auto& p : d.def->params) names.push_back(p.name);
+        for (const auto& [key, value] : d.object.items()) {
+          if (kReserved.count(key)) continue;
+          const std::string where = d.origin.count(key) ? d.origin[key] : d.path + "." + key;
+          const ParamSpec* spec = d.def->param(key);
+          if (spec == nullptr) {
+            problems_.add(where, "unknown parameter '" + key + "' for " + d.def->name +
+                                     did_you_mean(key, names));
+          } else if (auto bad = spec->check(value)) {
+            problems_.add(where, *bad);
+          } else {
+            values[key] = value;
+          }
+        }
+        for (const ParamSpec& spec : d.def->params) {
+          if (values.contains(spec.name) || d.object.contains(spec.name)) continue;
+          if (spec.required) {
+            problems_.add(d.path, d.def->name + " needs the parameter '" + spec.name + "' (" +
+                                      spec.expectation() + ")");
+          } else {
+            values[spec.name] = spec.default_value;
+          }
+        }
+      }
+      params_.push_back(std::move(values));
+    }
+  }
+
+  std::size_t index_of_tag(const std::string& tag) const {
+    return static_cast<std::size_t>(std::find(tags_.begin(), tags_.end(), tag) - tags_.begin());
+  }
+
+  void connect(Pipeline& p) {
+    for (std::size_t i = 0; i < drafts_.size(); ++i) {
+      Draft& d = drafts_[i];
+      StageNode& node = p.nodes[i];
+      const auto& ports = d.def->inputs;
+      if (d.object.contains("inputs")) {
+        json in = d.object["inputs"];
+        if (in.is_string()) in = json::array({in});
+        if (!in.is_array()) {
+          problems_.add(d.path + ".inputs", "expected a tag or a list of tags, got " + in.dump());
+          continue;
+        }
+        for (const json& t : in) {
+          const std::string tag = t.is_string() ? t.get<std::string>() : t.dump();
+          const std::size_t j = index_of_tag(tag);
+          if (!t.is_string() || j == tags_.size()) {
+            problems_.add(d.path + ".inputs", "no stage is tagged '" + tag + "'" + did_you_mean(tag, tags_));
+          } else if (j == i) {
+            problems_.add(d.path + ".inputs", "a stage cannot be its own input");
+          } else {
+            node.inputs.push_back(j);
+          }
+        }
+        if (ports.empty() && !in.empty()) {
+          problems_.add(d.path + ".inputs", d.def->name + " takes no inputs");
+          continue;
+        }
+      } else if (!ports.empty()) {
+        // PDAL's rule: the previous stage, or every consecutive reader just before this stage.
+        std::size_t j = i;
+        while (j > 0 && drafts_[j - 1].def->kind == StageKind::Reader && drafts_[j - 1].def->inputs.empty()) --j;
+        if (j < i) {
+          for (std::size_t k = j; k < i; ++k) node.inputs.push_back(k);
+        } else if (i > 0) {
+          node.inputs.push_back(i - 1);
+        }
+      }
+      const bool variadic = ports.size() == 1 && ports[0].variadic;
+      if (!ports.empty() && node.inputs.empty()) {
+        problems_.add(d.path, d.def->name + " needs an input, but nothing comes before it "
+                                            "(give it \"inputs\" or put a reader first)");
+      } else if (!variadic && !ports.empty() && node.inputs.size() != ports.size()) {
+        problems_.add(d.path, d.def->name + " takes " + std::to_string(ports.size()) +
+                                  " input(s) but is given " + std::to_string(node.inputs.size()) +
+                                  " (merge them first with filters.merge)");
+      }
+    }
+  }
+
+  void order(Pipeline& p) {
+    const std::size_t n = p.nodes.size();
+    std::vector<std::size_t> pending(n, 0);
+    std::vector<std::vector<std::size_t>> consumers(n);
+    for (std::size_t i = 0; i < n; ++i) {
+      pending[i] = p.nodes[i].inputs.size();
+      for (std::size_t j : p.nodes[i].inputs) consumers[j].push_back(i);
+    }
+    // Kahn's algorithm, taking the lowest declared index first so the order is the file's order
+    // wherever the graph allows.
+    std::set<std::size_t> ready;
+    for (std::size_t i = 0; i < n; ++i) {
+      if (pending[i] == 0) ready.insert(i);
+    }
+    while (!ready.empty()) {
+      const std::size_t i = *ready.begin();
+      ready.erase(ready.begin());
+      p.order.push_back(i);
+      for (std::size_t c : consumers[i]) {
+        if (--pending[c] == 0) ready.insert(c);
+      }
+    }
+    if (p.order.size() != n) {
+      std::string cycle;
+      for (std::size_t i = 0; i < n; ++i) {
+        if (pending[i] > 0) cycle += (cycle.empty() ? "" : ", ") + p.nodes[i].tag;
+      }
+      problems_.add("inputs", "the stages " + cycle + " depend on each other in a cycle");
+    }
+  }
+
+  void resolve_ports(Pipeline& p) {
+    for (std::size_t i : p.order) {
+      StageNode& node = p.nodes[i];
+      const StageDefinition& def = *node.definition;
+      PortTypes in_type = 0;
+      for (std::size_t k = 0; k < node.inputs.size(); ++k) {
+        const StageNode& from = p.nodes[node.inputs[k]];
+        const PortSpec& port = def.inputs[std::min(k, def.inputs.size() - 1)];
+        if ((from.output & port.types) == 0 || (from.output & ~port.types) != 0) {
+          problems_.add(drafts_[i].path, def.name + " input '" + port.name + "' takes " +
+                                             port_types_name(port.types) + " but " + from.tag +
+                                             " gives " + port_types_name(from.output));
+        }
+        in_type |= from.output;
+      }
+      if (def.output_for) node.output = def.output_for(node.params);
+      else if (!def.inputs.empty() && (def.output & (def.output - 1)) != 0) node.output = in_type;
+      else node.output = def.output;
+    }
+  }
+
+  void warn_unused(Pipeline& p) {
+    std::vector<bool> used(p.nodes.size(), false);
+    for (const StageNode& n : p.nodes) {
+      for (std::size_t j : n.inputs) used[j] = true;
+    }
+    for (std::size_t i = 0; i < p.nodes.size(); ++i) {
+      if (!used[i] && p.nodes[i].definition->kind != StageKind::Writer) {
+        p.warnings.push_back(problems_.source + ": " + p.nodes[i].json_path + ": the output of " +
+                             p.nodes[i].tag + " is not used by any stage");
+      }
+    }
+  }
+};
+
+std::string position_of(const std::string& text, std::size_t byte) {
+  std::size_t line = 1, column = 1;
+  for (std::size_t i = 0; i < byte && i < text.size(); ++i) {
+    if (text[i] == '\n') ++line, column = 1;
+    else ++column;
+  }
+  return std::to_string(line) + ":" + std::to_string(column);
+}
+
+}  // namespace
+
+PipelineError::PipelineError(std::vector<std::string> problems)
+    : Error(join_lines(problems)), problems_(std::move(problems)) {}
+
+Pipeline parse_pipeline(const std::string& text, const std::string& source,
+                        const StageRegistry& registry, const PipelineOverrides& overrides) {
+  json root;
+  try {
+    root = json::parse(text);
+  } catch (const json::parse_error& e) {
+    const std::string what = e.what();
+    const std::size_t cut = what.find("; ");
+    throw PipelineError({source + ":" + position_of(text, e.byte == 0 ? 0 : e.byte - 1) +
+                         ": invalid JSON: " + (cut == std::string::npos ? what : what.substr(cut + 2))});
+  }
+  Problems problems{source, {}};
+  json stages = root.is_object() && root.contains("pipeline") ? root["pipeline"] : root;
+  if (!stages.is_array()) {
+    throw PipelineError({source + ": expected a list of stages, or an object {\"pipeline\": [...]}"});
+  }
+  if (stages.empty()) throw PipelineError({source + ": the pipeline has no stages"});
+  substitute(stages, overrides.variables, "pipeline", problems);
+  Parser parser(registry, overrides, problems);
+  Pipeline p = parser.run(std::move(stages));
+  if (problems.any()) throw PipelineError(problems.list);
+  return p;
+}
+
+Pipeline load_pipeline(const std::string& path, const StageRegistry& registry,
+                       const PipelineOverrides& overrides) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw IoError(path, "cannot open the pipeline file");
+  std::ostringstream s;
+  s << in.rdbuf();
+  return parse_pipeline(s.str(), path, registry, overrides);
+}
+
+}  // namespace cloudforge::pipeline

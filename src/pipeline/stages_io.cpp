@@ -1,0 +1,99 @@
+// Reader and writer stages for every file format.
+#include <filesystem>
+
+#include "cloudforge/core/error.hpp"
+#include "cloudforge/io/io.hpp"
+#include "cloudforge/pipeline/registry.hpp"
+
+namespace cloudforge::pipeline {
+namespace {
+
+ParamSpec as_param(const std::string& def) {
+  return choice_param("as", def, {"point_cloud", "mesh"},
+                      "Read the file as a point cloud (vertices) or as a mesh");
+}
+
+PortTypes output_as(const ParamValues& p) {
+  return p.has("as") && p.text("as") == "mesh" ? kMesh : kPointCloud;
+}
+
+StageDefinition reader(std::string name, std::string what, std::vector<std::string> extensions,
+                       bool meshes) {
+  StageDefinition s;
+  s.name = std::move(name);
+  s.description = "Read " + what;
+  s.kind = StageKind::Reader;
+  s.extensions = std::move(extensions);
+  s.params = {path_param("filename", "File to read")};
+  s.output = meshes ? (kPointCloud | kMesh) : kPointCloud;
+  if (meshes) {
+    s.params.push_back(as_param(s.name == "readers.obj" ? "mesh" : "point_cloud"));
+    s.output_for = output_as;
+  } else {
+    s.output_for = [](const ParamValues&) { return PortTypes{kPointCloud}; };
+  }
+  s.run = [](const std::vector<Data>&, const ParamValues& p, StageContext& ctx) {
+    const std::string file = p.text("filename");
+    if (output_as(p) == kMesh) return Data::of(read_mesh(file, nullptr, ctx.progress));
+    return Data::of(read_point_cloud(file, nullptr, ctx.progress));
+  };
+  return s;
+}
+
+void write_data(const Data& d, const std::string& file, Encoding encoding, const Progress& progress) {
+  WriteOptions w{encoding, progress};
+  if (d.mesh) write_mesh(file, *d.mesh, w);
+  else write_point_cloud(file, *d.cloud, w);
+}
+
+StageDefinition writer(std::string name, std::string what, std::vector<std::string> extensions,
+                       std::vector<std::string> encodings) {
+  StageDefinition s;
+  s.name = std::move(name);
+  s.description = "Write " + what + " (atomically: a failed write never leaves a partial file)";
+  s.kind = StageKind::Writer;
+  s.extensions = std::move(extensions);
+  s.inputs = {{"in", kPointCloud | kMesh, false}};
+  s.output = kPointCloud | kMesh;
+  s.output_for = nullptr;
+  s.params = {path_param("filename", "File to write (folders are created)")};
+  if (!encodings.empty()) {
+    const std::string def = encodings.size() > 1 ? encodings[1] : encodings[0];
+    s.params.push_back(choice_param("encoding", def, encodings, "How the data section is stored"));
+  }
+  s.run = [](const std::vector<Data>& in, const ParamValues& p, StageContext& ctx) {
+    const std::string file = p.text("filename");
+    const std::filesystem::path parent = std::filesystem::path(file).parent_path();
+    if (!parent.empty()) std::filesystem::create_directories(parent);
+    Encoding e = Encoding::Binary;
+    if (p.has("encoding")) {
+      const std::string enc = p.text("encoding");
+      if (enc == "ascii") e = Encoding::Ascii;
+      else if (enc == "binary_compressed") e = Encoding::Compressed;
+      else if (enc == "binary_big_endian") e = Encoding::BinaryBigEndian;
+    }
+    write_data(in.at(0), file, e, ctx.progress);
+    return in.at(0);  // writers pass their input through, so a pipeline can go on after them
+  };
+  return s;
+}
+
+}  // namespace
+
+void register_io_stages(StageRegistry& r) {
+  r.add(reader("readers.pcd", "a PCD file (ascii, binary, binary_compressed)", {".pcd"}, false));
+  r.add(reader("readers.ply", "a PLY file (ascii or binary) as a cloud or a mesh", {".ply"}, true));
+  r.add(reader("readers.obj", "a Wavefront OBJ mesh (or its vertices)", {".obj"}, true));
+  r.add(reader("readers.xyz", "a text point file (.xyz .txt .csv .pts)",
+               {".xyz", ".xyzn", ".xyzrgb", ".txt", ".csv", ".pts"}, false));
+  r.add(reader("readers.auto", "any supported file, the format chosen by extension and magic", {},
+               true));
+  r.add(writer("writers.pcd", "a PCD file", {".pcd"}, {"ascii", "binary", "binary_compressed"}));
+  r.add(writer("writers.ply", "a PLY file (cloud or mesh)", {".ply"},
+               {"ascii", "binary", "binary_big_endian"}));
+  r.add(writer("writers.obj", "a Wavefront OBJ mesh", {".obj"}, {}));
+  r.add(writer("writers.xyz", "a text point file", {".xyz", ".xyzn", ".xyzrgb", ".txt", ".csv", ".pts"},
+               {}));
+}
+
+}  // namespace cloudforge::pipeline
