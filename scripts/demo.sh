@@ -1,13 +1,13 @@
 #!/usr/bin/env bash
-# The main job on built-in sample data: set up, build, synthesize range scans of the sample scene,
-# write them as PCD and PLY, and describe them.
+# The main job on built-in sample data: set up, build, run the sample pipeline (three synthetic
+# organized range scans of the sample scene, merged, written as PCD and PLY) and describe the
+# results.
 set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
 "$root/scripts/setup.sh"
 "$root/scripts/build.sh" cloudforge >/dev/null
 out="$root/out/sample"
 cf="$root/build/cloudforge"
-"$cf" sample "$out" --scans 3
-"$cf" info "$out/scan_00.pcd" "$out/scan_00.ply"
-"$cf" convert "$out/scan_00.pcd" "$out/scan_00.xyz" --quiet
-echo "results in $out"
+"$cf" run "$root/pipelines/sample_scene.json" --var out="$out" --workdir "$out/run"
+"$cf" info "$out/scene.pcd" "$out/scene.ply"
+echo "results in $out (scene.pcd, scene.ply; run events and previews in $out/run)"
