@@ -127,8 +127,10 @@ class Parser {
       Draft d;
       d.path = "pipeline[" + std::to_string(i) + "]";
       json& e = stages[i];
+      // A filename is a writer after a filter, and always as the last of several stages (PDAL).
+      const bool as_writer = after_filter || (i > 0 && i + 1 == stages.size());
       if (e.is_string()) {
-        d.def = from_filename(e.get<std::string>(), after_filter, d.path);
+        d.def = from_filename(e.get<std::string>(), as_writer, d.path);
         d.object = {{"filename", e}};
       } else if (e.is_object()) {
         d.object = e;
@@ -145,7 +147,7 @@ class Parser {
             }
           }
         } else if (e.contains("filename") && e["filename"].is_string()) {
-          d.def = from_filename(e["filename"].get<std::string>(), after_filter, d.path);
+          d.def = from_filename(e["filename"].get<std::string>(), as_writer, d.path);
         } else {
           problems_.add(d.path, "a stage needs a \"type\" (or a \"filename\" to infer it from)");
         }

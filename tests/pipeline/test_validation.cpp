@@ -107,6 +107,13 @@ TEST(PipelineValidation, BareFilenamesBecomeReadersThenWriters) {
   EXPECT_EQ(p.nodes[1].params.text("as"), "point_cloud");       // defaults filled in
 }
 
+TEST(PipelineValidation, TwoFilenamesAreAConversion) {
+  const Pipeline p = parse_pipeline(R"(["in.pcd", "out.ply"])", "p.json");
+  EXPECT_EQ(p.nodes[0].definition->name, "readers.pcd");
+  EXPECT_EQ(p.nodes[1].definition->name, "writers.ply");
+  EXPECT_EQ(p.nodes[1].inputs, (std::vector<std::size_t>{0}));
+}
+
 TEST(PipelineValidation, SetOverridesVariablesInputAndOutput) {
   PipelineOverrides o;
   o.set = {{"filters.delay.seconds", "0.5"}, {"w.encoding", "ascii"}};

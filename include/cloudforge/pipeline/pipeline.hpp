@@ -2,8 +2,8 @@
 // Pipeline files: parsing, overrides and validation into a checked DAG of stages.
 //
 // A pipeline is JSON: a list of stages (or {"pipeline": [...]}) run in order, PDAL style. A stage
-// is a filename string (a reader while no filter came before it, else a writer, chosen by
-// extension) or an object {"type": "filters.merge", "tag": "m", "inputs": ["a", "b"], params...}.
+// is a filename string (a reader while no filter came before it, else — and always as the last of
+// several stages — a writer, chosen by extension) or an object {"type": "filters.merge", "tag": "m", "inputs": ["a", "b"], params...}.
 // A stage without "inputs" takes the previous stage, or all consecutive readers just before it.
 #include <map>
 #include <optional>
