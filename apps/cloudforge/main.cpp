@@ -32,6 +32,7 @@ int main(int argc, char** argv) {
   add(cli::add_run_command);
   add(cli::add_validate_command);
   add(cli::add_stages_command);
+  add(cli::add_filter_command);
 
   try {
     app.parse(argc, argv);

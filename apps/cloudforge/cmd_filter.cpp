@@ -1,0 +1,108 @@
+// `cloudforge filter NAME IN OUT [--PARAM VALUE ...]`: one filter stage on one file. The
+// subcommands and their options are generated from the stage registry, so every filter stage
+// is here with the parameters, units and defaults it declares.
+#include <cstdio>
+#include <map>
+
+#include "cli_context.hpp"
+#include "cloudforge/core/error.hpp"
+#include "cloudforge/pipeline/executor.hpp"
+
+namespace cloudforge::cli {
+namespace {
+
+using namespace cloudforge::pipeline;
+
+struct FilterCall {
+  const StageDefinition* stage = nullptr;
+  CLI::App* app = nullptr;
+  std::string input, output;
+  std::map<std::string, std::string> values;  // parameter -> text given on the command line
+};
+
+bool is_cloud_filter(const StageDefinition& s) {
+  return s.kind == StageKind::Filter && s.name.rfind("filters.", 0) == 0 && s.inputs.size() == 1 &&
+         !s.inputs[0].variadic;
+}
+
+std::string option_help(const ParamSpec& p) {
+  std::string help = p.description;
+  if (!p.unit.empty()) help += " [" + p.unit + "]";
+  help += "; " + p.expectation();
+  if (!p.required) help += "; default " + p.default_value.dump();
+  return help;
+}
+
+// Pipeline messages name "--set TYPE.PARAM=VALUE"; on this command the user typed "--PARAM VALUE".
+std::string as_option(std::string message, const std::string& type) {
+  const std::string prefix = "--set " + type + ".";
+  const std::size_t at = message.find(prefix);
+  if (at == std::string::npos) return message;
+  const std::size_t eq = message.find('=', at);
+  const std::size_t colon = message.find(": ", at);
+  if (eq == std::string::npos || colon == std::string::npos || eq > colon) return message;
+  const std::string param = message.substr(at + prefix.size(), eq - at - prefix.size());
+  return message.substr(0, at) + "--" + param + " " + message.substr(eq + 1, colon - eq - 1) +
+         message.substr(colon);
+}
+
+}  // namespace
+
+Runner add_filter_command(CLI::App& app, const GlobalOptions& global) {
+  CLI::App* sub = app.add_subcommand("filter", "Run one filter on a file: filter NAME IN OUT [--PARAM VALUE]");
+  sub->require_subcommand(1);
+  auto calls = std::make_shared<std::vector<FilterCall>>();
+  for (const StageDefinition* s : StageRegistry::builtin().all()) {
+    if (is_cloud_filter(*s)) calls->push_back({s});
+  }
+  for (FilterCall& c : *calls) {
+    c.app = sub->add_subcommand(c.stage->name.substr(8), c.stage->description);
+    c.app->add_option("input", c.input, "File to read")->required();
+    c.app->add_option("output", c.output, "File to write (format from the extension)")->required();
+    for (const ParamSpec& p : c.stage->params) {
+      std::string names = "--" + p.name;
+      std::string dashed = p.name;
+      for (char& ch : dashed) ch = ch == '_' ? '-' : ch;
+      if (dashed != p.name) names += ",--" + dashed;
+      c.app->add_option_function<std::string>(
+          names, [&c, name = p.name](const std::string& v) { c.values[name] = v; }, option_help(p));
+    }
+  }
+  return [calls, &global]() {
+    for (FilterCall& c : *calls) {
+      if (!c.app->parsed()) continue;
+      PipelineOverrides o;
+      for (const auto& [name, value] : c.values) o.set.emplace_back(c.stage->name + "." + name, value);
+      const nlohmann::json text = nlohmann::json::array(
+          {nlohmann::json{{"type", "readers.auto"}, {"filename", c.input}},
+           nlohmann::json{{"type", c.stage->name}}, c.output});
+      Pipeline p;
+      try {
+        p = parse_pipeline(text.dump(), "filter " + c.stage->name.substr(8), StageRegistry::builtin(), o);
+      } catch (const PipelineError& e) {
+        std::vector<std::string> problems;
+        for (const auto& m : e.problems()) problems.push_back(as_option(m, c.stage->name));
+        throw PipelineError(problems);
+      }
+      ProgressBar bar(c.stage->name, global.quiet);
+      RunOptions run;
+      Progress progress = bar.progress();
+      run.sinks.push_back([progress](const nlohmann::json& e) {
+        if (e["event"] == "progress" && progress.report) progress.report(e["fraction"], "");
+      });
+      const RunReport r = run_pipeline(p, run);
+      if (!r.ok) throw Error(r.error);
+      if (!global.quiet) {
+        const auto& in = r.stages[0].summary;
+        const auto& out = r.stages[1].summary;
+        std::printf("%s: %s -> %s: %zu -> %zu points (%.3f s)\n", c.stage->name.c_str(),
+                    c.input.c_str(), c.output.c_str(), in.value("points", std::size_t{0}),
+                    out.value("points", std::size_t{0}), r.stages[1].wall_seconds);
+      }
+      return 0;
+    }
+    return 2;
+  };
+}
+
+}  // namespace cloudforge::cli
