@@ -128,7 +128,7 @@ class Executor {
       if (o_.resume && writer && store_->writer_done(node, i, hashes_[i])) {
         actions_[i] = has_consumer[i] ? Action::PassThrough : Action::Skip;
         needs_inputs = has_consumer[i];
-      } else if (o_.resume && !writer && has_consumer[i] && saved(i)) {
+      } else if (o_.resume && !writer && !reads_a_file(node) && has_consumer[i] && saved(i)) {
         actions_[i] = Action::LoadSaved;
         needs_inputs = false;
       }
@@ -136,6 +136,11 @@ class Executor {
         for (std::size_t j : node.inputs) demanded[j] = true;
       }
     }
+  }
+
+  // A file reader is re-run on resume rather than saved: its input is already on disk.
+  static bool reads_a_file(const StageNode& node) {
+    return node.definition->kind == StageKind::Reader && node.params.has("filename");
   }
 
   bool saved(std::size_t i) {
@@ -295,8 +300,11 @@ class Executor {
       for (std::size_t j : node.inputs) in.push_back(hashes_[j]);
       hashes_[i] = detail::hash_stage(node, in);
     }
-    if (node.definition->kind == StageKind::Writer) store_->mark_writer_done(node, i, hashes_[i]);
-    else store_->save(node, i, hashes_[i], out);
+    if (node.definition->kind == StageKind::Writer) {
+      store_->mark_writer_done(node, i, hashes_[i]);
+    } else if (!reads_a_file(node)) {
+      store_->save(node, i, hashes_[i], out);
+    }
   }
 
   void preview(std::size_t i, const Data& out) {

@@ -148,3 +148,24 @@ TEST(Cli, PermissionDeniedIsReported) {
   EXPECT_EQ(r.code, 1) << r.err;
   EXPECT_NE(r.err.find("locked.pcd: permission denied"), std::string::npos) << r.err;
 }
+
+TEST(Cli, FilterSubcommandsComeFromTheStageSchema) {
+  test::TempDir dir;
+  ASSERT_EQ(run_cli("sample " + dir.path().string() + " --scans 1 --width 20 --height 10").code, 0);
+  const std::string in = dir.file("scan_00.pcd"), out = dir.file("moved.pcd");
+  Result r = run_cli("filter transform " + in + " " + out +
+                     " --matrix 1,0,0,2,0,1,0,0,0,0,1,0,0,0,0,1");
+  ASSERT_EQ(r.code, 0) << r.err;
+  const PointCloud a = read_pcd(in), b = read_pcd(out);
+  ASSERT_EQ(a.size(), b.size());
+  for (std::size_t i = 0; i < a.size(); ++i) {
+    if (a.points[i].allFinite()) {
+      EXPECT_FLOAT_EQ(b.points[i].x(), a.points[i].x() + 2.0f);
+    }
+  }
+  r = run_cli("filter delay " + in + " " + out + " --seconds abc");
+  EXPECT_EQ(r.code, 1);
+  EXPECT_NE(r.err.find("--seconds abc: expected a number in [0, 3600], got \"abc\""), std::string::npos)
+      << r.err;
+  EXPECT_EQ(run_cli("filter nosuchfilter a.pcd b.pcd").code, 2);
+}

@@ -21,7 +21,8 @@ using EventSink = std::function<void(const nlohmann::json& event)>;
 struct RunOptions {
   std::filesystem::path workdir;       // run directory; empty: none (no previews, no resume)
   bool keep_intermediate = false;      // keep every stage's output in workdir/intermediate
-  bool resume = false;                 // reuse outputs of unchanged stages from workdir
+  bool resume = false;                 // reuse outputs of unchanged stages from workdir (file
+                                       // readers are re-read, not saved)
   std::size_t jobs = 2;                // stages allowed to run at the same time (>= 1)
   std::size_t preview_points = 200000; // points in each stage's preview file (0: no previews)
   const std::atomic<bool>* cancel = nullptr;  // raise to stop cleanly (Ctrl-C)

@@ -1,0 +1,17 @@
+#pragma once
+// Private to filters/: an ordering of a cloud's finite points along a space-filling curve, so that
+// a kd-tree built over the reordered points and queried in that order touches memory that is
+// near in space (a large win on clouds stored in random order, none lost on scan-ordered ones).
+#include <cstdint>
+#include <span>
+#include <vector>
+
+#include <Eigen/Core>
+
+namespace cloudforge::detail {
+
+// Positions in `points` of its finite points, sorted by the Morton (Z-order) code of a 2^21 grid
+// over their bounding box, ties by position. Deterministic; O(n log n) in parallel.
+std::vector<std::uint32_t> spatial_order(std::span<const Eigen::Vector3f> points);
+
+}  // namespace cloudforge::detail

@@ -1,0 +1,36 @@
+#include "cloudforge/filters/voxel_grid.hpp"
+
+#include "cloudforge/search/voxel_hash.hpp"
+#include "group_average.hpp"
+
+namespace cloudforge {
+namespace {
+
+VoxelHashGrid make_grid(const PointCloud& cloud, const VoxelGridOptions& options) {
+  cloud.validate();
+  return VoxelHashGrid(cloud.points, VoxelLattice{options.voxel_size, options.origin});
+}
+
+}  // namespace
+
+PointCloud voxel_downsample(const PointCloud& cloud, const VoxelGridOptions& options) {
+  const VoxelHashGrid grid = make_grid(cloud, options);
+  std::vector<std::uint32_t> storage;
+  const detail::PointGroups groups =
+      detail::groups_from_rows(grid.order(), grid.offsets(), options.min_points_per_voxel, storage);
+  if (options.mode == VoxelMode::NearestToCentroid) {
+    return cloud.select(detail::nearest_to_centroids(cloud, groups));
+  }
+  return detail::average_groups(cloud, groups);
+}
+
+std::vector<std::size_t> voxel_downsample_indices(const PointCloud& cloud,
+                                                  const VoxelGridOptions& options) {
+  const VoxelHashGrid grid = make_grid(cloud, options);
+  std::vector<std::uint32_t> storage;
+  const detail::PointGroups groups =
+      detail::groups_from_rows(grid.order(), grid.offsets(), options.min_points_per_voxel, storage);
+  return detail::nearest_to_centroids(cloud, groups);
+}
+
+}  // namespace cloudforge
