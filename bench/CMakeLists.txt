@@ -9,3 +9,7 @@ endforeach()
 add_executable(read_timer read_timer.cpp)
 target_link_libraries(read_timer PRIVATE cloudforge::cloudforge)
 target_compile_options(read_timer PRIVATE ${CLOUDFORGE_WARNINGS})
+
+add_executable(filter_timer filter_timer.cpp)
+target_link_libraries(filter_timer PRIVATE cloudforge::cloudforge)
+target_compile_options(filter_timer PRIVATE ${CLOUDFORGE_WARNINGS})

@@ -16,7 +16,7 @@ namespace {
 
 struct Spectrum {
   Eigen::Vector3d lambda = Eigen::Vector3d::Zero();  // ascending, clamped at 0
-  double spread = 0;  // largest squared distance from the mean
+  double spread = 0;                                 // largest squared distance from the mean
 };
 
 // Eigenvalues of the covariance, two passes in double (mean, then deviations: no cancellation far
@@ -39,7 +39,9 @@ Spectrum spectrum(std::span<const Eigen::Vector3f> points, std::span<const std::
   return s;
 }
 
-bool coincident(const Spectrum& s) { return s.spread == 0 || !(s.lambda[2] > 1e-12 * s.spread); }
+bool coincident(const Spectrum& s) {
+  return s.spread == 0 || !(s.lambda[2] > 1e-12 * s.spread);
+}
 
 }  // namespace
 
@@ -62,13 +64,14 @@ double octree_cell_surface_variation(std::span<const Eigen::Vector3f> points,
 PointCloud adaptive_octree_sample(const PointCloud& cloud, const AdaptiveOctreeOptions& options) {
   const bool complexity = options.criterion == AdaptiveCriterion::Complexity;
   if (complexity && (!(options.tau > 1) || !std::isfinite(options.tau))) {
-    throw InvalidArgument("tau", "must be finite and > 1 for the complexity lambda3 / (lambda2 - "
-                                 "lambda1), which is never below 1; got " +
-                                     std::to_string(options.tau));
+    throw InvalidArgument("tau",
+                          "must be finite and > 1 for the complexity lambda3 / (lambda2 - "
+                          "lambda1), which is never below 1; got " +
+                              std::to_string(options.tau));
   }
   if (!complexity && !(options.tau > 0 && options.tau < 1.0 / 3.0)) {
-    throw InvalidArgument("tau", "must be in (0, 1/3) for the surface variation, got " +
-                                     std::to_string(options.tau));
+    throw InvalidArgument(
+        "tau", "must be in (0, 1/3) for the surface variation, got " + std::to_string(options.tau));
   }
   if (!(options.min_cell_size > 0) || !std::isfinite(options.min_cell_size)) {
     throw InvalidArgument("min_cell_size", "must be a finite length > 0 (metres)");

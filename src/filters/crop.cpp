@@ -13,8 +13,8 @@ std::vector<std::size_t> crop_box_indices(const PointCloud& cloud, const CropBox
   if (!options.max.allFinite()) throw InvalidArgument("max", "must be finite (metres)");
   for (int a = 0; a < 3; ++a) {
     if (options.min[a] > options.max[a]) {
-      throw InvalidArgument("min", std::string("must be <= max on every axis (") + "xyz"[a] +
-                                       ": " + std::to_string(options.min[a]) + " > " +
+      throw InvalidArgument("min", std::string("must be <= max on every axis (") + "xyz"[a] + ": " +
+                                       std::to_string(options.min[a]) + " > " +
                                        std::to_string(options.max[a]) + ")");
     }
   }
@@ -40,7 +40,8 @@ std::vector<std::size_t> crop_prism_indices(const PointCloud& cloud,
                                             const CropPrismOptions& options) {
   const auto& poly = options.polygon;
   if (poly.size() < 3) {
-    throw InvalidArgument("polygon", "needs at least 3 vertices, got " + std::to_string(poly.size()));
+    throw InvalidArgument("polygon",
+                          "needs at least 3 vertices, got " + std::to_string(poly.size()));
   }
   for (const auto& v : poly) {
     if (!v.allFinite()) throw InvalidArgument("polygon", "vertices must be finite (metres)");
@@ -58,7 +59,8 @@ std::vector<std::size_t> crop_prism_indices(const PointCloud& cloud,
   // polygon, oriented by the winding).
   Eigen::Vector3d centre = Eigen::Vector3d::Zero(), normal = Eigen::Vector3d::Zero();
   for (std::size_t k = 0; k < poly.size(); ++k) {
-    const Eigen::Vector3d a = poly[k].cast<double>(), b = poly[(k + 1) % poly.size()].cast<double>();
+    const Eigen::Vector3d a = poly[k].cast<double>(),
+                          b = poly[(k + 1) % poly.size()].cast<double>();
     normal += Eigen::Vector3d((a.y() - b.y()) * (a.z() + b.z()), (a.z() - b.z()) * (a.x() + b.x()),
                               (a.x() - b.x()) * (a.y() + b.y()));
     centre += a;

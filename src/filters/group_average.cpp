@@ -25,13 +25,14 @@ void for_groups(const PointGroups& groups, Body body) {
   });
 }
 
+// The mean of the group's points. `tail` runs from the group's first member to the end of all
+// members, so the gather can prefetch across group boundaries (groups are often tiny).
 Eigen::Vector3d centroid_of(std::span<const Eigen::Vector3f> points,
-                            std::span<const std::uint32_t> members) {
+                            std::span<const std::uint32_t> tail, std::size_t n) {
   double x = 0, y = 0, z = 0;
-  const std::size_t n = members.size();
   for (std::size_t j = 0; j < n; ++j) {
-    if (j + kPrefetch < n) prefetch(&points[members[j + kPrefetch]]);
-    const Eigen::Vector3f& p = points[members[j]];
+    if (j + kPrefetch < tail.size()) prefetch(&points[tail[j + kPrefetch]]);
+    const Eigen::Vector3f& p = points[tail[j]];
     x += p.x();
     y += p.y();
     z += p.z();
@@ -67,7 +68,8 @@ void average_attribute(const Attribute& in, Attribute& out, const PointGroups& g
       }
       double mean;
       if constexpr (std::is_floating_point_v<T>) {
-        mean = used > 0 ? sum / static_cast<double>(used) : std::numeric_limits<double>::quiet_NaN();
+        mean =
+            used > 0 ? sum / static_cast<double>(used) : std::numeric_limits<double>::quiet_NaN();
       } else {
         mean = std::round(sum / static_cast<double>(used));
       }
@@ -78,16 +80,26 @@ void average_attribute(const Attribute& in, Attribute& out, const PointGroups& g
 
 void average_extra(const Attribute& in, Attribute& out, const PointGroups& groups) {
   switch (in.type) {
-    case ScalarType::Int8: return average_attribute<std::int8_t>(in, out, groups);
-    case ScalarType::UInt8: return average_attribute<std::uint8_t>(in, out, groups);
-    case ScalarType::Int16: return average_attribute<std::int16_t>(in, out, groups);
-    case ScalarType::UInt16: return average_attribute<std::uint16_t>(in, out, groups);
-    case ScalarType::Int32: return average_attribute<std::int32_t>(in, out, groups);
-    case ScalarType::UInt32: return average_attribute<std::uint32_t>(in, out, groups);
-    case ScalarType::Int64: return average_attribute<std::int64_t>(in, out, groups);
-    case ScalarType::UInt64: return average_attribute<std::uint64_t>(in, out, groups);
-    case ScalarType::Float32: return average_attribute<float>(in, out, groups);
-    case ScalarType::Float64: return average_attribute<double>(in, out, groups);
+    case ScalarType::Int8:
+      return average_attribute<std::int8_t>(in, out, groups);
+    case ScalarType::UInt8:
+      return average_attribute<std::uint8_t>(in, out, groups);
+    case ScalarType::Int16:
+      return average_attribute<std::int16_t>(in, out, groups);
+    case ScalarType::UInt16:
+      return average_attribute<std::uint16_t>(in, out, groups);
+    case ScalarType::Int32:
+      return average_attribute<std::int32_t>(in, out, groups);
+    case ScalarType::UInt32:
+      return average_attribute<std::uint32_t>(in, out, groups);
+    case ScalarType::Int64:
+      return average_attribute<std::int64_t>(in, out, groups);
+    case ScalarType::UInt64:
+      return average_attribute<std::uint64_t>(in, out, groups);
+    case ScalarType::Float32:
+      return average_attribute<float>(in, out, groups);
+    case ScalarType::Float64:
+      return average_attribute<double>(in, out, groups);
   }
 }
 
@@ -97,7 +109,9 @@ PointGroups groups_from_rows(std::span<const std::uint32_t> members,
                              std::span<const std::uint32_t> offsets, std::size_t min_size,
                              std::vector<std::uint32_t>& storage) {
   const std::size_t rows = offsets.empty() ? 0 : offsets.size() - 1;
-  if (min_size <= 1) return {members, offsets.first(rows), offsets.subspan(offsets.empty() ? 0 : 1)};
+  if (min_size <= 1) {
+    return {members, offsets.first(rows), offsets.subspan(offsets.empty() ? 0 : 1)};
+  }
   std::size_t kept = 0;
   for (std::size_t g = 0; g < rows; ++g) kept += offsets[g + 1] - offsets[g] >= min_size ? 1 : 0;
   storage.resize(2 * kept);
@@ -123,7 +137,10 @@ PointCloud average_groups(const PointCloud& cloud, const PointGroups& groups) {
   constexpr float kNan = std::numeric_limits<float>::quiet_NaN();
   // The core arrays in one pass over each group's members (one gather of the member indices).
   for_groups(groups, [&](std::size_t g, std::span<const std::uint32_t> members) {
-    out.points[g] = centroid_of(cloud.points, members).cast<float>();
+    out.points[g] = centroid_of(cloud.points, groups.tail(g), members.size()).cast<float>();
+    if (cloud.has_colors() && members.size() + kPrefetch / 2 < groups.tail(g).size()) {
+      prefetch(&cloud.colors[groups.tail(g)[members.size() + kPrefetch / 2]]);
+    }
     if (cloud.has_normals()) {
       Eigen::Vector3d sum = Eigen::Vector3d::Zero();
       std::size_t used = 0;
@@ -174,7 +191,7 @@ PointCloud average_groups(const PointCloud& cloud, const PointGroups& groups) {
 std::vector<std::size_t> nearest_to_centroids(const PointCloud& cloud, const PointGroups& groups) {
   std::vector<std::size_t> kept(groups.size());
   for_groups(groups, [&](std::size_t g, std::span<const std::uint32_t> members) {
-    const Eigen::Vector3d c = centroid_of(cloud.points, members);
+    const Eigen::Vector3d c = centroid_of(cloud.points, groups.tail(g), members.size());
     double best = std::numeric_limits<double>::infinity();
     std::size_t pick = members[0];
     for (const std::uint32_t i : members) {

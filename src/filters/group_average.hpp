@@ -23,6 +23,8 @@ struct PointGroups {
   std::span<const std::uint32_t> of(std::size_t g) const {
     return members.subspan(begins[g], ends[g] - begins[g]);
   }
+  // From group g's first member to the end of all members (for prefetching ahead).
+  std::span<const std::uint32_t> tail(std::size_t g) const { return members.subspan(begins[g]); }
 };
 
 // Groups given as compressed rows (group g: members[offsets[g] .. offsets[g + 1])), keeping only

@@ -76,9 +76,10 @@ struct Entry {
   }
 };
 
-// Fills one hole; depth, step and count are shared arrays of which only this hole's pixels are
-// written (their other 4-neighbours are valid pixels, only read), so holes run in parallel.
-std::vector<Filled> fill_hole(const std::vector<std::size_t>& hole, std::size_t width,
+// Fills hole number `id`; depth, step and count are shared arrays of which only this hole's
+// pixels are written (their other 4-neighbours are only read), so holes run in parallel.
+std::vector<Filled> fill_hole(const std::vector<std::size_t>& hole, std::uint32_t id,
+                              const std::vector<std::uint32_t>& hole_of, std::size_t width,
                               std::size_t height, const FillDepthHolesOptions& options,
                               std::vector<double>& depth, std::vector<std::uint32_t>& step,
                               std::vector<std::uint8_t>& count) {
@@ -147,7 +148,8 @@ std::vector<Filled> fill_hole(const std::vector<std::size_t>& hole, std::size_t 
     filled.push_back({p, source, z});
     for (int j = 0; j < k; ++j) {
       const std::size_t q = nb[j];
-      if (!std::isnan(depth[q])) continue;
+      // Not a finished pixel of this hole (a finite point behind the sensor belongs to none).
+      if (!std::isnan(depth[q]) || hole_of[q] != id) continue;
       ++count[q];
       queue.push({count[q], q});
     }
@@ -216,7 +218,8 @@ FillDepthHolesResult fill_depth_holes(const PointCloud& cloud,
   PointCloud& out = result.cloud;
   parallel_for(work.size(), 1, [&](std::size_t b, std::size_t e) {
     for (std::size_t w = b; w < e; ++w) {
-      filled[w] = fill_hole(holes[work[w]], width, height, options, depth, step, count);
+      const auto id = static_cast<std::uint32_t>(work[w]);
+      filled[w] = fill_hole(holes[id], id, hole_of, width, height, options, depth, step, count);
       // In fill order, so a source filled earlier already holds its copied attributes.
       for (const Filled& f : filled[w]) {
         copy_attributes(out, f.source, f.pixel);

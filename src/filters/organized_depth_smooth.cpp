@@ -14,8 +14,8 @@ namespace {
 
 void check_window(std::size_t window) {
   if (window == 0 || window % 2 == 0) {
-    throw InvalidArgument("window", "must be an odd number of pixels >= 1, got " +
-                                        std::to_string(window));
+    throw InvalidArgument("window",
+                          "must be an odd number of pixels >= 1, got " + std::to_string(window));
   }
 }
 
@@ -86,9 +86,8 @@ PointCloud bilateral_filter_depth(const PointCloud& cloud, const BilateralDepthO
     throw InvalidArgument("sigma_depth", "must be a finite depth > 0 metres");
   }
   const std::size_t window =
-      options.window != 0
-          ? options.window
-          : 2 * static_cast<std::size_t>(std::ceil(2 * options.sigma_spatial)) + 1;
+      options.window != 0 ? options.window
+                          : 2 * static_cast<std::size_t>(std::ceil(2 * options.sigma_spatial)) + 1;
   check_window(window);
   const std::ptrdiff_t half = static_cast<std::ptrdiff_t>(window / 2);
   const std::ptrdiff_t width = cloud.width, height = cloud.height;
@@ -109,7 +108,8 @@ PointCloud bilateral_filter_depth(const PointCloud& cloud, const BilateralDepthO
     double weights = 0, sum = 0;
     for (std::ptrdiff_t y = std::max<std::ptrdiff_t>(0, r - half);
          y <= std::min(height - 1, r + half); ++y) {
-      const double* w_row = &spatial[static_cast<std::size_t>((y - r + half) * std::ptrdiff_t(window))];
+      const double* w_row =
+          &spatial[static_cast<std::size_t>((y - r + half) * std::ptrdiff_t(window))];
       for (std::ptrdiff_t x = std::max<std::ptrdiff_t>(0, c - half);
            x <= std::min(width - 1, c + half); ++x) {
         const double d = z[static_cast<std::size_t>(y * width + x)];

@@ -19,7 +19,7 @@ constexpr float kNaN = std::numeric_limits<float>::quiet_NaN();
 // The finite points in spatial order and a kd-tree over them: queries made in that order touch
 // nearby memory in the tree, whatever order the cloud is stored in.
 struct OrderedTree {
-  std::vector<std::uint32_t> order;    // position in the cloud of each ordered point
+  std::vector<std::uint32_t> order;     // position in the cloud of each ordered point
   std::vector<Eigen::Vector3f> points;  // cloud.points[order[j]]
   KdTree tree;
 
@@ -172,12 +172,11 @@ std::vector<std::size_t> radius_outlier_removal_indices(const PointCloud& cloud,
     for (std::uint32_t i : t.order) state[i] = all;
   } else {
     const double r2 = options.radius * options.radius;
-    for_each_knn(t, want, progress, "radius outliers",
-                 [&](std::size_t j, std::span<const Neighbor> found) {
-                   const bool inlier =
-                       found.size() == want && double(found.back().squared_distance) <= r2;
-                   state[t.order[j]] = inlier ? 1 : 2;
-                 });
+    for_each_knn(
+        t, want, progress, "radius outliers", [&](std::size_t j, std::span<const Neighbor> found) {
+          const bool inlier = found.size() == want && double(found.back().squared_distance) <= r2;
+          state[t.order[j]] = inlier ? 1 : 2;
+        });
   }
   return positions_where(state, options.return_removed ? 2 : 1);
 }

@@ -24,13 +24,14 @@ std::function<double(std::size_t)> field_reader(const PointCloud& cloud,
   const std::string& f = o.field;
   auto need = [&](bool present, const char* what) {
     if (!present) {
-      throw InvalidArgument("field", "'" + f + "': the cloud has no " + what + " (fields: " +
-                                         field_list(cloud) + ")");
+      throw InvalidArgument("field", "'" + f + "': the cloud has no " + what +
+                                         " (fields: " + field_list(cloud) + ")");
     }
   };
   auto scalar = [&] {
     if (o.component != 0) {
-      throw InvalidArgument("component", "field '" + f + "' has one value per point; got component " +
+      throw InvalidArgument("component", "field '" + f +
+                                             "' has one value per point; got component " +
                                              std::to_string(o.component));
     }
   };
@@ -61,8 +62,8 @@ std::function<double(std::size_t)> field_reader(const PointCloud& cloud,
   }
   const Attribute* attr = cloud.extra.find(f);
   if (attr == nullptr) {
-    throw InvalidArgument("field", "no field '" + f + "' in the cloud (fields: " +
-                                       field_list(cloud) + ")");
+    throw InvalidArgument("field",
+                          "no field '" + f + "' in the cloud (fields: " + field_list(cloud) + ")");
   }
   if (o.component >= attr->count) {
     throw InvalidArgument("component", "field '" + f + "' has " + std::to_string(attr->count) +

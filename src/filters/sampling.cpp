@@ -92,7 +92,8 @@ PointCloud random_sample(const PointCloud& cloud, const RandomSamplingOptions& o
 }
 
 std::vector<std::size_t> farthest_point_sample_indices(const PointCloud& cloud,
-                                                       const FarthestPointOptions& options) {
+                                                       const FarthestPointOptions& options,
+                                                       const Progress& progress) {
   cloud.validate();
   const std::size_t n = cloud.size();
   const auto& pts = cloud.points;
@@ -118,7 +119,13 @@ std::vector<std::size_t> farthest_point_sample_indices(const PointCloud& cloud,
   auto better = [](const Best& a, const Best& b) {
     return a.first != b.first ? (a.first > b.first ? a : b) : (a.second < b.second ? a : b);
   };
+  const std::size_t report_every = std::max<std::size_t>(1, want / 100);
   while (picked.size() < want) {
+    progress.check_cancelled();
+    if (picked.size() % report_every == 0) {
+      progress.update(static_cast<double>(picked.size()) / static_cast<double>(want),
+                      "farthest-point sampling");
+    }
     picked.push_back(current);
     nearest[current] = -1.0f;
     if (picked.size() == want) break;
@@ -138,14 +145,17 @@ std::vector<std::size_t> farthest_point_sample_indices(const PointCloud& cloud,
         better);
     current = best.second;
   }
+  progress.update(1.0, "farthest-point sampling");
   return picked;
 }
 
-PointCloud farthest_point_sample(const PointCloud& cloud, const FarthestPointOptions& options) {
-  return cloud.select(farthest_point_sample_indices(cloud, options));
+PointCloud farthest_point_sample(const PointCloud& cloud, const FarthestPointOptions& options,
+                                 const Progress& progress) {
+  return cloud.select(farthest_point_sample_indices(cloud, options, progress));
 }
 
-std::vector<std::size_t> every_nth_indices(const PointCloud& cloud, const EveryNthOptions& options) {
+std::vector<std::size_t> every_nth_indices(const PointCloud& cloud,
+                                           const EveryNthOptions& options) {
   if (options.n == 0) throw InvalidArgument("n", "must be >= 1");
   cloud.validate();
   std::vector<std::size_t> out;

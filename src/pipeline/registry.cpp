@@ -80,6 +80,7 @@ const StageRegistry& StageRegistry::builtin() {
     StageRegistry r;
     register_io_stages(r);
     register_core_stages(r);
+    register_filter_stages(r);
     return r;
   }();
   return registry;

@@ -29,7 +29,8 @@ struct BulkAllocator {
 #if defined(__linux__)
     if (bytes >= kHugeFrom) {
       const std::size_t mapped = round_up(bytes) + kHuge;
-      void* raw = ::mmap(nullptr, mapped, PROT_READ | PROT_WRITE, MAP_PRIVATE | MAP_ANONYMOUS, -1, 0);
+      void* raw =
+          ::mmap(nullptr, mapped, PROT_READ | PROT_WRITE, MAP_PRIVATE | MAP_ANONYMOUS, -1, 0);
       if (raw == MAP_FAILED) throw std::bad_alloc();
       // Keep the 2 MiB-aligned middle, unmap the rest.
       const auto start = reinterpret_cast<std::uintptr_t>(raw);
@@ -41,7 +42,7 @@ struct BulkAllocator {
       return reinterpret_cast<T*>(aligned);
     }
 #endif
-    return static_cast<T*>(::operator new(bytes, std::align_val_t{alignof(T)}));
+    return static_cast<T*>(::operator new (bytes, std::align_val_t{alignof(T)}));
   }
 
   void deallocate(T* p, std::size_t n) noexcept {
@@ -52,7 +53,7 @@ struct BulkAllocator {
       return;
     }
 #endif
-    ::operator delete(p, std::align_val_t{alignof(T)});
+    ::operator delete (p, std::align_val_t{alignof(T)});
   }
 
   // Default-initialization: trivial elements stay unwritten until the algorithm writes them.
@@ -73,7 +74,9 @@ struct BulkAllocator {
  private:
   static constexpr std::size_t kHuge = std::size_t{2} << 20;
   static constexpr std::size_t kHugeFrom = std::size_t{4} << 20;
-  static std::size_t round_up(std::size_t bytes) { return (bytes + kHuge - 1) & ~(kHuge - 1); }
+  static std::size_t round_up(std::size_t bytes) {
+    return (bytes + kHuge - 1) & ~(kHuge - 1);
+  }
 };
 
 template <typename T>

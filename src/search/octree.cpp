@@ -6,9 +6,9 @@
 #include <limits>
 #include <string>
 
+#include "bulk_allocator.hpp"
 #include "cloudforge/core/error.hpp"
 #include "cloudforge/core/parallel.hpp"
-#include "bulk_allocator.hpp"
 #include "finite_bounds.hpp"
 #include "radix_sort.hpp"
 
@@ -154,9 +154,9 @@ void Octree::build(const OctreeOptions& options, const SplitTest& should_split) 
       const double half = parent.size / 2;
       std::uint32_t first = parent.begin;
       for (std::uint32_t octant = 0; octant < 8; ++octant) {
-        const auto stop = std::partition_point(
-            codes.begin() + first, codes.begin() + parent.end,
-            [&](std::uint64_t c) { return ((c >> shift) & 7) <= octant; });
+        const auto stop =
+            std::partition_point(codes.begin() + first, codes.begin() + parent.end,
+                                 [&](std::uint64_t c) { return ((c >> shift) & 7) <= octant; });
         const auto last = static_cast<std::uint32_t>(stop - codes.begin());
         if (last == first) continue;
         OctreeNode child;
@@ -200,7 +200,8 @@ std::vector<std::uint32_t> Octree::cut_at_depth(std::size_t depth) const {
   std::vector<std::uint32_t> out;
   for (std::size_t i = 0; i < nodes_.size(); ++i) {
     const OctreeNode& n = nodes_[i];
-    if (n.depth == depth || (n.leaf && n.depth < depth)) out.push_back(static_cast<std::uint32_t>(i));
+    if (n.depth == depth || (n.leaf && n.depth < depth))
+      out.push_back(static_cast<std::uint32_t>(i));
   }
   std::sort(out.begin(), out.end(),
             [&](std::uint32_t a, std::uint32_t b) { return nodes_[a].begin < nodes_[b].begin; });

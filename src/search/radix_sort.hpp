@@ -36,7 +36,9 @@ void radix_sort(Vec& data, Vec& scratch, unsigned key_bits, KeyFn key) {
   for (unsigned pass = 0; pass < passes; ++pass) {
     const unsigned shift = pass * digit_bits;
     std::fill(counts.begin(), counts.end(), 0);
-    parallel_for(chunks, 1, [&](std::size_t cb, std::size_t ce) {
+    // Accessors and constants copied by value: the counter and element stores below must not
+    // force reloads through references they might alias.
+    parallel_for(chunks, 1, [&, key, shift, mask, src](std::size_t cb, std::size_t ce) {
       for (std::size_t c = cb; c < ce; ++c) {
         std::size_t* h = counts.data() + c * buckets;
         const std::size_t hi = std::min(n, (c + 1) * chunk);
@@ -58,11 +60,13 @@ void radix_sort(Vec& data, Vec& scratch, unsigned key_bits, KeyFn key) {
       if (bucket_total == n) one_bucket = true;
     }
     if (one_bucket) continue;  // every element has this digit: the order is unchanged
-    parallel_for(chunks, 1, [&](std::size_t cb, std::size_t ce) {
+    parallel_for(chunks, 1, [&, key, shift, mask, src, dst](std::size_t cb, std::size_t ce) {
       for (std::size_t c = cb; c < ce; ++c) {
         std::size_t* h = counts.data() + c * buckets;
         const std::size_t hi = std::min(n, (c + 1) * chunk);
-        for (std::size_t i = c * chunk; i < hi; ++i) dst[h[(key(src[i]) >> shift) & mask]++] = src[i];
+        for (std::size_t i = c * chunk; i < hi; ++i) {
+          dst[h[(key(src[i]) >> shift) & mask]++] = src[i];
+        }
       }
     });
     std::swap(src, dst);

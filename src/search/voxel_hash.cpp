@@ -6,9 +6,9 @@
 #include <limits>
 #include <string>
 
+#include "bulk_allocator.hpp"
 #include "cloudforge/core/error.hpp"
 #include "cloudforge/core/parallel.hpp"
-#include "bulk_allocator.hpp"
 #include "finite_bounds.hpp"
 #include "radix_sort.hpp"
 
@@ -19,15 +19,16 @@ constexpr double kMaxKey = 4611686018427387904.0;  // 2^62: keys and their diffe
 
 void check_voxel_size(float voxel_size) {
   if (!(voxel_size > 0) || !std::isfinite(voxel_size)) {
-    throw InvalidArgument("voxel_size", "must be a finite length > 0 (metres), got " +
-                                            std::to_string(voxel_size));
+    throw InvalidArgument(
+        "voxel_size", "must be a finite length > 0 (metres), got " + std::to_string(voxel_size));
   }
 }
 
 std::int64_t checked_key(double floored) {
   if (!(std::fabs(floored) <= kMaxKey)) {
-    throw InvalidArgument("voxel_size", "too small for the cloud's extent: a voxel index passes "
-                                        "2^62 (or the point is not finite)");
+    throw InvalidArgument("voxel_size",
+                          "too small for the cloud's extent: a voxel index passes "
+                          "2^62 (or the point is not finite)");
   }
   return static_cast<std::int64_t>(floored);
 }
@@ -35,8 +36,8 @@ std::int64_t checked_key(double floored) {
 // The voxel rule of a lattice, with its constants precomputed for the per-point loop.
 struct KeyRule {
   bool pcl = true;
-  float inverse = 0;   // PCL: 1.0f / size, rounded to float as PCL does
-  double size = 0;     // exact: the size as a double
+  float inverse = 0;  // PCL: 1.0f / size, rounded to float as PCL does
+  double size = 0;    // exact: the size as a double
   Eigen::Vector3d origin = Eigen::Vector3d::Zero();
 
   explicit KeyRule(const VoxelLattice& lattice)
@@ -75,11 +76,30 @@ struct Packing {
     return (static_cast<std::uint64_t>(x - lo.x) * ny + static_cast<std::uint64_t>(y - lo.y)) * nz +
            static_cast<std::uint64_t>(z - lo.z);
   }
+  // Decoding voxels in ascending order: a step within the same (x, y) column needs no division
+  // (instead of two 64-bit divisions per voxel).
+  struct Cursor {
+    bool valid = false;
+    std::uint64_t packed = 0;
+    VoxelKey key;
+  };
+  VoxelKey unpack_next(std::uint64_t packed, Cursor& at) const {
+    if (at.valid && packed > at.packed && packed - at.packed < nz) {
+      const std::uint64_t z = static_cast<std::uint64_t>(at.key.z - lo.z) + (packed - at.packed);
+      if (z < nz) {
+        at.key.z = lo.z + static_cast<std::int64_t>(z);
+        at.packed = packed;
+        return at.key;
+      }
+    }
+    at = {true, packed, unpack(packed)};
+    return at.key;
+  }
   VoxelKey unpack(std::uint64_t packed) const {
     const std::uint64_t z = packed % nz;
     const std::uint64_t rest = packed / nz;
-    return {lo.x + static_cast<std::int64_t>(rest / ny), lo.y + static_cast<std::int64_t>(rest % ny),
-            lo.z + static_cast<std::int64_t>(z)};
+    return {lo.x + static_cast<std::int64_t>(rest / ny),
+            lo.y + static_cast<std::int64_t>(rest % ny), lo.z + static_cast<std::int64_t>(z)};
   }
 };
 
@@ -140,8 +160,8 @@ VoxelHashGrid::VoxelHashGrid(std::span<const Eigen::Vector3f> points, const Voxe
   const Packing packing{lo, static_cast<std::uint64_t>(hi.y - lo.y) + 1,
                         static_cast<std::uint64_t>(hi.z - lo.z) + 1};
   std::uint64_t cells = 0, xy = 0;
-  const bool overflow = __builtin_mul_overflow(nx, packing.ny, &xy) ||
-                        __builtin_mul_overflow(xy, packing.nz, &cells);
+  const bool overflow =
+      __builtin_mul_overflow(nx, packing.ny, &xy) || __builtin_mul_overflow(xy, packing.nz, &cells);
   const unsigned index_bits = static_cast<unsigned>(std::bit_width(n - 1));
   const unsigned key_bits = overflow ? 65u : static_cast<unsigned>(std::bit_width(cells - 1));
   // Captures by value: stores into the output must not force reloads of the constants.
@@ -154,7 +174,7 @@ VoxelHashGrid::VoxelHashGrid(std::span<const Eigen::Vector3f> points, const Voxe
     std::vector<std::size_t> start(parts.size() + 1, 0);
     for (std::size_t c = 0; c < parts.size(); ++c) start[c + 1] = start[c] + parts[c].count;
     out.resize(bounds.count);
-    parallel_for(parts.size(), 1, [&](std::size_t cb, std::size_t ce) {
+    parallel_for(parts.size(), 1, [&, make](std::size_t cb, std::size_t ce) {
       for (std::size_t c = cb; c < ce; ++c) {
         auto* dst = out.data() + start[c];
         const Eigen::Vector3f* src = points.data();
@@ -175,7 +195,9 @@ VoxelHashGrid::VoxelHashGrid(std::span<const Eigen::Vector3f> points, const Voxe
     const std::size_t chunk = std::size_t{1} << 16;
     const std::size_t chunks = (m + chunk - 1) / chunk;
     std::vector<std::size_t> first(chunks + 1, 0);
-    parallel_for(chunks, 1, [&](std::size_t cb, std::size_t ce) {
+    // Local copies of the accessors and raw pointers: the stores below must not force reloads of
+    // captured state through possibly aliasing references.
+    parallel_for(chunks, 1, [&, word](std::size_t cb, std::size_t ce) {
       for (std::size_t c = cb; c < ce; ++c) {
         std::size_t starts = 0;
         for (std::size_t j = c * chunk, e = std::min(m, j + chunk); j < e; ++j) {
@@ -189,14 +211,18 @@ VoxelHashGrid::VoxelHashGrid(std::span<const Eigen::Vector3f> points, const Voxe
     keys.resize(voxels);
     offsets.resize(voxels + 1);
     offsets[voxels] = static_cast<std::uint32_t>(m);
-    parallel_for(chunks, 1, [&](std::size_t cb, std::size_t ce) {
+    std::uint32_t* const order_out = order.data();
+    std::uint32_t* const offsets_out = offsets.data();
+    VoxelKey* const keys_out = keys.data();
+    parallel_for(chunks, 1, [&, word, index, decode](std::size_t cb, std::size_t ce) {
       for (std::size_t c = cb; c < ce; ++c) {
         std::size_t v = first[c];
+        Packing::Cursor cursor;
         for (std::size_t j = c * chunk, e = std::min(m, j + chunk); j < e; ++j) {
-          order[j] = index(j);
+          order_out[j] = index(j);
           if (j == 0 || word(j) != word(j - 1)) {
-            keys[v] = decode(j);
-            offsets[v] = static_cast<std::uint32_t>(j);
+            keys_out[v] = decode(j, cursor);
+            offsets_out[v] = static_cast<std::uint32_t>(j);
             ++v;
           }
         }
@@ -211,12 +237,17 @@ VoxelHashGrid::VoxelHashGrid(std::span<const Eigen::Vector3f> points, const Voxe
       return (packed_of(points[i]) << index_bits) | i;
     });
     detail::radix_sort(words, scratch, key_bits,
-               [index_bits](std::uint64_t w) { return w >> index_bits; });
+                       [index_bits](std::uint64_t w) { return w >> index_bits; });
     decltype(scratch)().swap(scratch);  // free the sort's second buffer now
     const std::uint64_t index_mask = (std::uint64_t{1} << index_bits) - 1;
-    build_rows([&](std::size_t j) { return words[j] >> index_bits; },
-               [&](std::size_t j) { return static_cast<std::uint32_t>(words[j] & index_mask); },
-               [&](std::size_t j) { return packing.unpack(words[j] >> index_bits); });
+    const std::uint64_t* const w = words.data();
+    const unsigned ib = index_bits;
+    build_rows(
+        [w, ib](std::size_t j) { return w[j] >> ib; },
+        [w, index_mask](std::size_t j) { return static_cast<std::uint32_t>(w[j] & index_mask); },
+        [w, ib, packing](std::size_t j, Packing::Cursor& at) {
+          return packing.unpack_next(w[j] >> ib, at);
+        });
   } else if (key_bits <= 64) {
     struct Item {
       std::uint64_t key;
@@ -228,9 +259,12 @@ VoxelHashGrid::VoxelHashGrid(std::span<const Eigen::Vector3f> points, const Voxe
     });
     detail::radix_sort(items, scratch, key_bits, [](const Item& it) { return it.key; });
     decltype(scratch)().swap(scratch);  // free the sort's second buffer now
-    build_rows([&](std::size_t j) { return items[j].key; },
-               [&](std::size_t j) { return items[j].index; },
-               [&](std::size_t j) { return packing.unpack(items[j].key); });
+    const Item* const it = items.data();
+    build_rows([it](std::size_t j) { return it[j].key; },
+               [it](std::size_t j) { return it[j].index; },
+               [it, packing](std::size_t j, Packing::Cursor& at) {
+                 return packing.unpack_next(it[j].key, at);
+               });
   } else {
     // The bounding box holds more than 2^64 voxels: sort full keys (rare; single-threaded sort).
     struct Item {
@@ -246,9 +280,10 @@ VoxelHashGrid::VoxelHashGrid(std::span<const Eigen::Vector3f> points, const Voxe
     std::sort(items.begin(), items.end(), [](const Item& a, const Item& b) {
       return a.key != b.key ? a.key < b.key : a.index < b.index;
     });
-    build_rows([&](std::size_t j) { return items[j].key; },
-               [&](std::size_t j) { return items[j].index; },
-               [&](std::size_t j) { return items[j].key; });
+    const Item* const it = items.data();
+    build_rows([it](std::size_t j) { return it[j].key; },
+               [it](std::size_t j) { return it[j].index; },
+               [it](std::size_t j, Packing::Cursor&) { return it[j].key; });
   }
   keys_ = keys;
   offsets_ = offsets;

@@ -56,6 +56,7 @@ double octree_cell_surface_variation(std::span<const Eigen::Vector3f> points,
 // unorganized, attributes averaged. O(n * depth), split tests of a level in parallel;
 // deterministic. Throws InvalidArgument("tau") outside the criterion's range,
 // ("min_cell_size") unless it is finite and > 0, ("max_cell_size") unless finite and >= 0.
-PointCloud adaptive_octree_sample(const PointCloud& cloud, const AdaptiveOctreeOptions& options = {});
+PointCloud adaptive_octree_sample(const PointCloud& cloud,
+                                  const AdaptiveOctreeOptions& options = {});
 
 }  // namespace cloudforge

@@ -25,9 +25,9 @@ struct CropPrismOptions {
   // through their mean with the Newell normal, which points where the polygon is seen
   // counter-clockwise (right-hand rule).
   std::vector<Eigen::Vector3f> polygon;
-  float height_min = 0;  // metres, signed distance from the plane along its normal, inclusive
-  float height_max = 1;  // metres, inclusive; >= height_min
-  bool negative = false;        // keep the points outside the prism instead
+  float height_min = 0;   // metres, signed distance from the plane along its normal, inclusive
+  float height_max = 1;   // metres, inclusive; >= height_min
+  bool negative = false;  // keep the points outside the prism instead
   bool keep_organized = false;  // keep the input layout; points not kept get NaN coordinates
 };
 
@@ -44,7 +44,8 @@ PointCloud crop_box(const PointCloud& cloud, const CropBoxOptions& options);
 // height_max]; outside the prism when negative. O(n * vertices), in parallel. Throws
 // InvalidArgument("polygon") for fewer than 3 vertices, non-finite ones or zero area,
 // ("height_min") for non-finite heights or height_min > height_max.
-std::vector<std::size_t> crop_prism_indices(const PointCloud& cloud, const CropPrismOptions& options);
+std::vector<std::size_t> crop_prism_indices(const PointCloud& cloud,
+                                            const CropPrismOptions& options);
 // The kept points with every attribute (unorganized, or the input layout when keep_organized).
 PointCloud crop_prism(const PointCloud& cloud, const CropPrismOptions& options);
 

@@ -4,9 +4,10 @@
 //
 // Depth is z in the sensor frame (cloud.sensor_pose maps sensor to cloud coordinates; identity
 // for most depth-camera clouds). Changing a point's depth moves it along its own viewing ray from
-// the sensor origin (the point is scaled about the origin), so x/z and y/z, and with them its pixel,
-// stay as they were. Every filter keeps the layout (width, height, one point per pixel) and every
-// attribute; normals are copied as they were (re-estimate them after smoothing if they matter).
+// the sensor origin (the point is scaled about the origin), so x/z and y/z, and with them its
+// pixel, stay as they were. Every filter keeps the layout (width, height, one point per pixel) and
+// every attribute; normals are copied as they were (re-estimate them after smoothing if they
+// matter).
 #include <cstddef>
 #include <cstdint>
 #include <optional>
@@ -40,14 +41,15 @@ struct BilateralDepthOptions {
 // accumulation); invalid pixels stay invalid. Throws InvalidArgument for an unorganized or
 // inconsistent cloud, an even window or non-positive sigmas. O(pixels * window^2), parallel over
 // rows, deterministic.
-PointCloud bilateral_filter_depth(const PointCloud& cloud, const BilateralDepthOptions& options = {});
+PointCloud bilateral_filter_depth(const PointCloud& cloud,
+                                  const BilateralDepthOptions& options = {});
 
 struct FillDepthHolesOptions {
   // The pixel rays of the sensor frame; unset = estimated from the valid points (see
   // estimate_pinhole_intrinsics). Distortion coefficients are not applied: the grid is taken as
   // rectified.
   std::optional<PinholeIntrinsics> intrinsics;
-  std::size_t max_iterations = 0;   // growth steps inward from the valid pixels; 0 = no limit
+  std::size_t max_iterations = 0;    // growth steps inward from the valid pixels; 0 = no limit
   std::size_t max_hole_size = 1000;  // pixels; larger 4-connected holes stay empty; 0 = no limit
   // false: a pixel takes the mean depth of its valid 4-neighbours. true: each such neighbour
   // offers its inverse depth extrapolated one pixel on from the pixel beyond it (when that one is
@@ -56,11 +58,11 @@ struct FillDepthHolesOptions {
 };
 
 struct FillDepthHolesResult {
-  PointCloud cloud;                     // the input with the filled pixels made valid
-  std::size_t filled = 0;               // pixels given a depth
-  std::size_t holes = 0;                // 4-connected regions of invalid pixels
-  std::size_t holes_too_large = 0;      // of them, larger than max_hole_size, left empty
-  PinholeIntrinsics intrinsics;         // the intrinsics used (given or estimated)
+  PointCloud cloud;                 // the input with the filled pixels made valid
+  std::size_t filled = 0;           // pixels given a depth
+  std::size_t holes = 0;            // 4-connected regions of invalid pixels
+  std::size_t holes_too_large = 0;  // of them, larger than max_hole_size, left empty
+  PinholeIntrinsics intrinsics;     // the intrinsics used (given or estimated)
   // Filled pixels, hole by hole (holes in order of their lowest pixel index), each hole in the
   // order its pixels were filled.
   std::vector<std::size_t> fill_order;

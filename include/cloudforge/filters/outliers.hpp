@@ -15,22 +15,22 @@
 namespace cloudforge {
 
 struct StatisticalOutlierOptions {
-  std::size_t k = 50;           // neighbours whose distances are averaged (the point itself excluded)
-  double std_ratio = 1.0;       // outlier when mean distance > mean + std_ratio * stddev (unitless)
+  std::size_t k = 50;      // neighbours whose distances are averaged (the point itself excluded)
+  double std_ratio = 1.0;  // outlier when mean distance > mean + std_ratio * stddev (unitless)
   bool return_removed = false;  // return the outliers instead of the inliers
   bool keep_organized = false;  // cloud variant: keep the layout, points not returned become NaN
 };
 
 struct RadiusOutlierOptions {
-  double radius = 0;            // metres; must be set (> 0)
+  double radius = 0;              // metres; must be set (> 0)
   std::size_t min_neighbors = 2;  // other points within `radius` a point needs to be kept
-  bool return_removed = false;  // return the outliers instead of the inliers
-  bool keep_organized = false;  // cloud variant: keep the layout, points not returned become NaN
+  bool return_removed = false;    // return the outliers instead of the inliers
+  bool keep_organized = false;    // cloud variant: keep the layout, points not returned become NaN
 };
 
 // Per-point mean distance to the k nearest other points and the statistics SOR thresholds on.
 struct NeighborDistanceStats {
-  std::vector<float> mean_distance;  // metres, per input point; NaN for non-finite points
+  std::vector<float> mean_distance;  // metres, per input point; NaN for non-finite (or lone) points
   std::size_t valid = 0;             // points that entered the statistics (finite, >= 1 neighbour)
   double mean = 0;                   // metres, mean of mean_distance over the valid points
   double stddev = 0;                 // metres, sample standard deviation (divides by valid - 1)

@@ -12,10 +12,11 @@
 namespace cloudforge {
 
 struct PassThroughOptions {
-  std::string field = "z";     // x y z normal_x normal_y normal_z intensity r g b, or an extra name
-  std::size_t component = 0;   // value index within a multi-valued extra field (0 otherwise)
-  double min = -std::numeric_limits<double>::infinity();  // field units (metres for x y z), inclusive
-  double max = std::numeric_limits<double>::infinity();   // field units, inclusive; >= min
+  std::string field = "z";    // x y z normal_x normal_y normal_z intensity r g b, or an extra name
+  std::size_t component = 0;  // value index within a multi-valued extra field (0 otherwise)
+  // Limits in the field's units (metres for x y z), both inclusive; min <= max.
+  double min = -std::numeric_limits<double>::infinity();
+  double max = std::numeric_limits<double>::infinity();
   bool negative = false;        // keep the points outside [min, max] instead
   bool keep_organized = false;  // keep the input layout; points not kept get NaN coordinates
 };

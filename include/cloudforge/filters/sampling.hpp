@@ -10,6 +10,7 @@
 #include <Eigen/Core>
 
 #include "cloudforge/core/point_cloud.hpp"
+#include "cloudforge/core/progress.hpp"
 
 namespace cloudforge {
 
@@ -51,10 +52,12 @@ PointCloud random_sample(const PointCloud& cloud, const RandomSamplingOptions& o
 // the nearest selected point is largest (ties: lowest index); indices in selection order.
 // O(n * count) time with parallel distance updates, 4 bytes per point. Empty for a cloud without
 // finite points; otherwise throws InvalidArgument("start_index") when it is out of range or not a
-// finite point.
+// finite point. Reports progress per selection and throws Cancelled when progress.cancel is set.
 std::vector<std::size_t> farthest_point_sample_indices(const PointCloud& cloud,
-                                                       const FarthestPointOptions& options = {});
-PointCloud farthest_point_sample(const PointCloud& cloud, const FarthestPointOptions& options = {});
+                                                       const FarthestPointOptions& options = {},
+                                                       const Progress& progress = {});
+PointCloud farthest_point_sample(const PointCloud& cloud, const FarthestPointOptions& options = {},
+                                 const Progress& progress = {});
 
 // Every n-th index from offset on (by position in the cloud, so an organized cloud is subsampled
 // regularly), skipping non-finite points. Throws InvalidArgument("n") when n == 0.

@@ -24,10 +24,10 @@ namespace cloudforge {
 
 enum class VoxelMode {
   // The mean position. Normals: the mean of the finite normals, renormalised (NaN when none is
-  // finite or they cancel out). Colours: per-channel mean of the stored (sRGB-encoded) 8-bit values,
-  // rounded to nearest (plain averaging, as PCL; not linear-light). Intensity and every floating
-  // extra field: mean of the finite values (NaN when none); integer extra fields: mean rounded to
-  // nearest (half away from zero).
+  // finite or they cancel out). Colours: per-channel mean of the stored sRGB-encoded 8-bit values,
+  // rounded half up (plain averaging, as PCL and Open3D do; not in linear light). Intensity and
+  // every floating extra field: mean of the finite values (NaN when none); integer extra fields:
+  // mean rounded to nearest, half away from zero.
   Centroid,
   // The input point nearest to the voxel's centroid (ties: lowest index), all attributes copied.
   NearestToCentroid,

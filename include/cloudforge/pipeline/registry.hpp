@@ -28,6 +28,7 @@ class StageRegistry {
 // Registration functions of each stage family (called by builtin()).
 void register_io_stages(StageRegistry& registry);
 void register_core_stages(StageRegistry& registry);
+void register_filter_stages(StageRegistry& registry);
 
 // Edit distance used for "did you mean" suggestions.
 std::size_t edit_distance(const std::string& a, const std::string& b);

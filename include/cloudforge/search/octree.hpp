@@ -43,7 +43,8 @@ class Octree {
  public:
   // Decides whether a node (already allowed to split by depth and min_cell_size) is split, given
   // the indices of its points. Called concurrently for the nodes of one level: must be thread-safe.
-  using SplitTest = std::function<bool(const OctreeNode& node, std::span<const std::uint32_t> points)>;
+  using SplitTest =
+      std::function<bool(const OctreeNode& node, std::span<const std::uint32_t> points)>;
 
   // Splits while a node holds more than max_points_per_leaf points. O(n * depth).
   // Throws InvalidArgument for max_depth > 21, a negative or non-finite min_cell_size, or more

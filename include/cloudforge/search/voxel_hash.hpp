@@ -41,7 +41,8 @@ VoxelKey voxel_key(const Eigen::Vector3f& point, float voxel_size,
                    const Eigen::Vector3f& origin = Eigen::Vector3f::Zero());
 // PCL's key: floor(point * (1.0f / voxel_size)) with the product rounded to float, as PCL 1.13
 // computes it. Differs from voxel_key(point, size, 0) only for points within float rounding of a
-// voxel boundary (about 0.03% of the points of a real stereo scan at 1 cm). Same throws.
+// voxel boundary: 0.05% of the table scene's points at 1 cm (3 voxels fewer), but most points of
+// a cloud whose coordinates are multiples of the leaf. Same throws.
 VoxelKey pcl_voxel_key(const Eigen::Vector3f& point, float voxel_size);
 // The key under `lattice`: pcl_voxel_key when its origin is unset, voxel_key otherwise.
 VoxelKey voxel_key(const Eigen::Vector3f& point, const VoxelLattice& lattice);
@@ -56,7 +57,7 @@ VoxelKey voxel_key(const Eigen::Vector3f& point, const VoxelLattice& lattice);
 // voxel. Queries are thread-safe. The points must outlive the grid.
 class VoxelHashGrid {
  public:
-  // Throws InvalidArgument for a bad lattice, more than 2^32-1 points, or keys beyond +-2^62.
+  // Throws InvalidArgument for a bad lattice, 2^32 - 1 points or more, or keys beyond +-2^62.
   VoxelHashGrid(std::span<const Eigen::Vector3f> points, const VoxelLattice& lattice);
   ~VoxelHashGrid();
   VoxelHashGrid(VoxelHashGrid&&) noexcept;
@@ -94,8 +95,7 @@ class VoxelHashGrid {
   // index, exactly as KdTree::search(query, Neighborhood::within(radius)) reports them. Visits the
   // voxels that meet the cube [query - radius, query + radius] (at most 8 when radius <
   // voxel_size / 2, the classic 27 when radius < voxel_size): one binary search per (x, y) column
-  // of voxels plus the points visited. Throws InvalidArgument for a radius that is not finite and
-  // > 0.
+  // of voxels plus the points visited. Throws InvalidArgument unless radius is finite and > 0.
   void radius_search(const Eigen::Vector3f& query, float radius, std::vector<Neighbor>& out) const;
 
  private:

@@ -1,0 +1,62 @@
+#!/usr/bin/env bash
+# Side-by-side filter and search times of cloudforge, PCL 1.13 and Open3D 0.16 on the same clouds,
+# in one run, with the ratios issue 4 targets: voxel grid, statistical and radius outlier removal
+# and k-nearest (k = 10) over every point, on table_scene_mug_stereo_textured.pcd (its 209k finite
+# points) and a synthetic 5M-point cloud (four merged scans of the built-in scene, 0.5% outliers).
+# Every side works on the finite points as x y z only, loaded before timing; times include
+# building kd-trees. Each number is the median of RUNS runs (RUNS_LARGE on the 5M cloud).
+# Usage: bench/compare_filters.sh [RUNS] [RUNS_LARGE] (defaults 5 and 3). Needs
+# `scripts/setup.sh --bench` (libpcl-dev, python3-open3d) and $CLOUDFORGE_DATA (default
+# ../shared/data). Builds into build/ unless CLOUDFORGE_BUILD_DIR names another build folder.
+set -euo pipefail
+runs=${1:-5}
+runs_large=${2:-3}
+root=$(cd "$(dirname "$0")/.." && pwd)
+data=${CLOUDFORGE_DATA:-$root/../shared/data}
+"$root/scripts/setup.sh" --bench
+if [[ -n "${CLOUDFORGE_BUILD_DIR:-}" ]]; then
+  build=$CLOUDFORGE_BUILD_DIR
+  ninja -C "$build" filter_timer >/dev/null
+else
+  build=$root/build
+  "$root/scripts/build.sh" filter_timer >/dev/null
+fi
+timer="$build/bench/filter_timer"
+work=$(mktemp -d)
+trap 'rm -rf "$work"' EXIT
+g++ -O2 -std=c++17 -fopenmp "$root/bench/peers/pcl_filters.cpp" -o "$work/pcl_filters" \
+  $(pkg-config --cflags --libs pcl_io pcl_common pcl_filters pcl_search pcl_kdtree) -w
+"$timer" make 5000000 "$work/synthetic_5m.pcd"
+table="$data/clouds/table_scene_mug_stereo_textured.pcd"
+[[ -f "$table" ]] || { echo "compare_filters: $table not found (set CLOUDFORGE_DATA)" >&2; exit 1; }
+export OMP_NUM_THREADS=$(nproc)
+
+printf '%-9s %-14s %9s %9s %9s %9s %9s %9s  %9s %9s %9s\n' cloud operation cloudforge pcl open3d \
+  pcl/ours o3d/ours best/ours n_ours n_pcl n_o3d
+row() {  # row NAME FILE RUNS OP ARGS...
+  local name=$1 file=$2 n=$3 op=$4
+  shift 4
+  cat "$file" >/dev/null  # warm the page cache for every side alike
+  local ours pcl o3d
+  ours=$("$timer" "$op" "$file" "$n" "$@")
+  pcl=$("$work/pcl_filters" "$op" "$file" "$n" "$@")
+  o3d=$(/usr/bin/python3 "$root/bench/peers/open3d_filters.py" "$op" "$file" "$n" "$@")
+  awk -v name="$name" -v op="$op $*" -v a="$ours" -v p="$pcl" -v o="$o3d" 'BEGIN {
+    split(a, A, " "); split(p, P, " "); split(o, O, " ")
+    best = P[1] < O[1] ? P[1] : O[1]
+    printf "%-9s %-14s %8.3fs %8.3fs %8.3fs %8.2fx %8.2fx %8.2fx  %9d %9d %9d\n", name, op,
+      A[1], P[1], O[1], P[1] / A[1], O[1] / A[1], best / A[1], A[2], P[2], O[2]
+    if (A[3] + 0 != 0) printf "%-9s %-14s sum of squared neighbour distances: %s %s %s\n", "", "", A[3], P[3], O[3]
+  }'
+}
+for cloud in table synthetic; do
+  if [[ $cloud == table ]]; then file=$table n=$runs; else file=$work/synthetic_5m.pcd n=$runs_large; fi
+  row "$cloud" "$file" "$n" voxel 0.01
+  row "$cloud" "$file" "$n" sor 50 1
+  row "$cloud" "$file" "$n" ror 0.01 5
+  row "$cloud" "$file" "$n" knn 10
+done
+echo "(median of $runs runs on table_scene, $runs_large on synthetic_5m; $(nproc) cores;" \
+  "load average at the end: $(cut -d' ' -f1-3 /proc/loadavg); $(date -u +%F))"
+echo "n_* = voxels / points kept / neighbours found. Open3D's statistical outlier removal averages over"
+echo "the point itself and its k - 1 nearest others (PCL and cloudforge: the k nearest others), so its count differs."
