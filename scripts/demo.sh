@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # The main job on built-in sample data: set up, build, run the sample pipeline (three synthetic
-# organized range scans of the sample scene, merged, written as PCD and PLY) and describe the
-# results.
+# organized range scans of the sample scene, merged, downsampled, cleaned of outliers, written as
+# PCD and PLY) and describe the results.
 set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
 "$root/scripts/setup.sh"
@@ -9,5 +9,5 @@ root=$(cd "$(dirname "$0")/.." && pwd)
 out="$root/out/sample"
 cf="$root/build/cloudforge"
 "$cf" run "$root/pipelines/sample_scene.json" --var out="$out" --workdir "$out/run"
-"$cf" info "$out/scene.pcd" "$out/scene.ply"
-echo "results in $out (scene.pcd, scene.ply; run events and previews in $out/run)"
+"$cf" info "$out/scene_raw.pcd" "$out/scene.ply"
+echo "results in $out (scene_raw.pcd, scene.pcd, scene.ply; run events and previews in $out/run)"

@@ -132,10 +132,10 @@ std::string describe_output(const json& s) {
 }
 
 void print_table(const RunReport& report) {
-  std::printf("%-24s %-20s %-9s %9s %9s %9s  %s\n", "stage", "type", "status", "wall s", "cpu s",
+  std::printf("%-24s %-28s %-9s %9s %9s %9s  %s\n", "stage", "type", "status", "wall s", "cpu s",
               "rss MB", "output");
   for (const StageReport& s : report.stages) {
-    std::printf("%-24s %-20s %-9s %9.3f %9.3f %9.1f  %s\n", s.tag.c_str(), s.type.c_str(),
+    std::printf("%-24s %-28s %-9s %9.3f %9.3f %9.1f  %s\n", s.tag.c_str(), s.type.c_str(),
                 stage_status_name(s.status), s.wall_seconds, s.cpu_seconds, s.peak_rss_mb,
                 describe_output(s.summary).c_str());
   }
