@@ -17,8 +17,8 @@ timer="$root/build/bench/read_timer"
 export OMP_NUM_THREADS=$(nproc)
 
 median() { awk '{print $1}'; }
-printf '%-22s %10s %10s %10s %10s %12s %12s %12s\n' file cloudforge pcl open3d copy \
-  pcl/ours open3d/ours ours/copy
+printf '%-20s %10s %10s %10s %10s %10s %10s %10s %10s\n' file cloudforge pcl open3d \
+  copy warmcopy pcl/ours o3d/ours ours/warm
 for f in xyz_binary.pcd xyz_binary.ply xyz_compressed.pcd; do
   path="$work/$f"
   cat "$path" >/dev/null  # warm the page cache for every reader alike
@@ -26,7 +26,9 @@ for f in xyz_binary.pcd xyz_binary.ply xyz_compressed.pcd; do
   pcl=$("$work/pcl_read" "$path" "$runs" | median)
   o3d=$(/usr/bin/python3 "$root/bench/peers/open3d_read.py" "$path" "$runs" | median)
   copy=$("$timer" copy "$path" "$runs" | median)
-  awk -v f="$f" -v a="$ours" -v p="$pcl" -v o="$o3d" -v c="$copy" 'BEGIN {
-    printf "%-22s %9.3fs %9.3fs %9.3fs %9.3fs %11.2fx %11.2fx %11.2fx\n", f, a, p, o, c, p/a, o/a, a/c }'
+  warm=$("$timer" warmcopy "$path" "$runs" | median)
+  awk -v f="$f" -v a="$ours" -v p="$pcl" -v o="$o3d" -v c="$copy" -v w="$warm" 'BEGIN {
+    printf "%-20s %9.3fs %9.3fs %9.3fs %9.3fs %9.3fs %9.2fx %9.2fx %9.2fx\n", f, a, p, o, c, w, p/a, o/a, a/w }'
 done
+echo "copy: the file read into a fresh buffer; warmcopy: into a buffer already in memory"
 echo "($points points, median of $runs runs, $(nproc) cores, $(date -u +%F))"

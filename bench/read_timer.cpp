@@ -1,5 +1,5 @@
-// Times whole-file reads for bench/compare_io.sh: `read_timer ours FILE N` and `read_timer copy
-// FILE N` print the median seconds of N runs; `read_timer make POINTS DIR` writes the test files.
+// Times whole-file reads for bench/compare_io.sh: `read_timer ours|copy|warmcopy FILE N` prints
+// the median seconds of N runs; `read_timer make POINTS DIR` writes the test files.
 #include <fcntl.h>
 #include <unistd.h>
 
@@ -29,13 +29,14 @@ double median_seconds(int runs, F&& f) {
   return t[t.size() / 2];
 }
 
-// The floor any reader is measured against: the file's bytes copied from the page cache into a
-// freshly allocated buffer.
-void copy_file(const char* path) {
+// The floors a reader is measured against: the file's bytes copied from the page cache into a
+// freshly allocated buffer (what any reader must at least do), or into one already touched
+// (memory bandwidth alone).
+void copy_file(const char* path, std::vector<char>& buffer) {
   const int fd = ::open(path, O_RDONLY);
   const off_t size = ::lseek(fd, 0, SEEK_END);
   ::lseek(fd, 0, SEEK_SET);
-  std::vector<char> buffer(static_cast<std::size_t>(size));
+  buffer.resize(static_cast<std::size_t>(size));
   std::size_t done = 0;
   while (done < buffer.size()) {
     const ssize_t got = ::read(fd, buffer.data() + done, buffer.size() - done);
@@ -50,7 +51,7 @@ void copy_file(const char* path) {
 
 int main(int argc, char** argv) {
   if (argc < 4) {
-    std::fprintf(stderr, "usage: read_timer ours|copy FILE RUNS | read_timer make POINTS DIR\n");
+    std::fprintf(stderr, "usage: read_timer ours|copy|warmcopy FILE RUNS | read_timer make POINTS DIR\n");
     return 2;
   }
   const std::string mode = argv[1];
@@ -74,7 +75,11 @@ int main(int argc, char** argv) {
   std::size_t points = 0;
   const double seconds = median_seconds(runs, [&] {
     if (mode == "copy") {
-      copy_file(file);
+      std::vector<char> fresh;
+      copy_file(file, fresh);
+    } else if (mode == "warmcopy") {
+      static std::vector<char> warm;
+      copy_file(file, warm);
     } else {
       points = cloudforge::read_point_cloud(file).size();
     }

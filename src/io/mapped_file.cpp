@@ -9,38 +9,65 @@
 #include <unistd.h>
 
 #include "cloudforge/core/error.hpp"
+#include "io/fresh_array.hpp"
 
 namespace cloudforge::io_detail {
+namespace {
+
+[[noreturn]] void fail_open(const std::string& path, int err) {
+  if (err == ENOENT) throw IoError(path, "no such file");
+  if (err == EACCES) throw IoError(path, "permission denied");
+  throw IoError(path, std::string("cannot open: ") + std::strerror(err));
+}
+
+// Reads exactly `size` bytes from the start of `fd` (pread, restarting on short reads).
+bool read_all(int fd, std::byte* out, std::size_t size) {
+  std::size_t done = 0;
+  while (done < size) {
+    const ssize_t got = ::pread(fd, out + done, size - done, static_cast<off_t>(done));
+    if (got < 0 && errno == EINTR) continue;
+    if (got <= 0) return false;
+    done += static_cast<std::size_t>(got);
+  }
+  return true;
+}
+
+}  // namespace
 
 MappedFile::MappedFile(const std::string& path) : path_(path) {
   const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
-  if (fd < 0) {
-    const int err = errno;
-    if (err == ENOENT) throw IoError(path, "no such file");
-    if (err == EACCES) throw IoError(path, "permission denied");
-    throw IoError(path, std::string("cannot open: ") + std::strerror(err));
-  }
+  if (fd < 0) fail_open(path, errno);
   struct stat st {};
   if (::fstat(fd, &st) != 0 || !S_ISREG(st.st_mode)) {
     ::close(fd);
     throw IoError(path, S_ISDIR(st.st_mode) ? "is a directory, not a file" : "not a regular file");
   }
   size_ = static_cast<std::size_t>(st.st_size);
-  if (size_ > 0) {
-    void* p = ::mmap(nullptr, size_, PROT_READ, MAP_PRIVATE | MAP_POPULATE, fd, 0);
-    if (p == MAP_FAILED) {
-      const int err = errno;
-      ::close(fd);
-      throw IoError(path, std::string("cannot map: ") + std::strerror(err));
-    }
-    ::madvise(p, size_, MADV_SEQUENTIAL);
-    data_ = static_cast<const std::byte*>(p);
+  if (size_ == 0) {
+    ::close(fd);
+    return;
   }
+  if (size_ <= kReadLimit) {
+    buffer_.reset(new std::byte[size_]);  // default-initialised: the read is the first touch
+    advise_huge_pages(buffer_.get(), size_);
+    const bool ok = read_all(fd, buffer_.get(), size_);
+    const int err = errno;
+    ::close(fd);
+    if (!ok) throw IoError(path, std::string("read failed: ") + std::strerror(err));
+    data_ = buffer_.get();
+    return;
+  }
+  void* p = ::mmap(nullptr, size_, PROT_READ, MAP_PRIVATE | MAP_POPULATE, fd, 0);
+  const int err = errno;
   ::close(fd);
+  if (p == MAP_FAILED) throw IoError(path, std::string("cannot map: ") + std::strerror(err));
+  ::madvise(p, size_, MADV_SEQUENTIAL);
+  data_ = static_cast<const std::byte*>(p);
+  mapped_ = true;
 }
 
 MappedFile::~MappedFile() {
-  if (data_ != nullptr) ::munmap(const_cast<std::byte*>(data_), size_);
+  if (mapped_) ::munmap(const_cast<std::byte*>(data_), size_);
 }
 
 }  // namespace cloudforge::io_detail

@@ -3,6 +3,11 @@
 #include <cstring>
 #include <limits>
 #include <mutex>
+#include <optional>
+
+#include <fcntl.h>
+#include <sys/stat.h>
+#include <unistd.h>
 
 extern "C" {
 #include <lzf.h>
@@ -166,15 +171,20 @@ std::vector<Column> field_major_columns(const PcdHeader& h, const std::byte* dat
 
 std::string pts(std::size_t n) { return std::to_string(n); }
 
-const std::byte* check_binary(const PcdHeader& h, std::span<const std::byte> bytes,
-                              const std::string& file) {
-  const std::size_t available = bytes.size() - h.data_offset;
+// Throws unless the file holds the POINTS * point_size bytes the header promises.
+void check_binary_size(const PcdHeader& h, std::size_t file_size, const std::string& file) {
+  const std::size_t available = file_size - h.data_offset;
   if (h.point_size != 0 && h.points > available / h.point_size) {
     throw IoError(file, PositionKind::Byte, h.data_offset,
                   "POINTS says " + pts(h.points) + " (" + pts(h.point_size) +
                       " bytes each) but DATA holds " + pts(available) + " bytes, enough for " +
                       pts(available / h.point_size) + " points");
   }
+}
+
+const std::byte* check_binary(const PcdHeader& h, std::span<const std::byte> bytes,
+                              const std::string& file) {
+  check_binary_size(h, bytes.size(), file);
   return bytes.data() + h.data_offset;
 }
 
@@ -341,8 +351,58 @@ PointCloud parse_pcd(std::span<const std::byte> bytes, std::string_view name,
   return cloud;
 }
 
+namespace {
+
+// The most common large file, binary x y z floats and nothing else, is read straight into the
+// points array: one copy from the page cache instead of a read and a copy.
+std::optional<PointCloud> read_plain_xyz(const std::string& path, FileDescription* description) {
+  const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
+  if (fd < 0) return std::nullopt;  // the general path reports the error
+  struct stat st {};
+  std::vector<std::byte> head(64 * 1024);
+  const ssize_t got = ::fstat(fd, &st) == 0 && S_ISREG(st.st_mode) ? ::pread(fd, head.data(), head.size(), 0) : -1;
+  std::optional<PointCloud> result;
+  try {
+    if (got > 0) {
+      head.resize(static_cast<std::size_t>(got));
+      const PcdHeader h = io_detail::parse_pcd_header(head, path);
+      const bool plain = h.data == Encoding::Binary && h.point_size == 12 && h.fields.size() == 3 &&
+                         h.fields[0].name == "x" && h.fields[1].name == "y" && h.fields[2].name == "z" &&
+                         h.fields[0].type == ScalarType::Float32 && h.fields[1].type == ScalarType::Float32 &&
+                         h.fields[2].type == ScalarType::Float32;
+      if (plain) {
+        check_binary_size(h, static_cast<std::size_t>(st.st_size), path);
+        PointCloud cloud;
+        io_detail::allocate_array(cloud.points, h.points);
+        auto* out = reinterpret_cast<char*>(cloud.points.data());
+        std::size_t done = 0;
+        while (done < h.points * 12) {
+          const ssize_t n = ::pread(fd, out + done, h.points * 12 - done, static_cast<off_t>(h.data_offset + done));
+          if (n <= 0) throw IoError(path, PositionKind::Byte, h.data_offset + done, "read failed");
+          done += static_cast<std::size_t>(n);
+        }
+        cloud.width = h.width;
+        cloud.height = h.height;
+        cloud.sensor_pose = h.viewpoint;
+        describe(h, description);
+        result = std::move(cloud);
+      }
+    }
+  } catch (const IoError&) {
+    // Anything unusual (a header beyond the first 64 KiB, a lie) goes the general way, which
+    // reports it with the same message.
+    ::close(fd);
+    return std::nullopt;
+  }
+  ::close(fd);
+  return result;
+}
+
+}  // namespace
+
 PointCloud read_pcd(const std::string& path, FileDescription* description,
                     const Progress& progress) {
+  if (auto plain = read_plain_xyz(path, description)) return std::move(*plain);
   const io_detail::MappedFile file(path);
   return parse_pcd(file.bytes(), path, description, progress);
 }

@@ -202,3 +202,33 @@ TEST(Pcd, SameBytesWhateverTheThreadCount) {
     EXPECT_EQ(test::read_bytes(dir.file("one.pcd")), test::read_bytes(dir.file("all.pcd")));
   }
 }
+
+TEST(Pcd, PlainXyzFastPathMatchesTheGeneralReader) {
+  test::TempDir dir;
+  PointCloud cloud = test::random_cloud(30000, 17, false);
+  cloud.points[5] = Eigen::Vector3f::Constant(std::nanf(""));
+  cloud.width = 300;
+  cloud.height = 100;
+  cloud.sensor_pose.translation() = Eigen::Vector3f(0.5f, 0, 2);
+  const std::string path = dir.file("xyz.pcd");
+  write_pcd(path, cloud);
+  FileDescription fast_description, general_description;
+  const PointCloud fast = read_pcd(path, &fast_description);  // straight into the points array
+  const std::string bytes = test::read_bytes(path);
+  const PointCloud general = parse_pcd(std::as_bytes(std::span(bytes.data(), bytes.size())), path,
+                                       &general_description);
+  EXPECT_TRUE(fast.identical_to(general));
+  EXPECT_TRUE(fast.identical_to(cloud));
+  EXPECT_EQ(fast_description.fields.size(), general_description.fields.size());
+  EXPECT_EQ(fast_description.encoding, Encoding::Binary);
+
+  // A truncated file fails on the fast path with the general path's message.
+  test::write_bytes(path, bytes.substr(0, bytes.size() - 100));
+  try {
+    read_pcd(path);
+    FAIL() << "no error";
+  } catch (const IoError& e) {
+    EXPECT_NE(std::string(e.what()).find("POINTS says 30000 (12 bytes each)"), std::string::npos)
+        << e.what();
+  }
+}
