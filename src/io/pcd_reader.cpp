@@ -5,9 +5,6 @@
 #include <mutex>
 #include <optional>
 
-#include <fcntl.h>
-#include <sys/stat.h>
-#include <unistd.h>
 
 extern "C" {
 #include <lzf.h>
@@ -16,6 +13,7 @@ extern "C" {
 #include "cloudforge/core/error.hpp"
 #include "cloudforge/core/parallel.hpp"
 #include "cloudforge/io/pcd.hpp"
+#include "io/direct_read.hpp"
 #include "io/field_codec.hpp"
 #include "io/fresh_array.hpp"
 #include "io/mapped_file.hpp"
@@ -356,46 +354,30 @@ namespace {
 // The most common large file, binary x y z floats and nothing else, is read straight into the
 // points array: one copy from the page cache instead of a read and a copy.
 std::optional<PointCloud> read_plain_xyz(const std::string& path, FileDescription* description) {
-  const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
-  if (fd < 0) return std::nullopt;  // the general path reports the error
-  struct stat st {};
-  std::vector<std::byte> head(64 * 1024);
-  const ssize_t got = ::fstat(fd, &st) == 0 && S_ISREG(st.st_mode) ? ::pread(fd, head.data(), head.size(), 0) : -1;
-  std::optional<PointCloud> result;
+  const auto head = io_detail::read_head(path, 64 * 1024);
+  if (!head || head->bytes.empty()) return std::nullopt;  // the general path reports why
+  PcdHeader h;
   try {
-    if (got > 0) {
-      head.resize(static_cast<std::size_t>(got));
-      const PcdHeader h = io_detail::parse_pcd_header(head, path);
-      const bool plain = h.data == Encoding::Binary && h.point_size == 12 && h.fields.size() == 3 &&
-                         h.fields[0].name == "x" && h.fields[1].name == "y" && h.fields[2].name == "z" &&
-                         h.fields[0].type == ScalarType::Float32 && h.fields[1].type == ScalarType::Float32 &&
-                         h.fields[2].type == ScalarType::Float32;
-      if (plain) {
-        check_binary_size(h, static_cast<std::size_t>(st.st_size), path);
-        PointCloud cloud;
-        io_detail::allocate_array(cloud.points, h.points);
-        auto* out = reinterpret_cast<char*>(cloud.points.data());
-        std::size_t done = 0;
-        while (done < h.points * 12) {
-          const ssize_t n = ::pread(fd, out + done, h.points * 12 - done, static_cast<off_t>(h.data_offset + done));
-          if (n <= 0) throw IoError(path, PositionKind::Byte, h.data_offset + done, "read failed");
-          done += static_cast<std::size_t>(n);
-        }
-        cloud.width = h.width;
-        cloud.height = h.height;
-        cloud.sensor_pose = h.viewpoint;
-        describe(h, description);
-        result = std::move(cloud);
-      }
-    }
+    h = io_detail::parse_pcd_header(head->bytes, path);
   } catch (const IoError&) {
-    // Anything unusual (a header beyond the first 64 KiB, a lie) goes the general way, which
-    // reports it with the same message.
-    ::close(fd);
+    return std::nullopt;  // e.g. a header beyond 64 KiB: the general path decides
+  }
+  const auto is_float = [&](std::size_t i, const char* name) {
+    return h.fields[i].name == name && h.fields[i].type == ScalarType::Float32 && h.fields[i].count == 1;
+  };
+  if (h.data != Encoding::Binary || h.fields.size() != 3 || !is_float(0, "x") || !is_float(1, "y") ||
+      !is_float(2, "z")) {
     return std::nullopt;
   }
-  ::close(fd);
-  return result;
+  check_binary_size(h, head->file_size, path);
+  PointCloud cloud;
+  io_detail::allocate_array(cloud.points, h.points);
+  io_detail::read_range(path, h.data_offset, h.points * 12, cloud.points.data());
+  cloud.width = h.width;
+  cloud.height = h.height;
+  cloud.sensor_pose = h.viewpoint;
+  describe(h, description);
+  return cloud;
 }
 
 }  // namespace

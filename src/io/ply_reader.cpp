@@ -23,6 +23,7 @@
 #include "cloudforge/io/ply.hpp"
 #include "io/field_codec.hpp"
 #include "io/mapped_file.hpp"
+#include "io/direct_read.hpp"
 #include "io/fresh_array.hpp"
 #include "io/ply_header.hpp"
 #include "io/text_scan.hpp"
@@ -1185,8 +1186,44 @@ TriangleMesh read_ply_mesh(const std::string& path, FileDescription* description
   return parse_ply_mesh(file.bytes(), path, description, progress);
 }
 
+namespace {
+
+// A binary little-endian file of float x y z vertices and nothing else is read straight into the
+// points array: one copy from the page cache instead of a read and a copy.
+std::optional<PointCloud> read_plain_xyz(const std::string& path, FileDescription* description) {
+  const auto head = io_detail::read_head(path, 64 * 1024);
+  if (!head || head->bytes.empty()) return std::nullopt;  // the general path reports why
+  PlyHeader h;
+  try {
+    h = io_detail::parse_ply_header(head->bytes, path);
+  } catch (const IoError&) {
+    return std::nullopt;
+  }
+  if (std::endian::native != std::endian::little || h.encoding != Encoding::Binary ||
+      h.elements.size() != 1 || h.elements[0].name != "vertex") {
+    return std::nullopt;
+  }
+  const PlyElement& v = h.elements[0];
+  const char* axes[] = {"x", "y", "z"};
+  if (v.properties.size() != 3) return std::nullopt;
+  for (int k = 0; k < 3; ++k) {
+    const PlyProperty& p = v.properties[k];
+    if (p.name != axes[k] || p.is_list || p.type != ScalarType::Float32) return std::nullopt;
+  }
+  if (v.count > (head->file_size - h.data_offset) / 12) return std::nullopt;  // let it say why
+  PointCloud cloud;
+  allocate_array(cloud.points, v.count);
+  io_detail::read_range(path, h.data_offset, v.count * 12, cloud.points.data());
+  cloud.set_unorganized();
+  if (description != nullptr) describe(h, *description);
+  return cloud;
+}
+
+}  // namespace
+
 PointCloud read_ply_cloud(const std::string& path, FileDescription* description,
                           const Progress& progress) {
+  if (auto plain = read_plain_xyz(path, description)) return std::move(*plain);
   const io_detail::MappedFile file(path);
   return parse_ply_cloud(file.bytes(), path, description, progress);
 }

@@ -651,5 +651,26 @@ TEST(PlyErrors, MangledFilesNeverCrash) {
   EXPECT_GT(errors, files[0].size());  // most truncations fail
 }
 
+TEST(PlyRead, PlainXyzFastPathMatchesTheGeneralReader) {
+  test::TempDir dir;
+  PointCloud cloud = test::random_cloud(20000, 23, false);
+  cloud.points[3] = Eigen::Vector3f::Constant(std::nanf(""));
+  const std::string path = dir.file("xyz.ply");
+  write_ply(path, cloud);
+  FileDescription fast_d, general_d;
+  const PointCloud fast = read_ply_cloud(path, &fast_d);  // straight into the points array
+  const std::string bytes = test::read_bytes(path);
+  const PointCloud general =
+      parse_ply_cloud(std::as_bytes(std::span(bytes.data(), bytes.size())), path, &general_d);
+  EXPECT_TRUE(fast.identical_to(general));
+  EXPECT_TRUE(fast.identical_to(cloud));
+  EXPECT_EQ(fast_d.points, general_d.points);
+  EXPECT_EQ(fast_d.fields.size(), general_d.fields.size());
+  EXPECT_EQ(fast_d.comments, general_d.comments);
+  // Truncated: the general path's error.
+  test::write_bytes(path, bytes.substr(0, bytes.size() - 7));
+  EXPECT_THROW(read_ply_cloud(path), IoError);
+}
+
 }  // namespace
 }  // namespace cloudforge
