@@ -57,8 +57,11 @@ struct KdTree::Impl {
   void knn(const Eigen::Vector3f& q, std::size_t k, std::vector<Neighbor>& out) const {
     // One extra candidate reveals ties at the k-th distance, which are then resolved by index.
     const std::size_t want = std::min(k + 1, data.ids.size());
-    std::vector<std::uint32_t> ids(want);
-    std::vector<float> dists(want);
+    // Scratch kept per thread: batch searches call this millions of times.
+    thread_local std::vector<std::uint32_t> ids;
+    thread_local std::vector<float> dists;
+    ids.resize(want);
+    dists.resize(want);
     const std::size_t found = index.knnSearch(q.data(), want, ids.data(), dists.data());
     for (std::size_t i = 0; i < found; ++i) out.push_back(exact(q, ids[i]));
     std::sort(out.begin(), out.end(), nearer);
@@ -73,7 +76,8 @@ struct KdTree::Impl {
   }
 
   void within(const Eigen::Vector3f& q, float squared_radius, std::vector<Neighbor>& out) const {
-    std::vector<std::pair<std::uint32_t, float>> matches;
+    thread_local std::vector<std::pair<std::uint32_t, float>> matches;
+    matches.clear();
     nanoflann::SearchParams params;
     params.sorted = false;
     // Search a hair wider, then filter by our own distance, so rounding never drops a point.
