@@ -15,6 +15,22 @@ SensorFrame::SensorFrame(const Eigen::Isometry3f& sensor_pose)
       axis_(pose_.linear().col(2)),
       identity_(sensor_pose.matrix() == Eigen::Matrix4f::Identity()) {}
 
+SensorFrame SensorFrame::of(const PointCloud& cloud) {
+  const SensorFrame posed(cloud.sensor_pose);
+  if (posed.identity_) return posed;
+  std::size_t in_front_posed = 0, in_front_raw = 0, seen = 0;
+  const std::size_t step = std::max<std::size_t>(1, cloud.size() / 4096);
+  for (std::size_t i = 0; i < cloud.size(); i += step) {
+    const Eigen::Vector3f& p = cloud.points[i];
+    if (!p.allFinite()) continue;
+    ++seen;
+    in_front_posed += posed.depth(p) > 0;
+    in_front_raw += p.z() > 0;
+  }
+  if (2 * in_front_posed < seen && 2 * in_front_raw > seen) return SensorFrame(Eigen::Isometry3f::Identity());
+  return posed;
+}
+
 void require_organized(const PointCloud& cloud) {
   if (!cloud.is_organized()) {
     throw InvalidArgument("cloud", "organized depth filters need an organized cloud (height > 1)");
@@ -62,7 +78,7 @@ bool fit_line(const LineSums& s, double& slope, double& intercept) {
 
 PinholeIntrinsics estimate_pinhole_intrinsics(const PointCloud& cloud) {
   detail::require_organized(cloud);
-  const detail::SensorFrame frame(cloud.sensor_pose);
+  const detail::SensorFrame frame = detail::SensorFrame::of(cloud);
   const std::size_t width = cloud.width;
   const BothSums sums = parallel_reduce(
       cloud.size(), 1 << 14, BothSums{},

@@ -15,6 +15,11 @@ namespace cloudforge::detail {
 class SensorFrame {
  public:
   explicit SensorFrame(const Eigen::Isometry3f& sensor_pose);
+  // The frame of `cloud`'s sensor pose, unless its coordinates are visibly already in the sensor
+  // frame: PCL files such as table_scene_mug_stereo_textured.pcd and the RGB-D frames carry a
+  // VIEWPOINT rotation (a half turn about x) that their camera-frame coordinates do not use, so
+  // when the pose puts most points behind the sensor while z > 0 does not, the pose is ignored.
+  static SensorFrame of(const PointCloud& cloud);
 
   // z of p in the sensor frame; NaN for a non-finite point.
   double depth(const Eigen::Vector3f& p) const {

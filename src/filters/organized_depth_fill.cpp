@@ -193,7 +193,7 @@ FillDepthHolesResult fill_depth_holes(const PointCloud& cloud,
   if (options.intrinsics) result.intrinsics = checked_intrinsics(cloud, *options.intrinsics);
   result.cloud = cloud;
   const std::size_t width = cloud.width, height = cloud.height;
-  const detail::SensorFrame frame(cloud.sensor_pose);
+  const detail::SensorFrame frame = detail::SensorFrame::of(cloud);
   std::vector<double> depth = detail::pixel_depths(cloud, frame);
   std::vector<std::uint32_t> hole_of;
   const std::vector<std::vector<std::size_t>> holes = find_holes(cloud, hole_of);

@@ -23,7 +23,7 @@ void check_window(std::size_t window) {
 // parallel, and moves each point along its ray to the depth returned.
 template <typename NewDepth>
 PointCloud replace_depths(const PointCloud& cloud, NewDepth new_depth) {
-  const detail::SensorFrame frame(cloud.sensor_pose);
+  const detail::SensorFrame frame = detail::SensorFrame::of(cloud);
   const std::vector<double> z = detail::pixel_depths(cloud, frame);
   PointCloud out = cloud;
   const std::size_t width = cloud.width;
