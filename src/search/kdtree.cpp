@@ -1,5 +1,7 @@
 #include "cloudforge/search/kdtree.hpp"
 
+#include "search/batch_neighbors.hpp"
+
 #include <algorithm>
 #include <cmath>
 
@@ -126,34 +128,9 @@ void KdTree::search(const Eigen::Vector3f& query, const Neighborhood& hood,
 NeighborLists KdTree::search_all(std::span<const Eigen::Vector3f> queries,
                                  const Neighborhood& hood) const {
   hood.validate();
-  const std::size_t n = queries.size();
-  constexpr std::size_t kChunk = 2048;
-  const std::size_t chunks = (n + kChunk - 1) / kChunk;
-  // Each chunk fills its own lists; concatenating them in chunk order keeps the output fixed.
-  std::vector<NeighborLists> parts(chunks);
-  parallel_for(chunks, 1, [&](std::size_t cb, std::size_t ce) {
-    std::vector<Neighbor> found;
-    for (std::size_t c = cb; c < ce; ++c) {
-      NeighborLists& part = parts[c];
-      const std::size_t lo = c * kChunk, hi = std::min(n, lo + kChunk);
-      for (std::size_t q = lo; q < hi; ++q) {
-        search(queries[q], hood, found);
-        part.items.insert(part.items.end(), found.begin(), found.end());
-        part.offsets.push_back(part.items.size());
-      }
-    }
-  });
-  NeighborLists all;
-  std::size_t total = 0;
-  for (const auto& p : parts) total += p.items.size();
-  all.items.reserve(total);
-  all.offsets.reserve(n + 1);
-  for (const auto& p : parts) {
-    const std::size_t base = all.items.size();
-    for (std::size_t i = 1; i < p.offsets.size(); ++i) all.offsets.push_back(base + p.offsets[i]);
-    all.items.insert(all.items.end(), p.items.begin(), p.items.end());
-  }
-  return all;
+  return search_detail::batch_neighbors(
+      queries.size(), 2048,
+      [&](std::size_t q, std::vector<Neighbor>& found) { search(queries[q], hood, found); });
 }
 
 }  // namespace cloudforge

@@ -1,5 +1,7 @@
 #include "cloudforge/search/organized.hpp"
 
+#include "search/batch_neighbors.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <string>
@@ -73,33 +75,10 @@ void organized_neighbors(const PointCloud& cloud, std::size_t index,
 NeighborLists organized_neighbors_all(const PointCloud& cloud, const OrganizedNeighborhood& hood) {
   hood.validate();
   check_organized(cloud);
-  const std::size_t n = cloud.size();
-  constexpr std::size_t kChunk = 4096;
-  const std::size_t chunks = (n + kChunk - 1) / kChunk;
-  // Each chunk fills its own lists; concatenating in chunk order keeps the output fixed.
-  std::vector<NeighborLists> parts(chunks);
-  parallel_for(chunks, 1, [&](std::size_t cb, std::size_t ce) {
-    std::vector<Neighbor> found;
-    for (std::size_t c = cb; c < ce; ++c) {
-      NeighborLists& part = parts[c];
-      for (std::size_t q = c * kChunk, e = std::min(n, q + kChunk); q < e; ++q) {
+  return search_detail::batch_neighbors(
+      cloud.size(), 4096, [&](std::size_t q, std::vector<Neighbor>& found) {
         window_search(cloud, q, hood, found);
-        part.items.insert(part.items.end(), found.begin(), found.end());
-        part.offsets.push_back(part.items.size());
-      }
-    }
-  });
-  NeighborLists all;
-  std::size_t total = 0;
-  for (const auto& p : parts) total += p.items.size();
-  all.items.reserve(total);
-  all.offsets.reserve(n + 1);
-  for (const auto& p : parts) {
-    const std::size_t base = all.items.size();
-    for (std::size_t i = 1; i < p.offsets.size(); ++i) all.offsets.push_back(base + p.offsets[i]);
-    all.items.insert(all.items.end(), p.items.begin(), p.items.end());
-  }
-  return all;
+      });
 }
 
 }  // namespace cloudforge
