@@ -42,6 +42,8 @@ Runner add_run_command(CLI::App& app, const GlobalOptions& global);
 Runner add_validate_command(CLI::App& app, const GlobalOptions& global);
 Runner add_stages_command(CLI::App& app, const GlobalOptions& global);
 Runner add_filter_command(CLI::App& app, const GlobalOptions& global);
+Runner add_features_command(CLI::App& app, const GlobalOptions& global);
+Runner add_normals_command(CLI::App& app, const GlobalOptions& global);
 
 // Prints a note to stderr unless --quiet.
 void note(const GlobalOptions& global, const std::string& message);

@@ -1,6 +1,7 @@
-// `cloudforge filter NAME IN OUT [--PARAM VALUE ...]`: one filter stage on one file. The
-// subcommands and their options are generated from the stage registry, so every filter stage
-// is here with the parameters, units and defaults it declares.
+// `cloudforge filter NAME IN OUT [--PARAM VALUE ...]` and `cloudforge features NAME IN OUT ...`:
+// one stage on one file. The subcommands and their options are generated from the stage
+// registry, so every filters.* / features.* stage is here with the parameters, units and
+// defaults it declares; `cloudforge normals IN OUT` is features.normals.
 #include <cstdio>
 #include <map>
 
@@ -20,8 +21,8 @@ struct FilterCall {
   std::map<std::string, std::string> values;  // parameter -> text given on the command line
 };
 
-bool is_cloud_filter(const StageDefinition& s) {
-  return s.kind == StageKind::Filter && s.name.rfind("filters.", 0) == 0 && s.inputs.size() == 1 &&
+bool is_single_input(const StageDefinition& s, const std::string& prefix) {
+  return s.kind == StageKind::Filter && s.name.rfind(prefix, 0) == 0 && s.inputs.size() == 1 &&
          !s.inputs[0].variadic;
 }
 
@@ -46,62 +47,94 @@ std::string as_option(std::string message, const std::string& type) {
          message.substr(colon);
 }
 
-}  // namespace
 
-Runner add_filter_command(CLI::App& app, const GlobalOptions& global) {
-  CLI::App* sub = app.add_subcommand("filter", "Run one filter on a file: filter NAME IN OUT [--PARAM VALUE]");
+void add_stage_options(FilterCall& c) {
+  c.app->add_option("input", c.input, "File to read")->required();
+  c.app->add_option("output", c.output, "File to write (format from the extension)")->required();
+  for (const ParamSpec& p : c.stage->params) {
+    std::string names = "--" + p.name;
+    std::string dashed = p.name;
+    for (char& ch : dashed) ch = ch == '_' ? '-' : ch;
+    if (dashed != p.name) names += ",--" + dashed;
+    c.app->add_option_function<std::string>(
+        names, [&c, name = p.name](const std::string& v) { c.values[name] = v; }, option_help(p));
+  }
+}
+
+// Runs the one stage of `c`: reader -> stage -> writer, validated like any pipeline.
+int run_call(FilterCall& c, const GlobalOptions& global) {
+  PipelineOverrides o;
+  for (const auto& [name, value] : c.values) o.set.emplace_back(c.stage->name + "." + name, value);
+  const nlohmann::json text = nlohmann::json::array(
+      {nlohmann::json{{"type", "readers.auto"}, {"filename", c.input}},
+       nlohmann::json{{"type", c.stage->name}}, c.output});
+  Pipeline p;
+  try {
+    p = parse_pipeline(text.dump(), c.stage->name, StageRegistry::builtin(), o);
+  } catch (const PipelineError& e) {
+    std::vector<std::string> problems;
+    for (const auto& m : e.problems()) problems.push_back(as_option(m, c.stage->name));
+    throw PipelineError(problems);
+  }
+  ProgressBar bar(c.stage->name, global.quiet);
+  RunOptions run;
+  Progress progress = bar.progress();
+  run.sinks.push_back([progress](const nlohmann::json& e) {
+    if (e["event"] == "progress" && progress.report) progress.report(e["fraction"], "");
+  });
+  const RunReport r = run_pipeline(p, run);
+  if (!r.ok) throw Error(r.error);
+  if (!global.quiet) {
+    const auto& in = r.stages[0].summary;
+    const auto& out = r.stages[1].summary;
+    std::printf("%s: %s -> %s: %zu -> %zu points (%.3f s)\n", c.stage->name.c_str(),
+                c.input.c_str(), c.output.c_str(), in.value("points", std::size_t{0}),
+                out.value("points", std::size_t{0}), r.stages[1].wall_seconds);
+  }
+  return 0;
+}
+
+Runner add_family(CLI::App& app, const GlobalOptions& global, const std::string& command,
+                  const std::string& prefix, const std::string& description) {
+  CLI::App* sub = app.add_subcommand(command, description);
   sub->require_subcommand(1);
   auto calls = std::make_shared<std::vector<FilterCall>>();
   for (const StageDefinition* s : StageRegistry::builtin().all()) {
-    if (is_cloud_filter(*s)) calls->push_back({s});
+    if (is_single_input(*s, prefix)) calls->push_back({s});
   }
   for (FilterCall& c : *calls) {
-    c.app = sub->add_subcommand(c.stage->name.substr(8), c.stage->description);
-    c.app->add_option("input", c.input, "File to read")->required();
-    c.app->add_option("output", c.output, "File to write (format from the extension)")->required();
-    for (const ParamSpec& p : c.stage->params) {
-      std::string names = "--" + p.name;
-      std::string dashed = p.name;
-      for (char& ch : dashed) ch = ch == '_' ? '-' : ch;
-      if (dashed != p.name) names += ",--" + dashed;
-      c.app->add_option_function<std::string>(
-          names, [&c, name = p.name](const std::string& v) { c.values[name] = v; }, option_help(p));
-    }
+    c.app = sub->add_subcommand(c.stage->name.substr(prefix.size()), c.stage->description);
+    add_stage_options(c);
   }
   return [calls, &global]() {
     for (FilterCall& c : *calls) {
-      if (!c.app->parsed()) continue;
-      PipelineOverrides o;
-      for (const auto& [name, value] : c.values) o.set.emplace_back(c.stage->name + "." + name, value);
-      const nlohmann::json text = nlohmann::json::array(
-          {nlohmann::json{{"type", "readers.auto"}, {"filename", c.input}},
-           nlohmann::json{{"type", c.stage->name}}, c.output});
-      Pipeline p;
-      try {
-        p = parse_pipeline(text.dump(), "filter " + c.stage->name.substr(8), StageRegistry::builtin(), o);
-      } catch (const PipelineError& e) {
-        std::vector<std::string> problems;
-        for (const auto& m : e.problems()) problems.push_back(as_option(m, c.stage->name));
-        throw PipelineError(problems);
-      }
-      ProgressBar bar(c.stage->name, global.quiet);
-      RunOptions run;
-      Progress progress = bar.progress();
-      run.sinks.push_back([progress](const nlohmann::json& e) {
-        if (e["event"] == "progress" && progress.report) progress.report(e["fraction"], "");
-      });
-      const RunReport r = run_pipeline(p, run);
-      if (!r.ok) throw Error(r.error);
-      if (!global.quiet) {
-        const auto& in = r.stages[0].summary;
-        const auto& out = r.stages[1].summary;
-        std::printf("%s: %s -> %s: %zu -> %zu points (%.3f s)\n", c.stage->name.c_str(),
-                    c.input.c_str(), c.output.c_str(), in.value("points", std::size_t{0}),
-                    out.value("points", std::size_t{0}), r.stages[1].wall_seconds);
-      }
-      return 0;
+      if (c.app->parsed()) return run_call(c, global);
     }
     return 2;
+  };
+}
+
+}  // namespace
+
+Runner add_filter_command(CLI::App& app, const GlobalOptions& global) {
+  return add_family(app, global, "filter", "filters.",
+                    "Run one filter on a file: filter NAME IN OUT [--PARAM VALUE]");
+}
+
+Runner add_features_command(CLI::App& app, const GlobalOptions& global) {
+  return add_family(app, global, "features", "features.",
+                    "Compute per-point features into a file: features NAME IN OUT [--PARAM VALUE]");
+}
+
+Runner add_normals_command(CLI::App& app, const GlobalOptions& global) {
+  const StageDefinition* stage = StageRegistry::builtin().find("features.normals");
+  auto call = std::make_shared<FilterCall>();
+  call->stage = stage;
+  call->app = app.add_subcommand("normals", stage ? stage->description : "Estimate normals");
+  if (stage != nullptr) add_stage_options(*call);
+  return [call, &global]() {
+    if (call->stage == nullptr) throw Error("this build has no features.normals stage");
+    return run_call(*call, global);
   };
 }
 

@@ -33,6 +33,8 @@ int main(int argc, char** argv) {
   add(cli::add_validate_command);
   add(cli::add_stages_command);
   add(cli::add_filter_command);
+  add(cli::add_features_command);
+  add(cli::add_normals_command);
 
   try {
     app.parse(argc, argv);
