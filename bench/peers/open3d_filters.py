@@ -15,11 +15,16 @@ import open3d as o3d
 
 
 def median_seconds(runs, f):
-    times = []
-    for _ in range(runs):
+    """Median of `runs` timed calls; a first call under a second only warms up (every side)."""
+    def once():
         start = time.perf_counter()
         f()
-        times.append(time.perf_counter() - start)
+        return time.perf_counter() - start
+
+    first = once()
+    times = [first] if first >= 1.0 else []
+    while len(times) < max(runs, 1):
+        times.append(once())
     times.sort()
     return times[len(times) // 2]
 

@@ -24,14 +24,19 @@
 
 using Cloud = pcl::PointCloud<pcl::PointXYZ>;
 
+// A first run shorter than a second only warms up (thread pools, allocator) and is not counted;
+// every side of bench/compare_filters.sh does the same.
 template <typename F>
 double median_seconds(int runs, F&& f) {
-  std::vector<double> t;
-  for (int i = 0; i < runs; ++i) {
+  const auto once = [&] {
     const auto start = std::chrono::steady_clock::now();
     f();
-    t.push_back(std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
-  }
+    return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  };
+  std::vector<double> t;
+  const double first = once();
+  if (first >= 1.0) t.push_back(first);
+  while (static_cast<int>(t.size()) < std::max(runs, 1)) t.push_back(once());
   std::sort(t.begin(), t.end());
   return t[t.size() / 2];
 }

@@ -27,7 +27,9 @@ SensorFrame SensorFrame::of(const PointCloud& cloud) {
     in_front_posed += posed.depth(p) > 0;
     in_front_raw += p.z() > 0;
   }
-  if (2 * in_front_posed < seen && 2 * in_front_raw > seen) return SensorFrame(Eigen::Isometry3f::Identity());
+  if (2 * in_front_posed < seen && 2 * in_front_raw > seen) {
+    return SensorFrame(Eigen::Isometry3f::Identity());
+  }
   return posed;
 }
 

@@ -81,6 +81,7 @@ const StageRegistry& StageRegistry::builtin() {
     register_io_stages(r);
     register_core_stages(r);
     register_filter_stages(r);
+    register_feature_stages(r);
     return r;
   }();
   return registry;

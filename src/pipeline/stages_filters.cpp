@@ -194,10 +194,13 @@ void add_depth(StageRegistry& r) {
        at_least(integer_param("max_hole_size", 1000, "px", "Larger holes stay empty (0: no limit)"), 0),
        at_least(number_param("fx", 0, "px", "Focal length x (0: estimate all four from the cloud)"), 0),
        at_least(number_param("fy", 0, "px", "Focal length y"), 0),
-       number_param("cx", 0, "px", "Principal point x"), number_param("cy", 0, "px", "Principal point y")},
+       number_param("cx", 0, "px", "Principal point x"), number_param("cy", 0, "px", "Principal point y"),
+       bool_param("extrapolate", false,
+                  "Extrapolate inverse depth from the pixel beyond each neighbour (exact on planes, noisier)")},
       [](const PointCloud& c, const ParamValues& p, StageContext&) {
         FillDepthHolesOptions o{.max_iterations = count(p, "max_iterations"),
-                                .max_hole_size = count(p, "max_hole_size")};
+                                .max_hole_size = count(p, "max_hole_size"),
+                                .extrapolate = p.flag("extrapolate")};
         if (p.number("fx") > 0 && p.number("fy") > 0) {
           o.intrinsics = PinholeIntrinsics{c.width, c.height, p.number("fx"), p.number("fy"),
                                            p.number("cx"), p.number("cy")};

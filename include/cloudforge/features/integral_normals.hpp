@@ -1,0 +1,51 @@
+#pragma once
+// Normals of organized clouds (depth images) from integral images: every window sum in O(1),
+// so the cost per pixel does not depend on the window size. The four methods of PCL's
+// IntegralImageNormalEstimation, with depth-change (edge) detection so no window ever straddles
+// an object border, and optionally windows that grow with depth.
+#include <cstddef>
+#include <optional>
+
+#include <Eigen/Core>
+
+#include "cloudforge/core/point_cloud.hpp"
+#include "cloudforge/core/progress.hpp"
+#include "cloudforge/features/normals.hpp"
+
+namespace cloudforge {
+
+enum class IntegralNormalMethod {
+  CovarianceMatrix,    // PCA of the window (the most accurate; also gives curvature)
+  Average3DGradient,   // cross product of the window's mean horizontal and vertical 3D gradients
+  AverageDepthChange,  // tangents from the mean depth of windows left/right and above/below
+  Simple3DGradient,    // tangents from the mean points of windows left/right and above/below
+};
+
+struct IntegralNormalOptions {
+  IntegralNormalMethod method = IntegralNormalMethod::CovarianceMatrix;
+  float smoothing_size = 10.0f;  // pixels: half width of the window at depth_reference
+  // pixels: a pixel whose edge-free window would be narrower (near an edge or a hole) gets NaN
+  // rather than a noisy normal from a few pixels.
+  float min_smoothing_size = 1.0f;
+  bool depth_dependent_smoothing =
+      false;                     // window half width = smoothing_size * z / depth_reference
+  float depth_reference = 1.0f;  // metres; see depth_dependent_smoothing
+  // unitless: 4-neighbours whose depths (z) differ by more than this times their depth are on
+  // two sides of an edge; windows shrink so as not to cross it.
+  float max_depth_change_factor = 0.02f;
+  std::optional<Eigen::Vector3f> viewpoint;  // metres; normals face it; default: sensor pose
+};
+
+// Normal of every pixel of an organized cloud; depth is z in the sensor frame (cloud.sensor_pose
+// maps it to the cloud's frame, as a PCD VIEWPOINT), normals come back in the cloud's frame. A
+// pixel's window is a square of half width min(smoothing, d - 1) where d is its chessboard distance
+// to the nearest edge or invalid pixel; a half width below min_smoothing_size (pixels on an edge or
+// next to one) gives a NaN normal counted as degenerate. AverageDepthChange also keeps the window
+// inside the image (so its border pixels are NaN). Curvature is filled for CovarianceMatrix only
+// (NaN for the others). O(pixels) whatever the window; parallel, deterministic. Throws
+// InvalidArgument for an unorganized cloud or bad options; Cancelled.
+NormalsResult estimate_integral_normals(const PointCloud& cloud,
+                                        const IntegralNormalOptions& options = {},
+                                        const Progress& progress = {});
+
+}  // namespace cloudforge

@@ -1,0 +1,61 @@
+// PFH: every pair of each neighbourhood binned jointly (5 x 5 x 5).
+#include "cloudforge/features/pfh.hpp"
+
+#include <algorithm>
+#include <limits>
+
+#include "features/feature_common.hpp"
+#include "features/pair_features.hpp"
+
+namespace cloudforge {
+
+FeatureHistograms compute_pfh(const PointCloud& cloud, const PfhOptions& options,
+                              const Progress& progress) {
+  features_detail::check_feature_input(cloud, options.neighborhood);
+  constexpr int kSplit = 5;
+  const std::size_t n = cloud.size();
+  const std::span<const Eigen::Vector3f> points(cloud.points);
+  const std::span<const Eigen::Vector3f> normals(cloud.normals);
+  auto valid = [&](std::size_t i) { return is_finite(points[i]) && normals[i].allFinite(); };
+  const KdTree tree(points);
+  FeatureHistograms out;
+  out.bins = kPfhBins;
+  out.values.assign(n * kPfhBins, 0.0f);
+  features_detail::for_each_neighborhood(
+      tree, points, options.neighborhood, progress, 0.0, 1.0,
+      [&](std::size_t p, std::span<const Neighbor> hood) {
+        float* h = out.values.data() + p * kPfhBins;
+        if (!valid(p)) {
+          std::fill(h, h + kPfhBins, std::numeric_limits<float>::quiet_NaN());
+          return;
+        }
+        thread_local std::vector<std::uint32_t> idx;
+        idx.clear();
+        for (const Neighbor& q : hood) {
+          if (normals[q.index].allFinite()) idx.push_back(q.index);
+        }
+        const std::size_t m = idx.size();
+        if (m < 2) return;
+        const float incr = 100.0f / static_cast<float>(m * (m - 1) / 2);
+        for (std::size_t i = 0; i < m; ++i) {
+          for (std::size_t j = 0; j < i; ++j) {
+            const auto f = features_detail::pair_features(points[idx[i]], normals[idx[i]],
+                                                          points[idx[j]], normals[idx[j]]);
+            const int bin = features_detail::angle_bin(f.f1, kSplit) +
+                            kSplit * features_detail::cosine_bin(f.f2, kSplit) +
+                            kSplit * kSplit * features_detail::cosine_bin(f.f3, kSplit);
+            h[bin] += incr;
+          }
+        }
+      });
+  for (std::size_t i = 0; i < n; ++i) out.invalid += valid(i) ? 0 : 1;
+  return out;
+}
+
+std::size_t add_pfh(PointCloud& cloud, const PfhOptions& options, const Progress& progress) {
+  FeatureHistograms h = compute_pfh(cloud, options, progress);
+  features_detail::store_histograms(cloud, "pfh", h);
+  return h.invalid;
+}
+
+}  // namespace cloudforge

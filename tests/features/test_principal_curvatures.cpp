@@ -1,0 +1,102 @@
+#include "cloudforge/features/principal_curvatures.hpp"
+
+#include <cmath>
+#include <cstring>
+#include <numbers>
+#include <random>
+
+#include <gtest/gtest.h>
+
+#include "cloudforge/core/error.hpp"
+#include "cloudforge/core/parallel.hpp"
+#include "cloudforge/features/normals.hpp"
+
+namespace cloudforge {
+namespace {
+
+TEST(Curvature, SphereHasEqualCurvaturesOneOverRadius) {
+  std::mt19937 rng(3);
+  std::normal_distribution<float> g(0, 1);
+  PointCloud c;
+  const float radius = 0.5f;
+  for (int i = 0; i < 20000; ++i) {
+    Eigen::Vector3f d(g(rng), g(rng), g(rng));
+    d.normalize();
+    c.points.push_back(radius * d);
+    c.normals.push_back(d);  // outward
+  }
+  c.set_unorganized();
+  const PrincipalCurvatures r =
+      estimate_principal_curvatures(c, {.neighborhood = Neighborhood::knn(20)});
+  EXPECT_EQ(r.invalid, 0u);
+  for (std::size_t i = 0; i < c.size(); ++i) {
+    ASSERT_NEAR(r.k1[i], 2.0f, 0.02f) << i;
+    ASSERT_NEAR(r.k2[i], 2.0f, 0.02f) << i;
+  }
+}
+
+TEST(Curvature, CylinderK1AroundK2Along) {
+  PointCloud c;
+  const float radius = 0.25f;
+  for (int i = 0; i < 300; ++i) {
+    for (int j = 0; j < 80; ++j) {
+      const float a = 2 * std::numbers::pi_v<float> * static_cast<float>(i) / 300;
+      c.points.emplace_back(radius * std::cos(a), radius * std::sin(a),
+                            0.006f * static_cast<float>(j));
+    }
+  }
+  c.set_unorganized();
+  // Estimated (PCA) normals smooth the normal field a little: k1 comes out a few % low.
+  PointCloud est = c;
+  compute_normals(est, {.neighborhood = Neighborhood::knn(16),
+                        .orient = NormalOrientation::TowardViewpoint,
+                        .viewpoint = Eigen::Vector3f(0, 0, 0.24f)});
+  for (auto& nrm : est.normals) nrm = -nrm;  // outward
+  const PrincipalCurvatures e =
+      estimate_principal_curvatures(est, {.neighborhood = Neighborhood::knn(16)});
+  double mean_k1 = 0;
+  for (float k : e.k1) mean_k1 += k;
+  EXPECT_NEAR(mean_k1 / static_cast<double>(c.size()), 4.0, 0.4);
+  for (const auto& p : c.points) c.normals.push_back(Eigen::Vector3f(p.x(), p.y(), 0).normalized());
+  set_thread_limit(1);
+  const PrincipalCurvatures one =
+      estimate_principal_curvatures(c, {.neighborhood = Neighborhood::knn(16)});
+  set_thread_limit(0);
+  const std::size_t invalid = add_principal_curvatures(c, {.neighborhood = Neighborhood::knn(16)});
+  EXPECT_EQ(invalid, 0u);
+  const auto k1 = c.extra.find("k1")->as<float>();
+  const auto k2 = c.extra.find("k2")->as<float>();
+  EXPECT_EQ(std::memcmp(k1.data(), one.k1.data(), k1.size() * sizeof(float)), 0);
+  const Attribute* dir = c.extra.find("k1_direction");
+  ASSERT_NE(dir, nullptr);
+  ASSERT_EQ(dir->count, 3u);
+  for (std::size_t i = 0; i < c.size(); ++i) {
+    if (i % 80 < 4 || i % 80 >= 76) continue;  // open ends
+    ASSERT_NEAR(k1[i], 4.0f, 0.1f) << i;
+    ASSERT_NEAR(k2[i], 0.0f, 0.1f) << i;
+    EXPECT_LT(std::abs(dir->get(i, 2)), 0.05) << i;  // k1 goes around, not along the axis
+  }
+}
+
+TEST(Curvature, PlaneIsFlatAndBadInputThrows) {
+  PointCloud c;
+  for (int i = 0; i < 20; ++i) {
+    for (int j = 0; j < 20; ++j) {
+      c.points.emplace_back(0.01f * static_cast<float>(i), 0.01f * static_cast<float>(j), 1.0f);
+      c.normals.emplace_back(0, 0, 1);
+    }
+  }
+  c.points.emplace_back(5, 5, 5);  // alone: no tangent span
+  c.normals.emplace_back(0, 0, 1);
+  c.set_unorganized();
+  const PrincipalCurvatures r =
+      estimate_principal_curvatures(c, {.neighborhood = Neighborhood::within(0.025f)});
+  EXPECT_EQ(r.invalid, 1u);
+  EXPECT_TRUE(std::isnan(r.k1.back()));
+  for (std::size_t i = 0; i + 1 < c.size(); ++i) ASSERT_NEAR(r.k1[i], 0.0f, 1e-4f);
+  c.normals.clear();
+  EXPECT_THROW(estimate_principal_curvatures(c), InvalidArgument);
+}
+
+}  // namespace
+}  // namespace cloudforge
