@@ -10,22 +10,25 @@ sanitize="-fsanitize=address,undefined -fno-sanitize-recover=undefined -fsanitiz
 cmake -S "$root" -B "$build" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo \
   -DCMAKE_CXX_COMPILER=clang++ -DCMAKE_CXX_FLAGS="$sanitize" \
   -DCLOUDFORGE_BUILD_FUZZ=ON -DCLOUDFORGE_BUILD_TESTS=OFF -DCLOUDFORGE_BUILD_BENCH=OFF >/dev/null
-ninja -C "$build" fuzz_pcd fuzz_ply fuzz_obj fuzz_xyz cloudforge_cli >/dev/null
+ninja -C "$build" fuzz_pcd fuzz_ply fuzz_obj fuzz_xyz >/dev/null
+# Seed files come from the regular build's CLI (built here if the tests have not built it).
+[[ -x "$root/build/cloudforge" ]] || "$root/scripts/build.sh" cloudforge >/dev/null
+cf="$root/build/cloudforge"
 
 # Seed corpora: small files of every encoding from our own writers, plus the regressions.
 seeds="$build/seeds"
 rm -rf "$seeds"
 mkdir -p "$seeds"/{pcd,ply,obj,xyz}
-"$build/cloudforge" -q sample "$seeds/scan" --scans 1 --width 6 --height 4 >/dev/null
+"$cf" -q sample "$seeds/scan" --scans 1 --width 6 --height 4 >/dev/null
 for enc in ascii binary compressed; do
-  "$build/cloudforge" -q convert "$seeds/scan/scan_00.pcd" "$seeds/pcd/$enc.pcd" --$enc
+  "$cf" -q convert "$seeds/scan/scan_00.pcd" "$seeds/pcd/$enc.pcd" --$enc
 done
 for enc in ascii binary big-endian; do
-  "$build/cloudforge" -q convert "$seeds/scan/scan_00.pcd" "$seeds/ply/$enc.ply" --$enc
+  "$cf" -q convert "$seeds/scan/scan_00.pcd" "$seeds/ply/$enc.ply" --$enc
 done
 printf 'v 0 0 0\nv 1 0 0\nv 0 1 0\nv 1 1 0\nvt 0 0\nvn 0 0 1\nf 1/1/1 2/1/1 3/1/1\nf -1 -2 -3 1\n' \
   >"$seeds/obj/quad.obj"
-"$build/cloudforge" -q convert "$seeds/scan/scan_00.pcd" "$seeds/xyz/scan.xyz"
+"$cf" -q convert "$seeds/scan/scan_00.pcd" "$seeds/xyz/scan.xyz"
 printf 'X,Y,Z,R,G,B\n1,2,3,4,5,6\n' >"$seeds/xyz/header.csv"
 status=0
 for name in pcd ply obj xyz; do
