@@ -2,6 +2,7 @@
 // one stage on one file. The subcommands and their options are generated from the stage
 // registry, so every filters.* / features.* stage is here with the parameters, units and
 // defaults it declares; `cloudforge normals IN OUT` is features.normals.
+#include <cctype>
 #include <cstdio>
 #include <map>
 
@@ -56,8 +57,11 @@ void add_stage_options(FilterCall& c) {
     std::string dashed = p.name;
     for (char& ch : dashed) ch = ch == '_' ? '-' : ch;
     if (dashed != p.name) names += ",--" + dashed;
+    std::string type = param_type_name(p.type);
+    for (char& ch : type) ch = static_cast<char>(std::toupper(static_cast<unsigned char>(ch)));
     c.app->add_option_function<std::string>(
-        names, [&c, name = p.name](const std::string& v) { c.values[name] = v; }, option_help(p));
+             names, [&c, name = p.name](const std::string& v) { c.values[name] = v; }, option_help(p))
+        ->type_name(type);
   }
 }
 
