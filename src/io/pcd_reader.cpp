@@ -90,7 +90,8 @@ void extract_vectors(const PcdHeader& h, const std::vector<Column>& cols, int ix
                      std::vector<Eigen::Vector3f>& out) {
   const std::size_t n = h.points;
   io_detail::allocate_array(out, n);
-  float* dst = out.data()->data();
+  // Not out.data()->data(): that dereferences a null pointer when the cloud is empty.
+  float* dst = reinterpret_cast<float*>(out.data());
   const PcdField& fx = h.fields[ix];
   const bool contiguous_floats =
       fx.type == ScalarType::Float32 && h.fields[iy].type == ScalarType::Float32 &&

@@ -43,11 +43,12 @@ Layout plan_layout(const PointCloud& cloud) {
     layout.point_size += scalar_size(type) * count;
   };
   const char* axes[] = {"x", "y", "z"};
-  for (int k = 0; k < 3; ++k) add(axes[k], ScalarType::Float32, 1, cloud.points.data()->data() + k, 12);
+  for (int k = 0; k < 3; ++k) add(axes[k], ScalarType::Float32, 1, reinterpret_cast<const float*>(cloud.points.data()) + k, 12);
   if (cloud.has_normals()) {
     const char* names[] = {"normal_x", "normal_y", "normal_z"};
     for (int k = 0; k < 3; ++k) {
-      add(names[k], ScalarType::Float32, 1, cloud.normals.data()->data() + k, 12);
+      add(names[k], ScalarType::Float32, 1, reinterpret_cast<const float*>(cloud.normals.data()) + k,
+          12);
     }
   }
   const Attribute* alpha = cloud.extra.find("alpha");
