@@ -90,7 +90,7 @@ void extract_vectors(const PcdHeader& h, const std::vector<Column>& cols, int ix
                      std::vector<Eigen::Vector3f>& out) {
   const std::size_t n = h.points;
   io_detail::allocate_array(out, n);
-  // Not out.data()->data(): that dereferences a null pointer when the cloud is empty.
+  if (n == 0) return;  // empty arrays have null data: no pointer arithmetic on them
   float* dst = reinterpret_cast<float*>(out.data());
   const PcdField& fx = h.fields[ix];
   const bool contiguous_floats =
@@ -153,7 +153,9 @@ void extract_extra(const PcdHeader& h, Column c, const PcdField& f, PointCloud& 
 
 std::vector<Column> record_columns(const PcdHeader& h, const std::byte* data) {
   std::vector<Column> cols;
-  for (const PcdField& f : h.fields) cols.push_back({data + f.offset, h.point_size});
+  for (const PcdField& f : h.fields) {
+    cols.push_back({data ? data + f.offset : nullptr, h.point_size});  // null: no points
+  }
   return cols;
 }
 
@@ -162,7 +164,7 @@ std::vector<Column> field_major_columns(const PcdHeader& h, const std::byte* dat
   std::vector<Column> cols;
   std::size_t start = 0;
   for (const PcdField& f : h.fields) {
-    cols.push_back({data + start, f.bytes()});
+    cols.push_back({data ? data + start : nullptr, f.bytes()});  // null: no points
     start += f.bytes() * h.points;
   }
   return cols;
@@ -184,7 +186,7 @@ void check_binary_size(const PcdHeader& h, std::size_t file_size, const std::str
 const std::byte* check_binary(const PcdHeader& h, std::span<const std::byte> bytes,
                               const std::string& file) {
   check_binary_size(h, bytes.size(), file);
-  return bytes.data() + h.data_offset;
+  return h.points == 0 ? nullptr : bytes.data() + h.data_offset;
 }
 
 std::vector<std::byte> decompress(const PcdHeader& h, std::span<const std::byte> bytes,
