@@ -29,6 +29,7 @@
 #include "cloudforge/features/normals.hpp"
 #include "cloudforge/io/obj.hpp"
 #include "cloudforge/io/pcd.hpp"
+#include "median_time.hpp"
 
 using namespace cloudforge;
 
@@ -139,18 +140,6 @@ double peak_rss_mb() {
   rusage u{};
   getrusage(RUSAGE_SELF, &u);
   return static_cast<double>(u.ru_maxrss) / 1024.0;
-}
-
-template <typename F>
-double median_seconds(int runs, F&& f) {
-  std::vector<double> t;
-  for (int i = 0; i < runs; ++i) {
-    const auto start = std::chrono::steady_clock::now();
-    f();
-    t.push_back(std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
-  }
-  std::sort(t.begin(), t.end());
-  return t[t.size() / 2];
 }
 
 void write_f32(const std::string& path, const std::vector<Eigen::Vector3f>& normals) {

@@ -21,27 +21,11 @@
 #include "cloudforge/io/pcd.hpp"
 #include "cloudforge/search/kdtree.hpp"
 #include "cloudforge/synth/range_scanner.hpp"
+#include "median_time.hpp"
 
 namespace {
 
 using cloudforge::PointCloud;
-
-// A first run shorter than a second only warms up (thread pools, allocator) and is not counted;
-// every side of bench/compare_filters.sh does the same.
-template <typename F>
-double median_seconds(int runs, F&& f) {
-  const auto once = [&] {
-    const auto start = std::chrono::steady_clock::now();
-    f();
-    return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  };
-  std::vector<double> t;
-  const double first = once();
-  if (first >= 1.0) t.push_back(first);
-  while (static_cast<int>(t.size()) < std::max(runs, 1)) t.push_back(once());
-  std::sort(t.begin(), t.end());
-  return t[t.size() / 2];
-}
 
 // The finite points only, positions only: what every side of the comparison works on.
 PointCloud load_xyz(const char* path) {

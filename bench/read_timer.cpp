@@ -14,20 +14,9 @@
 #include "cloudforge/io/io.hpp"
 #include "cloudforge/io/pcd.hpp"
 #include "cloudforge/io/ply.hpp"
+#include "median_time.hpp"
 
 namespace {
-
-template <typename F>
-double median_seconds(int runs, F&& f) {
-  std::vector<double> t;
-  for (int i = 0; i < runs; ++i) {
-    const auto start = std::chrono::steady_clock::now();
-    f();
-    t.push_back(std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
-  }
-  std::sort(t.begin(), t.end());
-  return t[t.size() / 2];
-}
 
 // The floors a reader is measured against: the file's bytes copied from the page cache into a
 // freshly allocated buffer (what any reader must at least do), or into one already touched

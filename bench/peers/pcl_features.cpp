@@ -20,17 +20,7 @@
 #include <pcl/point_types.h>
 #include <pcl/search/kdtree.h>
 
-template <typename F>
-double median_seconds(int runs, F&& f) {
-  std::vector<double> t;
-  for (int i = 0; i < runs; ++i) {
-    const auto start = std::chrono::steady_clock::now();
-    f();
-    t.push_back(std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
-  }
-  std::sort(t.begin(), t.end());
-  return t[t.size() / 2];
-}
+#include "../median_time.hpp"
 
 void write_f32(const char* path, const pcl::PointCloud<pcl::Normal>& n) {
   std::ofstream out(path, std::ios::binary);

@@ -22,24 +22,9 @@
 #include <pcl/kdtree/kdtree_flann.h>
 #include <pcl/point_types.h>
 
-using Cloud = pcl::PointCloud<pcl::PointXYZ>;
+#include "../median_time.hpp"
 
-// A first run shorter than a second only warms up (thread pools, allocator) and is not counted;
-// every side of bench/compare_filters.sh does the same.
-template <typename F>
-double median_seconds(int runs, F&& f) {
-  const auto once = [&] {
-    const auto start = std::chrono::steady_clock::now();
-    f();
-    return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  };
-  std::vector<double> t;
-  const double first = once();
-  if (first >= 1.0) t.push_back(first);
-  while (static_cast<int>(t.size()) < std::max(runs, 1)) t.push_back(once());
-  std::sort(t.begin(), t.end());
-  return t[t.size() / 2];
-}
+using Cloud = pcl::PointCloud<pcl::PointXYZ>;
 
 int main(int argc, char** argv) {
   if (argc < 5) return 2;
