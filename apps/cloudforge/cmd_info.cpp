@@ -41,7 +41,12 @@ FileReport inspect(const std::string& path, const InfoOptions& o, const GlobalOp
     r.triangles = mesh.triangles.size();
     r.is_mesh = r.triangles > 0;
     if (!mesh.triangle_uvs.empty()) r.arrays.push_back("uvs");
-    cloud = mesh.to_point_cloud();
+    // Moved, not copied (to_point_cloud copies): info on a large PLY cloud reads it once.
+    cloud.points = std::move(mesh.vertices);
+    cloud.normals = std::move(mesh.vertex_normals);
+    cloud.colors = std::move(mesh.vertex_colors);
+    cloud.extra = std::move(mesh.vertex_extra);
+    cloud.set_unorganized();
   } else {
     cloud = read_point_cloud(path, &r.description, bar.progress());
   }

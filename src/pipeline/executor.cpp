@@ -350,7 +350,8 @@ const char* stage_status_name(StageStatus s) {
 
 json summarize_data(const Data& data) {
   if (data.mesh) {
-    const CloudSummary s = summarize(data.mesh->to_point_cloud(), {.spacing_samples = 0});
+    const CloudSummary s = summarize(std::span<const Eigen::Vector3f>(data.mesh->vertices),
+                                     {.spacing_samples = 0});
     json j = {{"type", "mesh"}, {"vertices", data.mesh->vertices.size()},
               {"triangles", data.mesh->triangles.size()}};
     if (s.finite > 0) j["bbox"] = bbox_json(s);

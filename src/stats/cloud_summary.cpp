@@ -30,7 +30,10 @@ Partial combine(const Partial& a, const Partial& b) {
 }  // namespace
 
 CloudSummary summarize(const PointCloud& cloud, const SummaryOptions& options) {
-  const auto& pts = cloud.points;
+  return summarize(std::span<const Eigen::Vector3f>(cloud.points), options);
+}
+
+CloudSummary summarize(std::span<const Eigen::Vector3f> pts, const SummaryOptions& options) {
   const Partial total = parallel_reduce(
       pts.size(), 1 << 16, Partial{},
       [&](std::size_t b, std::size_t e) {

@@ -2,6 +2,7 @@
 // Summary statistics of a cloud, as `cloudforge info` prints them.
 #include <cstddef>
 #include <cstdint>
+#include <span>
 
 #include <Eigen/Core>
 
@@ -29,5 +30,7 @@ struct SummaryOptions {
 // O(n) for the counts, bbox and centroid (deterministic ordered double sums), plus a kd-tree
 // build for the spacing estimate.
 CloudSummary summarize(const PointCloud& cloud, const SummaryOptions& options = {});
+// The same over bare positions (a mesh's vertices), without building a cloud.
+CloudSummary summarize(std::span<const Eigen::Vector3f> points, const SummaryOptions& options = {});
 
 }  // namespace cloudforge
