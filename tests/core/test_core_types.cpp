@@ -59,7 +59,8 @@ TEST(Transforms, SimilarityInverseUndoesIt) {
   s.translation = Eigen::Vector3d(3, 4, 5);
   const Eigen::Vector3d x(0.3, -0.2, 9);
   EXPECT_LT((s.inverse().apply(s.apply(x)) - x).norm(), 1e-12);
-  EXPECT_LT((s.matrix() * x.homogeneous()).head<3>().isApprox(s.apply(x)) ? 0.0 : 1.0, 0.5);
+  const Eigen::Vector3d via_matrix = (s.matrix() * x.homogeneous()).head<3>();
+  EXPECT_TRUE(via_matrix.isApprox(s.apply(x), 1e-12));
 }
 
 TEST(Concatenate, KeepsArraysEveryInputHas) {
