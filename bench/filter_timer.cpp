@@ -3,7 +3,7 @@
 //   filter_timer voxel FILE N LEAF        voxel_downsample centroids; COUNT = voxels
 //   filter_timer sor FILE N K STD         statistical_outlier_removal; COUNT = points kept
 //   filter_timer ror FILE N RADIUS MIN    radius_outlier_removal; COUNT = points kept
-//   filter_timer knn FILE N K             KdTree build + search_all(k) over every point; COUNT =
+//   filter_timer knn FILE N K             knn_all(k): tree build + the k nearest of every point; COUNT =
 //                                         neighbours found, CHECK = sum of their squared distances
 //   filter_timer make POINTS FILE         writes the synthetic cloud (binary PCD, x y z only)
 // Timings include building the kd-tree, as the peers' filter calls do.
@@ -19,7 +19,7 @@
 #include "cloudforge/filters/voxel_grid.hpp"
 #include "cloudforge/io/io.hpp"
 #include "cloudforge/io/pcd.hpp"
-#include "cloudforge/search/kdtree.hpp"
+#include "cloudforge/search/all_points_knn.hpp"
 #include "cloudforge/synth/range_scanner.hpp"
 #include "median_time.hpp"
 
@@ -94,12 +94,9 @@ int main(int argc, char** argv) {
     seconds = median_seconds(
         runs, [&] { count = cloudforge::radius_outlier_removal(cloud, opt).size(); });
   } else if (mode == "knn") {
-    const auto hood = cloudforge::Neighborhood::knn(std::size_t(arg(4)));
     cloudforge::NeighborLists lists;
-    seconds = median_seconds(runs, [&] {
-      const cloudforge::KdTree tree(cloud.points);
-      lists = tree.search_all(cloud.points, hood);
-    });
+    seconds = median_seconds(
+        runs, [&] { lists = cloudforge::knn_all(cloud.points, std::size_t(arg(4))); });
     count = lists.items.size();
     for (const auto& n : lists.items) check += n.squared_distance;
   } else {

@@ -19,9 +19,8 @@ BoundaryResult estimate_boundary(const PointCloud& cloud, const BoundaryOptions&
   const std::span<const Eigen::Vector3f> points(cloud.points);
   BoundaryResult r;
   r.boundary.assign(n, 0);
-  const KdTree tree(points);
   features_detail::for_each_neighborhood(
-      tree, points, options.neighborhood, progress, 0.0, 1.0,
+      points, options.neighborhood, progress, 0.0, 1.0,
       [&](std::size_t p, std::span<const Neighbor> hood) {
         const Eigen::Vector3f& q = points[p];
         const Eigen::Vector3f& nq = cloud.normals[p];

@@ -22,7 +22,6 @@ FeatureHistograms compute_fpfh(const PointCloud& cloud, const FpfhOptions& optio
   const std::span<const Eigen::Vector3f> points(cloud.points);
   const std::span<const Eigen::Vector3f> normals(cloud.normals);
   auto valid = [&](std::size_t i) { return is_finite(points[i]) && normals[i].allFinite(); };
-  const KdTree tree(points);
 
   std::vector<float> spfh(n * kFpfhBins, 0.0f);
   FeatureHistograms out;
@@ -31,7 +30,7 @@ FeatureHistograms compute_fpfh(const PointCloud& cloud, const FpfhOptions& optio
   // Neighbour lists stay cached between the passes up to this size (then searched again).
   constexpr std::size_t kCacheBytes = std::size_t{512} << 20;
   features_detail::two_pass_neighborhoods(
-      tree, points, options.neighborhood, progress, kCacheBytes,
+      points, options.neighborhood, progress, kCacheBytes,
       [&](std::size_t p, std::span<const Neighbor> hood) {
         if (!valid(p)) return;
         std::size_t m = 0;
@@ -50,10 +49,7 @@ FeatureHistograms compute_fpfh(const PointCloud& cloud, const FpfhOptions& optio
       },
       [&](std::size_t p, std::span<const Neighbor> hood) {
         float* h = out.values.data() + p * kFpfhBins;
-        if (!valid(p)) {
-          std::fill(h, h + kFpfhBins, std::numeric_limits<float>::quiet_NaN());
-          return;
-        }
+        if (!valid(p)) return;  // NaN-filled below
         for (const Neighbor& q : hood) {
           if (q.squared_distance == 0 || !normals[q.index].allFinite()) continue;
           const float weight = 1.0f / q.squared_distance;
@@ -69,7 +65,13 @@ FeatureHistograms compute_fpfh(const PointCloud& cloud, const FpfhOptions& optio
           h[b] = static_cast<float>(static_cast<double>(h[b]) * factor);
         }
       });
-  for (std::size_t i = 0; i < n; ++i) out.invalid += valid(i) ? 0 : 1;
+  // Non-finite points are never visited: their histograms are NaN like those without a normal.
+  for (std::size_t i = 0; i < n; ++i) {
+    if (valid(i)) continue;
+    ++out.invalid;
+    std::fill_n(out.values.begin() + std::ptrdiff_t(i * kFpfhBins), kFpfhBins,
+                std::numeric_limits<float>::quiet_NaN());
+  }
   return out;
 }
 

@@ -73,11 +73,10 @@ NormalsResult estimate_normals(const PointCloud& cloud, const NormalOptions& opt
   result.normals.assign(n, Eigen::Vector3f::Constant(kNaN));
   result.curvature.assign(n, kNaN);
   const std::span<const Eigen::Vector3f> points(cloud.points);
-  const KdTree tree(points);
   const bool mst = options.orient == NormalOrientation::MinimumSpanningTree;
   // Blocks bound the neighbour lists' memory to block * k entries whatever the cloud's size.
-  features_detail::for_each_neighborhood_ordered(
-      tree, points, options.neighborhood, progress, 0.0, mst ? 0.5 : 1.0, 1 << 15,
+  features_detail::for_each_neighborhood_blocked(
+      points, options.neighborhood, progress, 0.0, mst ? 0.5 : 1.0, 1 << 15,
       [&](std::size_t p, std::span<const Neighbor> hood) {
         const detail::PlaneFit fit = detail::fit_plane(points, hood);
         result.normals[p] = fit.normal;

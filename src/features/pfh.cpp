@@ -17,18 +17,14 @@ FeatureHistograms compute_pfh(const PointCloud& cloud, const PfhOptions& options
   const std::span<const Eigen::Vector3f> points(cloud.points);
   const std::span<const Eigen::Vector3f> normals(cloud.normals);
   auto valid = [&](std::size_t i) { return is_finite(points[i]) && normals[i].allFinite(); };
-  const KdTree tree(points);
   FeatureHistograms out;
   out.bins = kPfhBins;
   out.values.assign(n * kPfhBins, 0.0f);
   features_detail::for_each_neighborhood(
-      tree, points, options.neighborhood, progress, 0.0, 1.0,
+      points, options.neighborhood, progress, 0.0, 1.0,
       [&](std::size_t p, std::span<const Neighbor> hood) {
         float* h = out.values.data() + p * kPfhBins;
-        if (!valid(p)) {
-          std::fill(h, h + kPfhBins, std::numeric_limits<float>::quiet_NaN());
-          return;
-        }
+        if (!valid(p)) return;  // NaN-filled below
         thread_local std::vector<std::uint32_t> idx;
         idx.clear();
         for (const Neighbor& q : hood) {
@@ -48,7 +44,13 @@ FeatureHistograms compute_pfh(const PointCloud& cloud, const PfhOptions& options
           }
         }
       });
-  for (std::size_t i = 0; i < n; ++i) out.invalid += valid(i) ? 0 : 1;
+  // Non-finite points are never visited: their histograms are NaN like those without a normal.
+  for (std::size_t i = 0; i < n; ++i) {
+    if (valid(i)) continue;
+    ++out.invalid;
+    std::fill_n(out.values.begin() + std::ptrdiff_t(i * kPfhBins), kPfhBins,
+                std::numeric_limits<float>::quiet_NaN());
+  }
   return out;
 }
 

@@ -23,9 +23,8 @@ PrincipalCurvatures estimate_principal_curvatures(const PointCloud& cloud,
   r.direction1.assign(n, Eigen::Vector3f::Constant(kNaN));
   const std::span<const Eigen::Vector3f> points(cloud.points);
   const auto& normals = cloud.normals;
-  const KdTree tree(points);
   features_detail::for_each_neighborhood(
-      tree, points, options.neighborhood, progress, 0.0, 1.0,
+      points, options.neighborhood, progress, 0.0, 1.0,
       [&](std::size_t p, std::span<const Neighbor> hood) {
         if (!is_finite(points[p]) || !normals[p].allFinite()) return;
         const Eigen::Vector3d nq = normals[p].cast<double>().normalized();

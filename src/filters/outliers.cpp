@@ -8,56 +8,12 @@
 
 #include "cloudforge/core/error.hpp"
 #include "cloudforge/core/parallel.hpp"
-#include "cloudforge/search/kdtree.hpp"
-#include "filters/spatial_order.hpp"
+#include "cloudforge/search/all_points_knn.hpp"
 
 namespace cloudforge {
 namespace {
 
 constexpr float kNaN = std::numeric_limits<float>::quiet_NaN();
-
-// The finite points in spatial order and a kd-tree over them: queries made in that order touch
-// nearby memory in the tree, whatever order the cloud is stored in.
-struct OrderedTree {
-  std::vector<std::uint32_t> order;     // position in the cloud of each ordered point
-  std::vector<Eigen::Vector3f> points;  // cloud.points[order[j]]
-  KdTree tree;
-
-  explicit OrderedTree(const PointCloud& cloud)
-      : order(detail::spatial_order(cloud.points)), points(gather(cloud, order)), tree(points) {}
-
-  static std::vector<Eigen::Vector3f> gather(const PointCloud& cloud,
-                                             const std::vector<std::uint32_t>& order) {
-    std::vector<Eigen::Vector3f> out(order.size());
-    parallel_for(order.size(), 1 << 14, [&](std::size_t b, std::size_t e) {
-      for (std::size_t j = b; j < e; ++j) out[j] = cloud.points[order[j]];
-    });
-    return out;
-  }
-};
-
-// Calls visit(j, neighbours) for every ordered point j with its `k` nearest (itself included), in
-// parallel, batch by batch so that progress is reported and cancellation honoured between batches.
-template <typename Visit>
-void for_each_knn(const OrderedTree& t, std::size_t k, const Progress& progress,
-                  const char* message, Visit visit) {
-  constexpr std::size_t kBatch = 1 << 16;
-  const std::size_t m = t.points.size();
-  for (std::size_t lo = 0; lo < m; lo += kBatch) {
-    progress.check_cancelled();
-    const std::size_t hi = std::min(m, lo + kBatch);
-    parallel_for(hi - lo, 256, [&](std::size_t b, std::size_t e) {
-      std::vector<Neighbor> found;
-      found.reserve(k + 1);
-      for (std::size_t j = lo + b; j < lo + e; ++j) {
-        t.tree.knn(t.points[j], k, found);
-        visit(j, std::span<const Neighbor>(found));
-      }
-    });
-    progress.update(double(hi) / double(m), message);
-  }
-  progress.check_cancelled();
-}
 
 void check_statistical(const StatisticalOutlierOptions& o) {
   if (o.k == 0) throw InvalidArgument("k", "must be >= 1 neighbour");
@@ -103,19 +59,19 @@ NeighborDistanceStats mean_neighbor_distances(const PointCloud& cloud,
   NeighborDistanceStats stats;
   stats.mean_distance.assign(cloud.size(), kNaN);
   stats.threshold = std::numeric_limits<double>::quiet_NaN();
-  const OrderedTree t(cloud);
-  const std::size_t m = t.points.size();
+  const AllPointsKnn knn(cloud.points);
+  const std::size_t m = knn.size();
   if (m < 2) return stats;
 
   // The k + 1 nearest include the point itself (or a duplicate of it): both at distance 0.
   const std::size_t want = std::min(options.k + 1, m);
-  for_each_knn(t, want, progress, "mean neighbour distances",
-               [&](std::size_t j, std::span<const Neighbor> found) {
+  for_each_knn(knn, want, progress, "mean neighbour distances",
+               [&](std::size_t point, std::span<const Neighbor> found) {
                  double sum = 0;
                  for (std::size_t i = 1; i < found.size(); ++i) {
                    sum += std::sqrt(double(found[i].squared_distance));
                  }
-                 stats.mean_distance[t.order[j]] =
+                 stats.mean_distance[point] =
                      static_cast<float>(sum / double(found.size() - 1));
                });
 
@@ -164,18 +120,18 @@ std::vector<std::size_t> radius_outlier_removal_indices(const PointCloud& cloud,
   check_radius(options);
   // 0 = non-finite, 1 = inlier, 2 = outlier.
   std::vector<std::uint8_t> state(cloud.size(), 0);
-  const OrderedTree t(cloud);
-  const std::size_t m = t.points.size();
+  const AllPointsKnn knn(cloud.points);
+  const std::size_t m = knn.size();
   const std::size_t want = options.min_neighbors + 1;  // the point itself comes first
   if (options.min_neighbors == 0 || want > m) {
     const std::uint8_t all = options.min_neighbors == 0 ? 1 : 2;
-    for (std::uint32_t i : t.order) state[i] = all;
+    for (std::size_t j = 0; j < m; ++j) state[knn.point_of(j)] = all;
   } else {
     const double r2 = options.radius * options.radius;
     for_each_knn(
-        t, want, progress, "radius outliers", [&](std::size_t j, std::span<const Neighbor> found) {
+        knn, want, progress, "radius outliers", [&](std::size_t point, std::span<const Neighbor> found) {
           const bool inlier = found.size() == want && double(found.back().squared_distance) <= r2;
-          state[t.order[j]] = inlier ? 1 : 2;
+          state[point] = inlier ? 1 : 2;
         });
   }
   return positions_where(state, options.return_removed ? 2 : 1);

@@ -9,7 +9,7 @@
 #include <unistd.h>
 
 #include "cloudforge/core/error.hpp"
-#include "io/fresh_array.hpp"
+#include "core/fresh_array.hpp"
 
 namespace cloudforge::io_detail {
 namespace {
@@ -49,7 +49,7 @@ MappedFile::MappedFile(const std::string& path) : path_(path) {
   }
   if (size_ <= kReadLimit) {
     buffer_.reset(new std::byte[size_]);  // default-initialised: the read is the first touch
-    advise_huge_pages(buffer_.get(), size_);
+    detail::advise_huge_pages(buffer_.get(), size_);
     const bool ok = read_all(fd, buffer_.get(), size_);
     const int err = errno;
     ::close(fd);

@@ -15,7 +15,7 @@ extern "C" {
 #include "cloudforge/io/pcd.hpp"
 #include "io/direct_read.hpp"
 #include "io/field_codec.hpp"
-#include "io/fresh_array.hpp"
+#include "core/fresh_array.hpp"
 #include "io/mapped_file.hpp"
 #include "io/pcd_header.hpp"
 #include "io/text_scan.hpp"
@@ -89,7 +89,7 @@ void extract_floats(Column c, ScalarType type, std::size_t n, float* out, std::s
 void extract_vectors(const PcdHeader& h, const std::vector<Column>& cols, int ix, int iy, int iz,
                      std::vector<Eigen::Vector3f>& out) {
   const std::size_t n = h.points;
-  io_detail::allocate_array(out, n);
+  detail::allocate_array(out, n);
   if (n == 0) return;  // empty arrays have null data: no pointer arithmetic on them
   float* dst = reinterpret_cast<float*>(out.data());
   const PcdField& fx = h.fields[ix];
@@ -119,7 +119,7 @@ void extract_vectors(const PcdHeader& h, const std::vector<Column>& cols, int ix
 // alpha of an `rgba` field as the extra field "alpha".
 void extract_colors(const PcdHeader& h, Column c, const PcdField& f, PointCloud& cloud) {
   const std::size_t n = h.points;
-  io_detail::allocate_array(cloud.colors, n);
+  detail::allocate_array(cloud.colors, n);
   std::vector<std::uint8_t> alpha(f.name == "rgba" ? n : 0);
   parallel_for(n, kGrain, [&](std::size_t b, std::size_t e) {
     for (std::size_t i = b; i < e; ++i) {
@@ -140,7 +140,7 @@ void extract_colors(const PcdHeader& h, Column c, const PcdField& f, PointCloud&
 void extract_extra(const PcdHeader& h, Column c, const PcdField& f, PointCloud& cloud) {
   Attribute& a = cloud.extra.add(f.name, f.type, f.count, 0);
   const std::size_t bytes = f.bytes();
-  io_detail::allocate_array(a.bytes, h.points * bytes);
+  detail::allocate_array(a.bytes, h.points * bytes);
   std::byte* dst = a.bytes.data();
   parallel_for(h.points, kGrain, [&](std::size_t b, std::size_t e) {
     if (c.stride == bytes) {
@@ -220,7 +220,7 @@ std::vector<std::byte> decompress(const PcdHeader& h, std::span<const std::byte>
   if (packed == 0 || expected / packed > 104) {
     throw IoError(file, PositionKind::Byte, start, "binary_compressed sizes are inconsistent");
   }
-  io_detail::allocate_array(out, expected);
+  detail::allocate_array(out, expected);
   const unsigned got = lzf_decompress(bytes.data() + start + 8, packed, out.data(),
                                       static_cast<unsigned>(expected));
   if (got != expected) {
@@ -339,7 +339,7 @@ PointCloud parse_pcd(std::span<const std::byte> bytes, std::string_view name,
   if (roles.nx >= 0) extract_vectors(h, cols, roles.nx, roles.ny, roles.nz, cloud.normals);
   if (roles.color >= 0) extract_colors(h, cols[roles.color], h.fields[roles.color], cloud);
   if (roles.intensity >= 0) {
-    io_detail::allocate_array(cloud.intensity, h.points);
+    detail::allocate_array(cloud.intensity, h.points);
     extract_floats(cols[roles.intensity], h.fields[roles.intensity].type, h.points,
                    cloud.intensity.data(), 1);
   }
@@ -374,7 +374,7 @@ std::optional<PointCloud> read_plain_xyz(const std::string& path, FileDescriptio
   }
   check_binary_size(h, head->file_size, path);
   PointCloud cloud;
-  io_detail::allocate_array(cloud.points, h.points);
+  detail::allocate_array(cloud.points, h.points);
   io_detail::read_range(path, h.data_offset, h.points * 12, cloud.points.data());
   cloud.width = h.width;
   cloud.height = h.height;

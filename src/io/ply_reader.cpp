@@ -24,15 +24,15 @@
 #include "io/field_codec.hpp"
 #include "io/mapped_file.hpp"
 #include "io/direct_read.hpp"
-#include "io/fresh_array.hpp"
+#include "core/fresh_array.hpp"
 #include "io/ply_header.hpp"
 #include "io/text_scan.hpp"
 
 namespace cloudforge {
 namespace {
 
-using io_detail::advise_huge_pages;
-using io_detail::allocate_array;
+using detail::advise_huge_pages;
+using detail::allocate_array;
 
 
 using io_detail::load_value;

@@ -16,6 +16,9 @@ std::size_t thread_limit();
 void parallel_for(std::size_t n, std::size_t grain,
                   const std::function<void(std::size_t begin, std::size_t end)>& body);
 
+// Runs a() and b() concurrently (when a worker is free) and returns when both are done.
+void parallel_invoke(const std::function<void()>& a, const std::function<void()>& b);
+
 // Deterministic reduction: [0, n) is cut into fixed chunks of `chunk` elements (independent of the
 // thread count), each chunk is mapped to a partial result in parallel, and partials are combined
 // left to right, so floating-point sums give the same bits whatever the thread count.

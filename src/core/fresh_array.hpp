@@ -1,12 +1,12 @@
 #pragma once
-// Allocation of large output arrays for the readers (internal to io/).
+// Allocation of large fresh arrays (internal to the library: readers, search tables).
 #include <cstddef>
 #include <cstdint>
 #include <vector>
 
 #include <sys/mman.h>
 
-namespace cloudforge::io_detail {
+namespace cloudforge::detail {
 
 // Asks for transparent huge pages on a large fresh array before its first touch: page faults
 // otherwise dominate a binary read (10M points: ~320 ms of faults vs ~11 ms on a 2-core VM).

@@ -1,4 +1,4 @@
-#include "filters/spatial_order.hpp"
+#include "search/spatial_order.hpp"
 
 #include <algorithm>
 #include <limits>

@@ -1,0 +1,59 @@
+#include "features/neighborhood_blocks.hpp"
+
+#include "cloudforge/core/parallel.hpp"
+#include "search/spatial_order.hpp"
+
+namespace cloudforge::features_detail {
+
+NeighborhoodBlocks::NeighborhoodBlocks(std::span<const Eigen::Vector3f> points,
+                                       const Neighborhood& hood)
+    : points_(points), hood_(hood) {
+  hood.validate();
+  if (hood.k > 0) {
+    knn_ = std::make_unique<AllPointsKnn>(points);
+    size_ = knn_->size();
+  } else {
+    tree_ = std::make_unique<KdTree>(points);
+    order_ = detail::spatial_order(points);
+    size_ = order_.size();
+  }
+}
+
+NeighborLists NeighborhoodBlocks::block(std::size_t begin, std::size_t end,
+                                        std::vector<std::uint32_t>& ids) const {
+  const std::size_t n = end - begin;
+  ids.resize(n);
+  if (tree_) {
+    std::vector<Eigen::Vector3f> queries(n);
+    for (std::size_t q = 0; q < n; ++q) {
+      ids[q] = order_[begin + q];
+      queries[q] = points_[ids[q]];
+    }
+    return tree_->search_all(queries, hood_);
+  }
+  const std::size_t w = knn_->width(hood_.k);
+  NeighborLists lists;
+  lists.items.resize(n * w);
+  parallel_for(n, 256, [&](std::size_t b, std::size_t e) {
+    knn_->search(begin + b, begin + e, hood_.k, lists.items.data() + b * w);
+    for (std::size_t q = b; q < e; ++q) ids[q] = knn_->point_of(begin + q);
+  });
+  lists.offsets.resize(n + 1);
+  if (hood_.radius == 0) {
+    for (std::size_t q = 0; q <= n; ++q) lists.offsets[q] = q * w;
+    return lists;
+  }
+  // Hybrid: keep each list's neighbours within the radius, compacting in place.
+  const float r2 = hood_.radius * hood_.radius;
+  std::size_t kept = 0;
+  for (std::size_t q = 0; q < n; ++q) {
+    for (std::size_t i = q * w; i < (q + 1) * w && lists.items[i].squared_distance <= r2; ++i) {
+      lists.items[kept++] = lists.items[i];
+    }
+    lists.offsets[q + 1] = kept;
+  }
+  lists.items.resize(kept);
+  return lists;
+}
+
+}  // namespace cloudforge::features_detail

@@ -1,0 +1,70 @@
+// The all-points kNN must give, for every point, exactly what brute force gives (same neighbours,
+// same order, ties by index), whatever the thread count.
+#include <gtest/gtest.h>
+
+#include "cloudforge/core/parallel.hpp"
+#include "cloudforge/search/all_points_knn.hpp"
+#include "neighbor_reference.hpp"
+
+using namespace cloudforge;
+
+namespace {
+
+void expect_brute_force(const std::vector<Eigen::Vector3f>& pts, std::size_t k) {
+  const NeighborLists lists = knn_all(pts, k);
+  ASSERT_EQ(lists.size(), pts.size());
+  for (std::size_t i = 0; i < pts.size(); ++i) {
+    if (!pts[i].allFinite()) {
+      EXPECT_TRUE(lists.of(i).empty());
+      continue;
+    }
+    const auto want = test::brute_force(pts, pts[i], Neighborhood::knn(k));
+    const auto got = lists.of(i);
+    ASSERT_TRUE(std::equal(want.begin(), want.end(), got.begin(), got.end()))
+        << "point " << i << " k=" << k << " n=" << pts.size();
+  }
+}
+
+}  // namespace
+
+TEST(AllPointsKnn, MatchesBruteForceOnRandomAndTiedClouds) {
+  for (bool grid : {false, true}) {
+    auto pts = test::random_points(3000, 11, grid);
+    pts[5] = Eigen::Vector3f::Constant(std::nanf(""));
+    pts[6] = pts[7];  // an exact duplicate: the lower index comes first for both
+    for (std::size_t k : {1, 2, 10, 31}) expect_brute_force(pts, k);
+  }
+}
+
+TEST(AllPointsKnn, SmallCloudsAndKAboveSize) {
+  for (std::size_t n : {0, 1, 2, 7, 8, 17, 40}) {
+    const auto pts = test::random_points(n, 3, false);
+    expect_brute_force(pts, 5);
+    expect_brute_force(pts, 50);  // every point gets all n points
+  }
+}
+
+TEST(AllPointsKnn, AllPointsEqualAndClusteredExtremes) {
+  std::vector<Eigen::Vector3f> same(100, Eigen::Vector3f(1, 2, 3));
+  expect_brute_force(same, 12);
+  // Far-apart clusters: bounds must not overflow or lose points at large coordinates.
+  auto pts = test::random_points(600, 4, false);
+  for (std::size_t i = 0; i < pts.size(); i += 3) pts[i] += Eigen::Vector3f(1e6f, -1e6f, 0);
+  expect_brute_force(pts, 9);
+}
+
+TEST(AllPointsKnn, SameResultsAsKdTreeAndAnyThreadCount) {
+  const auto pts = test::random_points(70000, 21, false);
+  set_thread_limit(1);
+  const NeighborLists one = knn_all(pts, 10);
+  set_thread_limit(0);
+  const NeighborLists all = knn_all(pts, 10);
+  EXPECT_EQ(one.offsets, all.offsets);
+  EXPECT_EQ(one.items, all.items);
+  const KdTree tree(pts);
+  std::vector<Neighbor> single;
+  for (std::size_t i = 0; i < pts.size(); i += 997) {
+    tree.knn(pts[i], 10, single);
+    ASSERT_TRUE(std::equal(single.begin(), single.end(), all.of(i).begin(), all.of(i).end()));
+  }
+}
