@@ -38,6 +38,9 @@ if(CLOUDFORGE_WERROR)
 endif()
 
 file(GLOB_RECURSE CLOUDFORGE_SOURCES CONFIGURE_DEPENDS src/*.cpp)
+# The HTTP server is its own library above pipeline/ (src/viewer/CMakeLists.txt): only the CLI
+# and the tests link cpp-httplib.
+list(FILTER CLOUDFORGE_SOURCES EXCLUDE REGEX "/src/viewer/")
 add_library(cloudforge ${CLOUDFORGE_SOURCES})
 add_library(cloudforge::cloudforge ALIAS cloudforge)
 target_include_directories(cloudforge
@@ -47,12 +50,15 @@ target_link_libraries(cloudforge PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_js
 target_compile_options(cloudforge PRIVATE ${CLOUDFORGE_WARNINGS})
 set_target_properties(cloudforge PROPERTIES POSITION_INDEPENDENT_CODE ON)
 
+set(CLOUDFORGE_WEB_DIST ${PROJECT_BINARY_DIR}/web/dist)  # the bundled front end the server serves
+add_subdirectory(src/viewer)
 add_subdirectory(apps/cloudforge)
 
 if(CLOUDFORGE_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)
 endif()
+add_subdirectory(web)  # after enable_testing(): it registers the browser tests
 if(CLOUDFORGE_BUILD_BENCH)
   find_package(benchmark QUIET)
   if(benchmark_FOUND)

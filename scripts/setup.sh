@@ -5,7 +5,11 @@
 set -euo pipefail
 packages=(cmake ninja-build g++ ccache pkg-config
   libeigen3-dev libnanoflann-dev liblzf-dev libcli11-dev nlohmann-json3-dev libtbb-dev
-  libgtest-dev libbenchmark-dev clang libclang-rt-14-dev util-linux)
+  libgtest-dev libbenchmark-dev clang libclang-rt-14-dev util-linux
+  libcpp-httplib-dev nodejs chromium)
+# npm: Debian's package, unless a node installation that bundles npm (NodeSource) provides it;
+# the two conflict, so only ask for it when there is no npm at all.
+if ! command -v npm >/dev/null 2>&1; then packages+=(npm); fi
 if [[ "${1:-}" == "--bench" ]]; then
   packages+=(libpcl-dev pcl-tools python3-open3d hyperfine)
 fi

@@ -6,8 +6,9 @@ add_executable(cloudforge_tests ${CLOUDFORGE_TEST_SOURCES})
 target_include_directories(cloudforge_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}
                                                    ${PROJECT_SOURCE_DIR}/src)
 find_package(nlohmann_json 3 REQUIRED)
-target_link_libraries(cloudforge_tests PRIVATE cloudforge::cloudforge GTest::gtest_main
-                                               nlohmann_json::nlohmann_json)
+target_link_libraries(cloudforge_tests PRIVATE cloudforge::cloudforge cloudforge::viewer
+                                               GTest::gtest_main nlohmann_json::nlohmann_json
+                                               PkgConfig::HTTPLIB)
 target_compile_options(cloudforge_tests PRIVATE ${CLOUDFORGE_WARNINGS})
 target_compile_definitions(cloudforge_tests PRIVATE
   CLOUDFORGE_FIXTURES_DIR="${CMAKE_CURRENT_SOURCE_DIR}/fixtures"

@@ -44,6 +44,9 @@ Runner add_stages_command(CLI::App& app, const GlobalOptions& global);
 Runner add_filter_command(CLI::App& app, const GlobalOptions& global);
 Runner add_features_command(CLI::App& app, const GlobalOptions& global);
 Runner add_normals_command(CLI::App& app, const GlobalOptions& global);
+Runner add_view_command(CLI::App& app, const GlobalOptions& global);
+Runner add_serve_command(CLI::App& app, const GlobalOptions& global);
+Runner add_monitor_command(CLI::App& app, const GlobalOptions& global);
 
 // Prints a note to stderr unless --quiet.
 void note(const GlobalOptions& global, const std::string& message);

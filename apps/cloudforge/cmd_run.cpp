@@ -9,6 +9,8 @@
 #include "cli_context.hpp"
 #include "cloudforge/core/error.hpp"
 #include "cloudforge/pipeline/executor.hpp"
+#include "cloudforge/viewer/monitor_feed.hpp"
+#include "viewer_session.hpp"
 
 namespace cloudforge::cli {
 namespace {
@@ -29,6 +31,8 @@ struct RunCliOptions {
   std::string input, output, events, workdir;
   bool keep_intermediate = false, resume = false;
   std::size_t jobs = 2;
+  bool monitor = false;
+  ServeCliOptions serve;
 };
 
 std::pair<std::string, std::string> split_assignment(const std::string& text, const char* flag) {
@@ -158,11 +162,20 @@ Runner add_run_command(CLI::App& app, const GlobalOptions& global) {
   sub->add_option("--jobs", o->jobs, "Stages run at the same time")
       ->capture_default_str()
       ->check(CLI::Range(1, 64));
+  sub->add_flag("--monitor", o->monitor,
+                "Serve a live monitor page (stage graph, progress, previews); keeps serving "
+                "after the run until Ctrl-C");
+  add_serve_options(sub, o->serve);
   return [o, &global]() {
     if ((o->resume || o->keep_intermediate) && o->workdir.empty()) {
       throw InvalidArgument("--resume/--keep-intermediate", "need --workdir");
     }
     const Pipeline pipeline = load_pipeline(o->pipeline, StageRegistry::builtin(), overrides_from(*o));
+    if (o->monitor && o->workdir.empty()) {
+      // Previews need a run folder; a monitored run without one gets a fresh temporary folder.
+      o->workdir = (std::filesystem::temp_directory_path() /
+                    ("cloudforge-run-" + std::to_string(::getpid()))).string();
+    }
     RunOptions run;
     run.workdir = o->workdir;
     run.keep_intermediate = o->keep_intermediate;
@@ -183,6 +196,17 @@ Runner add_run_command(CLI::App& app, const GlobalOptions& global) {
     if (!o->events.empty()) log_to(o->events);
     auto view = std::make_shared<TerminalView>(global.quiet);
     run.sinks.push_back([view](const json& e) { (*view)(e); });
+    std::unique_ptr<viewer::ViewerServer> monitor;
+    std::shared_ptr<viewer::MonitorFeed> feed;
+    if (o->monitor) {
+      auto layers = std::make_shared<viewer::LayerStore>(o->serve.point_budget);
+      auto log = std::make_shared<viewer::EventLog>();
+      feed = std::make_shared<viewer::MonitorFeed>(o->workdir, layers, log);
+      run.sinks.push_back([feed](const json& e) { feed->record(e); });
+      monitor = std::make_unique<viewer::ViewerServer>(server_options(o->serve, "monitor"), layers,
+                                                       log);
+      start_and_announce(*monitor, "monitor");
+    }
 
     std::signal(SIGINT, on_interrupt);
     std::signal(SIGTERM, on_interrupt);
@@ -191,6 +215,13 @@ Runner add_run_command(CLI::App& app, const GlobalOptions& global) {
     std::signal(SIGTERM, SIG_DFL);
     view->clear();
     if (!global.quiet) print_table(report);
+    if (monitor && !report.cancelled) {
+      std::printf("cloudforge: run finished; the monitor stays at %s (Ctrl-C to stop)\n",
+                  monitor->url().c_str());
+      std::fflush(stdout);
+      wait_for_interrupt();
+      monitor->stop();
+    }
     if (report.cancelled) {
       std::fprintf(stderr, "cloudforge: interrupted; finished outputs are kept%s\n",
                    o->workdir.empty() ? "" : " (rerun with --resume to go on)");

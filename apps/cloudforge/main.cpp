@@ -35,6 +35,9 @@ int main(int argc, char** argv) {
   add(cli::add_filter_command);
   add(cli::add_features_command);
   add(cli::add_normals_command);
+  add(cli::add_view_command);
+  add(cli::add_serve_command);
+  add(cli::add_monitor_command);
 
   try {
     app.parse(argc, argv);

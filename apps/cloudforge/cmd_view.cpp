@@ -1,0 +1,105 @@
+// `cloudforge view`, `serve`, `monitor`: the browser front end served by the tool itself.
+#include <cstdio>
+#include <filesystem>
+#include <thread>
+
+#include "cli_context.hpp"
+#include "cloudforge/core/error.hpp"
+#include "cloudforge/io/format.hpp"
+#include "cloudforge/viewer/monitor_feed.hpp"
+#include "viewer_session.hpp"
+
+namespace cloudforge::cli {
+
+namespace fs = std::filesystem;
+
+Runner add_view_command(CLI::App& app, const GlobalOptions&) {
+  struct Options {
+    std::vector<std::string> files;
+    ServeCliOptions serve;
+  };
+  auto o = std::make_shared<Options>();
+  CLI::App* sub = app.add_subcommand(
+      "view", "Show clouds and meshes in the browser (one layer per file); prints the URL");
+  sub->add_option("files", o->files, "Files to show (PCD, PLY, OBJ, XYZ)")->required();
+  add_serve_options(sub, o->serve);
+  return [o]() {
+    auto layers = std::make_shared<viewer::LayerStore>(o->serve.point_budget);
+    // Every file is read (and big ones get their LOD tree) before the URL is printed, so a bad
+    // file is one error line and exit 1, never a broken page.
+    for (const std::string& f : o->files) {
+      detect_format(f);
+      layers->get(layers->add(f));
+    }
+    viewer::ViewerServer server(server_options(o->serve, "view"), layers);
+    return serve_until_interrupted(server, "viewer");
+  };
+}
+
+Runner add_serve_command(CLI::App& app, const GlobalOptions&) {
+  struct Options {
+    std::string root;
+    ServeCliOptions serve;
+  };
+  auto o = std::make_shared<Options>();
+  CLI::App* sub = app.add_subcommand(
+      "serve", "Serve a folder of results to the browser viewer (only files under --root)");
+  sub->add_option("--root", o->root, "Folder whose files may be listed and viewed")->required();
+  add_serve_options(sub, o->serve);
+  return [o]() {
+    if (!fs::is_directory(o->root)) throw IoError(o->root, "not a folder");
+    viewer::ServerOptions options = server_options(o->serve, "serve");
+    options.browse_root = fs::canonical(o->root);
+    viewer::ViewerServer server(options, std::make_shared<viewer::LayerStore>(o->serve.point_budget));
+    return serve_until_interrupted(server, "viewer of " + options.browse_root.string());
+  };
+}
+
+Runner add_monitor_command(CLI::App& app, const GlobalOptions&) {
+  struct Options {
+    std::string run_dir;
+    ServeCliOptions serve;
+  };
+  auto o = std::make_shared<Options>();
+  CLI::App* sub = app.add_subcommand(
+      "monitor", "Reopen a run folder's events in the browser monitor (follows a live run)");
+  sub->add_option("rundir", o->run_dir, "Run folder (run --workdir): events.jsonl, previews/")
+      ->required();
+  add_serve_options(sub, o->serve);
+  return [o]() {
+    const fs::path run_dir = o->run_dir;
+    if (!fs::is_regular_file(run_dir / "events.jsonl")) {
+      throw IoError(o->run_dir, "not a run folder (no events.jsonl)");
+    }
+    auto layers = std::make_shared<viewer::LayerStore>(o->serve.point_budget);
+    auto log = std::make_shared<viewer::EventLog>();
+    viewer::MonitorFeed feed(run_dir, layers, log);
+    std::atomic<bool> stop{false};
+    std::atomic<bool> follow_failed{false};
+    std::thread follower([&] {
+      try {
+        viewer::follow_event_file(run_dir, feed, stop);
+      } catch (const Error& e) {
+        // The events read so far stay on the page; the exit code reports the bad log.
+        std::fprintf(stderr, "cloudforge: error: %s\n", e.what());
+        follow_failed = true;
+        log->close();
+      }
+    });
+    viewer::ViewerServer server(server_options(o->serve, "monitor"), layers, log);
+    try {
+      start_and_announce(server, "monitor of " + run_dir.string());
+    } catch (...) {
+      stop = true;
+      follower.join();
+      throw;
+    }
+    wait_for_interrupt();
+    stop = true;
+    server.stop();
+    follower.join();
+    return follow_failed ? 1 : 0;
+  };
+}
+
+}  // namespace cloudforge::cli

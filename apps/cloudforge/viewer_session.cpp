@@ -1,0 +1,67 @@
+// Serving the browser front end from the CLI.
+#include "viewer_session.hpp"
+
+#include <chrono>
+#include <csignal>
+#include <cstdio>
+#include <thread>
+
+namespace cloudforge::cli {
+namespace {
+
+std::atomic<bool> g_stop_serving{false};
+extern "C" void on_stop_serving(int) { g_stop_serving = true; }
+
+}  // namespace
+
+void add_serve_options(CLI::App* sub, ServeCliOptions& o) {
+  sub->add_option("--port", o.port, "TCP port (0: any free port)")
+      ->capture_default_str()
+      ->check(CLI::Range(0, 65535));
+  sub->add_option("--host", o.host,
+                  "Address to listen on; anything but loopback exposes the files to the network")
+      ->capture_default_str();
+  sub->add_option("--point-budget", o.point_budget,
+                  "Points sent whole; larger clouds are streamed as an LOD octree (points)")
+      ->capture_default_str()
+      ->check(CLI::Range(std::size_t{1000}, std::size_t{1} << 31));
+}
+
+viewer::ServerOptions server_options(const ServeCliOptions& o, const std::string& mode) {
+  viewer::ServerOptions options;
+  options.host = o.host;
+  options.port = o.port;
+  options.mode = mode;
+  options.web_dir = viewer::find_web_dir();
+  if (!viewer::is_loopback_host(o.host)) {
+    std::fprintf(stderr,
+                 "cloudforge: warning: listening on %s: anyone who can reach this machine can read "
+                 "the served files (no authentication)\n",
+                 o.host.c_str());
+  }
+  return options;
+}
+
+void start_and_announce(viewer::ViewerServer& server, const std::string& what) {
+  server.start();
+  std::printf("cloudforge: %s at %s (Ctrl-C to stop)\n", what.c_str(), server.url().c_str());
+  std::fflush(stdout);
+}
+
+void wait_for_interrupt() {
+  g_stop_serving = false;
+  std::signal(SIGINT, on_stop_serving);
+  std::signal(SIGTERM, on_stop_serving);
+  while (!g_stop_serving) std::this_thread::sleep_for(std::chrono::milliseconds(100));
+  std::signal(SIGINT, SIG_DFL);
+  std::signal(SIGTERM, SIG_DFL);
+}
+
+int serve_until_interrupted(viewer::ViewerServer& server, const std::string& what) {
+  start_and_announce(server, what);
+  wait_for_interrupt();
+  server.stop();
+  return 0;
+}
+
+}  // namespace cloudforge::cli

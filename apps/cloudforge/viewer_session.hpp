@@ -1,0 +1,34 @@
+#pragma once
+// What `view`, `serve`, `monitor` and `run --monitor` share: host/port options, the loopback
+// warning, the printed URL and serving until Ctrl-C.
+#include <atomic>
+#include <string>
+
+#include <CLI/CLI.hpp>
+
+#include "cli_context.hpp"
+#include "cloudforge/viewer/server.hpp"
+
+namespace cloudforge::cli {
+
+struct ServeCliOptions {
+  std::string host = "127.0.0.1";
+  int port = 0;
+  std::size_t point_budget = viewer::kDefaultPointBudget;
+};
+
+void add_serve_options(CLI::App* sub, ServeCliOptions& o);
+
+// Server options for `o` (finding the built front end); warns on stderr when the host is not
+// loopback.
+viewer::ServerOptions server_options(const ServeCliOptions& o, const std::string& mode);
+
+// Starts `server`, prints its URL on stdout and serves until SIGINT/SIGTERM or `stop_early`.
+// Returns 0.
+int serve_until_interrupted(viewer::ViewerServer& server, const std::string& what);
+// Starts `server` and prints its URL; the caller stops it.
+void start_and_announce(viewer::ViewerServer& server, const std::string& what);
+// Blocks until SIGINT/SIGTERM (installs the handlers).
+void wait_for_interrupt();
+
+}  // namespace cloudforge::cli

@@ -1,0 +1,52 @@
+#pragma once
+// The HTTP server behind `cloudforge view`, `serve`, `monitor` and `run --monitor`: the built
+// front end, layer info and binary geometry, LOD nodes, a folder browser under --root, and run
+// events as server-sent events. cpp-httplib stays inside the implementation.
+#include <filesystem>
+#include <memory>
+#include <string>
+#include <string_view>
+
+#include "cloudforge/viewer/event_log.hpp"
+#include "cloudforge/viewer/layer_store.hpp"
+
+namespace cloudforge::viewer {
+
+struct ServerOptions {
+  std::string host = "127.0.0.1";     // loopback unless the user asks otherwise
+  int port = 0;                       // 0: any free port
+  std::filesystem::path web_dir;      // the built front end (index.html, app.js)
+  std::filesystem::path browse_root;  // `serve --root`: files under it may be listed and opened
+  std::string mode = "view";          // "view", "serve" or "monitor": what the page opens with
+};
+
+class ViewerServer {
+ public:
+  // `events` may be null (no monitor).
+  ViewerServer(ServerOptions options, std::shared_ptr<LayerStore> layers,
+               std::shared_ptr<EventLog> events = nullptr);
+  ~ViewerServer();
+  ViewerServer(const ViewerServer&) = delete;
+  ViewerServer& operator=(const ViewerServer&) = delete;
+
+  // Binds and serves on a background thread; returns the port. Throws IoError when the address
+  // cannot be bound and InvalidArgument when web_dir holds no index.html.
+  int start();
+  // Blocks until stop() (from another thread or a signal handler's watcher).
+  void wait();
+  void stop();
+  std::string url() const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+// The built front end: $CLOUDFORGE_WEB_DIR, else the build tree's bundle, else
+// <prefix>/share/cloudforge/web beside the executable. Throws IoError naming what was tried.
+std::filesystem::path find_web_dir();
+
+// True for 127.0.0.0/8, ::1 and "localhost".
+bool is_loopback_host(std::string_view host);
+
+}  // namespace cloudforge::viewer

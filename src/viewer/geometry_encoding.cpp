@@ -1,0 +1,134 @@
+// Binary typed arrays for the browser (see geometry_encoding.hpp for the layout).
+#include "cloudforge/viewer/geometry_encoding.hpp"
+
+#include <cmath>
+#include <cstring>
+#include <limits>
+
+#include "cloudforge/core/error.hpp"
+
+namespace cloudforge::viewer {
+namespace {
+
+constexpr std::size_t kHeaderBytes = 16;
+
+std::size_t aligned4(std::size_t bytes) { return (bytes + 3) & ~std::size_t{3}; }
+
+// The per-point values of a field, as double, or nullptr-equivalent when absent.
+double field_value(const PointCloud& cloud, const std::string& name, std::size_t i) {
+  if (name == "intensity" && cloud.has_intensity()) return cloud.intensity[i];
+  const Attribute* a = cloud.extra.find(name);
+  return a ? a->get(i) : std::numeric_limits<double>::quiet_NaN();
+}
+
+void put_u32(std::byte* at, std::uint32_t value) { std::memcpy(at, &value, 4); }
+
+std::int8_t to_snorm8(float v) {
+  if (!std::isfinite(v)) return 0;
+  const float scaled = std::round(std::fmax(-1.0f, std::fmin(1.0f, v)) * 127.0f);
+  return static_cast<std::int8_t>(scaled);
+}
+
+}  // namespace
+
+PointLayout layout_of(const PointCloud& cloud, std::span<const std::uint32_t> indices) {
+  PointLayout layout;
+  layout.colors = cloud.has_colors();
+  layout.normals = cloud.has_normals();
+  std::vector<std::string> names;
+  if (cloud.has_intensity()) names.push_back("intensity");
+  for (const auto& entry : cloud.extra) {
+    if (entry.attribute.count == 1 && entry.name != "intensity") names.push_back(entry.name);
+  }
+  for (const std::string& name : names) {
+    ScalarField field{name, std::numeric_limits<double>::infinity(),
+                      -std::numeric_limits<double>::infinity()};
+    for (std::uint32_t i : indices) {
+      const double v = field_value(cloud, name, i);
+      if (!std::isfinite(v)) continue;
+      field.min = std::fmin(field.min, v);
+      field.max = std::fmax(field.max, v);
+    }
+    if (field.min > field.max) field.min = field.max = 0;  // no finite value at all
+    layout.fields.push_back(field);
+  }
+  return layout;
+}
+
+std::vector<std::byte> encode_points(const PointCloud& cloud, std::span<const std::uint32_t> indices,
+                                     const PointLayout& layout) {
+  const std::size_t n = indices.size();
+  if (n > std::numeric_limits<std::uint32_t>::max()) {
+    throw InvalidArgument("points", "more than 2^32-1 points in one blob");
+  }
+  std::size_t bytes = kHeaderBytes + 12 * n;
+  if (layout.colors) bytes += aligned4(3 * n);
+  if (layout.normals) bytes += aligned4(3 * n);
+  bytes += layout.fields.size() * 4 * n;
+  std::vector<std::byte> blob(bytes);
+  std::byte* at = blob.data();
+  put_u32(at, kPointBlobMagic);
+  put_u32(at + 4, kPointBlobVersion);
+  put_u32(at + 8, static_cast<std::uint32_t>(n));
+  put_u32(at + 12, (layout.colors ? 1u : 0u) | (layout.normals ? 2u : 0u));
+  at += kHeaderBytes;
+  for (std::uint32_t i : indices) {
+    std::memcpy(at, cloud.points[i].data(), 12);
+    at += 12;
+  }
+  if (layout.colors) {
+    std::byte* start = at;
+    for (std::uint32_t i : indices) {
+      const Rgb8 c = cloud.colors[i];
+      at[0] = std::byte{c.r}, at[1] = std::byte{c.g}, at[2] = std::byte{c.b};
+      at += 3;
+    }
+    at = start + aligned4(3 * n);
+  }
+  if (layout.normals) {
+    std::byte* start = at;
+    for (std::uint32_t i : indices) {
+      for (int c = 0; c < 3; ++c) {
+        at[c] = static_cast<std::byte>(to_snorm8(cloud.normals[i][c]));
+      }
+      at += 3;
+    }
+    at = start + aligned4(3 * n);
+  }
+  for (const ScalarField& field : layout.fields) {
+    for (std::uint32_t i : indices) {
+      const float v = static_cast<float>(field_value(cloud, field.name, i));
+      std::memcpy(at, &v, 4);
+      at += 4;
+    }
+  }
+  return blob;
+}
+
+std::vector<std::byte> encode_triangles(const std::vector<Triangle>& triangles) {
+  std::vector<std::byte> blob(triangles.size() * sizeof(Triangle));
+  static_assert(sizeof(Triangle) == 12, "triangles are three packed uint32");
+  if (!triangles.empty()) std::memcpy(blob.data(), triangles.data(), blob.size());
+  return blob;
+}
+
+std::vector<Eigen::Vector3f> decode_positions(std::span<const std::byte> blob) {
+  if (blob.size() < kHeaderBytes) throw InvalidArgument("blob", "shorter than its header");
+  std::uint32_t magic = 0, version = 0, count = 0;
+  std::memcpy(&magic, blob.data(), 4);
+  std::memcpy(&version, blob.data() + 4, 4);
+  std::memcpy(&count, blob.data() + 8, 4);
+  if (magic != kPointBlobMagic || version != kPointBlobVersion) {
+    throw InvalidArgument("blob", "not a cloudforge point blob (version 1)");
+  }
+  if (blob.size() < kHeaderBytes + std::size_t{12} * count) {
+    throw InvalidArgument("blob", "truncated: header says " + std::to_string(count) + " points");
+  }
+  std::vector<Eigen::Vector3f> points(count);
+  for (std::size_t i = 0; i < count; ++i) {
+    std::memcpy(points[i].data(), blob.data() + kHeaderBytes + 12 * i, 12);
+  }
+  return points;
+}
+
+}  // namespace cloudforge::viewer

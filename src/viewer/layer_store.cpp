@@ -1,0 +1,169 @@
+// Loading files for the viewer: read, pick the points to send, encode, build LOD when too big.
+#include "cloudforge/viewer/layer_store.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include "cloudforge/core/error.hpp"
+#include "cloudforge/io/format.hpp"
+#include "cloudforge/io/io.hpp"
+
+namespace cloudforge::viewer {
+namespace {
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+json bbox_json(const PointCloud& cloud, const std::vector<std::uint32_t>& indices) {
+  Eigen::Vector3f lo = Eigen::Vector3f::Constant(std::numeric_limits<float>::infinity());
+  Eigen::Vector3f hi = -lo;
+  for (std::uint32_t i : indices) {
+    if (!is_finite(cloud.points[i])) continue;
+    lo = lo.cwiseMin(cloud.points[i]);
+    hi = hi.cwiseMax(cloud.points[i]);
+  }
+  if (lo.x() > hi.x()) lo = hi = Eigen::Vector3f::Zero();
+  return {{"min", {lo.x(), lo.y(), lo.z()}}, {"max", {hi.x(), hi.y(), hi.z()}}};
+}
+
+json info_json(const LoadedLayer& layer, const FileDescription& description) {
+  json fields = json::array();
+  for (const ScalarField& f : layer.layout.fields) {
+    fields.push_back({{"name", f.name}, {"min", f.min}, {"max", f.max}});
+  }
+  json file_fields = json::array();
+  for (const FieldInfo& f : description.fields) {
+    file_fields.push_back(f.count == 1 ? f.name : f.name + "[" + std::to_string(f.count) + "]");
+  }
+  json info = {
+      {"name", layer.name},
+      {"kind", layer.is_mesh ? "mesh" : "cloud"},
+      {"format", std::string(format_name(description.format))},
+      {"encoding", std::string(encoding_name(description.encoding))},
+      {"file_fields", file_fields},
+      {"points_in_file", layer.cloud.size()},
+      {"points", layer.sent.size()},
+      {"triangles", layer.triangles.size()},
+      {"colors", layer.layout.colors},
+      {"normals", layer.layout.normals},
+      {"fields", fields},
+      {"bbox", bbox_json(layer.cloud, layer.sent)},
+      {"lod", nullptr},
+  };
+  if (layer.cloud.is_organized()) info["organized"] = {layer.cloud.width, layer.cloud.height};
+  if (layer.lod) {
+    info["lod"] = {{"nodes", layer.lod->nodes.size()}, {"points", layer.lod->point_count}};
+  }
+  return info;
+}
+
+// Nodes small enough that the budget holds ~20 of them; an inner node's grid keeps about as
+// many points of a surface (grid^2 cells, ~3 points each) as a leaf holds.
+LodOptions lod_options_for(std::size_t point_budget) {
+  LodOptions options;
+  options.max_leaf_points = std::clamp<std::size_t>(point_budget / 20, 500, 50000);
+  options.grid_resolution = static_cast<std::uint32_t>(
+      std::clamp(std::sqrt(static_cast<double>(options.max_leaf_points) / 3.0), 8.0, 128.0));
+  return options;
+}
+
+bool is_mesh_file(const fs::path& path) {
+  const FileFormat format = format_from_extension(path.string());
+  return format == FileFormat::Obj || format == FileFormat::Ply;
+}
+
+}  // namespace
+
+std::shared_ptr<const LoadedLayer> load_layer(const fs::path& path, std::string name,
+                                              std::size_t point_budget) {
+  auto layer = std::make_shared<LoadedLayer>();
+  layer->name = name.empty() ? path.filename().string() : std::move(name);
+  layer->path = path;
+  FileDescription description;
+  if (is_mesh_file(path)) {
+    TriangleMesh mesh = read_mesh(path.string(), &description);
+    mesh.validate();
+    layer->is_mesh = !mesh.triangles.empty();
+    layer->triangles = std::move(mesh.triangles);
+    layer->cloud = mesh.to_point_cloud();
+  } else {
+    layer->cloud = read_point_cloud(path.string(), &description);
+  }
+  const PointCloud& cloud = layer->cloud;
+  if (cloud.size() >= std::numeric_limits<std::uint32_t>::max()) {
+    throw IoError(path.string(), "more than 2^32-2 points cannot be viewed");
+  }
+  layer->sent.reserve(cloud.size());
+  for (std::uint32_t i = 0; i < cloud.size(); ++i) {
+    // Mesh triangles index every vertex, so a mesh keeps even its non-finite ones.
+    if (layer->is_mesh || is_finite(cloud.points[i])) layer->sent.push_back(i);
+  }
+  layer->layout = layout_of(cloud, layer->sent);
+  if (!layer->is_mesh && layer->sent.size() > point_budget) {
+    layer->lod = build_lod_tree(cloud.points, lod_options_for(point_budget));
+  } else {
+    layer->points_blob = encode_points(cloud, layer->sent, layer->layout);
+    layer->triangles_blob = encode_triangles(layer->triangles);
+  }
+  layer->info = info_json(*layer, description);
+  return layer;
+}
+
+json lod_hierarchy_json(const LoadedLayer& layer) {
+  json nodes = json::array();
+  if (!layer.lod) return {{"nodes", nodes}};
+  for (const LodNode& n : layer.lod->nodes) {
+    nodes.push_back({{"min", {n.min.x(), n.min.y(), n.min.z()}},
+                     {"size", n.size},
+                     {"spacing", n.spacing},
+                     {"depth", n.depth},
+                     {"points", n.point_count()},
+                     {"children", n.children}});
+  }
+  return {{"nodes", nodes}, {"points", layer.lod->point_count}};
+}
+
+std::size_t LayerStore::add(const fs::path& file, std::string name) {
+  std::error_code ec;
+  const fs::path canonical = fs::canonical(file, ec);
+  if (ec || !fs::is_regular_file(canonical)) throw IoError(file.string(), "no such file");
+  std::lock_guard lock(mutex_);
+  for (std::size_t i = 0; i < slots_.size(); ++i) {
+    if (slots_[i]->path == canonical) return i;
+  }
+  auto slot = std::make_unique<Slot>();
+  slot->path = canonical;
+  slot->name = name.empty() ? canonical.filename().string() : std::move(name);
+  slots_.push_back(std::move(slot));
+  return slots_.size() - 1;
+}
+
+std::shared_ptr<const LoadedLayer> LayerStore::get(std::size_t id) {
+  Slot* slot = nullptr;
+  {
+    std::lock_guard lock(mutex_);
+    if (id >= slots_.size()) throw InvalidArgument("layer", "no layer " + std::to_string(id));
+    slot = slots_[id].get();
+  }
+  // One loader per file; readers of other layers are not held up.
+  std::lock_guard loading(slot->loading);
+  if (!slot->loaded) slot->loaded = load_layer(slot->path, slot->name, budget_);
+  return slot->loaded;
+}
+
+json LayerStore::list() const {
+  std::lock_guard lock(mutex_);
+  json out = json::array();
+  for (std::size_t i = 0; i < slots_.size(); ++i) {
+    out.push_back({{"id", i}, {"name", slots_[i]->name}});
+  }
+  return out;
+}
+
+std::size_t LayerStore::size() const {
+  std::lock_guard lock(mutex_);
+  return slots_.size();
+}
+
+}  // namespace cloudforge::viewer

@@ -1,0 +1,212 @@
+// The HTTP server end to end: front end and data served with their content types, traversal
+// refused on the wire (raw requests, so no client normalises the path), geometry decoding to the
+// file's coordinates, LOD nodes covering the cloud, a folder listing only under --root, events.
+#include <arpa/inet.h>
+#include <netinet/in.h>
+#include <sys/socket.h>
+#include <unistd.h>
+
+#include <gtest/gtest.h>
+
+#include <cstring>
+#include <fstream>
+#include <set>
+
+#include "cloudforge/io/io.hpp"
+#include "cloudforge/viewer/geometry_encoding.hpp"
+#include "cloudforge/viewer/server.hpp"
+#include "test_support.hpp"
+// After Eigen: the OpenSSL headers httplib pulls in define macros that break Eigen's.
+#include <httplib.h>
+#include "cloudforge/core/error.hpp"
+
+namespace cloudforge::viewer {
+namespace {
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+// The full response to a request line sent verbatim.
+std::string raw_get(int port, const std::string& target) {
+  const int fd = ::socket(AF_INET, SOCK_STREAM, 0);
+  sockaddr_in addr{};
+  addr.sin_family = AF_INET;
+  addr.sin_port = htons(static_cast<std::uint16_t>(port));
+  addr.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+  if (::connect(fd, reinterpret_cast<sockaddr*>(&addr), sizeof addr) != 0) {
+    ::close(fd);
+    return "";
+  }
+  const std::string request = "GET " + target + " HTTP/1.1\r\nHost: x\r\nConnection: close\r\n\r\n";
+  if (::write(fd, request.data(), request.size()) < 0) return "";
+  std::string response;
+  char buffer[4096];
+  for (ssize_t n; (n = ::read(fd, buffer, sizeof buffer)) > 0;) {
+    response.append(buffer, static_cast<std::size_t>(n));
+  }
+  ::close(fd);
+  return response;
+}
+
+struct ServerFixture : ::testing::Test {
+  test::TempDir dir;
+  fs::path web = dir.path() / "web";
+  fs::path root = dir.path() / "results";
+  PointCloud cloud = test::random_cloud(3000, 9);
+  std::shared_ptr<LayerStore> layers = std::make_shared<LayerStore>(1000);  // LOD above 1000
+  std::unique_ptr<ViewerServer> server;
+  std::unique_ptr<httplib::Client> client;
+
+  void SetUp() override {
+    fs::create_directories(web);
+    fs::create_directories(root / "sub");
+    std::ofstream(web / "index.html") << "<!doctype html><title>cloudforge</title>";
+    std::ofstream(web / "app.js") << "console.log(1)";
+    std::ofstream(dir.path() / "secret.txt") << "TOP-SECRET";
+    fs::create_symlink(dir.path() / "secret.txt", web / "leak.js");
+    fs::create_symlink(dir.path(), root / "outside");
+    cloud.extra.clear();
+    write_point_cloud((root / "sub" / "scan.pcd").string(), cloud);
+    std::ofstream(root / "notes.md") << "not a cloud";
+  }
+
+  void start(ServerOptions options, std::shared_ptr<EventLog> events = nullptr) {
+    options.web_dir = web;
+    server = std::make_unique<ViewerServer>(options, layers, events);
+    const int port = server->start();
+    client = std::make_unique<httplib::Client>("127.0.0.1", port);
+    client->set_read_timeout(10, 0);
+  }
+  int port() const { return std::stoi(server->url().substr(server->url().rfind(':') + 1)); }
+};
+
+TEST_F(ServerFixture, ServesTheFrontEndWithContentTypes) {
+  start({});
+  auto index = client->Get("/");
+  ASSERT_TRUE(index);
+  EXPECT_EQ(index->status, 200);
+  EXPECT_EQ(index->get_header_value("Content-Type"), "text/html; charset=utf-8");
+  EXPECT_EQ(index->get_header_value("X-Content-Type-Options"), "nosniff");
+  auto js = client->Get("/app.js");
+  ASSERT_TRUE(js);
+  EXPECT_EQ(js->get_header_value("Content-Type"), "text/javascript; charset=utf-8");
+  EXPECT_EQ(js->body, "console.log(1)");
+  EXPECT_EQ(client->Get("/missing.js")->status, 404);
+  EXPECT_EQ(client->Get("/api/nothing")->status, 404);
+}
+
+TEST_F(ServerFixture, RefusesTraversalOnTheWire) {
+  start({});
+  for (const std::string target :
+       {"/../secret.txt", "/../../../../etc/passwd", "/%2e%2e/secret.txt", "/%2E%2E/secret.txt",
+        "/..%2fsecret.txt", "/%2e%2e%2fsecret.txt", "/leak.js", "/./../secret.txt",
+        "/..\\secret.txt", "//etc/passwd"}) {
+    const std::string response = raw_get(port(), target);
+    ASSERT_FALSE(response.empty()) << target;
+    EXPECT_EQ(response.rfind("HTTP/1.1 200", 0), std::string::npos) << target << "\n" << response;
+    EXPECT_EQ(response.find("TOP-SECRET"), std::string::npos) << target;
+    EXPECT_EQ(response.find("root:"), std::string::npos) << target;
+  }
+  EXPECT_NE(raw_get(port(), "/app.js").rfind("HTTP/1.1 200", 0), std::string::npos);
+}
+
+TEST_F(ServerFixture, GeometryDecodesToTheFileCoordinates) {
+  layers = std::make_shared<LayerStore>(100000);
+  const std::size_t id = layers->add(root / "sub" / "scan.pcd");
+  start({});
+  auto info = client->Get("/api/layers/" + std::to_string(id) + "/info");
+  ASSERT_TRUE(info);
+  ASSERT_EQ(info->status, 200) << info->body;
+  const json meta = json::parse(info->body);
+  EXPECT_EQ(meta["points"], cloud.size());
+  EXPECT_EQ(meta["kind"], "cloud");
+  auto blob = client->Get("/api/layers/0/points.bin");
+  ASSERT_TRUE(blob);
+  EXPECT_EQ(blob->get_header_value("Content-Type"), "application/octet-stream");
+  const auto* bytes = reinterpret_cast<const std::byte*>(blob->body.data());
+  const auto points = decode_positions({bytes, blob->body.size()});
+  const PointCloud reread = read_point_cloud((root / "sub" / "scan.pcd").string());
+  ASSERT_EQ(points.size(), reread.size());
+  for (std::size_t i = 0; i < points.size(); ++i) {
+    ASSERT_EQ(std::memcmp(points[i].data(), reread.points[i].data(), 12), 0) << i;
+  }
+  EXPECT_EQ(client->Get("/api/layers/7/info")->status, 404);
+}
+
+TEST_F(ServerFixture, LodNodesOverHttpCoverEveryPointOnce) {
+  layers->add(root / "sub" / "scan.pcd");
+  start({});
+  auto hierarchy = client->Get("/api/layers/0/lod.json");
+  ASSERT_TRUE(hierarchy);
+  ASSERT_EQ(hierarchy->status, 200) << hierarchy->body;
+  const json nodes = json::parse(hierarchy->body)["nodes"];
+  ASSERT_GT(nodes.size(), 1u);
+  EXPECT_EQ(client->Get("/api/layers/0/points.bin")->status, 409);
+  std::multiset<std::tuple<float, float, float>> served, expected;
+  for (std::size_t n = 0; n < nodes.size(); ++n) {
+    auto blob = client->Get("/api/layers/0/lod/" + std::to_string(n) + ".bin");
+    ASSERT_TRUE(blob);
+    const auto points = decode_positions(
+        {reinterpret_cast<const std::byte*>(blob->body.data()), blob->body.size()});
+    EXPECT_EQ(points.size(), nodes[n]["points"].get<std::size_t>());
+    for (const auto& p : points) served.insert({p.x(), p.y(), p.z()});
+  }
+  for (const auto& p : cloud.points) expected.insert({p.x(), p.y(), p.z()});
+  EXPECT_EQ(served, expected);
+  EXPECT_EQ(client->Get("/api/layers/0/lod/" + std::to_string(nodes.size()) + ".bin")->status, 404);
+}
+
+TEST_F(ServerFixture, BrowsesAndOpensOnlyUnderTheRoot) {
+  ServerOptions options;
+  options.browse_root = root;
+  options.mode = "serve";
+  start(options);
+  auto top = client->Get("/api/files?path=");
+  ASSERT_TRUE(top);
+  const json listing = json::parse(top->body);
+  EXPECT_EQ(listing["dirs"], json::array({"sub"}));  // `outside` links out of the root: hidden
+  EXPECT_TRUE(listing["files"].empty());             // notes.md is not a viewable format
+  auto sub = json::parse(client->Get("/api/files?path=sub")->body);
+  ASSERT_EQ(sub["files"].size(), 1u);
+  EXPECT_EQ(sub["files"][0]["name"], "scan.pcd");
+  EXPECT_EQ(client->Get("/api/files?path=..")->status, 404);
+  EXPECT_EQ(client->Get("/api/files?path=outside")->status, 404);
+  EXPECT_EQ(client->Post("/api/open?path=../secret.txt")->status, 404);
+  EXPECT_EQ(client->Post("/api/open?path=outside/secret.txt")->status, 404);
+  auto opened = client->Post("/api/open?path=sub/scan.pcd");
+  ASSERT_TRUE(opened);
+  ASSERT_EQ(opened->status, 200) << opened->body;
+  EXPECT_EQ(json::parse(opened->body)["id"], 0);
+}
+
+TEST_F(ServerFixture, StreamsRunEventsAsServerSentEvents) {
+  auto events = std::make_shared<EventLog>();
+  events->append({{"event", "pipeline_started"}, {"stages", json::array()}});
+  events->append({{"event", "pipeline_finished"}, {"status", "ok"}});
+  events->close();
+  start({}, events);
+  auto stream = client->Get("/api/events");
+  ASSERT_TRUE(stream);
+  EXPECT_EQ(stream->get_header_value("Content-Type"), "text/event-stream");
+  EXPECT_NE(stream->body.find("data: {\"event\":\"pipeline_started\""), std::string::npos);
+  EXPECT_NE(stream->body.find("\"status\":\"ok\""), std::string::npos);
+  EXPECT_NE(stream->body.find("event: end"), std::string::npos);
+}
+
+TEST(ServerSetup, BadFilesAndFoldersGiveClearErrors) {
+  test::TempDir dir;
+  LayerStore layers;
+  EXPECT_THROW(layers.add(dir.file("missing.pcd")), IoError);
+  test::write_bytes(dir.file("bad.pcd"), "VERSION .7\nFIELDS x\n");
+  const std::size_t id = layers.add(dir.file("bad.pcd"));
+  EXPECT_THROW(layers.get(id), IoError);
+  EXPECT_THROW(layers.get(id), IoError);  // and again: the failure is not cached as success
+  ViewerServer server({.web_dir = dir.path()}, std::make_shared<LayerStore>());
+  EXPECT_THROW(server.start(), InvalidArgument);  // no index.html
+  EXPECT_TRUE(is_loopback_host("127.0.0.1"));
+  EXPECT_TRUE(is_loopback_host("localhost"));
+  EXPECT_FALSE(is_loopback_host("0.0.0.0"));
+}
+
+}  // namespace
+}  // namespace cloudforge::viewer

@@ -1,0 +1,69 @@
+// Per-point colours for every colour mode (RGB, normal, height, scalar field, solid).
+import { mapColor } from './colormap.js';
+
+const SRGB_TO_LINEAR = new Float32Array(256);
+for (let i = 0; i < 256; ++i) {
+  const c = i / 255;
+  SRGB_TO_LINEAR[i] = c <= 0.04045 ? c / 12.92 : Math.pow((c + 0.055) / 1.055, 2.4);
+}
+// three.js expects linear vertex colours; file colours and our ramps are sRGB.
+function linear(v) { return v <= 0.04045 ? v / 12.92 : Math.pow((v + 0.055) / 1.055, 2.4); }
+
+export const SOLID_POINT = [0.85, 0.85, 0.9];
+
+// The modes a layer can show, best first.
+export function colorModesOf(info) {
+  const modes = [];
+  if (info.colors) modes.push('rgb');
+  modes.push('height');
+  if (info.normals) modes.push('normal');
+  for (const f of info.fields) modes.push('field:' + f.name);
+  modes.push('solid');
+  return modes;
+}
+
+// The mode a layer actually uses when `wanted` is asked for (falls back when it lacks the data).
+export function effectiveMode(info, wanted) {
+  const modes = colorModesOf(info);
+  if (wanted !== 'auto' && modes.includes(wanted)) return wanted;
+  if (wanted === 'auto' && info.kind === 'mesh' && !info.colors) return 'solid';
+  return modes[0];
+}
+
+// The value range a mode maps onto the colour ramp, or null for modes without one.
+export function rangeOf(info, mode) {
+  if (mode === 'height') return { name: 'height (z)', min: info.bbox.min[2], max: info.bbox.max[2] };
+  if (mode.startsWith('field:')) {
+    const f = info.fields.find((x) => x.name === mode.slice(6));
+    return f ? { name: f.name, min: f.min, max: f.max } : null;
+  }
+  return null;
+}
+
+// Fills and returns a Float32Array of 3 * count linear RGB values.
+export function computeColors(data, info, mode, mapName) {
+  const n = data.count;
+  const out = new Float32Array(3 * n);
+  if (mode === 'rgb' && data.colors) {
+    for (let i = 0; i < 3 * n; ++i) out[i] = SRGB_TO_LINEAR[data.colors[i]];
+    return out;
+  }
+  if (mode === 'normal' && data.normals) {
+    for (let i = 0; i < 3 * n; ++i) out[i] = linear(data.normals[i] / 254 + 0.5);
+    return out;
+  }
+  const range = rangeOf(info, mode);
+  if (range) {
+    const values = mode === 'height' ? null : data.fields[range.name];
+    const span = range.max - range.min || 1;
+    for (let i = 0; i < n; ++i) {
+      const v = values ? values[i] : data.positions[3 * i + 2];
+      mapColor(mapName, (v - range.min) / span, out, 3 * i);
+      for (let c = 0; c < 3; ++c) out[3 * i + c] = linear(out[3 * i + c]);
+    }
+    return out;
+  }
+  const solid = info.kind === 'mesh' ? [0.7, 0.72, 0.75] : SOLID_POINT;
+  for (let i = 0; i < n; ++i) out.set(solid, 3 * i);
+  return out;
+}

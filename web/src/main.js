@@ -1,0 +1,79 @@
+// Entry point: asks the server what it serves (files, a folder, a pipeline run) and sets up the
+// viewer, the folder browser or the monitor.
+import { Viewer } from './viewer.js';
+import { Panel } from './panel.js';
+import { Monitor } from './monitor.js';
+import { fetchJson } from './layers.js';
+
+const $ = (id) => document.getElementById(id);
+
+const settings = {
+  renderMode: 'auto', shading: 'smooth', colorMode: 'auto', colorMap: 'turbo', pointSize: 2,
+  showNormals: false, showBBox: false, showAxes: true,
+};
+
+async function openLayer(viewer, panel, id, errors) {
+  try {
+    const info = await fetchJson(`/api/layers/${id}/info`);
+    await viewer.addLayer(id, info, panel.pointBudget);
+  } catch (e) {
+    errors.push(`layer ${id}: ${e.message}`);
+  }
+}
+
+async function browse(viewer, panel, path, errors) {
+  const listing = await fetchJson(`/api/files?path=${encodeURIComponent(path)}`);
+  $('browse-path').textContent = '/' + listing.path;
+  const list = $('file-list');
+  list.replaceChildren();
+  const entry = (text, cls, onclick) => {
+    const li = document.createElement('li');
+    li.textContent = text;
+    li.className = cls;
+    li.addEventListener('click', onclick);
+    list.append(li);
+  };
+  if (path) entry('..', 'dir', () => browse(viewer, panel, path.split('/').slice(0, -1).join('/'), errors));
+  for (const d of listing.dirs) entry(d, 'dir', () => browse(viewer, panel, path ? `${path}/${d}` : d, errors));
+  for (const f of listing.files) {
+    entry(`${f.name} (${(f.bytes / 1e6).toFixed(1)} MB)`, 'file', async () => {
+      const rel = path ? `${path}/${f.name}` : f.name;
+      const { id } = await fetchJson(`/api/open?path=${encodeURIComponent(rel)}`, { method: 'POST' });
+      if (viewer.layers.some((l) => l.id === id)) return;
+      await openLayer(viewer, panel, id, errors);
+      if (viewer.layers.length === 1) viewer.fitToView();
+      panel.refresh();
+    });
+  }
+}
+
+async function main() {
+  const viewer = new Viewer($('view'), settings);
+  const panel = new Panel(viewer);
+  const errors = [];
+  const state = { viewer, panel, errors, ready: false };
+  window.cloudforge = state;
+  const config = await fetchJson('/api/config');
+  panel.pointBudget = config.point_budget;
+  state.config = config;
+  if (config.mode === 'monitor') {
+    state.monitor = new Monitor(viewer, panel);
+    state.monitor.start();
+  } else if (config.mode === 'serve') {
+    $('browser').hidden = false;
+    await browse(viewer, panel, '', errors);
+  } else {
+    const layers = await fetchJson('/api/layers');
+    await Promise.all(layers.map((l) => openLayer(viewer, panel, l.id, errors)));
+    viewer.layers.sort((a, b) => a.id - b.id);
+    viewer.fitToView();
+  }
+  panel.refresh();
+  if (errors.length) $('status').textContent = errors.join('; ');
+  state.ready = true;
+}
+
+main().catch((e) => {
+  $('status').textContent = `error: ${e.message}`;
+  window.cloudforge = { ...(window.cloudforge || {}), fatal: e.message, ready: true };
+});

@@ -1,0 +1,131 @@
+// The live monitor: the pipeline as a graph of stages whose states follow the run's events
+// (server-sent events), and each stage's preview shown in the viewer.
+import { fetchJson } from './layers.js';
+import { formatNumber } from './colormap.js';
+
+const $ = (id) => document.getElementById(id);
+
+function describe(summary) {
+  if (!summary) return '';
+  if (summary.type === 'mesh') return `${summary.vertices} vertices, ${summary.triangles} triangles`;
+  return `${summary.points} points`;
+}
+
+export class Monitor {
+  constructor(viewer, panel) {
+    this.viewer = viewer;
+    this.panel = panel;
+    this.stages = new Map();
+    this.pinned = null;      // a stage the user clicked: its preview stays shown
+    this.shown = null;       // {tag, layer}
+    this.previewChain = Promise.resolve();
+    this.fitted = false;
+    this.finished = false;
+  }
+
+  start() {
+    $('monitor').hidden = false;
+    const source = new EventSource('/api/events');
+    source.onmessage = (m) => this.handle(JSON.parse(m.data));
+    source.addEventListener('end', () => source.close());  // a finished run is not replayed
+  }
+
+  handle(e) {
+    const stage = this.stages.get(e.stage);
+    switch (e.event) {
+      case 'pipeline_started': this.build(e.stages); break;
+      case 'stage_started': if (stage) this.setState(stage, 'running'); break;
+      case 'progress':
+        if (stage) stage.bar.style.width = `${Math.round(100 * e.fraction)}%`;
+        break;
+      case 'stage_finished':
+        if (!stage) break;
+        this.setState(stage, e.status);
+        stage.bar.style.width = '100%';
+        stage.detail.textContent = `${formatNumber(e.wall_s)} s · ${describe(e.summary)}`;
+        if (e.preview_layer !== undefined) {
+          stage.previewLayer = e.preview_layer;
+          if (!this.pinned) this.showPreview(stage);
+        }
+        break;
+      case 'error':
+        if (stage) { this.setState(stage, 'failed'); stage.detail.textContent = e.message; }
+        break;
+      case 'stage_cancelled': if (stage) this.setState(stage, 'cancelled'); break;
+      case 'pipeline_finished':
+        this.finished = true;
+        $('run-status').textContent = `${e.status} (${formatNumber(e.wall_s)} s)${e.error ? ': ' + e.error : ''}`;
+        $('run-status').dataset.status = e.status;
+        break;
+      default: break;
+    }
+  }
+
+  // Columns by depth: readers first, each stage one column right of its deepest input.
+  build(stages) {
+    const depth = new Map();
+    const depthOf = (s) => {
+      if (depth.has(s.tag)) return depth.get(s.tag);
+      depth.set(s.tag, 0);
+      let d = 0;
+      for (const input of s.inputs) {
+        const from = stages.find((x) => x.tag === input);
+        if (from) d = Math.max(d, depthOf(from) + 1);
+      }
+      depth.set(s.tag, d);
+      return d;
+    };
+    const columns = [];
+    for (const s of stages) (columns[depthOf(s)] ||= []).push(s);
+    const graph = $('stage-graph');
+    graph.replaceChildren();
+    this.stages.clear();
+    $('run-status').textContent = 'running';
+    $('run-status').dataset.status = 'running';
+    for (const column of columns) {
+      const col = document.createElement('div');
+      col.className = 'stage-column';
+      for (const s of column || []) {
+        const box = document.createElement('div');
+        box.className = 'stage';
+        box.dataset.tag = s.tag;
+        const bar = document.createElement('div');
+        box.innerHTML = `<div class="tag"></div><div class="type"></div><div class="inputs"></div><div class="state"></div><div class="bar"></div><div class="detail"></div>`;
+        box.querySelector('.tag').textContent = s.tag;
+        box.querySelector('.type').textContent = s.type;
+        box.querySelector('.inputs').textContent = s.inputs.length ? `← ${s.inputs.join(', ')}` : '';
+        box.querySelector('.bar').append(bar);
+        const stage = { tag: s.tag, box, bar, detail: box.querySelector('.detail'), stateText: box.querySelector('.state'), history: [], previewLayer: undefined };
+        box.addEventListener('click', () => { this.pinned = stage; this.showPreview(stage); });
+        this.stages.set(s.tag, stage);
+        this.setState(stage, 'waiting');
+        col.append(box);
+      }
+      graph.append(col);
+    }
+  }
+
+  setState(stage, state) {
+    stage.box.dataset.state = state;
+    stage.stateText.textContent = state;
+    if (stage.history[stage.history.length - 1] !== state) stage.history.push(state);
+    stage.box.dataset.history = stage.history.join(' ');
+  }
+
+  // Replaces the shown preview by this stage's (previews load one after another).
+  showPreview(stage) {
+    for (const s of this.stages.values()) s.box.classList.toggle('selected', s === stage);
+    if (stage.previewLayer === undefined) return this.previewChain;
+    this.previewChain = this.previewChain.then(async () => {
+      if (this.shown && this.shown.tag === stage.tag) return;
+      const info = await fetchJson(`/api/layers/${stage.previewLayer}/info`);
+      if (this.shown) this.viewer.removeLayer(this.shown.layer);
+      const layer = await this.viewer.addLayer(stage.previewLayer, { ...info, name: `${stage.tag} (preview)` }, this.panel.pointBudget);
+      this.shown = { tag: stage.tag, layer };
+      if (!this.fitted) { this.viewer.fitToView(); this.fitted = true; }
+      this.panel.refresh();
+      document.body.dataset.preview = stage.tag;
+    }).catch((err) => { stage.detail.textContent = `preview: ${err.message}`; });
+    return this.previewChain;
+  }
+}

@@ -1,0 +1,168 @@
+// The side panel: layer list, display controls, information, picked point and distance.
+import { colorModesOf, effectiveMode, rangeOf } from './colors.js';
+import { drawLegend, formatNumber } from './colormap.js';
+
+const $ = (id) => document.getElementById(id);
+
+function el(tag, attrs = {}, ...children) {
+  const e = document.createElement(tag);
+  for (const [k, v] of Object.entries(attrs)) {
+    if (k === 'class') e.className = v; else if (k.startsWith('on')) e.addEventListener(k.slice(2), v); else e.setAttribute(k, v);
+  }
+  for (const c of children) e.append(c);
+  return e;
+}
+
+function dl(pairs) {
+  const list = el('dl');
+  for (const [k, v] of pairs) list.append(el('dt', {}, k), el('dd', {}, v));
+  return list;
+}
+
+function vec(v) { return v.map(formatNumber).join(', '); }
+
+export class Panel {
+  constructor(viewer) {
+    this.viewer = viewer;
+    this.picks = [];
+    this.measuring = false;
+    const s = viewer.settings;
+    const bind = (id, key, parse = (v) => v) => {
+      $(id).value = s[key];
+      $(id).addEventListener('input', () => { s[key] = parse($(id).value); this.changed(); });
+    };
+    bind('render-mode', 'renderMode');
+    bind('shading', 'shading');
+    bind('color-mode', 'colorMode');
+    bind('color-map', 'colorMap');
+    bind('point-size', 'pointSize', Number);
+    for (const [id, key] of [['show-normals', 'showNormals'], ['show-bbox', 'showBBox'], ['show-axes', 'showAxes']]) {
+      $(id).checked = s[key];
+      $(id).addEventListener('change', () => { s[key] = $(id).checked; this.changed(); });
+    }
+    $('fit').addEventListener('click', () => viewer.fitToView());
+    $('walk').addEventListener('click', () => {
+      const on = $('walk').getAttribute('aria-pressed') !== 'true';
+      $('walk').setAttribute('aria-pressed', String(on));
+      viewer.setWalk(on);
+    });
+    $('measure').addEventListener('click', () => {
+      this.measuring = !this.measuring;
+      $('measure').setAttribute('aria-pressed', String(this.measuring));
+      this.picks = [];
+      $('distance').textContent = this.measuring ? 'Pick two points.' : '';
+      viewer.showMeasure([]);
+    });
+    $('screenshot').addEventListener('click', () => {
+      const a = el('a', { href: viewer.screenshot(), download: 'cloudforge.png' });
+      document.body.append(a);
+      a.click();
+      a.remove();
+    });
+    viewer.onFrame = () => this.updateStatus();
+    this.installPicking();
+  }
+
+  changed() {
+    $('point-size-value').textContent = String(this.viewer.settings.pointSize);
+    this.viewer.applySettings();
+    this.updateLegend();
+  }
+
+  installPicking() {
+    const canvas = this.viewer.renderer.domElement;
+    let down = null;
+    canvas.addEventListener('pointerdown', (e) => { down = [e.clientX, e.clientY]; });
+    canvas.addEventListener('pointerup', (e) => {
+      if (!down || Math.hypot(e.clientX - down[0], e.clientY - down[1]) > 4 || e.button !== 0) return;
+      this.pickAt(e.clientX, e.clientY);
+    });
+  }
+
+  pickAt(x, y) {
+    const hit = this.viewer.pick(x, y);
+    if (!hit) { $('pick').textContent = 'No point there.'; return null; }
+    const { layer, index, data, position } = hit;
+    const pairs = [['layer', layer.info.name], ['index', String(index)], ['x, y, z', vec(position.toArray())]];
+    if (data.colors) pairs.push(['rgb', Array.from(data.colors.subarray(3 * index, 3 * index + 3)).join(', ')]);
+    if (data.normals) pairs.push(['normal', vec(Array.from(data.normals.subarray(3 * index, 3 * index + 3), (v) => v / 127))]);
+    for (const [name, values] of Object.entries(data.fields)) pairs.push([name, formatNumber(values[index])]);
+    $('pick').replaceChildren(dl(pairs));
+    $('pick').dataset.picked = position.toArray().join(',');
+    if (this.measuring) {
+      if (this.picks.length === 2) this.picks = [];
+      this.picks.push(position);
+      this.viewer.showMeasure(this.picks);
+      if (this.picks.length === 2) {
+        const d = this.picks[0].distanceTo(this.picks[1]);
+        $('distance').textContent = `distance: ${formatNumber(d)} (Δ ${vec(this.picks[1].clone().sub(this.picks[0]).toArray())})`;
+        $('distance').dataset.distance = String(d);
+      } else {
+        $('distance').textContent = 'Pick a second point.';
+      }
+    }
+    return hit;
+  }
+
+  // Re-lists layers, colour modes and information after a layer was added or removed.
+  refresh() {
+    const list = $('layers');
+    list.replaceChildren();
+    for (const layer of this.viewer.layers) {
+      const box = el('input', { type: 'checkbox', 'data-layer': String(layer.id) });
+      box.checked = layer.visible;
+      box.addEventListener('change', () => { layer.visible = box.checked; this.changed(); });
+      list.append(el('li', {}, box, el('span', {}, layer.info.name)));
+    }
+    const modes = new Set(['auto']);
+    for (const layer of this.viewer.layers) for (const m of colorModesOf(layer.info)) modes.add(m);
+    const select = $('color-mode');
+    select.replaceChildren(...[...modes].map((m) => el('option', { value: m }, m.replace('field:', ''))));
+    if (!modes.has(this.viewer.settings.colorMode)) this.viewer.settings.colorMode = 'auto';
+    select.value = this.viewer.settings.colorMode;
+    const info = $('info');
+    info.replaceChildren();
+    for (const layer of this.viewer.layers) {
+      const i = layer.info;
+      const pairs = [['file', i.name], ['kind', `${i.kind} (${i.format} ${i.encoding})`],
+        [i.kind === 'mesh' ? 'vertices' : 'points', String(i.points)]];
+      if (i.points_in_file !== i.points) pairs.push(['in file', `${i.points_in_file} (non-finite dropped)`]);
+      if (i.kind === 'mesh') pairs.push(['triangles', String(i.triangles)]);
+      if (i.organized) pairs.push(['organized', `${i.organized[0]} x ${i.organized[1]}`]);
+      pairs.push(['fields', i.file_fields.join(' ')]);
+      pairs.push(['bbox min', vec(i.bbox.min)], ['bbox max', vec(i.bbox.max)]);
+      if (i.lod) pairs.push(['LOD', `${i.lod.nodes} nodes, streamed by screen-space error`]);
+      const block = el('div', { class: 'layer-info', 'data-layer': String(layer.id), 'data-points': String(i.points) });
+      block.append(dl(pairs));
+      info.append(block);
+    }
+    this.updateLegend();
+    this.updateStatus();
+  }
+
+  updateLegend() {
+    const s = this.viewer.settings;
+    const layer = this.viewer.layers.find((l) => l.visible);
+    const range = layer ? rangeOf(layer.info, effectiveMode(layer.info, s.colorMode)) : null;
+    $('legend').hidden = !range;
+    if (!range) return;
+    drawLegend($('legend-bar'), s.colorMap);
+    $('legend-min').textContent = formatNumber(range.min);
+    $('legend-max').textContent = formatNumber(range.max);
+    $('legend-name').textContent = range.name;
+  }
+
+  updateStatus() {
+    let points = 0, triangles = 0, streamed = false;
+    for (const layer of this.viewer.layers) {
+      if (!layer.visible) continue;
+      points += layer.shownPoints();
+      if (layer.info.kind === 'mesh') triangles += layer.info.triangles;
+      if (layer.info.lod) streamed = true;
+    }
+    const status = $('status');
+    status.dataset.points = String(points);
+    status.textContent = `${points.toLocaleString('en')} points${triangles ? `, ${triangles.toLocaleString('en')} triangles` : ''} shown` +
+      (streamed ? ' (LOD)' : '');
+  }
+}
