@@ -73,6 +73,23 @@ template <typename Body>
 void for_each_neighborhood_blocked(std::span<const Eigen::Vector3f> points,
                                    const Neighborhood& hood, const Progress& progress, double from,
                                    double to, std::size_t block, Body&& body) {
+  if (hood.k > 0) {  // straight from the all-points search: no lists built at all
+    hood.validate();
+    const AllPointsKnn knn(points);
+    const float r2 = hood.radius * hood.radius;
+    Progress sub = progress;
+    if (progress.report) {
+      sub.report = [&](double f, std::string_view) {
+        progress.update(from + (to - from) * f, "features");
+      };
+    }
+    for_each_knn(knn, hood.k, sub, "features", [&](std::size_t p, std::span<const Neighbor> found) {
+      std::size_t m = found.size();
+      while (hood.radius > 0 && m > 0 && found[m - 1].squared_distance > r2) --m;  // hybrid
+      body(p, found.first(m));
+    });
+    return;
+  }
   const NeighborhoodBlocks blocks(points, hood);
   const std::size_t n = blocks.size();
   std::vector<std::uint32_t> ids;
