@@ -6,6 +6,8 @@
 #include <cstdio>
 #include <thread>
 
+#include "cloudforge/core/error.hpp"
+
 namespace cloudforge::cli {
 namespace {
 
@@ -28,6 +30,9 @@ void add_serve_options(CLI::App* sub, ServeCliOptions& o) {
 }
 
 viewer::ServerOptions server_options(const ServeCliOptions& o, const std::string& mode) {
+  if (o.host.empty()) {
+    throw InvalidArgument("--host", "empty: give an address such as 127.0.0.1 or 0.0.0.0");
+  }
   viewer::ServerOptions options;
   options.host = o.host;
   options.port = o.port;

@@ -38,7 +38,11 @@ PointLayout layout_of(const PointCloud& cloud, std::span<const std::uint32_t> in
   std::vector<std::string> names;
   if (cloud.has_intensity()) names.push_back("intensity");
   for (const auto& entry : cloud.extra) {
-    if (entry.attribute.count == 1 && entry.name != "intensity") names.push_back(entry.name);
+    // An extra named "intensity" (PLY, mesh vertices) is the field itself unless the cloud also
+    // has the dedicated channel, which then wins (field_value reads it first).
+    if (entry.attribute.count != 1) continue;
+    if (entry.name == "intensity" && cloud.has_intensity()) continue;
+    names.push_back(entry.name);
   }
   for (const std::string& name : names) {
     ScalarField field{name, std::numeric_limits<double>::infinity(),

@@ -6,6 +6,7 @@
 #include <thread>
 
 #include "cloudforge/core/error.hpp"
+#include "cloudforge/viewer/path_safety.hpp"
 
 namespace cloudforge::viewer {
 
@@ -18,10 +19,12 @@ MonitorFeed::MonitorFeed(fs::path run_dir, std::shared_ptr<LayerStore> layers,
 void MonitorFeed::record(nlohmann::json event) {
   const auto preview = event.find("preview");
   if (preview != event.end() && preview->is_string() && !preview->get<std::string>().empty()) {
-    const fs::path file = previews_ / fs::path(preview->get<std::string>()).filename();
+    // By file name only, and never through a symlink that leaves previews/.
+    const std::string name = fs::path(preview->get<std::string>()).filename().string();
+    const auto file = resolve_under_root(previews_, name);
     std::error_code ec;
-    if (fs::is_regular_file(file, ec)) {
-      event["preview_layer"] = layers_->add(file, event.value("stage", file.filename().string()));
+    if (file && fs::is_regular_file(*file, ec)) {
+      event["preview_layer"] = layers_->add(*file, event.value("stage", name));
     }
   }
   log_->append(event);

@@ -1,8 +1,13 @@
 // cpp-httplib routes for the viewer, the folder browser and the run monitor.
 #include "cloudforge/viewer/server.hpp"
 
+#include <arpa/inet.h>
+#include <netinet/in.h>
+#include <sys/socket.h>
 #include <unistd.h>
 
+#include <algorithm>
+#include <cctype>
 #include <cstdlib>
 #include <fstream>
 #include <sstream>
@@ -61,7 +66,71 @@ bool viewable_extension(const fs::path& path) {
   }
 }
 
-std::size_t parse_index(const std::string& text) { return std::stoul(text); }
+// Route ids are \d+, so only overflow can fail here.
+std::size_t parse_index(const std::string& text) {
+  try {
+    return std::stoul(text);
+  } catch (const std::exception&) {
+    const std::string shown = text.size() > 24 ? text.substr(0, 24) + "..." : text;
+    throw InvalidArgument("id", "no such id: " + shown);
+  }
+}
+
+// Only SO_REUSEADDR: httplib's default also sets SO_REUSEPORT, which lets a second server share a
+// port that is already in use instead of refusing it.
+void reuse_address_only(socket_t sock) {
+  int yes = 1;
+  ::setsockopt(sock, SOL_SOCKET, SO_REUSEADDR, &yes, sizeof yes);
+}
+
+std::string lower(std::string text) {
+  std::transform(text.begin(), text.end(), text.begin(),
+                 [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
+  return text;
+}
+
+// Every absolute path in `message` (a token starting with '/') becomes relative to `root` when it
+// lies under it, else its file name, so error bodies never show where the server's files live.
+std::string without_absolute_paths(const std::string& message, const fs::path& root) {
+  std::string root_prefix;
+  if (!root.empty()) {
+    std::error_code ec;
+    const fs::path canonical = fs::weakly_canonical(root, ec);
+    root_prefix = (ec ? root : canonical).string();
+    if (!root_prefix.empty() && root_prefix.back() != '/') root_prefix += '/';
+  }
+  std::string out;
+  std::size_t i = 0;
+  while (i < message.size()) {
+    const bool token_start =
+        i == 0 || std::string_view(" \t'\"([").find(message[i - 1]) != std::string_view::npos;
+    if (message[i] != '/' || !token_start) {
+      out += message[i++];
+      continue;
+    }
+    std::size_t end = i;
+    while (end < message.size() &&
+           std::string_view(" \t'\")]:").find(message[end]) == std::string_view::npos) {
+      ++end;
+    }
+    const std::string path = message.substr(i, end - i);
+    if (!root_prefix.empty() && path.rfind(root_prefix, 0) == 0) {
+      out += path.substr(root_prefix.size());
+    } else if (!root_prefix.empty() && path + "/" == root_prefix) {
+      out += ".";
+    } else {
+      out += fs::path(path).filename().string();
+    }
+    i = end;
+  }
+  return out;
+}
+
+bool is_loopback_v4(std::string_view host) {
+  in_addr v4{};
+  return ::inet_pton(AF_INET, std::string(host).c_str(), &v4) == 1 &&
+         (ntohl(v4.s_addr) >> 24) == 127;
+}
 
 }  // namespace
 
@@ -73,89 +142,126 @@ struct ViewerServer::Impl {
   std::thread thread;
   int port = 0;
 
-  // Runs `body`, turning library errors into JSON error responses.
+  // An error message as the page may see it: paths relative to the browse root (or file names).
+  std::string public_message(const std::string& message) const {
+    return without_absolute_paths(message, options.browse_root);
+  }
+
+  // Runs `body`, turning every exception into a JSON error response without server paths.
   template <typename Body>
   void guarded(httplib::Response& res, Body body) {
     try {
       body();
     } catch (const InvalidArgument& e) {
-      send_error(res, 404, e.what());
+      send_error(res, 404, public_message(e.what()));
     } catch (const Error& e) {
-      send_error(res, 422, e.what());
+      send_error(res, 422, public_message(e.what()));
     } catch (const std::bad_alloc&) {
       send_error(res, 507, "out of memory");
+    } catch (const fs::filesystem_error& e) {
+      send_error(res, 500, public_message(e.code().message() + " (" + e.path1().string() + ")"));
     } catch (const std::exception& e) {
-      send_error(res, 400, e.what());
+      send_error(res, 400, public_message(e.what()));
     }
   }
 
+  // A GET route whose handler runs inside guarded().
+  void get(const std::string& pattern, httplib::Server::Handler handler) {
+    http.Get(pattern, [this, handler = std::move(handler)](const httplib::Request& req,
+                                                           httplib::Response& res) {
+      guarded(res, [&] { handler(req, res); });
+    });
+  }
+
+  // Names a browser may use for this server: DNS rebinding (evil.example resolving to 127.0.0.1)
+  // must not let another site's page read the served files, so a loopback bind answers only
+  // requests addressed to a loopback name.
+  bool host_allowed(const std::string& header) const {
+    const std::string host = lower(header);
+    const std::string port_suffix = ":" + std::to_string(port);
+    for (std::string name : {std::string("127.0.0.1"), std::string("localhost"),
+                             std::string("[::1]"), lower(options.host)}) {
+      if (name.find(':') != std::string::npos && name.front() != '[') name = "[" + name + "]";
+      if (host == name || host == name + port_suffix) return true;
+    }
+    return false;
+  }
+
   void routes() {
+    http.set_socket_options(reuse_address_only);
     http.set_default_headers({{"X-Content-Type-Options", "nosniff"}});
     http.new_task_queue = [] { return new httplib::ThreadPool(kServerThreads); };
+    // httplib's own fallback would put e.what() in an EXCEPTION_WHAT header.
+    http.set_exception_handler([](const httplib::Request&, httplib::Response& res,
+                                  std::exception_ptr) { send_error(res, 500, "internal error"); });
+    if (is_loopback_host(options.host)) {
+      http.set_pre_routing_handler([this](const httplib::Request& req, httplib::Response& res) {
+        if (host_allowed(req.get_header_value("Host"))) {
+          return httplib::Server::HandlerResponse::Unhandled;
+        }
+        send_error(res, 421,
+                   "wrong Host header: use http://127.0.0.1:" + std::to_string(port) +
+                       "/ or http://localhost:" + std::to_string(port) + "/");
+        return httplib::Server::HandlerResponse::Handled;
+      });
+    }
 
-    http.Get("/api/config", [this](const httplib::Request&, httplib::Response& res) {
+    get("/api/config", [this](const httplib::Request&, httplib::Response& res) {
       send_json(res, {{"mode", options.mode},
                       {"browse", !options.browse_root.empty()},
                       {"monitor", events != nullptr},
                       {"point_budget", layers->point_budget()}});
     });
-    http.Get("/api/layers", [this](const httplib::Request&, httplib::Response& res) {
+    get("/api/layers", [this](const httplib::Request&, httplib::Response& res) {
       send_json(res, layers->list());
     });
-    http.Get(R"(/api/layers/(\d+)/info)", [this](const httplib::Request& req,
-                                                 httplib::Response& res) {
-      guarded(res, [&] {
-        auto layer = layers->get(parse_index(req.matches[1]));
-        json info = layer->info;
-        info["id"] = parse_index(req.matches[1]);
-        send_json(res, info);
-      });
+    get(R"(/api/layers/(\d+)/info)", [this](const httplib::Request& req, httplib::Response& res) {
+      auto layer = layers->get(parse_index(req.matches[1]));
+      json info = layer->info;
+      info["id"] = parse_index(req.matches[1]);
+      send_json(res, info);
     });
-    http.Get(R"(/api/layers/(\d+)/points\.bin)", [this](const httplib::Request& req,
-                                                        httplib::Response& res) {
-      guarded(res, [&] {
-        auto layer = layers->get(parse_index(req.matches[1]));
-        if (layer->lod) return send_error(res, 409, "streamed by LOD: fetch lod.json and nodes");
-        send_bytes(res, layer, layer->points_blob);
-      });
-    });
-    http.Get(R"(/api/layers/(\d+)/triangles\.bin)", [this](const httplib::Request& req,
-                                                           httplib::Response& res) {
-      guarded(res, [&] {
-        auto layer = layers->get(parse_index(req.matches[1]));
-        send_bytes(res, layer, layer->triangles_blob);
-      });
-    });
-    http.Get(R"(/api/layers/(\d+)/lod\.json)", [this](const httplib::Request& req,
+    get(R"(/api/layers/(\d+)/points\.bin)",
+        [this](const httplib::Request& req, httplib::Response& res) {
+          auto layer = layers->get(parse_index(req.matches[1]));
+          if (layer->lod) return send_error(res, 409, "streamed by LOD: fetch lod.json and nodes");
+          send_bytes(res, layer, layer->points_blob);
+        });
+    get(R"(/api/layers/(\d+)/triangles\.bin)",
+        [this](const httplib::Request& req, httplib::Response& res) {
+          auto layer = layers->get(parse_index(req.matches[1]));
+          send_bytes(res, layer, layer->triangles_blob);
+        });
+    get(R"(/api/layers/(\d+)/lod\.json)",
+        [this](const httplib::Request& req, httplib::Response& res) {
+          send_json(res, lod_hierarchy_json(*layers->get(parse_index(req.matches[1]))));
+        });
+    get(R"(/api/layers/(\d+)/lod/(\d+)\.bin)", [this](const httplib::Request& req,
                                                       httplib::Response& res) {
-      guarded(res, [&] { send_json(res, lod_hierarchy_json(*layers->get(parse_index(req.matches[1])))); });
-    });
-    http.Get(R"(/api/layers/(\d+)/lod/(\d+)\.bin)", [this](const httplib::Request& req,
-                                                           httplib::Response& res) {
-      guarded(res, [&] {
-        auto layer = layers->get(parse_index(req.matches[1]));
-        const std::size_t node = parse_index(req.matches[2]);
-        if (!layer->lod || node >= layer->lod->nodes.size()) {
-          return send_error(res, 404, "no such LOD node");
-        }
-        const LodNode& n = layer->lod->nodes[node];
-        const std::span<const std::uint32_t> ids(layer->lod->indices.data() + n.begin,
-                                                 n.point_count());
-        auto blob = std::make_shared<std::vector<std::byte>>(
-            encode_points(layer->cloud, ids, layer->layout));
-        send_bytes(res, blob, *blob);
-      });
+      auto layer = layers->get(parse_index(req.matches[1]));
+      const std::size_t node = parse_index(req.matches[2]);
+      if (!layer->lod || node >= layer->lod->nodes.size()) {
+        return send_error(res, 404, "no such LOD node");
+      }
+      const LodNode& n = layer->lod->nodes[node];
+      const std::span<const std::uint32_t> ids(layer->lod->indices.data() + n.begin,
+                                               n.point_count());
+      auto blob =
+          std::make_shared<std::vector<std::byte>>(encode_points(layer->cloud, ids, layer->layout));
+      send_bytes(res, blob, *blob);
     });
     if (!options.browse_root.empty()) browse_routes();
     if (events) event_routes();
-    http.Get(".*", [this](const httplib::Request& req, httplib::Response& res) { static_file(req, res); });
+    get(".*",
+        [this](const httplib::Request& req, httplib::Response& res) { static_file(req, res); });
   }
 
   void browse_routes() {
-    http.Get("/api/files", [this](const httplib::Request& req, httplib::Response& res) {
+    get("/api/files", [this](const httplib::Request& req, httplib::Response& res) {
       const std::string rel = req.get_param_value("path");
       const auto dir = resolve_under_root(options.browse_root, rel);
-      if (!dir || !fs::is_directory(*dir)) return send_error(res, 404, "no such folder under the root");
+      if (!dir || !fs::is_directory(*dir))
+        return send_error(res, 404, "no such folder under the root");
       json dirs = json::array(), files = json::array();
       for (const fs::directory_entry& entry : fs::directory_iterator(*dir)) {
         const fs::path name = entry.path().filename();
@@ -174,17 +280,19 @@ struct ViewerServer::Impl {
       send_json(res, {{"path", rel}, {"dirs", dirs}, {"files", files}});
     });
     http.Post("/api/open", [this](const httplib::Request& req, httplib::Response& res) {
-      const std::string rel = req.get_param_value("path");
-      const auto file = resolve_under_root(options.browse_root, rel);
-      if (!file || !fs::is_regular_file(*file) || !viewable_extension(*file)) {
-        return send_error(res, 404, "no such viewable file under the root");
-      }
-      guarded(res, [&] { send_json(res, {{"id", layers->add(*file, rel)}}); });
+      guarded(res, [&] {
+        const std::string rel = req.get_param_value("path");
+        const auto file = resolve_under_root(options.browse_root, rel);
+        if (!file || !fs::is_regular_file(*file) || !viewable_extension(*file)) {
+          return send_error(res, 404, "no such viewable file under the root");
+        }
+        send_json(res, {{"id", layers->add(*file, rel)}});
+      });
     });
   }
 
   void event_routes() {
-    http.Get("/api/events", [this](const httplib::Request&, httplib::Response& res) {
+    get("/api/events", [this](const httplib::Request&, httplib::Response& res) {
       res.set_header("Cache-Control", "no-store");
       auto next = std::make_shared<std::size_t>(0);
       auto log = events;
@@ -236,6 +344,9 @@ int ViewerServer::start() {
   if (!s.options.browse_root.empty() && !fs::is_directory(s.options.browse_root)) {
     throw IoError(s.options.browse_root.string(), "not a folder");
   }
+  if (s.options.host.empty()) {
+    throw InvalidArgument("host", "empty: give an address such as 127.0.0.1 or 0.0.0.0");
+  }
   s.routes();
   const std::string where = s.options.host + ":" + std::to_string(s.options.port);
   if (s.options.port == 0) {
@@ -243,7 +354,11 @@ int ViewerServer::start() {
   } else {
     s.port = s.http.bind_to_port(s.options.host, s.options.port) ? s.options.port : -1;
   }
-  if (s.port <= 0) throw IoError(where, "cannot listen there (address in use or not local?)");
+  if (s.port <= 0) {
+    throw IoError(where,
+                  "cannot listen there (port already in use, or not an address of this "
+                  "machine)");
+  }
   s.thread = std::thread([&s] { s.http.listen_after_bind(); });
   return s.port;
 }
@@ -284,7 +399,12 @@ fs::path find_web_dir() {
 }
 
 bool is_loopback_host(std::string_view host) {
-  return host == "localhost" || host == "::1" || host.rfind("127.", 0) == 0;
+  if (lower(std::string(host)) == "localhost") return true;
+  in6_addr v6{};
+  if (::inet_pton(AF_INET6, std::string(host).c_str(), &v6) == 1) {
+    return IN6_IS_ADDR_LOOPBACK(&v6) || (IN6_IS_ADDR_V4MAPPED(&v6) && v6.s6_addr[12] == 127);
+  }
+  return is_loopback_v4(host);
 }
 
 }  // namespace cloudforge::viewer

@@ -26,8 +26,9 @@ namespace {
 namespace fs = std::filesystem;
 using nlohmann::json;
 
-// The full response to a request line sent verbatim.
-std::string raw_get(int port, const std::string& target) {
+// The full response to a request line sent verbatim (Host: 127.0.0.1:PORT unless `host` is given).
+std::string raw_get(int port, const std::string& target, std::string host = {}) {
+  if (host.empty()) host = "127.0.0.1:" + std::to_string(port);
   const int fd = ::socket(AF_INET, SOCK_STREAM, 0);
   sockaddr_in addr{};
   addr.sin_family = AF_INET;
@@ -37,7 +38,8 @@ std::string raw_get(int port, const std::string& target) {
     ::close(fd);
     return "";
   }
-  const std::string request = "GET " + target + " HTTP/1.1\r\nHost: x\r\nConnection: close\r\n\r\n";
+  const std::string request =
+      "GET " + target + " HTTP/1.1\r\nHost: " + host + "\r\nConnection: close\r\n\r\n";
   if (::write(fd, request.data(), request.size()) < 0) return "";
   std::string response;
   char buffer[4096];
@@ -193,6 +195,67 @@ TEST_F(ServerFixture, StreamsRunEventsAsServerSentEvents) {
   EXPECT_NE(stream->body.find("event: end"), std::string::npos);
 }
 
+TEST_F(ServerFixture, APortInUseIsRefused) {
+  start({});
+  ServerOptions second;
+  second.web_dir = web;
+  second.port = port();
+  ViewerServer other(second, layers);
+  try {
+    other.start();
+    FAIL() << "a second server listened on port " << port();
+  } catch (const IoError& e) {
+    EXPECT_NE(std::string(e.what()).find("cannot listen"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find(std::to_string(port())), std::string::npos) << e.what();
+  }
+  EXPECT_EQ(client->Get("/app.js")->status, 200);  // the first one is unaffected
+}
+
+TEST_F(ServerFixture, ALoopbackServerAnswersOnlyLoopbackHostNames) {
+  start({});
+  const std::string p = std::to_string(port());
+  for (const std::string& host :
+       std::vector<std::string>{"127.0.0.1:" + p, "localhost:" + p, "LOCALHOST:" + p, "[::1]:" + p,
+                                "127.0.0.1", "localhost"}) {
+    EXPECT_EQ(raw_get(port(), "/app.js", host).rfind("HTTP/1.1 200", 0), 0u) << host;
+  }
+  for (const std::string& host :
+       std::vector<std::string>{"evil.example:" + p, "evil.example", "127.0.0.1.nip.io:" + p,
+                                "127.0.0.1:" + std::to_string(port() + 1), "x"}) {
+    const std::string response = raw_get(port(), "/api/layers", host);
+    EXPECT_EQ(response.rfind("HTTP/1.1 421", 0), 0u) << host << "\n" << response;
+    EXPECT_NE(response.find("wrong Host header"), std::string::npos) << host;
+  }
+}
+
+TEST_F(ServerFixture, ErrorsNeverShowServerPaths) {
+  test::write_bytes((root / "sub" / "bad.pcd").string(), "VERSION .7\nFIELDS x\n");
+  ServerOptions options;
+  options.browse_root = root;
+  options.mode = "serve";
+  start(options);
+  auto opened = client->Post("/api/open?path=sub/bad.pcd");
+  ASSERT_TRUE(opened);
+  ASSERT_EQ(opened->status, 200) << opened->body;
+  const std::string id = std::to_string(json::parse(opened->body)["id"].get<int>());
+  for (const std::string route : {"/info", "/points.bin", "/lod.json"}) {
+    auto res = client->Get("/api/layers/" + id + route);
+    ASSERT_TRUE(res);
+    EXPECT_EQ(res->status, 422) << route;
+    const std::string error = json::parse(res->body)["error"];
+    EXPECT_EQ(error.rfind("sub/bad.pcd", 0), 0u) << error;  // relative to the root
+    EXPECT_EQ(res->body.find(dir.path().string()), std::string::npos) << res->body;
+    for (const auto& [name, value] : res->headers) {
+      EXPECT_EQ(value.find(dir.path().string()), std::string::npos) << name << ": " << value;
+      EXPECT_NE(name, "EXCEPTION_WHAT");
+    }
+  }
+  auto huge = client->Get("/api/layers/99999999999999999999999999/info");
+  ASSERT_TRUE(huge);
+  EXPECT_EQ(huge->status, 404);
+  EXPECT_NE(huge->body.find("no such id"), std::string::npos) << huge->body;
+}
+
 TEST(ServerSetup, BadFilesAndFoldersGiveClearErrors) {
   test::TempDir dir;
   LayerStore layers;
@@ -205,7 +268,16 @@ TEST(ServerSetup, BadFilesAndFoldersGiveClearErrors) {
   EXPECT_THROW(server.start(), InvalidArgument);  // no index.html
   EXPECT_TRUE(is_loopback_host("127.0.0.1"));
   EXPECT_TRUE(is_loopback_host("localhost"));
+  EXPECT_TRUE(is_loopback_host("127.1.2.3"));
+  EXPECT_TRUE(is_loopback_host("::1"));
   EXPECT_FALSE(is_loopback_host("0.0.0.0"));
+  EXPECT_FALSE(is_loopback_host("127.0.0.1.nip.io"));
+  EXPECT_FALSE(is_loopback_host("127.evil.example"));
+  EXPECT_FALSE(is_loopback_host(""));
+  fs::create_directories(dir.path() / "web");
+  std::ofstream(dir.path() / "web" / "index.html") << "<!doctype html>";
+  ViewerServer no_host({.host = "", .web_dir = dir.path() / "web"}, std::make_shared<LayerStore>());
+  EXPECT_THROW(no_host.start(), InvalidArgument);
 }
 
 }  // namespace

@@ -30,18 +30,50 @@ export function effectiveMode(info, wanted) {
   return modes[0];
 }
 
-// The value range a mode maps onto the colour ramp, or null for modes without one.
+// The menu label of a mode: the built-in height is "height (z)", so a field named "height" differs.
+export function modeLabel(mode) {
+  return mode === 'height' ? 'height (z)' : mode.replace('field:', '');
+}
+
+// One layer's value range for a mode (keyed by the mode), or null for modes without one.
 export function rangeOf(info, mode) {
-  if (mode === 'height') return { name: 'height (z)', min: info.bbox.min[2], max: info.bbox.max[2] };
+  if (mode === 'height') return { mode, name: 'height (z)', min: info.bbox.min[2], max: info.bbox.max[2] };
   if (mode.startsWith('field:')) {
     const f = info.fields.find((x) => x.name === mode.slice(6));
-    return f ? { name: f.name, min: f.min, max: f.max } : null;
+    return f ? { mode, name: f.name, min: f.min, max: f.max } : null;
   }
   return null;
 }
 
-// Fills and returns a Float32Array of 3 * count linear RGB values.
-export function computeColors(data, info, mode, mapName) {
+// The union of the visible layers' ranges, per mode: the same value gets the same colour in
+// every layer (two scans coloured by height or intensity), and the legend tells the truth.
+export function sharedRanges(layers, wanted) {
+  const ranges = {};
+  for (const layer of layers) {
+    if (!layer.visible) continue;
+    const r = rangeOf(layer.info, effectiveMode(layer.info, wanted));
+    if (!r) continue;
+    const u = ranges[r.mode];
+    ranges[r.mode] = u ? { ...u, min: Math.min(u.min, r.min), max: Math.max(u.max, r.max) } : r;
+  }
+  return ranges;
+}
+
+// The range a layer is coloured with: the shared one when the viewer computed it.
+export function colorRange(info, mode, ranges) {
+  const own = rangeOf(info, mode);
+  return own && ranges && ranges[mode] ? ranges[mode] : own;
+}
+
+// What a point set's colours depend on: recolour only when this changes.
+export function colorKey(info, settings) {
+  const mode = effectiveMode(info, settings.colorMode);
+  const r = colorRange(info, mode, settings.ranges);
+  return r ? `${mode}|${settings.colorMap}|${r.min}|${r.max}` : mode;
+}
+
+// Fills and returns a Float32Array of 3 * count linear RGB values (`ranges`: sharedRanges()).
+export function computeColors(data, info, mode, mapName, ranges) {
   const n = data.count;
   const out = new Float32Array(3 * n);
   if (mode === 'rgb' && data.colors) {
@@ -52,7 +84,7 @@ export function computeColors(data, info, mode, mapName) {
     for (let i = 0; i < 3 * n; ++i) out[i] = linear(data.normals[i] / 254 + 0.5);
     return out;
   }
-  const range = rangeOf(info, mode);
+  const range = colorRange(info, mode, ranges);
   if (range) {
     const values = mode === 'height' ? null : data.fields[range.name];
     const span = range.max - range.min || 1;

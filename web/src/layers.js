@@ -2,7 +2,7 @@
 // the server's binary arrays and restyled when display settings change.
 import * as THREE from 'three';
 import { decodePoints } from './decode.js';
-import { computeColors, effectiveMode } from './colors.js';
+import { colorKey, computeColors, effectiveMode } from './colors.js';
 
 const MAX_NORMAL_LINES = 20000;
 
@@ -23,19 +23,26 @@ export async function fetchJson(url, init) {
 export function makePoints(data, info, settings) {
   const geometry = new THREE.BufferGeometry();
   geometry.setAttribute('position', new THREE.BufferAttribute(data.positions, 3));
-  geometry.setAttribute('color', new THREE.BufferAttribute(
-    computeColors(data, info, effectiveMode(info, settings.colorMode), settings.colorMap), 3));
+  geometry.setAttribute('color', new THREE.BufferAttribute(computeColors(data, info,
+    effectiveMode(info, settings.colorMode), settings.colorMap, settings.ranges), 3));
   geometry.computeBoundingSphere();
   const material = new THREE.PointsMaterial({ size: settings.pointSize, vertexColors: true,
     sizeAttenuation: false });
   const points = new THREE.Points(geometry, material);
   points.userData.data = data;
+  points.userData.colorKey = colorKey(info, settings);
   return points;
 }
 
+// Recomputes and re-uploads the colours only when mode, map or range changed (not for the point
+// size or a toggle: that would cost a full pass and upload per slider step).
 export function recolor(object, data, info, settings) {
+  const key = colorKey(info, settings);
+  if (object.userData.colorKey === key) return;
+  object.userData.colorKey = key;
   const attr = object.geometry.getAttribute('color');
-  attr.array.set(computeColors(data, info, effectiveMode(info, settings.colorMode), settings.colorMap));
+  attr.array.set(computeColors(data, info, effectiveMode(info, settings.colorMode),
+    settings.colorMap, settings.ranges));
   attr.needsUpdate = true;
 }
 
@@ -64,6 +71,7 @@ export class Layer {
     this.info = info;
     this.group = new THREE.Group();
     this.visible = true;
+    this.loaded = false;
     this.data = null;
     this.points = null;
     this.mesh = null;
@@ -95,6 +103,7 @@ export class Layer {
         color: 0x99bbdd, wireframe: true }));
       this.group.add(this.mesh, this.wire);
     }
+    this.loaded = true;  // apply() from other layers' loads may run while this one awaits
     this.apply(settings);
   }
 
@@ -103,7 +112,7 @@ export class Layer {
   shownPoints() { return this.data ? this.data.count : 0; }
 
   apply(settings) {
-    if (!this.data) return;
+    if (!this.loaded) return;
     const mode = settings.renderMode === 'auto'
       ? (this.info.kind === 'mesh' ? 'mesh' : 'points') : settings.renderMode;
     const isMesh = this.info.kind === 'mesh';

@@ -37,6 +37,7 @@ export class LodLayer extends Layer {
       const buffer = await fetchBinary(`/api/layers/${this.id}/lod/${node.id}.bin`);
       const data = decodePoints(buffer, this.info.fields.map((f) => f.name));
       node.object = makePoints(data, this.info, this.settings);
+      node.object.userData.node = node.id;
       node.object.visible = false;
       node.state = 'loaded';
       this.loadedPoints += data.count;

@@ -18,11 +18,19 @@ async function openLayer(viewer, panel, id, errors) {
     await viewer.addLayer(id, info, panel.pointBudget);
   } catch (e) {
     errors.push(`layer ${id}: ${e.message}`);
+    panel.showError(`layer ${id}: ${e.message}`);
   }
 }
 
 async function browse(viewer, panel, path, errors) {
-  const listing = await fetchJson(`/api/files?path=${encodeURIComponent(path)}`);
+  let listing;
+  try {
+    listing = await fetchJson(`/api/files?path=${encodeURIComponent(path)}`);
+  } catch (e) {
+    errors.push(`${path || '/'}: ${e.message}`);
+    panel.showError(`${path || '/'}: ${e.message}`);
+    return;
+  }
   $('browse-path').textContent = '/' + listing.path;
   const list = $('file-list');
   list.replaceChildren();
@@ -38,11 +46,16 @@ async function browse(viewer, panel, path, errors) {
   for (const f of listing.files) {
     entry(`${f.name} (${(f.bytes / 1e6).toFixed(1)} MB)`, 'file', async () => {
       const rel = path ? `${path}/${f.name}` : f.name;
-      const { id } = await fetchJson(`/api/open?path=${encodeURIComponent(rel)}`, { method: 'POST' });
-      if (viewer.layers.some((l) => l.id === id)) return;
-      await openLayer(viewer, panel, id, errors);
-      if (viewer.layers.length === 1) viewer.fitToView();
-      panel.refresh();
+      try {
+        const { id } = await fetchJson(`/api/open?path=${encodeURIComponent(rel)}`, { method: 'POST' });
+        if (viewer.layers.some((l) => l.id === id)) return;
+        await openLayer(viewer, panel, id, errors);
+        if (viewer.layers.length === 1) viewer.fitToView();
+        panel.refresh();
+      } catch (e) {  // clicks happen after startup: nothing else would show this
+        errors.push(`${rel}: ${e.message}`);
+        panel.showError(`${rel}: ${e.message}`);
+      }
     });
   }
 }
@@ -69,11 +82,11 @@ async function main() {
     viewer.fitToView();
   }
   panel.refresh();
-  if (errors.length) $('status').textContent = errors.join('; ');
   state.ready = true;
 }
 
 main().catch((e) => {
-  $('status').textContent = `error: ${e.message}`;
+  const panel = window.cloudforge && window.cloudforge.panel;
+  if (panel) panel.showError(e.message); else $('status').textContent = `error: ${e.message}`;
   window.cloudforge = { ...(window.cloudforge || {}), fatal: e.message, ready: true };
 });

@@ -1,5 +1,5 @@
 // The side panel: layer list, display controls, information, picked point and distance.
-import { colorModesOf, effectiveMode, rangeOf } from './colors.js';
+import { colorModesOf, colorRange, effectiveMode, modeLabel } from './colors.js';
 import { drawLegend, formatNumber } from './colormap.js';
 
 const $ = (id) => document.getElementById(id);
@@ -26,6 +26,7 @@ export class Panel {
     this.viewer = viewer;
     this.picks = [];
     this.measuring = false;
+    this.errors = [];  // shown after the status line until the page is reloaded
     const s = viewer.settings;
     const bind = (id, key, parse = (v) => v) => {
       $(id).value = s[key];
@@ -82,8 +83,12 @@ export class Panel {
   pickAt(x, y) {
     const hit = this.viewer.pick(x, y);
     if (!hit) { $('pick').textContent = 'No point there.'; return null; }
-    const { layer, index, data, position } = hit;
-    const pairs = [['layer', layer.info.name], ['index', String(index)], ['x, y, z', vec(position.toArray())]];
+    const { layer, object, index, data, position } = hit;
+    // The blob position is the file's index only when the whole layer was sent.
+    const node = object.userData.node;
+    const indexLabel = node !== undefined ? `point # in LOD node ${node}`
+      : layer.info.points_in_file !== layer.info.points ? 'point # (finite points only)' : 'index';
+    const pairs = [['layer', layer.info.name], [indexLabel, String(index)], ['x, y, z', vec(position.toArray())]];
     if (data.colors) pairs.push(['rgb', Array.from(data.colors.subarray(3 * index, 3 * index + 3)).join(', ')]);
     if (data.normals) pairs.push(['normal', vec(Array.from(data.normals.subarray(3 * index, 3 * index + 3), (v) => v / 127))]);
     for (const [name, values] of Object.entries(data.fields)) pairs.push([name, formatNumber(values[index])]);
@@ -117,7 +122,7 @@ export class Panel {
     const modes = new Set(['auto']);
     for (const layer of this.viewer.layers) for (const m of colorModesOf(layer.info)) modes.add(m);
     const select = $('color-mode');
-    select.replaceChildren(...[...modes].map((m) => el('option', { value: m }, m.replace('field:', ''))));
+    select.replaceChildren(...[...modes].map((m) => el('option', { value: m }, modeLabel(m))));
     if (!modes.has(this.viewer.settings.colorMode)) this.viewer.settings.colorMode = 'auto';
     select.value = this.viewer.settings.colorMode;
     const info = $('info');
@@ -140,16 +145,23 @@ export class Panel {
     this.updateStatus();
   }
 
+  // The first visible layer's mode, over the range all visible layers share for it.
   updateLegend() {
     const s = this.viewer.settings;
     const layer = this.viewer.layers.find((l) => l.visible);
-    const range = layer ? rangeOf(layer.info, effectiveMode(layer.info, s.colorMode)) : null;
+    const range = layer ? colorRange(layer.info, effectiveMode(layer.info, s.colorMode), s.ranges) : null;
     $('legend').hidden = !range;
     if (!range) return;
     drawLegend($('legend-bar'), s.colorMap);
     $('legend-min').textContent = formatNumber(range.min);
     $('legend-max').textContent = formatNumber(range.max);
     $('legend-name').textContent = range.name;
+  }
+
+  // Shows an error (a failed open, a layer that did not load) in the status line.
+  showError(message) {
+    this.errors.push(message);
+    this.updateStatus();
   }
 
   updateStatus() {
@@ -163,6 +175,7 @@ export class Panel {
     const status = $('status');
     status.dataset.points = String(points);
     status.textContent = `${points.toLocaleString('en')} points${triangles ? `, ${triangles.toLocaleString('en')} triangles` : ''} shown` +
-      (streamed ? ' (LOD)' : '');
+      (streamed ? ' (LOD)' : '') + (this.errors.length ? ` — error: ${this.errors.join('; ')}` : '');
+    status.classList.toggle('error', this.errors.length > 0);
   }
 }

@@ -4,6 +4,7 @@ import { OrbitControls } from 'three/examples/jsm/controls/OrbitControls.js';
 import { WalkControls } from './walk.js';
 import { Layer, bboxOf } from './layers.js';
 import { LodLayer } from './lod.js';
+import { sharedRanges } from './colors.js';
 
 const BACKGROUND = 0x1b1d22;
 const PICK_RADIUS_PX = 8;
@@ -66,14 +67,21 @@ export class Viewer {
     if (busy) setTimeout(() => this.requestRender(), 50);
   }
 
-  // Adds a layer for the server's layer `id`; resolves once its first geometry is shown.
+  // Adds a layer for the server's layer `id`; resolves once its first geometry is shown. A layer
+  // that fails to load is removed again (and the error rethrown).
   async addLayer(id, info, pointBudget) {
     const layer = info.lod ? new LodLayer(id, info, pointBudget) : new Layer(id, info);
     layer.onChange = () => this.requestRender();
     this.layers.push(layer);
     this.scene.add(layer.group);
-    await layer.load(this.settings);
-    this.requestRender();
+    this.updateRanges();  // its info is known: colour it with the union from the start
+    try {
+      await layer.load(this.settings);
+    } catch (e) {
+      this.removeLayer(layer);
+      throw e;
+    }
+    this.applySettings();  // the union may have grown: recolours the others if so
     return layer;
   }
 
@@ -81,10 +89,17 @@ export class Viewer {
     this.scene.remove(layer.group);
     layer.dispose();
     this.layers = this.layers.filter((l) => l !== layer);
-    this.requestRender();
+    this.applySettings();
   }
 
+  // settings.ranges: the colour ranges shared by the visible layers (height, same-named fields).
+  updateRanges() {
+    this.settings.ranges = sharedRanges(this.layers, this.settings.colorMode);
+  }
+
+  // After any setting or visibility change; layers recolour only when their colour key changed.
   applySettings() {
+    this.updateRanges();
     for (const layer of this.layers) layer.apply(this.settings);
     this.axes.visible = this.settings.showAxes;
     this.requestRender();
@@ -129,7 +144,8 @@ export class Viewer {
   }
 
   // The nearest shown point within PICK_RADIUS_PX of a client position (closest to the camera
-  // among ties), or null: {layer, index, position, data}.
+  // among ties), or null: {layer, object, index, position, data}. `index` is the position in
+  // the object's blob: the file's index only for a whole layer that dropped no points.
   pick(clientX, clientY) {
     const rect = this.renderer.domElement.getBoundingClientRect();
     const px = clientX - rect.left, py = clientY - rect.top;
@@ -149,7 +165,7 @@ export class Viewer {
           const d2 = (sx - px) * (sx - px) + (sy - py) * (sy - py);
           if (d2 > PICK_RADIUS_PX * PICK_RADIUS_PX) continue;
           const score = d2 + cw * 1e-6;  // nearer the click first, then nearer the camera
-          if (score < bestScore) { bestScore = score; best = { layer, index: i, data, position: new THREE.Vector3(x, y, z) }; }
+          if (score < bestScore) { bestScore = score; best = { layer, object, index: i, data, position: new THREE.Vector3(x, y, z) }; }
         }
       }
     }
@@ -164,6 +180,10 @@ export class Viewer {
   }
 
   showMeasure(points) {
+    for (const o of this.measureGroup.children) {
+      o.geometry.dispose();
+      o.material.dispose();
+    }
     this.measureGroup.clear();
     const size = this.sceneBox().getSize(new THREE.Vector3()).length() * 0.004;
     for (const p of points) {

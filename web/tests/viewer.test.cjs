@@ -78,7 +78,23 @@ async function testViewer(t, dir) {
     const legend = await page.locator('#legend').isVisible();
     check(legend === (mode === 'height' || mode.startsWith('field:')), `colour mode ${mode} (legend ${legend ? 'shown' : 'hidden'})`);
     await shot(page, artifacts, `viewer-color-${mode.replace(':', '-')}`);
+    if (mode === 'height') {
+      // Both layers share one height range: the union of their boxes' z.
+      const r = await page.evaluate(() => {
+        const v = window.cloudforge.viewer;
+        return { shared: v.settings.ranges.height, lo: Math.min(...v.layers.map((l) => l.info.bbox.min[2])),
+          hi: Math.max(...v.layers.map((l) => l.info.bbox.max[2])) };
+      });
+      check(r.shared && r.shared.min === r.lo && r.shared.max === r.hi, `height range is the union of the layers (${JSON.stringify(r)})`);
+    }
   }
+  // The point-size slider restyles without recomputing or re-uploading colours.
+  const colorVersion = () => page.evaluate(() => window.cloudforge.viewer.layers.map((l) => l.points.geometry.getAttribute('color').version).join(','));
+  const before = await colorVersion();
+  await page.locator('#point-size').fill('5');
+  await settle(page);
+  check(await colorVersion() === before && await page.evaluate(() => window.cloudforge.viewer.layers[0].points.material.size) === 5,
+    'point size changes without recolouring');
   await page.check('#show-normals');
   await page.check('#show-bbox');
   await settle(page);

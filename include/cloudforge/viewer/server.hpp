@@ -29,8 +29,10 @@ class ViewerServer {
   ViewerServer(const ViewerServer&) = delete;
   ViewerServer& operator=(const ViewerServer&) = delete;
 
-  // Binds and serves on a background thread; returns the port. Throws IoError when the address
-  // cannot be bound and InvalidArgument when web_dir holds no index.html.
+  // Binds (SO_REUSEADDR only: a port in use is refused, never shared) and serves on a background
+  // thread; returns the port. On a loopback host, requests whose Host header is not a loopback
+  // name get 421 (DNS rebinding). Throws IoError when the address cannot be bound and
+  // InvalidArgument when the host is empty or web_dir holds no index.html.
   int start();
   // Blocks until stop() (from another thread or a signal handler's watcher).
   void wait();
@@ -46,7 +48,8 @@ class ViewerServer {
 // <prefix>/share/cloudforge/web beside the executable. Throws IoError naming what was tried.
 std::filesystem::path find_web_dir();
 
-// True for 127.0.0.0/8, ::1 and "localhost".
+// True for "localhost" and addresses (inet_pton) in 127.0.0.0/8 or ::1 (also v4-mapped);
+// false for names such as "127.0.0.1.nip.io" and for "".
 bool is_loopback_host(std::string_view host);
 
 }  // namespace cloudforge::viewer
