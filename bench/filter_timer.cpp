@@ -5,7 +5,8 @@
 //   filter_timer ror FILE N RADIUS MIN    radius_outlier_removal; COUNT = points kept
 //   filter_timer knn FILE N K             knn_all(k): tree build + the k nearest of every point; COUNT =
 //                                         neighbours found, CHECK = sum of their squared distances
-//   filter_timer make POINTS FILE         writes the synthetic cloud (binary PCD, x y z only)
+//   filter_timer make POINTS FILE [EVERY] writes the synthetic cloud (binary PCD, x y z only), an
+//                                         outlier every EVERY points (default 200, 0 = none)
 // Timings include building the kd-tree, as the peers' filter calls do.
 #include <algorithm>
 #include <chrono>
@@ -39,9 +40,9 @@ PointCloud load_xyz(const char* path) {
   return cloud;
 }
 
-// Four scans of the synthetic range scanner's scene (2 mm noise) merged, every 200th point
-// replaced by a uniform outlier in the scene's box; the first `points` finite points.
-int make(std::size_t points, const char* path) {
+// Four scans of the synthetic range scanner's scene (2 mm noise) merged, every `outlier_every`-th
+// point (0: none) replaced by a uniform outlier in the scene's box; the first `points` points.
+int make(std::size_t points, const char* path, std::size_t outlier_every) {
   PointCloud cloud;
   const auto poses = cloudforge::sample_scene_viewpoints(4);
   for (std::size_t s = 0; s < poses.size() && cloud.size() < points; ++s) {
@@ -57,7 +58,9 @@ int make(std::size_t points, const char* path) {
   }
   std::mt19937 rng(7);
   std::uniform_real_distribution<float> x(-4, 4), y(-4, 3), z(0, 2.5f);
-  for (std::size_t i = 0; i < cloud.size(); i += 200) cloud.points[i] = {x(rng), y(rng), z(rng)};
+  for (std::size_t i = 0; outlier_every > 0 && i < cloud.size(); i += outlier_every) {
+    cloud.points[i] = {x(rng), y(rng), z(rng)};
+  }
   cloud.set_unorganized();
   cloudforge::write_pcd(path, cloud, {.encoding = cloudforge::Encoding::Binary});
   return 0;
@@ -73,7 +76,10 @@ int main(int argc, char** argv) {
     return 2;
   }
   const std::string mode = argv[1];
-  if (mode == "make") return make(std::strtoull(argv[2], nullptr, 10), argv[3]);
+  if (mode == "make") {
+    return make(std::strtoull(argv[2], nullptr, 10), argv[3],
+                argc > 4 ? std::strtoull(argv[4], nullptr, 10) : 200);
+  }
   const PointCloud cloud = load_xyz(argv[2]);
   const int runs = std::atoi(argv[3]);
   const auto arg = [&](int i) { return i < argc ? std::atof(argv[i]) : 0.0; };
