@@ -31,4 +31,15 @@ void allocate_array(std::vector<T>& v, std::size_t n) {
   v.resize(n);
 }
 
-}  // namespace cloudforge::io_detail
+// assign(n, value) into memory advised for huge pages before its first touch.
+template <typename T>
+void assign_array(std::vector<T>& v, std::size_t n, const T& value) {
+  if (v.capacity() < n) {
+    std::vector<T>().swap(v);
+    v.reserve(n);
+    advise_huge_pages(v.data(), n * sizeof(T));
+  }
+  v.assign(n, value);
+}
+
+}  // namespace cloudforge::detail

@@ -9,6 +9,7 @@
 
 #include "cloudforge/core/error.hpp"
 #include "cloudforge/core/parallel.hpp"
+#include "core/fresh_array.hpp"
 #include "features/pca.hpp"
 
 namespace cloudforge {
@@ -24,7 +25,7 @@ struct IntegralImage {
   void build(std::size_t width, std::size_t height, Value value) {
     w = width;
     h = height;
-    s.assign((w + 1) * (h + 1), std::array<double, N + 1>{});
+    detail::assign_array(s, (w + 1) * (h + 1), std::array<double, N + 1>{});
     parallel_for(h, 8, [&](std::size_t b, std::size_t e) {
       std::array<double, N> v;
       for (std::size_t y = b; y < e; ++y) {
@@ -124,7 +125,7 @@ NormalsResult estimate_integral_normals(const PointCloud& cloud, const IntegralN
   std::vector<Eigen::Vector3f> in_sensor;
   if (posed) {
     const Eigen::Isometry3f to_sensor = cloud.sensor_pose.inverse();
-    in_sensor.resize(n);
+    detail::allocate_array(in_sensor, n);
     parallel_for(n, 4096, [&](std::size_t b, std::size_t e) {
       for (std::size_t i = b; i < e; ++i) in_sensor[i] = to_sensor * cloud.points[i];
     });
@@ -132,8 +133,8 @@ NormalsResult estimate_integral_normals(const PointCloud& cloud, const IntegralN
   const std::vector<Eigen::Vector3f>& P = posed ? in_sensor : cloud.points;
   constexpr float kNaN = std::numeric_limits<float>::quiet_NaN();
   NormalsResult r;
-  r.normals.assign(n, Eigen::Vector3f::Constant(kNaN));
-  r.curvature.assign(n, kNaN);
+  detail::assign_array(r.normals, n, Eigen::Vector3f(Eigen::Vector3f::Constant(kNaN)));
+  detail::assign_array(r.curvature, n, kNaN);
 
   // Edges: invalid pixels and both pixels of every 4-neighbour pair with a large depth change.
   std::vector<std::uint8_t> seed(n, 0);

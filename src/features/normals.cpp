@@ -8,6 +8,7 @@
 
 #include "cloudforge/core/error.hpp"
 #include "cloudforge/core/parallel.hpp"
+#include "core/fresh_array.hpp"
 #include "features/feature_common.hpp"
 #include "features/pca.hpp"
 
@@ -70,8 +71,8 @@ NormalsResult estimate_normals(const PointCloud& cloud, const NormalOptions& opt
   const std::size_t n = cloud.size();
   NormalsResult result;
   constexpr float kNaN = std::numeric_limits<float>::quiet_NaN();
-  result.normals.assign(n, Eigen::Vector3f::Constant(kNaN));
-  result.curvature.assign(n, kNaN);
+  detail::assign_array(result.normals, n, Eigen::Vector3f(Eigen::Vector3f::Constant(kNaN)));
+  detail::assign_array(result.curvature, n, kNaN);
   const std::span<const Eigen::Vector3f> points(cloud.points);
   const bool mst = options.orient == NormalOrientation::MinimumSpanningTree;
   // Blocks bound the neighbour lists' memory to block * k entries whatever the cloud's size.
