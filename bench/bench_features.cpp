@@ -2,7 +2,8 @@
 // (same inputs for cloudforge, PCL and Open3D; accuracy against known normals).
 //   bench_features                                   Google Benchmark cases (synthetic inputs)
 //   bench_features make DIR [TABLE.pcd] [FANDISK.obj] the shared inputs (PCD, truth in normals)
-//   bench_features normals FILE K RUNS OUT.f32       median s of kNN normals; normals as float32
+//   bench_features normals FILE K RUNS OUT.f32 [REFINE]  median s of kNN normals (REFINE robust
+//                                                    re-fits, default 0); normals as float32
 //   bench_features integral FILE RUNS OUT.f32 [MIN]  median s of integral-image normals
 //   (covariance;
 //                                                    MIN: min_smoothing_size, default 1)
@@ -173,13 +174,14 @@ int run_mode(int argc, char** argv) {
       write_pcd(dir + "/fandisk_samples.pcd", sample_mesh(read_obj(argv[4]), 100000, 5));
     return 0;
   }
-  if (mode == "normals" && argc == 6) {
+  if (mode == "normals" && (argc == 6 || argc == 7)) {
     PointCloud c = read_pcd(argv[2]);
     c.normals.clear();
     const std::size_t k = std::strtoul(argv[3], nullptr, 10);
+    const std::size_t refine = argc == 7 ? std::strtoul(argv[6], nullptr, 10) : 0;
     NormalsResult r;
     const double s = median_seconds(std::atoi(argv[4]), [&] {
-      r = estimate_normals(c, {.neighborhood = Neighborhood::knn(k)});
+      r = estimate_normals(c, {.neighborhood = Neighborhood::knn(k), .refine_iterations = refine});
     });
     std::printf("%.6f\n", s);
     write_f32(argv[5], r.normals);

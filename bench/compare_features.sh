@@ -83,6 +83,10 @@ printf '%-28s %-24s %-24s %-24s\n' "depth scene, integral" "$("$ours" error "$wo
   "$("$ours" error "$work/depth_scene.pcd" "$work/p.f32")" "-"
 "$ours" integral "$work/depth_scene.pcd" 1 "$work/o.f32" 3 >/dev/null
 printf '%-28s %-24s %-24s %-24s\n' "depth scene, integral min 3" "$("$ours" error "$work/depth_scene.pcd" "$work/o.f32")" "-" "-"
+for f in fandisk_samples sphere_0.002; do  # ours with the robust re-fit (refine_iterations 5)
+  "$ours" normals "$work/$f.pcd" 30 1 "$work/o.f32" 5 >/dev/null
+  printf '%-28s %-24s %-24s %-24s\n' "$f, k30, refined x5" "$("$ours" error "$work/$f.pcd" "$work/o.f32")" "-" "-"
+done
 echo "(integral: covariance method, an 11 x 11 window (PCL NormalSmoothingSize 10, our half width 5),"
 echo " depth change factor 0.02, both sides; 'min 3': ours with min_smoothing_size 3, fewer noisy"
 echo " normals from shrunken windows near edges, more NaN)"

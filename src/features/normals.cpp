@@ -79,7 +79,10 @@ NormalsResult estimate_normals(const PointCloud& cloud, const NormalOptions& opt
   features_detail::for_each_neighborhood_blocked(
       points, options.neighborhood, progress, 0.0, mst ? 0.5 : 1.0, 1 << 15,
       [&](std::size_t p, std::span<const Neighbor> hood) {
-        const detail::PlaneFit fit = detail::fit_plane(points, hood);
+        detail::PlaneFit fit = detail::fit_plane(points, hood);
+        if (options.refine_iterations > 0) {
+          fit = detail::refine_plane(points, hood, points[p], fit, options.refine_iterations);
+        }
         result.normals[p] = fit.normal;
         result.curvature[p] = fit.curvature;
       });

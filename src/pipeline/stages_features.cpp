@@ -76,6 +76,7 @@ NormalOptions normal_options(const ParamValues& p) {
   if (!p.flag("use_sensor_pose")) o.viewpoint = vec3(p, "viewpoint");
   o.direction = vec3(p, "direction");
   o.mst_k = count(p, "mst_k");
+  o.refine_iterations = count(p, "refine_iterations");
   return o;
 }
 
@@ -94,7 +95,12 @@ void add_normals(StageRegistry& r) {
                             "Direction normals face with orient=direction"),
               at_least(integer_param("mst_k", 10, "points",
                                      "Neighbours per point in the orientation graph (orient=mst)"),
-                       1)}),
+                       1),
+              at_least(integer_param("refine_iterations", 0, "",
+                                     "Robust re-fits that down-weight neighbours across creases "
+                                     "(0 = plain PCA; 5 for sharp-edged CAD-like shapes; a "
+                                     "little noisier on smooth surfaces)"),
+                       0)}),
       {"normals", "curvature"}, [](PointCloud& c, const ParamValues& p, StageContext& ctx) {
         const NormalsResult res = compute_normals(c, normal_options(p), ctx.progress);
         if (res.degenerate > 0 && ctx.warn) {

@@ -27,6 +27,10 @@ struct NormalOptions {
   std::optional<Eigen::Vector3f> viewpoint;  // metres; default: cloud.sensor_pose translation
   Eigen::Vector3f direction = Eigen::Vector3f::UnitZ();  // unitless; for TowardDirection
   std::size_t mst_k = 10;  // neighbours per point in the MST orientation graph
+  // Robust re-fits after the PCA fit (0 = off): each re-weights the neighbours by their distance
+  // to the current plane through the point (Cauchy weights, scale = the median distance) and fits
+  // again, so neighbours across a crease stop pulling the normal off the point's own face.
+  std::size_t refine_iterations = 0;
 };
 
 struct NormalsResult {
@@ -76,6 +80,10 @@ struct PlaneFit {
 };
 // Fits a plane to points[indices]; needs >= 3 points that are neither coincident nor collinear.
 PlaneFit fit_plane(std::span<const Eigen::Vector3f> points, std::span<const Neighbor> neighbors);
+// The robust re-fit of NormalOptions::refine_iterations, from `fit` of the point `at`; returns
+// `fit` unchanged when it is degenerate or a weighted fit is.
+PlaneFit refine_plane(std::span<const Eigen::Vector3f> points, std::span<const Neighbor> neighbors,
+                      const Eigen::Vector3f& at, const PlaneFit& fit, std::size_t iterations);
 }  // namespace detail
 
 }  // namespace cloudforge
