@@ -12,26 +12,14 @@
 # unless CLOUDFORGE_BUILD_DIR names another build folder.
 set -euo pipefail
 runs=${1:-5}
-root=$(cd "$(dirname "$0")/.." && pwd)
-data=${CLOUDFORGE_DATA:-$root/../shared/data}
-"$root/scripts/setup.sh" --bench
-if [[ -n "${CLOUDFORGE_BUILD_DIR:-}" ]]; then
-  build=$CLOUDFORGE_BUILD_DIR
-  ninja -C "$build" bench_features >/dev/null
-else
-  build=$root/build
-  "$root/scripts/build.sh" bench_features >/dev/null
-fi
+source "$(dirname "$0")/compare_common.sh" bench_features
 ours="$build/bench/bench_features"
-work=$(mktemp -d)
-trap 'rm -rf "$work"' EXIT
 g++ -O2 -std=c++17 -fopenmp "$root/bench/peers/pcl_features.cpp" -o "$work/pcl_features" \
   $(pkg-config --cflags --libs pcl_features pcl_io pcl_common pcl_search pcl_kdtree) -w
 pcl="$work/pcl_features"
 o3d() { /usr/bin/python3 "$root/bench/peers/open3d_features.py" "$@"; }
 table="$data/clouds/table_scene_mug_stereo_textured.pcd"
 "$ours" make "$work" "$table" "$data/meshes/fandisk.obj"
-export OMP_NUM_THREADS=$(nproc)
 
 # median of one column of numbers
 med() { sort -g | awk '{a[NR] = $1} END {print a[int((NR + 1) / 2)]}'; }

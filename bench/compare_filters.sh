@@ -13,25 +13,13 @@
 set -euo pipefail
 runs=${1:-5}
 runs_large=${2:-3}
-root=$(cd "$(dirname "$0")/.." && pwd)
-data=${CLOUDFORGE_DATA:-$root/../shared/data}
-"$root/scripts/setup.sh" --bench
-if [[ -n "${CLOUDFORGE_BUILD_DIR:-}" ]]; then
-  build=$CLOUDFORGE_BUILD_DIR
-  ninja -C "$build" filter_timer >/dev/null
-else
-  build=$root/build
-  "$root/scripts/build.sh" filter_timer >/dev/null
-fi
+source "$(dirname "$0")/compare_common.sh" filter_timer
 timer="$build/bench/filter_timer"
-work=$(mktemp -d)
-trap 'rm -rf "$work"' EXIT
 g++ -O2 -std=c++17 -fopenmp "$root/bench/peers/pcl_filters.cpp" -o "$work/pcl_filters" \
   $(pkg-config --cflags --libs pcl_io pcl_common pcl_filters pcl_search pcl_kdtree) -w
 "$timer" make 5000000 "$work/synthetic_5m.pcd"
 table="$data/clouds/table_scene_mug_stereo_textured.pcd"
 [[ -f "$table" ]] || { echo "compare_filters: $table not found (set CLOUDFORGE_DATA)" >&2; exit 1; }
-export OMP_NUM_THREADS=$(nproc)
 
 printf '%-9s %-14s %9s %9s %9s %9s %9s %9s  %9s %9s %9s\n' cloud operation cloudforge pcl open3d \
   pcl/ours o3d/ours best/ours n_ours n_pcl n_o3d

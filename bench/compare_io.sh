@@ -5,16 +5,11 @@
 set -euo pipefail
 points=${1:-10000000}
 runs=${2:-5}
-root=$(cd "$(dirname "$0")/.." && pwd)
-"$root/scripts/setup.sh" --bench
-"$root/scripts/build.sh" read_timer >/dev/null
-work=$(mktemp -d)
-trap 'rm -rf "$work"' EXIT
+source "$(dirname "$0")/compare_common.sh" read_timer
 g++ -O2 -std=c++17 "$root/bench/peers/pcl_read.cpp" -o "$work/pcl_read" \
   $(pkg-config --cflags --libs pcl_io pcl_common) -w
-timer="$root/build/bench/read_timer"
+timer="$build/bench/read_timer"
 "$timer" make "$points" "$work"
-export OMP_NUM_THREADS=$(nproc)
 
 median() { awk '{print $1}'; }
 printf '%-20s %10s %10s %10s %10s %10s %10s %10s %10s\n' file cloudforge pcl open3d \

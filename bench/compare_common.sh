@@ -1,0 +1,17 @@
+# Sourced by bench/compare_*.sh: installs the peers, builds the timer program TARGET into build/
+# (or $CLOUDFORGE_BUILD_DIR), sets root, data, build and a scratch folder `work` removed on exit,
+# and gives every side all cores.
+# Usage (after `set -euo pipefail`): source "$(dirname "$0")/compare_common.sh" TARGET
+root=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
+data=${CLOUDFORGE_DATA:-$root/../shared/data}
+"$root/scripts/setup.sh" --bench
+if [[ -n "${CLOUDFORGE_BUILD_DIR:-}" ]]; then
+  build=$CLOUDFORGE_BUILD_DIR
+  ninja -C "$build" "$1" >/dev/null
+else
+  build=$root/build
+  "$root/scripts/build.sh" "$1" >/dev/null
+fi
+work=$(mktemp -d)
+trap 'rm -rf "$work"' EXIT
+export OMP_NUM_THREADS=$(nproc)
