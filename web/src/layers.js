@@ -46,8 +46,8 @@ export function recolor(object, data, info, settings) {
   attr.needsUpdate = true;
 }
 
-export function makeNormalLines(data, length) {
-  const stride = Math.max(1, Math.ceil(data.count / MAX_NORMAL_LINES));
+export function makeNormalLines(data, length, maxLines = MAX_NORMAL_LINES) {
+  const stride = Math.max(1, Math.ceil(data.count / maxLines));
   const lines = [];
   for (let i = 0; i < data.count; i += stride) {
     const nx = data.normals[3 * i] / 127, ny = data.normals[3 * i + 1] / 127, nz = data.normals[3 * i + 2] / 127;

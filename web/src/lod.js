@@ -3,10 +3,11 @@
 // pixels on screen.
 import * as THREE from 'three';
 import { decodePoints } from './decode.js';
-import { Layer, fetchBinary, fetchJson, makePoints, recolor } from './layers.js';
+import { Layer, bboxOf, fetchBinary, fetchJson, makeNormalLines, makePoints, recolor } from './layers.js';
 
 const MAX_REQUESTS = 4;        // nodes fetched at the same time
 const MIN_SPACING_PX = 1.0;    // refine while a node's point spacing covers more pixels than this
+const NORMAL_LINES_PER_NODE = 1000;  // decimated per node: a refined view shows more, never a flood
 
 export class LodLayer extends Layer {
   constructor(id, info, pointBudget) {
@@ -39,6 +40,7 @@ export class LodLayer extends Layer {
       node.object = makePoints(data, this.info, this.settings);
       node.object.userData.node = node.id;
       node.object.visible = false;
+      this.showNormals(node);
       node.state = 'loaded';
       this.loadedPoints += data.count;
       this.group.add(node.object);
@@ -90,8 +92,25 @@ export class LodLayer extends Layer {
     return this.inFlight > 0;
   }
 
+  // Normal lines of a loaded node, children of its points so they follow its visibility.
+  showNormals(node) {
+    const data = node.object.userData.data;
+    const wanted = Boolean(this.settings && this.settings.showNormals && data.normals);
+    if (wanted && !node.normalLines) {
+      const length = bboxOf(this.info).getSize(new THREE.Vector3()).length() * 0.01;
+      node.normalLines = makeNormalLines(data, length, NORMAL_LINES_PER_NODE);
+      node.object.add(node.normalLines);
+    }
+    if (node.normalLines) node.normalLines.visible = wanted;
+  }
+
   unload(node) {
     this.group.remove(node.object);
+    if (node.normalLines) {
+      node.normalLines.geometry.dispose();
+      node.normalLines.material.dispose();
+      node.normalLines = null;
+    }
     node.object.geometry.dispose();
     node.object.material.dispose();
     this.loadedPoints -= node.points;
@@ -113,6 +132,7 @@ export class LodLayer extends Layer {
       if (!node.object) continue;
       node.object.material.size = settings.pointSize;
       recolor(node.object, node.object.userData.data, this.info, settings);
+      this.showNormals(node);
     }
     this.box.visible = settings.showBBox;
     this.group.visible = this.visible;

@@ -168,6 +168,10 @@ async function testLod(t, dir) {
   check(shown > 0 && shown < info.points, `LOD shows ${shown} of ${info.points} points`);
   check((await page.locator('#status').innerText()).includes('LOD'), 'status says LOD');
   check(await page.evaluate(() => window.cloudforge.viewer.nonBackgroundPixels()) > 500, 'LOD cloud is drawn');
+  await page.check('#show-normals');
+  check(await page.evaluate(() => window.cloudforge.viewer.layers[0].nodes.some(
+    (n) => n.normalLines && n.normalLines.visible)), 'LOD nodes draw normal lines');
+  await page.uncheck('#show-normals');
   await shot(page, t.opts.artifacts, 'viewer-lod');
   await page.close();
   await t.stop(server);
