@@ -121,6 +121,18 @@ void for_each_neighborhood(std::span<const Eigen::Vector3f> points, const Neighb
                                 std::forward<Body>(body));
 }
 
+// Histograms of the points without a valid neighbourhood centre (NaN point or normal; the
+// searches never visit non-finite points) become NaN rows, counted in h.invalid.
+template <typename Valid>
+void mark_invalid_histograms(FeatureHistograms& h, std::size_t n, Valid&& valid) {
+  for (std::size_t i = 0; i < n; ++i) {
+    if (valid(i)) continue;
+    ++h.invalid;
+    std::fill_n(h.values.begin() + std::ptrdiff_t(i * h.bins), h.bins,
+                std::numeric_limits<float>::quiet_NaN());
+  }
+}
+
 inline void store_histograms(PointCloud& cloud, std::string_view name, const FeatureHistograms& h) {
   Attribute& a = cloud.extra.add(name, ScalarType::Float32, h.bins, cloud.size());
   std::copy(h.values.begin(), h.values.end(), a.as<float>().begin());

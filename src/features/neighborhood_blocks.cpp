@@ -1,5 +1,7 @@
 #include "features/neighborhood_blocks.hpp"
 
+#include <algorithm>
+
 #include "cloudforge/core/parallel.hpp"
 #include "search/spatial_order.hpp"
 
@@ -34,9 +36,18 @@ NeighborLists NeighborhoodBlocks::block(std::size_t begin, std::size_t end,
   const std::size_t w = knn_->width(hood_.k);
   NeighborLists lists;
   lists.items.resize(n * w);
-  parallel_for(n, 256, [&](std::size_t b, std::size_t e) {
-    knn_->search(begin + b, begin + e, hood_.k, lists.items.data() + b * w);
-    for (std::size_t q = b; q < e; ++q) ids[q] = knn_->point_of(begin + q);
+  // Chunks start where the search's leaves do: a leaf split between two chunks is searched twice.
+  constexpr std::size_t kChunk = 256;
+  const std::size_t chunks = (n + kChunk - 1) / kChunk;
+  auto edge = [&](std::size_t c) {
+    return c == 0 ? begin : c == chunks ? end : std::max(begin, knn_->align(begin + c * kChunk));
+  };
+  parallel_for(chunks, 1, [&](std::size_t cb, std::size_t ce) {
+    for (std::size_t c = cb; c < ce; ++c) {
+      const std::size_t b = edge(c), e = edge(c + 1);
+      knn_->search(b, e, hood_.k, lists.items.data() + (b - begin) * w);
+      for (std::size_t j = b; j < e; ++j) ids[j - begin] = knn_->point_of(j);
+    }
   });
   lists.offsets.resize(n + 1);
   if (hood_.radius == 0) {

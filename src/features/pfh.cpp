@@ -44,13 +44,7 @@ FeatureHistograms compute_pfh(const PointCloud& cloud, const PfhOptions& options
           }
         }
       });
-  // Non-finite points are never visited: their histograms are NaN like those without a normal.
-  for (std::size_t i = 0; i < n; ++i) {
-    if (valid(i)) continue;
-    ++out.invalid;
-    std::fill_n(out.values.begin() + std::ptrdiff_t(i * kPfhBins), kPfhBins,
-                std::numeric_limits<float>::quiet_NaN());
-  }
+  features_detail::mark_invalid_histograms(out, n, valid);
   return out;
 }
 

@@ -8,43 +8,12 @@
 #include "cloudforge/features/pfh.hpp"
 #include "cloudforge/features/principal_curvatures.hpp"
 #include "cloudforge/pipeline/registry.hpp"
+#include "pipeline/stage_helpers.hpp"
 
 namespace cloudforge::pipeline {
 namespace {
 
-using CloudFeature = std::function<void(PointCloud&, const ParamValues&, StageContext&)>;
-
-// A stage that adds per-point fields to (a copy of) its input cloud.
-StageDefinition cloud_feature(std::string name, std::string description,
-                              std::vector<ParamSpec> params, std::vector<std::string> adds,
-                              CloudFeature feature) {
-  StageDefinition s;
-  s.name = std::move(name);
-  s.description = std::move(description);
-  s.inputs = {{"in", kPointCloud, false}};
-  s.params = std::move(params);
-  s.adds_attributes = std::move(adds);
-  s.run = [feature = std::move(feature)](const std::vector<Data>& in, const ParamValues& p,
-                                         StageContext& ctx) {
-    PointCloud out = *in.at(0).cloud;
-    feature(out, p, ctx);
-    return Data::of(std::move(out));
-  };
-  return s;
-}
-
-ParamSpec at_least(ParamSpec p, double min) {
-  return with_range(std::move(p), min, false, std::nullopt, false);
-}
-
-std::size_t count(const ParamValues& p, const std::string& name) {
-  return static_cast<std::size_t>(p.integer(name));
-}
-
-Eigen::Vector3f vec3(const ParamValues& p, const std::string& name) {
-  const auto v = p.numbers(name);
-  return {static_cast<float>(v[0]), static_cast<float>(v[1]), static_cast<float>(v[2])};
-}
+using namespace stage_helpers;
 
 // The k / radius pair every neighbourhood-based stage takes (at least one must be set).
 std::vector<ParamSpec> neighborhood_params(long long k, double radius) {

@@ -7,35 +7,12 @@
 #include "cloudforge/filters/sampling.hpp"
 #include "cloudforge/filters/voxel_grid.hpp"
 #include "cloudforge/pipeline/registry.hpp"
+#include "pipeline/stage_helpers.hpp"
 
 namespace cloudforge::pipeline {
 namespace {
 
-using CloudFilter = std::function<PointCloud(const PointCloud&, const ParamValues&, StageContext&)>;
-
-StageDefinition cloud_filter(std::string name, std::string description, std::vector<ParamSpec> params,
-                             CloudFilter filter) {
-  StageDefinition s;
-  s.name = std::move(name);
-  s.description = std::move(description);
-  s.inputs = {{"in", kPointCloud, false}};
-  s.params = std::move(params);
-  s.run = [filter = std::move(filter)](const std::vector<Data>& in, const ParamValues& p,
-                                       StageContext& ctx) {
-    return Data::of(filter(*in.at(0).cloud, p, ctx));
-  };
-  return s;
-}
-
-ParamSpec positive(ParamSpec p) { return with_range(std::move(p), 0, true, std::nullopt, false); }
-ParamSpec at_least(ParamSpec p, double min) {
-  return with_range(std::move(p), min, false, std::nullopt, false);
-}
-
-Eigen::Vector3f vec3(const ParamValues& p, const std::string& name) {
-  const auto v = p.numbers(name);
-  return {static_cast<float>(v[0]), static_cast<float>(v[1]), static_cast<float>(v[2])};
-}
+using namespace stage_helpers;
 
 Eigen::Isometry3f pose(const ParamValues& p, const std::string& name) {
   const auto m = p.numbers(name);
@@ -46,10 +23,6 @@ Eigen::Isometry3f pose(const ParamValues& p, const std::string& name) {
   Eigen::Isometry3f t;
   t.matrix() = mat;
   return t;
-}
-
-std::size_t count(const ParamValues& p, const std::string& name) {
-  return static_cast<std::size_t>(p.integer(name));
 }
 
 ParamSpec keep_organized() {

@@ -100,4 +100,15 @@ TEST(Fpfh, DeterministicAcrossThreadCounts) {
 }
 
 }  // namespace
+TEST(Fpfh, HybridNeighbourhoodsEqualRadiusOnesWhenKIsNotBinding) {
+  // Hybrid lists come from the all-points kNN search cut at the radius, radius lists from the
+  // kd-tree: with k above every count within the radius both must give the same histograms.
+  const PointCloud c = sphere_with_normals(20000, 8);
+  const FeatureHistograms radius = compute_fpfh(c, {.neighborhood = Neighborhood::within(0.08f)});
+  const FeatureHistograms hybrid =
+      compute_fpfh(c, {.neighborhood = Neighborhood::hybrid(300, 0.08f)});
+  EXPECT_EQ(radius.values, hybrid.values);
+  EXPECT_EQ(radius.invalid, hybrid.invalid);
+}
+
 }  // namespace cloudforge

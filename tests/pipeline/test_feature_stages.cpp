@@ -11,29 +11,13 @@
 #include "cloudforge/pipeline/executor.hpp"
 #include "cloudforge/pipeline/registry.hpp"
 #include "cloudforge/synth/range_scanner.hpp"
+#include "stage_run.hpp"
 #include "test_support.hpp"
 
 using namespace cloudforge;
 using namespace cloudforge::pipeline;
 
 namespace {
-
-PointCloud run_stages(const std::string& stages, const test::TempDir& dir) {
-  const std::string text = R"([{"type": "synth.range_scan", "width": 160, "height": 120}, )" +
-                           stages + R"(, {"type": "writers.pcd", "filename": ")" +
-                           dir.file("out.pcd") + R"("}])";
-  const RunReport r = run_pipeline(parse_pipeline(text, "t.json"));
-  EXPECT_TRUE(r.ok) << r.error;
-  return r.ok ? read_pcd(dir.file("out.pcd")) : PointCloud{};
-}
-
-PointCloud scan() {
-  RangeScanOptions o;
-  o.width = 160;
-  o.height = 120;
-  o.sensor_to_world = sample_scene_viewpoints(3)[0];
-  return scan_sample_scene(o);
-}
 
 bool same_bits(const std::vector<Eigen::Vector3f>& a, const std::vector<Eigen::Vector3f>& b) {
   return a.size() == b.size() && std::memcmp(a.data(), b.data(), a.size() * sizeof(a[0])) == 0;
@@ -59,11 +43,11 @@ TEST(NormalsPipelineStages, EveryFeatureStageIsRegisteredAndDocumented) {
 
 TEST(NormalsPipelineStages, NormalsThenFpfhEqualTheLibraryCalls) {
   test::TempDir dir;
-  const PointCloud got = run_stages(
+  const PointCloud got = test::run_stages(
       R"({"type": "features.normals", "k": 12}, {"type": "features.fpfh", "radius": 0.1, "k": 40},
          {"type": "features.boundary", "k": 12})",
       dir);
-  PointCloud expected = scan();
+  PointCloud expected = test::stage_test_scan();
   compute_normals(expected, {.neighborhood = Neighborhood::knn(12)});
   add_fpfh(expected, {.neighborhood = Neighborhood::hybrid(40, 0.1f)});
   add_boundary(expected, {.neighborhood = Neighborhood::knn(12)});
@@ -77,11 +61,11 @@ TEST(NormalsPipelineStages, NormalsThenFpfhEqualTheLibraryCalls) {
 
 TEST(NormalsPipelineStages, IntegralNormalsOnTheScan) {
   test::TempDir dir;
-  const PointCloud got = run_stages(
+  const PointCloud got = test::run_stages(
       R"({"type": "features.integral_normals", "method": "simple_3d_gradient", "smoothing_size": 4})",
       dir);
   const NormalsResult expected = estimate_integral_normals(
-      scan(), {.method = IntegralNormalMethod::Simple3DGradient, .smoothing_size = 4});
+      test::stage_test_scan(), {.method = IntegralNormalMethod::Simple3DGradient, .smoothing_size = 4});
   EXPECT_TRUE(same_bits(got.normals, expected.normals));
   EXPECT_LT(expected.invalid, got.size());
 }

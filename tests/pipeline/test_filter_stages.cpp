@@ -6,36 +6,16 @@
 #include "cloudforge/io/pcd.hpp"
 #include "cloudforge/pipeline/executor.hpp"
 #include "cloudforge/synth/range_scanner.hpp"
+#include "stage_run.hpp"
 #include "test_support.hpp"
 
 using namespace cloudforge;
 using namespace cloudforge::pipeline;
 
-namespace {
-
-// Runs `stage` (a JSON object) on the synthetic scan and returns the written result.
-PointCloud run_stage(const std::string& stage, const test::TempDir& dir) {
-  const std::string text = R"([{"type": "synth.range_scan", "width": 160, "height": 120}, )" + stage +
-                           R"(, {"type": "writers.pcd", "filename": ")" + dir.file("out.pcd") + R"("}])";
-  const RunReport r = run_pipeline(parse_pipeline(text, "t.json"));
-  EXPECT_TRUE(r.ok) << r.error;
-  return r.ok ? read_pcd(dir.file("out.pcd")) : PointCloud{};
-}
-
-PointCloud scan() {
-  RangeScanOptions o;
-  o.width = 160;
-  o.height = 120;
-  o.sensor_to_world = sample_scene_viewpoints(3)[0];
-  return scan_sample_scene(o);
-}
-
-}  // namespace
-
 TEST(FilterStages, VoxelStageEqualsTheLibraryCall) {
   test::TempDir dir;
-  const PointCloud got = run_stage(R"({"type": "filters.voxel", "voxel_size": 0.05, "mode": "nearest"})", dir);
-  PointCloud expected = voxel_downsample(scan(), {.voxel_size = 0.05f, .mode = VoxelMode::NearestToCentroid});
+  const PointCloud got = test::run_stages(R"({"type": "filters.voxel", "voxel_size": 0.05, "mode": "nearest"})", dir);
+  PointCloud expected = voxel_downsample(test::stage_test_scan(), {.voxel_size = 0.05f, .mode = VoxelMode::NearestToCentroid});
   EXPECT_GT(expected.size(), 100u);
   // The pose went through a PCD VIEWPOINT quaternion: equal up to rounding, the rest exactly.
   EXPECT_TRUE(got.sensor_pose.isApprox(expected.sensor_pose, 1e-6f));
@@ -46,16 +26,16 @@ TEST(FilterStages, VoxelStageEqualsTheLibraryCall) {
 TEST(FilterStages, OutlierStageEqualsTheLibraryCall) {
   test::TempDir dir;
   const PointCloud got =
-      run_stage(R"({"type": "filters.statistical_outlier", "k": 8, "std_ratio": 0.5})", dir);
-  PointCloud expected = statistical_outlier_removal(scan(), {.k = 8, .std_ratio = 0.5});
-  EXPECT_LT(expected.size(), count_finite(scan()));
+      test::run_stages(R"({"type": "filters.statistical_outlier", "k": 8, "std_ratio": 0.5})", dir);
+  PointCloud expected = statistical_outlier_removal(test::stage_test_scan(), {.k = 8, .std_ratio = 0.5});
+  EXPECT_LT(expected.size(), count_finite(test::stage_test_scan()));
   expected.sensor_pose = got.sensor_pose;
   EXPECT_TRUE(got.identical_to(expected));
 }
 
 TEST(FilterStages, OrganizedFiltersKeepTheLayout) {
   test::TempDir dir;
-  const PointCloud got = run_stage(R"({"type": "filters.median_depth", "window": 3})", dir);
+  const PointCloud got = test::run_stages(R"({"type": "filters.median_depth", "window": 3})", dir);
   EXPECT_EQ(got.width, 160u);
   EXPECT_EQ(got.height, 120u);
 }
