@@ -14,12 +14,22 @@ constexpr std::size_t kHeaderBytes = 16;
 
 std::size_t aligned4(std::size_t bytes) { return (bytes + 3) & ~std::size_t{3}; }
 
-// The per-point values of a field, as double, or nullptr-equivalent when absent.
-double field_value(const PointCloud& cloud, const std::string& name, std::size_t i) {
-  if (name == "intensity" && cloud.has_intensity()) return cloud.intensity[i];
-  const Attribute* a = cloud.extra.find(name);
-  return a ? a->get(i) : std::numeric_limits<double>::quiet_NaN();
-}
+// Where a field's per-point values live, looked up once per field rather than once per point:
+// the cloud's intensity channel when it has one, else the extra field of that name.
+class FieldSource {
+ public:
+  FieldSource(const PointCloud& cloud, const std::string& name)
+      : intensity_(name == "intensity" && cloud.has_intensity() ? cloud.intensity.data() : nullptr),
+        extra_(intensity_ ? nullptr : cloud.extra.find(name)) {}
+  double operator()(std::size_t i) const {
+    if (intensity_) return intensity_[i];
+    return extra_ ? extra_->get(i) : std::numeric_limits<double>::quiet_NaN();
+  }
+
+ private:
+  const float* intensity_;
+  const Attribute* extra_;
+};
 
 void put_u32(std::byte* at, std::uint32_t value) { std::memcpy(at, &value, 4); }
 
@@ -39,7 +49,7 @@ PointLayout layout_of(const PointCloud& cloud, std::span<const std::uint32_t> in
   if (cloud.has_intensity()) names.push_back("intensity");
   for (const auto& entry : cloud.extra) {
     // An extra named "intensity" (PLY, mesh vertices) is the field itself unless the cloud also
-    // has the dedicated channel, which then wins (field_value reads it first).
+    // has the dedicated channel, which then wins (FieldSource reads it first).
     if (entry.attribute.count != 1) continue;
     if (entry.name == "intensity" && cloud.has_intensity()) continue;
     names.push_back(entry.name);
@@ -47,8 +57,9 @@ PointLayout layout_of(const PointCloud& cloud, std::span<const std::uint32_t> in
   for (const std::string& name : names) {
     ScalarField field{name, std::numeric_limits<double>::infinity(),
                       -std::numeric_limits<double>::infinity()};
+    const FieldSource value(cloud, name);
     for (std::uint32_t i : indices) {
-      const double v = field_value(cloud, name, i);
+      const double v = value(i);
       if (!std::isfinite(v)) continue;
       field.min = std::fmin(field.min, v);
       field.max = std::fmax(field.max, v);
@@ -100,8 +111,9 @@ std::vector<std::byte> encode_points(const PointCloud& cloud, std::span<const st
     at = start + aligned4(3 * n);
   }
   for (const ScalarField& field : layout.fields) {
+    const FieldSource value(cloud, field.name);
     for (std::uint32_t i : indices) {
-      const float v = static_cast<float>(field_value(cloud, field.name, i));
+      const float v = static_cast<float>(value(i));
       std::memcpy(at, &v, 4);
       at += 4;
     }
