@@ -5,6 +5,7 @@
 #include "cloudforge/core/parallel.hpp"
 #include "cloudforge/search/all_points_knn.hpp"
 #include "neighbor_reference.hpp"
+#include "search/knn_kernel.hpp"
 
 using namespace cloudforge;
 
@@ -67,4 +68,19 @@ TEST(AllPointsKnn, SameResultsAsKdTreeAndAnyThreadCount) {
     tree.knn(pts[i], 10, single);
     ASSERT_TRUE(std::equal(single.begin(), single.end(), all.of(i).begin(), all.of(i).end()));
   }
+}
+
+// Every compiled variant of the kernel this CPU runs gives the same lists as brute force.
+TEST(AllPointsKnn, EveryKernelVariantMatchesBruteForce) {
+  const auto kernels = detail::available_knn_kernels();
+  EXPECT_GE(kernels.size(), 2u);  // the portable ones run everywhere
+  auto pts = test::random_points(2500, 17, true);
+  pts[3] = Eigen::Vector3f::Constant(std::nanf(""));
+  for (std::size_t i = 0; i < pts.size(); i += 9) pts[i] += Eigen::Vector3f(1e5f, 0, -1e5f);
+  for (const detail::KnnKernel kernel : kernels) {
+    SCOPED_TRACE(static_cast<int>(kernel));
+    detail::force_knn_kernel(kernel);
+    for (std::size_t k : {1, 7, 16, 17, 51}) expect_brute_force(pts, k);
+  }
+  detail::force_knn_kernel(std::nullopt);
 }

@@ -1,0 +1,93 @@
+#include "search/knn_kernel.hpp"
+
+#include "search/knn_leaf_batch.hpp"
+#include "search/knn_kernel_dispatch.hpp"
+
+namespace cloudforge::detail {
+namespace {
+
+void search_portable(const KnnTreeView& tree, std::size_t leaves, std::size_t leaf,
+                     std::size_t begin, std::size_t end, std::size_t width, std::uint64_t* keys,
+                     Neighbor* out) {
+  knn_search_range<false>(tree, leaves, leaf, begin, end, width, keys, out);
+}
+
+void search_branch_free(const KnnTreeView& tree, std::size_t leaves, std::size_t leaf,
+                        std::size_t begin, std::size_t end, std::size_t width,
+                        std::uint64_t* keys, Neighbor* out) {
+  knn_search_range<true>(tree, leaves, leaf, begin, end, width, keys, out);
+}
+
+#if defined(__x86_64__) && (defined(__GNUC__) || defined(__clang__))
+#define CLOUDFORGE_KNN_X86_VARIANTS 1
+// The same kernel compiled for wider vectors (the library itself targets baseline x86-64); the
+// library is built with -ffp-contract=off, so FMA in these targets changes no result.
+[[gnu::target("arch=x86-64-v3")]] void search_avx2(const KnnTreeView& tree, std::size_t leaves,
+                                                   std::size_t leaf, std::size_t begin,
+                                                   std::size_t end, std::size_t width,
+                                                   std::uint64_t* keys, Neighbor* out) {
+  knn_search_range<true>(tree, leaves, leaf, begin, end, width, keys, out);
+}
+
+[[gnu::target("arch=x86-64-v4")]] void search_avx512(const KnnTreeView& tree,
+                                                     std::size_t leaves, std::size_t leaf,
+                                                     std::size_t begin, std::size_t end,
+                                                     std::size_t width, std::uint64_t* keys,
+                                                     Neighbor* out) {
+  knn_search_range<true>(tree, leaves, leaf, begin, end, width, keys, out);
+}
+#endif
+
+bool cpu_runs(KnnKernel kernel) {
+#ifdef CLOUDFORGE_KNN_X86_VARIANTS
+  if (kernel == KnnKernel::Avx2) return __builtin_cpu_supports("x86-64-v3") != 0;
+  if (kernel == KnnKernel::Avx512) return __builtin_cpu_supports("x86-64-v4") != 0;
+  return true;
+#else
+  return kernel == KnnKernel::Portable || kernel == KnnKernel::BranchFree;
+#endif
+}
+
+std::optional<KnnKernel> forced;
+
+}  // namespace
+
+std::vector<KnnKernel> available_knn_kernels() {
+  std::vector<KnnKernel> out;
+  for (KnnKernel k :
+       {KnnKernel::Portable, KnnKernel::BranchFree, KnnKernel::Avx2, KnnKernel::Avx512}) {
+    if (cpu_runs(k)) out.push_back(k);
+  }
+  return out;
+}
+
+void force_knn_kernel(std::optional<KnnKernel> kernel) {
+  forced = kernel;
+}
+
+KnnKernel knn_kernel_for(std::size_t width) {
+  if (forced) return *forced;
+  static const KnnKernel widest = cpu_runs(KnnKernel::Avx512) ? KnnKernel::Avx512
+                                  : cpu_runs(KnnKernel::Avx2) ? KnnKernel::Avx2
+                                                              : KnnKernel::Portable;
+  // Without vectors a long row is cheaper to shift only as far as the new key goes.
+  if (widest == KnnKernel::Portable && width <= 16) return KnnKernel::BranchFree;
+  return widest;
+}
+
+KnnSearchFn search_kernel(KnnKernel kernel) {
+  switch (kernel) {
+#ifdef CLOUDFORGE_KNN_X86_VARIANTS
+    case KnnKernel::Avx512:
+      return search_avx512;
+    case KnnKernel::Avx2:
+      return search_avx2;
+#endif
+    case KnnKernel::BranchFree:
+      return search_branch_free;
+    default:
+      return search_portable;
+  }
+}
+
+}  // namespace cloudforge::detail
