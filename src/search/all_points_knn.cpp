@@ -1,8 +1,7 @@
 #include "cloudforge/search/all_points_knn.hpp"
 
 #include <algorithm>
-#include <bit>
-#include <limits>
+#include <utility>
 
 #include "core/fresh_array.hpp"
 #include "search/knn_kernel_dispatch.hpp"
@@ -11,9 +10,10 @@ namespace cloudforge {
 namespace {
 
 using detail::KnnBox;
-using detail::kKnnLeafMin;
-// Subtrees larger than this are built in parallel.
-constexpr std::size_t kParallelBuild = 1 << 15;
+using detail::kKnnLeafMax;
+// Below this depth splits are at the middle of the box; deeper, by count, which bounds the depth
+// (and the search's stack) whatever the points: at most kMidpointDepth + 32 levels.
+constexpr std::size_t kMidpointDepth = 64;
 
 struct Item {
   float p[3];
@@ -31,16 +31,54 @@ KnnBox bounds(const Item* b, const Item* e) {
   return box;
 }
 
+// Where items [b, e) (more than a leaf holds) split: at the middle of the box's longest side,
+// slid to the nearest point when one side would be empty, so that a stray point far from the
+// rest ends alone in a small leaf instead of widening a leaf of surface points (a count-median
+// split would). Deep nodes and boxes of one repeated point split by count, ties by id.
+std::size_t split(Item* items, std::size_t b, std::size_t e, const KnnBox& box,
+                  std::size_t depth) {
+  int dim = 0;
+  for (int d = 1; d < 3; ++d) {
+    if (box.hi[d] - box.lo[d] > box.hi[dim] - box.lo[dim]) dim = d;
+  }
+  const float lo = box.lo[dim], hi = box.hi[dim];
+  if (depth < kMidpointDepth && lo < hi) {
+    float cut = lo + (hi - lo) * 0.5f;
+    if (!(cut > lo)) cut = hi;  // lo and hi adjacent floats: the points at hi go right
+    auto below = [dim](float c) { return [dim, c](const Item& it) { return it.p[dim] < c; }; };
+    std::size_t mid = std::size_t(std::partition(items + b, items + e, below(cut)) - items);
+    if (mid == b) {  // all at or above the middle: the points at the lowest value go left
+      mid = std::size_t(std::partition(items + b, items + e, [dim, lo](const Item& it) {
+                          return it.p[dim] == lo;
+                        }) - items);
+    } else if (mid == e) {  // all below the middle: the points at the highest value go right
+      mid = std::size_t(std::partition(items + b, items + e, below(hi)) - items);
+    }
+    return mid;
+  }
+  const std::size_t mid = b + (e - b) / 2;
+  // Ties by id make the split, and so the search order, independent of the library's
+  // nth_element.
+  std::nth_element(items + b, items + mid, items + e, [dim](const Item& x, const Item& y) {
+    return x.p[dim] != y.p[dim] ? x.p[dim] < y.p[dim] : x.id < y.id;
+  });
+  return mid;
+}
+
 }  // namespace
 
-// A complete binary kd-tree in implicit layout (children of node i: 2i + 1, 2i + 2): every split
-// is at the median by count, so all leaves lie at one depth and the layout needs no pointers.
+// A binary kd-tree in one array of nodes, children in adjacent pairs (left odd, right even),
+// built level by level so that the layout is the same for any thread count. Leaves hold at most
+// kKnnLeafMax points, stored leaf by leaf in depth-first order (a spatially coherent order).
 struct AllPointsKnn::Impl {
   std::vector<float> xs, ys, zs;          // points leaf by leaf
   std::vector<std::uint32_t> ids;         // their positions in the input
-  std::vector<KnnBox> boxes;                 // tight bounds of every node's points
+  std::vector<KnnBox> boxes;              // tight bounds of every node's points
+  std::vector<std::uint32_t> child;       // a node's left child (right = left + 1); 0: a leaf
+  std::vector<std::uint32_t> parent;      // a node's parent (the root's: 0)
+  std::vector<std::uint32_t> node_leaf;   // a leaf node's leaf number
+  std::vector<std::uint32_t> leaf_node;   // leaf l's node
   std::vector<std::uint32_t> leaf_begin;  // leaf l holds [leaf_begin[l], leaf_begin[l + 1])
-  std::size_t first_leaf = 0;
 
   explicit Impl(std::span<const Eigen::Vector3f> points) {
     std::vector<Item> items;
@@ -52,13 +90,7 @@ struct AllPointsKnn::Impl {
     }
     const std::size_t n = items.size();
     if (n == 0) return;
-    std::size_t leaves = 1;
-    while (n / (2 * leaves) >= kKnnLeafMin) leaves *= 2;
-    first_leaf = leaves - 1;
-    boxes.resize(2 * leaves - 1);
-    leaf_begin.resize(leaves + 1);
-    leaf_begin[leaves] = static_cast<std::uint32_t>(n);
-    build(items.data(), 0, 0, n);
+    build(items);
     detail::allocate_array(xs, n);
     detail::allocate_array(ys, n);
     detail::allocate_array(zs, n);
@@ -73,34 +105,60 @@ struct AllPointsKnn::Impl {
     });
   }
 
-  void build(Item* items, std::size_t node, std::size_t b, std::size_t e) {
-    const KnnBox box = bounds(items + b, items + e);
-    boxes[node] = box;
-    if (node >= first_leaf) {
-      leaf_begin[node - first_leaf] = static_cast<std::uint32_t>(b);
-      return;
+  // One level at a time: the level's nodes are bounded and split in parallel, then their
+  // children are numbered in order.
+  void build(std::vector<Item>& items) {
+    struct Range {
+      std::uint32_t node, b, e, mid;
+    };
+    std::vector<Range> level{{0, 0, static_cast<std::uint32_t>(items.size()), 0}}, next;
+    std::vector<std::pair<std::uint32_t, std::uint32_t>> leaves;  // (first point, node)
+    boxes.resize(1);
+    child.assign(1, 0);
+    parent.assign(1, 0);
+    for (std::size_t depth = 0; !level.empty(); ++depth) {
+      parallel_for(level.size(), 1, [&](std::size_t lb, std::size_t le) {
+        for (std::size_t i = lb; i < le; ++i) {
+          Range& r = level[i];
+          const KnnBox box = bounds(items.data() + r.b, items.data() + r.e);
+          boxes[r.node] = box;
+          r.mid = r.e - r.b <= kKnnLeafMax
+                      ? r.b
+                      : static_cast<std::uint32_t>(split(items.data(), r.b, r.e, box, depth));
+        }
+      });
+      next.clear();
+      for (const Range& r : level) {
+        if (r.mid == r.b) {
+          leaves.emplace_back(r.b, r.node);
+          continue;
+        }
+        const auto left = static_cast<std::uint32_t>(boxes.size());
+        child[r.node] = left;
+        boxes.resize(left + 2);
+        child.resize(left + 2, 0);
+        parent.resize(left + 2, r.node);
+        next.push_back({left, r.b, r.mid, 0});
+        next.push_back({left + 1, r.mid, r.e, 0});
+      }
+      std::swap(level, next);
     }
-    int dim = 0;
-    for (int d = 1; d < 3; ++d) {
-      if (box.hi[d] - box.lo[d] > box.hi[dim] - box.lo[dim]) dim = d;
+    std::sort(leaves.begin(), leaves.end());
+    node_leaf.assign(boxes.size(), 0);
+    leaf_node.resize(leaves.size());
+    leaf_begin.resize(leaves.size() + 1);
+    for (std::size_t l = 0; l < leaves.size(); ++l) {
+      leaf_begin[l] = leaves[l].first;
+      leaf_node[l] = leaves[l].second;
+      node_leaf[leaves[l].second] = static_cast<std::uint32_t>(l);
     }
-    const std::size_t mid = b + (e - b) / 2;
-    // Ties by id make the split, and so every result, independent of the library's nth_element.
-    std::nth_element(items + b, items + mid, items + e, [dim](const Item& x, const Item& y) {
-      return x.p[dim] != y.p[dim] ? x.p[dim] < y.p[dim] : x.id < y.id;
-    });
-    if (e - b > kParallelBuild) {
-      parallel_invoke([&] { build(items, 2 * node + 1, b, mid); },
-                      [&] { build(items, 2 * node + 2, mid, e); });
-    } else {
-      build(items, 2 * node + 1, b, mid);
-      build(items, 2 * node + 2, mid, e);
-    }
+    leaf_begin.back() = static_cast<std::uint32_t>(items.size());
   }
 
   detail::KnnTreeView view() const {
-    return {xs.data(), ys.data(), zs.data(), ids.data(), boxes.data(), leaf_begin.data(),
-            first_leaf};
+    return {xs.data(),    ys.data(),        zs.data(),        ids.data(),  boxes.data(),
+            child.data(), parent.data(),    node_leaf.data(), leaf_node.data(),
+            leaf_begin.data()};
   }
 
   std::size_t leaf_of(std::size_t j) const {

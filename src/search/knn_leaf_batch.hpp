@@ -13,23 +13,25 @@ namespace cloudforge::detail {
 
 #define CLOUDFORGE_KNN_INLINE [[gnu::always_inline]] inline
 
-// Leaves hold between kKnnLeafMin and 2 * kKnnLeafMin points: small enough to prune well, large
-// enough that a leaf's distances vectorise.
-constexpr std::size_t kKnnLeafMin = 16;
-constexpr std::size_t kKnnLeafMax = 2 * kKnnLeafMin;
+// Leaves hold at most this many points: few enough to prune well and for a 32-bit candidate
+// mask, enough that a leaf's distances vectorise.
+constexpr std::size_t kKnnLeafMax = 32;
 
 struct KnnBox {
   float lo[3], hi[3];
 };
 
-// The tree as the kernel reads it (built in all_points_knn.cpp): a complete binary tree in
-// implicit layout, children of node i at 2i + 1 and 2i + 2, leaves from first_leaf on.
+// The tree as the kernel reads it (built in all_points_knn.cpp): nodes in one array, children in
+// adjacent pairs (left odd, right even), leaves numbered in the order their points are stored.
 struct KnnTreeView {
-  const float *xs, *ys, *zs;     // points leaf by leaf
-  const std::uint32_t* ids;      // their positions in the input
-  const KnnBox* boxes;           // tight bounds of every node's points
+  const float *xs, *ys, *zs;        // points leaf by leaf
+  const std::uint32_t* ids;         // their positions in the input
+  const KnnBox* boxes;              // tight bounds of every node's points
+  const std::uint32_t* child;       // a node's left child (right = left + 1); 0: a leaf
+  const std::uint32_t* parent;      // a node's parent
+  const std::uint32_t* node_leaf;   // a leaf node's leaf number
+  const std::uint32_t* leaf_node;   // leaf l's node
   const std::uint32_t* leaf_begin;  // leaf l holds [leaf_begin[l], leaf_begin[l + 1])
-  std::size_t first_leaf;
 };
 
 // A lower bound of squared_distance(p, q) for every p in the box, computed with the same float
@@ -104,7 +106,7 @@ struct KnnLeafBatch {
   CLOUDFORGE_KNN_INLINE void scan_leaf(std::size_t leaf) {
     const KnnTreeView& t = *tree;
     const std::size_t b = t.leaf_begin[leaf], n = t.leaf_begin[leaf + 1] - b;
-    const KnnBox& leaf_box = t.boxes[t.first_leaf + leaf];
+    const KnnBox& leaf_box = t.boxes[t.leaf_node[leaf]];
     for (std::size_t q = 0; q < count; ++q) {
       const std::size_t j = first + q;
       const float qx = t.xs[j], qy = t.ys[j], qz = t.zs[j];
@@ -144,17 +146,17 @@ struct KnnLeafBatch {
       std::size_t node;
       float gap;
     };
-    Pending stack[2 * 64];  // depth <= 64, one pending sibling per level
+    Pending stack[128];  // depth <= 96 (all_points_knn.cpp), one pending sibling per level
     std::size_t top = 0;
     stack[top++] = {node, 0.0f};
     while (top > 0) {
       const Pending p = stack[--top];
       if (p.gap > any_worst) continue;
-      if (p.node >= t.first_leaf) {
-        scan_leaf(p.node - t.first_leaf);
+      if (t.child[p.node] == 0) {
+        scan_leaf(t.node_leaf[p.node]);
         continue;
       }
-      const std::size_t l = 2 * p.node + 1, r = l + 1;
+      const std::size_t l = t.child[p.node], r = l + 1;
       const float dl = knn_box_gap(box, t.boxes[l]), dr = knn_box_gap(box, t.boxes[r]);
       if (dl <= dr) {
         stack[top++] = {r, dr};
@@ -169,7 +171,7 @@ struct KnnLeafBatch {
   // Walks up from the leaf, entering each sibling that may hold a neighbour of the batch.
   CLOUDFORGE_KNN_INLINE void walk_up(std::size_t leaf) {
     const KnnTreeView& t = *tree;
-    for (std::size_t node = t.first_leaf + leaf; node > 0; node = (node - 1) / 2) {
+    for (std::size_t node = t.leaf_node[leaf]; node > 0; node = t.parent[node]) {
       const std::size_t sibling = node % 2 == 1 ? node + 1 : node - 1;
       if (knn_box_gap(box, t.boxes[sibling]) <= any_worst) descend(sibling);
     }
@@ -180,7 +182,7 @@ struct KnnLeafBatch {
     const KnnTreeView& t = *tree;
     first = t.leaf_begin[leaf];
     count = t.leaf_begin[leaf + 1] - first;
-    box = t.boxes[t.first_leaf + leaf];
+    box = t.boxes[t.leaf_node[leaf]];
     for (std::size_t i = 0; i < count * width; ++i) keys[i] = kKnnEmpty;
     for (std::size_t q = 0; q < count; ++q) worst[q] = std::numeric_limits<float>::infinity();
     scan_leaf(leaf);
@@ -189,7 +191,8 @@ struct KnnLeafBatch {
 };
 
 // The k nearest (rows of `width`) of the search-ordered points [begin, end) of leaves
-// [first_leaf_index, ...), written as in AllPointsKnn::search; `keys` holds kKnnLeafMax rows.
+// from leaf `leaf` on (of `leaves`), written as in AllPointsKnn::search; `keys` holds
+// kKnnLeafMax rows.
 template <bool kBranchFree>
 CLOUDFORGE_KNN_INLINE void knn_search_range(const KnnTreeView& tree, std::size_t leaves,
                                             std::size_t leaf, std::size_t begin, std::size_t end,

@@ -84,3 +84,20 @@ TEST(AllPointsKnn, EveryKernelVariantMatchesBruteForce) {
   }
   detail::force_knn_kernel(std::nullopt);
 }
+
+// Shapes that stress the tree's middle-of-box splits: points spaced geometrically (each split
+// peels one point off, so the depth limit's count splits take over), extreme coordinates whose
+// box width overflows, and a cluster of repeated points beside a few distinct ones.
+TEST(AllPointsKnn, DeepLopsidedAndExtremeClouds) {
+  std::vector<Eigen::Vector3f> geometric;
+  for (int i = 0; i < 360; ++i) geometric.emplace_back(std::pow(2.5f, float(i % 90)), float(i / 90), 0);
+  expect_brute_force(geometric, 6);
+  auto extreme = test::random_points(300, 8, false);
+  extreme[0] = Eigen::Vector3f(3e38f, 0, 0);
+  extreme[1] = Eigen::Vector3f(-3e38f, 0, 0);
+  extreme[2] = Eigen::Vector3f(0, -3e38f, 3e38f);
+  expect_brute_force(extreme, 4);
+  std::vector<Eigen::Vector3f> repeated(90, Eigen::Vector3f(0.5f, 0.5f, 0.5f));
+  for (int i = 0; i < 10; ++i) repeated.emplace_back(float(i), 0, 0);
+  expect_brute_force(repeated, 40);
+}
