@@ -4,6 +4,7 @@
 #include <utility>
 
 #include "core/fresh_array.hpp"
+#include "search/bulk_allocator.hpp"
 #include "search/knn_kernel_dispatch.hpp"
 
 namespace cloudforge {
@@ -71,8 +72,8 @@ std::size_t split(Item* items, std::size_t b, std::size_t e, const KnnBox& box,
 // built level by level so that the layout is the same for any thread count. Leaves hold at most
 // kKnnLeafMax points, stored leaf by leaf in depth-first order (a spatially coherent order).
 struct AllPointsKnn::Impl {
-  std::vector<float> xs, ys, zs;          // points leaf by leaf
-  std::vector<std::uint32_t> ids;         // their positions in the input
+  detail::BulkVector<float> xs, ys, zs;   // points leaf by leaf
+  detail::BulkVector<std::uint32_t> ids;  // their positions in the input
   std::vector<KnnBox> boxes;              // tight bounds of every node's points
   std::vector<std::uint32_t> child;       // a node's left child (right = left + 1); 0: a leaf
   std::vector<std::uint32_t> parent;      // a node's parent (the root's: 0)
@@ -81,9 +82,8 @@ struct AllPointsKnn::Impl {
   std::vector<std::uint32_t> leaf_begin;  // leaf l holds [leaf_begin[l], leaf_begin[l + 1])
 
   explicit Impl(std::span<const Eigen::Vector3f> points) {
-    std::vector<Item> items;
+    detail::BulkVector<Item> items;
     items.reserve(points.size());
-    detail::advise_huge_pages(items.data(), items.capacity() * sizeof(Item));
     for (std::size_t i = 0; i < points.size(); ++i) {
       const auto& p = points[i];
       if (p.allFinite()) items.push_back({{p.x(), p.y(), p.z()}, static_cast<std::uint32_t>(i)});
@@ -91,10 +91,10 @@ struct AllPointsKnn::Impl {
     const std::size_t n = items.size();
     if (n == 0) return;
     build(items);
-    detail::allocate_array(xs, n);
-    detail::allocate_array(ys, n);
-    detail::allocate_array(zs, n);
-    detail::allocate_array(ids, n);
+    xs.resize(n);
+    ys.resize(n);
+    zs.resize(n);
+    ids.resize(n);
     parallel_for(n, 1 << 14, [&](std::size_t b, std::size_t e) {
       for (std::size_t i = b; i < e; ++i) {
         xs[i] = items[i].p[0];
@@ -107,12 +107,18 @@ struct AllPointsKnn::Impl {
 
   // One level at a time: the level's nodes are bounded and split in parallel, then their
   // children are numbered in order.
-  void build(std::vector<Item>& items) {
+  void build(detail::BulkVector<Item>& items) {
     struct Range {
       std::uint32_t node, b, e, mid;
     };
     std::vector<Range> level{{0, 0, static_cast<std::uint32_t>(items.size()), 0}}, next;
     std::vector<std::pair<std::uint32_t, std::uint32_t>> leaves;  // (first point, node)
+    // Typical leaves hold more than 8 points; growing past the estimate only costs a copy.
+    const std::size_t nodes_estimate = 2 * (items.size() / 8) + 1;
+    boxes.reserve(nodes_estimate);
+    child.reserve(nodes_estimate);
+    parent.reserve(nodes_estimate);
+    leaves.reserve(nodes_estimate / 2 + 1);
     boxes.resize(1);
     child.assign(1, 0);
     parent.assign(1, 0);

@@ -1,9 +1,10 @@
 #pragma once
 // Private to search/: an allocator for the large per-point arrays of the index builds. Elements
 // are default-initialized (no zeroing pass over memory about to be overwritten), and on Linux
-// blocks of 4 MiB or more are mapped 2 MiB-aligned with MADV_HUGEPAGE: first-touch page faults
+// blocks of 512 KiB or more are mapped 2 MiB-aligned with MADV_HUGEPAGE: first-touch page faults
 // otherwise cost as much as the sort itself (100 ms per 40 MB measured on a 2-core VM, 9 ms with
-// huge pages).
+// huge pages), and blocks from the heap come back fresh whenever malloc has trimmed it (the
+// table scene's kNN tree: 75k faults in 31 builds from the heap, 5k with huge pages).
 #include <cstddef>
 #include <cstdint>
 #include <new>
@@ -73,7 +74,7 @@ struct BulkAllocator {
 
  private:
   static constexpr std::size_t kHuge = std::size_t{2} << 20;
-  static constexpr std::size_t kHugeFrom = std::size_t{4} << 20;
+  static constexpr std::size_t kHugeFrom = std::size_t{512} << 10;
   static std::size_t round_up(std::size_t bytes) {
     return (bytes + kHuge - 1) & ~(kHuge - 1);
   }
