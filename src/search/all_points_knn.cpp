@@ -10,8 +10,8 @@
 namespace cloudforge {
 namespace {
 
-using detail::KnnBox;
 using detail::kKnnLeafMax;
+using detail::KnnBox;
 // Below this depth splits are at the middle of the box; deeper, by count, which bounds the depth
 // (and the search's stack) whatever the points: at most kMidpointDepth + 32 levels.
 constexpr std::size_t kMidpointDepth = 64;
@@ -36,8 +36,7 @@ KnnBox bounds(const Item* b, const Item* e) {
 // slid to the nearest point when one side would be empty, so that a stray point far from the
 // rest ends alone in a small leaf instead of widening a leaf of surface points (a count-median
 // split would). Deep nodes and boxes of one repeated point split by count, ties by id.
-std::size_t split(Item* items, std::size_t b, std::size_t e, const KnnBox& box,
-                  std::size_t depth) {
+std::size_t split(Item* items, std::size_t b, std::size_t e, const KnnBox& box, std::size_t depth) {
   int dim = 0;
   for (int d = 1; d < 3; ++d) {
     if (box.hi[d] - box.lo[d] > box.hi[dim] - box.lo[dim]) dim = d;
@@ -49,9 +48,9 @@ std::size_t split(Item* items, std::size_t b, std::size_t e, const KnnBox& box,
     auto below = [dim](float c) { return [dim, c](const Item& it) { return it.p[dim] < c; }; };
     std::size_t mid = std::size_t(std::partition(items + b, items + e, below(cut)) - items);
     if (mid == b) {  // all at or above the middle: the points at the lowest value go left
-      mid = std::size_t(std::partition(items + b, items + e, [dim, lo](const Item& it) {
-                          return it.p[dim] == lo;
-                        }) - items);
+      mid = std::size_t(std::partition(items + b, items + e,
+                                       [dim, lo](const Item& it) { return it.p[dim] == lo; }) -
+                        items);
     } else if (mid == e) {  // all below the middle: the points at the highest value go right
       mid = std::size_t(std::partition(items + b, items + e, below(hi)) - items);
     }
@@ -72,8 +71,10 @@ std::size_t split(Item* items, std::size_t b, std::size_t e, const KnnBox& box,
 // built level by level so that the layout is the same for any thread count. Leaves hold at most
 // kKnnLeafMax points, stored leaf by leaf in depth-first order (a spatially coherent order).
 struct AllPointsKnn::Impl {
-  detail::BulkVector<float> xs, ys, zs;   // points leaf by leaf
-  detail::BulkVector<std::uint32_t> ids;  // their positions in the input
+  template <typename T>
+  using Array = detail::BulkVector<T, std::size_t{512} << 10>;
+  Array<float> xs, ys, zs;                // points leaf by leaf
+  Array<std::uint32_t> ids;               // their positions in the input
   std::vector<KnnBox> boxes;              // tight bounds of every node's points
   std::vector<std::uint32_t> child;       // a node's left child (right = left + 1); 0: a leaf
   std::vector<std::uint32_t> parent;      // a node's parent (the root's: 0)
@@ -82,7 +83,7 @@ struct AllPointsKnn::Impl {
   std::vector<std::uint32_t> leaf_begin;  // leaf l holds [leaf_begin[l], leaf_begin[l + 1])
 
   explicit Impl(std::span<const Eigen::Vector3f> points) {
-    detail::BulkVector<Item> items;
+    Array<Item> items;
     items.reserve(points.size());
     for (std::size_t i = 0; i < points.size(); ++i) {
       const auto& p = points[i];
@@ -107,7 +108,7 @@ struct AllPointsKnn::Impl {
 
   // One level at a time: the level's nodes are bounded and split in parallel, then their
   // children are numbered in order.
-  void build(detail::BulkVector<Item>& items) {
+  void build(Array<Item>& items) {
     struct Range {
       std::uint32_t node, b, e, mid;
     };
@@ -162,9 +163,8 @@ struct AllPointsKnn::Impl {
   }
 
   detail::KnnTreeView view() const {
-    return {xs.data(),    ys.data(),        zs.data(),        ids.data(),  boxes.data(),
-            child.data(), parent.data(),    node_leaf.data(), leaf_node.data(),
-            leaf_begin.data()};
+    return {xs.data(),    ys.data(),     zs.data(),        ids.data(),       boxes.data(),
+            child.data(), parent.data(), node_leaf.data(), leaf_node.data(), leaf_begin.data()};
   }
 
   std::size_t leaf_of(std::size_t j) const {
@@ -197,8 +197,8 @@ void AllPointsKnn::search(std::size_t begin, std::size_t end, std::size_t k, Nei
   if (w == 0 || begin >= end) return;
   const Impl& t = *impl_;
   std::vector<std::uint64_t> keys(detail::kKnnLeafMax * w);
-  detail::search_kernel(detail::knn_kernel_for(w))(t.view(), t.leaf_begin.size() - 1, t.leaf_of(begin),
-                                           begin, end, w, keys.data(), out);
+  detail::search_kernel(detail::knn_kernel_for(w))(
+      t.view(), t.leaf_begin.size() - 1, t.leaf_of(begin), begin, end, w, keys.data(), out);
 }
 
 NeighborLists knn_all(std::span<const Eigen::Vector3f> points, std::size_t k,

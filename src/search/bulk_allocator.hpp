@@ -1,10 +1,11 @@
 #pragma once
 // Private to search/: an allocator for the large per-point arrays of the index builds. Elements
 // are default-initialized (no zeroing pass over memory about to be overwritten), and on Linux
-// blocks of 512 KiB or more are mapped 2 MiB-aligned with MADV_HUGEPAGE: first-touch page faults
-// otherwise cost as much as the sort itself (100 ms per 40 MB measured on a 2-core VM, 9 ms with
-// huge pages), and blocks from the heap come back fresh whenever malloc has trimmed it (the
-// table scene's kNN tree: 75k faults in 31 builds from the heap, 5k with huge pages).
+// large blocks are mapped 2 MiB-aligned with MADV_HUGEPAGE: first-touch page faults otherwise
+// cost as much as the sort itself (100 ms per 40 MB measured on a 2-core VM, 9 ms with huge
+// pages), and blocks from the heap come back fresh whenever malloc has trimmed it (the table
+// scene's kNN tree: 75k faults in 31 builds from the heap, 5k with huge pages). Small blocks stay
+// on the heap, where reuse is free (the table scene's voxel grid is ~10% slower mapped).
 #include <cstddef>
 #include <cstdint>
 #include <new>
@@ -17,13 +18,19 @@
 
 namespace cloudforge::detail {
 
-template <typename T>
+// Blocks of huge_from bytes or more are mapped (4 MiB by default; the kNN tree's arrays, built
+// anew for every search, from 512 KiB).
+template <typename T, std::size_t huge_from = std::size_t{4} << 20>
 struct BulkAllocator {
   using value_type = T;
+  template <typename U>
+  struct rebind {
+    using other = BulkAllocator<U, huge_from>;
+  };
 
   BulkAllocator() = default;
   template <typename U>
-  BulkAllocator(const BulkAllocator<U>&) {}  // NOLINT: allocators convert implicitly
+  BulkAllocator(const BulkAllocator<U, huge_from>&) {}  // NOLINT: allocators convert implicitly
 
   T* allocate(std::size_t n) {
     const std::size_t bytes = n * sizeof(T);
@@ -68,19 +75,19 @@ struct BulkAllocator {
   }
 
   template <typename U>
-  bool operator==(const BulkAllocator<U>&) const noexcept {
+  bool operator==(const BulkAllocator<U, huge_from>&) const noexcept {
     return true;
   }
 
  private:
   static constexpr std::size_t kHuge = std::size_t{2} << 20;
-  static constexpr std::size_t kHugeFrom = std::size_t{512} << 10;
+  static constexpr std::size_t kHugeFrom = huge_from;
   static std::size_t round_up(std::size_t bytes) {
     return (bytes + kHuge - 1) & ~(kHuge - 1);
   }
 };
 
-template <typename T>
-using BulkVector = std::vector<T, BulkAllocator<T>>;
+template <typename T, std::size_t huge_from = std::size_t{4} << 20>
+using BulkVector = std::vector<T, BulkAllocator<T, huge_from>>;
 
 }  // namespace cloudforge::detail

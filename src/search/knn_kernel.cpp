@@ -1,7 +1,7 @@
 #include "search/knn_kernel.hpp"
 
-#include "search/knn_leaf_batch.hpp"
 #include "search/knn_kernel_dispatch.hpp"
+#include "search/knn_leaf_batch.hpp"
 
 namespace cloudforge::detail {
 namespace {
@@ -13,8 +13,8 @@ void search_portable(const KnnTreeView& tree, std::size_t leaves, std::size_t le
 }
 
 void search_branch_free(const KnnTreeView& tree, std::size_t leaves, std::size_t leaf,
-                        std::size_t begin, std::size_t end, std::size_t width,
-                        std::uint64_t* keys, Neighbor* out) {
+                        std::size_t begin, std::size_t end, std::size_t width, std::uint64_t* keys,
+                        Neighbor* out) {
   knn_search_range<true>(tree, leaves, leaf, begin, end, width, keys, out);
 }
 
@@ -29,11 +29,10 @@ void search_branch_free(const KnnTreeView& tree, std::size_t leaves, std::size_t
   knn_search_range<true>(tree, leaves, leaf, begin, end, width, keys, out);
 }
 
-[[gnu::target("arch=x86-64-v4")]] void search_avx512(const KnnTreeView& tree,
-                                                     std::size_t leaves, std::size_t leaf,
-                                                     std::size_t begin, std::size_t end,
-                                                     std::size_t width, std::uint64_t* keys,
-                                                     Neighbor* out) {
+[[gnu::target("arch=x86-64-v4")]] void search_avx512(const KnnTreeView& tree, std::size_t leaves,
+                                                     std::size_t leaf, std::size_t begin,
+                                                     std::size_t end, std::size_t width,
+                                                     std::uint64_t* keys, Neighbor* out) {
   knn_search_range<true>(tree, leaves, leaf, begin, end, width, keys, out);
 }
 #endif

@@ -196,8 +196,7 @@ struct KnnLeafBatch {
 template <bool kBranchFree>
 CLOUDFORGE_KNN_INLINE void knn_search_range(const KnnTreeView& tree, std::size_t leaves,
                                             std::size_t leaf, std::size_t begin, std::size_t end,
-                                            std::size_t width, std::uint64_t* keys,
-                                            Neighbor* out) {
+                                            std::size_t width, std::uint64_t* keys, Neighbor* out) {
   KnnLeafBatch<kBranchFree> batch;
   batch.tree = &tree;
   batch.width = width;

@@ -90,7 +90,8 @@ TEST(AllPointsKnn, EveryKernelVariantMatchesBruteForce) {
 // box width overflows, and a cluster of repeated points beside a few distinct ones.
 TEST(AllPointsKnn, DeepLopsidedAndExtremeClouds) {
   std::vector<Eigen::Vector3f> geometric;
-  for (int i = 0; i < 360; ++i) geometric.emplace_back(std::pow(2.5f, float(i % 90)), float(i / 90), 0);
+  for (int i = 0; i < 360; ++i)
+    geometric.emplace_back(std::pow(2.5f, float(i % 90)), float(i / 90), 0);
   expect_brute_force(geometric, 6);
   auto extreme = test::random_points(300, 8, false);
   extreme[0] = Eigen::Vector3f(3e38f, 0, 0);
