@@ -69,13 +69,16 @@ accuracy "depth scene, kNN k30" "$work/depth_scene.pcd" 30
 "$pcl" integral "$work/depth_scene.pcd" 1 "$work/p.f32" >/dev/null
 printf '%-28s %-24s %-24s %-24s\n' "depth scene, integral" "$("$ours" error "$work/depth_scene.pcd" "$work/o.f32")" \
   "$("$ours" error "$work/depth_scene.pcd" "$work/p.f32")" "-"
+"$pcl" integral "$work/depth_scene.pcd" 1 "$work/p.f32" 11 >/dev/null
+printf '%-28s %-24s %-24s %-24s\n' "depth scene, integral 11x11" "$("$ours" error "$work/depth_scene.pcd" "$work/o.f32")" \
+  "$("$ours" error "$work/depth_scene.pcd" "$work/p.f32")" "-"
 "$ours" integral "$work/depth_scene.pcd" 1 "$work/o.f32" 3 >/dev/null
 printf '%-28s %-24s %-24s %-24s\n' "depth scene, integral min 3" "$("$ours" error "$work/depth_scene.pcd" "$work/o.f32")" "-" "-"
 for f in fandisk_samples sphere_0.002; do  # ours with the robust re-fit (refine_iterations 5)
   "$ours" normals "$work/$f.pcd" 30 1 "$work/o.f32" 5 >/dev/null
   printf '%-28s %-24s %-24s %-24s\n' "$f, k30, refined x5" "$("$ours" error "$work/$f.pcd" "$work/o.f32")" "-" "-"
 done
-echo "(integral: covariance method, an 11 x 11 window (PCL NormalSmoothingSize 10, our half width 5),"
-echo " depth change factor 0.02, both sides; 'min 3': ours with min_smoothing_size 3, fewer noisy"
-echo " normals from shrunken windows near edges, more NaN)"
+echo "(integral: covariance method, depth change factor 0.02; ours an 11 x 11 window (half width 5),"
+echo " PCL NormalSmoothingSize 10: a 10 x 10 window (x - 5 .. x + 4); '11x11': PCL at 11, the same"
+echo " window as ours; 'min 3': ours with min_smoothing_size 3, NaN where no 7 x 7 window fits)"
 echo "($(nproc) cores, $(date -u +%F))"

@@ -1,7 +1,9 @@
 // PCL 1.13's side of bench/compare_features.sh, on the same files as cloudforge's bench_features:
 //   pcl_features normals FILE K RUNS OUT.f32   median s of NormalEstimationOMP (all threads, kNN)
-//   pcl_features integral FILE RUNS OUT.f32    median s of IntegralImageNormalEstimation
-//                                              (COVARIANCE_MATRIX, smoothing 10, depth change 0.02)
+//   pcl_features integral FILE RUNS OUT.f32 [SMOOTHING]
+//                                              median s of IntegralImageNormalEstimation
+//                                              (COVARIANCE_MATRIX, NormalSmoothingSize SMOOTHING,
+//                                              default 10, depth change 0.02)
 //   pcl_features fpfh FILE RADIUS RUNS         median s of FPFHEstimationOMP (the file's normals)
 // Times include building the search tree; normals are written as float32 triples.
 #include <algorithm>
@@ -47,12 +49,15 @@ int main(int argc, char** argv) {
     write_f32(argv[5], *normals);
     return 0;
   }
-  if (mode == "integral" && argc == 5) {
+  if (mode == "integral" && (argc == 5 || argc == 6)) {
+    // PCL's window is int(SMOOTHING) pixels wide from x - int(SMOOTHING) / 2: 10 gives 10 x 10
+    // (x - 5 .. x + 4), 11 gives 11 x 11 centred (our half width 5).
+    const float smoothing = argc == 6 ? std::strtof(argv[5], nullptr) : 10.0f;
     const double s = median_seconds(std::atoi(argv[3]), [&] {
       pcl::IntegralImageNormalEstimation<pcl::PointXYZ, pcl::Normal> ne;
       ne.setNormalEstimationMethod(ne.COVARIANCE_MATRIX);
       ne.setMaxDepthChangeFactor(0.02f);
-      ne.setNormalSmoothingSize(10.0f);
+      ne.setNormalSmoothingSize(smoothing);
       ne.setInputCloud(cloud);
       ne.compute(*normals);
     });

@@ -1,5 +1,6 @@
 // Integral-image normals: summed-area tables of the quantities each method averages, an edge map
-// from depth changes and a chessboard distance transform bounding each pixel's window.
+// from depth changes, and a chessboard distance transform that places each pixel's window on its
+// own side of every edge (shifted away from the edge rather than shrunk where it can be).
 #include "cloudforge/features/integral_normals.hpp"
 
 #include <algorithm>
@@ -67,37 +68,205 @@ struct IntegralImage {
   }
 };
 
-// Chessboard distance of every pixel to the nearest seed (two passes), capped at `cap`.
-std::vector<std::uint16_t> chessboard_distance(const std::vector<std::uint8_t>& seed, std::size_t w,
+// Pixel flags of the edge map.
+constexpr std::uint8_t kSeed = 1;      // invalid, or on either side of a confirmed depth jump
+constexpr std::uint8_t kDoubtful = 2;  // in an unconfirmed jump: left out of the window sums
+
+// Edge map. A jump between 4-neighbours a and b (depths differing by more than factor times the
+// nearer depth) is an edge when the next pair out (a's and b's other neighbours on that line)
+// jumps too: a depth edge separates two surfaces, while noise on one pixel (or two) makes jumps
+// that no disjoint pair repeats. Where the outer pair is missing (image border, invalid pixel)
+// the inner jump counts alone.
+std::vector<std::uint8_t> edge_map(const std::vector<Eigen::Vector3f>& P, std::size_t w,
+                                   std::size_t h, float factor) {
+  const std::size_t n = w * h;
+  std::vector<float> depth(n);  // NaN for invalid pixels, so that no comparison with one holds
+  parallel_for(n, 4096, [&](std::size_t b, std::size_t e) {
+    for (std::size_t i = b; i < e; ++i)
+      depth[i] = is_finite(P[i]) ? P[i].z() : std::numeric_limits<float>::quiet_NaN();
+  });
+  const float* z = depth.data();
+  auto jumps = [z, factor](std::size_t a, std::size_t b) {
+    return std::abs(z[a] - z[b]) > factor * std::min(std::abs(z[a]), std::abs(z[b]));
+  };
+  // The flag of the pair (i, i + step); `outer`: whether (i - step, i + 2 step) is in the image.
+  auto pair_flag = [&](std::size_t i, std::size_t step, bool outer) -> std::uint8_t {
+    if (!jumps(i, i + step)) return 0;
+    if (!outer || std::isnan(z[i - step]) || std::isnan(z[i + 2 * step])) return kSeed;
+    return jumps(i - step, i + 2 * step) ? kSeed : kDoubtful;
+  };
+  // Pass 1: the pairs to the right (bits 0-1) and below (bits 2-3) of every pixel.
+  std::vector<std::uint8_t> pairs(n, 0);
+  parallel_for(h, 8, [&](std::size_t yb, std::size_t ye) {
+    for (std::size_t y = yb; y < ye; ++y) {
+      const bool up_down = y > 0 && y + 2 < h;
+      for (std::size_t x = 0; x < w; ++x) {
+        const std::size_t i = y * w + x;
+        std::uint8_t f = x + 1 < w ? pair_flag(i, 1, x > 0 && x + 2 < w) : 0;
+        if (y + 1 < h) f |= static_cast<std::uint8_t>(pair_flag(i, w, up_down) << 2);
+        pairs[i] = f;
+      }
+    }
+  });
+  // Pass 2: every pixel takes the flags of its 4 pairs.
+  std::vector<std::uint8_t> flag(n);
+  parallel_for(h, 8, [&](std::size_t yb, std::size_t ye) {
+    for (std::size_t y = yb; y < ye; ++y) {
+      for (std::size_t x = 0; x < w; ++x) {
+        const std::size_t i = y * w + x;
+        unsigned f = (pairs[i] & 3u) | (pairs[i] >> 2);
+        if (x > 0) f |= pairs[i - 1] & 3u;
+        if (y > 0) f |= pairs[i - w] >> 2;
+        flag[i] = static_cast<std::uint8_t>(std::isnan(z[i]) ? kSeed : f);
+      }
+    }
+  });
+  return flag;
+}
+
+// Chessboard distance of every pixel to the nearest seed, the pixels just outside the image
+// counting as seeds, capped at `cap`: the classic two passes, each row taking first its row
+// before (vectorizable) and then its own pixels in order. So the square of half width r centred
+// on c is inside the image and free of seeds exactly when dist[c] > r.
+std::vector<std::uint16_t> chessboard_distance(const std::vector<std::uint8_t>& flag, std::size_t w,
                                                std::size_t h, std::uint16_t cap) {
   std::vector<std::uint16_t> d(w * h);
-  for (std::size_t i = 0; i < w * h; ++i) d[i] = seed[i] ? 0 : cap;
-  auto relax = [&](std::size_t i, std::size_t j) {
-    d[i] = std::min<std::uint16_t>(d[i], static_cast<std::uint16_t>(std::min<int>(d[j] + 1, cap)));
+  if (d.empty()) return d;
+  parallel_for(h, 16, [&](std::size_t yb, std::size_t ye) {
+    for (std::size_t y = yb; y < ye; ++y) {
+      const std::size_t to_edge_y = std::min<std::size_t>({y + 1, h - y, cap});
+      for (std::size_t x = 0; x < w; ++x) {
+        const std::size_t to_outside = std::min({to_edge_y, x + 1, w - x});
+        d[y * w + x] = flag[y * w + x] & kSeed ? 0 : static_cast<std::uint16_t>(to_outside);
+      }
+    }
+  });
+  auto from_row = [&](std::uint16_t* row, const std::uint16_t* prev) {
+    auto step = [](std::uint16_t a, std::uint16_t b) {
+      return std::min(a, static_cast<std::uint16_t>(b + 1));
+    };
+    row[0] = step(row[0], std::min(prev[0], prev[std::min<std::size_t>(1, w - 1)]));
+    for (std::size_t x = 1; x + 1 < w; ++x)
+      row[x] = step(row[x], std::min({prev[x - 1], prev[x], prev[x + 1]}));
+    if (w > 1) row[w - 1] = step(row[w - 1], std::min(prev[w - 2], prev[w - 1]));
   };
   for (std::size_t y = 0; y < h; ++y) {
-    for (std::size_t x = 0; x < w; ++x) {
-      const std::size_t i = y * w + x;
-      if (x > 0) relax(i, i - 1);
-      if (y > 0) {
-        relax(i, i - w);
-        if (x > 0) relax(i, i - w - 1);
-        if (x + 1 < w) relax(i, i - w + 1);
-      }
-    }
+    std::uint16_t* row = &d[y * w];
+    if (y > 0) from_row(row, row - w);
+    for (std::size_t x = 1; x < w; ++x)
+      row[x] = std::min(row[x], static_cast<std::uint16_t>(row[x - 1] + 1));
   }
   for (std::size_t y = h; y-- > 0;) {
-    for (std::size_t x = w; x-- > 0;) {
-      const std::size_t i = y * w + x;
-      if (x + 1 < w) relax(i, i + 1);
-      if (y + 1 < h) {
-        relax(i, i + w);
-        if (x + 1 < w) relax(i, i + w + 1);
-        if (x > 0) relax(i, i + w - 1);
-      }
-    }
+    std::uint16_t* row = &d[y * w];
+    if (y + 1 < h) from_row(row, row + w);
+    for (std::size_t x = w - 1; x-- > 0;)
+      row[x] = std::min(row[x], static_cast<std::uint16_t>(row[x + 1] + 1));
   }
   return d;
+}
+
+struct Window {
+  long x = 0, y = 0, half = 0;  // centre and half width (0: no window)
+};
+
+// The window of pixel (x, y): a square inside the image, free of seeds, holding the pixel. Centred
+// with half width `half` where that fits; else moved along one of 8 directions by the least shift
+// that can work (half + 1 - dist: exact beside a straight edge) or the most (the pixel on its
+// side, for corners); else the largest smaller square placed so (binary search); else the
+// centred square that fits.
+Window pick_window(long x, long y, long half, const std::vector<std::uint16_t>& dist, long w,
+                   long h) {
+  static constexpr long kDir[8][2] = {{1, 0}, {-1, 0}, {0, 1},  {0, -1},
+                                      {1, 1}, {-1, 1}, {1, -1}, {-1, -1}};
+  auto d_at = [&](long px, long py) {
+    return static_cast<long>(dist[static_cast<std::size_t>(py * w + px)]);
+  };
+  const long d = d_at(x, y);
+  if (d > half) return {x, y, half};
+  if (d == 0) return {x, y, 0};  // an edge pixel: every window holding it holds an edge pixel
+  auto moved = [&](long r, Window& out) {  // a square of half width r >= d holding the pixel
+    for (const long k : {r + 1 - d, r}) {
+      for (const auto& u : kDir) {
+        const long cx = x + k * u[0], cy = y + k * u[1];
+        if (cx < 0 || cy < 0 || cx >= w || cy >= h || d_at(cx, cy) <= r) continue;
+        out = {cx, cy, r};
+        return true;
+      }
+    }
+    return false;
+  };
+  Window best{x, y, d - 1};
+  if (moved(half, best)) return best;
+  for (long lo = d - 1, hi = half - 1; lo < hi;) {  // best has half width lo; hi + 1 fails
+    const long mid = (lo + hi + 1) / 2;
+    if (moved(mid, best)) {
+      lo = mid;
+    } else {
+      hi = mid - 1;
+    }
+  }
+  return best;
+}
+
+// Window normal from the covariance sums (PCA); false when too few or collinear points.
+bool covariance_normal(const IntegralImage<9>& cov, const Window& q, Eigen::Vector3d& normal,
+                       float& curvature) {
+  const auto s = cov.sum(q.x - q.half, q.y - q.half, q.x + q.half, q.y + q.half);
+  if (s[0] < 3) return false;
+  const double c = s[0];
+  const Eigen::Vector3d m(s[1] / c, s[2] / c, s[3] / c);
+  Eigen::Matrix3d a;
+  a << s[4] / c - m.x() * m.x(), s[5] / c - m.x() * m.y(), s[6] / c - m.x() * m.z(), 0,
+      s[7] / c - m.y() * m.y(), s[8] / c - m.y() * m.z(), 0, 0, s[9] / c - m.z() * m.z();
+  a(1, 0) = a(0, 1);
+  a(2, 0) = a(0, 2);
+  a(2, 1) = a(1, 2);
+  const auto e = features_detail::symmetric_eigen(a);
+  if (!(e.values(1) > 1e-10 * e.values(2))) return false;
+  normal = e.vectors.col(0);
+  const double sum = e.values.sum();
+  curvature = static_cast<float>(sum > 0 ? e.values(0) / sum : 0.0);
+  return true;
+}
+
+// Window normal as the cross product of its summed horizontal and vertical 3D gradients.
+bool gradient_normal(const IntegralImage<6>& grad, const Window& q, Eigen::Vector3d& normal) {
+  const auto s = grad.sum(q.x - q.half, q.y - q.half, q.x + q.half, q.y + q.half);
+  if (s[0] < 1) return false;
+  normal = Eigen::Vector3d(s[1], s[2], s[3]).cross(Eigen::Vector3d(s[4], s[5], s[6]));
+  return true;
+}
+
+// Window normal from tangents between the mean points of sub-windows left/right and above/below
+// the centre (half width half / 2, centred half / 2 + 1 pixels away on each side: inside the
+// window). With `pixel` (AverageDepthChange) x and y come from the pixels at those offsets (the
+// ray geometry) and only depth is averaged; pixel(x, y, out) -> bool valid.
+template <typename Pixel>
+bool tangent_normal(const IntegralImage<3>& mean, const Window& q, const Pixel* pixel,
+                    Eigen::Vector3d& normal) {
+  const long hh = std::max(1L, q.half / 2), off = std::max(1L, q.half - hh);
+  auto window_mean = [&](long cx, long cy, Eigen::Vector3d& out) {
+    const auto s = mean.sum(cx - hh + 1, cy - hh + 1, cx + hh - 1, cy + hh - 1);
+    if (s[0] < 1) return false;
+    out = Eigen::Vector3d(s[1], s[2], s[3]) / s[0];
+    return true;
+  };
+  Eigen::Vector3d l, r, u, d;
+  if (!window_mean(q.x - off, q.y, l) || !window_mean(q.x + off, q.y, r) ||
+      !window_mean(q.x, q.y - off, u) || !window_mean(q.x, q.y + off, d)) {
+    return false;
+  }
+  Eigen::Vector3d tu = r - l, tv = d - u;
+  if (pixel) {
+    Eigen::Vector3d pl, pr, pu, pd;
+    if (!(*pixel)(q.x - off, q.y, pl) || !(*pixel)(q.x + off, q.y, pr) ||
+        !(*pixel)(q.x, q.y - off, pu) || !(*pixel)(q.x, q.y + off, pd))
+      return false;
+    tu = Eigen::Vector3d(pr.x() - pl.x(), pr.y() - pl.y(), r.z() - l.z());
+    tv = Eigen::Vector3d(pd.x() - pu.x(), pd.y() - pu.y(), d.z() - u.z());
+  }
+  normal = tu.cross(tv);
+  return true;
 }
 
 }  // namespace
@@ -136,24 +305,10 @@ NormalsResult estimate_integral_normals(const PointCloud& cloud, const IntegralN
   detail::assign_array(r.normals, n, Eigen::Vector3f(Eigen::Vector3f::Constant(kNaN)));
   detail::assign_array(r.curvature, n, kNaN);
 
-  // Edges: invalid pixels and both pixels of every 4-neighbour pair with a large depth change.
-  std::vector<std::uint8_t> seed(n, 0);
-  for (std::size_t i = 0; i < n; ++i) seed[i] = is_finite(P[i]) ? 0 : 1;
-  auto jump = [&](std::size_t a, std::size_t b) {
-    if (!is_finite(P[a]) || !is_finite(P[b])) return false;
-    const float za = P[a].z(), zb = P[b].z();
-    return std::abs(za - zb) > o.max_depth_change_factor * std::min(std::abs(za), std::abs(zb));
-  };
-  for (std::size_t y = 0; y < h; ++y) {
-    for (std::size_t x = 0; x < w; ++x) {
-      const std::size_t i = y * w + x;
-      if (x + 1 < w && jump(i, i + 1)) seed[i] = seed[i + 1] = 1;
-      if (y + 1 < h && jump(i, i + w)) seed[i] = seed[i + w] = 1;
-    }
-  }
+  const std::vector<std::uint8_t> flag = edge_map(P, w, h, o.max_depth_change_factor);
   const float max_half = o.depth_dependent_smoothing ? 1000.0f : o.smoothing_size;
   const auto cap = static_cast<std::uint16_t>(std::min(1001.0f, max_half + 2));
-  const std::vector<std::uint16_t> dist = chessboard_distance(seed, w, h, cap);
+  const std::vector<std::uint16_t> dist = chessboard_distance(flag, w, h, cap);
   progress.check_cancelled();
   progress.update(0.2, "integral normals");
 
@@ -168,7 +323,8 @@ NormalsResult estimate_integral_normals(const PointCloud& cloud, const IntegralN
   auto local = [&](std::size_t x, std::size_t y) {
     return (P[y * w + x].cast<double>() - ref).eval();
   };
-  auto valid_at = [&](std::size_t x, std::size_t y) { return is_finite(P[y * w + x]); };
+  // Pixels that enter the sums: valid ones not in a doubtful (unconfirmed) jump.
+  auto summed = [&](std::size_t x, std::size_t y) { return flag[y * w + x] == 0; };
 
   IntegralImage<9> cov;   // x y z xx xy xz yy yz zz
   IntegralImage<6> grad;  // horizontal gradient xyz, vertical gradient xyz
@@ -176,7 +332,7 @@ NormalsResult estimate_integral_normals(const PointCloud& cloud, const IntegralN
   switch (o.method) {
     case IntegralNormalMethod::CovarianceMatrix:
       cov.build(w, h, [&](std::size_t x, std::size_t y, std::array<double, 9>& v) {
-        if (!valid_at(x, y)) return false;
+        if (!summed(x, y)) return false;
         const Eigen::Vector3d p = local(x, y);
         v = {p.x(),         p.y(),         p.z(),         p.x() * p.x(), p.x() * p.y(),
              p.x() * p.z(), p.y() * p.y(), p.y() * p.z(), p.z() * p.z()};
@@ -186,9 +342,9 @@ NormalsResult estimate_integral_normals(const PointCloud& cloud, const IntegralN
     case IntegralNormalMethod::Average3DGradient:
       grad.build(w, h, [&](std::size_t x, std::size_t y, std::array<double, 6>& v) {
         // Both central differences must exist and stay on one side of any edge.
-        if (x == 0 || y == 0 || x + 1 >= w || y + 1 >= h || seed[y * w + x]) return false;
+        if (x == 0 || y == 0 || x + 1 >= w || y + 1 >= h || flag[y * w + x]) return false;
         const std::size_t i = y * w + x;
-        if (seed[i - 1] || seed[i + 1] || seed[i - w] || seed[i + w]) return false;
+        if (flag[i - 1] || flag[i + 1] || flag[i - w] || flag[i + w]) return false;
         const Eigen::Vector3d gx = (P[i + 1] - P[i - 1]).cast<double>();
         const Eigen::Vector3d gy = (P[i + w] - P[i - w]).cast<double>();
         v = {gx.x(), gx.y(), gx.z(), gy.x(), gy.y(), gy.z()};
@@ -198,7 +354,7 @@ NormalsResult estimate_integral_normals(const PointCloud& cloud, const IntegralN
     case IntegralNormalMethod::AverageDepthChange:
     case IntegralNormalMethod::Simple3DGradient:
       mean.build(w, h, [&](std::size_t x, std::size_t y, std::array<double, 3>& v) {
-        if (!valid_at(x, y)) return false;
+        if (!summed(x, y)) return false;
         const Eigen::Vector3d p = local(x, y);
         v = {p.x(), p.y(), p.z()};
         return true;
@@ -211,6 +367,14 @@ NormalsResult estimate_integral_normals(const PointCloud& cloud, const IntegralN
       o.viewpoint ? Eigen::Vector3f(cloud.sensor_pose.inverse() * *o.viewpoint)
                   : Eigen::Vector3f::Zero();  // the sensor, in its frame
 
+  // A valid pixel's point, for AverageDepthChange's tangents (x and y: the ray geometry).
+  auto pixel = [&](long px, long py, Eigen::Vector3d& out) {
+    const auto x = static_cast<std::size_t>(px), y = static_cast<std::size_t>(py);
+    if (!is_finite(P[y * w + x])) return false;
+    out = local(x, y);
+    return true;
+  };
+  const bool depth_only = o.method == IntegralNormalMethod::AverageDepthChange;
   parallel_for(h, 4, [&](std::size_t yb, std::size_t ye) {
     for (std::size_t y = yb; y < ye; ++y) {
       for (std::size_t x = 0; x < w; ++x) {
@@ -219,86 +383,31 @@ NormalsResult estimate_integral_normals(const PointCloud& cloud, const IntegralN
         float half = o.smoothing_size;
         if (o.depth_dependent_smoothing)
           half = std::clamp(o.smoothing_size * P[i].z() / o.depth_reference, 1.0f, 1000.0f);
-        long rad = static_cast<long>(std::min(half, static_cast<float>(dist[i]) - 1.0f));
-        const long X = static_cast<long>(x), Y = static_cast<long>(y);
-        if (o.method == IntegralNormalMethod::AverageDepthChange) {
-          // A window clipped by the image border has its mean depth off its centre pixel.
-          rad = std::min({rad, X, Y, static_cast<long>(w) - 1 - X, static_cast<long>(h) - 1 - Y});
-        }
-        if (rad < 1 || static_cast<float>(rad) < o.min_smoothing_size) continue;
-        Eigen::Vector3d normal = Eigen::Vector3d::Zero();
+        const Window q =
+            pick_window(static_cast<long>(x), static_cast<long>(y), static_cast<long>(half), dist,
+                        static_cast<long>(w), static_cast<long>(h));
+        if (q.half < 1 || static_cast<float>(q.half) < o.min_smoothing_size) continue;
+        Eigen::Vector3d normal;
+        float curvature = kNaN;
+        bool ok = false;
         switch (o.method) {
-          case IntegralNormalMethod::CovarianceMatrix: {
-            const auto s = cov.sum(X - rad, Y - rad, X + rad, Y + rad);
-            if (s[0] < 3) break;
-            const double c = s[0];
-            const Eigen::Vector3d m(s[1] / c, s[2] / c, s[3] / c);
-            Eigen::Matrix3d a;
-            a << s[4] / c - m.x() * m.x(), s[5] / c - m.x() * m.y(), s[6] / c - m.x() * m.z(), 0,
-                s[7] / c - m.y() * m.y(), s[8] / c - m.y() * m.z(), 0, 0, s[9] / c - m.z() * m.z();
-            a(1, 0) = a(0, 1);
-            a(2, 0) = a(0, 2);
-            a(2, 1) = a(1, 2);
-            const auto e = features_detail::symmetric_eigen(a);
-            if (!(e.values(1) > 1e-10 * e.values(2))) break;
-            normal = e.vectors.col(0);
-            const double sum = e.values.sum();
-            r.curvature[i] = static_cast<float>(sum > 0 ? e.values(0) / sum : 0.0);
+          case IntegralNormalMethod::CovarianceMatrix:
+            ok = covariance_normal(cov, q, normal, curvature);
             break;
-          }
-          case IntegralNormalMethod::Average3DGradient: {
-            const auto s = grad.sum(X - rad, Y - rad, X + rad, Y + rad);
-            if (s[0] < 1) break;
-            const Eigen::Vector3d gx(s[1], s[2], s[3]), gy(s[4], s[5], s[6]);
-            normal = gx.cross(gy);
+          case IntegralNormalMethod::Average3DGradient:
+            ok = gradient_normal(grad, q, normal);
             break;
-          }
           case IntegralNormalMethod::AverageDepthChange:
-          case IntegralNormalMethod::Simple3DGradient: {
-            // Sub-windows of half width rad / 2 centred rad / 2 + 1 pixels away on each side:
-            // they stay inside the pixel's own window, so inside the edge-free region.
-            const long hh = std::max(1L, rad / 2), off = std::max(1L, rad - hh);
-            auto window_mean = [&](long cx, long cy, Eigen::Vector3d& out) {
-              const auto s = mean.sum(cx - hh + 1, cy - hh + 1, cx + hh - 1, cy + hh - 1);
-              if (s[0] < 1) return false;
-              out = Eigen::Vector3d(s[1], s[2], s[3]) / s[0];
-              return true;
-            };
-            Eigen::Vector3d l, rr, u, d;
-            if (!window_mean(X - off, Y, l) || !window_mean(X + off, Y, rr) ||
-                !window_mean(X, Y - off, u) || !window_mean(X, Y + off, d)) {
-              break;
-            }
-            Eigen::Vector3d tu = rr - l, tv = d - u;
-            if (o.method == IntegralNormalMethod::AverageDepthChange) {
-              // x and y from the pixels themselves (the ray geometry), only depth averaged.
-              auto pix = [&](long px, long py, Eigen::Vector3d& out) {
-                if (px < 0 || py < 0 || px >= static_cast<long>(w) || py >= static_cast<long>(h))
-                  return false;
-                if (!valid_at(static_cast<std::size_t>(px), static_cast<std::size_t>(py)))
-                  return false;
-                out = local(static_cast<std::size_t>(px), static_cast<std::size_t>(py));
-                return true;
-              };
-              Eigen::Vector3d pl, pr, pu, pd;
-              if (!pix(X - off, Y, pl) || !pix(X + off, Y, pr) || !pix(X, Y - off, pu) ||
-                  !pix(X, Y + off, pd))
-                break;
-              tu = Eigen::Vector3d(pr.x() - pl.x(), pr.y() - pl.y(), rr.z() - l.z());
-              tv = Eigen::Vector3d(pd.x() - pu.x(), pd.y() - pu.y(), d.z() - u.z());
-            }
-            normal = tu.cross(tv);
+          case IntegralNormalMethod::Simple3DGradient:
+            ok = tangent_normal(mean, q, depth_only ? &pixel : nullptr, normal);
             break;
-          }
         }
-        const double len = normal.norm();
-        if (!(len > 0) || !std::isfinite(len)) {
-          r.curvature[i] = kNaN;
-          continue;
-        }
+        const double len = ok ? normal.norm() : 0.0;
+        if (!(len > 0) || !std::isfinite(len)) continue;
         Eigen::Vector3f nf = (normal / len).cast<float>();
         if ((viewpoint - P[i]).dot(nf) < 0) nf = -nf;
         r.normals[i] = posed ? Eigen::Vector3f(cloud.sensor_pose.linear() * nf) : nf;
+        r.curvature[i] = curvature;
       }
     }
   });

@@ -103,7 +103,7 @@ void add_normals(StageRegistry& r) {
            0, true, std::nullopt, false),
        with_range(number_param("max_depth_change_factor", 0.02, "",
                                "Neighbours whose depths differ by more than this times the depth "
-                               "are across an edge"),
+                               "are across an edge (if the next pair out does too; else noise)"),
                   0, true, std::nullopt, false),
        bool_param("use_sensor_pose", true, "Normals face the cloud's sensor pose"),
        vector3_param("viewpoint", {0, 0, 0}, "m", "Viewpoint when use_sensor_pose is false")},

@@ -4,6 +4,7 @@
 #include <cstring>
 #include <functional>
 #include <random>
+#include <vector>
 
 #include <gtest/gtest.h>
 
@@ -82,16 +83,102 @@ TEST(IntegralNormals, StepDoesNotSmear) {
     EXPECT_FALSE(r.normals[60 * kW + kW / 2].allFinite());
     EXPECT_TRUE(r.normals[60 * kW + kW / 2 - 4].allFinite());
   }
-  // A minimum window leaves a wider NaN band along the step instead of small-window normals.
+  // Windows move off the step rather than shrink: a minimum window size costs nothing here.
   const NormalsResult wide =
       estimate_integral_normals(c, {.smoothing_size = 8, .min_smoothing_size = 4});
-  EXPECT_FALSE(wide.normals[60 * kW + kW / 2 - 4].allFinite());
-  EXPECT_TRUE(wide.normals[60 * kW + kW / 2 - 6].allFinite());
-  EXPECT_GT(wide.invalid, estimate_integral_normals(c, {.smoothing_size = 8}).invalid);
+  EXPECT_TRUE(wide.normals[60 * kW + kW / 2 - 2].allFinite());
+  EXPECT_EQ(wide.invalid, estimate_integral_normals(c, {.smoothing_size = 8}).invalid);
   // Without edge detection the windows straddle the step and tilt (the test can fail).
   const NormalsResult smear =
       estimate_integral_normals(c, {.smoothing_size = 8, .max_depth_change_factor = 10});
   EXPECT_GT(angle_deg(smear.normals[60 * kW + kW / 2 - 4], -Eigen::Vector3f::UnitZ()), 5.0);
+}
+
+// Gaussian depth noise of `sigma` metres on every pixel (fixed seed).
+std::vector<float> depth_noise(float sigma, std::uint32_t seed) {
+  std::mt19937 rng(seed);
+  std::normal_distribution<float> g(0, sigma);
+  std::vector<float> noise(kW * kH);
+  for (auto& v : noise) v = g(rng);
+  return noise;
+}
+
+TEST(IntegralNormals, NoisyStepKeepsFullWindowsOnEachSide) {
+  // Two tilted planes, the right one 0.4 m behind the left: a vertical depth step at u = 80, with
+  // depth noise (1.5 mm at ~1 m, a fifth of the pixel spacing). Pixels next to the step must get
+  // normals as good as those far from it, from full windows on their own side: windows shrunk to
+  // a few pixels are noise, windows across the step tilt.
+  const Eigen::Vector3f nl = Eigen::Vector3f(0.2f, -0.1f, -1).normalized();
+  const Eigen::Vector3f nr = Eigen::Vector3f(-0.3f, 0.2f, -1).normalized();
+  const std::vector<float> noise = depth_noise(0.0015f, 11);
+  const PointCloud c = render([&](const Eigen::Vector3f& ray, std::uint32_t u, std::uint32_t v) {
+    const float z = u < kW / 2 ? plane_depth(ray, nl, -1.0f * std::abs(nl.z()))
+                               : plane_depth(ray, nr, -1.4f * std::abs(nr.z()));
+    return z + noise[v * kW + u];
+  });
+  const long half = 5;
+  for (const auto m : kMethods) {
+    const NormalsResult r = estimate_integral_normals(c, {.method = m, .smoothing_size = half});
+    double near_sum = 0, far_sum = 0, near_max = 0;
+    std::size_t near = 0, far = 0;
+    for (std::uint32_t v = 10; v + 10 < kH; ++v) {
+      for (std::uint32_t u = 10; u + 10 < kW; ++u) {
+        const long from_step = u < kW / 2 ? long{kW / 2} - 1 - long{u} : long{u} - long{kW / 2};
+        if (from_step == 0) continue;  // the step's own pixels: NaN
+        const Eigen::Vector3f& nv = r.normals[v * kW + u];
+        ASSERT_TRUE(nv.allFinite()) << static_cast<int>(m) << " u " << u << " v " << v;
+        const double e = angle_deg(nv, u < kW / 2 ? nl : nr);
+        if (from_step <= half) {
+          near_sum += e;
+          near_max = std::max(near_max, e);
+          ++near;
+        } else {
+          far_sum += e;
+          ++far;
+        }
+      }
+    }
+    const double near_mean = near_sum / static_cast<double>(near);
+    const double far_mean = far_sum / static_cast<double>(far);
+    EXPECT_LT(near_mean, 1.5 * far_mean + 0.5) << static_cast<int>(m);
+    EXPECT_LT(near_max, 6.0) << static_cast<int>(m);
+  }
+}
+
+TEST(IntegralNormals, DepthNoiseIsNotAnEdge) {
+  // A plane at z ~ 2 with depth noise large enough that ~1% of neighbour pairs differ by more than
+  // 2% of the depth: lone jumps that no disjoint pair repeats, so no edges, no NaN holes and no
+  // shrunken (noisy) windows around them.
+  const std::vector<float> noise = depth_noise(0.011f, 12);
+  const PointCloud c = render([&](const Eigen::Vector3f&, std::uint32_t u, std::uint32_t v) {
+    return 2.0f + noise[v * kW + u];
+  });
+  const NormalsResult r = estimate_integral_normals(c, {.smoothing_size = 8});
+  EXPECT_LT(r.invalid, c.size() / 500);
+  double sum = 0;
+  std::size_t good = 0;
+  for (const Eigen::Vector3f& nv : r.normals) {
+    if (!nv.allFinite()) continue;
+    sum += angle_deg(nv, -Eigen::Vector3f::UnitZ());
+    ++good;
+  }
+  EXPECT_LT(sum / static_cast<double>(good), 3.0);
+}
+
+TEST(IntegralNormals, MinimumWindowOnAThinStrip) {
+  // A strip 6 pixels wide at z = 1 in front of a wall at z = 2: its outer columns are edge pixels,
+  // so no window wider than 3 fits on it; with min_smoothing_size 2 it is NaN rather than noisy.
+  const PointCloud c = render([](const Eigen::Vector3f&, std::uint32_t u, std::uint32_t) {
+    return u >= 77 && u < 83 ? 1.0f : 2.0f;
+  });
+  const NormalsResult any = estimate_integral_normals(c, {.smoothing_size = 8});
+  const NormalsResult min2 =
+      estimate_integral_normals(c, {.smoothing_size = 8, .min_smoothing_size = 2});
+  for (std::uint32_t u = 78; u < 82; ++u) {
+    EXPECT_TRUE(any.normals[60 * kW + u].allFinite()) << u;
+    EXPECT_FALSE(min2.normals[60 * kW + u].allFinite()) << u;
+  }
+  EXPECT_TRUE(min2.normals[60 * kW + 75].allFinite());  // the wall, next to the strip
 }
 
 TEST(IntegralNormals, HolesAndCylinderAndDeterminism) {
