@@ -34,6 +34,18 @@ bool all_numbers(const nlohmann::json& v, std::size_t n) {
   return true;
 }
 
+// At least 3 points: an array of [x, y, z] arrays, or one flat array of 3N numbers.
+bool all_points3(const nlohmann::json& v) {
+  if (!v.is_array() || v.size() < 3) return false;
+  if (v[0].is_array()) {
+    for (const auto& p : v) {
+      if (!all_numbers(p, 3)) return false;
+    }
+    return true;
+  }
+  return v.size() >= 9 && v.size() % 3 == 0 && all_numbers(v, v.size());
+}
+
 }  // namespace
 
 const char* param_type_name(ParamType type) {
@@ -46,6 +58,7 @@ const char* param_type_name(ParamType type) {
     case ParamType::Choice: return "choice";
     case ParamType::Vector3: return "vector3";
     case ParamType::Matrix4: return "matrix4";
+    case ParamType::Points3: return "points3";
   }
   return "?";
 }
@@ -60,6 +73,7 @@ std::string ParamSpec::expectation() const {
     case ParamType::Path: return "a file path (string)";
     case ParamType::Vector3: return "an array of 3 numbers";
     case ParamType::Matrix4: return "an array of 16 numbers (a row-major 4x4 matrix)";
+    case ParamType::Points3: return "an array of at least 3 points [x, y, z]";
     case ParamType::Choice: {
       std::string s = "one of ";
       for (std::size_t i = 0; i < choices.size(); ++i) s += (i ? ", " : "") + choices[i];
@@ -96,6 +110,8 @@ std::optional<std::string> ParamSpec::check(const nlohmann::json& v) const {
       return all_numbers(v, 3) ? std::nullopt : std::optional(wrong);
     case ParamType::Matrix4:
       return all_numbers(v, 16) ? std::nullopt : std::optional(wrong);
+    case ParamType::Points3:
+      return all_points3(v) ? std::nullopt : std::optional(wrong);
     case ParamType::Integer:
       if (!is_integer(v)) return wrong;
       break;
@@ -120,7 +136,8 @@ std::optional<nlohmann::json> ParamSpec::parse_text(const std::string& text) con
   }
   // Numbers, booleans and arrays are JSON; "1,2,3" is accepted for vectors too.
   nlohmann::json v = nlohmann::json::parse(text, nullptr, false);
-  if (v.is_discarded() && (type == ParamType::Vector3 || type == ParamType::Matrix4)) {
+  if (v.is_discarded() &&
+      (type == ParamType::Vector3 || type == ParamType::Matrix4 || type == ParamType::Points3)) {
     v = nlohmann::json::parse("[" + text + "]", nullptr, false);
   }
   if (v.is_discarded()) return nlohmann::json(text);  // let check() report the type error
@@ -171,6 +188,12 @@ ParamSpec vector3_param(std::string name, std::vector<double> def, std::string u
 ParamSpec matrix4_param(std::string name, std::string help) {
   return {std::move(name), ParamType::Matrix4,
           std::vector<double>{1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1}, "", std::move(help)};
+}
+
+ParamSpec points3_param(std::string name, std::string unit, std::string help) {
+  ParamSpec p{std::move(name), ParamType::Points3, nullptr, std::move(unit), std::move(help)};
+  p.required = true;
+  return p;
 }
 
 ParamSpec with_range(ParamSpec spec, std::optional<double> min, bool min_exclusive,

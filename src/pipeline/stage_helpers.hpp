@@ -62,4 +62,22 @@ inline Eigen::Vector3f vec3(const ParamValues& p, const std::string& name) {
   return {static_cast<float>(v[0]), static_cast<float>(v[1]), static_cast<float>(v[2])};
 }
 
+// A points3 parameter (nested [[x, y, z], ...] or flat) as points.
+inline std::vector<Eigen::Vector3f> points3(const ParamValues& p, const std::string& name) {
+  std::vector<double> flat;
+  for (const auto& e : p.json().at(name)) {
+    if (e.is_array()) {
+      for (const auto& c : e) flat.push_back(c.get<double>());
+    } else {
+      flat.push_back(e.get<double>());
+    }
+  }
+  std::vector<Eigen::Vector3f> out;
+  for (std::size_t i = 0; i + 2 < flat.size(); i += 3) {
+    out.emplace_back(static_cast<float>(flat[i]), static_cast<float>(flat[i + 1]),
+                     static_cast<float>(flat[i + 2]));
+  }
+  return out;
+}
+
 }  // namespace cloudforge::pipeline::stage_helpers

@@ -117,6 +117,22 @@ void add_selection(StageRegistry& r) {
                             .negative = p.flag("negative"), .keep_organized = p.flag("keep_organized")});
       }));
   r.add(cloud_filter(
+      "filters.crop_prism",
+      "Keep points inside a prism: a polygon extruded along its normal between two heights",
+      {points3_param("polygon", "m",
+                     "Polygon vertices in order, roughly coplanar; its normal by the right-hand "
+                     "rule (counter-clockwise seen from where it points)"),
+       number_param("height_min", 0, "m", "Lowest signed height above the polygon's plane kept"),
+       number_param("height_max", 1, "m", "Highest signed height above the polygon's plane kept"),
+       bool_param("negative", false, "Keep the points outside the prism instead"), keep_organized()},
+      [](const PointCloud& c, const ParamValues& p, StageContext&) {
+        return crop_prism(c, {.polygon = points3(p, "polygon"),
+                              .height_min = static_cast<float>(p.number("height_min")),
+                              .height_max = static_cast<float>(p.number("height_max")),
+                              .negative = p.flag("negative"),
+                              .keep_organized = p.flag("keep_organized")});
+      }));
+  r.add(cloud_filter(
       "filters.statistical_outlier",
       "Remove points whose mean distance to their k neighbours is unusually large (as PCL)",
       {at_least(integer_param("k", 50, "points", "Neighbours averaged"), 1),

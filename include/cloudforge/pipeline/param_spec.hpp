@@ -9,20 +9,21 @@
 
 namespace cloudforge::pipeline {
 
-enum class ParamType { Bool, Integer, Number, String, Path, Choice, Vector3, Matrix4 };
+enum class ParamType { Bool, Integer, Number, String, Path, Choice, Vector3, Matrix4, Points3 };
 
-// "bool", "integer", "number", "string", "path", "choice", "vector3", "matrix4".
+// "bool", "integer", "number", "string", "path", "choice", "vector3", "matrix4", "points3" (at
+// least 3 points: [[x, y, z], ...], or the same numbers as one flat array).
 const char* param_type_name(ParamType type);
 
 struct ParamSpec {
   std::string name;
   ParamType type = ParamType::Number;
-  nlohmann::json default_value;       // null: required (when `required`) or absent
-  std::string unit;                   // "m", "px", "points", ...; empty when unitless
-  std::string description;            // one line
-  std::optional<double> min, max;     // numeric range
+  nlohmann::json default_value;    // null: required (when `required`) or absent
+  std::string unit;                // "m", "px", "points", ...; empty when unitless
+  std::string description;         // one line
+  std::optional<double> min, max;  // numeric range
   bool min_exclusive = false, max_exclusive = false;
-  std::vector<std::string> choices;   // for Choice
+  std::vector<std::string> choices;  // for Choice
   bool required = false;
 
   // "a number > 0", "an integer in [1, 100]", "one of ascii, binary", ...
@@ -46,6 +47,7 @@ ParamSpec choice_param(std::string name, std::string def, std::vector<std::strin
 ParamSpec vector3_param(std::string name, std::vector<double> def, std::string unit,
                         std::string help);
 ParamSpec matrix4_param(std::string name, std::string help);  // defaults to identity
+ParamSpec points3_param(std::string name, std::string unit, std::string help);  // required
 
 // Range helpers: spec.with_min(0, true) means > 0.
 ParamSpec with_range(ParamSpec spec, std::optional<double> min, bool min_exclusive,
