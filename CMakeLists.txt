@@ -47,8 +47,10 @@ target_include_directories(cloudforge
   PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:include>
   PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_link_libraries(cloudforge PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json PRIVATE TBB::tbb nanoflann::nanoflann liblzf::liblzf)
-# No FMA contraction: results must not depend on which instruction set a kernel was built for.
-target_compile_options(cloudforge PRIVATE ${CLOUDFORGE_WARNINGS} -ffp-contract=off)
+target_compile_options(cloudforge PRIVATE ${CLOUDFORGE_WARNINGS})
+# No FMA contraction, here or in the code that includes our inline distance functions: results
+# must not depend on which instruction set a kernel (or a consumer) was built for.
+target_compile_options(cloudforge PUBLIC -ffp-contract=off)
 set_target_properties(cloudforge PROPERTIES POSITION_INDEPENDENT_CODE ON)
 
 set(CLOUDFORGE_WEB_DIST ${PROJECT_BINARY_DIR}/web/dist)  # the bundled front end the server serves

@@ -1,8 +1,10 @@
 #include "cloudforge/search/all_points_knn.hpp"
 
 #include <algorithm>
+#include <string>
 #include <utility>
 
+#include "cloudforge/core/error.hpp"
 #include "core/fresh_array.hpp"
 #include "search/bulk_allocator.hpp"
 #include "search/knn_kernel_dispatch.hpp"
@@ -13,8 +15,8 @@ namespace {
 using detail::kKnnLeafMax;
 using detail::KnnBox;
 // Below this depth splits are at the middle of the box; deeper, by count, which bounds the depth
-// (and the search's stack) whatever the points: at most kMidpointDepth + 32 levels.
-constexpr std::size_t kMidpointDepth = 64;
+// (and the search's stack) whatever the points: detail::kKnnMaxDepth.
+constexpr std::size_t kMidpointDepth = detail::kKnnMidpointDepth;
 
 struct Item {
   float p[3];
@@ -43,17 +45,15 @@ std::size_t split(Item* items, std::size_t b, std::size_t e, const KnnBox& box, 
   }
   const float lo = box.lo[dim], hi = box.hi[dim];
   if (depth < kMidpointDepth && lo < hi) {
-    float cut = lo + (hi - lo) * 0.5f;
+    // Halves first: hi - lo may overflow. The box is tight, so a point lies at lo (< cut, going
+    // left) and one at hi (>= cut, going right): both sides get points.
+    float cut = lo * 0.5f + hi * 0.5f;
     if (!(cut > lo)) cut = hi;  // lo and hi adjacent floats: the points at hi go right
-    auto below = [dim](float c) { return [dim, c](const Item& it) { return it.p[dim] < c; }; };
-    std::size_t mid = std::size_t(std::partition(items + b, items + e, below(cut)) - items);
-    if (mid == b) {  // all at or above the middle: the points at the lowest value go left
-      mid = std::size_t(std::partition(items + b, items + e,
-                                       [dim, lo](const Item& it) { return it.p[dim] == lo; }) -
-                        items);
-    } else if (mid == e) {  // all below the middle: the points at the highest value go right
-      mid = std::size_t(std::partition(items + b, items + e, below(hi)) - items);
-    }
+    if (cut > hi) cut = hi;
+    const std::size_t mid =
+        std::size_t(std::partition(items + b, items + e,
+                                   [dim, cut](const Item& it) { return it.p[dim] < cut; }) -
+                    items);
     return mid;
   }
   const std::size_t mid = b + (e - b) / 2;
@@ -83,6 +83,11 @@ struct AllPointsKnn::Impl {
   std::vector<std::uint32_t> leaf_begin;  // leaf l holds [leaf_begin[l], leaf_begin[l + 1])
 
   explicit Impl(std::span<const Eigen::Vector3f> points) {
+    // Ids are 32-bit and 0xFFFFFFFF marks an empty slot; nodes number at most 2 per point.
+    if (points.size() >= std::size_t{0x7FFFFFFF}) {
+      throw InvalidArgument("points", "more than 2^31 - 2 points (" +
+                                          std::to_string(points.size()) + ") for one kNN index");
+    }
     Array<Item> items;
     items.reserve(points.size());
     for (std::size_t i = 0; i < points.size(); ++i) {

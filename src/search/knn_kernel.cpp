@@ -1,5 +1,6 @@
 #include "search/knn_kernel.hpp"
 
+#include "cloudforge/core/error.hpp"
 #include "search/knn_kernel_dispatch.hpp"
 #include "search/knn_leaf_batch.hpp"
 
@@ -61,6 +62,9 @@ std::vector<KnnKernel> available_knn_kernels() {
 }
 
 void force_knn_kernel(std::optional<KnnKernel> kernel) {
+  if (kernel && !cpu_runs(*kernel)) {
+    throw InvalidArgument("kernel", "this CPU cannot run the forced kNN kernel variant");
+  }
   forced = kernel;
 }
 

@@ -16,7 +16,8 @@ enum class KnnKernel {
 
 // The variants this CPU can run, slowest first.
 std::vector<KnnKernel> available_knn_kernels();
-// Forces a variant (nullopt: back to the automatic choice). For tests; not thread-safe.
+// Forces a variant (nullopt: back to the automatic choice); throws InvalidArgument for one this
+// CPU cannot run. For tests: not thread-safe.
 void force_knn_kernel(std::optional<KnnKernel> kernel);
 // The variant a search of rows of `width` neighbours uses now.
 KnnKernel knn_kernel_for(std::size_t width);

@@ -1,7 +1,7 @@
 #pragma once
-// The search kernel of AllPointsKnn: all points of one leaf searched together. Included only by
-// all_points_knn.cpp, which instantiates it once per instruction set (knn_kernel.hpp); everything
-// here is forced inline so that each variant is compiled whole for its own target.
+// The search kernel of AllPointsKnn: all points of one leaf searched together. Instantiated once
+// per instruction set in knn_kernel.cpp (all_points_knn.cpp uses its types); everything here is
+// forced inline so that each variant is compiled whole for its own target.
 #include <bit>
 #include <cstddef>
 #include <cstdint>
@@ -16,6 +16,11 @@ namespace cloudforge::detail {
 // Leaves hold at most this many points: few enough to prune well and for a 32-bit candidate
 // mask, enough that a leaf's distances vectorise.
 constexpr std::size_t kKnnLeafMax = 32;
+static_assert(kKnnLeafMax <= 32, "candidate masks are 32-bit");
+// The deepest a leaf can lie (all_points_knn.cpp: 64 middle-of-box levels, then count splits of
+// at most 2^32 points into leaves of 32: 27 levels); the search's stack holds depth + 1 nodes.
+constexpr std::size_t kKnnMidpointDepth = 64;
+constexpr std::size_t kKnnMaxDepth = kKnnMidpointDepth + 27;
 
 struct KnnBox {
   float lo[3], hi[3];
@@ -146,7 +151,7 @@ struct KnnLeafBatch {
       std::size_t node;
       float gap;
     };
-    Pending stack[128];  // depth <= 96 (all_points_knn.cpp), one pending sibling per level
+    Pending stack[kKnnMaxDepth + 1];  // one pending sibling per level below `node`, and `node`
     std::size_t top = 0;
     stack[top++] = {node, 0.0f};
     while (top > 0) {
