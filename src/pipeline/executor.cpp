@@ -85,8 +85,8 @@ class Executor {
   double since_start() const { return std::chrono::duration<double>(Clock::now() - start_).count(); }
 
   void emit(json event) {
-    event["time"] = since_start();
     std::lock_guard lock(event_mutex_);
+    event["time"] = since_start();  // under the lock: stages on two threads keep times in order
     for (const EventSink& sink : o_.sinks) sink(event);
   }
 
