@@ -46,10 +46,10 @@ std::size_t split(Item* items, std::size_t b, std::size_t e, const KnnBox& box, 
   const float lo = box.lo[dim], hi = box.hi[dim];
   if (depth < kMidpointDepth && lo < hi) {
     // Halves first: hi - lo may overflow. The box is tight, so a point lies at lo (< cut, going
-    // left) and one at hi (>= cut, going right): both sides get points.
+    // left) and one at hi (>= cut, going right; rounding keeps the sum of halves <= hi): both
+    // sides get points.
     float cut = lo * 0.5f + hi * 0.5f;
     if (!(cut > lo)) cut = hi;  // lo and hi adjacent floats: the points at hi go right
-    if (cut > hi) cut = hi;
     const std::size_t mid =
         std::size_t(std::partition(items + b, items + e,
                                    [dim, cut](const Item& it) { return it.p[dim] < cut; }) -
@@ -168,8 +168,17 @@ struct AllPointsKnn::Impl {
   }
 
   detail::KnnTreeView view() const {
-    return {xs.data(),    ys.data(),     zs.data(),        ids.data(),       boxes.data(),
-            child.data(), parent.data(), node_leaf.data(), leaf_node.data(), leaf_begin.data()};
+    return {xs.data(),
+            ys.data(),
+            zs.data(),
+            ids.data(),
+            boxes.data(),
+            child.data(),
+            parent.data(),
+            node_leaf.data(),
+            leaf_node.data(),
+            leaf_begin.data(),
+            leaf_begin.size() - 1};
   }
 
   std::size_t leaf_of(std::size_t j) const {
@@ -202,8 +211,9 @@ void AllPointsKnn::search(std::size_t begin, std::size_t end, std::size_t k, Nei
   if (w == 0 || begin >= end) return;
   const Impl& t = *impl_;
   std::vector<std::uint64_t> keys(detail::kKnnLeafMax * w);
+  const detail::KnnTreeView tree = t.view();
   detail::search_kernel(detail::knn_kernel_for(w))(
-      t.view(), t.leaf_begin.size() - 1, t.leaf_of(begin), begin, end, w, keys.data(), out);
+      {&tree, t.leaf_of(begin), begin, end, w, keys.data(), out});
 }
 
 NeighborLists knn_all(std::span<const Eigen::Vector3f> points, std::size_t k,

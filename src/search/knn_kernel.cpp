@@ -7,34 +7,22 @@
 namespace cloudforge::detail {
 namespace {
 
-void search_portable(const KnnTreeView& tree, std::size_t leaves, std::size_t leaf,
-                     std::size_t begin, std::size_t end, std::size_t width, std::uint64_t* keys,
-                     Neighbor* out) {
-  knn_search_range<false>(tree, leaves, leaf, begin, end, width, keys, out);
+void search_portable(const KnnSearchRequest& r) {
+  knn_search_range<false>(r);
 }
-
-void search_branch_free(const KnnTreeView& tree, std::size_t leaves, std::size_t leaf,
-                        std::size_t begin, std::size_t end, std::size_t width, std::uint64_t* keys,
-                        Neighbor* out) {
-  knn_search_range<true>(tree, leaves, leaf, begin, end, width, keys, out);
+void search_branch_free(const KnnSearchRequest& r) {
+  knn_search_range<true>(r);
 }
 
 #if defined(__x86_64__) && (defined(__GNUC__) || defined(__clang__))
 #define CLOUDFORGE_KNN_X86_VARIANTS 1
 // The same kernel compiled for wider vectors (the library itself targets baseline x86-64); the
 // library is built with -ffp-contract=off, so FMA in these targets changes no result.
-[[gnu::target("arch=x86-64-v3")]] void search_avx2(const KnnTreeView& tree, std::size_t leaves,
-                                                   std::size_t leaf, std::size_t begin,
-                                                   std::size_t end, std::size_t width,
-                                                   std::uint64_t* keys, Neighbor* out) {
-  knn_search_range<true>(tree, leaves, leaf, begin, end, width, keys, out);
+[[gnu::target("arch=x86-64-v3")]] void search_avx2(const KnnSearchRequest& r) {
+  knn_search_range<true>(r);
 }
-
-[[gnu::target("arch=x86-64-v4")]] void search_avx512(const KnnTreeView& tree, std::size_t leaves,
-                                                     std::size_t leaf, std::size_t begin,
-                                                     std::size_t end, std::size_t width,
-                                                     std::uint64_t* keys, Neighbor* out) {
-  knn_search_range<true>(tree, leaves, leaf, begin, end, width, keys, out);
+[[gnu::target("arch=x86-64-v4")]] void search_avx512(const KnnSearchRequest& r) {
+  knn_search_range<true>(r);
 }
 #endif
 

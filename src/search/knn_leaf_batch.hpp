@@ -37,6 +37,17 @@ struct KnnTreeView {
   const std::uint32_t* node_leaf;   // a leaf node's leaf number
   const std::uint32_t* leaf_node;   // leaf l's node
   const std::uint32_t* leaf_begin;  // leaf l holds [leaf_begin[l], leaf_begin[l + 1])
+  std::size_t leaves;               // number of leaves
+};
+
+// One call of a kernel variant: the k nearest (rows of `width`) of the search-ordered points
+// [begin, end), whose first leaf is `leaf`, written as in AllPointsKnn::search; `keys` is scratch
+// of kKnnLeafMax rows.
+struct KnnSearchRequest {
+  const KnnTreeView* tree;
+  std::size_t leaf, begin, end, width;
+  std::uint64_t* keys;
+  Neighbor* out;
 };
 
 // A lower bound of squared_distance(p, q) for every p in the box, computed with the same float
@@ -195,24 +206,22 @@ struct KnnLeafBatch {
   }
 };
 
-// The k nearest (rows of `width`) of the search-ordered points [begin, end) of leaves
-// from leaf `leaf` on (of `leaves`), written as in AllPointsKnn::search; `keys` holds
-// kKnnLeafMax rows.
+// Runs a request (see KnnSearchRequest).
 template <bool kBranchFree>
-CLOUDFORGE_KNN_INLINE void knn_search_range(const KnnTreeView& tree, std::size_t leaves,
-                                            std::size_t leaf, std::size_t begin, std::size_t end,
-                                            std::size_t width, std::uint64_t* keys, Neighbor* out) {
+CLOUDFORGE_KNN_INLINE void knn_search_range(const KnnSearchRequest& r) {
+  const KnnTreeView& tree = *r.tree;
+  const std::size_t width = r.width;
   KnnLeafBatch<kBranchFree> batch;
   batch.tree = &tree;
   batch.width = width;
-  batch.keys = keys;
-  for (; leaf < leaves && tree.leaf_begin[leaf] < end; ++leaf) {
+  batch.keys = r.keys;
+  for (std::size_t leaf = r.leaf; leaf < tree.leaves && tree.leaf_begin[leaf] < r.end; ++leaf) {
     batch.search_leaf(leaf);
-    const std::size_t from = begin > batch.first ? begin : batch.first;
-    const std::size_t to = end < batch.first + batch.count ? end : batch.first + batch.count;
+    const std::size_t from = r.begin > batch.first ? r.begin : batch.first;
+    const std::size_t to = r.end < batch.first + batch.count ? r.end : batch.first + batch.count;
     for (std::size_t j = from; j < to; ++j) {
-      const std::uint64_t* row = keys + (j - batch.first) * width;
-      Neighbor* dst = out + (j - begin) * width;
+      const std::uint64_t* row = r.keys + (j - batch.first) * width;
+      Neighbor* dst = r.out + (j - r.begin) * width;
       for (std::size_t i = 0; i < width; ++i) {
         dst[i] = {static_cast<std::uint32_t>(row[i]), knn_key_distance(row[i])};
       }

@@ -79,6 +79,13 @@ struct ServerFixture : ::testing::Test {
     client = std::make_unique<httplib::Client>("127.0.0.1", port);
     client->set_read_timeout(10, 0);
   }
+  // `cloudforge serve --root`: browsing and opening files under the fixture's root.
+  void start_serving_root() {
+    ServerOptions options;
+    options.browse_root = root;
+    options.mode = "serve";
+    start(options);
+  }
   int port() const { return std::stoi(server->url().substr(server->url().rfind(':') + 1)); }
 };
 
@@ -159,10 +166,7 @@ TEST_F(ServerFixture, LodNodesOverHttpCoverEveryPointOnce) {
 }
 
 TEST_F(ServerFixture, BrowsesAndOpensOnlyUnderTheRoot) {
-  ServerOptions options;
-  options.browse_root = root;
-  options.mode = "serve";
-  start(options);
+  start_serving_root();
   auto top = client->Get("/api/files?path=");
   ASSERT_TRUE(top);
   const json listing = json::parse(top->body);
@@ -230,10 +234,7 @@ TEST_F(ServerFixture, ALoopbackServerAnswersOnlyLoopbackHostNames) {
 
 TEST_F(ServerFixture, ErrorsNeverShowServerPaths) {
   test::write_bytes((root / "sub" / "bad.pcd").string(), "VERSION .7\nFIELDS x\n");
-  ServerOptions options;
-  options.browse_root = root;
-  options.mode = "serve";
-  start(options);
+  start_serving_root();
   auto opened = client->Post("/api/open?path=sub/bad.pcd");
   ASSERT_TRUE(opened);
   ASSERT_EQ(opened->status, 200) << opened->body;
