@@ -209,19 +209,22 @@ struct KnnLeafBatch {
 // Runs a request (see KnnSearchRequest).
 template <bool kBranchFree>
 CLOUDFORGE_KNN_INLINE void knn_search_range(const KnnSearchRequest& r) {
+  // Locals: the stores below must not force reloads through the request.
   const KnnTreeView& tree = *r.tree;
-  const std::size_t width = r.width;
+  const std::size_t begin = r.begin, end = r.end, width = r.width;
+  std::uint64_t* const keys = r.keys;
+  Neighbor* const out = r.out;
   KnnLeafBatch<kBranchFree> batch;
   batch.tree = &tree;
   batch.width = width;
-  batch.keys = r.keys;
-  for (std::size_t leaf = r.leaf; leaf < tree.leaves && tree.leaf_begin[leaf] < r.end; ++leaf) {
+  batch.keys = keys;
+  for (std::size_t leaf = r.leaf; leaf < tree.leaves && tree.leaf_begin[leaf] < end; ++leaf) {
     batch.search_leaf(leaf);
-    const std::size_t from = r.begin > batch.first ? r.begin : batch.first;
-    const std::size_t to = r.end < batch.first + batch.count ? r.end : batch.first + batch.count;
+    const std::size_t from = begin > batch.first ? begin : batch.first;
+    const std::size_t to = end < batch.first + batch.count ? end : batch.first + batch.count;
     for (std::size_t j = from; j < to; ++j) {
-      const std::uint64_t* row = r.keys + (j - batch.first) * width;
-      Neighbor* dst = r.out + (j - r.begin) * width;
+      const std::uint64_t* row = keys + (j - batch.first) * width;
+      Neighbor* dst = out + (j - begin) * width;
       for (std::size_t i = 0; i < width; ++i) {
         dst[i] = {static_cast<std::uint32_t>(row[i]), knn_key_distance(row[i])};
       }
