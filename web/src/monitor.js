@@ -117,6 +117,8 @@ export class Monitor {
     for (const s of this.stages.values()) s.box.classList.toggle('selected', s === stage);
     if (stage.previewLayer === undefined) return this.previewChain;
     this.previewChain = this.previewChain.then(async () => {
+      // A preview queued automatically must not replace the one the user picked since.
+      if (this.pinned && this.pinned !== stage) return;
       if (this.shown && this.shown.tag === stage.tag) return;
       const info = await fetchJson(`/api/layers/${stage.previewLayer}/info`);
       if (this.shown) this.viewer.removeLayer(this.shown.layer);

@@ -74,7 +74,8 @@ main('browser.monitor', async (t) => {
     check(states.length === 4 && states.every((s) => s.state === 'done'), 'monitor RUNDIR shows the finished run');
     await again.click('.stage[data-tag="voxel"]');
     await again.waitForFunction(() => document.body.dataset.preview === 'voxel', null, { timeout: 60000 });
-    check(Number(await again.locator('#status').getAttribute('data-points')) === voxelPoints, 'its previews load again');
+    const againPoints = Number(await again.locator('#status').getAttribute('data-points'));
+    check(againPoints === voxelPoints, `its previews load again (${againPoints} points, first run ${voxelPoints})`);
     await t.stop(reopened);
   } finally {
     fs.rmSync(dir, { recursive: true, force: true });
