@@ -7,9 +7,16 @@
 
 #include <CLI/CLI.hpp>
 
+#include "cloudforge/core/error.hpp"
 #include "cloudforge/core/progress.hpp"
 
 namespace cloudforge::cli {
+
+// A mistake in how a command was called that CLI11 cannot see (a repeated --var): exit 2.
+class UsageError : public Error {
+ public:
+  using Error::Error;
+};
 
 struct GlobalOptions {
   std::size_t threads = 0;  // 0: all hardware threads

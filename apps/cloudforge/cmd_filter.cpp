@@ -2,6 +2,7 @@
 // one stage on one file. The subcommands and their options are generated from the stage
 // registry, so every filters.* / features.* stage is here with the parameters, units and
 // defaults it declares; `cloudforge normals IN OUT` is features.normals.
+#include <algorithm>
 #include <cctype>
 #include <cstdio>
 #include <map>
@@ -20,6 +21,7 @@ struct FilterCall {
   CLI::App* app = nullptr;
   std::string input, output;
   std::map<std::string, std::string> values;  // parameter -> text given on the command line
+  std::map<std::string, std::string> flags;   // bool parameter -> "true"/"false", "" when not given
 };
 
 bool is_single_input(const StageDefinition& s, const std::string& prefix) {
@@ -57,11 +59,20 @@ void add_stage_options(FilterCall& c) {
     std::string dashed = p.name;
     for (char& ch : dashed) ch = ch == '_' ? '-' : ch;
     if (dashed != p.name) names += ",--" + dashed;
+    if (p.type == ParamType::Bool) {
+      // Bare (--keep-organized), --keep-organized=false or --no-keep-organized.
+      std::string flag_names = "--" + p.name + "{true}";
+      if (dashed != p.name) flag_names += ",--" + dashed + "{true}";
+      flag_names += ",!--no-" + dashed;
+      c.app->add_flag(flag_names, c.flags[p.name], option_help(p));
+      continue;
+    }
     std::string type = param_type_name(p.type);
     for (char& ch : type) ch = static_cast<char>(std::toupper(static_cast<unsigned char>(ch)));
-    c.app->add_option_function<std::string>(
-             names, [&c, name = p.name](const std::string& v) { c.values[name] = v; }, option_help(p))
-        ->type_name(type);
+    CLI::Option* option = c.app->add_option_function<std::string>(
+        names, [&c, name = p.name](const std::string& v) { c.values[name] = v; }, option_help(p));
+    option->type_name(type);
+    if (p.required) option->required();  // a usage error naming the option, like a missing file
   }
 }
 
@@ -69,17 +80,30 @@ void add_stage_options(FilterCall& c) {
 int run_call(FilterCall& c, const GlobalOptions& global) {
   PipelineOverrides o;
   for (const auto& [name, value] : c.values) o.set.emplace_back(c.stage->name + "." + name, value);
+  for (const auto& [name, value] : c.flags) {
+    if (!value.empty()) o.set.emplace_back(c.stage->name + "." + name, value);
+  }
   const nlohmann::json text = nlohmann::json::array(
       {nlohmann::json{{"type", "readers.auto"}, {"filename", c.input}},
-       nlohmann::json{{"type", c.stage->name}}, c.output});
+       nlohmann::json{{"type", c.stage->name}},
+       nlohmann::json{{"type", "writers.auto"}, {"filename", c.output}}});
   Pipeline p;
   try {
     p = parse_pipeline(text.dump(), c.stage->name, StageRegistry::builtin(), o);
   } catch (const PipelineError& e) {
     std::vector<std::string> problems;
-    for (const auto& m : e.problems()) problems.push_back(as_option(m, c.stage->name));
-    throw PipelineError(problems);
+    // On this command there is no pipeline to add mesh.to_points to: say what to do instead.
+    const std::string mesh_hint = "got a mesh from readers.auto: use mesh.to_points to drop the faces";
+    for (auto m : e.problems()) {
+      if (const std::size_t at = m.find(mesh_hint); at != std::string::npos) {
+        m.replace(at, mesh_hint.size(), "got a mesh from " + c.input +
+                                            " (`cloudforge convert` it to .pcd first to drop the faces)");
+      }
+      problems.push_back(as_option(m, c.stage->name));
+    }
+    throw PipelineError(problems, e.usage());
   }
+  check_files(p);  // the output may not replace the input, and its folder must exist
   ProgressBar bar(c.stage->name, global.quiet);
   RunOptions run;
   Progress progress = bar.progress();
@@ -91,9 +115,15 @@ int run_call(FilterCall& c, const GlobalOptions& global) {
   if (!global.quiet) {
     const auto& in = r.stages[0].summary;
     const auto& out = r.stages[1].summary;
-    std::printf("%s: %s -> %s: %zu -> %zu points (%.3f s)\n", c.stage->name.c_str(),
-                c.input.c_str(), c.output.c_str(), in.value("points", std::size_t{0}),
-                out.value("points", std::size_t{0}), r.stages[1].wall_seconds);
+    auto size = [](const nlohmann::json& s) {
+      if (s.value("type", "") == "mesh") {
+        return std::to_string(s.value("vertices", std::size_t{0})) + " vertices, " +
+               std::to_string(s.value("triangles", std::size_t{0})) + " triangles";
+      }
+      return std::to_string(s.value("points", std::size_t{0})) + " points";
+    };
+    std::printf("%s: %s -> %s: %s -> %s (%.3f s)\n", c.stage->name.c_str(), c.input.c_str(),
+                c.output.c_str(), size(in).c_str(), size(out).c_str(), r.stages[1].wall_seconds);
   }
   return 0;
 }
@@ -107,7 +137,11 @@ Runner add_family(CLI::App& app, const GlobalOptions& global, const std::string&
     if (is_single_input(*s, prefix)) calls->push_back({s});
   }
   for (FilterCall& c : *calls) {
-    c.app = sub->add_subcommand(c.stage->name.substr(prefix.size()), c.stage->description);
+    const std::string name = c.stage->name.substr(prefix.size());
+    c.app = sub->add_subcommand(name, c.stage->description);
+    std::string dashed = name;
+    std::replace(dashed.begin(), dashed.end(), '_', '-');
+    if (dashed != name) c.app->alias(dashed);  // options accept dashes; so do the names
     add_stage_options(c);
   }
   return [calls, &global]() {

@@ -32,13 +32,14 @@ struct RunCliOptions {
   bool keep_intermediate = false, resume = false;
   std::size_t jobs = 2;
   bool monitor = false;
+  bool mkdir = false;
   ServeCliOptions serve;
 };
 
 std::pair<std::string, std::string> split_assignment(const std::string& text, const char* flag) {
   const std::size_t eq = text.find('=');
   if (eq == std::string::npos || eq == 0) {
-    throw InvalidArgument(flag, "expected NAME=VALUE, got '" + text + "'");
+    throw UsageError(std::string(flag) + ": expected NAME=VALUE, got '" + text + "'");
   }
   return {text.substr(0, eq), text.substr(eq + 1)};
 }
@@ -46,7 +47,14 @@ std::pair<std::string, std::string> split_assignment(const std::string& text, co
 PipelineOverrides overrides_from(const RunCliOptions& o) {
   PipelineOverrides ov;
   for (const auto& s : o.set) ov.set.push_back(split_assignment(s, "--set"));
-  for (const auto& v : o.vars) ov.variables.insert(split_assignment(v, "--var"));
+  for (const auto& v : o.vars) {
+    auto [name, value] = split_assignment(v, "--var");
+    // A repeated variable is a mistake (which one was meant?), never silently the first or last.
+    if (auto [it, fresh] = ov.variables.emplace(name, value); !fresh) {
+      throw UsageError("--var " + v + ": " + name + " is already set to '" + it->second +
+                       "' by an earlier --var (give each variable once)");
+    }
+  }
   if (!o.input.empty()) ov.input = o.input;
   if (!o.output.empty()) ov.output = o.output;
   return ov;
@@ -58,6 +66,7 @@ void add_pipeline_options(CLI::App* sub, RunCliOptions& o) {
   sub->add_option("--var", o.vars, "Replace ${NAME} in the pipeline's strings: NAME=VALUE");
   sub->add_option("--input", o.input, "Filename of the pipeline's only reader");
   sub->add_option("--output", o.output, "Filename of the pipeline's only writer");
+  sub->add_flag("--mkdir", o.mkdir, "Create writers' missing folders (refused otherwise)");
 }
 
 // Live terminal view: a status line of running stages, a line per finished stage.
@@ -171,10 +180,16 @@ Runner add_run_command(CLI::App& app, const GlobalOptions& global) {
       throw InvalidArgument("--resume/--keep-intermediate", "need --workdir");
     }
     const Pipeline pipeline = load_pipeline(o->pipeline, StageRegistry::builtin(), overrides_from(*o));
+    std::shared_ptr<void> remove_temporary;  // declared before the monitor: removed after it stops
     if (o->monitor && o->workdir.empty()) {
-      // Previews need a run folder; a monitored run without one gets a fresh temporary folder.
+      // Previews need a run folder; a monitored run without one gets a temporary folder, removed
+      // at exit (give --workdir to keep one).
       o->workdir = (std::filesystem::temp_directory_path() /
                     ("cloudforge-run-" + std::to_string(::getpid()))).string();
+      remove_temporary = std::shared_ptr<void>(nullptr, [dir = o->workdir](void*) {
+        std::error_code ec;
+        std::filesystem::remove_all(dir, ec);
+      });
     }
     RunOptions run;
     run.workdir = o->workdir;
@@ -189,10 +204,14 @@ Runner add_run_command(CLI::App& app, const GlobalOptions& global) {
       std::ofstream* out = logs.back().get();
       run.sinks.push_back([out](const json& e) { *out << e.dump() << '\n' << std::flush; });
     };
-    if (!o->workdir.empty()) {
-      std::filesystem::create_directories(o->workdir);
-      log_to((std::filesystem::path(o->workdir) / "events.jsonl").string());
-    }
+    FileChecks files{.missing_folders = o->mkdir ? MissingFolders::Create : MissingFolders::Refuse};
+    const std::string workdir_log = (std::filesystem::path(o->workdir) / "events.jsonl").string();
+    if (!o->workdir.empty()) files.logs.emplace_back("--workdir", workdir_log);
+    if (!o->events.empty()) files.logs.emplace_back("--events", o->events);
+    // The run folder first: the README's main job puts the outputs' folder around it.
+    if (!o->workdir.empty()) std::filesystem::create_directories(o->workdir);
+    check_files(pipeline, files);
+    if (!o->workdir.empty()) log_to(workdir_log);
     if (!o->events.empty()) log_to(o->events);
     auto view = std::make_shared<TerminalView>(global.quiet);
     run.sinks.push_back([view](const json& e) { (*view)(e); });
@@ -244,6 +263,7 @@ Runner add_validate_command(CLI::App& app, const GlobalOptions& global) {
   add_pipeline_options(sub, *o);
   return [o, &global]() {
     const Pipeline p = load_pipeline(o->pipeline, StageRegistry::builtin(), overrides_from(*o));
+    check_files(p, {.missing_folders = o->mkdir ? MissingFolders::Allow : MissingFolders::Refuse});
     for (const std::string& w : p.warnings) std::fprintf(stderr, "cloudforge: warning: %s\n", w.c_str());
     if (!global.quiet) {
       std::printf("%s: valid, %zu stages\n", o->pipeline.c_str(), p.nodes.size());

@@ -1,11 +1,52 @@
 // cloudforge: one subcommand per capability. Exit codes: 0 ok, 1 bad input or failure, 2 usage.
 #include <cstdio>
 #include <map>
+#include <optional>
+#include <string>
+#include <vector>
 
 #include "cli_context.hpp"
 #include "cloudforge/core/error.hpp"
 #include "cloudforge/core/parallel.hpp"
 #include "cloudforge/pipeline/pipeline.hpp"
+
+namespace {
+
+// CLI11 answers an unknown command ("cloudforge nosuch", "cloudforge filter sor") with only "A
+// subcommand is required"; this names the nearest commands instead, or lists them.
+std::optional<std::string> unknown_command(const CLI::App& app, int argc, char** argv) {
+  const CLI::App* level = &app;
+  for (int i = 1; i < argc; ++i) {
+    const std::string arg = argv[i];
+    if (arg == "--") return std::nullopt;
+    if (!arg.empty() && arg[0] == '-') {
+      if (level == &app && arg == "--threads") ++i;  // the only global option with a value
+      continue;
+    }
+    std::vector<std::string> names;
+    for (const CLI::App* sub : level->get_subcommands([](const CLI::App*) { return true; })) {
+      if (sub->check_name(arg)) {
+        names.clear();
+        level = sub;
+        break;
+      }
+      names.push_back(sub->get_name());
+    }
+    if (names.empty()) {
+      if (level->get_subcommands([](const CLI::App*) { return true; }).empty()) return std::nullopt;
+      continue;  // `level` is the command just named; look at its own subcommands next
+    }
+    const std::string what = level == &app ? "command" : level->get_name() + " command";
+    const std::string near = cloudforge::pipeline::nearest_name(arg, names);
+    std::string list;
+    for (const std::string& n : names) list += (list.empty() ? "" : ", ") + n;
+    return "unknown " + what + " '" + arg + "'" +
+           (near.empty() ? "; the choices are: " + list : " (did you mean '" + near + "'?)");
+  }
+  return std::nullopt;
+}
+
+}  // namespace
 
 int main(int argc, char** argv) {
   using namespace cloudforge;
@@ -39,6 +80,10 @@ int main(int argc, char** argv) {
   add(cli::add_serve_command);
   add(cli::add_monitor_command);
 
+  if (auto unknown = unknown_command(app, argc, argv)) {
+    std::fprintf(stderr, "cloudforge: error: %s\n", unknown->c_str());
+    return 2;
+  }
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -52,7 +97,10 @@ int main(int argc, char** argv) {
     for (const std::string& problem : e.problems()) {
       std::fprintf(stderr, "cloudforge: error: %s\n", problem.c_str());
     }
-    return 1;
+    return e.usage() ? 2 : 1;
+  } catch (const cli::UsageError& e) {
+    std::fprintf(stderr, "cloudforge: error: %s\n", e.what());
+    return 2;
   } catch (const Error& e) {
     std::fprintf(stderr, "cloudforge: error: %s\n", e.what());
     return 1;

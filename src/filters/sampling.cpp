@@ -106,15 +106,18 @@ std::vector<std::size_t> farthest_point_sample_indices(const PointCloud& cloud,
     finite += ok ? 1 : 0;
   }
   if (finite == 0) return {};
-  if (options.start_index >= n || !pts[options.start_index].allFinite()) {
-    throw InvalidArgument("start_index", std::to_string(options.start_index) +
+  std::size_t first_finite = 0;
+  while (!pts[first_finite].allFinite()) ++first_finite;
+  const std::size_t start = options.start_index.value_or(first_finite);
+  if (start >= n || !pts[start].allFinite()) {
+    throw InvalidArgument("start_index", std::to_string(start) +
                                              " is not a finite point of the cloud (" +
                                              std::to_string(n) + " points)");
   }
   const std::size_t want = std::min(options.count, finite);
   std::vector<std::size_t> picked;
   picked.reserve(want);
-  std::size_t current = options.start_index;
+  std::size_t current = start;
   using Best = std::pair<float, std::size_t>;  // (distance, index): larger distance, lower index
   auto better = [](const Best& a, const Best& b) {
     return a.first != b.first ? (a.first > b.first ? a : b) : (a.second < b.second ? a : b);

@@ -2,6 +2,7 @@
 #include "cloudforge/pipeline/executor.hpp"
 
 #include <chrono>
+#include <filesystem>
 #include <condition_variable>
 #include <mutex>
 #include <optional>
@@ -200,12 +201,22 @@ class Executor {
     }
   }
 
+  // A cached stage reports what its run reported: the summary and preview kept in the run folder.
   void complete_without_running(std::size_t i) {
     StageReport& r = reports_[i];
     r.status = StageStatus::Cached;
+    const auto saved = store_ ? store_->load_report(p_.nodes[i], i, hashes_[i]) : std::nullopt;
     if (outputs_[i]) r.summary = summarize_data(*outputs_[i]);
+    else if (saved) r.summary = saved->value("summary", json());
+    if (saved && saved->contains("preview") && (*saved)["preview"].is_string()) {
+      const std::string path = (*saved)["preview"];
+      std::error_code ec;
+      if (!path.empty() && std::filesystem::exists(path, ec)) r.preview = path;
+    }
+    if (r.preview.empty() && outputs_[i] && store_ && o_.preview_points > 0) preview(i, *outputs_[i]);
     emit({{"event", "stage_finished"}, {"stage", r.tag}, {"type", r.type}, {"status", "cached"},
-          {"wall_s", 0.0}, {"cpu_s", 0.0}, {"peak_rss_mb", peak_rss_mb()}, {"summary", r.summary}});
+          {"wall_s", 0.0}, {"cpu_s", 0.0}, {"peak_rss_mb", peak_rss_mb()}, {"summary", r.summary},
+          {"preview", r.preview}});
   }
 
   StageContext context(std::size_t i) {
@@ -265,6 +276,7 @@ class Executor {
         }
         if (r.preview.empty()) preview(i, *out);
       }
+      if (store_) save_report(i);
     }
     std::lock_guard lock(mutex_);
     if (out) {
@@ -304,6 +316,15 @@ class Executor {
       store_->mark_writer_done(node, i, hashes_[i]);
     } else if (!reads_a_file(node)) {
       store_->save(node, i, hashes_[i], out);
+    }
+  }
+
+  void save_report(std::size_t i) {
+    try {
+      store_->save_report(p_.nodes[i], i, hashes_[i],
+                          {{"summary", reports_[i].summary}, {"preview", reports_[i].preview}});
+    } catch (const std::exception&) {
+      // Only a resumed run's report of this stage would be poorer.
     }
   }
 

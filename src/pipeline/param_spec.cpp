@@ -3,6 +3,8 @@
 #include <cmath>
 #include <sstream>
 
+#include "pipeline/json_text.hpp"
+
 namespace cloudforge::pipeline {
 namespace {
 
@@ -12,12 +14,7 @@ std::string number_text(double v) {
   return s.str();
 }
 
-// Short JSON text of a value for messages ("abc" stays quoted, long values are cut).
-std::string shown(const nlohmann::json& v) {
-  std::string s = v.dump();
-  if (s.size() > 60) s = s.substr(0, 57) + "...";
-  return s;
-}
+using detail::shown;
 
 bool is_integer(const nlohmann::json& v) {
   if (v.is_number_integer()) return true;
@@ -134,6 +131,8 @@ std::optional<nlohmann::json> ParamSpec::parse_text(const std::string& text) con
     default:
       break;
   }
+  // Too deep to be any parameter: keep it as text for check() to report, never walk it.
+  if (detail::too_deep_at(text)) return nlohmann::json(text);
   // Numbers, booleans and arrays are JSON; "1,2,3" is accepted for vectors too.
   nlohmann::json v = nlohmann::json::parse(text, nullptr, false);
   if (v.is_discarded() &&

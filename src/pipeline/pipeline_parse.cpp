@@ -1,16 +1,20 @@
 // Pipeline files to a validated DAG: JSON -> stage objects -> overrides -> parameters -> inputs
 // -> order -> port types. Every problem is collected; nothing runs unless there are none.
 #include <algorithm>
+#include <filesystem>
 #include <fstream>
 #include <set>
 #include <sstream>
 
 #include "cloudforge/pipeline/pipeline.hpp"
+#include "pipeline/json_text.hpp"
 
 namespace cloudforge::pipeline {
 namespace {
 
 using nlohmann::json;
+using detail::clipped;
+using detail::shown;
 
 std::string join_lines(const std::vector<std::string>& lines) {
   std::string s;
@@ -21,8 +25,11 @@ std::string join_lines(const std::vector<std::string>& lines) {
 struct Problems {
   std::string source;
   std::vector<std::string> list;
+  std::size_t from_flags = 0;  // problems located in a command-line override
   void add(const std::string& where, const std::string& message) {
-    list.push_back(source + ": " + where + ": " + message);
+    if (where.rfind("--", 0) == 0) ++from_flags;
+    // Paths and messages can quote user text of any length: keep each problem one short line.
+    list.push_back(source + ": " + clipped(where, 160) + ": " + clipped(message, 400));
   }
   bool any() const { return !list.empty(); }
 };
@@ -44,7 +51,7 @@ void substitute(json& v, const std::map<std::string, std::string>& vars, const s
       const std::string name = s.substr(at + 2, end - at - 2);
       auto it = vars.find(name);
       if (it == vars.end()) {
-        problems.add(path, "unknown variable ${" + name + "} (set it with --var " + name + "=VALUE)");
+        problems.add(path, "unknown variable ${" + clipped(name) + "} (set it with --var " + clipped(name) + "=VALUE)");
         return;
       }
       s.replace(at, end - at + 1, it->second);
@@ -62,6 +69,7 @@ struct Draft {
   std::string path;
   json object;
   const StageDefinition* def = nullptr;
+  bool inferred = false;  // the type came from the filename's extension (follows --input/--output)
   std::map<std::string, std::string> origin;  // param -> "--set ..." when overridden
 };
 
@@ -74,9 +82,13 @@ class Parser {
 
   Pipeline run(json stages) {
     resolve_types(stages);
+    // --input/--output before the tags: a stage typed by its filename's extension follows them.
+    override_file(overrides_.input, StageKind::Reader, "--input");
+    override_file(overrides_.output, StageKind::Writer, "--output");
     assign_tags();
     apply_overrides();
     validate_params();
+    check_formats();
     Pipeline out;
     out.source = problems_.source;
     for (const Draft& d : drafts_) {
@@ -115,7 +127,7 @@ class Parser {
     const StageDefinition* def =
         registry_.for_extension(file, writer ? StageKind::Writer : StageKind::Reader);
     if (def == nullptr) {
-      problems_.add(path, "cannot tell the format of '" + file +
+      problems_.add(path, "cannot tell the format of '" + clipped(file) +
                               "' from its extension (name a \"type\" such as readers.pcd)");
     }
     return def;
@@ -131,29 +143,31 @@ class Parser {
       const bool as_writer = after_filter || (i > 0 && i + 1 == stages.size());
       if (e.is_string()) {
         d.def = from_filename(e.get<std::string>(), as_writer, d.path);
+        d.inferred = true;
         d.object = {{"filename", e}};
       } else if (e.is_object()) {
         d.object = e;
         if (e.contains("type")) {
           if (!e["type"].is_string()) {
-            problems_.add(d.path + ".type", "expected a stage name string, got " + e["type"].dump());
+            problems_.add(d.path + ".type", "expected a stage name string, got " + shown(e["type"]));
           } else {
             const std::string type = e["type"].get<std::string>();
             d.def = registry_.find(type);
             if (d.def == nullptr) {
               problems_.add(d.path + ".type",
-                            "unknown stage '" + type + "'" + did_you_mean(type, stage_names()) +
+                            "unknown stage '" + clipped(type) + "'" + did_you_mean(type, stage_names()) +
                                 "; `cloudforge stages` lists them");
             }
           }
         } else if (e.contains("filename") && e["filename"].is_string()) {
           d.def = from_filename(e["filename"].get<std::string>(), as_writer, d.path);
+          d.inferred = true;
         } else {
           problems_.add(d.path, "a stage needs a \"type\" (or a \"filename\" to infer it from)");
         }
         d.object.erase("type");
       } else {
-        problems_.add(d.path, "expected a filename string or a stage object, got " + e.dump());
+        problems_.add(d.path, "expected a filename string or a stage object, got " + shown(e));
       }
       if (d.def == nullptr || d.def->kind != StageKind::Reader) after_filter = true;
       drafts_.push_back(std::move(d));
@@ -171,14 +185,14 @@ class Parser {
       std::string tag;
       if (d.object.contains("tag")) {
         if (!d.object["tag"].is_string() || d.object["tag"].get<std::string>().empty()) {
-          problems_.add(d.path + ".tag", "expected a non-empty string, got " + d.object["tag"].dump());
+          problems_.add(d.path + ".tag", "expected a non-empty string, got " + shown(d.object["tag"]));
         } else {
           tag = d.object["tag"].get<std::string>();
           if (tag.find('.') != std::string::npos) {
-            problems_.add(d.path + ".tag", "'" + tag + "': tags may not contain '.' (it separates "
+            problems_.add(d.path + ".tag", "'" + clipped(tag) + "': tags may not contain '.' (it separates "
                                            "the tag from the parameter in --set TAG.PARAM=VALUE)");
           }
-          if (!used.insert(tag).second) problems_.add(d.path + ".tag", "tag '" + tag + "' is used twice");
+          if (!used.insert(tag).second) problems_.add(d.path + ".tag", "tag '" + clipped(tag) + "' is used twice");
         }
       }
       if (tag.empty()) {
@@ -203,9 +217,9 @@ class Parser {
     }
     if (by_type.size() == 1) return by_type[0];
     if (by_type.size() > 1) {
-      problems_.add(flag, "several stages are " + ref + "; name one by its tag");
+      problems_.add(flag, "several stages are " + clipped(ref) + "; name one by its tag");
     } else {
-      problems_.add(flag, "no stage is tagged or typed '" + ref + "'" + did_you_mean(ref, tags_));
+      problems_.add(flag, "no stage is tagged or typed '" + clipped(ref) + "'" + did_you_mean(ref, tags_));
     }
     return nullptr;
   }
@@ -216,7 +230,7 @@ class Parser {
       std::vector<std::string> names;
       if (d.def) for (const auto& p : d.def->params) names.push_back(p.name);
       problems_.add(flag, "stage " + (d.def ? d.def->name : std::string("?")) + " has no parameter '" +
-                              param + "'" + did_you_mean(param, names));
+                              clipped(param) + "'" + did_you_mean(param, names));
       return;
     }
     d.object[param] = *spec->parse_text(text);
@@ -236,13 +250,23 @@ class Parser {
                               " (use --set TAG.filename=...)");
       return;
     }
-    matches[0]->object["filename"] = *file;
-    matches[0]->origin["filename"] = flag;
+    Draft& d = *matches[0];
+    d.object["filename"] = *file;
+    d.origin["filename"] = flag;
+    if (d.inferred) {
+      if (const StageDefinition* def = from_filename(*file, kind == StageKind::Writer, flag)) d.def = def;
+    }
   }
 
   void apply_overrides() {
+    std::map<std::string, std::string> seen;  // one value per parameter: a repeat is a mistake
     for (const auto& [key, text] : overrides_.set) {
       const std::string flag = "--set " + key + "=" + text;
+      if (auto [it, fresh] = seen.emplace(key, text); !fresh) {
+        problems_.add(flag, key + " is already set to '" + clipped(it->second) +
+                                "' by an earlier --set (give each parameter once)");
+        continue;
+      }
       const std::size_t dot = key.rfind('.');
       if (dot == std::string::npos || dot == 0 || dot + 1 == key.size()) {
         problems_.add(flag, "expected STAGE.PARAM=VALUE (STAGE a tag or a stage type)");
@@ -250,8 +274,37 @@ class Parser {
       }
       if (Draft* d = target(key.substr(0, dot), flag)) set_param(*d, key.substr(dot + 1), text, flag);
     }
-    override_file(overrides_.input, StageKind::Reader, "--input");
-    override_file(overrides_.output, StageKind::Writer, "--output");
+  }
+
+  // A reader's or writer's type and its file's format agree: readers.pcd never reads an OBJ, and
+  // writers.ply never writes XYZ; readers.auto / writers.auto choose by extension.
+  void check_formats() {
+    for (std::size_t i = 0; i < drafts_.size(); ++i) {
+      const Draft& d = drafts_[i];
+      if (!d.def || (d.def->kind != StageKind::Reader && d.def->kind != StageKind::Writer)) continue;
+      const json& file = params_[i].contains("filename") ? params_[i]["filename"] : json();
+      if (!file.is_string()) continue;
+      const std::string name = file.get<std::string>();
+      const bool writer = d.def->kind == StageKind::Writer;
+      const std::string where = d.origin.count("filename") ? d.origin.at("filename") : d.path + ".filename";
+      const StageDefinition* by_extension =
+          registry_.for_extension(name, writer ? StageKind::Writer : StageKind::Reader);
+      if (d.def->extensions.empty()) {
+        if (writer && by_extension == nullptr) {
+          problems_.add(where, "cannot tell the format of '" + clipped(name) + "' from its extension (" +
+                                   "one of .pcd .ply .obj .xyz .txt .csv .pts)");
+        }
+        continue;
+      }
+      if (by_extension == d.def) continue;
+      std::string ext = std::filesystem::path(name).extension().string();
+      std::string exts;
+      for (const auto& e : d.def->extensions) exts += (exts.empty() ? "" : " ") + e;
+      problems_.add(where, d.def->name + (writer ? " writes " : " reads ") + exts + " files, but '" +
+                               clipped(name) + "' is " + (ext.empty() ? "not one" : clipped(ext)) + " (use " +
+                               (by_extension ? by_extension->name + ", or " : std::string()) +
+                               (writer ? "writers.auto" : "readers.auto") + " to choose by extension)");
+    }
   }
 
   void validate_params() {
@@ -265,7 +318,7 @@ class Parser {
           const std::string where = d.origin.count(key) ? d.origin[key] : d.path + "." + key;
           const ParamSpec* spec = d.def->param(key);
           if (spec == nullptr) {
-            problems_.add(where, "unknown parameter '" + key + "' for " + d.def->name +
+            problems_.add(where, "unknown parameter '" + clipped(key) + "' for " + d.def->name +
                                      did_you_mean(key, names));
           } else if (auto bad = spec->check(value)) {
             problems_.add(where, *bad);
@@ -300,14 +353,14 @@ class Parser {
         json in = d.object["inputs"];
         if (in.is_string()) in = json::array({in});
         if (!in.is_array()) {
-          problems_.add(d.path + ".inputs", "expected a tag or a list of tags, got " + in.dump());
+          problems_.add(d.path + ".inputs", "expected a tag or a list of tags, got " + shown(in));
           continue;
         }
         for (const json& t : in) {
-          const std::string tag = t.is_string() ? t.get<std::string>() : t.dump();
+          const std::string tag = t.is_string() ? t.get<std::string>() : t.dump(-1, ' ', false, json::error_handler_t::replace);
           const std::size_t j = index_of_tag(tag);
           if (!t.is_string() || j == tags_.size()) {
-            problems_.add(d.path + ".inputs", "no stage is tagged '" + tag + "'" + did_you_mean(tag, tags_));
+            problems_.add(d.path + ".inputs", "no stage is tagged '" + clipped(tag) + "'" + did_you_mean(tag, tags_));
           } else if (j == i) {
             problems_.add(d.path + ".inputs", "a stage cannot be its own input");
           } else {
@@ -362,13 +415,48 @@ class Parser {
         if (--pending[c] == 0) ready.insert(c);
       }
     }
-    if (p.order.size() != n) {
-      std::string cycle;
-      for (std::size_t i = 0; i < n; ++i) {
-        if (pending[i] > 0) cycle += (cycle.empty() ? "" : ", ") + p.nodes[i].tag;
+    if (p.order.size() != n) report_cycles(p, pending);
+  }
+
+  // Names exactly the stages on each cycle, not the stages downstream of one: every stage left
+  // unordered has an unordered input, so following those inputs must come back to a stage.
+  void report_cycles(const Pipeline& p, const std::vector<std::size_t>& pending) {
+    const std::size_t n = p.nodes.size();
+    std::vector<int> state(n, 0);  // 0 unvisited, 1 on the current walk, 2 done
+    for (std::size_t start = 0; start < n; ++start) {
+      if (pending[start] == 0 || state[start] != 0) continue;
+      std::vector<std::size_t> walk;
+      std::size_t at = start;
+      while (state[at] == 0) {
+        state[at] = 1;
+        walk.push_back(at);
+        for (std::size_t j : p.nodes[at].inputs) {
+          if (pending[j] > 0) {
+            at = j;
+            break;
+          }
+        }
       }
-      problems_.add("inputs", "the stages " + cycle + " depend on each other in a cycle");
+      if (state[at] == 1) {
+        std::vector<std::size_t> cycle(std::find(walk.begin(), walk.end(), at), walk.end());
+        std::sort(cycle.begin(), cycle.end());
+        std::string names;
+        for (std::size_t i : cycle) names += (names.empty() ? "" : ", ") + clipped(p.nodes[i].tag);
+        problems_.add("inputs", "the stages " + names + " depend on each other in a cycle");
+      }
+      for (std::size_t i : walk) state[i] = 2;
     }
+  }
+
+  // What input port `port` of `node` accepts; writers.auto accepts what its file's format holds.
+  PortTypes accepted(const StageNode& node, const PortSpec& port) const {
+    const StageDefinition& def = *node.definition;
+    if (def.kind == StageKind::Writer && def.extensions.empty() && node.params.has("filename")) {
+      if (const auto* w = registry_.for_extension(node.params.text("filename"), StageKind::Writer)) {
+        return w->inputs.at(0).types;
+      }
+    }
+    return port.types;
   }
 
   void resolve_ports(Pipeline& p) {
@@ -379,17 +467,39 @@ class Parser {
       for (std::size_t k = 0; k < node.inputs.size(); ++k) {
         const StageNode& from = p.nodes[node.inputs[k]];
         const PortSpec& port = def.inputs[std::min(k, def.inputs.size() - 1)];
-        if ((from.output & port.types) == 0 || (from.output & ~port.types) != 0) {
-          problems_.add(drafts_[i].path, def.name + " input '" + port.name + "' takes " +
-                                             port_types_name(port.types) + " but " + from.tag +
-                                             " gives " + port_types_name(from.output));
+        const PortTypes takes = accepted(node, port);
+        if ((from.output & takes) == 0 || (from.output & ~takes) != 0) {
+          problems_.add(drafts_[i].path, port_mismatch(def, port, takes, from));
         }
         in_type |= from.output;
+      }
+      if (in_type == (kPointCloud | kMesh) && def.inputs.size() == 1 && def.inputs[0].variadic) {
+        problems_.add(drafts_[i].path, def.name + " takes point clouds or meshes, not both (use "
+                                                  "mesh.to_points on the meshes)");
       }
       if (def.output_for) node.output = def.output_for(node.params);
       else if (!def.inputs.empty() && (def.output & (def.output - 1)) != 0) node.output = in_type;
       else node.output = def.output;
+      // Decided once here, so the run reads the file as what validation promised downstream.
+      if (node.params.has("as") && node.params.text("as") == "auto") {
+        json params = node.params.json();
+        params["as"] = node.output == kMesh ? "mesh" : "point_cloud";
+        node.params = ParamValues(std::move(params));
+      }
     }
+  }
+
+  static std::string port_mismatch(const StageDefinition& def, const PortSpec& port, PortTypes takes,
+                                   const StageNode& from) {
+    if (from.output == kMesh && (takes & kPointCloud) != 0) {
+      return def.name + " takes a point cloud; got a mesh from " + clipped(from.tag) +
+             ": use mesh.to_points to drop the faces";
+    }
+    if (from.output == kPointCloud && takes == kMesh) {
+      return def.name + " takes a mesh; got a point cloud from " + clipped(from.tag);
+    }
+    return def.name + " input '" + port.name + "' takes " + port_types_name(takes) + " but " +
+           clipped(from.tag) + " gives " + port_types_name(from.output);
   }
 
   void warn_unused(Pipeline& p) {
@@ -406,31 +516,14 @@ class Parser {
   }
 };
 
-std::string position_of(const std::string& text, std::size_t byte) {
-  std::size_t line = 1, column = 1;
-  for (std::size_t i = 0; i < byte && i < text.size(); ++i) {
-    if (text[i] == '\n') ++line, column = 1;
-    else ++column;
-  }
-  return std::to_string(line) + ":" + std::to_string(column);
-}
-
 }  // namespace
 
-PipelineError::PipelineError(std::vector<std::string> problems)
-    : Error(join_lines(problems)), problems_(std::move(problems)) {}
+PipelineError::PipelineError(std::vector<std::string> problems, bool usage)
+    : Error(join_lines(problems)), problems_(std::move(problems)), usage_(usage) {}
 
 Pipeline parse_pipeline(const std::string& text, const std::string& source,
                         const StageRegistry& registry, const PipelineOverrides& overrides) {
-  json root;
-  try {
-    root = json::parse(text);
-  } catch (const json::parse_error& e) {
-    const std::string what = e.what();
-    const std::size_t cut = what.find("; ");
-    throw PipelineError({source + ":" + position_of(text, e.byte == 0 ? 0 : e.byte - 1) +
-                         ": invalid JSON: " + (cut == std::string::npos ? what : what.substr(cut + 2))});
-  }
+  const json root = detail::parse_json_text(text, source);
   Problems problems{source, {}};
   json stages = root.is_object() && root.contains("pipeline") ? root["pipeline"] : root;
   if (!stages.is_array()) {
@@ -440,7 +533,7 @@ Pipeline parse_pipeline(const std::string& text, const std::string& source,
   substitute(stages, overrides.variables, "pipeline", problems);
   Parser parser(registry, overrides, problems);
   Pipeline p = parser.run(std::move(stages));
-  if (problems.any()) throw PipelineError(problems.list);
+  if (problems.any()) throw PipelineError(problems.list, problems.from_flags == problems.list.size());
   return p;
 }
 

@@ -148,10 +148,25 @@ std::string RunStore::write_preview(const StageNode& node, std::size_t index, co
   return path;
 }
 
+void RunStore::save_report(const StageNode& node, std::size_t index, std::uint64_t hash,
+                           const nlohmann::json& report) const {
+  std::ofstream(root_ / "stages" / (stem(node, index) + "." + hex(hash) + ".json")) << report.dump() << "\n";
+}
+
+std::optional<nlohmann::json> RunStore::load_report(const StageNode& node, std::size_t index,
+                                                    std::uint64_t hash) const {
+  std::ifstream in(root_ / "stages" / (stem(node, index) + "." + hex(hash) + ".json"));
+  if (!in) return std::nullopt;
+  nlohmann::json report = nlohmann::json::parse(in, nullptr, false);
+  if (report.is_discarded() || !report.is_object()) return std::nullopt;
+  return report;
+}
+
 void RunStore::drop_outputs() const {
   std::error_code ec;
   for (const auto& entry : std::filesystem::directory_iterator(root_ / "stages", ec)) {
-    if (entry.path().extension() != ".done") std::filesystem::remove(entry.path(), ec);
+    const auto ext = entry.path().extension();
+    if (ext != ".done" && ext != ".json") std::filesystem::remove(entry.path(), ec);
   }
 }
 

@@ -27,7 +27,13 @@ class RunStore {
   // Writes a decimated copy of `data` for the viewer; returns its path.
   std::string write_preview(const StageNode& node, std::size_t index, const Data& data,
                             std::size_t max_points) const;
-  // Removes saved stage outputs (keeps writer markers and previews).
+  // A finished stage's report ({"summary", "preview"}), kept beside its output so that a resumed
+  // run reports cached stages as fully as fresh ones; nullopt when absent or unreadable.
+  void save_report(const StageNode& node, std::size_t index, std::uint64_t hash,
+                   const nlohmann::json& report) const;
+  std::optional<nlohmann::json> load_report(const StageNode& node, std::size_t index,
+                                            std::uint64_t hash) const;
+  // Removes saved stage outputs (keeps writer markers, reports and previews).
   void drop_outputs() const;
   const std::filesystem::path& root() const { return root_; }
 

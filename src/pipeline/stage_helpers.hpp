@@ -46,6 +46,24 @@ inline StageDefinition cloud_feature(std::string name, std::string description,
   return s;
 }
 
+// `s` (a cloud_feature) also taking a mesh: it runs on the vertices and the mesh keeps its faces,
+// gaining the vertex arrays the feature adds (normals, extra fields).
+inline StageDefinition on_mesh_vertices_too(StageDefinition s) {
+  s.inputs.at(0).types = kPointCloud | kMesh;
+  s.output = kPointCloud | kMesh;  // the input's type
+  s.run = [cloud_run = std::move(s.run)](const std::vector<Data>& in, const ParamValues& p,
+                                         StageContext& ctx) {
+    if (!in.at(0).mesh) return cloud_run(in, p, ctx);
+    const Data vertices = cloud_run({Data::of(in[0].mesh->to_point_cloud())}, p, ctx);
+    TriangleMesh mesh = *in[0].mesh;
+    mesh.vertex_normals = vertices.cloud->normals;
+    mesh.vertex_colors = vertices.cloud->colors;
+    mesh.vertex_extra = vertices.cloud->extra;
+    return Data::of(std::move(mesh));
+  };
+  return s;
+}
+
 inline ParamSpec positive(ParamSpec p) {
   return with_range(std::move(p), 0, true, std::nullopt, false);
 }

@@ -15,12 +15,42 @@ namespace {
 StageDefinition merge_stage() {
   StageDefinition s;
   s.name = "filters.merge";
-  s.description = "Concatenate point clouds (arrays every input has are kept)";
-  s.inputs = {{"in", kPointCloud, true}};
+  s.description =
+      "Concatenate point clouds, or meshes (every array any input has is kept, filled where missing)";
+  s.inputs = {{"in", kPointCloud | kMesh, true}};
+  s.output = kPointCloud | kMesh;  // the inputs' type (validation refuses a mix)
+  s.run = [](const std::vector<Data>& in, const ParamValues&, StageContext& ctx) {
+    std::vector<std::string> notes;
+    Data out;
+    if (in.at(0).mesh) {
+      std::vector<const TriangleMesh*> meshes;
+      for (const Data& d : in) meshes.push_back(d.mesh.get());
+      MeshMergeResult r = merge_meshes(meshes);
+      notes = std::move(r.notes);
+      out = Data::of(std::move(r.mesh));
+    } else {
+      std::vector<const PointCloud*> clouds;
+      for (const Data& d : in) clouds.push_back(d.cloud.get());
+      MergeResult r = merge_clouds(clouds);
+      notes = std::move(r.notes);
+      out = Data::of(std::move(r.cloud));
+    }
+    for (const std::string& n : notes) {
+      if (ctx.warn) ctx.warn(n);
+    }
+    return out;
+  };
+  return s;
+}
+
+StageDefinition mesh_to_points_stage() {
+  StageDefinition s;
+  s.name = "mesh.to_points";
+  s.description = "A mesh's vertices (with their normals, colours, fields) as a point cloud: drops the faces";
+  s.inputs = {{"in", kMesh, false}};
+  s.output = kPointCloud;
   s.run = [](const std::vector<Data>& in, const ParamValues&, StageContext&) {
-    std::vector<const PointCloud*> clouds;
-    for (const Data& d : in) clouds.push_back(d.cloud.get());
-    return Data::of(concatenate(clouds));
+    return Data::of(in.at(0).mesh->to_point_cloud());
   };
   return s;
 }
@@ -118,6 +148,7 @@ StageDefinition range_scan_stage() {
 
 void register_core_stages(StageRegistry& r) {
   r.add(merge_stage());
+  r.add(mesh_to_points_stage());
   r.add(transform_stage());
   r.add(delay_stage());
   r.add(range_scan_stage());

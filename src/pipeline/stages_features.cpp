@@ -50,7 +50,7 @@ NormalOptions normal_options(const ParamValues& p) {
 }
 
 void add_normals(StageRegistry& r) {
-  r.add(cloud_feature(
+  r.add(on_mesh_vertices_too(cloud_feature(
       "features.normals",
       "PCA normals and curvature (surface variation) from k-nearest / radius neighbourhoods",
       concat(neighborhood_params(30, 0),
@@ -76,7 +76,7 @@ void add_normals(StageRegistry& r) {
           ctx.warn(std::to_string(res.degenerate) +
                    " points have too few or degenerate neighbours: NaN normals");
         }
-      }));
+      })));
   r.add(cloud_feature(
       "features.curvature",
       "Curvature (surface variation l0 / (l0 + l1 + l2)) only; normals untouched",

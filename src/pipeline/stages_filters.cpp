@@ -60,11 +60,13 @@ void add_downsampling(StageRegistry& r) {
   r.add(cloud_filter(
       "filters.farthest", "Farthest point sampling: each point the farthest from those chosen",
       {at_least(integer_param("count", 1000, "points", "Points to keep"), 0),
-       at_least(integer_param("start_index", 0, "", "Index of the first point chosen"), 0)},
+       at_least(integer_param("start_index", -1, "",
+                              "Index of the first point chosen (-1: the first finite point)"),
+                -1)},
       [](const PointCloud& c, const ParamValues& p, StageContext& ctx) {
-        return farthest_point_sample(c, {.count = count(p, "count"),
-                                         .start_index = count(p, "start_index")},
-                                     ctx.progress);
+        FarthestPointOptions o{.count = count(p, "count")};
+        if (p.integer("start_index") >= 0) o.start_index = count(p, "start_index");
+        return farthest_point_sample(c, o, ctx.progress);
       }));
   r.add(cloud_filter(
       "filters.every_nth", "Keep every n-th point",

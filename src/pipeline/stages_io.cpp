@@ -1,5 +1,8 @@
 // Reader and writer stages for every file format.
+#include <cctype>
 #include <filesystem>
+#include <fstream>
+#include <sstream>
 
 #include "cloudforge/core/error.hpp"
 #include "cloudforge/io/io.hpp"
@@ -9,12 +12,39 @@ namespace cloudforge::pipeline {
 namespace {
 
 ParamSpec as_param(const std::string& def) {
-  return choice_param("as", def, {"point_cloud", "mesh"},
-                      "Read the file as a point cloud (vertices) or as a mesh");
+  return choice_param("as", def, {"auto", "point_cloud", "mesh"},
+                      "Read the file as a point cloud (vertices) or as a mesh; auto: a mesh for "
+                      "OBJ and for a PLY that has faces, so faces are never dropped unasked");
+}
+
+// A PLY header declaring at least one face (the header only: at most 64 KiB are read).
+bool ply_declares_faces(const std::string& file) {
+  std::ifstream in(file, std::ios::binary);
+  std::string line;
+  for (std::size_t read = 0; in && read < 65536 && std::getline(in, line); read += line.size() + 1) {
+    if (!line.empty() && line.back() == '\r') line.pop_back();
+    if (line == "end_header") break;
+    std::istringstream words(line);
+    std::string element, name;
+    long long count = 0;
+    if (words >> element >> name >> count && element == "element" && name == "face") return count > 0;
+  }
+  return false;
+}
+
+std::string lower_extension(const std::string& file) {
+  std::string ext = std::filesystem::path(file).extension().string();
+  for (char& c : ext) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  return ext;
 }
 
 PortTypes output_as(const ParamValues& p) {
-  return p.has("as") && p.text("as") == "mesh" ? kMesh : kPointCloud;
+  const std::string as = p.has("as") ? p.text("as") : "point_cloud";
+  if (as != "auto") return as == "mesh" ? kMesh : kPointCloud;
+  const std::string file = p.has("filename") ? p.text("filename") : "";
+  const std::string ext = lower_extension(file);
+  if (ext == ".obj") return kMesh;
+  return ext == ".ply" && ply_declares_faces(file) ? kMesh : kPointCloud;
 }
 
 StageDefinition reader(std::string name, std::string what, std::vector<std::string> extensions,
@@ -27,7 +57,7 @@ StageDefinition reader(std::string name, std::string what, std::vector<std::stri
   s.params = {path_param("filename", "File to read")};
   s.output = meshes ? (kPointCloud | kMesh) : kPointCloud;
   if (meshes) {
-    s.params.push_back(as_param(s.name == "readers.obj" ? "mesh" : "point_cloud"));
+    s.params.push_back(as_param(s.name == "readers.obj" ? "mesh" : "auto"));
     s.output_for = output_as;
   } else {
     s.output_for = [](const ParamValues&) { return PortTypes{kPointCloud}; };
@@ -46,25 +76,31 @@ void write_data(const Data& d, const std::string& file, Encoding encoding, const
   else write_point_cloud(file, *d.cloud, w);
 }
 
+// `takes`: what the format can hold; a mesh into a points-only format is refused at validation
+// (mesh.to_points says so explicitly) instead of losing its faces silently.
 StageDefinition writer(std::string name, std::string what, std::vector<std::string> extensions,
-                       std::vector<std::string> encodings) {
+                       std::vector<std::string> encodings, PortTypes takes) {
   StageDefinition s;
   s.name = std::move(name);
   s.description = "Write " + what + " (atomically: a failed write never leaves a partial file)";
   s.kind = StageKind::Writer;
   s.extensions = std::move(extensions);
-  s.inputs = {{"in", kPointCloud | kMesh, false}};
-  s.output = kPointCloud | kMesh;
+  s.inputs = {{"in", takes, false}};
+  s.output = takes;
   s.output_for = nullptr;
-  s.params = {path_param("filename", "File to write (folders are created)")};
+  s.params = {path_param("filename", "File to write (its folder must exist; run --mkdir creates it)")};
   if (!encodings.empty()) {
     const std::string def = encodings.size() > 1 ? encodings[1] : encodings[0];
     s.params.push_back(choice_param("encoding", def, encodings, "How the data section is stored"));
   }
   s.run = [](const std::vector<Data>& in, const ParamValues& p, StageContext& ctx) {
     const std::string file = p.text("filename");
+    // Folders are never created here: a typo must not make one (check_files() / run --mkdir).
     const std::filesystem::path parent = std::filesystem::path(file).parent_path();
-    if (!parent.empty()) std::filesystem::create_directories(parent);
+    std::error_code ec;
+    if (!parent.empty() && !std::filesystem::is_directory(parent, ec)) {
+      throw IoError(file, "the folder '" + parent.string() + "' does not exist (run with --mkdir)");
+    }
     Encoding e = Encoding::Binary;
     if (p.has("encoding")) {
       const std::string enc = p.text("encoding");
@@ -88,12 +124,15 @@ void register_io_stages(StageRegistry& r) {
                {".xyz", ".xyzn", ".xyzrgb", ".txt", ".csv", ".pts"}, false));
   r.add(reader("readers.auto", "any supported file, the format chosen by extension and magic", {},
                true));
-  r.add(writer("writers.pcd", "a PCD file", {".pcd"}, {"ascii", "binary", "binary_compressed"}));
+  r.add(writer("writers.pcd", "a PCD file", {".pcd"}, {"ascii", "binary", "binary_compressed"},
+               kPointCloud));
   r.add(writer("writers.ply", "a PLY file (cloud or mesh)", {".ply"},
-               {"ascii", "binary", "binary_big_endian"}));
-  r.add(writer("writers.obj", "a Wavefront OBJ mesh", {".obj"}, {}));
+               {"ascii", "binary", "binary_big_endian"}, kPointCloud | kMesh));
+  r.add(writer("writers.obj", "a Wavefront OBJ mesh", {".obj"}, {}, kPointCloud | kMesh));
   r.add(writer("writers.xyz", "a text point file", {".xyz", ".xyzn", ".xyzrgb", ".txt", ".csv", ".pts"},
-               {}));
+               {}, kPointCloud));
+  r.add(writer("writers.auto", "any supported file, the format chosen by extension", {}, {},
+               kPointCloud | kMesh));
 }
 
 }  // namespace cloudforge::pipeline

@@ -75,13 +75,13 @@ TEST(PipelineValidation, CyclesAreFound) {
     {"type": "filters.delay", "tag": "a", "inputs": "b"},
     {"type": "filters.delay", "tag": "b", "inputs": "a"},
     {"type": "writers.ply", "filename": "o.ply", "inputs": "b"}])");
-  EXPECT_TRUE(has(p, "the stages a, b, writers.ply depend on each other in a cycle")) << p;
+  EXPECT_TRUE(has(p, "the stages a, b depend on each other in a cycle")) << p;  // not the writer after it
 }
 
 TEST(PipelineValidation, PortTypeMismatch) {
   const std::string p = problems_of(
-      R"([{"type": "readers.obj", "filename": "m.obj"}, {"type": "filters.merge"}, "o.pcd"])");
-  EXPECT_TRUE(has(p, "filters.merge input 'in' takes point_cloud but readers.obj gives mesh")) << p;
+      R"([{"type": "readers.obj", "filename": "m.obj"}, {"type": "filters.voxel"}, "o.ply"])");
+  EXPECT_TRUE(has(p, "filters.voxel takes a point cloud; got a mesh from readers.obj")) << p;
 }
 
 TEST(PipelineValidation, TooManyInputsForASingleInputStage) {
@@ -104,7 +104,7 @@ TEST(PipelineValidation, BareFilenamesBecomeReadersThenWriters) {
   EXPECT_EQ(p.nodes[3].definition->name, "writers.ply");
   EXPECT_EQ(p.nodes[4].definition->name, "writers.xyz");
   EXPECT_EQ(p.nodes[4].inputs, (std::vector<std::size_t>{3}));  // writers pass data on
-  EXPECT_EQ(p.nodes[1].params.text("as"), "point_cloud");       // defaults filled in
+  EXPECT_EQ(p.nodes[1].params.text("as"), "point_cloud");  // "auto" resolved: b.ply is absent
 }
 
 TEST(PipelineValidation, TwoFilenamesAreAConversion) {

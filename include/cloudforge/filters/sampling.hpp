@@ -26,7 +26,9 @@ struct RandomSamplingOptions {
 
 struct FarthestPointOptions {
   std::size_t count = 1000;     // points wanted; all finite points when the cloud has no more
-  std::size_t start_index = 0;  // the first point selected; must be a finite point
+  // The first point selected (a finite point); unset: the first finite point, so the default
+  // works on organized scans whose first pixels are NaN.
+  std::optional<std::size_t> start_index;
 };
 
 struct EveryNthOptions {

@@ -42,11 +42,15 @@ struct PipelineOverrides {
 // Every problem found, one message per line; nothing has run when this is thrown.
 class PipelineError : public Error {
  public:
-  explicit PipelineError(std::vector<std::string> problems);
+  explicit PipelineError(std::vector<std::string> problems, bool usage = false);
   const std::vector<std::string>& problems() const { return problems_; }
+  // True when every problem lies in a command-line override (--set, --input, --output): the CLI
+  // reports those as usage errors (exit 2).
+  bool usage() const { return usage_; }
 
  private:
   std::vector<std::string> problems_;
+  bool usage_ = false;
 };
 
 // Parses and validates `json_text`; throws PipelineError listing every problem with its JSON path
@@ -58,5 +62,24 @@ Pipeline parse_pipeline(const std::string& json_text, const std::string& source,
 Pipeline load_pipeline(const std::string& path,
                        const StageRegistry& registry = StageRegistry::builtin(),
                        const PipelineOverrides& overrides = {});
+
+// What to do about a writer whose folder does not exist.
+enum class MissingFolders {
+  Refuse,  // a problem (the default everywhere: a typo must not create folders)
+  Create,  // create them (`run --mkdir`), only once every other check has passed
+  Allow,   // say nothing (`validate --mkdir`: the run will create them)
+};
+
+struct FileChecks {
+  MissingFolders missing_folders = MissingFolders::Refuse;
+  // Files the run itself writes (event logs): (how messages name it, "--events"; the file).
+  std::vector<std::pair<std::string, std::string>> logs;
+};
+
+// Checks the files a run will read and write, comparing canonical paths: no writer may overwrite
+// a reader's input, another writer's output or an event log, and every writer's folder must
+// exist (see MissingFolders). Throws PipelineError listing every problem; creates folders only
+// when there is none. Cost: one stat per file.
+void check_files(const Pipeline& pipeline, const FileChecks& checks = {});
 
 }  // namespace cloudforge::pipeline
