@@ -164,7 +164,7 @@ TEST(Cli, FilterSubcommandsComeFromTheStageSchema) {
     }
   }
   r = run_cli("filter delay " + in + " " + out + " --seconds abc");
-  EXPECT_EQ(r.code, 1);
+  EXPECT_EQ(r.code, 2);  // a bad option value is a usage error
   EXPECT_NE(r.err.find("--seconds abc: expected a number in [0, 3600], got \"abc\""), std::string::npos)
       << r.err;
   EXPECT_EQ(run_cli("filter nosuchfilter a.pcd b.pcd").code, 2);
