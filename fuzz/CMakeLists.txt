@@ -1,6 +1,6 @@
-# libFuzzer targets for the file parsers; configure with clang and CLOUDFORGE_BUILD_FUZZ=ON
-# (scripts/fuzz.sh does this with ASan + UBSan). Only core/ and io/ are compiled for them, which
-# keeps the sanitizer build short in CI.
+# libFuzzer targets for the file parsers and the pipeline front end; configure with clang and
+# CLOUDFORGE_BUILD_FUZZ=ON (scripts/fuzz.sh does this with ASan + UBSan). Only what a target
+# needs is compiled, which keeps the sanitizer build short in CI.
 if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
   message(FATAL_ERROR "CLOUDFORGE_BUILD_FUZZ needs clang (CMAKE_CXX_COMPILER=clang++)")
 endif()
@@ -15,3 +15,22 @@ foreach(name pcd ply obj xyz)
   target_link_libraries(fuzz_${name} PRIVATE cloudforge_fuzz_io)
   target_link_options(fuzz_${name} PRIVATE -fsanitize=fuzzer)
 endforeach()
+
+# The pipeline target parses and validates against the real stage registry, whose run functions
+# reference every algorithm module. Those are linked but never run while fuzzing, so they are
+# built unoptimised and uninstrumented: a quick compile, and coverage only where it matters.
+file(GLOB CLOUDFORGE_FUZZ_ALGORITHM_SOURCES CONFIGURE_DEPENDS
+     ${PROJECT_SOURCE_DIR}/src/search/*.cpp ${PROJECT_SOURCE_DIR}/src/filters/*.cpp
+     ${PROJECT_SOURCE_DIR}/src/features/*.cpp ${PROJECT_SOURCE_DIR}/src/synth/*.cpp
+     ${PROJECT_SOURCE_DIR}/src/stats/*.cpp)
+add_library(cloudforge_fuzz_algorithms STATIC ${CLOUDFORGE_FUZZ_ALGORITHM_SOURCES})
+target_include_directories(cloudforge_fuzz_algorithms PRIVATE ${PROJECT_SOURCE_DIR}/src)
+target_link_libraries(cloudforge_fuzz_algorithms PUBLIC cloudforge_fuzz_io
+                      PRIVATE TBB::tbb nanoflann::nanoflann)
+target_compile_options(cloudforge_fuzz_algorithms PRIVATE -O0 -g0 -fno-sanitize=all)
+file(GLOB CLOUDFORGE_FUZZ_PIPELINE_SOURCES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/src/pipeline/*.cpp)
+add_executable(fuzz_pipeline fuzz_pipeline.cpp ${CLOUDFORGE_FUZZ_PIPELINE_SOURCES})
+target_include_directories(fuzz_pipeline PRIVATE ${PROJECT_SOURCE_DIR}/src)
+target_link_libraries(fuzz_pipeline PRIVATE cloudforge_fuzz_algorithms cloudforge_fuzz_io
+                      nlohmann_json::nlohmann_json TBB::tbb)
+target_link_options(fuzz_pipeline PRIVATE -fsanitize=fuzzer)

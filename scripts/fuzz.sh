@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
-# Builds the libFuzzer targets (clang, ASan + UBSan) and fuzzes each parser for SECONDS (default
-# 60). A crash input is copied into tests/fixtures/fuzz_regressions/<format>/, where the test
+# Builds the libFuzzer targets (clang, ASan + UBSan) and fuzzes each parser (the file formats and
+# the pipeline front end) for SECONDS (default 60). A crash input is copied into tests/fixtures/fuzz_regressions/<format>/, where the test
 # suite replays it, and the script fails.
 set -euo pipefail
 seconds=${1:-60}
@@ -10,7 +10,7 @@ sanitize="-fsanitize=address,undefined -fno-sanitize-recover=undefined -fsanitiz
 cmake -S "$root" -B "$build" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo \
   -DCMAKE_CXX_COMPILER=clang++ -DCMAKE_CXX_FLAGS="$sanitize" \
   -DCLOUDFORGE_BUILD_FUZZ=ON -DCLOUDFORGE_BUILD_TESTS=OFF -DCLOUDFORGE_BUILD_BENCH=OFF >/dev/null
-ninja -C "$build" fuzz_pcd fuzz_ply fuzz_obj fuzz_xyz >/dev/null
+ninja -C "$build" fuzz_pcd fuzz_ply fuzz_obj fuzz_xyz fuzz_pipeline >/dev/null
 # Seed files come from the regular build's CLI (built here if the tests have not built it).
 [[ -x "$root/build/cloudforge" ]] || "$root/scripts/build.sh" cloudforge >/dev/null
 cf="$root/build/cloudforge"
@@ -18,7 +18,7 @@ cf="$root/build/cloudforge"
 # Seed corpora: small files of every encoding from our own writers, plus the regressions.
 seeds="$build/seeds"
 rm -rf "$seeds"
-mkdir -p "$seeds"/{pcd,ply,obj,xyz}
+mkdir -p "$seeds"/{pcd,ply,obj,xyz,pipeline}
 "$cf" -q sample "$seeds/scan" --scans 1 --width 6 --height 4 >/dev/null
 for enc in ascii binary compressed; do
   "$cf" -q convert "$seeds/scan/scan_00.pcd" "$seeds/pcd/$enc.pcd" --$enc
@@ -30,8 +30,14 @@ printf 'v 0 0 0\nv 1 0 0\nv 0 1 0\nv 1 1 0\nvt 0 0\nvn 0 0 1\nf 1/1/1 2/1/1 3/1/
   >"$seeds/obj/quad.obj"
 "$cf" -q convert "$seeds/scan/scan_00.pcd" "$seeds/xyz/scan.xyz"
 printf 'X,Y,Z,R,G,B\n1,2,3,4,5,6\n' >"$seeds/xyz/header.csv"
+# Pipelines: the examples, and a few malformed ones (a --set / --var section after "#set").
+cp "$root"/pipelines/*.json "$seeds/pipeline/"
+printf '["a.pcd", {"type": "filters.delay", "seconds": 1e400}, "b.ply"]' >"$seeds/pipeline/overflow.json"
+printf '[{"type": "filters.merge", "tag": "m", "inputs": ["m", 3]}, {"tag": {"x": [[]]}}' >"$seeds/pipeline/broken.json"
+printf '["${in}", {"type": "filters.crop_prism", "polygon": [[0,0,0],[1,0,0],[0,1,0]]}, "o.ply"]\n#set\nfilters.crop_prism.height_max=[1,2\n#var\nin=a.obj\n' \
+  >"$seeds/pipeline/overrides.json"
 status=0
-for name in pcd ply obj xyz; do
+for name in pcd ply obj xyz pipeline; do
   regress="$root/tests/fixtures/fuzz_regressions/$name"
   [[ -d "$regress" ]] && cp "$regress"/* "$seeds/$name/" 2>/dev/null || true
   corpus="$build/corpus-$name"
