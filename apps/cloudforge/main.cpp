@@ -20,7 +20,7 @@ std::optional<std::string> unknown_command(const CLI::App& app, int argc, char**
     const std::string arg = argv[i];
     if (arg == "--") return std::nullopt;
     if (!arg.empty() && arg[0] == '-') {
-      if (level == &app && arg == "--threads") ++i;  // the only global option with a value
+      if (arg == "--threads") ++i;  // the only global option with a value (it may follow a command)
       continue;
     }
     std::vector<std::string> names;
