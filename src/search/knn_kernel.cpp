@@ -14,7 +14,9 @@ void search_branch_free(const KnnSearchRequest& r) {
   knn_search_range<true>(r);
 }
 
-#if defined(__x86_64__) && (defined(__GNUC__) || defined(__clang__))
+// GCC only: clang (14) knows no x86-64-vN names in __builtin_cpu_supports, so a clang build (the
+// fuzz targets) keeps the portable and branch-free variants.
+#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__)
 #define CLOUDFORGE_KNN_X86_VARIANTS 1
 // The same kernel compiled for wider vectors (the library itself targets baseline x86-64); the
 // library is built with -ffp-contract=off, so FMA in these targets changes no result.
