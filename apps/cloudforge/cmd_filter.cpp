@@ -6,6 +6,7 @@
 #include <cctype>
 #include <cstdio>
 #include <map>
+#include <utility>
 
 #include "cli_context.hpp"
 #include "cloudforge/core/error.hpp"
@@ -50,6 +51,21 @@ std::string as_option(std::string message, const std::string& type) {
          message.substr(colon);
 }
 
+
+// The generated pipeline's places in this command's words: no "pipeline[2].filename" on a
+// command line that never mentioned a pipeline.
+std::string in_command_terms(std::string message) {
+  const std::pair<const char*, const char*> places[] = {{"pipeline[0].filename: ", "input: "},
+                                                        {"pipeline[2].filename: ", "output: "},
+                                                        {"pipeline[1]: ", ""},
+                                                        {" of reader readers.auto:", ":"}};
+  for (const auto& [from, to] : places) {
+    if (const std::size_t at = message.find(from); at != std::string::npos) {
+      message.replace(at, std::string(from).size(), to);
+    }
+  }
+  return message;
+}
 
 void add_stage_options(FilterCall& c) {
   c.app->add_option("input", c.input, "File to read")->required();
@@ -99,11 +115,17 @@ int run_call(FilterCall& c, const GlobalOptions& global) {
         m.replace(at, mesh_hint.size(), "got a mesh from " + c.input +
                                             " (`cloudforge convert` it to .pcd first to drop the faces)");
       }
-      problems.push_back(as_option(m, c.stage->name));
+      problems.push_back(in_command_terms(as_option(m, c.stage->name)));
     }
     throw PipelineError(problems, e.usage());
   }
-  check_files(p);  // the output may not replace the input, and its folder must exist
+  try {
+    check_files(p);  // the output may not replace the input, and its folder must exist
+  } catch (const PipelineError& e) {
+    std::vector<std::string> problems;
+    for (const auto& m : e.problems()) problems.push_back(in_command_terms(m));
+    throw PipelineError(problems);
+  }
   ProgressBar bar(c.stage->name, global.quiet);
   RunOptions run;
   Progress progress = bar.progress();

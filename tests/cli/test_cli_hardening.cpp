@@ -174,6 +174,20 @@ TEST(CliHardening, DashedFilterNamesAndBareBooleanFlags) {
   EXPECT_EQ(read_pcd(dir.file("b.pcd")).height, 1u);
 }
 
+TEST(CliHardening, FilterRefusesWritingItsInputInItsOwnWords) {
+  test::TempDir dir;
+  const std::string scan = sample_scan(dir);
+  const std::string before = test::read_bytes(scan);
+  Result r = run_cli("filter voxel " + scan + " " + scan + " --voxel-size 0.1");
+  EXPECT_EQ(r.code, 1);
+  EXPECT_TRUE(has(r.err, "cloudforge: error: filters.voxel: output: '" + scan + "' is also the input: writing it would destroy the input")) << r.err;
+  EXPECT_EQ(test::read_bytes(scan), before);
+  r = run_cli("filter voxel " + scan + " " + dir.file("nope/o.pcd") + " --voxel-size 0.1");
+  EXPECT_EQ(r.code, 1);
+  EXPECT_TRUE(has(r.err, "filters.voxel: output: '" + dir.file("nope/o.pcd") + "' cannot be written")) << r.err;
+  EXPECT_FALSE(has(r.err, "pipeline[")) << r.err;
+}
+
 TEST(CliHardening, FarthestWorksWithItsDefaultsOnAnOrganizedScan) {
   test::TempDir dir;
   const std::string scan = sample_scan(dir);
