@@ -25,8 +25,10 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
       }
       const std::size_t eq = line.find('=');
       if (eq == std::string::npos) continue;
-      if (vars) overrides.variables[line.substr(0, eq)] = line.substr(eq + 1);
-      else overrides.set.emplace_back(line.substr(0, eq), line.substr(eq + 1));
+      if (vars)
+        overrides.variables[line.substr(0, eq)] = line.substr(eq + 1);
+      else
+        overrides.set.emplace_back(line.substr(0, eq), line.substr(eq + 1));
     }
   }
   try {

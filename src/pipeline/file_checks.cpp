@@ -29,7 +29,8 @@ struct File {
 void check_files(const Pipeline& p, const FileChecks& checks) {
   std::vector<std::string> problems;
   auto add = [&](const File& f, const std::string& message) {
-    problems.push_back(p.source + ": " + f.where + ": '" + detail::clipped(f.name) + "' " + message);
+    problems.push_back(p.source + ": " + f.where + ": '" + detail::clipped(f.name) + "' " +
+                       message);
   };
   std::vector<File> reads, writes;
   for (const StageNode& n : p.nodes) {
@@ -49,7 +50,8 @@ void check_files(const Pipeline& p, const FileChecks& checks) {
   for (std::size_t i = 0; i < writes.size(); ++i) {
     const File& w = writes[i];
     for (const File& r : reads) {
-      if (r.canonical == w.canonical) add(w, "is also the input of " + r.owner + ": writing it would destroy the input");
+      if (r.canonical == w.canonical)
+        add(w, "is also the input of " + r.owner + ": writing it would destroy the input");
     }
     for (std::size_t j = 0; j < i; ++j) {
       if (writes[j].canonical == w.canonical) add(w, "is also written by " + writes[j].owner);
@@ -69,10 +71,12 @@ void check_files(const Pipeline& p, const FileChecks& checks) {
   for (std::size_t i = 0; i < logs.size(); ++i) {
     const File& l = logs[i];
     for (const File& f : reads) {
-      if (f.canonical == l.canonical) add(l, "is also the input of " + f.owner + ": the log would destroy it");
+      if (f.canonical == l.canonical)
+        add(l, "is also the input of " + f.owner + ": the log would destroy it");
     }
     for (const File& f : writes) {
-      if (f.canonical == l.canonical) add(l, "is also the output of " + f.owner + ": one would overwrite the other");
+      if (f.canonical == l.canonical)
+        add(l, "is also the output of " + f.owner + ": one would overwrite the other");
     }
     for (std::size_t j = 0; j < i; ++j) {
       if (logs[j].canonical == l.canonical) add(l, "is written twice as an event log");

@@ -33,7 +33,8 @@ struct Result {
 Result run_cli(const std::string& args, const std::string& prefix = "") {
   test::TempDir dir;
   const std::string out = dir.file("out"), err = dir.file("err");
-  const std::string cmd = prefix + std::string(CLOUDFORGE_CLI_PATH) + " " + args + " >" + out + " 2>" + err;
+  const std::string cmd =
+      prefix + std::string(CLOUDFORGE_CLI_PATH) + " " + args + " >" + out + " 2>" + err;
   const int status = std::system(cmd.c_str());
   Result r;
   r.code = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
@@ -74,12 +75,15 @@ TEST(CliHardening, DeeplyNestedPipelineIsOneErrorLineNotACrash) {
   const Result r = run_cli("validate " + dir.file("d.json"));
   EXPECT_EQ(r.code, 1) << r.err;
   EXPECT_EQ(lines(r.err), 1u) << r.err;
-  EXPECT_TRUE(has(r.err, "cloudforge: error: " + dir.file("d.json") + ":1:65: JSON nesting deeper than 64 levels at byte 64")) << r.err;
+  EXPECT_TRUE(has(r.err, "cloudforge: error: " + dir.file("d.json") +
+                             ":1:65: JSON nesting deeper than 64 levels at byte 64"))
+      << r.err;
 }
 
 TEST(CliHardening, NumberOverflowNamesFileAndLine) {
   test::TempDir dir;
-  test::write_bytes(dir.file("p.json"), "[\"a.pcd\",\n{\"type\": \"filters.delay\", \"seconds\": 1e400}, \"o.ply\"]");
+  test::write_bytes(dir.file("p.json"),
+                    "[\"a.pcd\",\n{\"type\": \"filters.delay\", \"seconds\": 1e400}, \"o.ply\"]");
   const Result r = run_cli("validate " + dir.file("p.json"));
   EXPECT_EQ(r.code, 1);
   EXPECT_TRUE(has(r.err, dir.file("p.json") + ":2:")) << r.err;
@@ -88,8 +92,10 @@ TEST(CliHardening, NumberOverflowNamesFileAndLine) {
 
 TEST(CliHardening, RepeatedVarIsAUsageError) {
   test::TempDir dir;
-  test::write_bytes(dir.file("p.json"), R"([{"type": "synth.range_scan", "width": 8, "height": 6}, "${out}"])");
-  const Result r = run_cli("run " + dir.file("p.json") + " --var out=" + dir.file("a.pcd") + " --var out=" + dir.file("b.pcd"));
+  test::write_bytes(dir.file("p.json"),
+                    R"([{"type": "synth.range_scan", "width": 8, "height": 6}, "${out}"])");
+  const Result r = run_cli("run " + dir.file("p.json") + " --var out=" + dir.file("a.pcd") +
+                           " --var out=" + dir.file("b.pcd"));
   EXPECT_EQ(r.code, 2) << r.err;
   EXPECT_TRUE(has(r.err, "out is already set to")) << r.err;
   EXPECT_FALSE(std::filesystem::exists(dir.file("a.pcd")));
@@ -100,13 +106,17 @@ TEST(CliHardening, EventsOnAnOutputOrAnOutputOnTheInputIsRefused) {
   test::TempDir dir;
   const std::string scan = sample_scan(dir);
   const std::string before = test::read_bytes(scan);
-  test::write_bytes(dir.file("p.json"), R"([{"type": "synth.range_scan", "width": 8, "height": 6}, ")" + dir.file("o.pcd") + "\"]");
+  test::write_bytes(
+      dir.file("p.json"),
+      R"([{"type": "synth.range_scan", "width": 8, "height": 6}, ")" + dir.file("o.pcd") + "\"]");
   Result r = run_cli("run " + dir.file("p.json") + " --events " + dir.file("o.pcd"));
   EXPECT_EQ(r.code, 1);
-  EXPECT_TRUE(has(r.err, "--events: '" + dir.file("o.pcd") + "' is also the output of writer")) << r.err;
+  EXPECT_TRUE(has(r.err, "--events: '" + dir.file("o.pcd") + "' is also the output of writer"))
+      << r.err;
   EXPECT_FALSE(std::filesystem::exists(dir.file("o.pcd")));
-  r = run_cli("run pipelines/convert.json --input " + scan + " --output " + dir.file("s/../s/scan_00.pcd"),
-              "cd " + std::string(CLOUDFORGE_FIXTURES_DIR) + "/../.. && ");
+  r = run_cli(
+      "run pipelines/convert.json --input " + scan + " --output " + dir.file("s/../s/scan_00.pcd"),
+      "cd " + std::string(CLOUDFORGE_FIXTURES_DIR) + "/../.. && ");
   EXPECT_EQ(r.code, 1);
   EXPECT_TRUE(has(r.err, "is also the input of reader")) << r.err;
   EXPECT_EQ(test::read_bytes(scan), before);
@@ -114,7 +124,9 @@ TEST(CliHardening, EventsOnAnOutputOrAnOutputOnTheInputIsRefused) {
 
 TEST(CliHardening, MissingOutputFolderIsRefusedUnlessMkdir) {
   test::TempDir dir;
-  test::write_bytes(dir.file("p.json"), R"([{"type": "synth.range_scan", "width": 8, "height": 6}, "${out}/deep/o.pcd"])");
+  test::write_bytes(
+      dir.file("p.json"),
+      R"([{"type": "synth.range_scan", "width": 8, "height": 6}, "${out}/deep/o.pcd"])");
   Result r = run_cli("run " + dir.file("p.json") + " --var out=" + dir.file("typo") + " -q");
   EXPECT_EQ(r.code, 1);
   EXPECT_TRUE(has(r.err, "does not exist (create it, or run with --mkdir)")) << r.err;
@@ -166,10 +178,12 @@ TEST(CliHardening, UnknownCommandsSuggestNames) {
 TEST(CliHardening, DashedFilterNamesAndBareBooleanFlags) {
   test::TempDir dir;
   const std::string scan = sample_scan(dir);
-  Result r = run_cli("filter statistical-outlier " + scan + " " + dir.file("a.pcd") + " --keep-organized -q");
+  Result r = run_cli("filter statistical-outlier " + scan + " " + dir.file("a.pcd") +
+                     " --keep-organized -q");
   ASSERT_EQ(r.code, 0) << r.err;
   EXPECT_EQ(read_pcd(dir.file("a.pcd")).height, 30u);  // organized layout kept
-  r = run_cli("filter statistical_outlier " + scan + " " + dir.file("b.pcd") + " --keep-organized=false -q");
+  r = run_cli("filter statistical_outlier " + scan + " " + dir.file("b.pcd") +
+              " --keep-organized=false -q");
   ASSERT_EQ(r.code, 0) << r.err;
   EXPECT_EQ(read_pcd(dir.file("b.pcd")).height, 1u);
 }
@@ -180,11 +194,15 @@ TEST(CliHardening, FilterRefusesWritingItsInputInItsOwnWords) {
   const std::string before = test::read_bytes(scan);
   Result r = run_cli("filter voxel " + scan + " " + scan + " --voxel-size 0.1");
   EXPECT_EQ(r.code, 1);
-  EXPECT_TRUE(has(r.err, "cloudforge: error: filters.voxel: output: '" + scan + "' is also the input: writing it would destroy the input")) << r.err;
+  EXPECT_TRUE(has(r.err, "cloudforge: error: filters.voxel: output: '" + scan +
+                             "' is also the input: writing it would destroy the input"))
+      << r.err;
   EXPECT_EQ(test::read_bytes(scan), before);
   r = run_cli("filter voxel " + scan + " " + dir.file("nope/o.pcd") + " --voxel-size 0.1");
   EXPECT_EQ(r.code, 1);
-  EXPECT_TRUE(has(r.err, "filters.voxel: output: '" + dir.file("nope/o.pcd") + "' cannot be written")) << r.err;
+  EXPECT_TRUE(
+      has(r.err, "filters.voxel: output: '" + dir.file("nope/o.pcd") + "' cannot be written"))
+      << r.err;
   EXPECT_FALSE(has(r.err, "pipeline[")) << r.err;
 }
 
@@ -200,7 +218,8 @@ TEST(CliHardening, MeshesKeepTheirFaces) {
   test::TempDir dir;
   write_obj(dir.file("tri.obj"), square_mesh());
   const std::string tri = dir.file("tri.obj");
-  Result r = run_cli("filter transform " + tri + " " + dir.file("moved.obj") + " --matrix 1,0,0,2,0,1,0,0,0,0,1,0,0,0,0,1 -q");
+  Result r = run_cli("filter transform " + tri + " " + dir.file("moved.obj") +
+                     " --matrix 1,0,0,2,0,1,0,0,0,0,1,0,0,0,0,1 -q");
   ASSERT_EQ(r.code, 0) << r.err;
   EXPECT_EQ(read_obj(dir.file("moved.obj")).triangles.size(), 2u);
   r = run_cli("normals " + tri + " " + dir.file("n.ply") + " --k 4 -q");
@@ -212,16 +231,20 @@ TEST(CliHardening, MeshesKeepTheirFaces) {
   EXPECT_EQ(r.code, 1);
   EXPECT_TRUE(has(r.err, "filters.voxel takes a point cloud; got a mesh from " + tri)) << r.err;
   EXPECT_FALSE(std::filesystem::exists(dir.file("v.pcd")));
-  r = run_cli("run pipelines/convert.json --input " + tri + " --output " + dir.file("t.ply") + " -q",
-              "cd " + std::string(CLOUDFORGE_FIXTURES_DIR) + "/../.. && ");
+  r = run_cli(
+      "run pipelines/convert.json --input " + tri + " --output " + dir.file("t.ply") + " -q",
+      "cd " + std::string(CLOUDFORGE_FIXTURES_DIR) + "/../.. && ");
   ASSERT_EQ(r.code, 0) << r.err;
   EXPECT_EQ(read_ply_mesh(dir.file("t.ply")).triangles.size(), 2u);
 }
 
 TEST(CliHardening, MonitorWithoutWorkdirRemovesItsTemporaryRunFolder) {
   test::TempDir dir, tmp;
-  test::write_bytes(dir.file("p.json"), R"([{"type": "synth.range_scan", "width": 8, "height": 6}, ")" + dir.file("o.pcd") + "\"]");
-  std::vector<std::string> args = {CLOUDFORGE_CLI_PATH, "run", dir.file("p.json"), "--monitor", "--port", "0", "-q"};
+  test::write_bytes(
+      dir.file("p.json"),
+      R"([{"type": "synth.range_scan", "width": 8, "height": 6}, ")" + dir.file("o.pcd") + "\"]");
+  std::vector<std::string> args = {
+      CLOUDFORGE_CLI_PATH, "run", dir.file("p.json"), "--monitor", "--port", "0", "-q"};
   std::vector<char*> argv;
   for (auto& a : args) argv.push_back(a.data());
   argv.push_back(nullptr);

@@ -74,7 +74,8 @@ TEST(PipelineHardening, DeepNestingIsRefusedWithItsPosition) {
   // Inside a stage's parameters, and inside strings it is not nesting at all.
   const std::string in_param = R"(["a.pcd", {"type": "filters.delay", "seconds": )" +
                                std::string(5000, '[') + std::string(5000, ']') + "}]";
-  EXPECT_TRUE(has(joined(problems_of(in_param)), "nesting deeper than 64")) << joined(problems_of(in_param));
+  EXPECT_TRUE(has(joined(problems_of(in_param)), "nesting deeper than 64"))
+      << joined(problems_of(in_param));
   const std::string in_string = R"(["a.pcd", {"type": "filters.delay", "seconds": ")" +
                                 std::string(5000, '[') + R"("}, "o.ply"])";
   const std::string s = joined(problems_of(in_string));
@@ -82,12 +83,14 @@ TEST(PipelineHardening, DeepNestingIsRefusedWithItsPosition) {
   // --set values are bounded the same way.
   PipelineOverrides o;
   o.set = {{"filters.crop_prism.polygon", std::string(100000, '[')}};
-  const std::string set = joined(problems_of(R"(["a.pcd", {"type": "filters.crop_prism"}, "o.ply"])", o));
+  const std::string set =
+      joined(problems_of(R"(["a.pcd", {"type": "filters.crop_prism"}, "o.ply"])", o));
   EXPECT_TRUE(has(set, "--set filters.crop_prism.polygon=")) << set.substr(0, 400);
 }
 
 TEST(PipelineHardening, NumberOverflowNamesFileLineAndExpectation) {
-  const std::string p = joined(problems_of("[\"a.pcd\",\n {\"type\": \"filters.delay\", \"seconds\": 1e400}]"));
+  const std::string p =
+      joined(problems_of("[\"a.pcd\",\n {\"type\": \"filters.delay\", \"seconds\": 1e400}]"));
   EXPECT_TRUE(has(p, "p.json:2:")) << p;
   EXPECT_TRUE(has(p, "number overflow")) << p;
   EXPECT_TRUE(has(p, "expected a number within")) << p;
@@ -96,9 +99,10 @@ TEST(PipelineHardening, NumberOverflowNamesFileLineAndExpectation) {
 
 TEST(PipelineHardening, LongValuesAreClippedInMessages) {
   const std::string huge(20000, 'x');
-  const auto problems = problems_of("[\"a.pcd\", {\"type\": \"" + huge + "\", \"" + huge + "\": \"" + huge +
-                                    "\"}, {\"type\": \"filters.delay\", \"seconds\": \"" + huge +
-                                    "\", \"tag\": [\"" + huge + "\"]}, \"o.ply\"]");
+  const auto problems =
+      problems_of("[\"a.pcd\", {\"type\": \"" + huge + "\", \"" + huge + "\": \"" + huge +
+                  "\"}, {\"type\": \"filters.delay\", \"seconds\": \"" + huge + "\", \"tag\": [\"" +
+                  huge + "\"]}, \"o.ply\"]");
   ASSERT_FALSE(problems.empty());
   for (const std::string& line : problems) {
     EXPECT_LT(line.size(), 600u) << line.substr(0, 200);
@@ -123,10 +127,13 @@ TEST(PipelineHardening, RepeatedSetIsAnError) {
   PipelineOverrides o;
   o.set = {{"filters.delay.seconds", "1"}, {"filters.delay.seconds", "2"}};
   try {
-    parse_pipeline(R"(["a.pcd", {"type": "filters.delay"}, "o.ply"])", "p.json", StageRegistry::builtin(), o);
+    parse_pipeline(R"(["a.pcd", {"type": "filters.delay"}, "o.ply"])", "p.json",
+                   StageRegistry::builtin(), o);
     FAIL() << "validated";
   } catch (const PipelineError& e) {
-    EXPECT_TRUE(has(e.what(), "--set filters.delay.seconds=2: filters.delay.seconds is already set to '1'")) << e.what();
+    EXPECT_TRUE(
+        has(e.what(), "--set filters.delay.seconds=2: filters.delay.seconds is already set to '1'"))
+        << e.what();
     EXPECT_TRUE(e.usage());  // only command-line problems: the CLI exits 2
   }
 }
@@ -134,21 +141,31 @@ TEST(PipelineHardening, RepeatedSetIsAnError) {
 TEST(PipelineHardening, StageTypeAndFileFormatMustAgree) {
   const auto p = joined(problems_of(
       R"([{"type": "readers.pcd", "filename": "tri.obj"}, {"type": "writers.ply", "filename": "out.xyz"}])"));
-  EXPECT_TRUE(has(p, "pipeline[0].filename: readers.pcd reads .pcd files, but 'tri.obj' is .obj "
-                     "(use readers.obj, or readers.auto to choose by extension)")) << p;
-  EXPECT_TRUE(has(p, "pipeline[1].filename: writers.ply writes .ply files, but 'out.xyz' is .xyz "
-                     "(use writers.xyz, or writers.auto to choose by extension)")) << p;
+  EXPECT_TRUE(has(p,
+                  "pipeline[0].filename: readers.pcd reads .pcd files, but 'tri.obj' is .obj "
+                  "(use readers.obj, or readers.auto to choose by extension)"))
+      << p;
+  EXPECT_TRUE(has(p,
+                  "pipeline[1].filename: writers.ply writes .ply files, but 'out.xyz' is .xyz "
+                  "(use writers.xyz, or writers.auto to choose by extension)"))
+      << p;
   const Pipeline ok = parse_pipeline(
-      R"([{"type": "readers.auto", "filename": "a.pcd"}, {"type": "writers.auto", "filename": "b.xyz"}])", "p.json");
+      R"([{"type": "readers.auto", "filename": "a.pcd"}, {"type": "writers.auto", "filename": "b.xyz"}])",
+      "p.json");
   EXPECT_EQ(ok.nodes[1].definition->name, "writers.auto");
-  EXPECT_TRUE(has(joined(problems_of(R"(["a.pcd", {"type": "writers.auto", "filename": "b.las"}])")),
-                  "cannot tell the format of 'b.las'"));
+  EXPECT_TRUE(
+      has(joined(problems_of(R"(["a.pcd", {"type": "writers.auto", "filename": "b.las"}])")),
+          "cannot tell the format of 'b.las'"));
 }
 
 TEST(PipelineHardening, CloudStagesRefuseMeshesAtValidationWithTheWayOut) {
-  auto p = joined(problems_of(R"(["tri.obj", {"type": "filters.voxel", "voxel_size": 0.1}, "o.ply"])"));
-  EXPECT_TRUE(has(p, "pipeline[1]: filters.voxel takes a point cloud; got a mesh from readers.obj: use "
-                     "mesh.to_points to drop the faces")) << p;
+  auto p =
+      joined(problems_of(R"(["tri.obj", {"type": "filters.voxel", "voxel_size": 0.1}, "o.ply"])"));
+  EXPECT_TRUE(
+      has(p,
+          "pipeline[1]: filters.voxel takes a point cloud; got a mesh from readers.obj: use "
+          "mesh.to_points to drop the faces"))
+      << p;
   p = joined(problems_of(R"(["tri.obj", "o.pcd"])"));
   EXPECT_TRUE(has(p, "writers.pcd takes a point cloud; got a mesh from readers.obj")) << p;
   p = joined(problems_of(R"(["tri.obj", {"type": "writers.auto", "filename": "o.xyz"}])"));
@@ -156,7 +173,8 @@ TEST(PipelineHardening, CloudStagesRefuseMeshesAtValidationWithTheWayOut) {
   p = joined(problems_of(R"(["tri.obj", "scan.pcd", {"type": "filters.merge"}, "o.ply"])"));
   EXPECT_TRUE(has(p, "filters.merge takes point clouds or meshes, not both")) << p;
   const Pipeline ok = parse_pipeline(
-      R"(["tri.obj", {"type": "mesh.to_points"}, {"type": "filters.voxel", "voxel_size": 0.1}, "o.pcd"])", "p.json");
+      R"(["tri.obj", {"type": "mesh.to_points"}, {"type": "filters.voxel", "voxel_size": 0.1}, "o.pcd"])",
+      "p.json");
   EXPECT_EQ(ok.nodes[1].output, kPointCloud);
 }
 
@@ -164,7 +182,8 @@ TEST(PipelineHardening, InputAndOutputOverridesRetypeFilenameStages) {
   PipelineOverrides o;
   o.input = "tri.obj";
   o.output = "t.ply";
-  const Pipeline p = parse_pipeline(R"(["input.pcd", "output.xyz"])", "convert.json", StageRegistry::builtin(), o);
+  const Pipeline p =
+      parse_pipeline(R"(["input.pcd", "output.xyz"])", "convert.json", StageRegistry::builtin(), o);
   EXPECT_EQ(p.nodes[0].definition->name, "readers.obj");
   EXPECT_EQ(p.nodes[0].output, kMesh);
   EXPECT_EQ(p.nodes[1].definition->name, "writers.ply");
@@ -180,7 +199,8 @@ TEST(PipelineHardening, MeshesKeepTheirFacesThroughTransformNormalsAndMerge) {
     {"type": "features.normals", "tag": "n", "k": 4, "orient": "direction"},
     {"type": "writers.ply", "tag": "w1", "filename": "${d}/moved.ply"},
     {"type": "filters.merge", "inputs": ["a", "n"]},
-    {"type": "writers.auto", "filename": "${d}/both.obj"}])", "p.json", StageRegistry::builtin(), dir_var(dir));
+    {"type": "writers.auto", "filename": "${d}/both.obj"}])",
+                                    "p.json", StageRegistry::builtin(), dir_var(dir));
   const RunReport r = run_pipeline(p);
   ASSERT_TRUE(r.ok) << r.error;
   const TriangleMesh moved = read_ply_mesh(dir.file("moved.ply"));
@@ -198,9 +218,13 @@ TEST(PipelineHardening, PlyReadersKeepFacesUnlessAskedForPoints) {
   test::TempDir dir;
   write_ply(dir.file("tri.ply"), square_mesh());
   PipelineOverrides o = dir_var(dir);
-  EXPECT_EQ(parse_pipeline(R"(["${d}/tri.ply", "o.ply"])", "p.json", StageRegistry::builtin(), o).nodes[0].output, kMesh);
-  const Pipeline points = parse_pipeline(R"([{"type": "readers.ply", "filename": "${d}/tri.ply", "as": "point_cloud"}, "o.pcd"])",
-                                         "p.json", StageRegistry::builtin(), o);
+  EXPECT_EQ(parse_pipeline(R"(["${d}/tri.ply", "o.ply"])", "p.json", StageRegistry::builtin(), o)
+                .nodes[0]
+                .output,
+            kMesh);
+  const Pipeline points = parse_pipeline(
+      R"([{"type": "readers.ply", "filename": "${d}/tri.ply", "as": "point_cloud"}, "o.pcd"])",
+      "p.json", StageRegistry::builtin(), o);
   EXPECT_EQ(points.nodes[0].output, kPointCloud);
 }
 
@@ -242,23 +266,28 @@ TEST(PipelineHardening, MergeStageWarnsAboutFilledAttributes) {
     {"type": "synth.range_scan", "tag": "scan", "width": 16, "height": 12},
     {"type": "readers.pcd", "tag": "bare", "filename": "${d}/bare.pcd"},
     {"type": "filters.merge", "inputs": ["scan", "bare"]},
-    {"type": "writers.pcd", "filename": "${d}/m.pcd"}])", "p.json", StageRegistry::builtin(), dir_var(dir)), o);
+    {"type": "writers.pcd", "filename": "${d}/m.pcd"}])",
+                                                  "p.json", StageRegistry::builtin(), dir_var(dir)),
+                                   o);
   ASSERT_TRUE(r.ok) << r.error;
   const PointCloud m = read_pcd(dir.file("m.pcd"));
   EXPECT_EQ(m.size(), 16u * 12u + 2u);
   EXPECT_TRUE(m.has_intensity());
   EXPECT_TRUE(m.extra.contains("object"));
   std::size_t notes = 0;
-  for (const json& e : rec.events) notes += e["event"] == "warning" && e.value("stage", "") == "filters.merge";
+  for (const json& e : rec.events)
+    notes += e["event"] == "warning" && e.value("stage", "") == "filters.merge";
   EXPECT_GE(notes, 2u);
 }
 
 TEST(PipelineHardening, FarthestDefaultStartsAtTheFirstFinitePoint) {
   test::TempDir dir;
-  const RunReport r = run_pipeline(parse_pipeline(R"([
+  const RunReport r =
+      run_pipeline(parse_pipeline(R"([
     {"type": "synth.range_scan", "width": 32, "height": 24},
     {"type": "filters.farthest", "count": 10},
-    {"type": "writers.pcd", "filename": "${d}/f.pcd"}])", "p.json", StageRegistry::builtin(), dir_var(dir)));
+    {"type": "writers.pcd", "filename": "${d}/f.pcd"}])",
+                                  "p.json", StageRegistry::builtin(), dir_var(dir)));
   ASSERT_TRUE(r.ok) << r.error;
   EXPECT_EQ(read_pcd(dir.file("f.pcd")).size(), 10u);
 }
@@ -274,23 +303,32 @@ TEST(PipelineHardening, FileChecksRefuseClobberingAndMissingFolders) {
     return std::string();
   };
   std::string p = problems(R"(["${d}/a.pcd", {"type": "filters.delay"}, "${d}/./a.pcd"])", {});
-  EXPECT_TRUE(has(p, "pipeline[2].filename: '" + dir.file("./a.pcd") + "' is also the input of reader readers.pcd")) << p;
+  EXPECT_TRUE(has(p, "pipeline[2].filename: '" + dir.file("./a.pcd") +
+                         "' is also the input of reader readers.pcd"))
+      << p;
   p = problems(R"(["${d}/a.pcd", "${d}/out.ply"])", {.logs = {{"--events", dir.file("out.ply")}}});
-  EXPECT_TRUE(has(p, "--events: '" + dir.file("out.ply") + "' is also the output of writer writers.ply")) << p;
+  EXPECT_TRUE(
+      has(p, "--events: '" + dir.file("out.ply") + "' is also the output of writer writers.ply"))
+      << p;
   p = problems(R"(["${d}/a.pcd", "${d}/typo/out.ply"])", {});
   EXPECT_TRUE(has(p, "does not exist (create it, or run with --mkdir)")) << p;
   EXPECT_FALSE(std::filesystem::exists(dir.path() / "typo"));
-  EXPECT_EQ(problems(R"(["${d}/a.pcd", "${d}/typo/out.ply"])", {.missing_folders = MissingFolders::Allow}), "");
+  EXPECT_EQ(problems(R"(["${d}/a.pcd", "${d}/typo/out.ply"])",
+                     {.missing_folders = MissingFolders::Allow}),
+            "");
   EXPECT_FALSE(std::filesystem::exists(dir.path() / "typo"));
-  EXPECT_EQ(problems(R"(["${d}/a.pcd", "${d}/typo/out.ply"])", {.missing_folders = MissingFolders::Create}), "");
+  EXPECT_EQ(problems(R"(["${d}/a.pcd", "${d}/typo/out.ply"])",
+                     {.missing_folders = MissingFolders::Create}),
+            "");
   EXPECT_TRUE(std::filesystem::is_directory(dir.path() / "typo"));
 }
 
 TEST(PipelineHardening, WritersNeverCreateFolders) {
   test::TempDir dir;
-  const RunReport r = run_pipeline(parse_pipeline(R"([
-    {"type": "synth.range_scan", "width": 8, "height": 6}, "${d}/nope/o.pcd"])", "p.json",
-                                                  StageRegistry::builtin(), dir_var(dir)));
+  const RunReport r =
+      run_pipeline(parse_pipeline(R"([
+    {"type": "synth.range_scan", "width": 8, "height": 6}, "${d}/nope/o.pcd"])",
+                                  "p.json", StageRegistry::builtin(), dir_var(dir)));
   EXPECT_FALSE(r.ok);
   EXPECT_TRUE(has(r.error, "does not exist")) << r.error;
   EXPECT_FALSE(std::filesystem::exists(dir.path() / "nope"));
@@ -304,11 +342,13 @@ TEST(PipelineHardening, ResumedCachedStagesReportSummaryAndPreview) {
     {"type": "writers.pcd", "tag": "w", "filename": "${d}/a.pcd"}])";
   RunOptions o;
   o.workdir = dir.path() / "run";
-  ASSERT_TRUE(run_pipeline(parse_pipeline(text, "p.json", StageRegistry::builtin(), dir_var(dir)), o).ok);
+  ASSERT_TRUE(
+      run_pipeline(parse_pipeline(text, "p.json", StageRegistry::builtin(), dir_var(dir)), o).ok);
   Recorded rec;
   o.resume = true;
   o.sinks = {rec.sink()};
-  const RunReport r = run_pipeline(parse_pipeline(text, "p.json", StageRegistry::builtin(), dir_var(dir)), o);
+  const RunReport r =
+      run_pipeline(parse_pipeline(text, "p.json", StageRegistry::builtin(), dir_var(dir)), o);
   ASSERT_TRUE(r.ok) << r.error;
   std::size_t finished = 0;
   for (const json& e : rec.events) {

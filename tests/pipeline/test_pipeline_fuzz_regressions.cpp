@@ -29,8 +29,10 @@ void parse_like_the_fuzzer(const std::string& input) {
       }
       const std::size_t eq = line.find('=');
       if (eq == std::string::npos) continue;
-      if (vars) overrides.variables[line.substr(0, eq)] = line.substr(eq + 1);
-      else overrides.set.emplace_back(line.substr(0, eq), line.substr(eq + 1));
+      if (vars)
+        overrides.variables[line.substr(0, eq)] = line.substr(eq + 1);
+      else
+        overrides.set.emplace_back(line.substr(0, eq), line.substr(eq + 1));
     }
   }
   (void)parse_pipeline(text, "fuzz.json", StageRegistry::builtin(), overrides);
