@@ -51,7 +51,6 @@ std::string as_option(std::string message, const std::string& type) {
          message.substr(colon);
 }
 
-
 // The generated pipeline's places in this command's words: no "pipeline[2].filename" on a
 // command line that never mentioned a pipeline.
 std::string in_command_terms(std::string message) {
@@ -99,21 +98,23 @@ int run_call(FilterCall& c, const GlobalOptions& global) {
   for (const auto& [name, value] : c.flags) {
     if (!value.empty()) o.set.emplace_back(c.stage->name + "." + name, value);
   }
-  const nlohmann::json text = nlohmann::json::array(
-      {nlohmann::json{{"type", "readers.auto"}, {"filename", c.input}},
-       nlohmann::json{{"type", c.stage->name}},
-       nlohmann::json{{"type", "writers.auto"}, {"filename", c.output}}});
+  const nlohmann::json text =
+      nlohmann::json::array({nlohmann::json{{"type", "readers.auto"}, {"filename", c.input}},
+                             nlohmann::json{{"type", c.stage->name}},
+                             nlohmann::json{{"type", "writers.auto"}, {"filename", c.output}}});
   Pipeline p;
   try {
     p = parse_pipeline(text.dump(), c.stage->name, StageRegistry::builtin(), o);
   } catch (const PipelineError& e) {
     std::vector<std::string> problems;
     // On this command there is no pipeline to add mesh.to_points to: say what to do instead.
-    const std::string mesh_hint = "got a mesh from readers.auto: use mesh.to_points to drop the faces";
+    const std::string mesh_hint =
+        "got a mesh from readers.auto: use mesh.to_points to drop the faces";
     for (auto m : e.problems()) {
       if (const std::size_t at = m.find(mesh_hint); at != std::string::npos) {
-        m.replace(at, mesh_hint.size(), "got a mesh from " + c.input +
-                                            " (`cloudforge convert` it to .pcd first to drop the faces)");
+        m.replace(at, mesh_hint.size(),
+                  "got a mesh from " + c.input +
+                      " (`cloudforge convert` it to .pcd first to drop the faces)");
       }
       problems.push_back(in_command_terms(as_option(m, c.stage->name)));
     }

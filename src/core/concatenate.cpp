@@ -43,7 +43,8 @@ void merge_array(std::span<const PointCloud* const> clouds, Member member, const
   for (const PointCloud* c : clouds) any = any || !(c->*member).empty();
   if (!any) return;
   std::size_t filled = 0;
-  for (const PointCloud* c : clouds) filled += append_or_fill(c->*member, c->size(), fill, r.cloud.*member);
+  for (const PointCloud* c : clouds)
+    filled += append_or_fill(c->*member, c->size(), fill, r.cloud.*member);
   if (filled > 0) {
     r.notes.push_back(name + ": filled with " + filled_with + " for " + std::to_string(filled) +
                       " input(s) without it");
@@ -56,7 +57,8 @@ MergeResult merge_clouds(std::span<const PointCloud* const> clouds) {
   MergeResult r;
   if (clouds.empty()) return r;
   const float nan = std::numeric_limits<float>::quiet_NaN();
-  for (const PointCloud* c : clouds) r.cloud.points.insert(r.cloud.points.end(), c->points.begin(), c->points.end());
+  for (const PointCloud* c : clouds)
+    r.cloud.points.insert(r.cloud.points.end(), c->points.begin(), c->points.end());
   merge_array(clouds, &PointCloud::normals, Eigen::Vector3f(nan, nan, nan), "normals", "NaN", r);
   merge_array(clouds, &PointCloud::colors, Rgb8{0, 0, 0}, "colors", "black", r);
   merge_array(clouds, &PointCloud::intensity, nan, "intensity", "NaN", r);
@@ -74,8 +76,10 @@ MergeResult merge_clouds(std::span<const PointCloud* const> clouds) {
     std::size_t missing = 0;
     for (const PointCloud* c : clouds) {
       const Attribute* a = c->extra.find(name);
-      if (a == nullptr) missing += c->empty() ? 0 : 1;
-      else if (a->type != first->type || a->count != first->count) compatible = false;
+      if (a == nullptr)
+        missing += c->empty() ? 0 : 1;
+      else if (a->type != first->type || a->count != first->count)
+        compatible = false;
     }
     if (!compatible) {
       r.notes.push_back(name + ": dropped, its type or count differs between the inputs");
@@ -92,7 +96,8 @@ MergeResult merge_clouds(std::span<const PointCloud* const> clouds) {
       out.bytes.resize(out.bytes.size() + c->size() * out.element_stride(), std::byte{0});
       if (!floating) continue;  // integer fields (labels) are filled with 0
       for (std::size_t i = start; i < start + c->size(); ++i) {
-        for (std::size_t k = 0; k < out.count; ++k) out.set(i, k, std::numeric_limits<double>::quiet_NaN());
+        for (std::size_t k = 0; k < out.count; ++k)
+          out.set(i, k, std::numeric_limits<double>::quiet_NaN());
       }
     }
     if (missing > 0) {
@@ -128,7 +133,9 @@ MeshMergeResult merge_meshes(std::span<const TriangleMesh* const> meshes) {
   bool any_uvs = false;
   for (const TriangleMesh* m : meshes) any_uvs = any_uvs || !m->triangle_uvs.empty();
   if (uvs && any_uvs) {
-    for (const TriangleMesh* m : meshes) r.mesh.triangle_uvs.insert(r.mesh.triangle_uvs.end(), m->triangle_uvs.begin(), m->triangle_uvs.end());
+    for (const TriangleMesh* m : meshes)
+      r.mesh.triangle_uvs.insert(r.mesh.triangle_uvs.end(), m->triangle_uvs.begin(),
+                                 m->triangle_uvs.end());
   } else if (any_uvs) {
     r.notes.push_back("uvs: dropped, not every mesh has them");
   }

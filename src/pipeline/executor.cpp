@@ -2,8 +2,8 @@
 #include "cloudforge/pipeline/executor.hpp"
 
 #include <chrono>
-#include <filesystem>
 #include <condition_variable>
+#include <filesystem>
 #include <mutex>
 #include <optional>
 #include <thread>
@@ -207,15 +207,23 @@ class Executor {
     r.status = StageStatus::Cached;
     const auto saved = store_ ? store_->load_report(p_.nodes[i], i, hashes_[i]) : std::nullopt;
     if (outputs_[i]) r.summary = summarize_data(*outputs_[i]);
-    else if (saved) r.summary = saved->value("summary", json());
+    else if (saved)
+      r.summary = saved->value("summary", json());
     if (saved && saved->contains("preview") && (*saved)["preview"].is_string()) {
       const std::string path = (*saved)["preview"];
       std::error_code ec;
       if (!path.empty() && std::filesystem::exists(path, ec)) r.preview = path;
     }
-    if (r.preview.empty() && outputs_[i] && store_ && o_.preview_points > 0) preview(i, *outputs_[i]);
-    emit({{"event", "stage_finished"}, {"stage", r.tag}, {"type", r.type}, {"status", "cached"},
-          {"wall_s", 0.0}, {"cpu_s", 0.0}, {"peak_rss_mb", peak_rss_mb()}, {"summary", r.summary},
+    if (r.preview.empty() && outputs_[i] && store_ && o_.preview_points > 0)
+      preview(i, *outputs_[i]);
+    emit({{"event", "stage_finished"},
+          {"stage", r.tag},
+          {"type", r.type},
+          {"status", "cached"},
+          {"wall_s", 0.0},
+          {"cpu_s", 0.0},
+          {"peak_rss_mb", peak_rss_mb()},
+          {"summary", r.summary},
           {"preview", r.preview}});
   }
 

@@ -12,9 +12,9 @@
 namespace cloudforge::pipeline {
 namespace {
 
-using nlohmann::json;
 using detail::clipped;
 using detail::shown;
+using nlohmann::json;
 
 std::string join_lines(const std::vector<std::string>& lines) {
   std::string s;
@@ -51,7 +51,8 @@ void substitute(json& v, const std::map<std::string, std::string>& vars, const s
       const std::string name = s.substr(at + 2, end - at - 2);
       auto it = vars.find(name);
       if (it == vars.end()) {
-        problems.add(path, "unknown variable ${" + clipped(name) + "} (set it with --var " + clipped(name) + "=VALUE)");
+        problems.add(path, "unknown variable ${" + clipped(name) + "} (set it with --var " +
+                               clipped(name) + "=VALUE)");
         return;
       }
       s.replace(at, end - at + 1, it->second);
@@ -149,14 +150,15 @@ class Parser {
         d.object = e;
         if (e.contains("type")) {
           if (!e["type"].is_string()) {
-            problems_.add(d.path + ".type", "expected a stage name string, got " + shown(e["type"]));
+            problems_.add(d.path + ".type",
+                          "expected a stage name string, got " + shown(e["type"]));
           } else {
             const std::string type = e["type"].get<std::string>();
             d.def = registry_.find(type);
             if (d.def == nullptr) {
-              problems_.add(d.path + ".type",
-                            "unknown stage '" + clipped(type) + "'" + did_you_mean(type, stage_names()) +
-                                "; `cloudforge stages` lists them");
+              problems_.add(d.path + ".type", "unknown stage '" + clipped(type) + "'" +
+                                                  did_you_mean(type, stage_names()) +
+                                                  "; `cloudforge stages` lists them");
             }
           }
         } else if (e.contains("filename") && e["filename"].is_string()) {
@@ -185,14 +187,18 @@ class Parser {
       std::string tag;
       if (d.object.contains("tag")) {
         if (!d.object["tag"].is_string() || d.object["tag"].get<std::string>().empty()) {
-          problems_.add(d.path + ".tag", "expected a non-empty string, got " + shown(d.object["tag"]));
+          problems_.add(d.path + ".tag",
+                        "expected a non-empty string, got " + shown(d.object["tag"]));
         } else {
           tag = d.object["tag"].get<std::string>();
           if (tag.find('.') != std::string::npos) {
-            problems_.add(d.path + ".tag", "'" + clipped(tag) + "': tags may not contain '.' (it separates "
-                                           "the tag from the parameter in --set TAG.PARAM=VALUE)");
+            problems_.add(d.path + ".tag",
+                          "'" + clipped(tag) +
+                              "': tags may not contain '.' (it separates "
+                              "the tag from the parameter in --set TAG.PARAM=VALUE)");
           }
-          if (!used.insert(tag).second) problems_.add(d.path + ".tag", "tag '" + clipped(tag) + "' is used twice");
+          if (!used.insert(tag).second)
+            problems_.add(d.path + ".tag", "tag '" + clipped(tag) + "' is used twice");
         }
       }
       if (tag.empty()) {
@@ -219,7 +225,8 @@ class Parser {
     if (by_type.size() > 1) {
       problems_.add(flag, "several stages are " + clipped(ref) + "; name one by its tag");
     } else {
-      problems_.add(flag, "no stage is tagged or typed '" + clipped(ref) + "'" + did_you_mean(ref, tags_));
+      problems_.add(
+          flag, "no stage is tagged or typed '" + clipped(ref) + "'" + did_you_mean(ref, tags_));
     }
     return nullptr;
   }
@@ -229,8 +236,9 @@ class Parser {
     if (spec == nullptr) {
       std::vector<std::string> names;
       if (d.def) for (const auto& p : d.def->params) names.push_back(p.name);
-      problems_.add(flag, "stage " + (d.def ? d.def->name : std::string("?")) + " has no parameter '" +
-                              clipped(param) + "'" + did_you_mean(param, names));
+      problems_.add(flag, "stage " + (d.def ? d.def->name : std::string("?")) +
+                              " has no parameter '" + clipped(param) + "'" +
+                              did_you_mean(param, names));
       return;
     }
     d.object[param] = *spec->parse_text(text);
@@ -254,7 +262,8 @@ class Parser {
     d.object["filename"] = *file;
     d.origin["filename"] = flag;
     if (d.inferred) {
-      if (const StageDefinition* def = from_filename(*file, kind == StageKind::Writer, flag)) d.def = def;
+      if (const StageDefinition* def = from_filename(*file, kind == StageKind::Writer, flag))
+        d.def = def;
     }
   }
 
@@ -281,17 +290,20 @@ class Parser {
   void check_formats() {
     for (std::size_t i = 0; i < drafts_.size(); ++i) {
       const Draft& d = drafts_[i];
-      if (!d.def || (d.def->kind != StageKind::Reader && d.def->kind != StageKind::Writer)) continue;
+      if (!d.def || (d.def->kind != StageKind::Reader && d.def->kind != StageKind::Writer))
+        continue;
       const json& file = params_[i].contains("filename") ? params_[i]["filename"] : json();
       if (!file.is_string()) continue;
       const std::string name = file.get<std::string>();
       const bool writer = d.def->kind == StageKind::Writer;
-      const std::string where = d.origin.count("filename") ? d.origin.at("filename") : d.path + ".filename";
+      const std::string where =
+          d.origin.count("filename") ? d.origin.at("filename") : d.path + ".filename";
       const StageDefinition* by_extension =
           registry_.for_extension(name, writer ? StageKind::Writer : StageKind::Reader);
       if (d.def->extensions.empty()) {
         if (writer && by_extension == nullptr) {
-          problems_.add(where, "cannot tell the format of '" + clipped(name) + "' from its extension (" +
+          problems_.add(where, "cannot tell the format of '" + clipped(name) +
+                                   "' from its extension (" +
                                    "one of .pcd .ply .obj .xyz .txt .csv .pts)");
         }
         continue;
@@ -300,10 +312,11 @@ class Parser {
       std::string ext = std::filesystem::path(name).extension().string();
       std::string exts;
       for (const auto& e : d.def->extensions) exts += (exts.empty() ? "" : " ") + e;
-      problems_.add(where, d.def->name + (writer ? " writes " : " reads ") + exts + " files, but '" +
-                               clipped(name) + "' is " + (ext.empty() ? "not one" : clipped(ext)) + " (use " +
-                               (by_extension ? by_extension->name + ", or " : std::string()) +
-                               (writer ? "writers.auto" : "readers.auto") + " to choose by extension)");
+      problems_.add(
+          where, d.def->name + (writer ? " writes " : " reads ") + exts + " files, but '" +
+                     clipped(name) + "' is " + (ext.empty() ? "not one" : clipped(ext)) + " (use " +
+                     (by_extension ? by_extension->name + ", or " : std::string()) +
+                     (writer ? "writers.auto" : "readers.auto") + " to choose by extension)");
     }
   }
 
@@ -357,10 +370,13 @@ class Parser {
           continue;
         }
         for (const json& t : in) {
-          const std::string tag = t.is_string() ? t.get<std::string>() : t.dump(-1, ' ', false, json::error_handler_t::replace);
+          const std::string tag = t.is_string()
+                                      ? t.get<std::string>()
+                                      : t.dump(-1, ' ', false, json::error_handler_t::replace);
           const std::size_t j = index_of_tag(tag);
           if (!t.is_string() || j == tags_.size()) {
-            problems_.add(d.path + ".inputs", "no stage is tagged '" + clipped(tag) + "'" + did_you_mean(tag, tags_));
+            problems_.add(d.path + ".inputs",
+                          "no stage is tagged '" + clipped(tag) + "'" + did_you_mean(tag, tags_));
           } else if (j == i) {
             problems_.add(d.path + ".inputs", "a stage cannot be its own input");
           } else {
@@ -452,7 +468,8 @@ class Parser {
   PortTypes accepted(const StageNode& node, const PortSpec& port) const {
     const StageDefinition& def = *node.definition;
     if (def.kind == StageKind::Writer && def.extensions.empty() && node.params.has("filename")) {
-      if (const auto* w = registry_.for_extension(node.params.text("filename"), StageKind::Writer)) {
+      if (const auto* w =
+              registry_.for_extension(node.params.text("filename"), StageKind::Writer)) {
         return w->inputs.at(0).types;
       }
     }
@@ -474,8 +491,9 @@ class Parser {
         in_type |= from.output;
       }
       if (in_type == (kPointCloud | kMesh) && def.inputs.size() == 1 && def.inputs[0].variadic) {
-        problems_.add(drafts_[i].path, def.name + " takes point clouds or meshes, not both (use "
-                                                  "mesh.to_points on the meshes)");
+        problems_.add(drafts_[i].path, def.name +
+                                           " takes point clouds or meshes, not both (use "
+                                           "mesh.to_points on the meshes)");
       }
       if (def.output_for) node.output = def.output_for(node.params);
       else if (!def.inputs.empty() && (def.output & (def.output - 1)) != 0) node.output = in_type;
@@ -489,8 +507,8 @@ class Parser {
     }
   }
 
-  static std::string port_mismatch(const StageDefinition& def, const PortSpec& port, PortTypes takes,
-                                   const StageNode& from) {
+  static std::string port_mismatch(const StageDefinition& def, const PortSpec& port,
+                                   PortTypes takes, const StageNode& from) {
     if (from.output == kMesh && (takes & kPointCloud) != 0) {
       return def.name + " takes a point cloud; got a mesh from " + clipped(from.tag) +
              ": use mesh.to_points to drop the faces";
@@ -533,7 +551,8 @@ Pipeline parse_pipeline(const std::string& text, const std::string& source,
   substitute(stages, overrides.variables, "pipeline", problems);
   Parser parser(registry, overrides, problems);
   Pipeline p = parser.run(std::move(stages));
-  if (problems.any()) throw PipelineError(problems.list, problems.from_flags == problems.list.size());
+  if (problems.any())
+    throw PipelineError(problems.list, problems.from_flags == problems.list.size());
   return p;
 }
 

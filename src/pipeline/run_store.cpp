@@ -150,7 +150,8 @@ std::string RunStore::write_preview(const StageNode& node, std::size_t index, co
 
 void RunStore::save_report(const StageNode& node, std::size_t index, std::uint64_t hash,
                            const nlohmann::json& report) const {
-  std::ofstream(root_ / "stages" / (stem(node, index) + "." + hex(hash) + ".json")) << report.dump() << "\n";
+  std::ofstream(root_ / "stages" / (stem(node, index) + "." + hex(hash) + ".json"))
+      << report.dump() << "\n";
 }
 
 std::optional<nlohmann::json> RunStore::load_report(const StageNode& node, std::size_t index,

@@ -16,7 +16,8 @@ StageDefinition merge_stage() {
   StageDefinition s;
   s.name = "filters.merge";
   s.description =
-      "Concatenate point clouds, or meshes (every array any input has is kept, filled where missing)";
+      "Concatenate point clouds, or meshes (every array any input has is kept, filled where "
+      "missing)";
   s.inputs = {{"in", kPointCloud | kMesh, true}};
   s.output = kPointCloud | kMesh;  // the inputs' type (validation refuses a mix)
   s.run = [](const std::vector<Data>& in, const ParamValues&, StageContext& ctx) {
@@ -46,7 +47,8 @@ StageDefinition merge_stage() {
 StageDefinition mesh_to_points_stage() {
   StageDefinition s;
   s.name = "mesh.to_points";
-  s.description = "A mesh's vertices (with their normals, colours, fields) as a point cloud: drops the faces";
+  s.description =
+      "A mesh's vertices (with their normals, colours, fields) as a point cloud: drops the faces";
   s.inputs = {{"in", kMesh, false}};
   s.output = kPointCloud;
   s.run = [](const std::vector<Data>& in, const ParamValues&, StageContext&) {

@@ -21,13 +21,15 @@ ParamSpec as_param(const std::string& def) {
 bool ply_declares_faces(const std::string& file) {
   std::ifstream in(file, std::ios::binary);
   std::string line;
-  for (std::size_t read = 0; in && read < 65536 && std::getline(in, line); read += line.size() + 1) {
+  for (std::size_t read = 0; in && read < 65536 && std::getline(in, line);
+       read += line.size() + 1) {
     if (!line.empty() && line.back() == '\r') line.pop_back();
     if (line == "end_header") break;
     std::istringstream words(line);
     std::string element, name;
     long long count = 0;
-    if (words >> element >> name >> count && element == "element" && name == "face") return count > 0;
+    if (words >> element >> name >> count && element == "element" && name == "face")
+      return count > 0;
   }
   return false;
 }
@@ -88,7 +90,8 @@ StageDefinition writer(std::string name, std::string what, std::vector<std::stri
   s.inputs = {{"in", takes, false}};
   s.output = takes;
   s.output_for = nullptr;
-  s.params = {path_param("filename", "File to write (its folder must exist; run --mkdir creates it)")};
+  s.params = {
+      path_param("filename", "File to write (its folder must exist; run --mkdir creates it)")};
   if (!encodings.empty()) {
     const std::string def = encodings.size() > 1 ? encodings[1] : encodings[0];
     s.params.push_back(choice_param("encoding", def, encodings, "How the data section is stored"));
@@ -129,8 +132,8 @@ void register_io_stages(StageRegistry& r) {
   r.add(writer("writers.ply", "a PLY file (cloud or mesh)", {".ply"},
                {"ascii", "binary", "binary_big_endian"}, kPointCloud | kMesh));
   r.add(writer("writers.obj", "a Wavefront OBJ mesh", {".obj"}, {}, kPointCloud | kMesh));
-  r.add(writer("writers.xyz", "a text point file", {".xyz", ".xyzn", ".xyzrgb", ".txt", ".csv", ".pts"},
-               {}, kPointCloud));
+  r.add(writer("writers.xyz", "a text point file",
+               {".xyz", ".xyzn", ".xyzrgb", ".txt", ".csv", ".pts"}, {}, kPointCloud));
   r.add(writer("writers.auto", "any supported file, the format chosen by extension", {}, {},
                kPointCloud | kMesh));
 }
