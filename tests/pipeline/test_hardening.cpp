@@ -306,6 +306,10 @@ TEST(PipelineHardening, FileChecksRefuseClobberingAndMissingFolders) {
   EXPECT_TRUE(has(p, "pipeline[2].filename: '" + dir.file("./a.pcd") +
                          "' is also the input of reader readers.pcd"))
       << p;
+  test::write_bytes(dir.file("a.pcd"), "");
+  std::filesystem::create_symlink(dir.file("a.pcd"), dir.file("link.pcd"));
+  p = problems(R"(["${d}/a.pcd", {"type": "filters.delay"}, "${d}/link.pcd"])", {});
+  EXPECT_TRUE(has(p, "link.pcd' is also the input of reader readers.pcd")) << p;
   p = problems(R"(["${d}/a.pcd", "${d}/out.ply"])", {.logs = {{"--events", dir.file("out.ply")}}});
   EXPECT_TRUE(
       has(p, "--events: '" + dir.file("out.ply") + "' is also the output of writer writers.ply"))
