@@ -15,3 +15,8 @@ foreach(name pcd ply obj xyz)
   target_link_libraries(fuzz_${name} PRIVATE cloudforge_fuzz_io)
   target_link_options(fuzz_${name} PRIVATE -fsanitize=fuzzer)
 endforeach()
+
+# The HTTP server: raw request bytes into a live loopback server (the whole library, sanitized).
+add_executable(fuzz_http fuzz_http.cpp)
+target_link_libraries(fuzz_http PRIVATE cloudforge::viewer)
+target_link_options(fuzz_http PRIVATE -fsanitize=fuzzer)

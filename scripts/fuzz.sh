@@ -10,7 +10,7 @@ sanitize="-fsanitize=address,undefined -fno-sanitize-recover=undefined -fsanitiz
 cmake -S "$root" -B "$build" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo \
   -DCMAKE_CXX_COMPILER=clang++ -DCMAKE_CXX_FLAGS="$sanitize" \
   -DCLOUDFORGE_BUILD_FUZZ=ON -DCLOUDFORGE_BUILD_TESTS=OFF -DCLOUDFORGE_BUILD_BENCH=OFF >/dev/null
-ninja -C "$build" fuzz_pcd fuzz_ply fuzz_obj fuzz_xyz >/dev/null
+ninja -C "$build" fuzz_pcd fuzz_ply fuzz_obj fuzz_xyz fuzz_http >/dev/null
 # Seed files come from the regular build's CLI (built here if the tests have not built it).
 [[ -x "$root/build/cloudforge" ]] || "$root/scripts/build.sh" cloudforge >/dev/null
 cf="$root/build/cloudforge"
@@ -18,7 +18,7 @@ cf="$root/build/cloudforge"
 # Seed corpora: small files of every encoding from our own writers, plus the regressions.
 seeds="$build/seeds"
 rm -rf "$seeds"
-mkdir -p "$seeds"/{pcd,ply,obj,xyz}
+mkdir -p "$seeds"/{pcd,ply,obj,xyz,http}
 "$cf" -q sample "$seeds/scan" --scans 1 --width 6 --height 4 >/dev/null
 for enc in ascii binary compressed; do
   "$cf" -q convert "$seeds/scan/scan_00.pcd" "$seeds/pcd/$enc.pcd" --$enc
@@ -30,8 +30,17 @@ printf 'v 0 0 0\nv 1 0 0\nv 0 1 0\nv 1 1 0\nvt 0 0\nvn 0 0 1\nf 1/1/1 2/1/1 3/1/
   >"$seeds/obj/quad.obj"
 "$cf" -q convert "$seeds/scan/scan_00.pcd" "$seeds/xyz/scan.xyz"
 printf 'X,Y,Z,R,G,B\n1,2,3,4,5,6\n' >"$seeds/xyz/header.csv"
+# HTTP: one request per route family, with ranges, a body, keep-alive and a chunked upload.
+host='Host: 127.0.0.1\r\n'
+printf "GET /api/layers/0/triangles.bin HTTP/1.1\r\n${host}Range: bytes=0-65535\r\n\r\n" >"$seeds/http/range"
+printf "GET /api/layers/1/lod/0.bin HTTP/1.1\r\n${host}Range: bytes=-4\r\n\r\nGET /api/layers/1/lod.json HTTP/1.1\r\n${host}\r\n" >"$seeds/http/keepalive"
+printf "GET /api/layers/0/points.bin HTTP/1.1\r\n${host}Range: bytes=1-2,5-\r\n\r\n" >"$seeds/http/multirange"
+printf "POST /api/open?path=tri.obj HTTP/1.1\r\n${host}Content-Length: 2\r\n\r\n{}" >"$seeds/http/open"
+printf "POST /api/open?path=sub/scan.xyz HTTP/1.1\r\n${host}Transfer-Encoding: chunked\r\n\r\n2\r\n{}\r\n0\r\n\r\n" >"$seeds/http/chunked"
+printf "GET /api/files?path=sub HTTP/1.1\r\n${host}\r\nGET /api/events HTTP/1.1\r\n${host}\r\n" >"$seeds/http/files"
+printf "GET /../app.js?x=%%2e%%2e HTTP/1.0\r\n\r\n" >"$seeds/http/traversal"
 status=0
-for name in pcd ply obj xyz; do
+for name in pcd ply obj xyz http; do
   regress="$root/tests/fixtures/fuzz_regressions/$name"
   [[ -d "$regress" ]] && cp "$regress"/* "$seeds/$name/" 2>/dev/null || true
   corpus="$build/corpus-$name"

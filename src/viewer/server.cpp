@@ -7,7 +7,9 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <atomic>
 #include <cctype>
+#include <charconv>
 #include <cstdlib>
 #include <fstream>
 #include <sstream>
@@ -15,17 +17,17 @@
 
 #include <httplib.h>
 
+#include "byte_range.hpp"
 #include "cloudforge/core/error.hpp"
 #include "cloudforge/io/format.hpp"
 #include "cloudforge/viewer/path_safety.hpp"
+#include "connection_pool.hpp"
 
 namespace cloudforge::viewer {
 namespace {
 
 namespace fs = std::filesystem;
 using nlohmann::json;
-
-constexpr std::size_t kServerThreads = 32;  // browsers keep several connections plus the SSE one
 
 void send_json(httplib::Response& res, const json& body, int status = 200) {
   res.status = status;
@@ -37,18 +39,69 @@ void send_error(httplib::Response& res, int status, const std::string& message) 
   send_json(res, {{"error", message}}, status);
 }
 
-// Serves bytes owned by `owner` without copying them.
-template <typename Owner>
-void send_bytes(httplib::Response& res, std::shared_ptr<Owner> owner,
-                const std::vector<std::byte>& bytes) {
+// An error after which the connection ends: the request's body was never read, so the next
+// bytes on it are not a request. httplib closes a connection only when its request asked to,
+// or when writing a response fails: the body is written, then the provider reports failure.
+void send_error_and_close(httplib::Response& res, int status, const std::string& message) {
+  res.status = status;
+  res.set_header("Connection", "close");
   res.set_header("Cache-Control", "no-store");
-  const char* data = reinterpret_cast<const char*>(bytes.data());
-  res.set_content_provider(bytes.size(), "application/octet-stream",
-                           [owner, data](std::size_t offset, std::size_t length,
-                                         httplib::DataSink& sink) {
-                             return sink.write(data + offset, length);
+  auto body = std::make_shared<const std::string>(json{{"error", message}}.dump());
+  res.set_content_provider(body->size(), "application/json",
+                           [body](std::size_t offset, std::size_t length, httplib::DataSink& sink) {
+                             sink.write(body->data() + offset, length);
+                             return false;
                            });
 }
+
+// Serves `size` bytes at `data`, kept alive by `owner`, without copying them; a single byte range
+// is clamped to them (206), one past their end is 416, anything else gets them whole.
+void send_bytes(const httplib::Request& req, httplib::Response& res,
+                std::shared_ptr<const void> owner, const char* data, std::size_t size,
+                const std::string& type, const char* caching) {
+  const ByteRangeAnswer range = answer_range(req.get_header_value("Range"), size);
+  res.set_header("Cache-Control", caching);
+  res.set_header("Accept-Ranges", "bytes");
+  if (range.kind == ByteRangeAnswer::Kind::Unsatisfiable) {
+    res.set_header("Content-Range", range.content_range());
+    return send_error(res, 416,
+                      "range not satisfiable: the body has " + std::to_string(size) + " bytes");
+  }
+  if (range.kind == ByteRangeAnswer::Kind::Part) {
+    res.status = range.status();
+    res.set_header("Content-Range", range.content_range());
+  }
+  const char* first = data + range.offset;
+  res.set_content_provider(static_cast<std::size_t>(range.length), type,
+                           [owner = std::move(owner), first](std::size_t offset, std::size_t length,
+                                                             httplib::DataSink& sink) {
+                             return sink.write(first + offset, length);
+                           });
+}
+
+void send_blob(const httplib::Request& req, httplib::Response& res,
+               std::shared_ptr<const void> owner, const std::vector<std::byte>& bytes) {
+  send_bytes(req, res, std::move(owner), reinterpret_cast<const char*>(bytes.data()), bytes.size(),
+             "application/octet-stream", "no-store");
+}
+
+// Event streams each hold a connection worker, so their number is bounded; a slot is given back
+// when the response (and the stream's provider holding the slot) is destroyed.
+class StreamSlots {
+ public:
+  explicit StreamSlots(std::size_t limit) : limit_(limit) {}
+  std::shared_ptr<void> try_acquire() {
+    if (open_.fetch_add(1) >= limit_) {
+      open_.fetch_sub(1);
+      return nullptr;
+    }
+    return std::shared_ptr<void>(this, [](StreamSlots* slots) { slots->open_.fetch_sub(1); });
+  }
+
+ private:
+  std::size_t limit_;
+  std::atomic<std::size_t> open_{0};
+};
 
 std::string read_whole_file(const fs::path& path) {
   std::ifstream in(path, std::ios::binary);
@@ -141,6 +194,8 @@ struct ViewerServer::Impl {
   httplib::Server http;
   std::thread thread;
   int port = 0;
+  std::unique_ptr<StreamSlots> stream_slots;
+  socket_t listening_socket = INVALID_SOCKET;
 
   // An error message as the page may see it: paths relative to the browse root (or file names).
   std::string public_message(const std::string& message) const {
@@ -187,24 +242,82 @@ struct ViewerServer::Impl {
     return false;
   }
 
+  // A page on another site may send a POST here (a "simple" cross-origin request needs no
+  // preflight); only our own page, or a client that sends no Origin, may open files.
+  bool origin_allowed(const httplib::Request& req) const {
+    if (req.method != "POST" || !req.has_header("Origin")) return true;
+    const std::string origin = lower(req.get_header_value("Origin"));
+    constexpr std::string_view kScheme = "http://";
+    if (origin.rfind(kScheme, 0) != 0) return false;
+    return host_allowed(origin.substr(kScheme.size())) ||
+           (!is_loopback_host(options.host) &&
+            origin.substr(kScheme.size()) == lower(req.get_header_value("Host")));
+  }
+
+  // A declared Content-Length over the limit (or too large for a number).
+  bool body_too_large(const httplib::Request& req) const {
+    if (!req.has_header("Content-Length")) return false;
+    const std::string text = req.get_header_value("Content-Length");
+    std::uint64_t length = 0;
+    const auto [end, error] = std::from_chars(text.data(), text.data() + text.size(), length);
+    if (error == std::errc::result_out_of_range) return true;
+    return error == std::errc() && length > options.max_request_body;
+  }
+
+  // Checks every request before routing; returns true when it has answered it.
+  bool refused_before_routing(const httplib::Request& req, httplib::Response& res) {
+    // httplib applies req.ranges to whatever a handler answers, unchecked against the body's
+    // size (reading past it); ranges are ours instead (send_bytes), read from the raw header.
+    // The Request is httplib's own non-const object, handed to handlers as const.
+    const_cast<httplib::Request&>(req).ranges.clear();
+    if (req.get_header_value_count("Host") != 1) {
+      send_error(res, 400, "a request needs exactly one Host header");
+      return true;
+    }
+    if (is_loopback_host(options.host) && !host_allowed(req.get_header_value("Host"))) {
+      send_error(res, 421,
+                 "wrong Host header: use http://127.0.0.1:" + std::to_string(port) +
+                     "/ or http://localhost:" + std::to_string(port) + "/");
+      return true;
+    }
+    if (!origin_allowed(req)) {
+      send_error(res, 403, "cross-origin request refused");
+      return true;
+    }
+    if (req.has_header("Transfer-Encoding")) {
+      // No route takes a body, so none is read whose length is not declared up front.
+      send_error_and_close(res, 411,
+                           "request bodies need a Content-Length (chunked bodies are refused)");
+      return true;
+    }
+    if (body_too_large(req)) {
+      // Answered before a byte of the body is read.
+      send_error_and_close(
+          res, 413, "request body over " + std::to_string(options.max_request_body) + " bytes");
+      return true;
+    }
+    return false;
+  }
+
   void routes() {
-    http.set_socket_options(reuse_address_only);
+    http.set_socket_options([this](socket_t sock) {
+      reuse_address_only(sock);
+      listening_socket = sock;  // httplib calls this for the listening socket only
+    });
     http.set_default_headers({{"X-Content-Type-Options", "nosniff"}});
-    http.new_task_queue = [] { return new httplib::ThreadPool(kServerThreads); };
+    http.new_task_queue = [max = options.max_connections] { return new ConnectionPool(max); };
+    http.set_read_timeout(options.idle_timeout);
+    http.set_keep_alive_timeout(options.idle_timeout.count());
+    http.set_write_timeout(options.idle_timeout);
+    http.set_payload_max_length(options.max_request_body);
+    stream_slots = std::make_unique<StreamSlots>(options.max_event_streams);
     // httplib's own fallback would put e.what() in an EXCEPTION_WHAT header.
     http.set_exception_handler([](const httplib::Request&, httplib::Response& res,
                                   std::exception_ptr) { send_error(res, 500, "internal error"); });
-    if (is_loopback_host(options.host)) {
-      http.set_pre_routing_handler([this](const httplib::Request& req, httplib::Response& res) {
-        if (host_allowed(req.get_header_value("Host"))) {
-          return httplib::Server::HandlerResponse::Unhandled;
-        }
-        send_error(res, 421,
-                   "wrong Host header: use http://127.0.0.1:" + std::to_string(port) +
-                       "/ or http://localhost:" + std::to_string(port) + "/");
-        return httplib::Server::HandlerResponse::Handled;
-      });
-    }
+    http.set_pre_routing_handler([this](const httplib::Request& req, httplib::Response& res) {
+      return refused_before_routing(req, res) ? httplib::Server::HandlerResponse::Handled
+                                              : httplib::Server::HandlerResponse::Unhandled;
+    });
 
     get("/api/config", [this](const httplib::Request&, httplib::Response& res) {
       send_json(res, {{"mode", options.mode},
@@ -225,12 +338,12 @@ struct ViewerServer::Impl {
         [this](const httplib::Request& req, httplib::Response& res) {
           auto layer = layers->get(parse_index(req.matches[1]));
           if (layer->lod) return send_error(res, 409, "streamed by LOD: fetch lod.json and nodes");
-          send_bytes(res, layer, layer->points_blob);
+          send_blob(req, res, layer, layer->points_blob);
         });
     get(R"(/api/layers/(\d+)/triangles\.bin)",
         [this](const httplib::Request& req, httplib::Response& res) {
           auto layer = layers->get(parse_index(req.matches[1]));
-          send_bytes(res, layer, layer->triangles_blob);
+          send_blob(req, res, layer, layer->triangles_blob);
         });
     get(R"(/api/layers/(\d+)/lod\.json)",
         [this](const httplib::Request& req, httplib::Response& res) {
@@ -248,7 +361,7 @@ struct ViewerServer::Impl {
                                                n.point_count());
       auto blob =
           std::make_shared<std::vector<std::byte>>(encode_points(layer->cloud, ids, layer->layout));
-      send_bytes(res, blob, *blob);
+      send_blob(req, res, blob, *blob);
     });
     if (!options.browse_root.empty()) browse_routes();
     if (events) event_routes();
@@ -276,7 +389,8 @@ struct ViewerServer::Impl {
         }
       }
       std::sort(dirs.begin(), dirs.end());
-      std::sort(files.begin(), files.end(), [](const json& a, const json& b) { return a["name"] < b["name"]; });
+      std::sort(files.begin(), files.end(),
+                [](const json& a, const json& b) { return a["name"] < b["name"]; });
       send_json(res, {{"path", rel}, {"dirs", dirs}, {"files", files}});
     });
     http.Post("/api/open", [this](const httplib::Request& req, httplib::Response& res) {
@@ -293,11 +407,19 @@ struct ViewerServer::Impl {
 
   void event_routes() {
     get("/api/events", [this](const httplib::Request&, httplib::Response& res) {
+      auto slot = stream_slots->try_acquire();
+      if (!slot) {
+        res.set_header("Retry-After", "5");
+        return send_error(res, 503,
+                          "too many open event streams (" +
+                              std::to_string(options.max_event_streams) +
+                              "): close a monitor page and reload");
+      }
       res.set_header("Cache-Control", "no-store");
       auto next = std::make_shared<std::size_t>(0);
       auto log = events;
       res.set_chunked_content_provider(
-          "text/event-stream", [log, next](std::size_t, httplib::DataSink& sink) {
+          "text/event-stream", [log, next, slot](std::size_t, httplib::DataSink& sink) {
             const auto batch = log->wait_since(*next, std::chrono::milliseconds(500));
             for (const std::string& e : batch) {
               const std::string message = "data: " + e + "\n\n";
@@ -321,8 +443,9 @@ struct ViewerServer::Impl {
     const std::string path = req.path == "/" ? "/index.html" : req.path;
     const auto file = resolve_under_root(options.web_dir, path);
     if (!file || !fs::is_regular_file(*file)) return send_error(res, 404, "not found");
-    res.set_header("Cache-Control", "no-cache");
-    res.set_content(read_whole_file(*file), std::string(content_type_for(*file)));
+    auto body = std::make_shared<const std::string>(read_whole_file(*file));
+    send_bytes(req, res, body, body->data(), body->size(), std::string(content_type_for(*file)),
+               "no-cache");
   }
 };
 
@@ -334,7 +457,9 @@ ViewerServer::ViewerServer(ServerOptions options, std::shared_ptr<LayerStore> la
   impl_->events = std::move(events);
 }
 
-ViewerServer::~ViewerServer() { stop(); }
+ViewerServer::~ViewerServer() {
+  stop();
+}
 
 int ViewerServer::start() {
   Impl& s = *impl_;
@@ -359,6 +484,10 @@ int ViewerServer::start() {
                   "cannot listen there (port already in use, or not an address of this "
                   "machine)");
   }
+  // httplib listens with a backlog of 5: a burst of connections (a page opening its streams,
+  // or a crowd of clients) then has SYNs dropped and retried a second later. Linux takes a
+  // second listen() on a listening socket as a new backlog.
+  if (s.listening_socket != INVALID_SOCKET) ::listen(s.listening_socket, SOMAXCONN);
   s.thread = std::thread([&s] { s.http.listen_after_bind(); });
   return s.port;
 }

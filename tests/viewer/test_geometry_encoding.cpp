@@ -49,7 +49,8 @@ TEST(GeometryEncoding, LayoutHoldsColoursNormalsAndFieldsInOrder) {
     const std::uint32_t i = picked[k];
     EXPECT_EQ(std::to_integer<std::uint8_t>(blob[colors_at + 3 * k]), cloud.colors[i].r);
     EXPECT_EQ(std::to_integer<std::uint8_t>(blob[colors_at + 3 * k + 2]), cloud.colors[i].b);
-    const auto nz = static_cast<std::int8_t>(std::to_integer<std::uint8_t>(blob[normals_at + 3 * k + 2]));
+    const auto nz =
+        static_cast<std::int8_t>(std::to_integer<std::uint8_t>(blob[normals_at + 3 * k + 2]));
     EXPECT_NEAR(nz / 127.0, cloud.normals[i].z(), 1.0 / 127);
     float intensity = 0;
     std::memcpy(&intensity, blob.data() + fields_at + 4 * k, 4);

@@ -30,14 +30,16 @@ TEST(LodOctree, EveryFinitePointInExactlyOneNode) {
   for (std::size_t i = 0; i < cloud.size(); i += 97) {
     cloud.points[i].x() = std::numeric_limits<float>::quiet_NaN();
   }
-  const LodTree tree = build_lod_tree(cloud.points, {.max_leaf_points = 5000, .grid_resolution = 16});
+  const LodTree tree =
+      build_lod_tree(cloud.points, {.max_leaf_points = 5000, .grid_resolution = 16});
   ASSERT_GT(tree.nodes.size(), 8u);
   expect_exact_cover(cloud, tree);
 }
 
 TEST(LodOctree, NodesAreNestedCoarseToFine) {
   const PointCloud cloud = test::random_cloud(50000, 5, false);
-  const LodTree tree = build_lod_tree(cloud.points, {.max_leaf_points = 2000, .grid_resolution = 8});
+  const LodTree tree =
+      build_lod_tree(cloud.points, {.max_leaf_points = 2000, .grid_resolution = 8});
   EXPECT_LE(tree.nodes[0].point_count(), 8u * 8 * 8);  // one point per root grid cell
   for (std::size_t id = 1; id < tree.nodes.size(); ++id) {
     const LodNode& n = tree.nodes[id];
@@ -48,7 +50,8 @@ TEST(LodOctree, NodesAreNestedCoarseToFine) {
     EXPECT_GT(n.point_count() + n.children.size(), 0u);  // no empty leaves
     for (std::uint32_t k = n.begin; k < n.end; ++k) {
       const Eigen::Vector3d q = cloud.points[tree.indices[k]].cast<double>();
-      ASSERT_TRUE(((q - n.min).array() >= -1e-6).all() && ((q - n.min).array() <= n.size + 1e-6).all());
+      ASSERT_TRUE(((q - n.min).array() >= -1e-6).all() &&
+                  ((q - n.min).array() <= n.size + 1e-6).all());
     }
   }
   expect_exact_cover(cloud, tree);

@@ -1,93 +1,19 @@
 // The HTTP server end to end: front end and data served with their content types, traversal
 // refused on the wire (raw requests, so no client normalises the path), geometry decoding to the
 // file's coordinates, LOD nodes covering the cloud, a folder listing only under --root, events.
-#include <arpa/inet.h>
-#include <netinet/in.h>
-#include <sys/socket.h>
-#include <unistd.h>
-
-#include <gtest/gtest.h>
-
 #include <cstring>
 #include <fstream>
 #include <set>
 
 #include "cloudforge/io/io.hpp"
 #include "cloudforge/viewer/geometry_encoding.hpp"
-#include "cloudforge/viewer/server.hpp"
-#include "test_support.hpp"
-// After Eigen: the OpenSSL headers httplib pulls in define macros that break Eigen's.
-#include <httplib.h>
-#include "cloudforge/core/error.hpp"
+#include "viewer/server_fixture.hpp"
 
 namespace cloudforge::viewer {
 namespace {
 
 namespace fs = std::filesystem;
 using nlohmann::json;
-
-// The full response to a request line sent verbatim (Host: 127.0.0.1:PORT unless `host` is given).
-std::string raw_get(int port, const std::string& target, std::string host = {}) {
-  if (host.empty()) host = "127.0.0.1:" + std::to_string(port);
-  const int fd = ::socket(AF_INET, SOCK_STREAM, 0);
-  sockaddr_in addr{};
-  addr.sin_family = AF_INET;
-  addr.sin_port = htons(static_cast<std::uint16_t>(port));
-  addr.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
-  if (::connect(fd, reinterpret_cast<sockaddr*>(&addr), sizeof addr) != 0) {
-    ::close(fd);
-    return "";
-  }
-  const std::string request =
-      "GET " + target + " HTTP/1.1\r\nHost: " + host + "\r\nConnection: close\r\n\r\n";
-  if (::write(fd, request.data(), request.size()) < 0) return "";
-  std::string response;
-  char buffer[4096];
-  for (ssize_t n; (n = ::read(fd, buffer, sizeof buffer)) > 0;) {
-    response.append(buffer, static_cast<std::size_t>(n));
-  }
-  ::close(fd);
-  return response;
-}
-
-struct ServerFixture : ::testing::Test {
-  test::TempDir dir;
-  fs::path web = dir.path() / "web";
-  fs::path root = dir.path() / "results";
-  PointCloud cloud = test::random_cloud(3000, 9);
-  std::shared_ptr<LayerStore> layers = std::make_shared<LayerStore>(1000);  // LOD above 1000
-  std::unique_ptr<ViewerServer> server;
-  std::unique_ptr<httplib::Client> client;
-
-  void SetUp() override {
-    fs::create_directories(web);
-    fs::create_directories(root / "sub");
-    std::ofstream(web / "index.html") << "<!doctype html><title>cloudforge</title>";
-    std::ofstream(web / "app.js") << "console.log(1)";
-    std::ofstream(dir.path() / "secret.txt") << "TOP-SECRET";
-    fs::create_symlink(dir.path() / "secret.txt", web / "leak.js");
-    fs::create_symlink(dir.path(), root / "outside");
-    cloud.extra.clear();
-    write_point_cloud((root / "sub" / "scan.pcd").string(), cloud);
-    std::ofstream(root / "notes.md") << "not a cloud";
-  }
-
-  void start(ServerOptions options, std::shared_ptr<EventLog> events = nullptr) {
-    options.web_dir = web;
-    server = std::make_unique<ViewerServer>(options, layers, events);
-    const int port = server->start();
-    client = std::make_unique<httplib::Client>("127.0.0.1", port);
-    client->set_read_timeout(10, 0);
-  }
-  // `cloudforge serve --root`: browsing and opening files under the fixture's root.
-  void start_serving_root() {
-    ServerOptions options;
-    options.browse_root = root;
-    options.mode = "serve";
-    start(options);
-  }
-  int port() const { return std::stoi(server->url().substr(server->url().rfind(':') + 1)); }
-};
 
 TEST_F(ServerFixture, ServesTheFrontEndWithContentTypes) {
   start({});

@@ -2,6 +2,8 @@
 // The HTTP server behind `cloudforge view`, `serve`, `monitor` and `run --monitor`: the built
 // front end, layer info and binary geometry, LOD nodes, a folder browser under --root, and run
 // events as server-sent events. cpp-httplib stays inside the implementation.
+#include <chrono>
+#include <cstddef>
 #include <filesystem>
 #include <memory>
 #include <string>
@@ -18,6 +20,12 @@ struct ServerOptions {
   std::filesystem::path web_dir;      // the built front end (index.html, app.js)
   std::filesystem::path browse_root;  // `serve --root`: files under it may be listed and opened
   std::string mode = "view";          // "view", "serve" or "monitor": what the page opens with
+  // Limits against hostile or broken clients (the defaults are far above what a browser needs).
+  std::size_t max_connections = 256;         // connections served at once; more wait for a worker
+  std::size_t max_event_streams = 32;        // open /api/events streams; more get 503
+  std::size_t max_request_body = 64 * 1024;  // bytes; larger request bodies get 413
+  std::chrono::seconds idle_timeout{5};      // a connection silent this long (mid-request or
+                                             // between requests) is closed
 };
 
 class ViewerServer {
@@ -32,7 +40,9 @@ class ViewerServer {
   // Binds (SO_REUSEADDR only: a port in use is refused, never shared) and serves on a background
   // thread; returns the port. On a loopback host, requests whose Host header is not a loopback
   // name get 421 (DNS rebinding). Throws IoError when the address cannot be bound and
-  // InvalidArgument when the host is empty or web_dir holds no index.html.
+  // InvalidArgument when the host is empty or web_dir holds no index.html. Every request needs
+  // exactly one Host header (400); a POST from another site's page (Origin) gets 403; binary
+  // and static bodies honour a single byte range (206, 416 past the end; several: whole body).
   int start();
   // Blocks until stop() (from another thread or a signal handler's watcher).
   void wait();
