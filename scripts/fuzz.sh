@@ -7,7 +7,9 @@ seconds=${1:-60}
 root=$(cd "$(dirname "$0")/.." && pwd)
 build="$root/build-fuzz"
 sanitize="-fsanitize=address,undefined -fno-sanitize-recover=undefined -fsanitize=fuzzer-no-link"
-cmake -S "$root" -B "$build" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo \
+# -O1 with line tables only: what ASan recommends, and the whole library (for the HTTP and
+# pipeline targets) compiles in about half the time of -O2 -g.
+cmake -S "$root" -B "$build" -G Ninja -DCMAKE_BUILD_TYPE=Fuzz -DCMAKE_CXX_FLAGS_FUZZ="-O1 -gline-tables-only" \
   -DCMAKE_CXX_COMPILER=clang++ -DCMAKE_CXX_FLAGS="$sanitize" \
   -DCLOUDFORGE_BUILD_FUZZ=ON -DCLOUDFORGE_BUILD_TESTS=OFF -DCLOUDFORGE_BUILD_BENCH=OFF >/dev/null
 ninja -C "$build" fuzz_pcd fuzz_ply fuzz_obj fuzz_xyz fuzz_http >/dev/null
