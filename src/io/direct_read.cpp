@@ -8,6 +8,7 @@
 #include <unistd.h>
 
 #include "cloudforge/core/error.hpp"
+#include "io/mapped_file.hpp"
 
 namespace cloudforge::io_detail {
 namespace {
@@ -27,23 +28,17 @@ std::size_t pread_all(int fd, std::byte* out, std::size_t size, std::size_t offs
 }  // namespace
 
 std::optional<FileHead> read_head(const std::string& path, std::size_t max_bytes) {
-  const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
-  if (fd < 0) return std::nullopt;
-  struct stat st {};
+  FileHead h;
+  const int fd = open_regular_file(path, &h.file_size);  // throws for a missing file or a FIFO
   std::optional<FileHead> head;
-  if (::fstat(fd, &st) == 0 && S_ISREG(st.st_mode)) {
-    FileHead h;
-    h.file_size = static_cast<std::size_t>(st.st_size);
-    h.bytes.resize(std::min(max_bytes, h.file_size));
-    if (pread_all(fd, h.bytes.data(), h.bytes.size(), 0) == h.bytes.size()) head = std::move(h);
-  }
+  h.bytes.resize(std::min(max_bytes, h.file_size));
+  if (pread_all(fd, h.bytes.data(), h.bytes.size(), 0) == h.bytes.size()) head = std::move(h);
   ::close(fd);
   return head;
 }
 
 void read_range(const std::string& path, std::size_t offset, std::size_t size, void* out) {
-  const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
-  if (fd < 0) throw IoError(path, std::string("cannot open: ") + std::strerror(errno));
+  const int fd = open_regular_file(path);
   const std::size_t got = pread_all(fd, static_cast<std::byte*>(out), size, offset);
   ::close(fd);
   if (got != size) {

@@ -13,8 +13,8 @@ struct FileHead {
   std::size_t file_size = 0;
 };
 
-// The first `max_bytes` of a regular file, or nullopt when it cannot be opened or read (the
-// general reading path then reports why).
+// The first `max_bytes` of a regular file, or nullopt when it cannot be read (the general
+// reading path then reports why); throws IoError when it is missing or not a regular file.
 std::optional<FileHead> read_head(const std::string& path, std::size_t max_bytes);
 
 // Reads `size` bytes at `offset` into `out`; throws IoError naming the file and the offset.

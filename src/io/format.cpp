@@ -1,10 +1,13 @@
 #include "cloudforge/io/format.hpp"
 
+#include <cerrno>
 #include <cstring>
 #include <filesystem>
-#include <fstream>
+
+#include <unistd.h>
 
 #include "cloudforge/core/error.hpp"
+#include "io/mapped_file.hpp"
 #include "io/text_scan.hpp"
 
 namespace cloudforge {
@@ -42,13 +45,18 @@ FileFormat format_from_extension(const std::string& path) {
                           "' (expected .pcd, .ply, .obj, .xyz, .xyzn, .xyzrgb, .txt, .csv or .pts)");
 }
 
+void check_regular_file(const std::string& path) { ::close(io_detail::open_regular_file(path)); }
+
 FileFormat detect_format(const std::string& path) {
   const FileFormat by_extension = format_from_extension(path);
-  std::ifstream in(path, std::ios::binary);
-  if (!in) return by_extension;  // the reader reports missing / unreadable files itself
+  const int fd = io_detail::open_regular_file(path);  // a FIFO or a folder fails here, unread
   char head[64] = {};
-  in.read(head, sizeof(head) - 1);
-  const std::string_view text(head, static_cast<std::size_t>(in.gcount()));
+  ssize_t got = 0;
+  do {
+    got = ::pread(fd, head, sizeof(head) - 1, 0);
+  } while (got < 0 && errno == EINTR);
+  ::close(fd);
+  const std::string_view text(head, got > 0 ? static_cast<std::size_t>(got) : 0);
   const bool looks_ply = text.starts_with("ply\n") || text.starts_with("ply\r\n");
   if (by_extension == FileFormat::Ply && !text.empty() && !looks_ply) {
     throw IoError(path, PositionKind::Line, 1, "not a PLY file: expected 'ply' as the first line");

@@ -7,6 +7,11 @@
 
 namespace cloudforge::io_detail {
 
+// Opens `path` read-only without blocking (a FIFO would wait for a writer) and returns the fd of
+// a regular file; throws IoError ("no such file", "is a directory", "is a FIFO, not a regular
+// file", ...) otherwise. `size` receives the file size.
+int open_regular_file(const std::string& path, std::size_t* size = nullptr);
+
 // Files up to kReadLimit are read into one huge-page-backed buffer: on Linux that is several
 // times faster than mapping them (measured: 120 MB in ~15 ms against ~50 ms for a populated
 // mmap, whose page-cache pages cost a page-table entry and TLB misses each). Larger files are
@@ -15,7 +20,7 @@ class MappedFile {
  public:
   static constexpr std::size_t kReadLimit = std::size_t{1} << 30;
 
-  // Throws IoError naming the file when it is missing, unreadable or a directory.
+  // Throws IoError naming the file when it is missing, unreadable or not a regular file.
   explicit MappedFile(const std::string& path);
   ~MappedFile();
   MappedFile(const MappedFile&) = delete;

@@ -2,6 +2,7 @@
 // File formats, encodings and the description of a file's layout that every reader can return.
 #include <cstddef>
 #include <cstdint>
+#include <functional>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -38,6 +39,15 @@ struct FileDescription {
   std::uint32_t width = 0, height = 0;
   std::vector<std::string> comments;  // PLY comment / obj_info lines, PCD # lines
 };
+
+// Receives one line for each attribute or layout a writer cannot store and leaves out (never
+// silently); may be empty.
+using WriteNotes = std::function<void(const std::string&)>;
+
+// Throws IoError naming `path` unless it is an existing regular file: "no such file",
+// "permission denied", "is a directory", "is a FIFO, not a regular file"... Every reader calls it
+// first (without blocking on a FIFO); callers that check paths themselves should too.
+void check_regular_file(const std::string& path);
 
 // The format implied by a path's extension (case-insensitive: .pcd .ply .obj .xyz .xyzn .xyzrgb
 // .txt .csv .pts); throws IoError naming the file for an unknown extension.
