@@ -8,6 +8,7 @@
 #include "cli_context.hpp"
 #include "cloudforge/core/error.hpp"
 #include "cloudforge/io/io.hpp"
+#include "cloudforge/io/pcd.hpp"
 #include "cloudforge/stats/cloud_summary.hpp"
 
 namespace cloudforge::cli {
@@ -26,6 +27,7 @@ struct FileReport {
   std::size_t triangles = 0;
   bool is_mesh = false;
   bool organized = false;
+  bool positions = true;  // false for a PCD without x y z (descriptors only), as PCL reads it
   std::uint32_t width = 0, height = 0;
   std::vector<std::string> arrays;  // optional arrays present: normals, colors, ...
 };
@@ -47,6 +49,13 @@ FileReport inspect(const std::string& path, const InfoOptions& o, const GlobalOp
     cloud.colors = std::move(mesh.vertex_colors);
     cloud.extra = std::move(mesh.vertex_extra);
     cloud.set_unorganized();
+  } else if (format == FileFormat::Pcd) {
+    cloud = read_pcd(path, &r.description, bar.progress(), {.require_xyz = false});
+    int xyz = 0;
+    for (const FieldInfo& f : r.description.fields) {
+      xyz += (f.name == "x" || f.name == "y" || f.name == "z") && f.count == 1;
+    }
+    r.positions = xyz == 3;
   } else {
     cloud = read_point_cloud(path, &r.description, bar.progress());
   }
@@ -57,7 +66,7 @@ FileReport inspect(const std::string& path, const InfoOptions& o, const GlobalOp
   if (cloud.has_colors()) r.arrays.insert(r.arrays.begin() + (cloud.has_normals() ? 1 : 0), "colors");
   if (cloud.has_intensity()) r.arrays.push_back("intensity");
   for (const auto& e : cloud.extra) r.arrays.push_back(e.name);
-  r.summary = summarize(cloud, {.spacing_samples = o.spacing_samples});
+  r.summary = summarize(cloud, {.spacing_samples = r.positions ? o.spacing_samples : 0});
   return r;
 }
 
@@ -91,7 +100,11 @@ void print_text(const FileReport& r) {
   }
   std::printf("  points     %zu", s.points);
   if (r.organized) std::printf(" (organized %u x %u)", r.width, r.height);
-  std::printf("\n  valid      %zu finite, %zu NaN, %zu infinite\n", s.finite, s.nan, s.infinite);
+  if (r.positions) {
+    std::printf("\n  valid      %zu finite, %zu NaN, %zu infinite\n", s.finite, s.nan, s.infinite);
+  } else {
+    std::printf("\n  positions  none (no x y z fields: a descriptor file)\n");
+  }
   std::printf("  fields     %s\n", field_list(d).c_str());
   std::string arrays;
   for (const auto& a : r.arrays) arrays += (arrays.empty() ? "" : ", ") + a;
@@ -124,6 +137,7 @@ nlohmann::json to_json(const FileReport& r) {
                       {"version", d.version},
                       {"encoding", encoding_name(d.encoding)},
                       {"points", s.points},
+                      {"positions", r.positions},
                       {"finite", s.finite},
                       {"nan", s.nan},
                       {"infinite", s.infinite},

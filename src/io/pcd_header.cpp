@@ -131,6 +131,7 @@ struct HeaderParser {
         header.fields.push_back({std::string(name)});
       }
       seen_fields = true;
+      header.fields_line = lines.line_number();
     } else if (key == "size") {
       sizes = rest();
       size_line = lines.line_number();

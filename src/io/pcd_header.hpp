@@ -32,6 +32,7 @@ struct PcdHeader {
   std::size_t point_size = 0;   // bytes of one point record
   std::size_t data_offset = 0;  // first byte after the DATA line
   std::size_t data_line = 0;    // line number of the DATA line
+  std::size_t fields_line = 0;  // line number of the (last) FIELDS line, for errors about fields
   std::vector<std::string> comments;
 };
 

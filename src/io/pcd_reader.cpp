@@ -45,7 +45,7 @@ bool is_packed_color(const PcdField& f) {
   return (f.name == "rgb" || f.name == "rgba") && f.count == 1 && scalar_size(f.type) == 4;
 }
 
-FieldRoles assign_roles(const PcdHeader& h, const std::string& file) {
+FieldRoles assign_roles(const PcdHeader& h, const std::string& file, bool require_xyz) {
   FieldRoles r;
   int* xyz_normal[] = {&r.x, &r.y, &r.z, &r.nx, &r.ny, &r.nz};
   const char* names[] = {"x", "y", "z", "normal_x", "normal_y", "normal_z"};
@@ -60,8 +60,16 @@ FieldRoles assign_roles(const PcdHeader& h, const std::string& file) {
     if (!taken && f.name == "intensity" && f.count == 1) r.intensity = static_cast<int>(i), taken = true;
     if (!taken) r.extras.push_back(i);
   }
+  if ((r.x < 0 || r.y < 0 || r.z < 0) && require_xyz) {
+    throw IoError(file, PositionKind::Line, h.fields_line,
+                  "the header has no x y z fields (FIELDS must name x, y and z)");
+  }
+  // Without all three (a descriptor PCD), any of x y z present is an extra field like the rest.
   if (r.x < 0 || r.y < 0 || r.z < 0) {
-    throw IoError(file, PositionKind::Line, 1, "the header has no x y z fields (FIELDS must name x, y and z)");
+    for (int* c : {&r.x, &r.y, &r.z}) {
+      if (*c >= 0) r.extras.push_back(static_cast<std::size_t>(*c)), *c = -1;
+    }
+    std::sort(r.extras.begin(), r.extras.end());
   }
   // Normals are only normals when all three exist; otherwise keep what is there as extras.
   if (r.nx < 0 || r.ny < 0 || r.nz < 0) {
@@ -314,10 +322,11 @@ void describe(const PcdHeader& h, FileDescription* d) {
 }  // namespace
 
 PointCloud parse_pcd(std::span<const std::byte> bytes, std::string_view name,
-                     FileDescription* description, const Progress& progress) {
+                     FileDescription* description, const Progress& progress,
+                     const PcdReadOptions& options) {
   const std::string file(name);
   const PcdHeader h = io_detail::parse_pcd_header(bytes, file);
-  const FieldRoles roles = assign_roles(h, file);
+  const FieldRoles roles = assign_roles(h, file, options.require_xyz);
   progress.update(0.0, "reading PCD");
 
   std::vector<std::byte> decoded;
@@ -335,7 +344,13 @@ PointCloud parse_pcd(std::span<const std::byte> bytes, std::string_view name,
   progress.update(0.5, "decoding fields");
 
   PointCloud cloud;
-  extract_vectors(h, cols, roles.x, roles.y, roles.z, cloud.points);
+  if (roles.x >= 0) {
+    extract_vectors(h, cols, roles.x, roles.y, roles.z, cloud.points);
+  } else {
+    detail::allocate_array(cloud.points, h.points);  // no positions: NaN, as PCL leaves them
+    std::fill(cloud.points.begin(), cloud.points.end(),
+              Eigen::Vector3f::Constant(std::numeric_limits<float>::quiet_NaN()));
+  }
   if (roles.nx >= 0) extract_vectors(h, cols, roles.nx, roles.ny, roles.nz, cloud.normals);
   if (roles.color >= 0) extract_colors(h, cols[roles.color], h.fields[roles.color], cloud);
   if (roles.intensity >= 0) {
@@ -386,10 +401,10 @@ std::optional<PointCloud> read_plain_xyz(const std::string& path, FileDescriptio
 }  // namespace
 
 PointCloud read_pcd(const std::string& path, FileDescription* description,
-                    const Progress& progress) {
+                    const Progress& progress, const PcdReadOptions& options) {
   if (auto plain = read_plain_xyz(path, description)) return std::move(*plain);
   const io_detail::MappedFile file(path);
-  return parse_pcd(file.bytes(), path, description, progress);
+  return parse_pcd(file.bytes(), path, description, progress, options);
 }
 
 }  // namespace cloudforge

@@ -143,6 +143,59 @@ TEST(PcdBadInput, NoXyzFields) {
   EXPECT_NE(error_of(text).find("no x y z fields"), std::string::npos);
 }
 
+// Issue 11 #10: the error cites the FIELDS line, not line 1.
+TEST(PcdBadInput, NoXyzFieldsCitesTheFieldsLine) {
+  const std::string text = "# a comment\nVERSION 0.7\nFIELDS a\nSIZE 4\nTYPE F\nCOUNT 1\nWIDTH 1\n"
+                           "HEIGHT 1\nPOINTS 1\nDATA ascii\n1\n";
+  const std::string msg = error_of(text);
+  EXPECT_EQ(msg.rfind("bad.pcd:3: ", 0), 0u) << msg;
+}
+
+// Issue 11 "info reads descriptor PCDs": with require_xyz off the fields are kept, points NaN.
+TEST(PcdRead, DescriptorFileWithoutXyzReadsAsPclDoes) {
+  const std::string text = "VERSION 0.7\nFIELDS fpfh\nSIZE 4\nTYPE F\nCOUNT 3\nWIDTH 2\nHEIGHT 1\n"
+                           "POINTS 2\nDATA ascii\n1 2 3\n4 5 6\n";
+  FileDescription d;
+  const PointCloud c = parse_pcd(std::as_bytes(std::span(text.data(), text.size())), "f.pcd", &d,
+                                 {}, {.require_xyz = false});
+  ASSERT_EQ(c.size(), 2u);
+  EXPECT_TRUE(std::isnan(c.points[1].x()));
+  const Attribute* fpfh = c.extra.find("fpfh");
+  ASSERT_NE(fpfh, nullptr);
+  EXPECT_EQ(fpfh->count, 3u);
+  EXPECT_EQ(fpfh->get(1, 2), 6.0);
+  ASSERT_EQ(d.fields.size(), 1u);
+  EXPECT_EQ(d.fields[0].name, "fpfh");
+}
+
+// Issue 11 #11: file bytes in a message are escaped, never sent raw to the terminal.
+TEST(PcdBadInput, ControlBytesInTheMessageAreEscaped) {
+  const std::string msg = error_of("VERSION 0.7\nFIELDS x y z\n\x1b[2J\x07\xff 1\n");
+  EXPECT_EQ(msg.find('\x1b'), std::string::npos) << msg;
+  EXPECT_EQ(msg.find('\x07'), std::string::npos) << msg;
+  EXPECT_EQ(msg.find('\xff'), std::string::npos) << msg;
+  EXPECT_NE(msg.find("\\x1b[2J"), std::string::npos) << msg;
+}
+
+// Issue 11 #15: a FIFO is refused at once (opening it for reading would wait for a writer).
+TEST(PcdBadInput, FifoIsRefusedWithoutBlocking) {
+  test::TempDir dir;
+  const std::string fifo = dir.file("fifo.pcd");
+  ASSERT_EQ(::mkfifo(fifo.c_str(), 0600), 0);
+  try {
+    read_pcd(fifo);
+    ADD_FAILURE() << "no error";
+  } catch (const IoError& e) {
+    EXPECT_NE(std::string(e.what()).find("FIFO"), std::string::npos) << e.what();
+  }
+  try {
+    read_pcd(dir.path().string());
+    ADD_FAILURE() << "no error";
+  } catch (const IoError& e) {
+    EXPECT_NE(std::string(e.what()).find("is a directory"), std::string::npos) << e.what();
+  }
+}
+
 TEST(PcdBadInput, MissingFileAndDirectory) {
   test::TempDir dir;
   try {
