@@ -60,6 +60,7 @@ class ObjParser {
       parse_line(line);
       if (scanner.line_number() % kLinesPerProgressCheck == 0) report(scanner.offset());
     }
+    check_is_obj();
     finish_normals();
     finish_uvs();
     finish_colors();
@@ -112,7 +113,35 @@ class ObjParser {
     if (keyword == "vn") return parse_normal(values);
     if (keyword == "vt") return parse_uv(values);
     if (keyword == "f") return parse_face(values);
-    // o, g, s, usemtl, mtllib, l, p, vp, curves and unknown keywords carry nothing we keep.
+    // o, g, s, usemtl, mtllib, l, p, vp, curves and unknown keywords carry nothing we keep; the
+    // first line that is no OBJ statement decides, at the end, whether this was an OBJ at all.
+    if (first_foreign_line_ == 0 && !is_obj_statement(keyword)) {
+      first_foreign_line_ = line_;
+      first_foreign_keyword_ = std::string(keyword.substr(0, 40));
+    }
+  }
+
+  // Statements of the OBJ specification (geometry, grouping, display attributes, free-form).
+  static bool is_obj_statement(std::string_view keyword) {
+    static constexpr std::string_view kStatements[] = {
+        "v",      "vt",    "vn",       "vp",       "f",        "l",         "p",       "o",
+        "g",      "s",     "mg",       "usemtl",   "mtllib",   "maplib",    "usemap",  "cstype",
+        "deg",    "bmat",  "step",     "curv",     "curv2",    "surf",      "parm",    "trim",
+        "hole",   "scrv",  "sp",       "end",      "con",      "bevel",     "c_interp", "d_interp",
+        "lod",    "shadow_obj", "trace_obj", "ctech", "stech", "call",      "csh"};
+    for (std::string_view s : kStatements) {
+      if (keyword == s) return true;
+    }
+    return false;
+  }
+
+  // A file without a single vertex or face whose content is not OBJ (a PCD, a README, random
+  // bytes with an .obj name) is an error, not an empty mesh.
+  void check_is_obj() const {
+    if (first_foreign_line_ == 0 || !mesh_.vertices.empty() || face_lines_ > 0) return;
+    throw IoError(std::string(name_), PositionKind::Line, first_foreign_line_,
+                  "not an OBJ file: expected an OBJ statement (v, vn, vt, f, o, g, usemtl, ...), "
+                  "found '" + first_foreign_keyword_ + "', and the file defines no vertex");
   }
 
   // Comments above the first element describe the file (`cloudforge info` shows them).
@@ -314,6 +343,8 @@ class ObjParser {
   std::size_t face_lines_ = 0;
   std::vector<std::string> comments_;
   bool seen_content_ = false;
+  std::size_t first_foreign_line_ = 0;  // first line whose keyword is no OBJ statement
+  std::string first_foreign_keyword_;
 
   std::size_t line_ = 0;
   std::string joined_;                    // a logical line built from '\' continuations

@@ -1,7 +1,10 @@
 // Wavefront OBJ writer: shortest round-trip floats, text built in large chunks, atomic replace.
+#include <algorithm>
 #include <cstdint>
+#include <limits>
 #include <string>
 
+#include "cloudforge/core/error.hpp"
 #include "cloudforge/io/obj.hpp"
 #include "io/atomic_file.hpp"
 #include "io/text_scan.hpp"
@@ -115,11 +118,63 @@ void write_faces(const TriangleMesh& mesh, ChunkedText& out) {
   }
 }
 
+// Infinities read back (`inf`); NaN is what other OBJ readers choke on.
+bool finite(const Eigen::Vector3f& p) { return !p.hasNaN(); }
+
+// The mesh without its NaN vertices (OBJ has no NaN), faces renumbered; throws when a face uses
+// one. Returns how many were left out (0: `compact` is untouched).
+std::size_t drop_non_finite(const TriangleMesh& mesh, TriangleMesh& compact) {
+  const std::size_t bad = static_cast<std::size_t>(
+      std::count_if(mesh.vertices.begin(), mesh.vertices.end(), [](auto& p) { return !finite(p); }));
+  if (bad == 0) return 0;
+  for (std::size_t t = 0; t < mesh.triangles.size(); ++t) {
+    for (std::uint32_t v : mesh.triangles[t]) {
+      if (!finite(mesh.vertices[v])) {
+        throw InvalidArgument("mesh", "triangle " + std::to_string(t) + " uses vertex " +
+                                          std::to_string(v) +
+                                          ", whose coordinates are NaN; OBJ cannot store it");
+      }
+    }
+  }
+  constexpr std::uint32_t kDropped = std::numeric_limits<std::uint32_t>::max();
+  std::vector<std::uint32_t> renumber(mesh.vertices.size(), kDropped);
+  for (std::size_t i = 0; i < mesh.vertices.size(); ++i) {
+    if (!finite(mesh.vertices[i])) continue;
+    renumber[i] = static_cast<std::uint32_t>(compact.vertices.size());
+    compact.vertices.push_back(mesh.vertices[i]);
+    if (!mesh.vertex_normals.empty()) compact.vertex_normals.push_back(mesh.vertex_normals[i]);
+    if (!mesh.vertex_colors.empty()) compact.vertex_colors.push_back(mesh.vertex_colors[i]);
+  }
+  compact.triangles = mesh.triangles;
+  for (Triangle& t : compact.triangles) {
+    for (std::uint32_t& v : t) v = renumber[v];
+  }
+  compact.triangle_uvs = mesh.triangle_uvs;
+  return bad;
+}
+
 }  // namespace
 
-void write_obj(const std::string& path, const TriangleMesh& mesh, const Progress& progress) {
-  mesh.validate();
-  io_detail::AtomicFile file(path);
+void write_obj(const std::string& path, const TriangleMesh& input, const ObjWriteOptions& options) {
+  input.validate();
+  const Progress& progress = options.progress;
+  TriangleMesh compact;
+  const std::size_t dropped = drop_non_finite(input, compact);
+  const TriangleMesh& mesh = dropped > 0 ? compact : input;
+  auto note = [&](const std::string& text) {
+    if (options.notes) options.notes(text);
+  };
+  if (dropped > 0) {
+    note(path + ": " + std::to_string(dropped) +
+         " vertices with NaN coordinates (used by no face) are not written: OBJ cannot store "
+         "them");
+  }
+  if (!input.vertex_extra.empty()) {
+    std::string names;
+    for (const auto& e : input.vertex_extra) names += (names.empty() ? "" : ", ") + e.name;
+    note(path + ": OBJ cannot store the vertex fields " + names + "; they are not written");
+  }
+  io_detail::AtomicFile file(path, {.force = options.force});
   const std::size_t total_lines = mesh.vertices.size() + mesh.vertex_normals.size() +
                                   mesh.triangle_uvs.size() + mesh.triangles.size() + 1;
   ChunkedText out(file, progress, total_lines);

@@ -243,7 +243,7 @@ TEST(ObjWrite, CancellationThrowsAndLeavesNoFile) {
   std::atomic<bool> cancel{true};
   Progress progress;
   progress.cancel = &cancel;
-  EXPECT_THROW(write_obj(dir.file("c.obj"), random_mesh(40000, 40000, 3), progress), Cancelled);
+  EXPECT_THROW(write_obj(dir.file("c.obj"), random_mesh(40000, 40000, 3), {.progress = progress}), Cancelled);
   EXPECT_TRUE(std::filesystem::is_empty(dir.path()));
 }
 
@@ -448,4 +448,50 @@ TEST(ObjKnownCounts, BunnyAndSuzanne) {
   EXPECT_EQ(monkey.vertices.size(), 507u);
   EXPECT_EQ(monkey.triangles.size(), 968u);  // 32 triangles + 468 quads
   EXPECT_EQ(monkey.vertex_normals.size(), 507u);
+}
+
+// Issue 11 #6: a file that is not OBJ (a PCD, a README, random bytes renamed .obj) is an error
+// naming the first line that is no OBJ statement, not an empty mesh.
+TEST(ObjBadInput, NonObjContentWithoutVerticesIsAnError) {
+  const std::string pcd = "# .PCD v0.7\nVERSION 0.7\nFIELDS x y z\nDATA ascii\n1 2 3\n";
+  std::string msg = parse_error(pcd);
+  EXPECT_NE(msg.find("mem.obj:2:"), std::string::npos) << msg;
+  EXPECT_NE(msg.find("not an OBJ file"), std::string::npos) << msg;
+  EXPECT_NE(msg.find("VERSION"), std::string::npos) << msg;
+  EXPECT_NE(parse_error("This project reads point clouds.\n\nSee docs/.\n"), "");
+  std::mt19937 rng(11);
+  std::string noise(4096, '\0');
+  for (char& c : noise) c = static_cast<char>(rng());
+  msg = parse_error(noise);
+  EXPECT_NE(msg.find("not an OBJ file"), std::string::npos) << msg;
+  EXPECT_EQ(msg.find('\x1b'), std::string::npos);  // the random bytes are printed escaped
+}
+
+TEST(ObjRead, OnlyObjStatementsWithoutVerticesIsAnEmptyMesh) {
+  EXPECT_EQ(parse_error("# exported\nmtllib scene.mtl\no empty\ng group\nusemtl none\ns off\n"),
+            "");
+  EXPECT_TRUE(parse_text("").empty());
+  // With vertices, an unknown statement is still ignored (vendor extensions exist).
+  EXPECT_EQ(parse_text("v 1 2 3\nvendor_extension 7\n").vertices.size(), 1u);
+}
+
+// Issue 11: OBJ never writes `v nan nan nan`.
+TEST(ObjWrite, NonFiniteVerticesAreLeftOutOrRefused) {
+  TempDir dir;
+  const float nan = std::numeric_limits<float>::quiet_NaN();
+  TriangleMesh mesh;
+  mesh.vertices = {{nan, nan, nan}, {0, 0, 0}, {1, 0, 0}, {0, 1, 0}};
+  mesh.triangles = {{1, 2, 3}};
+  std::vector<std::string> notes;
+  write_obj(dir.file("m.obj"), mesh, {.notes = [&](const std::string& n) { notes.push_back(n); }});
+  const std::string text = test::read_bytes(dir.file("m.obj"));
+  EXPECT_EQ(text.find("nan"), std::string::npos) << text;
+  const TriangleMesh back = read_obj(dir.file("m.obj"));
+  ASSERT_EQ(back.vertices.size(), 3u);
+  EXPECT_EQ(back.triangles[0], (Triangle{0, 1, 2}));
+  ASSERT_EQ(notes.size(), 1u);
+  EXPECT_NE(notes[0].find("1 vertices"), std::string::npos) << notes[0];
+  mesh.triangles = {{0, 2, 3}};  // a face on the NaN vertex cannot be written
+  EXPECT_THROW(write_obj(dir.file("bad.obj"), mesh), InvalidArgument);
+  EXPECT_FALSE(std::filesystem::exists(dir.file("bad.obj")));
 }

@@ -23,15 +23,26 @@ namespace cloudforge {
 // - Face indices refer to elements defined above the face; index 0, an index out of range, a
 //   negative index reaching before the first element and a face with fewer than 3 corners are
 //   errors. '#' starts a comment anywhere; a line ending in '\' continues on the next one. An
-//   empty file is an empty mesh. Cost: one pass, O(file size).
+//   empty file, or one of only OBJ statements (mtllib, o, g ...), is an empty mesh; a file with
+//   no v or f and a line that is no OBJ statement is an error citing that line (not an OBJ).
+//   Cost: one pass, O(file size).
 TriangleMesh read_obj(const std::string& path, FileDescription* description = nullptr,
                       const Progress& progress = {});
 TriangleMesh parse_obj(std::span<const std::byte> bytes, std::string_view name,
                        FileDescription* description = nullptr, const Progress& progress = {});
 
+struct ObjWriteOptions {
+  Progress progress;
+  bool force = false;  // replace a read-only target
+  WriteNotes notes;    // told about vertices left out (NaN vertices no face uses)
+};
+
 // Writes v (with colours when present, as c / 255 floats), vn per vertex, vt per corner and
 // f v/vt/vn, floats in shortest round-trip form, so read_obj gives back an identical mesh when
-// every vertex with a normal is used by a face. Validates the mesh first. Atomic.
-void write_obj(const std::string& path, const TriangleMesh& mesh, const Progress& progress = {});
+// every vertex with a normal is used by a face. Validates the mesh first. Never writes a NaN
+// vertex: one a face uses throws InvalidArgument, others are left out (renumbered, told to
+// `notes`). Atomic.
+void write_obj(const std::string& path, const TriangleMesh& mesh,
+               const ObjWriteOptions& options = {});
 
 }  // namespace cloudforge
