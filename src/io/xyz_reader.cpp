@@ -266,8 +266,10 @@ class PreambleScanner {
       try_header(/*required=*/true);
       return false;
     }
-    if (!count_line_skipped_ && tokens_.size() == 1 && is_integer_text(tokens_.front())) {
-      count_line_skipped_ = true;  // a .pts point count
+    // Only Leica .pts files start with a point count; elsewhere one integer is a 1-column line.
+    if (pts_order_ && !count_line_skipped_ && tokens_.size() == 1 &&
+        is_integer_text(tokens_.front())) {
+      count_line_skipped_ = true;
       return false;
     }
     const auto layout = layout_from_count(tokens_, pts_order_);

@@ -105,10 +105,11 @@ bool has_csv_extension(const std::string& path) {
 
 }  // namespace
 
-void write_xyz(const std::string& path, const PointCloud& cloud, const Progress& progress) {
+void write_xyz(const std::string& path, const PointCloud& cloud, const XyzWriteOptions& options) {
   cloud.validate();
+  const Progress& progress = options.progress;
   const XyzFormatter formatter(cloud, has_csv_extension(path) ? ',' : ' ');
-  io_detail::AtomicFile file(path);
+  io_detail::AtomicFile file(path, {.force = options.force});
   file.write(formatter.header());
 
   const std::size_t n = cloud.size();

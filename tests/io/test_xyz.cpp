@@ -338,3 +338,20 @@ TEST(XyzBadInput, CancelledRead) {
   EXPECT_THROW(parse_xyz(std::span<const std::byte>(data, text.size()), "c.xyz", nullptr, progress),
                Cancelled);
 }
+
+// Issue 11 #22: only .pts files start with a point-count line; elsewhere one integer on the first
+// line is a one-column line, an error (no silent loss of that line).
+TEST(XyzBadInput, SingleIntegerFirstLineIsNotSkippedOutsidePts) {
+  const std::string text = "3\n1 2 3\n4 5 6\n";
+  const std::string msg = parse_error(text);
+  EXPECT_NE(msg.find("mem.xyz:1:"), std::string::npos) << msg;
+  EXPECT_EQ(parse_error(text, "scan.txt").find("scan.txt:1:"), 0u);
+  EXPECT_EQ(parse_text(text, nullptr, "scan.pts").size(), 2u);  // the documented .pts rule
+}
+
+// Issue 11 #11: control bytes from the file are printed escaped.
+TEST(XyzBadInput, ControlBytesInTheMessageAreEscaped) {
+  const std::string msg = parse_error("1 2 3\n4 \x1b[2Jowned\x07 6\n");
+  EXPECT_EQ(msg.find('\x1b'), std::string::npos) << msg;
+  EXPECT_NE(msg.find("\\x1b[2Jowned\\x07"), std::string::npos) << msg;
+}

@@ -38,6 +38,11 @@ PointCloud parse_xyz(std::span<const std::byte> bytes, std::string_view name,
 // keep their type: each is written in its own type's exact text, a field with count > 1 as
 // columns name_0 name_1 ..., and read_xyz makes every one a float32 count-1 field, so float32
 // and small integer fields come back with the same values, float64 ones rounded to float32.
-void write_xyz(const std::string& path, const PointCloud& cloud, const Progress& progress = {});
+struct XyzWriteOptions {
+  Progress progress;
+  bool force = false;  // replace a read-only target
+};
+void write_xyz(const std::string& path, const PointCloud& cloud,
+               const XyzWriteOptions& options = {});
 
 }  // namespace cloudforge
