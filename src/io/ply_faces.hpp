@@ -2,12 +2,14 @@
 // PLY faces (internal to io/): where the indices and uvs are, the builder that fans polygons
 // into triangles, and the face row readers (any layout, or a tight loop for the usual one).
 #include <array>
+#include <cmath>
 #include <cstddef>
 #include <cstdint>
 #include <optional>
 #include <span>
 #include <string>
 #include <string_view>
+#include <utility>
 #include <vector>
 
 #include <Eigen/Core>
@@ -47,6 +49,14 @@ class FaceBuilder {
 
   void add_triangle(std::uint32_t a, std::uint32_t b, std::uint32_t c) {
     if (keep_) out_.triangles.push_back({a, b, c});
+  }
+
+  // A triangle from a triangle strip (strips carry no uvs: NaN when faces brought some).
+  void add_strip_triangle(std::uint32_t a, std::uint32_t b, std::uint32_t c) {
+    if (!keep_) return;
+    out_.triangles.push_back({a, b, c});
+    if (out_.uvs.empty()) return;
+    out_.uvs.insert(out_.uvs.end(), 3, Eigen::Vector2f::Constant(std::nanf("")));
   }
 
   void add_polygon(std::span<const std::uint32_t> corners, std::span<const float> uvs) {
@@ -119,6 +129,63 @@ class FaceRowReader {
   FaceBuilder& builder_;
   std::vector<std::uint32_t> corners_;
   std::vector<float> uvs_;
+};
+
+// Reads one row of a `tristrips` element (as written by e.g. VTK and older scanners): its
+// vertex_indices list is a strip in which -1 starts a new one; triangle i of a strip is
+// (s[i], s[i+1], s[i+2]) for even i and (s[i+1], s[i], s[i+2]) for odd i, so all keep one
+// winding; degenerate triangles (a repeated index, used to join strips) are skipped.
+class StripRowReader {
+ public:
+  StripRowReader(const PlyElement& element, std::size_t indices, FaceBuilder& builder)
+      : element_(element), indices_(indices), builder_(builder) {}
+
+  template <typename Source>
+  void read(Source& source, std::uint64_t row) {
+    for (std::size_t i = 0; i < element_.properties.size(); ++i) {
+      const PlyProperty& p = element_.properties[i];
+      if (i == indices_) {
+        read_strips(source, p, row);
+      } else if (p.is_list) {
+        source.skip_values(p.type, source.read_list_count(p));
+      } else {
+        source.skip_scalar(p.type);
+      }
+    }
+  }
+
+ private:
+  template <typename Source>
+  void read_strips(Source& source, const PlyProperty& p, std::uint64_t row) {
+    const std::uint64_t n = source.read_list_count(p);
+    strip_.clear();
+    for (std::uint64_t k = 0; k < n; ++k) {
+      const std::int64_t index = source.read_integer(p.type);
+      if (index == -1) {
+        emit();
+        continue;
+      }
+      if (auto error = builder_.check_index(row, index)) source.fail("tristrips " + *error);
+      strip_.push_back(static_cast<std::uint32_t>(index));
+    }
+    emit();
+  }
+
+  void emit() {
+    for (std::size_t i = 0; i + 2 < strip_.size(); ++i) {
+      std::uint32_t a = strip_[i], b = strip_[i + 1];
+      const std::uint32_t c = strip_[i + 2];
+      if (i % 2 == 1) std::swap(a, b);
+      if (a == b || b == c || a == c) continue;
+      builder_.add_strip_triangle(a, b, c);
+    }
+    strip_.clear();
+  }
+
+  const PlyElement& element_;
+  std::size_t indices_;
+  FaceBuilder& builder_;
+  std::vector<std::uint32_t> strip_;
 };
 
 // Tight loop for the usual binary layout: one "list uchar int|uint vertex_indices" per face.

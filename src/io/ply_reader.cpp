@@ -49,6 +49,7 @@ using io_detail::ply::FaceArrays;
 using io_detail::ply::FaceBuilder;
 using io_detail::ply::FaceLayout;
 using io_detail::ply::FaceRowReader;
+using io_detail::ply::StripRowReader;
 using io_detail::ply::kNoProperty;
 using io_detail::ply::pack_row;
 using io_detail::ply::read_simple_faces;
@@ -140,6 +141,8 @@ class PlyBodyReader {
         read_vertices(element);
       } else if (element.name == "face") {
         read_faces(element);
+      } else if (element.name == "tristrips") {
+        read_strips(element);
       } else {
         skip_element(element);
       }
@@ -351,6 +354,37 @@ class PlyBodyReader {
       reader.read(source, face);
       source.end_row();
     }
+  }
+
+  void read_strips(const PlyElement& element) {
+    std::size_t indices = kNoProperty;
+    for (std::size_t i = 0; i < element.properties.size() && indices == kNoProperty; ++i) {
+      const PlyProperty& p = element.properties[i];
+      if (p.name == "vertex_indices" || p.name == "vertex_index") indices = i;
+    }
+    if (indices == kNoProperty || !element.properties[indices].is_list ||
+        is_floating(element.properties[indices].type)) {
+      fail_header(element, "element tristrips needs a vertex_indices list of integers");
+    }
+    FaceBuilder builder(vertex_count_, keep_faces_, contents_.faces);
+    StripRowReader reader(element, indices, builder);
+    if (is_ascii()) {
+      AsciiRowSource source(text_, element.name);
+      std::string_view line;
+      for (std::uint64_t row = 0; row < element.count; ++row) {
+        if (!lines_.next_row(line)) lines_.fail_at_end(element, row);
+        source.load(line);
+        reader.read(source, row);
+        source.end_row();
+      }
+      return;
+    }
+    BinarySource source(bytes_, pos_, swap(), file_);
+    for (std::uint64_t row = 0; row < element.count; ++row) {
+      if ((row & 0xFFFF) == 0) progress_.check_cancelled();
+      reader.read(source, row);
+    }
+    pos_ = source.position();
   }
 
   void skip_element(const PlyElement& element) {

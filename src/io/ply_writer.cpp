@@ -2,6 +2,8 @@
 // AtomicFile, so the target is replaced only by a complete file.
 #include <algorithm>
 #include <bit>
+#include <cstdint>
+#include <cstring>
 #include <limits>
 #include <string>
 #include <vector>
@@ -349,8 +351,71 @@ void write_ascii_faces(io_detail::AtomicFile& file, const TriangleMesh& mesh,
 
 // ---------------------------------------------------------------------------------------------
 
-void write_file(const std::string& path, const VertexSource& vertices, const TriangleMesh* mesh,
+// Classic PLY has no 64-bit integers (most readers refuse int64): such extras are written as
+// int / uint when every value fits, else as double when every value is exact in one, else kept
+// as int64 / uint64. Returns the map to write (`extra` itself when nothing changes).
+const AttributeMap& narrow_64bit_extras(const AttributeMap& extra, AttributeMap& narrowed,
+                                        const std::string& path, const WriteNotes& notes) {
+  const auto is_64bit = [](const Attribute& a) {
+    return a.type == ScalarType::Int64 || a.type == ScalarType::UInt64;
+  };
+  if (std::none_of(extra.begin(), extra.end(), [&](auto& e) { return is_64bit(e.attribute); })) {
+    return extra;
+  }
+  for (const auto& entry : extra) {
+    const Attribute& a = entry.attribute;
+    if (!is_64bit(a)) {
+      narrowed.add(entry.name, a.type, a.count, 0) = a;
+      continue;
+    }
+    const bool is_signed = a.type == ScalarType::Int64;
+    const std::size_t values = a.bytes.size() / a.value_size();
+    bool fits_32 = true, exact_double = true;
+    for (std::size_t i = 0; i < values && (fits_32 || exact_double); ++i) {
+      std::int64_t sv = 0;
+      std::uint64_t uv = 0;
+      if (is_signed) std::memcpy(&sv, a.bytes.data() + 8 * i, 8);
+      else std::memcpy(&uv, a.bytes.data() + 8 * i, 8);
+      constexpr std::int64_t kExact = std::int64_t{1} << 53;
+      if (is_signed) {
+        fits_32 = fits_32 && sv >= std::numeric_limits<std::int32_t>::min() &&
+                  sv <= std::numeric_limits<std::int32_t>::max();
+        exact_double = exact_double && sv >= -kExact && sv <= kExact;
+      } else {
+        fits_32 = fits_32 && uv <= std::numeric_limits<std::uint32_t>::max();
+        exact_double = exact_double && uv <= static_cast<std::uint64_t>(kExact);
+      }
+    }
+    const ScalarType to = fits_32        ? (is_signed ? ScalarType::Int32 : ScalarType::UInt32)
+                          : exact_double ? ScalarType::Float64
+                                         : a.type;
+    const std::size_t elements = values / a.count;
+    if (to == a.type) {
+      narrowed.add(entry.name, a.type, a.count, 0) = a;
+      if (notes) {
+        notes(path + ": field " + entry.name + " holds 64-bit integers no other PLY type stores " +
+              "exactly; written as " + std::string(io_detail::ply_type_name(a.type)) +
+              ", which many PLY readers do not accept");
+      }
+      continue;
+    }
+    Attribute& out = narrowed.add(entry.name, to, a.count, elements);
+    for (std::size_t i = 0; i < elements; ++i) {
+      for (std::size_t c = 0; c < a.count; ++c) out.set(i, c, a.get(i, c));
+    }
+    if (notes) {
+      notes(path + ": field " + entry.name + " (" + std::string(scalar_name(a.type)) +
+            ") written as PLY " + std::string(io_detail::ply_type_name(to)) +
+            " (classic PLY has no 64-bit integers; every value is exact)");
+    }
+  }
+  return narrowed;
+}
+
+void write_file(const std::string& path, VertexSource vertices, const TriangleMesh* mesh,
                 const PlyWriteOptions& options) {
+  AttributeMap narrowed;
+  vertices.extra = &narrow_64bit_extras(*vertices.extra, narrowed, path, options.notes);
   const std::vector<WriteColumn> columns = vertex_columns(vertices);
   const std::size_t n = vertices.points->size();
   FaceShape shape;
@@ -359,7 +424,7 @@ void write_file(const std::string& path, const VertexSource& vertices, const Tri
   }
   const std::string header = make_header(options.encoding, options.comment, n, columns,
                                          mesh != nullptr ? &shape : nullptr);
-  io_detail::AtomicFile file(path);
+  io_detail::AtomicFile file(path, {.force = options.force});
   file.write(header);
   const bool ascii = options.encoding == Encoding::Ascii;
   if (ascii) {

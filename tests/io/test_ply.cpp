@@ -673,4 +673,53 @@ TEST(PlyRead, PlainXyzFastPathMatchesTheGeneralReader) {
 }
 
 }  // namespace
+// Issue 11 #23: tristrips are read (strips, -1 restarts, alternating winding), not dropped.
+TEST(PlyRead, TristripsAreTriangulated) {
+  const std::string header =
+      "ply\nformat ascii 1.0\nelement vertex 6\nproperty float x\nproperty float y\n"
+      "property float z\nelement tristrips 1\nproperty list int int vertex_indices\nend_header\n"
+      "0 0 0\n1 0 0\n0 1 0\n1 1 0\n0 2 0\n1 2 0\n";
+  // 0 1 2 3 (two triangles), restart, 2 3 4 5 with a degenerate joint 5 5 skipped.
+  const TriangleMesh mesh = parse_mesh(header + "10 0 1 2 3 -1 2 3 4 5 5\n");
+  const std::vector<Triangle> expected = {{0, 1, 2}, {2, 1, 3}, {2, 3, 4}, {4, 3, 5}};
+  EXPECT_EQ(mesh.triangles, expected);
+  // Binary gives the same.
+  std::string binary =
+      "ply\nformat binary_little_endian 1.0\nelement vertex 6\nproperty float x\n"
+      "property float y\nproperty float z\nelement tristrips 1\n"
+      "property list int int vertex_indices\nend_header\n";
+  const float xy[6][2] = {{0, 0}, {1, 0}, {0, 1}, {1, 1}, {0, 2}, {1, 2}};
+  for (const auto& v : xy) put(binary, v[0]), put(binary, v[1]), put(binary, 0.0f);
+  put<std::int32_t>(binary, 10);
+  for (std::int32_t i : {0, 1, 2, 3, -1, 2, 3, 4, 5, 5}) put(binary, i);
+  EXPECT_EQ(parse_mesh(binary).triangles, expected);
+  EXPECT_NE(io_error(header + "3 0 1 9\n").find("vertex 9"), std::string::npos);
+}
+
+// Issue 11: 64-bit integer fields become a type classic PLY readers accept, or a note.
+TEST(PlyWrite, Int64FieldsAreNarrowedWhenExactOrNoted) {
+  test::TempDir dir;
+  PointCloud cloud;
+  cloud.points = {{0, 0, 0}, {1, 1, 1}};
+  cloud.set_unorganized();
+  Attribute& small = cloud.extra.add("small", ScalarType::Int64, 1, 2);
+  small.set(0, 0, -5.0), small.set(1, 0, 70000.0);
+  Attribute& big = cloud.extra.add("big", ScalarType::UInt64, 1, 2);
+  big.set(1, 0, 1e12);
+  Attribute& huge = cloud.extra.add("huge", ScalarType::Int64, 1, 2);
+  const std::int64_t huge_value = (std::int64_t{1} << 62) + 1;
+  std::memcpy(huge.bytes.data(), &huge_value, 8);
+  std::vector<std::string> notes;
+  write_ply(dir.file("c.ply"), cloud,
+            {.encoding = Encoding::Ascii, .notes = [&](const std::string& n) { notes.push_back(n); }});
+  const std::string text = test::read_bytes(dir.file("c.ply"));
+  EXPECT_NE(text.find("property int small"), std::string::npos) << text;
+  EXPECT_NE(text.find("property double big"), std::string::npos) << text;
+  EXPECT_NE(text.find("property int64 huge"), std::string::npos) << text;
+  EXPECT_EQ(notes.size(), 3u);
+  const PointCloud back = read_ply_cloud(dir.file("c.ply"));
+  EXPECT_EQ(back.extra.find("small")->get(1), 70000.0);
+  EXPECT_EQ(back.extra.find("big")->get(1), 1e12);
+}
+
 }  // namespace cloudforge

@@ -33,6 +33,8 @@ struct PlyWriteOptions {
   Encoding encoding = Encoding::Binary;  // Ascii, Binary (little endian) or BinaryBigEndian
   std::string comment = "cloudforge";    // written as a comment line; empty for none
   Progress progress;
+  bool force = false;  // replace a read-only target
+  WriteNotes notes;    // told about 64-bit integer fields that had to keep a non-classic type
 };
 
 // Atomic writes: the target is replaced only after a complete write.
