@@ -1,6 +1,9 @@
 #include "io/atomic_file.hpp"
 
+#include <array>
+#include <atomic>
 #include <cerrno>
+#include <climits>
 #include <cstdlib>
 #include <cstring>
 #include <filesystem>
@@ -9,22 +12,77 @@
 #include <unistd.h>
 
 #include "cloudforge/core/error.hpp"
+#include "cloudforge/io/temporary_files.hpp"
 
 namespace cloudforge::io_detail {
 namespace {
 
+namespace fs = std::filesystem;
+
 std::string errno_text(int err) { return std::strerror(err); }
+
+// Registry of live temporary files. A signal handler reads it, so it is fixed-size, lock-free
+// and holds plain char arrays: a slot is Free, Filling (path being copied) or Live.
+enum SlotState : int { kFree = 0, kFilling = 1, kLive = 2 };
+struct TempSlot {
+  std::atomic<int> state{kFree};
+  char path[PATH_MAX] = {};
+};
+constexpr std::size_t kSlots = 64;  // concurrent writes beyond this are cleaned by RAII only
+std::array<TempSlot, kSlots> g_slots;
+static_assert(std::atomic<int>::is_always_lock_free);
+
+int register_temporary(const std::string& path) {
+  if (path.size() >= PATH_MAX) return -1;
+  for (std::size_t i = 0; i < kSlots; ++i) {
+    int expected = kFree;
+    if (!g_slots[i].state.compare_exchange_strong(expected, kFilling)) continue;
+    std::memcpy(g_slots[i].path, path.c_str(), path.size() + 1);
+    g_slots[i].state.store(kLive);
+    return static_cast<int>(i);
+  }
+  return -1;
+}
+
+void unregister_temporary(int slot) {
+  if (slot >= 0) g_slots[static_cast<std::size_t>(slot)].state.store(kFree);
+}
+
+// `target` with every symlink followed (a dangling link gives the path it names), so writing
+// replaces the file the link points to and the link stays a link.
+std::string follow_symlinks(const std::string& target) {
+  fs::path path(target);
+  for (int hops = 0; hops < 40; ++hops) {
+    std::error_code ec;
+    if (!fs::is_symlink(fs::symlink_status(path, ec))) return path.string();
+    const fs::path next = fs::read_symlink(path, ec);
+    if (ec) throw IoError(target, "cannot read the symbolic link: " + ec.message());
+    path = next.is_absolute() ? next : path.parent_path() / next;
+  }
+  throw IoError(target, "too many levels of symbolic links");
+}
 
 }  // namespace
 
-AtomicFile::AtomicFile(const std::string& target) : target_(target) {
-  const std::filesystem::path target_path(target);
-  std::error_code ec;
-  if (std::filesystem::is_directory(target_path, ec)) {
+AtomicFile::AtomicFile(const std::string& target, const AtomicFileOptions& options)
+    : target_(target), resolved_(follow_symlinks(target)) {
+  const fs::path target_path(resolved_);
+  struct stat existing {};
+  const bool exists = ::stat(resolved_.c_str(), &existing) == 0;
+  if (exists && S_ISDIR(existing.st_mode)) {
     throw IoError(target, "is a directory, cannot write a file there");
   }
-  const std::filesystem::path dir =
-      target_path.has_parent_path() ? target_path.parent_path() : std::filesystem::path(".");
+  if (exists && !S_ISREG(existing.st_mode)) {
+    throw IoError(target, "is not a regular file (a FIFO or a device), refusing to replace it");
+  }
+  // No write bit at all means read-only even to root, whom access() lets write anything.
+  const bool read_only = exists && ((existing.st_mode & (S_IWUSR | S_IWGRP | S_IWOTH)) == 0 ||
+                                    (::access(resolved_.c_str(), W_OK) != 0 && errno == EACCES));
+  if (read_only && !options.force) {
+    throw IoError(target, "is read-only; refusing to replace it (use --force to replace it)");
+  }
+  const fs::path dir =
+      target_path.has_parent_path() ? target_path.parent_path() : fs::path(".");
   std::string pattern = (dir / ("." + target_path.filename().string() + ".tmp-XXXXXX")).string();
   const int fd = ::mkstemp(pattern.data());
   if (fd < 0) {
@@ -32,14 +90,24 @@ AtomicFile::AtomicFile(const std::string& target) : target_(target) {
     throw IoError(target, "cannot create a file in " + dir.string() + ": " + errno_text(err));
   }
   temp_ = pattern;
-  // mkstemp creates 0600; give the result the permissions a plain create would.
-  const mode_t mask = ::umask(0);
-  ::umask(mask);
-  ::fchmod(fd, 0666 & ~mask);
+  slot_ = register_temporary(temp_);
+  if (exists) {
+    // The replacement keeps who may read it: the old file's owner (where we may) and mode.
+    if (::fchown(fd, existing.st_uid, existing.st_gid) != 0) {
+      [[maybe_unused]] const int ignored = ::fchown(fd, static_cast<uid_t>(-1), existing.st_gid);
+    }
+    ::fchmod(fd, existing.st_mode & 07777);
+  } else {
+    // mkstemp creates 0600; give a new file the permissions a plain create would.
+    const mode_t mask = ::umask(0);
+    ::umask(mask);
+    ::fchmod(fd, 0666 & ~mask);
+  }
   file_ = ::fdopen(fd, "wb");
   if (file_ == nullptr) {
     ::close(fd);
     ::unlink(temp_.c_str());
+    unregister_temporary(slot_);
     throw IoError(target, "cannot open temporary file");
   }
   std::setvbuf(file_, nullptr, _IOFBF, 1 << 20);
@@ -48,6 +116,7 @@ AtomicFile::AtomicFile(const std::string& target) : target_(target) {
 AtomicFile::~AtomicFile() {
   if (file_ != nullptr) std::fclose(file_);
   if (!committed_ && !temp_.empty()) ::unlink(temp_.c_str());
+  unregister_temporary(slot_);
 }
 
 void AtomicFile::write(const void* data, std::size_t size) {
@@ -64,11 +133,23 @@ void AtomicFile::commit() {
   const bool closed = std::fclose(file_) == 0;
   file_ = nullptr;
   if (!flushed || !closed) throw IoError(target_, "write failed: " + errno_text(err));
-  if (std::rename(temp_.c_str(), target_.c_str()) != 0) {
+  if (std::rename(temp_.c_str(), resolved_.c_str()) != 0) {
     const int rename_err = errno;
     throw IoError(target_, "cannot replace the file: " + errno_text(rename_err));
   }
   committed_ = true;
+  unregister_temporary(slot_);
+  slot_ = -1;
 }
 
 }  // namespace cloudforge::io_detail
+
+namespace cloudforge {
+
+void remove_temporary_files() noexcept {
+  for (auto& slot : io_detail::g_slots) {
+    if (slot.state.load() == io_detail::kLive) ::unlink(slot.path);
+  }
+}
+
+}  // namespace cloudforge

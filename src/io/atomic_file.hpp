@@ -8,10 +8,18 @@
 
 namespace cloudforge::io_detail {
 
+struct AtomicFileOptions {
+  bool force = false;  // replace a target we may not write to (read-only)
+};
+
 class AtomicFile {
  public:
-  // Creates a temporary file in the target's directory; throws IoError when it cannot.
-  explicit AtomicFile(const std::string& target);
+  // Creates a temporary file in the target's directory, registered for remove_temporary_files().
+  // A symlink target is followed (the file it names is replaced, the link stays); an existing
+  // target's mode (and owner, where permitted) is given to the new file. Throws IoError for a
+  // directory or other non-regular target, a read-only one without `force`, or an unwritable
+  // folder.
+  explicit AtomicFile(const std::string& target, const AtomicFileOptions& options = {});
   // Removes the temporary file unless commit() succeeded.
   ~AtomicFile();
   AtomicFile(const AtomicFile&) = delete;
@@ -24,9 +32,11 @@ class AtomicFile {
   const std::string& target() const { return target_; }
 
  private:
-  std::string target_;
+  std::string target_;    // as given (for messages)
+  std::string resolved_;  // the file actually replaced: target_ with symlinks followed
   std::string temp_;
   std::FILE* file_ = nullptr;
+  int slot_ = -1;  // registry slot of temp_, -1 when not registered
   bool committed_ = false;
 };
 

@@ -172,7 +172,7 @@ void write_pcd(const std::string& path, const PointCloud& cloud, const PcdWriteO
   header.viewpoint = cloud.sensor_pose;
   header.data = options.encoding;
 
-  io_detail::AtomicFile out(path);
+  io_detail::AtomicFile out(path, {.force = options.force});
   out.write(io_detail::format_pcd_header(header));
   switch (options.encoding) {
     case Encoding::Binary: write_binary(out, layout, cloud.size(), options.progress); break;
