@@ -40,7 +40,8 @@ StageDefinition reader(std::string name, std::string what, std::vector<std::stri
   return s;
 }
 
-void write_data(const Data& d, const std::string& file, Encoding encoding, const Progress& progress) {
+void write_data(const Data& d, const std::string& file, std::optional<Encoding> encoding,
+                const Progress& progress) {
   WriteOptions w{encoding, progress};
   if (d.mesh) write_mesh(file, *d.mesh, w);
   else write_point_cloud(file, *d.cloud, w);
@@ -65,7 +66,7 @@ StageDefinition writer(std::string name, std::string what, std::vector<std::stri
     const std::string file = p.text("filename");
     const std::filesystem::path parent = std::filesystem::path(file).parent_path();
     if (!parent.empty()) std::filesystem::create_directories(parent);
-    Encoding e = Encoding::Binary;
+    std::optional<Encoding> e;  // unset: the format's default (binary, or text for OBJ/XYZ)
     if (p.has("encoding")) {
       const std::string enc = p.text("encoding");
       if (enc == "ascii") e = Encoding::Ascii;

@@ -1,6 +1,7 @@
 #pragma once
 // Format-independent reading and writing: the format comes from the extension, checked against
 // the file's magic bytes.
+#include <optional>
 #include <string>
 
 #include "cloudforge/core/point_cloud.hpp"
@@ -19,15 +20,28 @@ TriangleMesh read_mesh(const std::string& path, FileDescription* description = n
                        const Progress& progress = {});
 
 struct WriteOptions {
-  // Ascii, Binary, BinaryBigEndian (PLY) or Compressed (PCD); formats without the requested
-  // encoding throw InvalidArgument. Text formats (OBJ, XYZ) ignore Binary, the default.
-  Encoding encoding = Encoding::Binary;
+  // Unset: the format's default (binary for PCD and PLY, text for OBJ and XYZ). Set: Ascii,
+  // Binary, BinaryBigEndian (PLY) or Compressed (PCD); an encoding the target format cannot store
+  // (binary OBJ, compressed PLY, ...) throws InvalidArgument naming `encoding`.
+  std::optional<Encoding> encoding;
   Progress progress;
+  bool force = false;  // replace a read-only target (its folder must be writable)
+  WriteNotes notes;    // told what the target format cannot store (see write_point_cloud)
 };
 
+// The encoding `format` stores for `encoding` (unset: its default); throws InvalidArgument
+// naming `encoding` when the format cannot store it (binary OBJ/XYZ, compressed PLY, big-endian
+// PCD). Writers call it first; a CLI can call it before reading anything.
+Encoding check_encoding(FileFormat format, std::optional<Encoding> encoding);
+
+// Writes atomically (see docs/FORMATS.md: the target's mode is kept, a symlink's target is
+// written, a read-only target is refused unless `force`). What the format cannot store (OBJ:
+// intensity, extra fields, NaN points; PLY/XYZ/OBJ: the organized layout and the sensor pose)
+// is left out and told to `notes`. Throws IoError / InvalidArgument.
 void write_point_cloud(const std::string& path, const PointCloud& cloud,
                        const WriteOptions& options = {});
-// PLY or OBJ; for a PCD or XYZ target the vertices are written as a cloud.
+// PLY or OBJ; for a PCD or XYZ target the vertices are written as a cloud (the triangles are
+// told to `notes`).
 void write_mesh(const std::string& path, const TriangleMesh& mesh, const WriteOptions& options = {});
 
 }  // namespace cloudforge
