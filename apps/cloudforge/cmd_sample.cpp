@@ -4,9 +4,9 @@
 
 #include "cli_context.hpp"
 #include "cloudforge/core/error.hpp"
-#include "cloudforge/io/pcd.hpp"
-#include "cloudforge/io/ply.hpp"
+#include "cloudforge/io/io.hpp"
 #include "cloudforge/synth/range_scanner.hpp"
+#include "write_flags.hpp"
 
 namespace cloudforge::cli {
 namespace {
@@ -15,6 +15,7 @@ struct SampleOptions {
   std::string directory;
   std::size_t scans = 3;
   RangeScanOptions scan;
+  WriteFlags write;  // --force only: the encodings are fixed (compressed PCD, binary PLY)
 };
 
 }  // namespace
@@ -41,6 +42,7 @@ Runner add_sample_command(CLI::App& app, const GlobalOptions& global) {
       ->capture_default_str()
       ->check(CLI::Range(1.0, 179.0));
   sub->add_option("--seed", o->scan.seed, "Noise seed")->capture_default_str();
+  add_force_flag(sub, o->write);
   return [o, &global]() {
     std::error_code ec;
     std::filesystem::create_directories(o->directory, ec);
@@ -54,8 +56,10 @@ Runner add_sample_command(CLI::App& app, const GlobalOptions& global) {
       char stem[32];
       std::snprintf(stem, sizeof(stem), "scan_%02zu", i);
       const std::string base = (std::filesystem::path(o->directory) / stem).string();
-      write_pcd(base + ".pcd", cloud, {.encoding = Encoding::Compressed});
-      write_ply(base + ".ply", cloud);
+      WriteOptions pcd = write_options(o->write, base + ".pcd", global);
+      pcd.encoding = Encoding::Compressed;
+      write_point_cloud(base + ".pcd", cloud, pcd);
+      write_point_cloud(base + ".ply", cloud, write_options(o->write, base + ".ply", global));
       if (!global.quiet) std::printf("%s.pcd\n%s.ply\n", base.c_str(), base.c_str());
     }
     return 0;

@@ -6,6 +6,7 @@
 #include "cloudforge/core/error.hpp"
 #include "cloudforge/core/parallel.hpp"
 #include "cloudforge/pipeline/pipeline.hpp"
+#include "signal_cleanup.hpp"
 
 int main(int argc, char** argv) {
   using namespace cloudforge;
@@ -46,6 +47,7 @@ int main(int argc, char** argv) {
     return code == 0 ? 0 : 2;
   }
   set_thread_limit(global.threads);
+  cli::install_signal_cleanup();  // no command leaves a temporary file behind on Ctrl-C
   try {
     for (CLI::App* sub : app.get_subcommands()) return runners.at(sub)();
   } catch (const pipeline::PipelineError& e) {
