@@ -8,8 +8,7 @@ void add_encoding_flags(CLI::App* sub, WriteFlags& flags) {
   auto* ascii = sub->add_flag("--ascii", flags.ascii, "Text data (PCD ascii, PLY ascii)");
   auto* binary =
       sub->add_flag("--binary", flags.binary, "Binary data (the default; PLY little endian)");
-  auto* compressed =
-      sub->add_flag("--compressed", flags.compressed, "PCD binary_compressed (LZF)");
+  auto* compressed = sub->add_flag("--compressed", flags.compressed, "PCD binary_compressed (LZF)");
   auto* big = sub->add_flag("--big-endian", flags.big_endian, "PLY binary_big_endian");
   ascii->excludes(binary)->excludes(compressed)->excludes(big);
   binary->excludes(compressed)->excludes(big);

@@ -8,10 +8,17 @@ namespace {
 void append_escape(std::string& out, unsigned char byte) {
   static constexpr char kHex[] = "0123456789abcdef";
   switch (byte) {
-    case '\t': out += "\\t"; return;
-    case '\n': out += "\\n"; return;
-    case '\r': out += "\\r"; return;
-    default: break;
+    case '\t':
+      out += "\\t";
+      return;
+    case '\n':
+      out += "\\n";
+      return;
+    case '\r':
+      out += "\\r";
+      return;
+    default:
+      break;
   }
   out += "\\x";
   out.push_back(kHex[byte >> 4]);
@@ -25,10 +32,14 @@ std::size_t utf8_length(std::string_view s, std::size_t i) {
   std::size_t length = 0;
   std::uint32_t min = 0;
   std::uint32_t code = 0;
-  if (lead >= 0xc2 && lead <= 0xdf) length = 2, min = 0x80, code = lead & 0x1f;
-  else if (lead >= 0xe0 && lead <= 0xef) length = 3, min = 0x800, code = lead & 0x0f;
-  else if (lead >= 0xf0 && lead <= 0xf4) length = 4, min = 0x10000, code = lead & 0x07;
-  else return 0;
+  if (lead >= 0xc2 && lead <= 0xdf)
+    length = 2, min = 0x80, code = lead & 0x1f;
+  else if (lead >= 0xe0 && lead <= 0xef)
+    length = 3, min = 0x800, code = lead & 0x0f;
+  else if (lead >= 0xf0 && lead <= 0xf4)
+    length = 4, min = 0x10000, code = lead & 0x07;
+  else
+    return 0;
   if (i + length > s.size()) return 0;
   for (std::size_t k = 1; k < length; ++k) {
     if ((at(i + k) & 0xc0) != 0x80) return 0;

@@ -81,8 +81,7 @@ AtomicFile::AtomicFile(const std::string& target, const AtomicFileOptions& optio
   if (read_only && !options.force) {
     throw IoError(target, "is read-only; refusing to replace it (use --force to replace it)");
   }
-  const fs::path dir =
-      target_path.has_parent_path() ? target_path.parent_path() : fs::path(".");
+  const fs::path dir = target_path.has_parent_path() ? target_path.parent_path() : fs::path(".");
   std::string pattern = (dir / ("." + target_path.filename().string() + ".tmp-XXXXXX")).string();
   const int fd = ::mkstemp(pattern.data());
   if (fd < 0) {

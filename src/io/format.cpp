@@ -45,7 +45,9 @@ FileFormat format_from_extension(const std::string& path) {
                           "' (expected .pcd, .ply, .obj, .xyz, .xyzn, .xyzrgb, .txt, .csv or .pts)");
 }
 
-void check_regular_file(const std::string& path) { ::close(io_detail::open_regular_file(path)); }
+void check_regular_file(const std::string& path) {
+  ::close(io_detail::open_regular_file(path));
+}
 
 FileFormat detect_format(const std::string& path) {
   const FileFormat by_extension = format_from_extension(path);

@@ -91,14 +91,16 @@ Encoding check_encoding(FileFormat format, std::optional<Encoding> encoding) {
   switch (format) {
     case FileFormat::Pcd:
       if (encoding == Encoding::BinaryBigEndian) {
-        throw InvalidArgument("encoding", "binary_big_endian is not available for PCD "
-                                          "(ascii, binary or binary_compressed)");
+        throw InvalidArgument("encoding",
+                              "binary_big_endian is not available for PCD "
+                              "(ascii, binary or binary_compressed)");
       }
       return encoding.value_or(Encoding::Binary);
     case FileFormat::Ply:
       if (encoding == Encoding::Compressed) {
-        throw InvalidArgument("encoding", "binary_compressed is not available for PLY "
-                                          "(ascii, binary or binary_big_endian)");
+        throw InvalidArgument("encoding",
+                              "binary_compressed is not available for PLY "
+                              "(ascii, binary or binary_big_endian)");
       }
       return encoding.value_or(Encoding::Binary);
     case FileFormat::Obj:
@@ -121,11 +123,14 @@ void write_point_cloud(const std::string& path, const PointCloud& cloud,
   if (format != FileFormat::Pcd) note_layout(path, format, cloud, options);
   switch (format) {
     case FileFormat::Pcd:
-      return write_pcd(path, cloud,
-                       {.encoding = encoding, .progress = options.progress, .force = options.force});
+      return write_pcd(
+          path, cloud,
+          {.encoding = encoding, .progress = options.progress, .force = options.force});
     case FileFormat::Ply:
       return write_ply(path, cloud,
-                       {.encoding = encoding, .progress = options.progress, .force = options.force,
+                       {.encoding = encoding,
+                        .progress = options.progress,
+                        .force = options.force,
                         .notes = options.notes});
     case FileFormat::Xyz:
       return write_xyz(path, cloud, {.progress = options.progress, .force = options.force});
@@ -142,12 +147,14 @@ void write_mesh(const std::string& path, const TriangleMesh& mesh, const WriteOp
   switch (format) {
     case FileFormat::Ply:
       return write_ply(path, mesh,
-                       {.encoding = encoding, .progress = options.progress, .force = options.force,
+                       {.encoding = encoding,
+                        .progress = options.progress,
+                        .force = options.force,
                         .notes = options.notes});
     case FileFormat::Obj:
-      return write_obj(path, mesh,
-                       {.progress = options.progress, .force = options.force,
-                        .notes = options.notes});
+      return write_obj(
+          path, mesh,
+          {.progress = options.progress, .force = options.force, .notes = options.notes});
     case FileFormat::Pcd:
     case FileFormat::Xyz:
       if (!mesh.triangles.empty()) {

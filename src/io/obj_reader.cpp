@@ -124,11 +124,11 @@ class ObjParser {
   // Statements of the OBJ specification (geometry, grouping, display attributes, free-form).
   static bool is_obj_statement(std::string_view keyword) {
     static constexpr std::string_view kStatements[] = {
-        "v",      "vt",    "vn",       "vp",       "f",        "l",         "p",       "o",
-        "g",      "s",     "mg",       "usemtl",   "mtllib",   "maplib",    "usemap",  "cstype",
-        "deg",    "bmat",  "step",     "curv",     "curv2",    "surf",      "parm",    "trim",
-        "hole",   "scrv",  "sp",       "end",      "con",      "bevel",     "c_interp", "d_interp",
-        "lod",    "shadow_obj", "trace_obj", "ctech", "stech", "call",      "csh"};
+        "v",    "vt",         "vn",        "vp",     "f",      "l",      "p",        "o",
+        "g",    "s",          "mg",        "usemtl", "mtllib", "maplib", "usemap",   "cstype",
+        "deg",  "bmat",       "step",      "curv",   "curv2",  "surf",   "parm",     "trim",
+        "hole", "scrv",       "sp",        "end",    "con",    "bevel",  "c_interp", "d_interp",
+        "lod",  "shadow_obj", "trace_obj", "ctech",  "stech",  "call",   "csh"};
     for (std::string_view s : kStatements) {
       if (keyword == s) return true;
     }
@@ -141,7 +141,8 @@ class ObjParser {
     if (first_foreign_line_ == 0 || !mesh_.vertices.empty() || face_lines_ > 0) return;
     throw IoError(std::string(name_), PositionKind::Line, first_foreign_line_,
                   "not an OBJ file: expected an OBJ statement (v, vn, vt, f, o, g, usemtl, ...), "
-                  "found '" + first_foreign_keyword_ + "', and the file defines no vertex");
+                  "found '" +
+                      first_foreign_keyword_ + "', and the file defines no vertex");
   }
 
   // Comments above the first element describe the file (`cloudforge info` shows them).

@@ -119,13 +119,15 @@ void write_faces(const TriangleMesh& mesh, ChunkedText& out) {
 }
 
 // Infinities read back (`inf`); NaN is what other OBJ readers choke on.
-bool finite(const Eigen::Vector3f& p) { return !p.hasNaN(); }
+bool finite(const Eigen::Vector3f& p) {
+  return !p.hasNaN();
+}
 
 // The mesh without its NaN vertices (OBJ has no NaN), faces renumbered; throws when a face uses
 // one. Returns how many were left out (0: `compact` is untouched).
 std::size_t drop_non_finite(const TriangleMesh& mesh, TriangleMesh& compact) {
-  const std::size_t bad = static_cast<std::size_t>(
-      std::count_if(mesh.vertices.begin(), mesh.vertices.end(), [](auto& p) { return !finite(p); }));
+  const std::size_t bad = static_cast<std::size_t>(std::count_if(
+      mesh.vertices.begin(), mesh.vertices.end(), [](auto& p) { return !finite(p); }));
   if (bad == 0) return 0;
   for (std::size_t t = 0; t < mesh.triangles.size(); ++t) {
     for (std::uint32_t v : mesh.triangles[t]) {

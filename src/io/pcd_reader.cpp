@@ -400,8 +400,8 @@ std::optional<PointCloud> read_plain_xyz(const std::string& path, FileDescriptio
 
 }  // namespace
 
-PointCloud read_pcd(const std::string& path, FileDescription* description,
-                    const Progress& progress, const PcdReadOptions& options) {
+PointCloud read_pcd(const std::string& path, FileDescription* description, const Progress& progress,
+                    const PcdReadOptions& options) {
   if (auto plain = read_plain_xyz(path, description)) return std::move(*plain);
   const io_detail::MappedFile file(path);
   return parse_pcd(file.bytes(), path, description, progress, options);

@@ -49,12 +49,12 @@ using io_detail::ply::FaceArrays;
 using io_detail::ply::FaceBuilder;
 using io_detail::ply::FaceLayout;
 using io_detail::ply::FaceRowReader;
-using io_detail::ply::StripRowReader;
 using io_detail::ply::kNoProperty;
 using io_detail::ply::pack_row;
 using io_detail::ply::read_simple_faces;
 using io_detail::ply::ReadTarget;
 using io_detail::ply::skip_row;
+using io_detail::ply::StripRowReader;
 using io_detail::ply::VertexArrays;
 using io_detail::ply::VertexLayout;
 

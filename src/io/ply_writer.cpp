@@ -374,8 +374,10 @@ const AttributeMap& narrow_64bit_extras(const AttributeMap& extra, AttributeMap&
     for (std::size_t i = 0; i < values && (fits_32 || exact_double); ++i) {
       std::int64_t sv = 0;
       std::uint64_t uv = 0;
-      if (is_signed) std::memcpy(&sv, a.bytes.data() + 8 * i, 8);
-      else std::memcpy(&uv, a.bytes.data() + 8 * i, 8);
+      if (is_signed)
+        std::memcpy(&sv, a.bytes.data() + 8 * i, 8);
+      else
+        std::memcpy(&uv, a.bytes.data() + 8 * i, 8);
       constexpr std::int64_t kExact = std::int64_t{1} << 53;
       if (is_signed) {
         fits_32 = fits_32 && sv >= std::numeric_limits<std::int32_t>::min() &&

@@ -32,8 +32,8 @@ Result run_cli(const std::string& args) {
   test::TempDir dir;
   const std::string out = dir.file("out"), err = dir.file("err");
   // `timeout`: a regression that blocks (a FIFO input) fails instead of hanging the suite.
-  const std::string cmd = "timeout 120 " + std::string(CLOUDFORGE_CLI_PATH) + " " + args + " >" +
-                          out + " 2>" + err;
+  const std::string cmd =
+      "timeout 120 " + std::string(CLOUDFORGE_CLI_PATH) + " " + args + " >" + out + " 2>" + err;
   const int status = std::system(cmd.c_str());
   Result r;
   r.code = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
@@ -170,8 +170,9 @@ TEST(CliIo, InfoRefusesNonRegularFiles) {
 TEST(CliIo, InfoDescribesAPcdWithoutXyz) {
   test::TempDir dir;
   const std::string path = dir.file("fpfh.pcd");
-  std::string text = "# .PCD v0.7\nVERSION 0.7\nFIELDS fpfh\nSIZE 4\nTYPE F\nCOUNT 33\nWIDTH 2\n"
-                     "HEIGHT 1\nVIEWPOINT 0 0 0 1 0 0 0\nPOINTS 2\nDATA ascii\n";
+  std::string text =
+      "# .PCD v0.7\nVERSION 0.7\nFIELDS fpfh\nSIZE 4\nTYPE F\nCOUNT 33\nWIDTH 2\n"
+      "HEIGHT 1\nVIEWPOINT 0 0 0 1 0 0 0\nPOINTS 2\nDATA ascii\n";
   for (int row = 0; row < 2; ++row) {
     for (int i = 0; i < 33; ++i) text += std::to_string(i + row) + (i < 32 ? " " : "\n");
   }

@@ -12,9 +12,11 @@ TEST(Printable, ControlCharactersAndInvalidUtf8AreEscaped) {
   EXPECT_EQ(printable(std::string("a\0b", 3)), "a\\x00b");
   EXPECT_EQ(printable("tab\tnl\ncr\r\x7f"), "tab\\tnl\\ncr\\r\\x7f");
   EXPECT_EQ(printable("caf\xc3\xa9 \xe2\x82\xac"), "caf\xc3\xa9 \xe2\x82\xac");  // valid UTF-8 kept
-  EXPECT_EQ(printable("\xff\xc3"), "\\xff\\xc3");                              // invalid, truncated
-  EXPECT_EQ(printable("\xc2\x9b" "2J"), "\\xc2\\x9b2J");  // C1 CSI is a terminal control too
-  EXPECT_EQ(printable("\xc0\xaf"), "\\xc0\\xaf");         // overlong encoding
+  EXPECT_EQ(printable("\xff\xc3"), "\\xff\\xc3");  // invalid, truncated
+  EXPECT_EQ(printable("\xc2\x9b"
+                      "2J"),
+            "\\xc2\\x9b2J");                       // C1 CSI is a terminal control too
+  EXPECT_EQ(printable("\xc0\xaf"), "\\xc0\\xaf");  // overlong encoding
 }
 
 TEST(Printable, IoErrorEscapesItsFileAndMessage) {

@@ -143,7 +143,7 @@ TEST(WriteEncoding, RejectedWhereTheFormatCannotStoreIt) {
         EXPECT_NE(std::string(err.what()).find(encoding_name(e)), std::string::npos);
       }
     }
-    write_point_cloud(dir.file(name), c);                               // the default: text
+    write_point_cloud(dir.file(name), c);                                 // the default: text
     write_point_cloud(dir.file(name), c, {.encoding = Encoding::Ascii});  // explicit text
   }
   EXPECT_THROW(write_point_cloud(dir.file("c.ply"), c, {.encoding = Encoding::Compressed}),

@@ -243,7 +243,8 @@ TEST(ObjWrite, CancellationThrowsAndLeavesNoFile) {
   std::atomic<bool> cancel{true};
   Progress progress;
   progress.cancel = &cancel;
-  EXPECT_THROW(write_obj(dir.file("c.obj"), random_mesh(40000, 40000, 3), {.progress = progress}), Cancelled);
+  EXPECT_THROW(write_obj(dir.file("c.obj"), random_mesh(40000, 40000, 3), {.progress = progress}),
+               Cancelled);
   EXPECT_TRUE(std::filesystem::is_empty(dir.path()));
 }
 

@@ -145,16 +145,18 @@ TEST(PcdBadInput, NoXyzFields) {
 
 // Issue 11 #10: the error cites the FIELDS line, not line 1.
 TEST(PcdBadInput, NoXyzFieldsCitesTheFieldsLine) {
-  const std::string text = "# a comment\nVERSION 0.7\nFIELDS a\nSIZE 4\nTYPE F\nCOUNT 1\nWIDTH 1\n"
-                           "HEIGHT 1\nPOINTS 1\nDATA ascii\n1\n";
+  const std::string text =
+      "# a comment\nVERSION 0.7\nFIELDS a\nSIZE 4\nTYPE F\nCOUNT 1\nWIDTH 1\n"
+      "HEIGHT 1\nPOINTS 1\nDATA ascii\n1\n";
   const std::string msg = error_of(text);
   EXPECT_EQ(msg.rfind("bad.pcd:3: ", 0), 0u) << msg;
 }
 
 // Issue 11 "info reads descriptor PCDs": with require_xyz off the fields are kept, points NaN.
 TEST(PcdRead, DescriptorFileWithoutXyzReadsAsPclDoes) {
-  const std::string text = "VERSION 0.7\nFIELDS fpfh\nSIZE 4\nTYPE F\nCOUNT 3\nWIDTH 2\nHEIGHT 1\n"
-                           "POINTS 2\nDATA ascii\n1 2 3\n4 5 6\n";
+  const std::string text =
+      "VERSION 0.7\nFIELDS fpfh\nSIZE 4\nTYPE F\nCOUNT 3\nWIDTH 2\nHEIGHT 1\n"
+      "POINTS 2\nDATA ascii\n1 2 3\n4 5 6\n";
   FileDescription d;
   const PointCloud c = parse_pcd(std::as_bytes(std::span(text.data(), text.size())), "f.pcd", &d,
                                  {}, {.require_xyz = false});

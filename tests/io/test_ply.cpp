@@ -710,8 +710,9 @@ TEST(PlyWrite, Int64FieldsAreNarrowedWhenExactOrNoted) {
   const std::int64_t huge_value = (std::int64_t{1} << 62) + 1;
   std::memcpy(huge.bytes.data(), &huge_value, 8);
   std::vector<std::string> notes;
-  write_ply(dir.file("c.ply"), cloud,
-            {.encoding = Encoding::Ascii, .notes = [&](const std::string& n) { notes.push_back(n); }});
+  write_ply(
+      dir.file("c.ply"), cloud,
+      {.encoding = Encoding::Ascii, .notes = [&](const std::string& n) { notes.push_back(n); }});
   const std::string text = test::read_bytes(dir.file("c.ply"));
   EXPECT_NE(text.find("property int small"), std::string::npos) << text;
   EXPECT_NE(text.find("property double big"), std::string::npos) << text;
