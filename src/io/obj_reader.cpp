@@ -54,7 +54,10 @@ class ObjParser {
       : bytes_(bytes), name_(name), progress_(progress) {}
 
   TriangleMesh parse(FileDescription* description) {
-    LineScanner scanner(bytes_);
+    // A UTF-8 byte-order mark would make the first line's keyword unknown (a lost vertex).
+    const bool bom = bytes_.size() >= 3 && bytes_[0] == std::byte{0xef} &&
+                     bytes_[1] == std::byte{0xbb} && bytes_[2] == std::byte{0xbf};
+    LineScanner scanner(bom ? bytes_.subspan(3) : bytes_);
     std::string_view line;
     while (next_logical_line(scanner, line)) {
       parse_line(line);

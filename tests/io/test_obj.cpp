@@ -496,3 +496,10 @@ TEST(ObjWrite, NonFiniteVerticesAreLeftOutOrRefused) {
   EXPECT_THROW(write_obj(dir.file("bad.obj"), mesh), InvalidArgument);
   EXPECT_FALSE(std::filesystem::exists(dir.file("bad.obj")));
 }
+
+// A byte-order mark (Windows editors write one) must not hide the first vertex.
+TEST(ObjRead, ByteOrderMarkIsSkipped) {
+  const TriangleMesh mesh = parse_text("\xef\xbb\xbfv 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n");
+  EXPECT_EQ(mesh.vertices.size(), 3u);
+  EXPECT_EQ(mesh.triangles.size(), 1u);
+}
