@@ -28,6 +28,8 @@ for enc in ascii binary big-endian; do
 done
 printf 'v 0 0 0\nv 1 0 0\nv 0 1 0\nv 1 1 0\nvt 0 0\nvn 0 0 1\nf 1/1/1 2/1/1 3/1/1\nf -1 -2 -3 1\n' \
   >"$seeds/obj/quad.obj"
+printf 'ply\nformat ascii 1.0\nelement vertex 4\nproperty float x\nproperty float y\nproperty float z\nelement tristrips 1\nproperty list int int vertex_indices\nend_header\n0 0 0\n1 0 0\n0 1 0\n1 1 0\n6 0 1 2 -1 1 3\n' \
+  >"$seeds/ply/strips.ply"
 "$cf" -q convert "$seeds/scan/scan_00.pcd" "$seeds/xyz/scan.xyz"
 printf 'X,Y,Z,R,G,B\n1,2,3,4,5,6\n' >"$seeds/xyz/header.csv"
 status=0
