@@ -8,6 +8,8 @@
 #include <cstring>
 #include <filesystem>
 
+#include <pthread.h>
+#include <signal.h>
 #include <sys/stat.h>
 #include <unistd.h>
 
@@ -83,13 +85,20 @@ AtomicFile::AtomicFile(const std::string& target, const AtomicFileOptions& optio
   }
   const fs::path dir = target_path.has_parent_path() ? target_path.parent_path() : fs::path(".");
   std::string pattern = (dir / ("." + target_path.filename().string() + ".tmp-XXXXXX")).string();
+  // SIGINT/SIGTERM wait while the file exists unregistered, so the cleanup never misses it.
+  sigset_t terminating, previous;
+  sigemptyset(&terminating);
+  sigaddset(&terminating, SIGINT);
+  sigaddset(&terminating, SIGTERM);
+  ::pthread_sigmask(SIG_BLOCK, &terminating, &previous);
   const int fd = ::mkstemp(pattern.data());
+  const int err = errno;
+  if (fd >= 0) slot_ = register_temporary(pattern);
+  ::pthread_sigmask(SIG_SETMASK, &previous, nullptr);
   if (fd < 0) {
-    const int err = errno;
     throw IoError(target, "cannot create a file in " + dir.string() + ": " + errno_text(err));
   }
   temp_ = pattern;
-  slot_ = register_temporary(temp_);
   if (exists) {
     // The replacement keeps who may read it: the old file's owner (where we may) and mode.
     if (::fchown(fd, existing.st_uid, existing.st_gid) != 0) {

@@ -50,7 +50,7 @@ bool has_temporary(const fs::path& dir) {
 }
 
 // Starts `cloudforge convert in out`, sends `sig` once its temporary output exists, and returns
-// the exit code; -1 when the conversion finished before the temporary file was seen.
+// the exit code; -1 when the conversion finished before the signal could stop it.
 int convert_and_signal(const std::string& in, const std::string& out, int sig) {
   const pid_t child = ::fork();
   if (child == 0) {
@@ -70,7 +70,8 @@ int convert_and_signal(const std::string& in, const std::string& out, int sig) {
   }
   ::kill(child, sig);
   ::waitpid(child, &status, 0);
-  return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+  if (!WIFEXITED(status)) return 1000 + WTERMSIG(status);  // killed: no handler ran
+  return WEXITSTATUS(status) == 0 ? -1 : WEXITSTATUS(status);  // 0: it finished first
 }
 
 }  // namespace
