@@ -7,6 +7,7 @@
 #include <thread>
 
 #include "cloudforge/core/error.hpp"
+#include "signal_cleanup.hpp"
 
 namespace cloudforge::cli {
 namespace {
@@ -58,8 +59,7 @@ void wait_for_interrupt() {
   std::signal(SIGINT, on_stop_serving);
   std::signal(SIGTERM, on_stop_serving);
   while (!g_stop_serving) std::this_thread::sleep_for(std::chrono::milliseconds(100));
-  std::signal(SIGINT, SIG_DFL);
-  std::signal(SIGTERM, SIG_DFL);
+  install_signal_cleanup();  // back to the handlers every command has
 }
 
 int serve_until_interrupted(viewer::ViewerServer& server, const std::string& what) {

@@ -125,9 +125,10 @@ json lod_hierarchy_json(const LoadedLayer& layer) {
 }
 
 std::size_t LayerStore::add(const fs::path& file, std::string name) {
+  check_regular_file(file.string());  // "no such file", "is a directory", "is a FIFO"...
   std::error_code ec;
   const fs::path canonical = fs::canonical(file, ec);
-  if (ec || !fs::is_regular_file(canonical)) throw IoError(file.string(), "no such file");
+  if (ec) throw IoError(file.string(), ec.message());
   std::lock_guard lock(mutex_);
   for (std::size_t i = 0; i < slots_.size(); ++i) {
     if (slots_[i]->path == canonical) return i;

@@ -165,6 +165,13 @@ TEST(CliIo, InfoRefusesNonRegularFiles) {
   r = run_cli("convert " + fifo + " " + dir.file("o.ply"));
   EXPECT_EQ(r.code, 1);
   EXPECT_NE(r.err.find("FIFO"), std::string::npos) << r.err;
+  // `view` says what `info` says (it said "no such file"), before any server starts.
+  r = run_cli("view " + dir.file("dir.pcd"));
+  EXPECT_EQ(r.code, 1);
+  EXPECT_NE(r.err.find("is a directory"), std::string::npos) << r.err;
+  r = run_cli("view " + fifo);
+  EXPECT_EQ(r.code, 1);
+  EXPECT_NE(r.err.find("FIFO"), std::string::npos) << r.err;
 }
 
 // Issue 11: `info` describes a descriptor PCD (FPFH output: only `fpfh` fields) as PCL reads it.

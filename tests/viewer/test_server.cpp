@@ -187,6 +187,13 @@ TEST(ServerSetup, BadFilesAndFoldersGiveClearErrors) {
   test::TempDir dir;
   LayerStore layers;
   EXPECT_THROW(layers.add(dir.file("missing.pcd")), IoError);
+  fs::create_directory(dir.path() / "folder.pcd");
+  try {
+    layers.add(dir.path() / "folder.pcd");
+    ADD_FAILURE() << "a folder was added as a layer";
+  } catch (const IoError& e) {
+    EXPECT_NE(std::string(e.what()).find("is a directory"), std::string::npos) << e.what();
+  }
   test::write_bytes(dir.file("bad.pcd"), "VERSION .7\nFIELDS x\n");
   const std::size_t id = layers.add(dir.file("bad.pcd"));
   EXPECT_THROW(layers.get(id), IoError);
