@@ -10,6 +10,7 @@
 #include "cloudforge/core/error.hpp"
 #include "cloudforge/pipeline/executor.hpp"
 #include "cloudforge/viewer/monitor_feed.hpp"
+#include "signal_cleanup.hpp"
 #include "viewer_session.hpp"
 
 namespace cloudforge::cli {
@@ -230,8 +231,7 @@ Runner add_run_command(CLI::App& app, const GlobalOptions& global) {
     std::signal(SIGINT, on_interrupt);
     std::signal(SIGTERM, on_interrupt);
     const RunReport report = run_pipeline(pipeline, run);
-    std::signal(SIGINT, SIG_DFL);
-    std::signal(SIGTERM, SIG_DFL);
+    install_signal_cleanup();  // back to the handlers every command has
     view->clear();
     if (!global.quiet) print_table(report);
     if (monitor && !report.cancelled) {

@@ -72,7 +72,8 @@ StageDefinition reader(std::string name, std::string what, std::vector<std::stri
   return s;
 }
 
-void write_data(const Data& d, const std::string& file, Encoding encoding, const Progress& progress) {
+void write_data(const Data& d, const std::string& file, std::optional<Encoding> encoding,
+                const Progress& progress) {
   WriteOptions w{encoding, progress};
   if (d.mesh) write_mesh(file, *d.mesh, w);
   else write_point_cloud(file, *d.cloud, w);
@@ -104,7 +105,7 @@ StageDefinition writer(std::string name, std::string what, std::vector<std::stri
     if (!parent.empty() && !std::filesystem::is_directory(parent, ec)) {
       throw IoError(file, "the folder '" + parent.string() + "' does not exist (run with --mkdir)");
     }
-    Encoding e = Encoding::Binary;
+    std::optional<Encoding> e;  // unset: the format's default (binary, or text for OBJ/XYZ)
     if (p.has("encoding")) {
       const std::string enc = p.text("encoding");
       if (enc == "ascii") e = Encoding::Ascii;
