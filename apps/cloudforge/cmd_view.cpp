@@ -50,7 +50,8 @@ Runner add_serve_command(CLI::App& app, const GlobalOptions&) {
     if (!fs::is_directory(o->root)) throw IoError(o->root, "not a folder");
     viewer::ServerOptions options = server_options(o->serve, "serve");
     options.browse_root = fs::canonical(o->root);
-    viewer::ViewerServer server(options, std::make_shared<viewer::LayerStore>(o->serve.point_budget));
+    viewer::ViewerServer server(options,
+                                std::make_shared<viewer::LayerStore>(o->serve.point_budget));
     return serve_until_interrupted(server, "viewer of " + options.browse_root.string());
   };
 }
@@ -96,8 +97,8 @@ Runner add_monitor_command(CLI::App& app, const GlobalOptions&) {
     }
     wait_for_interrupt();
     stop = true;
-    server.stop();
     follower.join();
+    stop_or_exit(server, follow_failed ? 1 : 0);
     return follow_failed ? 1 : 0;
   };
 }

@@ -4,6 +4,7 @@
 #include <chrono>
 #include <csignal>
 #include <cstdio>
+#include <cstdlib>
 #include <thread>
 
 #include "cloudforge/core/error.hpp"
@@ -13,7 +14,9 @@ namespace cloudforge::cli {
 namespace {
 
 std::atomic<bool> g_stop_serving{false};
-extern "C" void on_stop_serving(int) { g_stop_serving = true; }
+extern "C" void on_stop_serving(int) {
+  g_stop_serving = true;
+}
 
 }  // namespace
 
@@ -62,10 +65,31 @@ void wait_for_interrupt() {
   install_signal_cleanup();  // back to the handlers every command has
 }
 
+void stop_or_exit(viewer::ViewerServer& server, int exit_code) {
+  // A client that keeps sending header lines holds its worker inside httplib, and stop() joins
+  // every worker: give them kStopGrace, then leave without them.
+  constexpr auto kStopGrace = std::chrono::seconds(3);
+  std::atomic<bool> stopped{false};
+  std::thread stopper([&] {
+    server.stop();
+    stopped = true;
+  });
+  const auto deadline = std::chrono::steady_clock::now() + kStopGrace;
+  while (!stopped && std::chrono::steady_clock::now() < deadline) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
+  if (!stopped) {
+    std::fprintf(stderr, "cloudforge: note: clients still connected; stopping without them\n");
+    std::fflush(nullptr);
+    std::_Exit(exit_code);
+  }
+  stopper.join();
+}
+
 int serve_until_interrupted(viewer::ViewerServer& server, const std::string& what) {
   start_and_announce(server, what);
   wait_for_interrupt();
-  server.stop();
+  stop_or_exit(server, 0);
   return 0;
 }
 

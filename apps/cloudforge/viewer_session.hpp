@@ -30,5 +30,8 @@ int serve_until_interrupted(viewer::ViewerServer& server, const std::string& wha
 void start_and_announce(viewer::ViewerServer& server, const std::string& what);
 // Blocks until SIGINT/SIGTERM (installs the handlers).
 void wait_for_interrupt();
+// Stops `server`; when clients hold it open for more than a few seconds (a client dripping
+// header bytes), exits the process with `exit_code` instead of waiting for them.
+void stop_or_exit(viewer::ViewerServer& server, int exit_code);
 
 }  // namespace cloudforge::cli

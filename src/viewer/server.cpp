@@ -12,6 +12,8 @@
 #include <charconv>
 #include <cstdlib>
 #include <fstream>
+#include <limits>
+#include <optional>
 #include <sstream>
 #include <thread>
 
@@ -44,7 +46,6 @@ void send_error(httplib::Response& res, int status, const std::string& message) 
 // or when writing a response fails: the body is written, then the provider reports failure.
 void send_error_and_close(httplib::Response& res, int status, const std::string& message) {
   res.status = status;
-  res.set_header("Connection", "close");
   res.set_header("Cache-Control", "no-store");
   auto body = std::make_shared<const std::string>(json{{"error", message}}.dump());
   res.set_content_provider(body->size(), "application/json",
@@ -60,13 +61,15 @@ void send_bytes(const httplib::Request& req, httplib::Response& res,
                 std::shared_ptr<const void> owner, const char* data, std::size_t size,
                 const std::string& type, const char* caching) {
   const ByteRangeAnswer range = answer_range(req.get_header_value("Range"), size);
-  res.set_header("Cache-Control", caching);
   res.set_header("Accept-Ranges", "bytes");
   if (range.kind == ByteRangeAnswer::Kind::Unsatisfiable) {
     res.set_header("Content-Range", range.content_range());
     return send_error(res, 416,
                       "range not satisfiable: the body has " + std::to_string(size) + " bytes");
   }
+  res.set_header("Cache-Control", caching);
+  // httplib takes a provider of length 0 for one of unknown length and calls it forever.
+  if (range.length == 0) return res.set_content(std::string(), type);
   if (range.kind == ByteRangeAnswer::Kind::Part) {
     res.status = range.status();
     res.set_header("Content-Range", range.content_range());
@@ -144,13 +147,19 @@ std::string lower(std::string text) {
 
 // Every absolute path in `message` (a token starting with '/') becomes relative to `root` when it
 // lies under it, else its file name, so error bodies never show where the server's files live.
-std::string without_absolute_paths(const std::string& message, const fs::path& root) {
+std::string without_absolute_paths(const std::string& original, const fs::path& root) {
   std::string root_prefix;
   if (!root.empty()) {
     std::error_code ec;
     const fs::path canonical = fs::weakly_canonical(root, ec);
     root_prefix = (ec ? root : canonical).string();
     if (!root_prefix.empty() && root_prefix.back() != '/') root_prefix += '/';
+  }
+  // The root is cut wherever it appears first: a token ends at a space, a path need not.
+  std::string message = original;
+  for (std::size_t at;
+       !root_prefix.empty() && (at = message.find(root_prefix)) != std::string::npos;) {
+    message.erase(at, root_prefix.size());
   }
   std::string out;
   std::size_t i = 0;
@@ -233,13 +242,19 @@ struct ViewerServer::Impl {
   // requests addressed to a loopback name.
   bool host_allowed(const std::string& header) const {
     const std::string host = lower(header);
-    const std::string port_suffix = ":" + std::to_string(port);
-    for (std::string name : {std::string("127.0.0.1"), std::string("localhost"),
-                             std::string("[::1]"), lower(options.host)}) {
-      if (name.find(':') != std::string::npos && name.front() != '[') name = "[" + name + "]";
-      if (host == name || host == name + port_suffix) return true;
+    for (const std::string& name : loopback_names()) {
+      if (host == name || host == name + ":" + std::to_string(port)) return true;
     }
     return false;
+  }
+
+  // The names a loopback server answers to, IPv6 literals in brackets.
+  std::vector<std::string> loopback_names() const {
+    std::vector<std::string> names = {"127.0.0.1", "localhost", "[::1]"};
+    std::string own = lower(options.host);
+    if (own.find(':') != std::string::npos && own.front() != '[') own = "[" + own + "]";
+    names.push_back(own);
+    return names;
   }
 
   // A page on another site may send a POST here (a "simple" cross-origin request needs no
@@ -247,21 +262,34 @@ struct ViewerServer::Impl {
   bool origin_allowed(const httplib::Request& req) const {
     if (req.method != "POST" || !req.has_header("Origin")) return true;
     const std::string origin = lower(req.get_header_value("Origin"));
-    constexpr std::string_view kScheme = "http://";
-    if (origin.rfind(kScheme, 0) != 0) return false;
-    return host_allowed(origin.substr(kScheme.size())) ||
-           (!is_loopback_host(options.host) &&
-            origin.substr(kScheme.size()) == lower(req.get_header_value("Host")));
+    // The exact origin of our own page: scheme, name and this port (http://localhost alone is a
+    // page on port 80, another origin).
+    for (const std::string& name : loopback_names()) {
+      if (origin == "http://" + name + ":" + std::to_string(port)) return true;
+    }
+    return !is_loopback_host(options.host) &&
+           origin == "http://" + lower(req.get_header_value("Host"));
   }
 
-  // A declared Content-Length over the limit (or too large for a number).
-  bool body_too_large(const httplib::Request& req) const {
-    if (!req.has_header("Content-Length")) return false;
-    const std::string text = req.get_header_value("Content-Length");
+  // Content-Length as plain digits (httplib's own parse also takes "+N" and "-1"); nullopt for
+  // anything else, saturated past 64 bits.
+  static std::optional<std::uint64_t> declared_length(const std::string& text) {
     std::uint64_t length = 0;
     const auto [end, error] = std::from_chars(text.data(), text.data() + text.size(), length);
-    if (error == std::errc::result_out_of_range) return true;
-    return error == std::errc() && length > options.max_request_body;
+    if (text.empty() || end != text.data() + text.size()) return std::nullopt;
+    if (error == std::errc::result_out_of_range) return std::numeric_limits<std::uint64_t>::max();
+    return length;
+  }
+
+  // Answers `req` with an error and ends its connection: a refused request's body is never
+  // read, so what follows it on the connection is not a request either. Marking the request
+  // "Connection: close" (httplib's own object, handed out as const) makes httplib say so.
+  static void refuse(const httplib::Request& req, httplib::Response& res, int status,
+                     const std::string& message) {
+    auto& headers = const_cast<httplib::Request&>(req).headers;
+    headers.erase("Connection");
+    headers.emplace("Connection", "close");
+    send_error_and_close(res, status, message);
   }
 
   // Checks every request before routing; returns true when it has answered it.
@@ -271,30 +299,35 @@ struct ViewerServer::Impl {
     // The Request is httplib's own non-const object, handed to handlers as const.
     const_cast<httplib::Request&>(req).ranges.clear();
     if (req.get_header_value_count("Host") != 1) {
-      send_error(res, 400, "a request needs exactly one Host header");
+      refuse(req, res, 400, "a request needs exactly one Host header");
       return true;
     }
     if (is_loopback_host(options.host) && !host_allowed(req.get_header_value("Host"))) {
-      send_error(res, 421,
-                 "wrong Host header: use http://127.0.0.1:" + std::to_string(port) +
-                     "/ or http://localhost:" + std::to_string(port) + "/");
+      refuse(req, res, 421,
+             "wrong Host header: use http://127.0.0.1:" + std::to_string(port) +
+                 "/ or http://localhost:" + std::to_string(port) + "/");
       return true;
     }
     if (!origin_allowed(req)) {
-      send_error(res, 403, "cross-origin request refused");
+      refuse(req, res, 403, "cross-origin request refused");
       return true;
     }
     if (req.has_header("Transfer-Encoding")) {
       // No route takes a body, so none is read whose length is not declared up front.
-      send_error_and_close(res, 411,
-                           "request bodies need a Content-Length (chunked bodies are refused)");
+      refuse(req, res, 411, "request bodies need a Content-Length (chunked bodies are refused)");
       return true;
     }
-    if (body_too_large(req)) {
-      // Answered before a byte of the body is read.
-      send_error_and_close(
-          res, 413, "request body over " + std::to_string(options.max_request_body) + " bytes");
-      return true;
+    if (req.has_header("Content-Length")) {
+      const auto length = declared_length(req.get_header_value("Content-Length"));
+      if (req.get_header_value_count("Content-Length") != 1 || !length) {
+        refuse(req, res, 400, "Content-Length must be one number");
+        return true;
+      }
+      if (*length > options.max_request_body) {
+        refuse(req, res, 413,
+               "request body over " + std::to_string(options.max_request_body) + " bytes");
+        return true;
+      }
     }
     return false;
   }

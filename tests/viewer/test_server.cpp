@@ -183,6 +183,27 @@ TEST_F(ServerFixture, ErrorsNeverShowServerPaths) {
   EXPECT_NE(huge->body.find("no such id"), std::string::npos) << huge->body;
 }
 
+// A token of a message ends at a space; the root's path need not, so it is cut as a whole.
+TEST_F(ServerFixture, ErrorsNeverShowServerPathsWithSpaces) {
+  const fs::path spaced = dir.path() / "my data" / "sp root";
+  fs::create_directories(spaced / "in dir");
+  test::write_bytes((spaced / "in dir" / "bad.xyz").string(), "1 2 x\n");
+  ServerOptions options;
+  options.browse_root = spaced;
+  options.mode = "serve";
+  start(options);
+  auto opened = client->Post("/api/open?path=in%20dir/bad.xyz");
+  ASSERT_TRUE(opened);
+  ASSERT_EQ(opened->status, 200) << opened->body;
+  auto res = client->Get("/api/layers/0/info");
+  ASSERT_TRUE(res);
+  EXPECT_EQ(res->status, 422);
+  const std::string error = json::parse(res->body)["error"];
+  EXPECT_EQ(error.rfind("in dir/bad.xyz", 0), 0u) << error;
+  EXPECT_EQ(error.find("data"), std::string::npos) << error;
+  EXPECT_EQ(error.find("root"), std::string::npos) << error;
+}
+
 TEST(ServerSetup, BadFilesAndFoldersGiveClearErrors) {
   test::TempDir dir;
   LayerStore layers;

@@ -86,6 +86,21 @@ TEST_F(HardeningFixture, RangesAreClampedToTheBodyOnEveryBinaryEndpoint) {
   }
 }
 
+// httplib took a zero-length provider for one of unknown length and called it forever: no
+// Content-Length, the connection never closed, a core spinning per request.
+TEST_F(HardeningFixture, EmptyBodiesAreAnsweredAndClosed) {
+  const std::size_t cloud_layer = layers->add(root / "sub" / "scan.pcd");
+  start({});
+  const std::string target = "/api/layers/" + std::to_string(cloud_layer) + "/triangles.bin";
+  RawResponse r = parse_raw_response(raw_get(port(), target));
+  EXPECT_EQ(r.status, 200);
+  EXPECT_EQ(r.header("content-length"), "0");
+  EXPECT_EQ(r.body, "");
+  r = parse_raw_response(raw_get(port(), target, {}, "Range: bytes=0-10\r\n"));
+  EXPECT_EQ(r.status, 416);  // no byte of an empty body can be served
+  EXPECT_EQ(r.header("content-range"), "bytes */0");
+}
+
 TEST_F(HardeningFixture, JsonAnswersIgnoreRanges) {
   start({});
   const RawResponse r = get_range("/api/config", "bytes=0-3");
@@ -130,6 +145,48 @@ TEST_F(HardeningFixture, LargeRequestBodiesAreRefusedUnread) {
   EXPECT_EQ(r.status, 200) << r.body;
 }
 
+// A refused request ends its connection: its unread body (here a second request, which the
+// Origin check would not have stopped on its own) is never taken for a request.
+TEST_F(HardeningFixture, NothingAfterARefusalIsServed) {
+  start_serving_root();
+  const std::string host = "Host: 127.0.0.1:" + std::to_string(port()) + "\r\n";
+  const std::string smuggled =
+      "POST /api/open?path=sub/scan.pcd HTTP/1.1\r\n" + host + "Content-Length: 0\r\n\r\n";
+  const std::vector<std::string> refused_heads = {
+      "POST /api/open?path=x HTTP/1.1\r\n" + host + "Origin: http://evil.example\r\n",
+      "POST /api/open?path=x HTTP/1.1\r\nHost: evil.example\r\n",
+      "POST /api/open?path=x HTTP/1.1\r\n" + host + host,
+      "POST /api/open?path=x HTTP/1.1\r\n" + host + "Content-Length: +7\r\n",
+  };
+  for (const std::string& head : refused_heads) {
+    const std::string length = head.find("Content-Length") == std::string::npos
+                                   ? "Content-Length: " + std::to_string(smuggled.size()) + "\r\n"
+                                   : "";
+    const std::string response = raw_exchange(port(), head + length + "\r\n" + smuggled);
+    const RawResponse r = parse_raw_response(response);
+    EXPECT_GE(r.status, 400) << head;
+    EXPECT_EQ(r.header("connection"), "close") << head;
+    EXPECT_EQ(r.header("keep-alive"), "") << head;
+    EXPECT_EQ(response.find("HTTP/1.1", 1), std::string::npos) << head << "\n" << response;
+  }
+  EXPECT_EQ(layers->list().size(), 0u);
+}
+
+TEST_F(HardeningFixture, ContentLengthIsOnePlainNumber) {
+  start_serving_root();
+  const std::string head =
+      "POST /api/open?path=sub/scan.pcd HTTP/1.1\r\nHost: 127.0.0.1:" + std::to_string(port()) +
+      "\r\n";
+  for (const std::string value : {"+70000000", "-1", "0x10", "12abc"}) {
+    const RawResponse r =
+        parse_raw_response(raw_exchange(port(), head + "Content-Length: " + value + "\r\n\r\n"));
+    EXPECT_EQ(r.status, 400) << "'" << value << "'";
+  }
+  const RawResponse two = parse_raw_response(
+      raw_exchange(port(), head + "Content-Length: 0\r\nContent-Length: 0\r\n\r\n"));
+  EXPECT_EQ(two.status, 400);
+}
+
 TEST_F(HardeningFixture, CrossOriginPostsAreRefused) {
   start_serving_root();
   const std::string p = std::to_string(port());
@@ -142,6 +199,8 @@ TEST_F(HardeningFixture, CrossOriginPostsAreRefused) {
   EXPECT_EQ(post("http://evil.example").status, 403);
   EXPECT_EQ(post("null").status, 403);
   EXPECT_EQ(post("http://127.0.0.1:" + std::to_string(port() + 1)).status, 403);
+  EXPECT_EQ(post("http://127.0.0.1").status, 403);  // port 80 is another origin
+  EXPECT_EQ(post("http://localhost").status, 403);
   EXPECT_EQ(layers->list().size(), 0u);  // refused before anything was opened
   EXPECT_EQ(post("http://127.0.0.1:" + p).status, 200);
   EXPECT_EQ(post("http://localhost:" + p).status, 200);
