@@ -11,6 +11,7 @@
 #include "cli_context.hpp"
 #include "cloudforge/core/error.hpp"
 #include "cloudforge/pipeline/executor.hpp"
+#include "write_flags.hpp"
 
 namespace cloudforge::cli {
 namespace {
@@ -23,6 +24,7 @@ struct FilterCall {
   std::string input, output;
   std::map<std::string, std::string> values;  // parameter -> text given on the command line
   std::map<std::string, std::string> flags;   // bool parameter -> "true"/"false", "" when not given
+  WriteFlags write;                           // --ascii/--binary/--compressed/--big-endian, --force
 };
 
 bool is_single_input(const StageDefinition& s, const std::string& prefix) {
@@ -69,6 +71,7 @@ std::string in_command_terms(std::string message) {
 void add_stage_options(FilterCall& c) {
   c.app->add_option("input", c.input, "File to read")->required();
   c.app->add_option("output", c.output, "File to write (format from the extension)")->required();
+  add_write_flags(c.app, c.write);
   for (const ParamSpec& p : c.stage->params) {
     std::string names = "--" + p.name;
     std::string dashed = p.name;
@@ -98,10 +101,13 @@ int run_call(FilterCall& c, const GlobalOptions& global) {
   for (const auto& [name, value] : c.flags) {
     if (!value.empty()) o.set.emplace_back(c.stage->name + "." + name, value);
   }
+  // An encoding flag the output format lacks fails here, naming the flag, before any reading.
+  const WriteOptions w = write_options(c.write, c.output, global);
+  nlohmann::json writer{{"type", "writers.auto"}, {"filename", c.output}, {"force", w.force}};
+  if (w.encoding) writer["encoding"] = std::string(encoding_name(*w.encoding));
   const nlohmann::json text =
       nlohmann::json::array({nlohmann::json{{"type", "readers.auto"}, {"filename", c.input}},
-                             nlohmann::json{{"type", c.stage->name}},
-                             nlohmann::json{{"type", "writers.auto"}, {"filename", c.output}}});
+                             nlohmann::json{{"type", c.stage->name}}, writer});
   Pipeline p;
   try {
     p = parse_pipeline(text.dump(), c.stage->name, StageRegistry::builtin(), o);
@@ -130,8 +136,10 @@ int run_call(FilterCall& c, const GlobalOptions& global) {
   ProgressBar bar(c.stage->name, global.quiet);
   RunOptions run;
   Progress progress = bar.progress();
-  run.sinks.push_back([progress](const nlohmann::json& e) {
+  run.sinks.push_back([progress, &global](const nlohmann::json& e) {
     if (e["event"] == "progress" && progress.report) progress.report(e["fraction"], "");
+    // What the output format cannot store (the writer's notes), as convert prints it.
+    if (e["event"] == "warning") note(global, "note: " + e.value("message", std::string()));
   });
   const RunReport r = run_pipeline(p, run);
   if (!r.ok) throw Error(r.error);

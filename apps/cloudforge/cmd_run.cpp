@@ -8,6 +8,7 @@
 
 #include "cli_context.hpp"
 #include "cloudforge/core/error.hpp"
+#include "cloudforge/io/temporary_files.hpp"
 #include "cloudforge/pipeline/executor.hpp"
 #include "cloudforge/viewer/monitor_feed.hpp"
 #include "signal_cleanup.hpp"
@@ -20,10 +21,16 @@ using nlohmann::json;
 using namespace cloudforge::pipeline;
 
 std::atomic<bool> g_interrupted{false};
+std::atomic<int> g_signal{SIGINT};
 
-extern "C" void on_interrupt(int) {
-  // The first Ctrl-C stops cleanly (atomic writes finish or vanish); a second one leaves at once.
-  if (g_interrupted.exchange(true)) ::_exit(130);
+extern "C" void on_interrupt(int sig) {
+  // The first Ctrl-C stops cleanly (atomic writes finish or vanish); a second one leaves at once,
+  // taking the temporary files of the writes in progress with it.
+  if (g_interrupted.exchange(true)) {
+    remove_temporary_files();
+    ::_exit(128 + sig);
+  }
+  g_signal = sig;
 }
 
 struct RunCliOptions {
@@ -160,15 +167,17 @@ void print_table(const RunReport& report) {
 
 Runner add_run_command(CLI::App& app, const GlobalOptions& global) {
   auto o = std::make_shared<RunCliOptions>();
-  CLI::App* sub = app.add_subcommand("run", "Run a pipeline (JSON): validate it, then run its stages");
+  CLI::App* sub =
+      app.add_subcommand("run", "Run a pipeline (JSON): validate it, then run its stages");
   add_pipeline_options(sub, *o);
   sub->add_option("--events", o->events, "Write run events as JSON lines to this file");
   sub->add_option("--workdir", o->workdir,
                   "Run folder: previews, events.jsonl, saved stage outputs for --resume");
   sub->add_flag("--keep-intermediate", o->keep_intermediate,
                 "Keep every stage's output in WORKDIR/stages after success");
-  sub->add_flag("--resume", o->resume,
-                "Skip stages whose inputs and parameters are unchanged since the last run in WORKDIR");
+  sub->add_flag(
+      "--resume", o->resume,
+      "Skip stages whose inputs and parameters are unchanged since the last run in WORKDIR");
   sub->add_option("--jobs", o->jobs, "Stages run at the same time")
       ->capture_default_str()
       ->check(CLI::Range(1, 64));
@@ -180,13 +189,15 @@ Runner add_run_command(CLI::App& app, const GlobalOptions& global) {
     if ((o->resume || o->keep_intermediate) && o->workdir.empty()) {
       throw InvalidArgument("--resume/--keep-intermediate", "need --workdir");
     }
-    const Pipeline pipeline = load_pipeline(o->pipeline, StageRegistry::builtin(), overrides_from(*o));
+    const Pipeline pipeline =
+        load_pipeline(o->pipeline, StageRegistry::builtin(), overrides_from(*o));
     std::shared_ptr<void> remove_temporary;  // declared before the monitor: removed after it stops
     if (o->monitor && o->workdir.empty()) {
       // Previews need a run folder; a monitored run without one gets a temporary folder, removed
       // at exit (give --workdir to keep one).
       o->workdir = (std::filesystem::temp_directory_path() /
-                    ("cloudforge-run-" + std::to_string(::getpid()))).string();
+                    ("cloudforge-run-" + std::to_string(::getpid())))
+                       .string();
       remove_temporary = std::shared_ptr<void>(nullptr, [dir = o->workdir](void*) {
         std::error_code ec;
         std::filesystem::remove_all(dir, ec);
@@ -223,8 +234,8 @@ Runner add_run_command(CLI::App& app, const GlobalOptions& global) {
       auto log = std::make_shared<viewer::EventLog>();
       feed = std::make_shared<viewer::MonitorFeed>(o->workdir, layers, log);
       run.sinks.push_back([feed](const json& e) { feed->record(e); });
-      monitor = std::make_unique<viewer::ViewerServer>(server_options(o->serve, "monitor"), layers,
-                                                       log);
+      monitor =
+          std::make_unique<viewer::ViewerServer>(server_options(o->serve, "monitor"), layers, log);
       start_and_announce(*monitor, "monitor");
     }
 
@@ -244,7 +255,7 @@ Runner add_run_command(CLI::App& app, const GlobalOptions& global) {
     if (report.cancelled) {
       std::fprintf(stderr, "cloudforge: interrupted; finished outputs are kept%s\n",
                    o->workdir.empty() ? "" : " (rerun with --resume to go on)");
-      return 130;
+      return 128 + g_signal.load();  // 130 for SIGINT, 143 for SIGTERM
     }
     if (!report.ok) {
       std::fprintf(stderr, "cloudforge: error: %s\n", report.error.c_str());
@@ -264,7 +275,8 @@ Runner add_validate_command(CLI::App& app, const GlobalOptions& global) {
   return [o, &global]() {
     const Pipeline p = load_pipeline(o->pipeline, StageRegistry::builtin(), overrides_from(*o));
     check_files(p, {.missing_folders = o->mkdir ? MissingFolders::Allow : MissingFolders::Refuse});
-    for (const std::string& w : p.warnings) std::fprintf(stderr, "cloudforge: warning: %s\n", w.c_str());
+    for (const std::string& w : p.warnings)
+      std::fprintf(stderr, "cloudforge: warning: %s\n", w.c_str());
     if (!global.quiet) {
       std::printf("%s: valid, %zu stages\n", o->pipeline.c_str(), p.nodes.size());
       for (std::size_t i : p.order) {

@@ -72,11 +72,25 @@ StageDefinition reader(std::string name, std::string what, std::vector<std::stri
   return s;
 }
 
+// The encoding a choice names; nullopt for "auto" (the format's default: binary, text for
+// OBJ/XYZ). A choice the format cannot store fails in the writer, naming `encoding`.
+std::optional<Encoding> encoding_named(const std::string& name) {
+  for (Encoding e :
+       {Encoding::Ascii, Encoding::Binary, Encoding::BinaryBigEndian, Encoding::Compressed}) {
+    if (encoding_name(e) == name) return e;
+  }
+  return std::nullopt;
+}
+
 void write_data(const Data& d, const std::string& file, std::optional<Encoding> encoding,
-                const Progress& progress) {
-  WriteOptions w{encoding, progress};
-  if (d.mesh) write_mesh(file, *d.mesh, w);
-  else write_point_cloud(file, *d.cloud, w);
+                bool force, StageContext& ctx) {
+  WriteOptions w{encoding, ctx.progress};
+  w.force = force;
+  w.notes = ctx.warn;  // what the format cannot store is a stage warning, never dropped silently
+  if (d.mesh)
+    write_mesh(file, *d.mesh, w);
+  else
+    write_point_cloud(file, *d.cloud, w);
 }
 
 // `takes`: what the format can hold; a mesh into a points-only format is refused at validation
@@ -94,9 +108,12 @@ StageDefinition writer(std::string name, std::string what, std::vector<std::stri
   s.params = {
       path_param("filename", "File to write (its folder must exist; run --mkdir creates it)")};
   if (!encodings.empty()) {
-    const std::string def = encodings.size() > 1 ? encodings[1] : encodings[0];
+    // "auto" where offered, else binary (the second choice) for PCD and PLY.
+    const std::string def =
+        encodings[0] == "auto" || encodings.size() == 1 ? encodings[0] : encodings[1];
     s.params.push_back(choice_param("encoding", def, encodings, "How the data section is stored"));
   }
+  s.params.push_back(bool_param("force", false, "Replace a read-only target file"));
   s.run = [](const std::vector<Data>& in, const ParamValues& p, StageContext& ctx) {
     const std::string file = p.text("filename");
     // Folders are never created here: a typo must not make one (check_files() / run --mkdir).
@@ -105,14 +122,9 @@ StageDefinition writer(std::string name, std::string what, std::vector<std::stri
     if (!parent.empty() && !std::filesystem::is_directory(parent, ec)) {
       throw IoError(file, "the folder '" + parent.string() + "' does not exist (run with --mkdir)");
     }
-    std::optional<Encoding> e;  // unset: the format's default (binary, or text for OBJ/XYZ)
-    if (p.has("encoding")) {
-      const std::string enc = p.text("encoding");
-      if (enc == "ascii") e = Encoding::Ascii;
-      else if (enc == "binary_compressed") e = Encoding::Compressed;
-      else if (enc == "binary_big_endian") e = Encoding::BinaryBigEndian;
-    }
-    write_data(in.at(0), file, e, ctx.progress);
+    std::optional<Encoding> e;  // unset ("auto"): the format's default
+    if (p.has("encoding")) e = encoding_named(p.text("encoding"));
+    write_data(in.at(0), file, e, p.flag("force"), ctx);
     return in.at(0);  // writers pass their input through, so a pipeline can go on after them
   };
   return s;
@@ -135,7 +147,8 @@ void register_io_stages(StageRegistry& r) {
   r.add(writer("writers.obj", "a Wavefront OBJ mesh", {".obj"}, {}, kPointCloud | kMesh));
   r.add(writer("writers.xyz", "a text point file",
                {".xyz", ".xyzn", ".xyzrgb", ".txt", ".csv", ".pts"}, {}, kPointCloud));
-  r.add(writer("writers.auto", "any supported file, the format chosen by extension", {}, {},
+  r.add(writer("writers.auto", "any supported file, the format chosen by extension", {},
+               {"auto", "ascii", "binary", "binary_compressed", "binary_big_endian"},
                kPointCloud | kMesh));
 }
 

@@ -277,3 +277,40 @@ TEST(CliHardening, MonitorWithoutWorkdirRemovesItsTemporaryRunFolder) {
   EXPECT_TRUE(WIFEXITED(status)) << status;
   EXPECT_TRUE(std::filesystem::is_empty(tmp.path())) << test::read_bytes(log);
 }
+
+// Issue 11: filter / normals / features take convert's encoding flags and --force; a flag the
+// output format lacks is an error naming it before anything is read; what the output format
+// cannot store is a note, as in convert.
+TEST(CliHardening, FilterCommandsTakeTheEncodingFlagsAndForce) {
+  test::TempDir dir;
+  const std::string scan = sample_scan(dir);
+  Result r =
+      run_cli("filter voxel " + scan + " " + dir.file("a.pcd") + " --voxel-size 0.1 --ascii -q");
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_TRUE(has(test::read_bytes(dir.file("a.pcd")), "DATA ascii"));
+  r = run_cli("normals " + scan + " " + dir.file("n.pcd") + " --k 8 --compressed -q");
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_TRUE(has(test::read_bytes(dir.file("n.pcd")), "DATA binary_compressed"));
+  r = run_cli("filter voxel " + scan + " " + dir.file("b.ply") +
+              " --voxel-size 0.1 --big-endian -q");
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_TRUE(has(test::read_bytes(dir.file("b.ply")), "format binary_big_endian"));
+  r = run_cli("filter voxel " + scan + " " + dir.file("c.obj") + " --voxel-size 0.1 --binary");
+  EXPECT_EQ(r.code, 1);
+  EXPECT_TRUE(has(r.err, "--binary")) << r.err;
+  EXPECT_FALSE(std::filesystem::exists(dir.file("c.obj")));
+  // A read-only output is kept unless --force.
+  std::filesystem::permissions(dir.file("a.pcd"), std::filesystem::perms::owner_read);
+  if (::access(dir.file("a.pcd").c_str(), W_OK) != 0) {  // root may write anything
+    r = run_cli("filter voxel " + scan + " " + dir.file("a.pcd") + " --voxel-size 0.2 -q");
+    EXPECT_EQ(r.code, 1) << r.err;
+  }
+  r = run_cli("filter voxel " + scan + " " + dir.file("a.pcd") + " --voxel-size 0.2 --force -q");
+  EXPECT_EQ(r.code, 0) << r.err;
+  EXPECT_FALSE(has(test::read_bytes(dir.file("a.pcd")), "DATA ascii"));  // replaced: binary
+  // PLY keeps no organized layout: said, not dropped silently.
+  r = run_cli("filter pass_through " + scan + " " + dir.file("p.ply") +
+              " --field z --min -100 --max 100 --keep-organized");
+  EXPECT_EQ(r.code, 0) << r.err;
+  EXPECT_TRUE(has(r.err, "note:")) << r.err;
+}

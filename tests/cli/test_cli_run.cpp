@@ -95,8 +95,9 @@ TEST(CliRun, KilledRunResumesWithOnlyTheUnfinishedStages) {
   EXPECT_TRUE(std::filesystem::exists(dir.file("a.pcd")));
   EXPECT_FALSE(std::filesystem::exists(dir.file("b.pcd")));
 
-  const pid_t again = spawn_cli({"run", p, "--var", out, "--workdir", work, "--resume", "-q", "--set",
-                                 "late.seconds=0"}, dir.file("log2"));
+  const pid_t again = spawn_cli(
+      {"run", p, "--var", out, "--workdir", work, "--resume", "-q", "--set", "late.seconds=0"},
+      dir.file("log2"));
   ASSERT_EQ(wait_exit(again), 0) << test::read_bytes(dir.file("log2"));
   const auto events = events_in(work + "/events.jsonl");
   EXPECT_EQ(status_of(events, "scan"), "cached");
@@ -109,8 +110,9 @@ TEST(CliRun, KilledRunResumesWithOnlyTheUnfinishedStages) {
 
   // The resumed result equals an uninterrupted run's.
   test::TempDir fresh;
-  const pid_t clean = spawn_cli({"run", p, "--var", "out=" + fresh.path().string(), "-q", "--set",
-                                 "late.seconds=0"}, fresh.file("log"));
+  const pid_t clean = spawn_cli(
+      {"run", p, "--var", "out=" + fresh.path().string(), "-q", "--set", "late.seconds=0"},
+      fresh.file("log"));
   ASSERT_EQ(wait_exit(clean), 0);
   EXPECT_EQ(test::read_bytes(dir.file("b.pcd")), test::read_bytes(fresh.file("b.pcd")));
 }
@@ -134,16 +136,32 @@ TEST(CliRun, CtrlCStopsCleanlyWithExitCode130) {
   EXPECT_EQ(log.back()["status"], "cancelled");
 }
 
+// Issue 11 #7: SIGTERM stops a run the same way, with 143 (it exited 130).
+TEST(CliRun, SigtermStopsCleanlyWithExitCode143) {
+  test::TempDir dir;
+  const std::string p = write_pipeline(dir);
+  const std::string events = dir.file("events.jsonl");
+  const pid_t pid = spawn_cli({"run", p, "--var", "out=" + dir.path().string(), "--events", events},
+                              dir.file("log"));
+  ASSERT_TRUE(wait_for_event(events, "stage_started", "late"));
+  ::kill(pid, SIGTERM);
+  EXPECT_EQ(wait_exit(pid), 143) << test::read_bytes(dir.file("log"));
+  EXPECT_FALSE(std::filesystem::exists(dir.file("b.pcd")));
+}
+
 TEST(CliRun, ValidateReportsEveryProblemAndRunsNothing) {
   test::TempDir dir;
   const std::string p = dir.file("bad.json");
-  std::ofstream(p) << R"([{"type": "synth.range_scan", "widht": 10}, {"type": "writers.pcd", "filename": ")" +
-                          dir.file("never.pcd") + R"(", "encoding": "zip"}])";
+  std::ofstream(p)
+      << R"([{"type": "synth.range_scan", "widht": 10}, {"type": "writers.pcd", "filename": ")" +
+             dir.file("never.pcd") + R"(", "encoding": "zip"}])";
   const std::string log = dir.file("log");
   EXPECT_EQ(wait_exit(spawn_cli({"run", p}, log)), 1);
   const std::string text = test::read_bytes(log);
-  EXPECT_NE(text.find("pipeline[0].widht: unknown parameter 'widht' for synth.range_scan (did you mean 'width'?)"),
-            std::string::npos) << text;
+  EXPECT_NE(text.find("pipeline[0].widht: unknown parameter 'widht' for synth.range_scan (did you "
+                      "mean 'width'?)"),
+            std::string::npos)
+      << text;
   EXPECT_NE(text.find("pipeline[1].encoding"), std::string::npos) << text;
   EXPECT_FALSE(std::filesystem::exists(dir.file("never.pcd")));
   EXPECT_EQ(wait_exit(spawn_cli({"validate", p}, log)), 1);
