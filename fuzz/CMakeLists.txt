@@ -16,12 +16,32 @@ foreach(name pcd ply obj xyz)
   target_link_options(fuzz_${name} PRIVATE -fsanitize=fuzzer)
 endforeach()
 
+# The algorithm modules the pipeline's run functions and the server's LOD tree reference: linked
+# but barely run while fuzzing, so built unoptimised and uninstrumented (a quick compile; the
+# coverage that matters is in the front ends).
+file(GLOB CLOUDFORGE_FUZZ_ALGORITHM_SOURCES CONFIGURE_DEPENDS
+     ${PROJECT_SOURCE_DIR}/src/search/*.cpp ${PROJECT_SOURCE_DIR}/src/filters/*.cpp
+     ${PROJECT_SOURCE_DIR}/src/features/*.cpp ${PROJECT_SOURCE_DIR}/src/synth/*.cpp
+     ${PROJECT_SOURCE_DIR}/src/stats/*.cpp)
+add_library(cloudforge_fuzz_algorithms STATIC ${CLOUDFORGE_FUZZ_ALGORITHM_SOURCES})
+target_include_directories(cloudforge_fuzz_algorithms PRIVATE ${PROJECT_SOURCE_DIR}/src)
+target_link_libraries(cloudforge_fuzz_algorithms PUBLIC cloudforge_fuzz_io
+                      PRIVATE TBB::tbb nanoflann::nanoflann)
+target_compile_options(cloudforge_fuzz_algorithms PRIVATE -O0 -g0 -fno-sanitize=all)
+
 # The pipeline front end: JSON, overrides and validation against the real stage registry.
+file(GLOB CLOUDFORGE_FUZZ_PIPELINE_SOURCES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/src/pipeline/*.cpp)
+add_library(cloudforge_fuzz_pipeline STATIC ${CLOUDFORGE_FUZZ_PIPELINE_SOURCES})
+target_include_directories(cloudforge_fuzz_pipeline PRIVATE ${PROJECT_SOURCE_DIR}/src)
+target_link_libraries(cloudforge_fuzz_pipeline PUBLIC cloudforge_fuzz_algorithms
+                      nlohmann_json::nlohmann_json PRIVATE TBB::tbb)
 add_executable(fuzz_pipeline fuzz_pipeline.cpp)
-target_link_libraries(fuzz_pipeline PRIVATE cloudforge::cloudforge)
+target_link_libraries(fuzz_pipeline PRIVATE cloudforge_fuzz_pipeline)
 target_link_options(fuzz_pipeline PRIVATE -fsanitize=fuzzer)
 
-# The HTTP server: raw request bytes into a live loopback server (the whole library, sanitized).
-add_executable(fuzz_http fuzz_http.cpp)
-target_link_libraries(fuzz_http PRIVATE cloudforge::viewer)
+# The HTTP server: raw request bytes into a live loopback server (its sources instrumented).
+file(GLOB CLOUDFORGE_FUZZ_VIEWER_SOURCES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/src/viewer/*.cpp)
+add_executable(fuzz_http fuzz_http.cpp ${CLOUDFORGE_FUZZ_VIEWER_SOURCES})
+target_include_directories(fuzz_http PRIVATE ${PROJECT_SOURCE_DIR}/src)
+target_link_libraries(fuzz_http PRIVATE cloudforge_fuzz_pipeline PkgConfig::HTTPLIB Threads::Threads)
 target_link_options(fuzz_http PRIVATE -fsanitize=fuzzer)
