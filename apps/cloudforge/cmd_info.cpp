@@ -9,6 +9,7 @@
 #include "cloudforge/core/error.hpp"
 #include "cloudforge/io/io.hpp"
 #include "cloudforge/io/pcd.hpp"
+#include "cloudforge/io/ply.hpp"
 #include "cloudforge/stats/cloud_summary.hpp"
 
 namespace cloudforge::cli {
@@ -30,7 +31,19 @@ struct FileReport {
   bool positions = true;  // false for a PCD without x y z (descriptors only), as PCL reads it
   std::uint32_t width = 0, height = 0;
   std::vector<std::string> arrays;  // optional arrays present: normals, colors, ...
+  Eigen::Vector3d origin = Eigen::Vector3d::Zero();  // the global shift (docs/FORMATS.md)
 };
+
+// True when a PLY's x y z hold more digits than float, so read as a cloud it may be shifted.
+bool has_wide_positions(const FileDescription& d) {
+  for (const FieldInfo& f : d.fields) {
+    if ((f.name == "x" || f.name == "y" || f.name == "z") && !f.is_list &&
+        f.type != ScalarType::Float32 && scalar_size(f.type) >= 4) {
+      return true;
+    }
+  }
+  return false;
+}
 
 FileReport inspect(const std::string& path, const InfoOptions& o, const GlobalOptions& g) {
   FileReport r;
@@ -49,6 +62,10 @@ FileReport inspect(const std::string& path, const InfoOptions& o, const GlobalOp
     cloud.colors = std::move(mesh.vertex_colors);
     cloud.extra = std::move(mesh.vertex_extra);
     cloud.set_unorganized();
+    // A cloud of double coordinates: read again as a cloud, which keeps them exact (shifted).
+    if (format == FileFormat::Ply && !r.is_mesh && has_wide_positions(r.description)) {
+      cloud = read_ply_cloud(path, nullptr, bar.progress());
+    }
   } else if (format == FileFormat::Pcd) {
     cloud = read_pcd(path, &r.description, bar.progress(), {.require_xyz = false});
     int xyz = 0;
@@ -67,14 +84,19 @@ FileReport inspect(const std::string& path, const InfoOptions& o, const GlobalOp
   if (cloud.has_intensity()) r.arrays.push_back("intensity");
   for (const auto& e : cloud.extra) r.arrays.push_back(e.name);
   r.summary = summarize(cloud, {.spacing_samples = r.positions ? o.spacing_samples : 0});
+  r.origin = cloud.origin;
   return r;
 }
 
-std::string vec(const Eigen::Vector3d& v) {
+// Six significant digits; millimetres for a shifted cloud, whose coordinates are large.
+std::string vec(const Eigen::Vector3d& v, bool shifted = false) {
   char buf[128];
-  std::snprintf(buf, sizeof(buf), "%.6g %.6g %.6g", v.x(), v.y(), v.z());
+  std::snprintf(buf, sizeof(buf), shifted ? "%.3f %.3f %.3f" : "%.6g %.6g %.6g", v.x(), v.y(),
+                v.z());
   return buf;
 }
+
+bool is_shifted(const FileReport& r) { return (r.origin.array() != 0.0).any(); }
 
 std::string field_list(const FileDescription& d) {
   std::string s;
@@ -109,10 +131,15 @@ void print_text(const FileReport& r) {
   std::string arrays;
   for (const auto& a : r.arrays) arrays += (arrays.empty() ? "" : ", ") + a;
   std::printf("  attributes %s\n", arrays.empty() ? "(positions only)" : arrays.c_str());
+  const bool shifted = is_shifted(r);
+  if (shifted) {
+    std::printf("  origin     %.17g %.17g %.17g (global shift: points are stored relative to it)\n",
+                r.origin.x(), r.origin.y(), r.origin.z());
+  }
   if (s.finite > 0) {
     std::printf("  bbox min   %s\n  bbox max   %s\n  extent     %s\n  centroid   %s\n",
-                vec(s.min).c_str(), vec(s.max).c_str(), vec(s.max - s.min).c_str(),
-                vec(s.centroid).c_str());
+                vec(s.min, shifted).c_str(), vec(s.max, shifted).c_str(),
+                vec(s.max - s.min, shifted).c_str(), vec(s.centroid, shifted).c_str());
   }
   if (s.spacing_samples > 0) {
     std::printf("  spacing    %.6g (mean nearest-neighbour distance, %zu samples)\n", s.mean_spacing,
@@ -152,6 +179,7 @@ nlohmann::json to_json(const FileReport& r) {
     j["triangles"] = r.triangles;
     j["faces"] = d.faces;
   }
+  if (is_shifted(r)) j["origin"] = v3(r.origin);
   if (s.finite > 0) {
     j["bbox"] = {{"min", v3(s.min)}, {"max", v3(s.max)}};
     j["centroid"] = v3(s.centroid);

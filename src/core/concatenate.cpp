@@ -24,12 +24,29 @@ bool all_have(std::span<const PointCloud* const> clouds, const std::string& name
   return true;
 }
 
+// Re-expresses, in double, the points of every cloud whose origin differs from the first's.
+void rebase_points(std::span<const PointCloud* const> clouds,
+                   std::vector<Eigen::Vector3f>& points) {
+  std::size_t at = 0;
+  for (const PointCloud* c : clouds) {
+    const Eigen::Vector3d offset = c->origin - clouds.front()->origin;
+    if (offset != Eigen::Vector3d::Zero()) {
+      for (std::size_t i = 0; i < c->size(); ++i) {
+        points[at + i] = (offset + c->points[i].cast<double>()).cast<float>();
+      }
+    }
+    at += c->size();
+  }
+}
+
 }  // namespace
 
 PointCloud concatenate(std::span<const PointCloud* const> clouds) {
   PointCloud out;
   if (clouds.empty()) return out;
   append_if_all(clouds, &PointCloud::points, out.points);
+  rebase_points(clouds, out.points);
+  out.origin = clouds.front()->origin;
   append_if_all(clouds, &PointCloud::normals, out.normals);
   append_if_all(clouds, &PointCloud::colors, out.colors);
   append_if_all(clouds, &PointCloud::intensity, out.intensity);

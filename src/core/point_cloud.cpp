@@ -56,6 +56,7 @@ PointCloud PointCloud::select(std::span<const std::size_t> indices) const {
   out.extra = extra;
   out.extra.select(indices);
   out.sensor_pose = sensor_pose;
+  out.origin = origin;
   out.set_unorganized();
   return out;
 }
@@ -78,7 +79,7 @@ bool PointCloud::identical_to(const PointCloud& other) const {
   return bitwise_equal(points, other.points) && bitwise_equal(normals, other.normals) &&
          colors == other.colors && bitwise_equal(intensity, other.intensity) &&
          extra == other.extra && width == other.width && height == other.height &&
-         sensor_pose.matrix() == other.sensor_pose.matrix();
+         sensor_pose.matrix() == other.sensor_pose.matrix() && origin == other.origin;
 }
 
 std::size_t count_finite(const PointCloud& cloud) {

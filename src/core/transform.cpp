@@ -1,5 +1,6 @@
 #include "cloudforge/core/transform.hpp"
 
+#include "cloudforge/core/global_shift.hpp"
 #include "cloudforge/core/parallel.hpp"
 
 namespace cloudforge {
@@ -26,7 +27,39 @@ SimilarityTransform SimilarityTransform::from_rigid(const RigidTransform& t) {
   return s;
 }
 
+namespace {
+
+// The global shift kept through the transform (docs/FORMATS.md): true coordinates o + p map to
+// sR (o + p) + t = o' + (sR p + c) with o' the grid point nearest sR o + t, all in double.
+void transform_shifted(PointCloud& cloud, const SimilarityTransform& t) {
+  const Eigen::Matrix3d sr = t.scale * t.rotation;
+  const Eigen::Vector3d moved = sr * cloud.origin + t.translation;
+  const Eigen::Vector3d origin = global_shift_grid(moved);
+  const Eigen::Vector3d c = moved - origin;
+  const Eigen::Matrix3f r = t.rotation.cast<float>();
+  parallel_for(cloud.size(), 4096, [&](std::size_t b, std::size_t e) {
+    for (std::size_t i = b; i < e; ++i) {
+      cloud.points[i] = (sr * cloud.points[i].cast<double>() + c).cast<float>();
+      if (!cloud.normals.empty()) cloud.normals[i] = r * cloud.normals[i];
+    }
+  });
+  // The sensor pose is relative to the origin, like the points.
+  Eigen::Isometry3f pose = Eigen::Isometry3f::Identity();
+  pose.translation() = (sr * cloud.sensor_pose.translation().cast<double>() + c).cast<float>();
+  pose.linear() = r * cloud.sensor_pose.linear();
+  cloud.sensor_pose = pose;
+  cloud.origin = origin;
+}
+
+}  // namespace
+
 void transform_in_place(PointCloud& cloud, const SimilarityTransform& t) {
+  // A translation too large for float shifts the cloud, as a reader would (byte-identical
+  // results for everything else).
+  if (cloud.has_origin() || t.translation.lpNorm<Eigen::Infinity>() > kGlobalShiftThreshold) {
+    transform_shifted(cloud, t);
+    return;
+  }
   const Eigen::Matrix3f sr = (t.scale * t.rotation).cast<float>();
   const Eigen::Matrix3f r = t.rotation.cast<float>();
   const Eigen::Vector3f tr = t.translation.cast<float>();

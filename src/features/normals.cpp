@@ -100,7 +100,10 @@ NormalsResult estimate_normals(const PointCloud& cloud, const NormalOptions& opt
     case NormalOrientation::TowardViewpoint:
       orient_normals_toward_viewpoint(points, result.normals,
                                       options.viewpoint
-                                          ? *options.viewpoint
+                                          // a viewpoint in true coordinates (global shift)
+                                          ? Eigen::Vector3f((options.viewpoint->cast<double>() -
+                                                             cloud.origin)
+                                                                .cast<float>())
                                           : Eigen::Vector3f(cloud.sensor_pose.translation()));
       break;
     case NormalOrientation::TowardDirection:

@@ -23,6 +23,17 @@ std::vector<std::size_t> crop_box_indices(const PointCloud& cloud, const CropBox
   const Eigen::Isometry3f to_box = options.pose.inverse();
   const Eigen::Vector3f lo = options.min, hi = options.max;
   const bool negative = options.negative;
+  if (cloud.has_origin()) {  // the box is in true coordinates: test origin + p in double
+    const Eigen::Isometry3d to_box_d = to_box.cast<double>();
+    const Eigen::Array3d lo_d = lo.cast<double>(), hi_d = hi.cast<double>();
+    return detail::indices_where(cloud.size(), [&](std::size_t i) {
+      const Eigen::Vector3f& p = cloud.points[i];
+      if (!p.allFinite()) return false;
+      const Eigen::Array3d q = (to_box_d * (cloud.origin + p.cast<double>())).array();
+      const bool inside = (q >= lo_d).all() && (q <= hi_d).all();
+      return inside != negative;
+    });
+  }
   return detail::indices_where(cloud.size(), [&](std::size_t i) {
     const Eigen::Vector3f& p = cloud.points[i];
     if (!p.allFinite()) return false;
@@ -85,7 +96,7 @@ std::vector<std::size_t> crop_prism_indices(const PointCloud& cloud,
   return detail::indices_where(cloud.size(), [&](std::size_t i) {
     const Eigen::Vector3f& p = cloud.points[i];
     if (!p.allFinite()) return false;
-    const Eigen::Vector3d d = p.cast<double>() - centre;
+    const Eigen::Vector3d d = cloud.origin + p.cast<double>() - centre;  // true coordinates
     const double h = d.dot(normal);
     bool inside = false;
     if (h >= hmin && h <= hmax) {

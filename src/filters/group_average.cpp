@@ -130,6 +130,7 @@ PointCloud average_groups(const PointCloud& cloud, const PointGroups& groups) {
   const std::size_t n = groups.size();
   PointCloud out;
   out.sensor_pose = cloud.sensor_pose;
+  out.origin = cloud.origin;
   out.points.resize(n);
   if (cloud.has_normals()) out.normals.resize(n);
   if (cloud.has_colors()) out.colors.resize(n);

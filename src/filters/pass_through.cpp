@@ -38,7 +38,10 @@ std::function<double(std::size_t)> field_reader(const PointCloud& cloud,
   for (int a = 0; a < 3; ++a) {
     if (f == std::string(1, "xyz"[a])) {
       scalar();
-      return [&cloud, a](std::size_t i) { return static_cast<double>(cloud.points[i][a]); };
+      // True coordinates: limits are in the file's frame (global shift, docs/FORMATS.md).
+      return [&cloud, a](std::size_t i) {
+        return cloud.origin[a] + static_cast<double>(cloud.points[i][a]);
+      };
     }
     if (f == std::string("normal_") + "xyz"[a]) {
       need(cloud.has_normals(), "normals");

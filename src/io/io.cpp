@@ -135,8 +135,9 @@ void write_point_cloud(const std::string& path, const PointCloud& cloud,
     case FileFormat::Xyz:
       return write_xyz(path, cloud, {.progress = options.progress, .force = options.force});
     case FileFormat::Obj:
-      return write_obj(path, obj_points(path, cloud, options),
-                       {.progress = options.progress, .force = options.force});
+      return write_obj(
+          path, obj_points(path, cloud, options),
+          {.progress = options.progress, .force = options.force, .origin = cloud.origin});
   }
 }
 

@@ -7,6 +7,7 @@
 #include "cloudforge/core/error.hpp"
 #include "cloudforge/io/obj.hpp"
 #include "io/atomic_file.hpp"
+#include "io/global_shift.hpp"
 #include "io/text_scan.hpp"
 
 namespace cloudforge {
@@ -53,12 +54,20 @@ void append_floats(std::string& out, std::initializer_list<float> values) {
   }
 }
 
-void write_vertices(const TriangleMesh& mesh, ChunkedText& out) {
+void write_vertices(const TriangleMesh& mesh, const Eigen::Vector3d& origin, ChunkedText& out) {
   const bool colored = !mesh.vertex_colors.empty();
+  const bool shifted = (origin.array() != 0.0).any();
   for (std::size_t i = 0; i < mesh.vertices.size(); ++i) {
     const Eigen::Vector3f& p = mesh.vertices[i];
     out.text() += 'v';
-    append_floats(out.text(), {p.x(), p.y(), p.z()});
+    if (shifted) {  // true coordinates of a shifted cloud
+      for (int k = 0; k < 3; ++k) {
+        out.text().push_back(' ');
+        io_detail::append_coordinate(out.text(), origin[k], p[k]);
+      }
+    } else {
+      append_floats(out.text(), {p.x(), p.y(), p.z()});
+    }
     if (colored) {
       // c / 255 as a float reads back to c after * 255 and rounding, for every byte value.
       const Rgb8 c = mesh.vertex_colors[i];
@@ -183,7 +192,7 @@ void write_obj(const std::string& path, const TriangleMesh& input, const ObjWrit
   out.text() += "# cloudforge\n";
   out.text() += "# " + std::to_string(mesh.vertices.size()) + " vertices, " +
                 std::to_string(mesh.triangles.size()) + " triangles\n";
-  write_vertices(mesh, out);
+  write_vertices(mesh, options.origin, out);
   write_normals(mesh, out);
   write_uvs(mesh, out);
   write_faces(mesh, out);

@@ -16,6 +16,7 @@ extern "C" {
 #include "io/direct_read.hpp"
 #include "io/field_codec.hpp"
 #include "core/fresh_array.hpp"
+#include "io/global_shift.hpp"
 #include "io/mapped_file.hpp"
 #include "io/pcd_header.hpp"
 #include "io/text_scan.hpp"
@@ -121,6 +122,44 @@ void extract_vectors(const PcdHeader& h, const std::vector<Column>& cols, int ix
   extract_floats(cols[ix], fx.type, n, dst, 3);
   extract_floats(cols[iy], h.fields[iy].type, n, dst + 1, 3);
   extract_floats(cols[iz], h.fields[iz].type, n, dst + 2, 3);
+}
+
+// True for coordinate types that hold more digits than float (F 8, I/U 4 and 8).
+bool is_wide(ScalarType type) {
+  return type != ScalarType::Float32 && scalar_size(type) >= 4;
+}
+
+// The global shift (docs/FORMATS.md): with wide x y z fields and a coordinate beyond
+// kShiftThreshold, rewrites `points` relative to the returned origin; otherwise leaves them.
+Eigen::Vector3d shift_points(const PcdHeader& h, const std::vector<Column>& cols,
+                             const FieldRoles& r, std::vector<Eigen::Vector3f>& points) {
+  const ScalarType tx = h.fields[r.x].type, ty = h.fields[r.y].type, tz = h.fields[r.z].type;
+  if (!is_wide(tx) && !is_wide(ty) && !is_wide(tz)) return Eigen::Vector3d::Zero();
+  const Column cx = cols[r.x], cy = cols[r.y], cz = cols[r.z];
+  const auto scan = parallel_reduce(
+      h.points, kGrain, io_detail::ShiftScan{},
+      [&](std::size_t b, std::size_t e) {
+        io_detail::ShiftScan part;
+        for (std::size_t i = b; i < e; ++i) {
+          part.add(load_as_double(tx, cx.at(i)), load_as_double(ty, cy.at(i)),
+                   load_as_double(tz, cz.at(i)));
+        }
+        return part;
+      },
+      [](io_detail::ShiftScan a, const io_detail::ShiftScan& later) {
+        a.append(later);
+        return a;
+      });
+  const Eigen::Vector3d origin = scan.origin();
+  if ((origin.array() == 0.0).all()) return origin;
+  parallel_for(h.points, kGrain, [&](std::size_t b, std::size_t e) {
+    for (std::size_t i = b; i < e; ++i) {
+      points[i] = {io_detail::shifted(load_as_double(tx, cx.at(i)), origin.x()),
+                   io_detail::shifted(load_as_double(ty, cy.at(i)), origin.y()),
+                   io_detail::shifted(load_as_double(tz, cz.at(i)), origin.z())};
+    }
+  });
+  return origin;
 }
 
 // Unpacks PCL's packed colour (0xAARRGGBB in a 4-byte field of any type); keeps a non-opaque
@@ -346,6 +385,7 @@ PointCloud parse_pcd(std::span<const std::byte> bytes, std::string_view name,
   PointCloud cloud;
   if (roles.x >= 0) {
     extract_vectors(h, cols, roles.x, roles.y, roles.z, cloud.points);
+    cloud.origin = shift_points(h, cols, roles, cloud.points);
   } else {
     detail::allocate_array(cloud.points, h.points);  // no positions: NaN, as PCL leaves them
     std::fill(cloud.points.begin(), cloud.points.end(),
@@ -362,6 +402,10 @@ PointCloud parse_pcd(std::span<const std::byte> bytes, std::string_view name,
   cloud.width = h.width;
   cloud.height = h.height;
   cloud.sensor_pose = h.viewpoint;
+  if (cloud.has_origin()) {  // the sensor pose is relative to the origin, like the points
+    cloud.sensor_pose.translation() =
+        (cloud.sensor_pose.translation().cast<double>() - cloud.origin).cast<float>();
+  }
   describe(h, description);
   progress.update(1.0, "done");
   return cloud;

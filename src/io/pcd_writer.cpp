@@ -32,6 +32,7 @@ const std::byte* as_bytes(const void* p) { return static_cast<const std::byte*>(
 struct Layout {
   std::vector<Source> sources;
   std::vector<std::uint32_t> packed_colors;  // owns the bytes of the rgb/rgba source
+  std::vector<Eigen::Vector3d> true_points;  // origin + point of a shifted cloud (F 8 x y z)
   std::size_t point_size = 0;
 };
 
@@ -43,7 +44,18 @@ Layout plan_layout(const PointCloud& cloud) {
     layout.point_size += scalar_size(type) * count;
   };
   const char* axes[] = {"x", "y", "z"};
-  for (int k = 0; k < 3; ++k) add(axes[k], ScalarType::Float32, 1, reinterpret_cast<const float*>(cloud.points.data()) + k, 12);
+  if (cloud.has_origin()) {  // the global shift restored (docs/FORMATS.md)
+    layout.true_points.resize(cloud.size());
+    for (std::size_t i = 0; i < cloud.size(); ++i) {
+      layout.true_points[i] = cloud.origin + cloud.points[i].cast<double>();
+    }
+    for (int k = 0; k < 3; ++k) {
+      add(axes[k], ScalarType::Float64, 1,
+          reinterpret_cast<const double*>(layout.true_points.data()) + k, 24);
+    }
+  } else {
+    for (int k = 0; k < 3; ++k) add(axes[k], ScalarType::Float32, 1, reinterpret_cast<const float*>(cloud.points.data()) + k, 12);
+  }
   if (cloud.has_normals()) {
     const char* names[] = {"normal_x", "normal_y", "normal_z"};
     for (int k = 0; k < 3; ++k) {
@@ -170,6 +182,10 @@ void write_pcd(const std::string& path, const PointCloud& cloud, const PcdWriteO
   header.width = cloud.is_organized() ? cloud.width : static_cast<std::uint32_t>(cloud.size());
   header.height = cloud.is_organized() ? cloud.height : 1;
   header.viewpoint = cloud.sensor_pose;
+  if (cloud.has_origin()) {  // VIEWPOINT in true coordinates, like x y z
+    header.viewpoint.translation() =
+        (cloud.sensor_pose.translation().cast<double>() + cloud.origin).cast<float>();
+  }
   header.data = options.encoding;
 
   io_detail::AtomicFile out(path, {.force = options.force});

@@ -457,6 +457,7 @@ TriangleMesh parse_ply_mesh(std::span<const std::byte> bytes, std::string_view n
                             FileDescription* description, const Progress& progress) {
   PlyContents c = parse_contents(bytes, name, ReadTarget::Mesh, true, description, progress);
   TriangleMesh mesh;
+  c.vertices.wide_points = {};  // meshes keep float vertices (no origin; docs/FORMATS.md)
   mesh.vertices = std::move(c.vertices.points);
   mesh.vertex_normals = std::move(c.vertices.normals);
   mesh.vertex_colors = std::move(c.vertices.colors);
@@ -470,6 +471,7 @@ PointCloud parse_ply_cloud(std::span<const std::byte> bytes, std::string_view na
                            FileDescription* description, const Progress& progress) {
   PlyContents c = parse_contents(bytes, name, ReadTarget::Cloud, false, description, progress);
   PointCloud cloud;
+  cloud.origin = io_detail::ply::shift_points(c.vertices);
   cloud.points = std::move(c.vertices.points);
   cloud.normals = std::move(c.vertices.normals);
   cloud.colors = std::move(c.vertices.colors);

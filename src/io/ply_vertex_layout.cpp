@@ -11,6 +11,7 @@
 
 #include "cloudforge/core/parallel.hpp"
 #include "core/fresh_array.hpp"
+#include "io/global_shift.hpp"
 #include "io/ply_values.hpp"
 
 namespace cloudforge::io_detail::ply {
@@ -155,8 +156,21 @@ std::optional<VertexLayout> build_vertex_layout(const PlyElement& element, ReadT
   return VertexLayoutBuilder(element, target).build();
 }
 
+namespace {
+
+bool is_wide(ScalarType type) { return type != ScalarType::Float32 && scalar_size(type) >= 4; }
+
+bool has_wide_points(const VertexLayout& layout) {
+  return std::any_of(layout.columns.begin(), layout.columns.end(), [](const VertexColumn& c) {
+    return c.slot == Slot::Point && is_wide(c.type);
+  });
+}
+
+}  // namespace
+
 void allocate(const VertexLayout& layout, std::size_t n, VertexArrays& out) {
   allocate_array(out.points, n);
+  if (has_wide_points(layout)) allocate_array(out.wide_points, n);
   if (layout.normals) allocate_array(out.normals, n);
   if (layout.colors) allocate_array(out.colors, n);
   if (layout.intensity) allocate_array(out.intensity, n);
@@ -246,6 +260,15 @@ BoundLayout bind(const VertexLayout& layout, VertexArrays& out, bool swap) {
     }
     bound.columns.push_back(bind_column(c, out));
   }
+  if (!out.wide_points.empty()) {
+    for (const VertexColumn& c : layout.columns) {
+      if (c.slot != Slot::Point) continue;
+      bound.columns.push_back({DecodeKind::Double, c.type, c.offset,
+                               reinterpret_cast<std::byte*>(out.wide_points.data()) +
+                                   c.lane * sizeof(double),
+                               sizeof(Eigen::Vector3d)});
+    }
+  }
   return bound;
 }
 
@@ -257,6 +280,15 @@ void decode_floats(const std::byte* src, std::size_t stride, std::byte* dst, std
   for (std::size_t i = 0; i < rows; ++i) {
     const float f = to_float(load_value<T, Swap>(src + i * stride));
     std::memcpy(dst + i * step, &f, sizeof(float));
+  }
+}
+
+template <typename T, bool Swap>
+void decode_doubles(const std::byte* src, std::size_t stride, std::byte* dst, std::size_t step,
+                    std::size_t rows) {
+  for (std::size_t i = 0; i < rows; ++i) {
+    const auto d = static_cast<double>(load_value<T, Swap>(src + i * stride));
+    std::memcpy(dst + i * step, &d, sizeof(double));
   }
 }
 
@@ -278,6 +310,8 @@ void decode_column(const BoundColumn& c, const std::byte* rows, std::size_t stri
     switch (c.kind) {
       case DecodeKind::Float:
         return decode_floats<T, Swap>(src, stride, dst, c.dst_step, count);
+      case DecodeKind::Double:
+        return decode_doubles<T, Swap>(src, stride, dst, c.dst_step, count);
       case DecodeKind::Color8:
         return decode_colors<T, Swap>(src, stride, dst, c.dst_step, count);
       case DecodeKind::Raw:
@@ -317,6 +351,35 @@ void decode_rows(const std::byte* rows, std::size_t stride, std::size_t count, b
       }
     }
   });
+}
+
+}  // namespace cloudforge::io_detail::ply
+
+namespace cloudforge::io_detail::ply {
+
+Eigen::Vector3d shift_points(VertexArrays& arrays) {
+  std::vector<Eigen::Vector3d> wide = std::move(arrays.wide_points);
+  arrays.wide_points = {};
+  const auto scan = parallel_reduce(
+      wide.size(), kRowsPerTask, ShiftScan{},
+      [&](std::size_t b, std::size_t e) {
+        ShiftScan part;
+        for (std::size_t i = b; i < e; ++i) part.add(wide[i].x(), wide[i].y(), wide[i].z());
+        return part;
+      },
+      [](ShiftScan a, const ShiftScan& later) {
+        a.append(later);
+        return a;
+      });
+  const Eigen::Vector3d origin = scan.origin();
+  if ((origin.array() == 0.0).all()) return origin;
+  parallel_for(wide.size(), kRowsPerTask, [&](std::size_t b, std::size_t e) {
+    for (std::size_t i = b; i < e; ++i) {
+      arrays.points[i] = {shifted(wide[i].x(), origin.x()), shifted(wide[i].y(), origin.y()),
+                          shifted(wide[i].z(), origin.z())};
+    }
+  });
+  return origin;
 }
 
 }  // namespace cloudforge::io_detail::ply

@@ -60,9 +60,12 @@ struct VertexArrays {
   std::vector<Rgb8> colors;
   std::vector<float> intensity;
   AttributeMap extra;
+  // x y z as double, filled besides `points` when a coordinate property is wider than float
+  // (double, 32/64-bit integers), for the global shift.
+  std::vector<Eigen::Vector3d> wide_points;
 };
 
-enum class DecodeKind : std::uint8_t { Float, Color8, Raw };
+enum class DecodeKind : std::uint8_t { Float, Double, Color8, Raw };
 
 // One column bound to its destination: value i goes to dst + i * dst_step.
 struct BoundColumn {
@@ -90,6 +93,10 @@ void allocate(const VertexLayout& layout, std::size_t n, VertexArrays& out);
 // Binds each column of `layout` to its place in `out` (allocated); float triples are copied as
 // blocks unless the bytes need swapping.
 BoundLayout bind(const VertexLayout& layout, VertexArrays& out, bool swap);
+
+// The global shift (docs/FORMATS.md): when `wide_points` holds a coordinate beyond the threshold,
+// rewrites `points` relative to the returned origin; otherwise leaves them. Frees wide_points.
+Eigen::Vector3d shift_points(VertexArrays& arrays);
 
 // Decodes `count` packed rows of `stride` bytes into the bound arrays, in parallel.
 void decode_rows(const std::byte* rows, std::size_t stride, std::size_t count, bool swap,

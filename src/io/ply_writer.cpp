@@ -39,6 +39,8 @@ struct VertexSource {
   const std::vector<Rgb8>* colors = nullptr;
   const std::vector<float>* intensity = nullptr;  // clouds only
   const AttributeMap* extra = nullptr;
+  // origin + point in double, written instead of `points` for a shifted cloud
+  const std::vector<Eigen::Vector3d>* true_points = nullptr;
 };
 
 // Address `offset` bytes into an array; null for an empty array (no arithmetic on null).
@@ -110,7 +112,16 @@ void check_unique_names(const std::vector<WriteColumn>& columns) {
 std::vector<WriteColumn> vertex_columns(const VertexSource& s) {
   check_extra_sizes(s);
   std::vector<WriteColumn> columns;
-  add_vector_columns(columns, *s.points, {"x", "y", "z"});
+  if (s.true_points != nullptr) {
+    const char* axes[3] = {"x", "y", "z"};
+    for (std::size_t lane = 0; lane < 3; ++lane) {
+      columns.push_back({axes[lane], ScalarType::Float64,
+                         at_offset(s.true_points->data(), lane * sizeof(double)),
+                         sizeof(Eigen::Vector3d)});
+    }
+  } else {
+    add_vector_columns(columns, *s.points, {"x", "y", "z"});
+  }
   if (s.normals != nullptr && !s.normals->empty()) {
     add_vector_columns(columns, *s.normals, {"nx", "ny", "nz"});
   }
@@ -450,8 +461,16 @@ void write_file(const std::string& path, VertexSource vertices, const TriangleMe
 void write_ply(const std::string& path, const PointCloud& cloud, const PlyWriteOptions& options) {
   format_keyword(options.encoding);  // rejects Compressed before anything is touched
   cloud.validate();
-  const VertexSource source{&cloud.points, &cloud.normals, &cloud.colors, &cloud.intensity,
-                            &cloud.extra};
+  VertexSource source{&cloud.points, &cloud.normals, &cloud.colors, &cloud.intensity,
+                      &cloud.extra};
+  std::vector<Eigen::Vector3d> true_points;  // the global shift restored (docs/FORMATS.md)
+  if (cloud.has_origin()) {
+    true_points.resize(cloud.size());
+    for (std::size_t i = 0; i < cloud.size(); ++i) {
+      true_points[i] = cloud.origin + cloud.points[i].cast<double>();
+    }
+    source.true_points = &true_points;
+  }
   write_file(path, source, nullptr, options);
 }
 

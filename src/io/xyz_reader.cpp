@@ -6,6 +6,7 @@
 #include <cmath>
 #include <cstdint>
 #include <filesystem>
+#include <limits>
 #include <mutex>
 #include <optional>
 #include <string>
@@ -15,6 +16,7 @@
 #include "cloudforge/core/error.hpp"
 #include "cloudforge/core/parallel.hpp"
 #include "cloudforge/io/xyz.hpp"
+#include "io/global_shift.hpp"
 #include "io/mapped_file.hpp"
 #include "io/text_scan.hpp"
 
@@ -27,6 +29,7 @@ using io_detail::split_tokens;
 
 constexpr std::size_t kChunkBytes = std::size_t{2} << 20;
 constexpr std::size_t kMaxComments = 64;
+constexpr double kFloatExactIntegers = 16777216.0;  // 2^24: above it float skips integers
 
 enum class Role : std::uint8_t { X, Y, Z, Nx, Ny, Nz, R, G, B, Intensity, Extra };
 
@@ -309,6 +312,11 @@ class PreambleScanner {
 struct Chunk {
   std::size_t begin = 0, end = 0;  // byte range in the text, whole lines
   std::vector<float> values;
+  std::vector<double> coordinates;  // x y z of each row as double, for the global shift
+  io_detail::ShiftScan shift;
+  std::vector<double> extra_values;          // the extra columns of each row as double
+  std::vector<std::uint8_t> extra_integral;  // per extra column: every value integer text
+  std::vector<std::uint8_t> extra_large;     // per extra column: some |value| > 2^24
   std::size_t rows = 0;
   bool fractional_colors = false;   // some colour value has a fraction or exponent
   std::optional<ParseError> error;  // line relative to the chunk's first line
@@ -332,12 +340,21 @@ class ChunkParser {
  public:
   ChunkParser(const Layout& layout, std::size_t bytes_per_line)
       : layout_(layout), bytes_per_line_(std::max<std::size_t>(bytes_per_line, 8)) {
-    for (std::size_t c = 0; c < layout.columns.size(); ++c) color_.push_back(layout.is_color(c));
+    for (std::size_t c = 0; c < layout.columns.size(); ++c) {
+      color_.push_back(layout.is_color(c));
+      const Role role = layout.columns[c].role;
+      axis_.push_back(role == Role::X ? 0 : role == Role::Y ? 1 : role == Role::Z ? 2 : -1);
+      extra_.push_back(role == Role::Extra ? static_cast<int>(extra_count_++) : -1);
+    }
   }
 
   void parse(std::string_view text, Chunk& chunk) {
     const std::size_t columns = layout_.columns.size();
     chunk.values.reserve((text.size() / bytes_per_line_ + 1) * columns);
+    chunk.coordinates.reserve((text.size() / bytes_per_line_ + 1) * 3);
+    chunk.extra_values.reserve((text.size() / bytes_per_line_ + 1) * extra_count_);
+    chunk.extra_integral.assign(extra_count_, 1);
+    chunk.extra_large.assign(extra_count_, 0);
     LineScanner scanner(text);
     std::string_view line;
     while (scanner.next(line)) {
@@ -358,9 +375,25 @@ class ChunkParser {
 
  private:
   bool parse_row(Chunk& chunk, std::size_t line) {
+    double xyz[3] = {0.0, 0.0, 0.0};
     for (std::size_t c = 0; c < tokens_.size(); ++c) {
       float value = 0.0f;
-      if (!parse_number(tokens_[c], value)) {
+      bool parsed = false;
+      if (axis_[c] >= 0) {
+        parsed = parse_coordinate(tokens_[c], xyz[axis_[c]], value);
+      } else if (extra_[c] >= 0) {
+        // Extras as double too: integer labels above 2^24 are kept exact (int64).
+        double wide = 0.0;
+        parsed = parse_coordinate(tokens_[c], wide, value);
+        const auto e = static_cast<std::size_t>(extra_[c]);
+        chunk.extra_values.push_back(wide);
+        const bool integer = is_integer_text(tokens_[c]) && std::fabs(wide) < 9.2e18;
+        if (!integer) chunk.extra_integral[e] = 0;
+        if (std::fabs(wide) > kFloatExactIntegers) chunk.extra_large[e] = 1;
+      } else {
+        parsed = parse_number(tokens_[c], value);
+      }
+      if (!parsed) {
         chunk.error =
             ParseError{line, "'" + std::string(tokens_[c]) + "' is not a number (column " +
                                  layout_.columns[c].name + ")"};
@@ -368,6 +401,30 @@ class ChunkParser {
       }
       if (color_[c] && !check_color(tokens_[c], value, chunk, line)) return false;
       chunk.values.push_back(value);
+    }
+    chunk.coordinates.insert(chunk.coordinates.end(), xyz, xyz + 3);
+    chunk.shift.add(xyz[0], xyz[1], xyz[2]);
+    return true;
+  }
+
+  // Parses a coordinate as double, and as the float a float parse would give: the narrowed
+  // double, except where narrowing could round differently (the double exactly halfway between
+  // two floats, or outside float's normal range), where the token is parsed again as float.
+  static bool parse_coordinate(std::string_view token, double& wide, float& value) {
+    if (!parse_number(token, wide)) return false;
+    const double magnitude = std::fabs(wide);
+    constexpr double kMax = std::numeric_limits<float>::max();
+    constexpr double kMin = std::numeric_limits<float>::min();
+    if (!(magnitude <= kMax) || (magnitude < kMin && wide != 0.0)) {
+      return parse_number(token, value);
+    }
+    value = static_cast<float>(wide);
+    const double narrowed = value;
+    if (narrowed != wide) {
+      const float other = std::nextafter(value, wide > narrowed
+                                                    ? std::numeric_limits<float>::infinity()
+                                                    : -std::numeric_limits<float>::infinity());
+      if ((narrowed + static_cast<double>(other)) * 0.5 == wide) return parse_number(token, value);
     }
     return true;
   }
@@ -385,6 +442,9 @@ class ChunkParser {
   const Layout& layout_;
   std::size_t bytes_per_line_;
   std::vector<bool> color_;
+  std::vector<int> axis_;   // 0, 1, 2 for the x, y, z columns, else -1
+  std::vector<int> extra_;  // index among the extra columns, else -1
+  std::size_t extra_count_ = 0;
   std::vector<std::string_view> tokens_;
 };
 
@@ -398,15 +458,22 @@ std::uint8_t color_byte(float value, bool fractional) {
 // Moves the chunks' row-major values into the cloud's arrays.
 class CloudAssembler {
  public:
+  // `int64_extras`: per extra column, whether it is stored as int64 (integer labels > 2^24).
   CloudAssembler(const Layout& layout, std::size_t points, bool fractional_colors,
-                 PointCloud& cloud)
-      : layout_(layout), fractional_(fractional_colors), cloud_(cloud) {
+                 const std::vector<bool>& int64_extras, PointCloud& cloud)
+      : layout_(layout), fractional_(fractional_colors), cloud_(cloud), origin_(cloud.origin) {
     cloud.points.resize(points);
     if (layout.has(Role::Nx)) cloud.normals.resize(points);
     if (layout.has(Role::R)) cloud.colors.resize(points);
     if (layout.has(Role::Intensity)) cloud.intensity.resize(points);
     for (std::size_t c = 0; c < layout.columns.size(); ++c) {
       if (layout.columns[c].role != Role::Extra) continue;
+      if (int64_extras[extras_.size() + wide_extras_.size()]) {
+        Attribute& a = cloud.extra.add(layout.columns[c].name, ScalarType::Int64, 1, points);
+        wide_extras_.push_back({extras_.size() + wide_extras_.size(),
+                                a.as<std::int64_t>().data()});
+        continue;
+      }
       Attribute& a = cloud.extra.add(layout.columns[c].name, ScalarType::Float32, 1, points);
       extras_.push_back({c, a.as<float>().data()});
     }
@@ -422,7 +489,14 @@ class CloudAssembler {
     for (std::size_t row = 0; row < chunk.rows; ++row) {
       const float* v = chunk.values.data() + row * columns;
       const std::size_t i = first_point + row;
-      cloud_.points[i] = {v[x], v[y], v[z]};
+      if (shifted_) {
+        const double* w = chunk.coordinates.data() + row * 3;
+        cloud_.points[i] = {io_detail::shifted(w[0], origin_.x()),
+                            io_detail::shifted(w[1], origin_.y()),
+                            io_detail::shifted(w[2], origin_.z())};
+      } else {
+        cloud_.points[i] = {v[x], v[y], v[z]};
+      }
       if (nx >= 0) cloud_.normals[i] = {v[nx], v[ny], v[nz]};
       if (r >= 0) {
         cloud_.colors[i] = {color_byte(v[r], fractional_), color_byte(v[g], fractional_),
@@ -430,6 +504,10 @@ class CloudAssembler {
       }
       if (intensity >= 0) cloud_.intensity[i] = v[intensity];
       for (const auto& [c, out] : extras_) out[i] = v[c];
+      const std::size_t extra_columns = extras_.size() + wide_extras_.size();
+      for (const auto& [e, out] : wide_extras_) {
+        out[i] = static_cast<std::int64_t>(chunk.extra_values[row * extra_columns + e]);
+      }
     }
   }
 
@@ -441,7 +519,14 @@ class CloudAssembler {
   const Layout& layout_;
   bool fractional_;
   PointCloud& cloud_;
+  Eigen::Vector3d origin_;
+  bool shifted_ = cloud_.has_origin();
   std::vector<ExtraTarget> extras_;
+  struct WideExtraTarget {
+    std::size_t extra;  // index among the extra columns
+    std::int64_t* out;
+  };
+  std::vector<WideExtraTarget> wide_extras_;
 };
 
 bool has_pts_extension(std::string_view name) {
@@ -502,6 +587,9 @@ void describe(const Preamble& preamble, const PointCloud& cloud, bool fractional
     field.name = preamble.layout.columns[c].name;
     const bool byte_color = preamble.layout.is_color(c) && !fractional_colors;
     field.type = byte_color ? ScalarType::UInt8 : ScalarType::Float32;
+    if (preamble.layout.columns[c].role == Role::Extra) {
+      if (const Attribute* a = cloud.extra.find(field.name)) field.type = a->type;
+    }
     description.fields.push_back(std::move(field));
   }
 }
@@ -520,14 +608,28 @@ PointCloud parse_xyz(std::span<const std::byte> bytes, std::string_view name,
   std::size_t points = 0;
   bool fractional_colors = false;
   std::vector<std::size_t> first_point;
+  io_detail::ShiftScan shift;
   for (const Chunk& chunk : chunks) {
     first_point.push_back(points);
     points += chunk.rows;
     fractional_colors = fractional_colors || chunk.fractional_colors;
+    shift.append(chunk.shift);
   }
+  std::size_t extra_columns = 0;
+  for (const Column& c : preamble.layout.columns) extra_columns += c.role == Role::Extra ? 1 : 0;
+  std::vector<bool> int64_extras(extra_columns, false), integral(extra_columns, true);
+  for (const Chunk& chunk : chunks) {
+    for (std::size_t e = 0; e < chunk.extra_large.size(); ++e) {
+      integral[e] = integral[e] && chunk.extra_integral[e] != 0;
+      int64_extras[e] = int64_extras[e] || chunk.extra_large[e] != 0;
+    }
+  }
+  for (std::size_t e = 0; e < extra_columns; ++e) int64_extras[e] = int64_extras[e] && integral[e];
   PointCloud cloud;
+  cloud.origin = shift.origin();
   if (preamble.has_data) {
-    const CloudAssembler assembler(preamble.layout, points, fractional_colors, cloud);
+    const CloudAssembler assembler(preamble.layout, points, fractional_colors, int64_extras,
+                                   cloud);
     parallel_for(chunks.size(), 1, [&](std::size_t begin, std::size_t end) {
       for (std::size_t k = begin; k < end; ++k) assembler.place(chunks[k], first_point[k]);
     });

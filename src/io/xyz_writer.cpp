@@ -10,6 +10,7 @@
 #include "cloudforge/io/xyz.hpp"
 #include "io/atomic_file.hpp"
 #include "io/field_codec.hpp"
+#include "io/global_shift.hpp"
 #include "io/text_scan.hpp"
 
 namespace cloudforge {
@@ -68,9 +69,17 @@ class XyzFormatter {
 
   void append_point(std::string& out, std::size_t i) const {
     const Eigen::Vector3f& p = cloud_.points[i];
-    append_float(out, p.x(), /*first=*/true);
-    append_float(out, p.y());
-    append_float(out, p.z());
+    if (cloud_.has_origin()) {  // true coordinates (docs/FORMATS.md, global shift)
+      io_detail::append_coordinate(out, cloud_.origin.x(), p.x());
+      out.push_back(separator_);
+      io_detail::append_coordinate(out, cloud_.origin.y(), p.y());
+      out.push_back(separator_);
+      io_detail::append_coordinate(out, cloud_.origin.z(), p.z());
+    } else {
+      append_float(out, p.x(), /*first=*/true);
+      append_float(out, p.y());
+      append_float(out, p.z());
+    }
     if (cloud_.has_normals()) {
       const Eigen::Vector3f& n = cloud_.normals[i];
       append_float(out, n.x());

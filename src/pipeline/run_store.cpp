@@ -139,6 +139,7 @@ std::string RunStore::write_preview(const StageNode& node, std::size_t index, co
     if (full.points[i].allFinite()) keep.push_back(i);
   }
   PointCloud preview;
+  preview.origin = full.origin;  // previews keep true coordinates (global shift)
   for (std::size_t i : keep) preview.points.push_back(full.points[i]);
   if (full.has_colors()) {
     for (std::size_t i : keep) preview.colors.push_back(full.colors[i]);

@@ -30,7 +30,13 @@ Partial combine(const Partial& a, const Partial& b) {
 }  // namespace
 
 CloudSummary summarize(const PointCloud& cloud, const SummaryOptions& options) {
-  return summarize(std::span<const Eigen::Vector3f>(cloud.points), options);
+  CloudSummary s = summarize(std::span<const Eigen::Vector3f>(cloud.points), options);
+  if (cloud.has_origin() && s.finite > 0) {  // true coordinates (global shift)
+    s.min += cloud.origin;
+    s.max += cloud.origin;
+    s.centroid += cloud.origin;
+  }
+  return s;
 }
 
 CloudSummary summarize(std::span<const Eigen::Vector3f> pts, const SummaryOptions& options) {

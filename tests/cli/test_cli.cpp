@@ -169,3 +169,25 @@ TEST(Cli, FilterSubcommandsComeFromTheStageSchema) {
       << r.err;
   EXPECT_EQ(run_cli("filter nosuchfilter a.pcd b.pcd").code, 2);
 }
+
+TEST(Cli, InfoShowsTheGlobalShiftOfASurveyCloud) {
+  test::TempDir dir;
+  test::write_bytes(dir.file("utm.xyz"),
+                    "# x y z\n500000.123 4100000.456 12.345\n500001.5 4100002.25 13\n");
+  Result r = run_cli("info " + dir.file("utm.xyz"));
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.out.find("origin     500000 4100000 0"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("bbox min   500000.123 4100000.456 12.345"), std::string::npos) << r.out;
+  // convert keeps the millimetres (PCD x y z as F 8), and info on the PCD says the same.
+  ASSERT_EQ(run_cli("convert " + dir.file("utm.xyz") + " " + dir.file("utm.pcd")).code, 0);
+  r = run_cli("info --json " + dir.file("utm.pcd"));
+  ASSERT_EQ(r.code, 0) << r.err;
+  const auto j = nlohmann::json::parse(r.out)[0];
+  EXPECT_EQ(j["origin"], nlohmann::json::array({500000.0, 4100000.0, 0.0}));
+  EXPECT_NEAR(j["bbox"]["max"][0].get<double>(), 500001.5, 1e-6);
+  EXPECT_NEAR(j["bbox"]["min"][1].get<double>(), 4100000.456, 1e-6);
+  // A small cloud has no origin line or key.
+  test::write_bytes(dir.file("small.xyz"), "1 2 3\n4 5 6\n");
+  r = run_cli("info --json " + dir.file("small.xyz"));
+  EXPECT_FALSE(nlohmann::json::parse(r.out)[0].contains("origin"));
+}

@@ -26,6 +26,9 @@ struct PointCloud {
   std::uint32_t width = 0;               // row length when organized (height > 1)
   std::uint32_t height = 0;              // 1 (or 0) for an unorganized cloud
   Eigen::Isometry3f sensor_pose = Eigen::Isometry3f::Identity();  // PCD VIEWPOINT
+  // Global shift: a point's true coordinates are origin + point, in double (metres). Readers set
+  // it for coordinates too large for float (docs/FORMATS.md); writers add it back.
+  Eigen::Vector3d origin = Eigen::Vector3d::Zero();
 
   std::size_t size() const { return points.size(); }
   bool empty() const { return points.empty(); }
@@ -33,6 +36,7 @@ struct PointCloud {
   bool has_normals() const { return !normals.empty(); }
   bool has_colors() const { return !colors.empty(); }
   bool has_intensity() const { return !intensity.empty(); }
+  bool has_origin() const { return (origin.array() != 0.0).any(); }
 
   // Sets an unorganized layout (width = size, height = 1).
   void set_unorganized();

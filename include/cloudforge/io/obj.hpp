@@ -35,6 +35,8 @@ struct ObjWriteOptions {
   Progress progress;
   bool force = false;  // replace a read-only target
   WriteNotes notes;    // told about vertices left out (NaN vertices no face uses)
+  // Added to every vertex in double (a shifted cloud's origin, docs/FORMATS.md); metres.
+  Eigen::Vector3d origin = Eigen::Vector3d::Zero();
 };
 
 // Writes v (with colours when present, as c / 255 floats), vn per vertex, vt per corner and

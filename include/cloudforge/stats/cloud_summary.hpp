@@ -28,7 +28,7 @@ struct SummaryOptions {
 };
 
 // O(n) for the counts, bbox and centroid (deterministic ordered double sums), plus a kd-tree
-// build for the spacing estimate.
+// build for the spacing estimate. bbox and centroid are true coordinates (cloud.origin added).
 CloudSummary summarize(const PointCloud& cloud, const SummaryOptions& options = {});
 // The same over bare positions (a mesh's vertices), without building a cloud.
 CloudSummary summarize(std::span<const Eigen::Vector3f> points, const SummaryOptions& options = {});
