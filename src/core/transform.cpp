@@ -30,11 +30,12 @@ SimilarityTransform SimilarityTransform::from_rigid(const RigidTransform& t) {
 namespace {
 
 // The global shift kept through the transform (docs/FORMATS.md): true coordinates o + p map to
-// sR (o + p) + t = o' + (sR p + c) with o' the grid point nearest sR o + t, all in double.
+// sR (o + p) + t = o' + (sR p + c), all in double, with o' = sR o + t rounded to whole metres:
+// |c| <= 0.5 m, so the points stay as small (as precise) as they were.
 void transform_shifted(PointCloud& cloud, const SimilarityTransform& t) {
   const Eigen::Matrix3d sr = t.scale * t.rotation;
   const Eigen::Vector3d moved = sr * cloud.origin + t.translation;
-  const Eigen::Vector3d origin = global_shift_grid(moved);
+  const Eigen::Vector3d origin = moved.array().round();
   const Eigen::Vector3d c = moved - origin;
   const Eigen::Matrix3f r = t.rotation.cast<float>();
   parallel_for(cloud.size(), 4096, [&](std::size_t b, std::size_t e) {

@@ -34,7 +34,8 @@ void append_coordinate(std::string& out, double origin, float local) {
     decimals = 9;  // a tiny value whose fixed form does not fit: nanometres are plenty
   }
   decimals = std::min(decimals, 9);
-  // Exact in double for an origin on the 1000 m grid below 2^43 m and a float local value.
+  // Within 1e-9 of exact in double for a whole-metre origin (readers and transforms choose
+  // those) and a float local value, so the fixed decimals are those of the local value.
   const double value = origin + static_cast<double>(local);
   const auto fixed = std::to_chars(buffer, buffer + sizeof(buffer), value,
                                    std::chars_format::fixed, decimals);

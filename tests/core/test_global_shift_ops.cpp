@@ -84,9 +84,9 @@ TEST(GlobalShiftOps, RigidTransformActsOnTrueCoordinatesInDouble) {
   }
   EXPECT_LT(worst, 1e-6);
   EXPECT_GT(worst_float, 0.01);
-  // The origin stays on the kilometre grid and the points stay small.
-  EXPECT_EQ(std::fmod(c.origin.x(), 1000.0), 0.0);
-  EXPECT_LT(c.points[0].cwiseAbs().maxCoeff(), 1000.0f);
+  // The origin moves with the cloud (whole metres) and the points stay small.
+  EXPECT_EQ(c.origin, c.origin.array().round().matrix());
+  EXPECT_LT(c.points[0].cwiseAbs().maxCoeff(), 1.5f);
   EXPECT_NEAR((c.normals[0].cast<double>() - t.rotation() * Eigen::Vector3d::UnitX()).norm(), 0,
               1e-6);
 }

@@ -78,8 +78,10 @@ TEST(GlobalShift, XyzTextIsReadInDoubleAndShifted) {
   // float32 of the true coordinates is what the reader gave before: centimetres off.
   double float_error = 0.0;
   for (const auto& p : truth) {
-    const Eigen::Vector3d as_float = p.cast<float>().cast<double>();
-    float_error = std::max(float_error, (as_float - p).lpNorm<Eigen::Infinity>());
+    for (int k = 0; k < 3; ++k) {
+      const float narrowed = static_cast<float>(p[k]);
+      float_error = std::max(float_error, std::fabs(static_cast<double>(narrowed) - p[k]));
+    }
   }
   EXPECT_GT(float_error, 0.01);
 }

@@ -24,7 +24,7 @@ struct SimilarityTransform {
 
 // Transforms points and rotates normals; the sensor pose moves with the cloud. Parallel, O(n).
 // A cloud with an origin (or a translation beyond kGlobalShiftThreshold) is transformed in its
-// true coordinates, in double; its origin becomes the grid point nearest the moved origin.
+// true coordinates, in double; its origin becomes the moved origin rounded to whole metres.
 void transform_in_place(PointCloud& cloud, const RigidTransform& t);
 void transform_in_place(PointCloud& cloud, const SimilarityTransform& t);
 void transform_in_place(TriangleMesh& mesh, const RigidTransform& t);
