@@ -402,7 +402,8 @@ PointCloud parse_pcd(std::span<const std::byte> bytes, std::string_view name,
   cloud.width = h.width;
   cloud.height = h.height;
   cloud.sensor_pose = h.viewpoint;
-  if (cloud.has_origin()) {  // the sensor pose is relative to the origin, like the points
+  // The sensor pose is relative to the origin, like the points; identity means "none" and stays.
+  if (cloud.has_origin() && !cloud.sensor_pose.isApprox(Eigen::Isometry3f::Identity(), 0.0f)) {
     cloud.sensor_pose.translation() =
         (cloud.sensor_pose.translation().cast<double>() - cloud.origin).cast<float>();
   }

@@ -182,7 +182,8 @@ void write_pcd(const std::string& path, const PointCloud& cloud, const PcdWriteO
   header.width = cloud.is_organized() ? cloud.width : static_cast<std::uint32_t>(cloud.size());
   header.height = cloud.is_organized() ? cloud.height : 1;
   header.viewpoint = cloud.sensor_pose;
-  if (cloud.has_origin()) {  // VIEWPOINT in true coordinates, like x y z
+  // VIEWPOINT in true coordinates, like x y z (identity, "no pose", stays identity).
+  if (cloud.has_origin() && !cloud.sensor_pose.isApprox(Eigen::Isometry3f::Identity(), 0.0f)) {
     header.viewpoint.translation() =
         (cloud.sensor_pose.translation().cast<double>() + cloud.origin).cast<float>();
   }

@@ -109,6 +109,14 @@ TEST(GlobalShift, EveryFormatRoundTripsTrueCoordinates) {
   write_pcd(dir.file("f8.pcd"), read, {.encoding = Encoding::Compressed});
   EXPECT_NE(pcd_header(dir.file("f8.pcd")).find("SIZE 8 8 8"), std::string::npos);
   EXPECT_LT(max_error(read_pcd(dir.file("f8.pcd")), truth), 1e-6);
+  // No sensor pose stays none; a real one is written in true coordinates and read back.
+  EXPECT_NE(pcd_header(dir.file("f8.pcd")).find("VIEWPOINT 0 0 0 1 0 0 0"), std::string::npos);
+  PointCloud posed = read;
+  posed.sensor_pose.translation() = Eigen::Vector3f(1, 2, 3);
+  write_pcd(dir.file("posed.pcd"), posed);
+  EXPECT_NE(pcd_header(dir.file("posed.pcd")).find("VIEWPOINT 500001 4100002 3 1 0 0 0"),
+            std::string::npos);
+  EXPECT_EQ(read_pcd(dir.file("posed.pcd")).sensor_pose.translation(), Eigen::Vector3f(1, 2, 3));
   // Text formats print the true coordinates with the millimetres they were given.
   write_point_cloud(dir.file("mm.xyz"), read);
   EXPECT_NE(test::read_bytes(dir.file("mm.xyz")).find("\n500000.123 4100000.456 12.345\n"),
