@@ -8,7 +8,11 @@ namespace {
 
 VoxelHashGrid make_grid(const PointCloud& cloud, const VoxelGridOptions& options) {
   cloud.validate();
-  return VoxelHashGrid(cloud.points, VoxelLattice{options.voxel_size, options.origin});
+  std::optional<Eigen::Vector3f> origin = options.origin;
+  if (origin && cloud.has_origin()) {  // a lattice origin in true coordinates (global shift)
+    origin = (origin->cast<double>() - cloud.origin).cast<float>();
+  }
+  return VoxelHashGrid(cloud.points, VoxelLattice{options.voxel_size, origin});
 }
 
 }  // namespace

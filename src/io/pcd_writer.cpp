@@ -54,7 +54,10 @@ Layout plan_layout(const PointCloud& cloud) {
           reinterpret_cast<const double*>(layout.true_points.data()) + k, 24);
     }
   } else {
-    for (int k = 0; k < 3; ++k) add(axes[k], ScalarType::Float32, 1, reinterpret_cast<const float*>(cloud.points.data()) + k, 12);
+    for (int k = 0; k < 3; ++k) {
+      add(axes[k], ScalarType::Float32, 1,
+          reinterpret_cast<const float*>(cloud.points.data()) + k, 12);
+    }
   }
   if (cloud.has_normals()) {
     const char* names[] = {"normal_x", "normal_y", "normal_z"};

@@ -127,6 +127,12 @@ TEST(GlobalShiftOps, FiltersThatBuildNewCloudsKeepTheOrigin) {
   const PointCloud c = shifted(truth, {500000, 4100000, 0});
   const PointCloud v = voxel_downsample(c, {.voxel_size = 0.05f});
   EXPECT_EQ(v.origin, c.origin);
+  // An explicit lattice origin is in true coordinates: with 0.3 m voxels from (500000, 4100000,
+  // 0) every point (x 500000.123..500000.252, y 4100000.456..4100000.527, z 0.25..0.262) is in
+  // one voxel; anchored at 500000 in the stored coordinates the lattice would cut them in four.
+  const PointCloud one = voxel_downsample(
+      c, {.voxel_size = 0.3f, .origin = Eigen::Vector3f(500000.0f, 4100000.0f, 0.0f)});
+  EXPECT_EQ(one.size(), 1u);
   std::vector<std::size_t> idx = {3, 7};
   const PointCloud sel = c.select(idx);
   EXPECT_EQ(sel.origin, c.origin);
