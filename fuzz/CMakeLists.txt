@@ -1,6 +1,6 @@
-# libFuzzer targets for the file parsers; configure with clang and CLOUDFORGE_BUILD_FUZZ=ON
-# (scripts/fuzz.sh does this with ASan + UBSan). Only core/ and io/ are compiled for them, which
-# keeps the sanitizer build short in CI.
+# libFuzzer targets for the file parsers and the pipeline front end; configure with clang and
+# CLOUDFORGE_BUILD_FUZZ=ON (scripts/fuzz.sh does this with ASan + UBSan). Only what a target
+# needs is compiled, which keeps the sanitizer build short in CI.
 if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
   message(FATAL_ERROR "CLOUDFORGE_BUILD_FUZZ needs clang (CMAKE_CXX_COMPILER=clang++)")
 endif()
@@ -15,6 +15,11 @@ foreach(name pcd ply obj xyz)
   target_link_libraries(fuzz_${name} PRIVATE cloudforge_fuzz_io)
   target_link_options(fuzz_${name} PRIVATE -fsanitize=fuzzer)
 endforeach()
+
+# The pipeline front end: JSON, overrides and validation against the real stage registry.
+add_executable(fuzz_pipeline fuzz_pipeline.cpp)
+target_link_libraries(fuzz_pipeline PRIVATE cloudforge::cloudforge)
+target_link_options(fuzz_pipeline PRIVATE -fsanitize=fuzzer)
 
 # The HTTP server: raw request bytes into a live loopback server (the whole library, sanitized).
 add_executable(fuzz_http fuzz_http.cpp)

@@ -8,8 +8,10 @@
 
 #include "cli_context.hpp"
 #include "cloudforge/core/error.hpp"
+#include "cloudforge/io/temporary_files.hpp"
 #include "cloudforge/pipeline/executor.hpp"
 #include "cloudforge/viewer/monitor_feed.hpp"
+#include "signal_cleanup.hpp"
 #include "viewer_session.hpp"
 
 namespace cloudforge::cli {
@@ -19,10 +21,16 @@ using nlohmann::json;
 using namespace cloudforge::pipeline;
 
 std::atomic<bool> g_interrupted{false};
+std::atomic<int> g_signal{SIGINT};
 
-extern "C" void on_interrupt(int) {
-  // The first Ctrl-C stops cleanly (atomic writes finish or vanish); a second one leaves at once.
-  if (g_interrupted.exchange(true)) ::_exit(130);
+extern "C" void on_interrupt(int sig) {
+  // The first Ctrl-C stops cleanly (atomic writes finish or vanish); a second one leaves at once,
+  // taking the temporary files of the writes in progress with it.
+  if (g_interrupted.exchange(true)) {
+    remove_temporary_files();
+    ::_exit(128 + sig);
+  }
+  g_signal = sig;
 }
 
 struct RunCliOptions {
@@ -32,13 +40,14 @@ struct RunCliOptions {
   bool keep_intermediate = false, resume = false;
   std::size_t jobs = 2;
   bool monitor = false;
+  bool mkdir = false;
   ServeCliOptions serve;
 };
 
 std::pair<std::string, std::string> split_assignment(const std::string& text, const char* flag) {
   const std::size_t eq = text.find('=');
   if (eq == std::string::npos || eq == 0) {
-    throw InvalidArgument(flag, "expected NAME=VALUE, got '" + text + "'");
+    throw UsageError(std::string(flag) + ": expected NAME=VALUE, got '" + text + "'");
   }
   return {text.substr(0, eq), text.substr(eq + 1)};
 }
@@ -46,7 +55,14 @@ std::pair<std::string, std::string> split_assignment(const std::string& text, co
 PipelineOverrides overrides_from(const RunCliOptions& o) {
   PipelineOverrides ov;
   for (const auto& s : o.set) ov.set.push_back(split_assignment(s, "--set"));
-  for (const auto& v : o.vars) ov.variables.insert(split_assignment(v, "--var"));
+  for (const auto& v : o.vars) {
+    auto [name, value] = split_assignment(v, "--var");
+    // A repeated variable is a mistake (which one was meant?), never silently the first or last.
+    if (auto [it, fresh] = ov.variables.emplace(name, value); !fresh) {
+      throw UsageError("--var " + v + ": " + name + " is already set to '" + it->second +
+                       "' by an earlier --var (give each variable once)");
+    }
+  }
   if (!o.input.empty()) ov.input = o.input;
   if (!o.output.empty()) ov.output = o.output;
   return ov;
@@ -58,6 +74,7 @@ void add_pipeline_options(CLI::App* sub, RunCliOptions& o) {
   sub->add_option("--var", o.vars, "Replace ${NAME} in the pipeline's strings: NAME=VALUE");
   sub->add_option("--input", o.input, "Filename of the pipeline's only reader");
   sub->add_option("--output", o.output, "Filename of the pipeline's only writer");
+  sub->add_flag("--mkdir", o.mkdir, "Create writers' missing folders (refused otherwise)");
 }
 
 // Live terminal view: a status line of running stages, a line per finished stage.
@@ -150,15 +167,17 @@ void print_table(const RunReport& report) {
 
 Runner add_run_command(CLI::App& app, const GlobalOptions& global) {
   auto o = std::make_shared<RunCliOptions>();
-  CLI::App* sub = app.add_subcommand("run", "Run a pipeline (JSON): validate it, then run its stages");
+  CLI::App* sub =
+      app.add_subcommand("run", "Run a pipeline (JSON): validate it, then run its stages");
   add_pipeline_options(sub, *o);
   sub->add_option("--events", o->events, "Write run events as JSON lines to this file");
   sub->add_option("--workdir", o->workdir,
                   "Run folder: previews, events.jsonl, saved stage outputs for --resume");
   sub->add_flag("--keep-intermediate", o->keep_intermediate,
                 "Keep every stage's output in WORKDIR/stages after success");
-  sub->add_flag("--resume", o->resume,
-                "Skip stages whose inputs and parameters are unchanged since the last run in WORKDIR");
+  sub->add_flag(
+      "--resume", o->resume,
+      "Skip stages whose inputs and parameters are unchanged since the last run in WORKDIR");
   sub->add_option("--jobs", o->jobs, "Stages run at the same time")
       ->capture_default_str()
       ->check(CLI::Range(1, 64));
@@ -170,11 +189,19 @@ Runner add_run_command(CLI::App& app, const GlobalOptions& global) {
     if ((o->resume || o->keep_intermediate) && o->workdir.empty()) {
       throw InvalidArgument("--resume/--keep-intermediate", "need --workdir");
     }
-    const Pipeline pipeline = load_pipeline(o->pipeline, StageRegistry::builtin(), overrides_from(*o));
+    const Pipeline pipeline =
+        load_pipeline(o->pipeline, StageRegistry::builtin(), overrides_from(*o));
+    std::shared_ptr<void> remove_temporary;  // declared before the monitor: removed after it stops
     if (o->monitor && o->workdir.empty()) {
-      // Previews need a run folder; a monitored run without one gets a fresh temporary folder.
+      // Previews need a run folder; a monitored run without one gets a temporary folder, removed
+      // at exit (give --workdir to keep one).
       o->workdir = (std::filesystem::temp_directory_path() /
-                    ("cloudforge-run-" + std::to_string(::getpid()))).string();
+                    ("cloudforge-run-" + std::to_string(::getpid())))
+                       .string();
+      remove_temporary = std::shared_ptr<void>(nullptr, [dir = o->workdir](void*) {
+        std::error_code ec;
+        std::filesystem::remove_all(dir, ec);
+      });
     }
     RunOptions run;
     run.workdir = o->workdir;
@@ -189,10 +216,14 @@ Runner add_run_command(CLI::App& app, const GlobalOptions& global) {
       std::ofstream* out = logs.back().get();
       run.sinks.push_back([out](const json& e) { *out << e.dump() << '\n' << std::flush; });
     };
-    if (!o->workdir.empty()) {
-      std::filesystem::create_directories(o->workdir);
-      log_to((std::filesystem::path(o->workdir) / "events.jsonl").string());
-    }
+    FileChecks files{.missing_folders = o->mkdir ? MissingFolders::Create : MissingFolders::Refuse};
+    const std::string workdir_log = (std::filesystem::path(o->workdir) / "events.jsonl").string();
+    if (!o->workdir.empty()) files.logs.emplace_back("--workdir", workdir_log);
+    if (!o->events.empty()) files.logs.emplace_back("--events", o->events);
+    // The run folder first: the README's main job puts the outputs' folder around it.
+    if (!o->workdir.empty()) std::filesystem::create_directories(o->workdir);
+    check_files(pipeline, files);
+    if (!o->workdir.empty()) log_to(workdir_log);
     if (!o->events.empty()) log_to(o->events);
     auto view = std::make_shared<TerminalView>(global.quiet);
     run.sinks.push_back([view](const json& e) { (*view)(e); });
@@ -203,16 +234,15 @@ Runner add_run_command(CLI::App& app, const GlobalOptions& global) {
       auto log = std::make_shared<viewer::EventLog>();
       feed = std::make_shared<viewer::MonitorFeed>(o->workdir, layers, log);
       run.sinks.push_back([feed](const json& e) { feed->record(e); });
-      monitor = std::make_unique<viewer::ViewerServer>(server_options(o->serve, "monitor"), layers,
-                                                       log);
+      monitor =
+          std::make_unique<viewer::ViewerServer>(server_options(o->serve, "monitor"), layers, log);
       start_and_announce(*monitor, "monitor");
     }
 
     std::signal(SIGINT, on_interrupt);
     std::signal(SIGTERM, on_interrupt);
     const RunReport report = run_pipeline(pipeline, run);
-    std::signal(SIGINT, SIG_DFL);
-    std::signal(SIGTERM, SIG_DFL);
+    install_signal_cleanup();  // back to the handlers every command has
     view->clear();
     if (!global.quiet) print_table(report);
     if (monitor && !report.cancelled) {
@@ -225,7 +255,7 @@ Runner add_run_command(CLI::App& app, const GlobalOptions& global) {
     if (report.cancelled) {
       std::fprintf(stderr, "cloudforge: interrupted; finished outputs are kept%s\n",
                    o->workdir.empty() ? "" : " (rerun with --resume to go on)");
-      return 130;
+      return 128 + g_signal.load();  // 130 for SIGINT, 143 for SIGTERM
     }
     if (!report.ok) {
       std::fprintf(stderr, "cloudforge: error: %s\n", report.error.c_str());
@@ -244,7 +274,9 @@ Runner add_validate_command(CLI::App& app, const GlobalOptions& global) {
   add_pipeline_options(sub, *o);
   return [o, &global]() {
     const Pipeline p = load_pipeline(o->pipeline, StageRegistry::builtin(), overrides_from(*o));
-    for (const std::string& w : p.warnings) std::fprintf(stderr, "cloudforge: warning: %s\n", w.c_str());
+    check_files(p, {.missing_folders = o->mkdir ? MissingFolders::Allow : MissingFolders::Refuse});
+    for (const std::string& w : p.warnings)
+      std::fprintf(stderr, "cloudforge: warning: %s\n", w.c_str());
     if (!global.quiet) {
       std::printf("%s: valid, %zu stages\n", o->pipeline.c_str(), p.nodes.size());
       for (std::size_t i : p.order) {

@@ -1,5 +1,8 @@
 // Reader and writer stages for every file format.
+#include <cctype>
 #include <filesystem>
+#include <fstream>
+#include <sstream>
 
 #include "cloudforge/core/error.hpp"
 #include "cloudforge/io/io.hpp"
@@ -9,12 +12,41 @@ namespace cloudforge::pipeline {
 namespace {
 
 ParamSpec as_param(const std::string& def) {
-  return choice_param("as", def, {"point_cloud", "mesh"},
-                      "Read the file as a point cloud (vertices) or as a mesh");
+  return choice_param("as", def, {"auto", "point_cloud", "mesh"},
+                      "Read the file as a point cloud (vertices) or as a mesh; auto: a mesh for "
+                      "OBJ and for a PLY that has faces, so faces are never dropped unasked");
+}
+
+// A PLY header declaring at least one face (the header only: at most 64 KiB are read).
+bool ply_declares_faces(const std::string& file) {
+  std::ifstream in(file, std::ios::binary);
+  std::string line;
+  for (std::size_t read = 0; in && read < 65536 && std::getline(in, line);
+       read += line.size() + 1) {
+    if (!line.empty() && line.back() == '\r') line.pop_back();
+    if (line == "end_header") break;
+    std::istringstream words(line);
+    std::string element, name;
+    long long count = 0;
+    if (words >> element >> name >> count && element == "element" && name == "face")
+      return count > 0;
+  }
+  return false;
+}
+
+std::string lower_extension(const std::string& file) {
+  std::string ext = std::filesystem::path(file).extension().string();
+  for (char& c : ext) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  return ext;
 }
 
 PortTypes output_as(const ParamValues& p) {
-  return p.has("as") && p.text("as") == "mesh" ? kMesh : kPointCloud;
+  const std::string as = p.has("as") ? p.text("as") : "point_cloud";
+  if (as != "auto") return as == "mesh" ? kMesh : kPointCloud;
+  const std::string file = p.has("filename") ? p.text("filename") : "";
+  const std::string ext = lower_extension(file);
+  if (ext == ".obj") return kMesh;
+  return ext == ".ply" && ply_declares_faces(file) ? kMesh : kPointCloud;
 }
 
 StageDefinition reader(std::string name, std::string what, std::vector<std::string> extensions,
@@ -27,7 +59,7 @@ StageDefinition reader(std::string name, std::string what, std::vector<std::stri
   s.params = {path_param("filename", "File to read")};
   s.output = meshes ? (kPointCloud | kMesh) : kPointCloud;
   if (meshes) {
-    s.params.push_back(as_param(s.name == "readers.obj" ? "mesh" : "point_cloud"));
+    s.params.push_back(as_param(s.name == "readers.obj" ? "mesh" : "auto"));
     s.output_for = output_as;
   } else {
     s.output_for = [](const ParamValues&) { return PortTypes{kPointCloud}; };
@@ -40,40 +72,59 @@ StageDefinition reader(std::string name, std::string what, std::vector<std::stri
   return s;
 }
 
-void write_data(const Data& d, const std::string& file, std::optional<Encoding> encoding,
-                const Progress& progress) {
-  WriteOptions w{encoding, progress};
-  if (d.mesh) write_mesh(file, *d.mesh, w);
-  else write_point_cloud(file, *d.cloud, w);
+// The encoding a choice names; nullopt for "auto" (the format's default: binary, text for
+// OBJ/XYZ). A choice the format cannot store fails in the writer, naming `encoding`.
+std::optional<Encoding> encoding_named(const std::string& name) {
+  for (Encoding e :
+       {Encoding::Ascii, Encoding::Binary, Encoding::BinaryBigEndian, Encoding::Compressed}) {
+    if (encoding_name(e) == name) return e;
+  }
+  return std::nullopt;
 }
 
+void write_data(const Data& d, const std::string& file, std::optional<Encoding> encoding,
+                bool force, StageContext& ctx) {
+  WriteOptions w{encoding, ctx.progress};
+  w.force = force;
+  w.notes = ctx.warn;  // what the format cannot store is a stage warning, never dropped silently
+  if (d.mesh)
+    write_mesh(file, *d.mesh, w);
+  else
+    write_point_cloud(file, *d.cloud, w);
+}
+
+// `takes`: what the format can hold; a mesh into a points-only format is refused at validation
+// (mesh.to_points says so explicitly) instead of losing its faces silently.
 StageDefinition writer(std::string name, std::string what, std::vector<std::string> extensions,
-                       std::vector<std::string> encodings) {
+                       std::vector<std::string> encodings, PortTypes takes) {
   StageDefinition s;
   s.name = std::move(name);
   s.description = "Write " + what + " (atomically: a failed write never leaves a partial file)";
   s.kind = StageKind::Writer;
   s.extensions = std::move(extensions);
-  s.inputs = {{"in", kPointCloud | kMesh, false}};
-  s.output = kPointCloud | kMesh;
+  s.inputs = {{"in", takes, false}};
+  s.output = takes;
   s.output_for = nullptr;
-  s.params = {path_param("filename", "File to write (folders are created)")};
+  s.params = {
+      path_param("filename", "File to write (its folder must exist; run --mkdir creates it)")};
   if (!encodings.empty()) {
-    const std::string def = encodings.size() > 1 ? encodings[1] : encodings[0];
+    // "auto" where offered, else binary (the second choice) for PCD and PLY.
+    const std::string def =
+        encodings[0] == "auto" || encodings.size() == 1 ? encodings[0] : encodings[1];
     s.params.push_back(choice_param("encoding", def, encodings, "How the data section is stored"));
   }
+  s.params.push_back(bool_param("force", false, "Replace a read-only target file"));
   s.run = [](const std::vector<Data>& in, const ParamValues& p, StageContext& ctx) {
     const std::string file = p.text("filename");
+    // Folders are never created here: a typo must not make one (check_files() / run --mkdir).
     const std::filesystem::path parent = std::filesystem::path(file).parent_path();
-    if (!parent.empty()) std::filesystem::create_directories(parent);
-    std::optional<Encoding> e;  // unset: the format's default (binary, or text for OBJ/XYZ)
-    if (p.has("encoding")) {
-      const std::string enc = p.text("encoding");
-      if (enc == "ascii") e = Encoding::Ascii;
-      else if (enc == "binary_compressed") e = Encoding::Compressed;
-      else if (enc == "binary_big_endian") e = Encoding::BinaryBigEndian;
+    std::error_code ec;
+    if (!parent.empty() && !std::filesystem::is_directory(parent, ec)) {
+      throw IoError(file, "the folder '" + parent.string() + "' does not exist (run with --mkdir)");
     }
-    write_data(in.at(0), file, e, ctx.progress);
+    std::optional<Encoding> e;  // unset ("auto"): the format's default
+    if (p.has("encoding")) e = encoding_named(p.text("encoding"));
+    write_data(in.at(0), file, e, p.flag("force"), ctx);
     return in.at(0);  // writers pass their input through, so a pipeline can go on after them
   };
   return s;
@@ -89,12 +140,16 @@ void register_io_stages(StageRegistry& r) {
                {".xyz", ".xyzn", ".xyzrgb", ".txt", ".csv", ".pts"}, false));
   r.add(reader("readers.auto", "any supported file, the format chosen by extension and magic", {},
                true));
-  r.add(writer("writers.pcd", "a PCD file", {".pcd"}, {"ascii", "binary", "binary_compressed"}));
+  r.add(writer("writers.pcd", "a PCD file", {".pcd"}, {"ascii", "binary", "binary_compressed"},
+               kPointCloud));
   r.add(writer("writers.ply", "a PLY file (cloud or mesh)", {".ply"},
-               {"ascii", "binary", "binary_big_endian"}));
-  r.add(writer("writers.obj", "a Wavefront OBJ mesh", {".obj"}, {}));
-  r.add(writer("writers.xyz", "a text point file", {".xyz", ".xyzn", ".xyzrgb", ".txt", ".csv", ".pts"},
-               {}));
+               {"ascii", "binary", "binary_big_endian"}, kPointCloud | kMesh));
+  r.add(writer("writers.obj", "a Wavefront OBJ mesh", {".obj"}, {}, kPointCloud | kMesh));
+  r.add(writer("writers.xyz", "a text point file",
+               {".xyz", ".xyzn", ".xyzrgb", ".txt", ".csv", ".pts"}, {}, kPointCloud));
+  r.add(writer("writers.auto", "any supported file, the format chosen by extension", {},
+               {"auto", "ascii", "binary", "binary_compressed", "binary_big_endian"},
+               kPointCloud | kMesh));
 }
 
 }  // namespace cloudforge::pipeline
