@@ -25,6 +25,21 @@ bool all_have(std::span<const PointCloud* const> clouds, const std::string& name
   return true;
 }
 
+// Re-expresses, in double, the points of every cloud whose origin differs from the first's.
+void rebase_points(std::span<const PointCloud* const> clouds,
+                   std::vector<Eigen::Vector3f>& points) {
+  std::size_t at = 0;
+  for (const PointCloud* c : clouds) {
+    const Eigen::Vector3d offset = c->origin - clouds.front()->origin;
+    if (offset != Eigen::Vector3d::Zero()) {
+      for (std::size_t i = 0; i < c->size(); ++i) {
+        points[at + i] = (offset + c->points[i].cast<double>()).cast<float>();
+      }
+    }
+    at += c->size();
+  }
+}
+
 // Appends `v` when the cloud has the array, else `n` copies of `fill`; true when it filled.
 template <typename T>
 bool append_or_fill(const std::vector<T>& v, std::size_t n, const T& fill, std::vector<T>& out) {
@@ -59,6 +74,8 @@ MergeResult merge_clouds(std::span<const PointCloud* const> clouds) {
   const float nan = std::numeric_limits<float>::quiet_NaN();
   for (const PointCloud* c : clouds)
     r.cloud.points.insert(r.cloud.points.end(), c->points.begin(), c->points.end());
+  rebase_points(clouds, r.cloud.points);  // into the first cloud's global shift
+  r.cloud.origin = clouds.front()->origin;
   merge_array(clouds, &PointCloud::normals, Eigen::Vector3f(nan, nan, nan), "normals", "NaN", r);
   merge_array(clouds, &PointCloud::colors, Rgb8{0, 0, 0}, "colors", "black", r);
   merge_array(clouds, &PointCloud::intensity, nan, "intensity", "NaN", r);
@@ -150,6 +167,8 @@ PointCloud concatenate(std::span<const PointCloud* const> clouds) {
   PointCloud out;
   if (clouds.empty()) return out;
   append_if_all(clouds, &PointCloud::points, out.points);
+  rebase_points(clouds, out.points);
+  out.origin = clouds.front()->origin;
   append_if_all(clouds, &PointCloud::normals, out.normals);
   append_if_all(clouds, &PointCloud::colors, out.colors);
   append_if_all(clouds, &PointCloud::intensity, out.intensity);
