@@ -54,7 +54,11 @@ LiveServer& live_server() {
     options.web_dir = s->dir / "web";
     options.browse_root = s->dir / "root";
     options.mode = "serve";
-    options.idle_timeout = std::chrono::seconds(2);
+    // One request per connection, and a short wait for the rest of an incomplete one: every
+    // input ends with the server closing (httplib answers nothing on a half-closed connection,
+    // and ignores a pipelined second request until its idle timeout).
+    options.max_requests_per_connection = 1;
+    options.idle_timeout = std::chrono::milliseconds(200);
     s->server = std::make_unique<ViewerServer>(options, layers, events);
     s->port = s->server->start();
     return s;
@@ -101,7 +105,6 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     std::abort();
   }
   send_all(fd, data, size);
-  ::shutdown(fd, SHUT_WR);  // the request ends here: the server answers what it has, then closes
   std::string response;
   char buffer[65536];
   for (;;) {

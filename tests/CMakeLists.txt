@@ -4,7 +4,8 @@ include(GoogleTest)
 file(GLOB_RECURSE CLOUDFORGE_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*/*.cpp)
 add_executable(cloudforge_tests ${CLOUDFORGE_TEST_SOURCES})
 target_include_directories(cloudforge_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}
-                                                   ${PROJECT_SOURCE_DIR}/src)
+                                                   ${PROJECT_SOURCE_DIR}/src
+                                                   ${PROJECT_SOURCE_DIR}/fuzz)
 find_package(nlohmann_json 3 REQUIRED)
 target_link_libraries(cloudforge_tests PRIVATE cloudforge::cloudforge cloudforge::viewer
                                                GTest::gtest_main nlohmann_json::nlohmann_json

@@ -11,6 +11,7 @@
 #include <cctype>
 #include <charconv>
 #include <cstdlib>
+#include <ctime>
 #include <fstream>
 #include <limits>
 #include <optional>
@@ -340,8 +341,11 @@ struct ViewerServer::Impl {
     http.set_default_headers({{"X-Content-Type-Options", "nosniff"}});
     http.new_task_queue = [max = options.max_connections] { return new ConnectionPool(max); };
     http.set_read_timeout(options.idle_timeout);
-    http.set_keep_alive_timeout(options.idle_timeout.count());
     http.set_write_timeout(options.idle_timeout);
+    // Whole seconds only in httplib, at least one.
+    const auto idle_s = std::chrono::duration_cast<std::chrono::seconds>(options.idle_timeout);
+    http.set_keep_alive_timeout(std::max<std::time_t>(1, idle_s.count()));
+    http.set_keep_alive_max_count(std::max<std::size_t>(1, options.max_requests_per_connection));
     http.set_payload_max_length(options.max_request_body);
     stream_slots = std::make_unique<StreamSlots>(options.max_event_streams);
     // httplib's own fallback would put e.what() in an EXCEPTION_WHAT header.

@@ -10,30 +10,15 @@
 #include <nlohmann/json.hpp>
 
 #include "cloudforge/io/pcd.hpp"
+#include "cli/cli_runner.hpp"
 #include "test_support.hpp"
 
 using namespace cloudforge;
 
 namespace {
 
-struct Result {
-  int code = -1;
-  std::string out, err;
-};
-
-// Runs the cloudforge binary with `args` (a shell-quoted string), capturing both streams.
-Result run_cli(const std::string& args, const std::string& prefix = "") {
-  test::TempDir dir;
-  const std::string out = dir.file("out"), err = dir.file("err");
-  const std::string cmd = prefix + std::string(CLOUDFORGE_CLI_PATH) + " " + args + " >" + out +
-                          " 2>" + err;
-  const int status = std::system(cmd.c_str());
-  Result r;
-  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
-  r.out = test::read_bytes(out);
-  r.err = test::read_bytes(err);
-  return r;
-}
+using Result = test::CliResult;
+using test::run_cli;
 
 std::size_t lines(const std::string& s) {
   std::size_t n = 0;

@@ -16,6 +16,7 @@
 #include <nlohmann/json.hpp>
 
 #include "cloudforge/io/pcd.hpp"
+#include "cli/cli_runner.hpp"
 #include "test_support.hpp"
 
 using namespace cloudforge;
@@ -23,24 +24,8 @@ namespace fs = std::filesystem;
 
 namespace {
 
-struct Result {
-  int code = -1;
-  std::string out, err;
-};
-
-Result run_cli(const std::string& args) {
-  test::TempDir dir;
-  const std::string out = dir.file("out"), err = dir.file("err");
-  // `timeout`: a regression that blocks (a FIFO input) fails instead of hanging the suite.
-  const std::string cmd =
-      "timeout 120 " + std::string(CLOUDFORGE_CLI_PATH) + " " + args + " >" + out + " 2>" + err;
-  const int status = std::system(cmd.c_str());
-  Result r;
-  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
-  r.out = test::read_bytes(out);
-  r.err = test::read_bytes(err);
-  return r;
-}
+using Result = test::CliResult;
+using test::run_cli;
 
 bool has_temporary(const fs::path& dir) {
   for (const auto& e : fs::directory_iterator(dir)) {

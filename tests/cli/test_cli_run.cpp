@@ -117,36 +117,27 @@ TEST(CliRun, KilledRunResumesWithOnlyTheUnfinishedStages) {
   EXPECT_EQ(test::read_bytes(dir.file("b.pcd")), test::read_bytes(fresh.file("b.pcd")));
 }
 
-TEST(CliRun, CtrlCStopsCleanlyWithExitCode130) {
-  test::TempDir dir;
-  const std::string p = write_pipeline(dir);
-  const std::string events = dir.file("events.jsonl");
-  const pid_t pid = spawn_cli({"run", p, "--var", "out=" + dir.path().string(), "--events", events},
-                              dir.file("log"));
-  ASSERT_TRUE(wait_for_event(events, "stage_started", "late"));
-  ::kill(pid, SIGINT);
-  EXPECT_EQ(wait_exit(pid), 130) << test::read_bytes(dir.file("log"));
-  EXPECT_FALSE(std::filesystem::exists(dir.file("b.pcd")));
-  for (const auto& entry : std::filesystem::directory_iterator(dir.path())) {
-    EXPECT_EQ(entry.path().filename().string().find(".tmp-"), std::string::npos) << entry.path();
+// Ctrl-C and SIGTERM (issue 11 #7: it exited 130 too) stop a run cleanly with 128 + signal.
+TEST(CliRun, SignalsStopCleanlyWith128PlusTheSignal) {
+  for (const int sig : {SIGINT, SIGTERM}) {
+    SCOPED_TRACE(sig);
+    test::TempDir dir;
+    const std::string p = write_pipeline(dir);
+    const std::string events = dir.file("events.jsonl");
+    const pid_t pid = spawn_cli(
+        {"run", p, "--var", "out=" + dir.path().string(), "--events", events}, dir.file("log"));
+    ASSERT_TRUE(wait_for_event(events, "stage_started", "late"));
+    ::kill(pid, sig);
+    EXPECT_EQ(wait_exit(pid), 128 + sig) << test::read_bytes(dir.file("log"));
+    EXPECT_FALSE(std::filesystem::exists(dir.file("b.pcd")));
+    for (const auto& entry : std::filesystem::directory_iterator(dir.path())) {
+      EXPECT_EQ(entry.path().filename().string().find(".tmp-"), std::string::npos) << entry.path();
+    }
+    const auto log = events_in(events);
+    ASSERT_FALSE(log.empty());
+    EXPECT_EQ(log.back()["event"], "pipeline_finished");
+    EXPECT_EQ(log.back()["status"], "cancelled");
   }
-  const auto log = events_in(events);
-  ASSERT_FALSE(log.empty());
-  EXPECT_EQ(log.back()["event"], "pipeline_finished");
-  EXPECT_EQ(log.back()["status"], "cancelled");
-}
-
-// Issue 11 #7: SIGTERM stops a run the same way, with 143 (it exited 130).
-TEST(CliRun, SigtermStopsCleanlyWithExitCode143) {
-  test::TempDir dir;
-  const std::string p = write_pipeline(dir);
-  const std::string events = dir.file("events.jsonl");
-  const pid_t pid = spawn_cli({"run", p, "--var", "out=" + dir.path().string(), "--events", events},
-                              dir.file("log"));
-  ASSERT_TRUE(wait_for_event(events, "stage_started", "late"));
-  ::kill(pid, SIGTERM);
-  EXPECT_EQ(wait_exit(pid), 143) << test::read_bytes(dir.file("log"));
-  EXPECT_FALSE(std::filesystem::exists(dir.file("b.pcd")));
 }
 
 TEST(CliRun, ValidateReportsEveryProblemAndRunsNothing) {

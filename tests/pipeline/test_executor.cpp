@@ -6,6 +6,7 @@
 #include "cloudforge/core/parallel.hpp"
 #include "cloudforge/io/pcd.hpp"
 #include "cloudforge/pipeline/executor.hpp"
+#include "pipeline/recorded_events.hpp"
 #include "test_support.hpp"
 
 using namespace cloudforge;
@@ -14,23 +15,7 @@ using nlohmann::json;
 
 namespace {
 
-struct Recorded {
-  std::mutex m;
-  std::vector<json> events;
-  EventSink sink() {
-    return [this](const json& e) {
-      std::lock_guard lock(m);
-      events.push_back(e);
-    };
-  }
-  std::vector<std::string> of_kind(const std::string& kind) {
-    std::vector<std::string> stages;
-    for (const json& e : events) {
-      if (e["event"] == kind) stages.push_back(e.value("stage", ""));
-    }
-    return stages;
-  }
-};
+using Recorded = test::RecordedEvents;
 
 Pipeline make(const std::string& text, const PipelineOverrides& o = {}) {
   return parse_pipeline(text, "t.json", StageRegistry::builtin(), o);

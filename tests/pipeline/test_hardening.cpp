@@ -12,6 +12,7 @@
 #include "cloudforge/io/pcd.hpp"
 #include "cloudforge/io/ply.hpp"
 #include "cloudforge/pipeline/executor.hpp"
+#include "pipeline/recorded_events.hpp"
 #include "test_support.hpp"
 
 using namespace cloudforge;
@@ -54,16 +55,7 @@ TriangleMesh square_mesh() {
   return m;
 }
 
-struct Recorded {
-  std::mutex m;
-  std::vector<json> events;
-  EventSink sink() {
-    return [this](const json& e) {
-      std::lock_guard lock(m);
-      events.push_back(e);
-    };
-  }
-};
+using Recorded = test::RecordedEvents;
 
 }  // namespace
 

@@ -2,11 +2,11 @@
 // (tests/fixtures/fuzz_regressions/pipeline/, fed as fuzz/fuzz_pipeline.cpp feeds them): each
 // must validate or throw PipelineError, nothing else.
 #include <filesystem>
-#include <sstream>
 
 #include <gtest/gtest.h>
 
 #include "cloudforge/pipeline/pipeline.hpp"
+#include "pipeline_fuzz_input.hpp"
 #include "test_support.hpp"
 
 using namespace cloudforge;
@@ -14,28 +14,9 @@ using namespace cloudforge::pipeline;
 
 namespace {
 
-// The fuzz target's input layout: pipeline text, then optional "#set" / "#var" override lines.
-void parse_like_the_fuzzer(const std::string& input) {
-  std::string text = input;
-  PipelineOverrides overrides;
-  if (const std::size_t at = input.find("\n#set\n"); at != std::string::npos) {
-    text = input.substr(0, at);
-    std::istringstream lines(input.substr(at + 6));
-    bool vars = false;
-    for (std::string line; std::getline(lines, line);) {
-      if (line == "#var") {
-        vars = true;
-        continue;
-      }
-      const std::size_t eq = line.find('=');
-      if (eq == std::string::npos) continue;
-      if (vars)
-        overrides.variables[line.substr(0, eq)] = line.substr(eq + 1);
-      else
-        overrides.set.emplace_back(line.substr(0, eq), line.substr(eq + 1));
-    }
-  }
-  (void)parse_pipeline(text, "fuzz.json", StageRegistry::builtin(), overrides);
+void parse_like_the_fuzzer(const std::string& bytes) {
+  const FuzzPipelineInput input = split_fuzz_input(bytes);
+  (void)parse_pipeline(input.text, "fuzz.json", StageRegistry::builtin(), input.overrides);
 }
 
 }  // namespace

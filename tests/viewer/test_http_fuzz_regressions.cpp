@@ -18,7 +18,11 @@ TEST_F(ServerFixture, FuzzRegressionInputsGetAnAnswerAndLeaveTheServerWorking) {
   layers->add(root / "tri.obj");                   // 0: a mesh (12-byte triangles blob)
   layers->add(root / "sub" / "scan.pcd");          // 1: an LOD cloud (empty triangles blob)
   std::ofstream(root / "extra.xyz") << "1 2 3\n";  // what a smuggled request would open
-  start_serving_root();
+  ServerOptions options;  // as fuzz/fuzz_http.cpp: one request per connection
+  options.browse_root = root;
+  options.max_requests_per_connection = 1;
+  options.idle_timeout = std::chrono::milliseconds(200);
+  start(options);
   const fs::path kept = fs::path(CLOUDFORGE_FIXTURES_DIR) / "fuzz_regressions" / "http";
   ASSERT_TRUE(fs::is_directory(kept));
   int replayed = 0;
@@ -29,14 +33,14 @@ TEST_F(ServerFixture, FuzzRegressionInputsGetAnAnswerAndLeaveTheServerWorking) {
     const int fd = connect_loopback(port());
     ASSERT_GE(fd, 0);
     send_all(fd, bytes);
-    ::shutdown(fd, SHUT_WR);
     const std::string response = read_until_closed(fd, 20);
     ::close(fd);
     const RawResponse r = parse_raw_response(response);
     EXPECT_NE(r.status, 0) << "no complete answer:\n" << response;
-    if (!r.header("content-length").empty()) {
-      EXPECT_LE(std::stoull(r.header("content-length")), 1u << 20) << response.substr(0, 300);
-    }
+    // A complete answer: its length declared and met (the spinning empty blob declared none).
+    ASSERT_FALSE(r.header("content-length").empty()) << response.substr(0, 300);
+    EXPECT_EQ(std::to_string(r.body.size()), r.header("content-length"))
+        << response.substr(0, 300);
     EXPECT_EQ(layers->list().size(), 2u) << "a refused request opened a file";
     auto config = client->Get("/api/config");
     ASSERT_TRUE(config) << "the server stopped answering";

@@ -24,8 +24,9 @@ struct ServerOptions {
   std::size_t max_connections = 256;         // connections served at once; more wait for a worker
   std::size_t max_event_streams = 32;        // open /api/events streams; more get 503
   std::size_t max_request_body = 64 * 1024;  // bytes; larger request bodies get 413
-  std::chrono::seconds idle_timeout{5};      // a connection silent this long (mid-request or
-                                             // between requests) is closed
+  std::chrono::milliseconds idle_timeout{5000};   // a connection silent this long (mid-request
+                                                  // or between requests) is closed
+  std::size_t max_requests_per_connection = 100;  // keep-alive requests before a close
 };
 
 class ViewerServer {
