@@ -39,6 +39,7 @@ add_executable(fuzz_pipeline fuzz_pipeline.cpp)
 target_link_libraries(fuzz_pipeline PRIVATE cloudforge_fuzz_pipeline)
 target_link_options(fuzz_pipeline PRIVATE -fsanitize=fuzzer)
 
+find_package(Threads REQUIRED)
 # The HTTP server: raw request bytes into a live loopback server (its sources instrumented).
 file(GLOB CLOUDFORGE_FUZZ_VIEWER_SOURCES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/src/viewer/*.cpp)
 add_executable(fuzz_http fuzz_http.cpp ${CLOUDFORGE_FUZZ_VIEWER_SOURCES})

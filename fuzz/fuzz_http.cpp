@@ -58,7 +58,7 @@ LiveServer& live_server() {
     // input ends with the server closing (httplib answers nothing on a half-closed connection,
     // and ignores a pipelined second request until its idle timeout).
     options.max_requests_per_connection = 1;
-    options.idle_timeout = std::chrono::milliseconds(200);
+    options.idle_timeout = std::chrono::milliseconds(100);
     s->server = std::make_unique<ViewerServer>(options, layers, events);
     s->port = s->server->start();
     return s;
@@ -105,6 +105,10 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     std::abort();
   }
   send_all(fd, data, size);
+  // Ends most header blocks that the mutations left open, so the server answers at once
+  // instead of waiting out its idle timeout (a body it still expects does wait).
+  static constexpr std::uint8_t kEnd[] = {'\r', '\n', '\r', '\n'};
+  send_all(fd, kEnd, sizeof kEnd);
   std::string response;
   char buffer[65536];
   for (;;) {

@@ -21,7 +21,7 @@ TEST_F(ServerFixture, FuzzRegressionInputsGetAnAnswerAndLeaveTheServerWorking) {
   ServerOptions options;  // as fuzz/fuzz_http.cpp: one request per connection
   options.browse_root = root;
   options.max_requests_per_connection = 1;
-  options.idle_timeout = std::chrono::milliseconds(200);
+  options.idle_timeout = std::chrono::milliseconds(100);
   start(options);
   const fs::path kept = fs::path(CLOUDFORGE_FIXTURES_DIR) / "fuzz_regressions" / "http";
   ASSERT_TRUE(fs::is_directory(kept));
@@ -32,15 +32,14 @@ TEST_F(ServerFixture, FuzzRegressionInputsGetAnAnswerAndLeaveTheServerWorking) {
     const std::string bytes = test::read_bytes(entry.path().string());
     const int fd = connect_loopback(port());
     ASSERT_GE(fd, 0);
-    send_all(fd, bytes);
+    send_all(fd, bytes + "\r\n\r\n");  // as the fuzzer ends every input
     const std::string response = read_until_closed(fd, 20);
     ::close(fd);
     const RawResponse r = parse_raw_response(response);
     EXPECT_NE(r.status, 0) << "no complete answer:\n" << response;
     // A complete answer: its length declared and met (the spinning empty blob declared none).
     ASSERT_FALSE(r.header("content-length").empty()) << response.substr(0, 300);
-    EXPECT_EQ(std::to_string(r.body.size()), r.header("content-length"))
-        << response.substr(0, 300);
+    EXPECT_EQ(std::to_string(r.body.size()), r.header("content-length")) << response.substr(0, 300);
     EXPECT_EQ(layers->list().size(), 2u) << "a refused request opened a file";
     auto config = client->Get("/api/config");
     ASSERT_TRUE(config) << "the server stopped answering";
