@@ -5,6 +5,7 @@
 #include <atomic>
 #include <cmath>
 #include <cstdint>
+#include <cstring>
 #include <filesystem>
 #include <limits>
 #include <mutex>
@@ -338,8 +339,13 @@ std::vector<Chunk> cut_chunks(std::string_view text, std::size_t begin) {
 
 class ChunkParser {
  public:
-  ChunkParser(const Layout& layout, std::size_t bytes_per_line)
-      : layout_(layout), bytes_per_line_(std::max<std::size_t>(bytes_per_line, 8)) {
+  // `keep_wide`: also keep each row's coordinates and extra columns as double (the second pass,
+  // only for a file that needs a global shift or int64 labels: the first keeps floats only,
+  // since fresh memory for doubles doubled the read time of every plain file).
+  ChunkParser(const Layout& layout, std::size_t bytes_per_line, bool keep_wide)
+      : layout_(layout),
+        bytes_per_line_(std::max<std::size_t>(bytes_per_line, 8)),
+        keep_wide_(keep_wide) {
     for (std::size_t c = 0; c < layout.columns.size(); ++c) {
       color_.push_back(layout.is_color(c));
       const Role role = layout.columns[c].role;
@@ -351,8 +357,10 @@ class ChunkParser {
   void parse(std::string_view text, Chunk& chunk) {
     const std::size_t columns = layout_.columns.size();
     chunk.values.reserve((text.size() / bytes_per_line_ + 1) * columns);
-    chunk.coordinates.reserve((text.size() / bytes_per_line_ + 1) * 3);
-    chunk.extra_values.reserve((text.size() / bytes_per_line_ + 1) * extra_count_);
+    if (keep_wide_) {
+      chunk.coordinates.reserve((text.size() / bytes_per_line_ + 1) * 3);
+      chunk.extra_values.reserve((text.size() / bytes_per_line_ + 1) * extra_count_);
+    }
     chunk.extra_integral.assign(extra_count_, 1);
     chunk.extra_large.assign(extra_count_, 0);
     LineScanner scanner(text);
@@ -386,7 +394,7 @@ class ChunkParser {
         double wide = 0.0;
         parsed = parse_coordinate(tokens_[c], wide, value);
         const auto e = static_cast<std::size_t>(extra_[c]);
-        chunk.extra_values.push_back(wide);
+        if (keep_wide_) chunk.extra_values.push_back(wide);
         const bool integer = is_integer_text(tokens_[c]) && std::fabs(wide) < 9.2e18;
         if (!integer) chunk.extra_integral[e] = 0;
         if (std::fabs(wide) > kFloatExactIntegers) chunk.extra_large[e] = 1;
@@ -402,7 +410,7 @@ class ChunkParser {
       if (color_[c] && !check_color(tokens_[c], value, chunk, line)) return false;
       chunk.values.push_back(value);
     }
-    chunk.coordinates.insert(chunk.coordinates.end(), xyz, xyz + 3);
+    if (keep_wide_) chunk.coordinates.insert(chunk.coordinates.end(), xyz, xyz + 3);
     chunk.shift.add(xyz[0], xyz[1], xyz[2]);
     return true;
   }
@@ -418,14 +426,13 @@ class ChunkParser {
     if (!(magnitude <= kMax) || (magnitude < kMin && wide != 0.0)) {
       return parse_number(token, value);
     }
+    // Exactly halfway between two floats: the 29 mantissa bits float drops are 1000...0 (a
+    // bit test, not nextafter: this runs for every coordinate).
+    std::uint64_t bits = 0;
+    std::memcpy(&bits, &wide, sizeof bits);
+    constexpr std::uint64_t kDropped = (std::uint64_t{1} << 29) - 1;
+    if ((bits & kDropped) == (std::uint64_t{1} << 28)) return parse_number(token, value);
     value = static_cast<float>(wide);
-    const double narrowed = value;
-    if (narrowed != wide) {
-      const float other = std::nextafter(value, wide > narrowed
-                                                    ? std::numeric_limits<float>::infinity()
-                                                    : -std::numeric_limits<float>::infinity());
-      if ((narrowed + static_cast<double>(other)) * 0.5 == wide) return parse_number(token, value);
-    }
     return true;
   }
 
@@ -441,6 +448,7 @@ class ChunkParser {
 
   const Layout& layout_;
   std::size_t bytes_per_line_;
+  bool keep_wide_;
   std::vector<bool> color_;
   std::vector<int> axis_;   // 0, 1, 2 for the x, y, z columns, else -1
   std::vector<int> extra_;  // index among the extra columns, else -1
@@ -470,8 +478,7 @@ class CloudAssembler {
       if (layout.columns[c].role != Role::Extra) continue;
       if (int64_extras[extras_.size() + wide_extras_.size()]) {
         Attribute& a = cloud.extra.add(layout.columns[c].name, ScalarType::Int64, 1, points);
-        wide_extras_.push_back({extras_.size() + wide_extras_.size(),
-                                a.as<std::int64_t>().data()});
+        wide_extras_.push_back({extras_.size() + wide_extras_.size(), a.as<std::int64_t>().data()});
         continue;
       }
       Attribute& a = cloud.extra.add(layout.columns[c].name, ScalarType::Float32, 1, points);
@@ -539,13 +546,13 @@ std::size_t first_line_length(std::string_view text, std::size_t begin) {
 }
 
 void parse_chunks(std::string_view text, const Preamble& preamble, std::vector<Chunk>& chunks,
-                  const Progress& progress) {
+                  bool keep_wide, const Progress& progress) {
   std::mutex progress_mutex;
   std::size_t chunks_done = 0;
   std::atomic<bool> cancelled{false};
   const std::size_t line_bytes = first_line_length(text, preamble.data_begin);
   parallel_for(chunks.size(), 1, [&](std::size_t begin, std::size_t end) {
-    ChunkParser parser(preamble.layout, line_bytes);
+    ChunkParser parser(preamble.layout, line_bytes, keep_wide);
     for (std::size_t k = begin; k < end; ++k) {
       if (cancelled.load(std::memory_order_relaxed)) return;
       Chunk& chunk = chunks[k];
@@ -602,7 +609,7 @@ PointCloud parse_xyz(std::span<const std::byte> bytes, std::string_view name,
   const Preamble preamble = PreambleScanner(text, name, has_pts_extension(name)).scan();
   std::vector<Chunk> chunks;
   if (preamble.has_data) chunks = cut_chunks(text, preamble.data_begin);
-  parse_chunks(text, preamble, chunks, progress);
+  parse_chunks(text, preamble, chunks, /*keep_wide=*/false, progress);
   throw_first_error(text, preamble, chunks, name);
 
   std::size_t points = 0;
@@ -627,9 +634,15 @@ PointCloud parse_xyz(std::span<const std::byte> bytes, std::string_view name,
   for (std::size_t e = 0; e < extra_columns; ++e) int64_extras[e] = int64_extras[e] && integral[e];
   PointCloud cloud;
   cloud.origin = shift.origin();
+  const bool any_int64 =
+      std::find(int64_extras.begin(), int64_extras.end(), true) != int64_extras.end();
+  if (cloud.has_origin() || any_int64) {
+    // The rare file that needs doubles is parsed again, keeping them (same rows, same results).
+    for (Chunk& chunk : chunks) chunk = Chunk{chunk.begin, chunk.end};
+    parse_chunks(text, preamble, chunks, /*keep_wide=*/true, progress);
+  }
   if (preamble.has_data) {
-    const CloudAssembler assembler(preamble.layout, points, fractional_colors, int64_extras,
-                                   cloud);
+    const CloudAssembler assembler(preamble.layout, points, fractional_colors, int64_extras, cloud);
     parallel_for(chunks.size(), 1, [&](std::size_t begin, std::size_t end) {
       for (std::size_t k = begin; k < end; ++k) assembler.place(chunks[k], first_point[k]);
     });
