@@ -1,8 +1,11 @@
 // `cloudforge convert IN OUT`: between PCD, PLY, OBJ and XYZ, keeping every attribute the target
 // format can hold (and telling what it cannot).
+#include <algorithm>
+
 #include "cli_context.hpp"
 #include "cloudforge/core/error.hpp"
 #include "cloudforge/io/io.hpp"
+#include "cloudforge/io/ply.hpp"
 #include "write_flags.hpp"
 
 namespace cloudforge::cli {
@@ -12,8 +15,6 @@ struct ConvertOptions {
   std::string input, output;
   WriteFlags write;
 };
-
-bool holds_meshes(FileFormat f) { return f == FileFormat::Ply || f == FileFormat::Obj; }
 
 }  // namespace
 
@@ -29,8 +30,20 @@ Runner add_convert_command(CLI::App& app, const GlobalOptions& global) {
     WriteOptions w = write_options(o->write, o->output, global);
     const FileFormat in = detect_format(o->input);
     ProgressBar read_bar("reading " + o->input, global.quiet);
-    if (holds_meshes(in)) {
+    // A PLY without faces is a cloud: read as one, it keeps its global shift and attributes.
+    const bool as_mesh =
+        in == FileFormat::Obj || (in == FileFormat::Ply && ply_declares_faces(o->input));
+    if (as_mesh) {
       TriangleMesh mesh = read_mesh(o->input, nullptr, read_bar.progress());
+      float largest = 0.0f;
+      for (const Eigen::Vector3f& v : mesh.vertices) {
+        if (v.allFinite()) largest = std::max(largest, v.cwiseAbs().maxCoeff());
+      }
+      if (largest > 1e5f) {
+        note(global, "note: " + o->input +
+                         ": mesh vertices keep float32 coordinates (meshes have "
+                         "no global shift yet): beyond 100 km from 0 they lose millimetres");
+      }
       ProgressBar bar("writing " + o->output, global.quiet);
       w.progress = bar.progress();
       write_mesh(o->output, mesh, w);

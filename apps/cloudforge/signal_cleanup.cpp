@@ -25,6 +25,7 @@ void install_signal_cleanup() {
   sigemptyset(&action.sa_mask);
   ::sigaction(SIGINT, &action, nullptr);
   ::sigaction(SIGTERM, &action, nullptr);
+  ::sigaction(SIGHUP, &action, nullptr);  // the terminal or the ssh session went away: 129
 }
 
 }  // namespace cloudforge::cli

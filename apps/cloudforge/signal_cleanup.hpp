@@ -1,6 +1,6 @@
 #pragma once
 // What every command does on SIGINT / SIGTERM unless it handles them itself (run, view, serve):
-// remove the temporary files of the writes in progress, then exit 130 / 143.
+// (and SIGHUP) remove the temporary files of the writes in progress, then exit 130 / 143 (129).
 namespace cloudforge::cli {
 
 // Installs the handlers; call again to restore them after a command's own handlers.

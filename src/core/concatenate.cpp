@@ -1,5 +1,7 @@
 #include "cloudforge/core/concatenate.hpp"
 
+#include "cloudforge/core/global_shift.hpp"
+
 #include <cstring>
 #include <limits>
 
@@ -17,7 +19,8 @@ void append_if_all(std::span<const PointCloud* const> clouds, Member member, std
   }
 }
 
-bool all_have(std::span<const PointCloud* const> clouds, const std::string& name, const Attribute& a) {
+bool all_have(std::span<const PointCloud* const> clouds, const std::string& name,
+              const Attribute& a) {
   for (const PointCloud* c : clouds) {
     const Attribute* other = c->extra.find(name);
     if (other == nullptr || other->type != a.type || other->count != a.count) return false;
@@ -26,18 +29,23 @@ bool all_have(std::span<const PointCloud* const> clouds, const std::string& name
 }
 
 // Re-expresses, in double, the points of every cloud whose origin differs from the first's.
-void rebase_points(std::span<const PointCloud* const> clouds,
-                   std::vector<Eigen::Vector3f>& points) {
-  std::size_t at = 0;
+// Returns how many re-expressed points land beyond the shift threshold, where float32 loses
+// millimetres (clouds far apart, e.g. a local scan merged with a UTM one).
+std::size_t rebase_points(std::span<const PointCloud* const> clouds,
+                          std::vector<Eigen::Vector3f>& points) {
+  std::size_t at = 0, far = 0;
   for (const PointCloud* c : clouds) {
     const Eigen::Vector3d offset = c->origin - clouds.front()->origin;
     if (offset != Eigen::Vector3d::Zero()) {
       for (std::size_t i = 0; i < c->size(); ++i) {
-        points[at + i] = (offset + c->points[i].cast<double>()).cast<float>();
+        const Eigen::Vector3d p = offset + c->points[i].cast<double>();
+        points[at + i] = p.cast<float>();
+        far += p.cwiseAbs().maxCoeff() > kGlobalShiftThreshold ? 1 : 0;
       }
     }
     at += c->size();
   }
+  return far;
 }
 
 // Appends `v` when the cloud has the array, else `n` copies of `fill`; true when it filled.
@@ -74,7 +82,12 @@ MergeResult merge_clouds(std::span<const PointCloud* const> clouds) {
   const float nan = std::numeric_limits<float>::quiet_NaN();
   for (const PointCloud* c : clouds)
     r.cloud.points.insert(r.cloud.points.end(), c->points.begin(), c->points.end());
-  rebase_points(clouds, r.cloud.points);  // into the first cloud's global shift
+  // Into the first cloud's global shift.
+  if (const std::size_t far = rebase_points(clouds, r.cloud.points); far > 0) {
+    r.notes.push_back(std::to_string(far) +
+                      " points lie over 100 km from the first input's origin: float32 keeps "
+                      "only centimetres there (clouds of different sites merged?)");
+  }
   r.cloud.origin = clouds.front()->origin;
   merge_array(clouds, &PointCloud::normals, Eigen::Vector3f(nan, nan, nan), "normals", "NaN", r);
   merge_array(clouds, &PointCloud::colors, Rgb8{0, 0, 0}, "colors", "black", r);

@@ -1,5 +1,6 @@
 // Wavefront OBJ writer: shortest round-trip floats, text built in large chunks, atomic replace.
 #include <algorithm>
+#include <cmath>
 #include <cstdint>
 #include <limits>
 #include <string>
@@ -66,7 +67,16 @@ void write_vertices(const TriangleMesh& mesh, const Eigen::Vector3d& origin, Chu
         io_detail::append_coordinate(out.text(), origin[k], p[k]);
       }
     } else {
-      append_floats(out.text(), {p.x(), p.y(), p.z()});
+      // Above the shift threshold the float's exact value (as a double): the shortest float
+      // text (4100000.2 for 4100000.25) reads back as another value in double-parsing tools.
+      for (int k = 0; k < 3; ++k) {
+        out.text().push_back(' ');
+        if (std::fabs(p[k]) >= io_detail::kShiftThreshold) {
+          append_number(out.text(), static_cast<double>(p[k]));
+        } else {
+          append_number(out.text(), p[k]);
+        }
+      }
     }
     if (colored) {
       // c / 255 as a float reads back to c after * 255 and rounding, for every byte value.

@@ -1,6 +1,7 @@
 // Plain-text point writer: blocks of points are formatted in parallel and written in order, so
 // the bytes never depend on the thread count; floats in shortest round-trip form; atomic replace.
 #include <algorithm>
+#include <cmath>
 #include <cstdint>
 #include <filesystem>
 #include <string>
@@ -67,6 +68,18 @@ class XyzFormatter {
     append_number(out, value);
   }
 
+  // Above the shift threshold the float's exact value, written as a double: the reader parses
+  // coordinates as double, and the shortest float text (4100000.2 for 4100000.25) would read
+  // back as another value, and a shifted one.
+  void append_position(std::string& out, float value, bool first = false) const {
+    if (!first) out.push_back(separator_);
+    if (std::fabs(value) >= io_detail::kShiftThreshold) {
+      append_number(out, static_cast<double>(value));
+    } else {
+      append_number(out, value);
+    }
+  }
+
   void append_point(std::string& out, std::size_t i) const {
     const Eigen::Vector3f& p = cloud_.points[i];
     if (cloud_.has_origin()) {  // true coordinates (docs/FORMATS.md, global shift)
@@ -76,9 +89,9 @@ class XyzFormatter {
       out.push_back(separator_);
       io_detail::append_coordinate(out, cloud_.origin.z(), p.z());
     } else {
-      append_float(out, p.x(), /*first=*/true);
-      append_float(out, p.y());
-      append_float(out, p.z());
+      append_position(out, p.x(), /*first=*/true);
+      append_position(out, p.y());
+      append_position(out, p.z());
     }
     if (cloud_.has_normals()) {
       const Eigen::Vector3f& n = cloud_.normals[i];

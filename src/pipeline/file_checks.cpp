@@ -1,7 +1,11 @@
 // The files a pipeline touches, checked before anything runs: nothing may overwrite an input,
 // another output or an event log, and writers never create folders unless asked (--mkdir).
+#include <unistd.h>
+
 #include <filesystem>
 
+#include "cloudforge/core/error.hpp"
+#include "cloudforge/io/format.hpp"
 #include "cloudforge/pipeline/pipeline.hpp"
 #include "pipeline/json_text.hpp"
 
@@ -23,6 +27,31 @@ struct File {
   std::string where;  // "pipeline[3].filename" or "--events"
   std::string owner;  // "reader a", "writer b", "the event log"
 };
+
+// One file under two names: the same canonical path, or (both existing) the same device and
+// inode, which also catches hard links.
+bool same_file(const File& a, const File& b) {
+  if (a.canonical == b.canonical) return true;
+  std::error_code ec;
+  return fs::equivalent(a.canonical, b.canonical, ec) && !ec;
+}
+
+// Why an existing file may not be replaced by an event log, or "" when it may: a log is
+// truncated in place, so it must not land on data, on something that is not a file, or on a
+// file the user made read-only.
+std::string log_target_problem(const File& log) {
+  std::error_code ec;
+  const fs::file_status status = fs::status(log.canonical, ec);
+  if (ec || !fs::exists(status)) return "";
+  if (!fs::is_regular_file(status)) return "is not a regular file (a folder, FIFO or device)";
+  if (::access(log.canonical.c_str(), W_OK) != 0) return "is read-only";
+  try {
+    format_from_extension(log.name);
+    return "is a data file (its extension is a cloud or mesh format): give the log a .jsonl name";
+  } catch (const Error&) {
+  }
+  return "";
+}
 
 }  // namespace
 
@@ -50,11 +79,11 @@ void check_files(const Pipeline& p, const FileChecks& checks) {
   for (std::size_t i = 0; i < writes.size(); ++i) {
     const File& w = writes[i];
     for (const File& r : reads) {
-      if (r.canonical == w.canonical)
+      if (same_file(r, w))
         add(w, "is also the input of " + r.owner + ": writing it would destroy the input");
     }
     for (std::size_t j = 0; j < i; ++j) {
-      if (writes[j].canonical == w.canonical) add(w, "is also written by " + writes[j].owner);
+      if (same_file(writes[j], w)) add(w, "is also written by " + writes[j].owner);
     }
     const fs::path folder = fs::path(w.name).parent_path();
     std::error_code ec;
@@ -68,18 +97,20 @@ void check_files(const Pipeline& p, const FileChecks& checks) {
       to_create.push_back(folder);
     }
   }
+  const File pipeline_file{p.source, canonical_of(p.source), "", "the pipeline file"};
   for (std::size_t i = 0; i < logs.size(); ++i) {
     const File& l = logs[i];
+    if (same_file(pipeline_file, l)) add(l, "is the pipeline file: the log would destroy it");
+    if (const std::string why = log_target_problem(l); !why.empty()) add(l, why);
     for (const File& f : reads) {
-      if (f.canonical == l.canonical)
-        add(l, "is also the input of " + f.owner + ": the log would destroy it");
+      if (same_file(f, l)) add(l, "is also the input of " + f.owner + ": the log would destroy it");
     }
     for (const File& f : writes) {
-      if (f.canonical == l.canonical)
+      if (same_file(f, l))
         add(l, "is also the output of " + f.owner + ": one would overwrite the other");
     }
     for (std::size_t j = 0; j < i; ++j) {
-      if (logs[j].canonical == l.canonical) add(l, "is written twice as an event log");
+      if (same_file(logs[j], l)) add(l, "is written twice as an event log");
     }
   }
   if (!problems.empty()) throw PipelineError(problems);

@@ -6,6 +6,7 @@
 
 #include "cloudforge/core/error.hpp"
 #include "cloudforge/io/io.hpp"
+#include "cloudforge/io/ply.hpp"
 #include "cloudforge/pipeline/registry.hpp"
 
 namespace cloudforge::pipeline {
@@ -15,23 +16,6 @@ ParamSpec as_param(const std::string& def) {
   return choice_param("as", def, {"auto", "point_cloud", "mesh"},
                       "Read the file as a point cloud (vertices) or as a mesh; auto: a mesh for "
                       "OBJ and for a PLY that has faces, so faces are never dropped unasked");
-}
-
-// A PLY header declaring at least one face (the header only: at most 64 KiB are read).
-bool ply_declares_faces(const std::string& file) {
-  std::ifstream in(file, std::ios::binary);
-  std::string line;
-  for (std::size_t read = 0; in && read < 65536 && std::getline(in, line);
-       read += line.size() + 1) {
-    if (!line.empty() && line.back() == '\r') line.pop_back();
-    if (line == "end_header") break;
-    std::istringstream words(line);
-    std::string element, name;
-    long long count = 0;
-    if (words >> element >> name >> count && element == "element" && name == "face")
-      return count > 0;
-  }
-  return false;
 }
 
 std::string lower_extension(const std::string& file) {

@@ -65,7 +65,7 @@ int convert_and_signal(const std::string& in, const std::string& out, int sig) {
 TEST(CliIo, SignalDuringConvertRemovesTheTemporaryFile) {
   test::TempDir dir;
   const std::string in = dir.file("big.pcd");
-  for (const int sig : {SIGTERM, SIGINT}) {
+  for (const int sig : {SIGTERM, SIGINT, SIGHUP}) {
     SCOPED_TRACE(sig);
     int code = -1;
     // A conversion that outruns the poll is retried on a bigger input (no timing assumption).

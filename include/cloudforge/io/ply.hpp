@@ -13,6 +13,10 @@
 
 namespace cloudforge {
 
+// True when the PLY header at `path` declares at least one face or triangle strip (only the
+// header is read, at most 64 KiB); false for a cloud, or a file that cannot be read.
+bool ply_declares_faces(const std::string& path);
+
 // Vertex properties of any scalar type: x y z -> positions (converted to float); nx ny nz ->
 // normals; red green blue (uchar, or float 0..1 scaled) -> colours, alpha -> extra "alpha";
 // intensity / scalar_intensity -> intensity; every other scalar -> extra with its type. Faces from
