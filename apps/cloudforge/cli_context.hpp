@@ -57,5 +57,8 @@ Runner add_monitor_command(CLI::App& app, const GlobalOptions& global);
 
 // Prints a note to stderr unless --quiet.
 void note(const GlobalOptions& global, const std::string& message);
+// Prints "cloudforge: error: MESSAGE" on stderr, with control characters and invalid UTF-8 of
+// the message escaped (names and values in it may come from a file).
+void print_error(const std::string& message);
 
 }  // namespace cloudforge::cli

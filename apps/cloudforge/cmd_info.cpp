@@ -80,7 +80,8 @@ FileReport inspect(const std::string& path, const InfoOptions& o, const GlobalOp
   r.width = cloud.width;
   r.height = cloud.height;
   if (cloud.has_normals()) r.arrays.insert(r.arrays.begin(), "normals");
-  if (cloud.has_colors()) r.arrays.insert(r.arrays.begin() + (cloud.has_normals() ? 1 : 0), "colors");
+  if (cloud.has_colors())
+    r.arrays.insert(r.arrays.begin() + (cloud.has_normals() ? 1 : 0), "colors");
   if (cloud.has_intensity()) r.arrays.push_back("intensity");
   for (const auto& e : cloud.extra) r.arrays.push_back(e.name);
   r.summary = summarize(cloud, {.spacing_samples = r.positions ? o.spacing_samples : 0});
@@ -96,7 +97,9 @@ std::string vec(const Eigen::Vector3d& v, bool shifted = false) {
   return buf;
 }
 
-bool is_shifted(const FileReport& r) { return (r.origin.array() != 0.0).any(); }
+bool is_shifted(const FileReport& r) {
+  return (r.origin.array() != 0.0).any();
+}
 
 std::string field_list(const FileDescription& d) {
   std::string s;
@@ -142,11 +145,12 @@ void print_text(const FileReport& r) {
                 vec(s.max - s.min, shifted).c_str(), vec(s.centroid, shifted).c_str());
   }
   if (s.spacing_samples > 0) {
-    std::printf("  spacing    %.6g (mean nearest-neighbour distance, %zu samples)\n", s.mean_spacing,
-                s.spacing_samples);
+    std::printf("  spacing    %.6g (mean nearest-neighbour distance, %zu samples)\n",
+                s.mean_spacing, s.spacing_samples);
   }
   for (const auto& c : d.comments) {
-    if (!c.starts_with(" .PCD")) std::printf("  comment    %s\n", c.c_str());  // skip the magic line
+    if (!c.starts_with(" .PCD"))
+      std::printf("  comment    %s\n", c.c_str());  // skip the magic line
   }
 }
 
@@ -155,24 +159,17 @@ nlohmann::json to_json(const FileReport& r) {
   const CloudSummary& s = r.summary;
   nlohmann::json fields = nlohmann::json::array();
   for (const FieldInfo& f : d.fields) {
-    fields.push_back({{"name", f.name}, {"type", scalar_name(f.type)}, {"count", f.count},
-                      {"list", f.is_list}});
+    fields.push_back(
+        {{"name", f.name}, {"type", scalar_name(f.type)}, {"count", f.count}, {"list", f.is_list}});
   }
   auto v3 = [](const Eigen::Vector3d& v) { return nlohmann::json::array({v.x(), v.y(), v.z()}); };
-  nlohmann::json j = {{"file", r.path},
-                      {"format", format_name(d.format)},
-                      {"version", d.version},
-                      {"encoding", encoding_name(d.encoding)},
-                      {"points", s.points},
-                      {"positions", r.positions},
-                      {"finite", s.finite},
-                      {"nan", s.nan},
-                      {"infinite", s.infinite},
-                      {"organized", r.organized},
-                      {"width", r.width},
-                      {"height", r.height},
-                      {"fields", fields},
-                      {"attributes", r.arrays},
+  nlohmann::json j = {{"file", r.path},         {"format", format_name(d.format)},
+                      {"version", d.version},   {"encoding", encoding_name(d.encoding)},
+                      {"points", s.points},     {"positions", r.positions},
+                      {"finite", s.finite},     {"nan", s.nan},
+                      {"infinite", s.infinite}, {"organized", r.organized},
+                      {"width", r.width},       {"height", r.height},
+                      {"fields", fields},       {"attributes", r.arrays},
                       {"comments", d.comments}};
   if (r.is_mesh || d.format == FileFormat::Obj || d.format == FileFormat::Ply) {
     j["vertices"] = s.points;
@@ -208,11 +205,13 @@ Runner add_info_command(CLI::App& app, const GlobalOptions& global) {
     for (const std::string& path : o->files) {
       try {
         const FileReport r = inspect(path, *o, global);
-        if (o->json) all.push_back(to_json(r));
-        else print_text(r);
+        if (o->json)
+          all.push_back(to_json(r));
+        else
+          print_text(r);
       } catch (const Error& e) {
         // One bad file does not hide the report on the others.
-        std::fprintf(stderr, "cloudforge: error: %s\n", e.what());
+        print_error(e.what());
         status = 1;
       }
     }

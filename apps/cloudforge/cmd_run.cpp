@@ -8,6 +8,7 @@
 
 #include "cli_context.hpp"
 #include "cloudforge/core/error.hpp"
+#include "cloudforge/core/printable.hpp"
 #include "cloudforge/io/temporary_files.hpp"
 #include "cloudforge/pipeline/executor.hpp"
 #include "cloudforge/viewer/monitor_feed.hpp"
@@ -95,9 +96,9 @@ class TerminalView {
       print_finished(e);
     } else if (kind == "warning") {
       clear();
-      std::fprintf(stderr, "cloudforge: warning: %s%s\n",
-                   e.contains("stage") ? (e["stage"].get<std::string>() + ": ").c_str() : "",
-                   e["message"].get<std::string>().c_str());
+      const std::string stage = e.contains("stage") ? e["stage"].get<std::string>() + ": " : "";
+      std::fprintf(stderr, "cloudforge: warning: %s\n",
+                   printable(stage + e["message"].get<std::string>()).c_str());
     }
     draw();
   }
@@ -258,7 +259,7 @@ Runner add_run_command(CLI::App& app, const GlobalOptions& global) {
       return 128 + g_signal.load();  // 130 for SIGINT, 143 for SIGTERM
     }
     if (!report.ok) {
-      std::fprintf(stderr, "cloudforge: error: %s\n", report.error.c_str());
+      print_error(report.error);
       return 1;
     }
     if (!global.quiet && !o->workdir.empty()) {
@@ -276,7 +277,7 @@ Runner add_validate_command(CLI::App& app, const GlobalOptions& global) {
     const Pipeline p = load_pipeline(o->pipeline, StageRegistry::builtin(), overrides_from(*o));
     check_files(p, {.missing_folders = o->mkdir ? MissingFolders::Allow : MissingFolders::Refuse});
     for (const std::string& w : p.warnings)
-      std::fprintf(stderr, "cloudforge: warning: %s\n", w.c_str());
+      std::fprintf(stderr, "cloudforge: warning: %s\n", printable(w).c_str());
     if (!global.quiet) {
       std::printf("%s: valid, %zu stages\n", o->pipeline.c_str(), p.nodes.size());
       for (std::size_t i : p.order) {

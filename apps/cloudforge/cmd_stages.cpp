@@ -44,7 +44,8 @@ void print_stage(const StageDefinition& s) {
 Runner add_stages_command(CLI::App& app, const GlobalOptions&) {
   auto name = std::make_shared<std::string>();
   auto json = std::make_shared<bool>(false);
-  CLI::App* sub = app.add_subcommand("stages", "List pipeline stages, or show one stage's parameters");
+  CLI::App* sub =
+      app.add_subcommand("stages", "List pipeline stages, or show one stage's parameters");
   sub->add_option("name", *name, "A stage name, e.g. readers.pcd");
   sub->add_flag("--json", *json, "Print the schema as JSON (what the web editor reads)");
   return [name, json]() {
@@ -55,7 +56,8 @@ Runner add_stages_command(CLI::App& app, const GlobalOptions&) {
         for (const auto* s : r.all()) all.push_back(s->to_json());
         std::cout << all.dump(2) << "\n";
       } else {
-        for (const auto* s : r.all()) std::printf("%-22s %s\n", s->name.c_str(), s->description.c_str());
+        for (const auto* s : r.all())
+          std::printf("%-22s %s\n", s->name.c_str(), s->description.c_str());
       }
       return 0;
     }
@@ -65,8 +67,10 @@ Runner add_stages_command(CLI::App& app, const GlobalOptions&) {
       throw InvalidArgument("stage", "unknown stage '" + *name + "'" +
                                          (near.empty() ? "" : " (did you mean '" + near + "'?)"));
     }
-    if (*json) std::cout << s->to_json().dump(2) << "\n";
-    else print_stage(*s);
+    if (*json)
+      std::cout << s->to_json().dump(2) << "\n";
+    else
+      print_stage(*s);
     return 0;
   };
 }

@@ -82,7 +82,7 @@ Runner add_monitor_command(CLI::App& app, const GlobalOptions&) {
         viewer::follow_event_file(run_dir, feed, stop);
       } catch (const Error& e) {
         // The events read so far stay on the page; the exit code reports the bad log.
-        std::fprintf(stderr, "cloudforge: error: %s\n", e.what());
+        print_error(e.what());
         follow_failed = true;
         log->close();
       }

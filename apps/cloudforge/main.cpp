@@ -82,7 +82,7 @@ int main(int argc, char** argv) {
   add(cli::add_monitor_command);
 
   if (auto unknown = unknown_command(app, argc, argv)) {
-    std::fprintf(stderr, "cloudforge: error: %s\n", unknown->c_str());
+    cli::print_error(*unknown);
     return 2;
   }
   try {
@@ -97,20 +97,20 @@ int main(int argc, char** argv) {
     for (CLI::App* sub : app.get_subcommands()) return runners.at(sub)();
   } catch (const pipeline::PipelineError& e) {
     for (const std::string& problem : e.problems()) {
-      std::fprintf(stderr, "cloudforge: error: %s\n", problem.c_str());
+      cli::print_error(problem);
     }
     return e.usage() ? 2 : 1;
   } catch (const cli::UsageError& e) {
-    std::fprintf(stderr, "cloudforge: error: %s\n", e.what());
+    cli::print_error(e.what());
     return 2;
   } catch (const Error& e) {
-    std::fprintf(stderr, "cloudforge: error: %s\n", e.what());
+    cli::print_error(e.what());
     return 1;
   } catch (const std::bad_alloc&) {
     std::fprintf(stderr, "cloudforge: error: out of memory\n");
     return 1;
   } catch (const std::exception& e) {
-    std::fprintf(stderr, "cloudforge: error: %s\n", e.what());
+    cli::print_error(e.what());
     return 1;
   }
   return 0;

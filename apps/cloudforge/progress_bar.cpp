@@ -1,6 +1,7 @@
 #include <unistd.h>
 
 #include "cli_context.hpp"
+#include "cloudforge/core/printable.hpp"
 
 namespace cloudforge::cli {
 
@@ -38,6 +39,10 @@ void ProgressBar::draw(double fraction) {
 
 void note(const GlobalOptions& global, const std::string& message) {
   if (!global.quiet) std::fprintf(stderr, "cloudforge: %s\n", message.c_str());
+}
+
+void print_error(const std::string& message) {
+  std::fprintf(stderr, "cloudforge: error: %s\n", printable(message).c_str());
 }
 
 }  // namespace cloudforge::cli

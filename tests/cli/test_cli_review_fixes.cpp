@@ -108,3 +108,17 @@ TEST(CliReviewFixes, MergesAcrossSitesAreNoted) {
     EXPECT_EQ(n.find("100 km"), std::string::npos) << n;
   }
 }
+
+// Issue 11 #11 for pipeline files: a stage type or parameter name from the JSON reached the
+// terminal raw (an escape sequence could clear it or recolour it).
+TEST(CliReviewFixes, PipelineNamesAreEscapedInErrors) {
+  test::TempDir dir;
+  std::ofstream(dir.file("e.json"))
+      << "[{\"type\": \"readers.xyz\\u001b[2J\", \"filename\": \"a.xyz\"}, "
+         "{\"type\": \"writers.xyz\", \"bad\\u001bkey\": 1, "
+         "\"filename\": \"b.xyz\"}]";
+  const test::CliResult r = run_cli("validate " + dir.file("e.json"));
+  EXPECT_EQ(r.code, 1);
+  EXPECT_EQ(r.err.find('\x1b'), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("\\x1b"), std::string::npos) << r.err;
+}
