@@ -5,7 +5,6 @@
 #include "cli_context.hpp"
 #include "cloudforge/core/error.hpp"
 #include "cloudforge/io/io.hpp"
-#include "cloudforge/io/ply.hpp"
 #include "write_flags.hpp"
 
 namespace cloudforge::cli {
@@ -28,12 +27,10 @@ Runner add_convert_command(CLI::App& app, const GlobalOptions& global) {
   return [o, &global]() {
     // Checked before reading: a bad flag for the output format fails at once.
     WriteOptions w = write_options(o->write, o->output, global);
-    const FileFormat in = detect_format(o->input);
+    (void)detect_format(o->input);  // a missing, non-regular or unknown input fails here
     ProgressBar read_bar("reading " + o->input, global.quiet);
     // A PLY without faces is a cloud: read as one, it keeps its global shift and attributes.
-    const bool as_mesh =
-        in == FileFormat::Obj || (in == FileFormat::Ply && ply_declares_faces(o->input));
-    if (as_mesh) {
+    if (holds_mesh(o->input)) {
       TriangleMesh mesh = read_mesh(o->input, nullptr, read_bar.progress());
       float largest = 0.0f;
       for (const Eigen::Vector3f& v : mesh.vertices) {

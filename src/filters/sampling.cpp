@@ -107,7 +107,7 @@ std::vector<std::size_t> farthest_point_sample_indices(const PointCloud& cloud,
   }
   if (finite == 0) return {};
   std::size_t first_finite = 0;
-  while (!pts[first_finite].allFinite()) ++first_finite;
+  while (nearest[first_finite] < 0.0f) ++first_finite;
   const std::size_t start = options.start_index.value_or(first_finite);
   if (start >= n || !pts[start].allFinite()) {
     throw InvalidArgument("start_index", std::to_string(start) +

@@ -67,10 +67,14 @@ TriangleMesh obj_points(const std::string& path, const PointCloud& cloud,
 PointCloud read_point_cloud(const std::string& path, FileDescription* description,
                             const Progress& progress) {
   switch (detect_format(path)) {
-    case FileFormat::Pcd: return read_pcd(path, description, progress);
-    case FileFormat::Ply: return read_ply_cloud(path, description, progress);
-    case FileFormat::Obj: return read_obj(path, description, progress).to_point_cloud();
-    case FileFormat::Xyz: return read_xyz(path, description, progress);
+    case FileFormat::Pcd:
+      return read_pcd(path, description, progress);
+    case FileFormat::Ply:
+      return read_ply_cloud(path, description, progress);
+    case FileFormat::Obj:
+      return read_obj(path, description, progress).to_point_cloud();
+    case FileFormat::Xyz:
+      return read_xyz(path, description, progress);
   }
   throw IoError(path, "unsupported format");
 }
@@ -78,12 +82,24 @@ PointCloud read_point_cloud(const std::string& path, FileDescription* descriptio
 TriangleMesh read_mesh(const std::string& path, FileDescription* description,
                        const Progress& progress) {
   switch (detect_format(path)) {
-    case FileFormat::Ply: return read_ply_mesh(path, description, progress);
-    case FileFormat::Obj: return read_obj(path, description, progress);
+    case FileFormat::Ply:
+      return read_ply_mesh(path, description, progress);
+    case FileFormat::Obj:
+      return read_obj(path, description, progress);
     case FileFormat::Pcd:
-    case FileFormat::Xyz: break;
+    case FileFormat::Xyz:
+      break;
   }
   throw IoError(path, "this format holds points only; a mesh needs .ply or .obj");
+}
+
+bool holds_mesh(const std::string& path) {
+  try {
+    const FileFormat format = format_from_extension(path);
+    return format == FileFormat::Obj || (format == FileFormat::Ply && ply_declares_faces(path));
+  } catch (const Error&) {
+    return false;  // not a format of ours: nothing to read as a mesh
+  }
 }
 
 Encoding check_encoding(FileFormat format, std::optional<Encoding> encoding) {

@@ -1,12 +1,8 @@
 // Reader and writer stages for every file format.
-#include <cctype>
 #include <filesystem>
-#include <fstream>
-#include <sstream>
 
 #include "cloudforge/core/error.hpp"
 #include "cloudforge/io/io.hpp"
-#include "cloudforge/io/ply.hpp"
 #include "cloudforge/pipeline/registry.hpp"
 
 namespace cloudforge::pipeline {
@@ -18,19 +14,10 @@ ParamSpec as_param(const std::string& def) {
                       "OBJ and for a PLY that has faces, so faces are never dropped unasked");
 }
 
-std::string lower_extension(const std::string& file) {
-  std::string ext = std::filesystem::path(file).extension().string();
-  for (char& c : ext) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
-  return ext;
-}
-
 PortTypes output_as(const ParamValues& p) {
   const std::string as = p.has("as") ? p.text("as") : "point_cloud";
   if (as != "auto") return as == "mesh" ? kMesh : kPointCloud;
-  const std::string file = p.has("filename") ? p.text("filename") : "";
-  const std::string ext = lower_extension(file);
-  if (ext == ".obj") return kMesh;
-  return ext == ".ply" && ply_declares_faces(file) ? kMesh : kPointCloud;
+  return holds_mesh(p.has("filename") ? p.text("filename") : "") ? kMesh : kPointCloud;
 }
 
 StageDefinition reader(std::string name, std::string what, std::vector<std::string> extensions,

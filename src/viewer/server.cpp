@@ -42,20 +42,6 @@ void send_error(httplib::Response& res, int status, const std::string& message) 
   send_json(res, {{"error", message}}, status);
 }
 
-// An error after which the connection ends: the request's body was never read, so the next
-// bytes on it are not a request. httplib closes a connection only when its request asked to,
-// or when writing a response fails: the body is written, then the provider reports failure.
-void send_error_and_close(httplib::Response& res, int status, const std::string& message) {
-  res.status = status;
-  res.set_header("Cache-Control", "no-store");
-  auto body = std::make_shared<const std::string>(json{{"error", message}}.dump());
-  res.set_content_provider(body->size(), "application/json",
-                           [body](std::size_t offset, std::size_t length, httplib::DataSink& sink) {
-                             sink.write(body->data() + offset, length);
-                             return false;
-                           });
-}
-
 // Serves `size` bytes at `data`, kept alive by `owner`, without copying them; a single byte range
 // is clamped to them (206), one past their end is 416, anything else gets them whole.
 void send_bytes(const httplib::Request& req, httplib::Response& res,
@@ -206,6 +192,9 @@ struct ViewerServer::Impl {
   int port = 0;
   std::unique_ptr<StreamSlots> stream_slots;
   socket_t listening_socket = INVALID_SOCKET;
+  bool loopback = true;                  // bound to a loopback address (Host names checked)
+  std::vector<std::string> host_names;   // lower-case Host values answered on loopback
+  std::vector<std::string> own_origins;  // "http://NAME:PORT" of our own page
 
   // An error message as the page may see it: paths relative to the browse root (or file names).
   std::string public_message(const std::string& message) const {
@@ -242,34 +231,32 @@ struct ViewerServer::Impl {
   // must not let another site's page read the served files, so a loopback bind answers only
   // requests addressed to a loopback name.
   bool host_allowed(const std::string& header) const {
-    const std::string host = lower(header);
-    for (const std::string& name : loopback_names()) {
-      if (host == name || host == name + ":" + std::to_string(port)) return true;
-    }
-    return false;
-  }
-
-  // The names a loopback server answers to, IPv6 literals in brackets.
-  std::vector<std::string> loopback_names() const {
-    std::vector<std::string> names = {"127.0.0.1", "localhost", "[::1]"};
-    std::string own = lower(options.host);
-    if (own.find(':') != std::string::npos && own.front() != '[') own = "[" + own + "]";
-    names.push_back(own);
-    return names;
+    return std::find(host_names.begin(), host_names.end(), lower(header)) != host_names.end();
   }
 
   // A page on another site may send a POST here (a "simple" cross-origin request needs no
-  // preflight); only our own page, or a client that sends no Origin, may open files.
+  // preflight); only our own page (scheme, name and this port: http://localhost alone is a
+  // page on port 80), or a client that sends no Origin, may open files.
   bool origin_allowed(const httplib::Request& req) const {
     if (req.method != "POST" || !req.has_header("Origin")) return true;
     const std::string origin = lower(req.get_header_value("Origin"));
-    // The exact origin of our own page: scheme, name and this port (http://localhost alone is a
-    // page on port 80, another origin).
-    for (const std::string& name : loopback_names()) {
-      if (origin == "http://" + name + ":" + std::to_string(port)) return true;
+    if (std::find(own_origins.begin(), own_origins.end(), origin) != own_origins.end()) {
+      return true;
     }
-    return !is_loopback_host(options.host) &&
-           origin == "http://" + lower(req.get_header_value("Host"));
+    return !loopback && origin == "http://" + lower(req.get_header_value("Host"));
+  }
+
+  // Once the port is known: the Host values and page origins a loopback server answers to.
+  void name_the_server() {
+    loopback = is_loopback_host(options.host);
+    std::string own = lower(options.host);
+    if (own.find(':') != std::string::npos && own.front() != '[') own = "[" + own + "]";
+    for (const std::string& name :
+         {std::string("127.0.0.1"), std::string("localhost"), std::string("[::1]"), own}) {
+      const std::string with_port = name + ":" + std::to_string(port);
+      host_names.insert(host_names.end(), {name, with_port});
+      own_origins.push_back("http://" + with_port);
+    }
   }
 
   // Content-Length as plain digits (httplib's own parse also takes "+N" and "-1"); nullopt for
@@ -283,14 +270,24 @@ struct ViewerServer::Impl {
   }
 
   // Answers `req` with an error and ends its connection: a refused request's body is never
-  // read, so what follows it on the connection is not a request either. Marking the request
-  // "Connection: close" (httplib's own object, handed out as const) makes httplib say so.
+  // read, so what follows it on the connection is not a request either. httplib closes only
+  // when the request asked to (so the request, httplib's own object handed out as const, is
+  // marked "Connection: close", which httplib then also answers) or when writing fails (so the
+  // error body's provider writes it, then reports failure).
   static void refuse(const httplib::Request& req, httplib::Response& res, int status,
                      const std::string& message) {
     auto& headers = const_cast<httplib::Request&>(req).headers;
     headers.erase("Connection");
     headers.emplace("Connection", "close");
-    send_error_and_close(res, status, message);
+    res.status = status;
+    res.set_header("Cache-Control", "no-store");
+    auto body = std::make_shared<const std::string>(json{{"error", message}}.dump());
+    res.set_content_provider(
+        body->size(), "application/json",
+        [body](std::size_t offset, std::size_t length, httplib::DataSink& sink) {
+          sink.write(body->data() + offset, length);
+          return false;
+        });
   }
 
   // Checks every request before routing; returns true when it has answered it.
@@ -303,7 +300,7 @@ struct ViewerServer::Impl {
       refuse(req, res, 400, "a request needs exactly one Host header");
       return true;
     }
-    if (is_loopback_host(options.host) && !host_allowed(req.get_header_value("Host"))) {
+    if (loopback && !host_allowed(req.get_header_value("Host"))) {
       refuse(req, res, 421,
              "wrong Host header: use http://127.0.0.1:" + std::to_string(port) +
                  "/ or http://localhost:" + std::to_string(port) + "/");
@@ -525,6 +522,7 @@ int ViewerServer::start() {
   // or a crowd of clients) then has SYNs dropped and retried a second later. Linux takes a
   // second listen() on a listening socket as a new backlog.
   if (s.listening_socket != INVALID_SOCKET) ::listen(s.listening_socket, SOMAXCONN);
+  s.name_the_server();
   s.thread = std::thread([&s] { s.http.listen_after_bind(); });
   return s.port;
 }

@@ -18,6 +18,9 @@ PointCloud read_point_cloud(const std::string& path, FileDescription* descriptio
 // for formats that cannot hold a mesh.
 TriangleMesh read_mesh(const std::string& path, FileDescription* description = nullptr,
                        const Progress& progress = {});
+// True for the files read_mesh should read so no face is lost: an .obj, or a .ply whose header
+// declares faces (by extension; a PLY without faces is a cloud and keeps its global shift).
+bool holds_mesh(const std::string& path);
 
 struct WriteOptions {
   // Unset: the format's default (binary for PCD and PLY, text for OBJ and XYZ). Set: Ascii,
@@ -42,6 +45,7 @@ void write_point_cloud(const std::string& path, const PointCloud& cloud,
                        const WriteOptions& options = {});
 // PLY or OBJ; for a PCD or XYZ target the vertices are written as a cloud (the triangles are
 // told to `notes`).
-void write_mesh(const std::string& path, const TriangleMesh& mesh, const WriteOptions& options = {});
+void write_mesh(const std::string& path, const TriangleMesh& mesh,
+                const WriteOptions& options = {});
 
 }  // namespace cloudforge
