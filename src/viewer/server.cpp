@@ -239,6 +239,7 @@ struct ViewerServer::Impl {
   // page on port 80), or a client that sends no Origin, may open files.
   bool origin_allowed(const httplib::Request& req) const {
     if (req.method != "POST" || !req.has_header("Origin")) return true;
+    if (req.get_header_value_count("Origin") != 1) return false;  // the first must not decide
     const std::string origin = lower(req.get_header_value("Origin"));
     if (std::find(own_origins.begin(), own_origins.end(), origin) != own_origins.end()) {
       return true;

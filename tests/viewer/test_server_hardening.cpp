@@ -201,6 +201,7 @@ TEST_F(HardeningFixture, CrossOriginPostsAreRefused) {
   EXPECT_EQ(post("http://127.0.0.1:" + std::to_string(port() + 1)).status, 403);
   EXPECT_EQ(post("http://127.0.0.1").status, 403);  // port 80 is another origin
   EXPECT_EQ(post("http://localhost").status, 403);
+  EXPECT_EQ(post("http://127.0.0.1:" + p + "\r\nOrigin: http://evil.example").status, 403);
   EXPECT_EQ(layers->list().size(), 0u);  // refused before anything was opened
   EXPECT_EQ(post("http://127.0.0.1:" + p).status, 200);
   EXPECT_EQ(post("http://localhost:" + p).status, 200);
