@@ -21,7 +21,9 @@ namespace {
 
 namespace fs = std::filesystem;
 
-std::string errno_text(int err) { return std::strerror(err); }
+std::string errno_text(int err) {
+  return std::strerror(err);
+}
 
 // Registry of live temporary files. A signal handler reads it, so it is fixed-size, lock-free
 // and holds plain char arrays: a slot is Free, Filling (path being copied) or Live.
@@ -85,11 +87,12 @@ AtomicFile::AtomicFile(const std::string& target, const AtomicFileOptions& optio
   }
   const fs::path dir = target_path.has_parent_path() ? target_path.parent_path() : fs::path(".");
   std::string pattern = (dir / ("." + target_path.filename().string() + ".tmp-XXXXXX")).string();
-  // SIGINT/SIGTERM wait while the file exists unregistered, so the cleanup never misses it.
+  // SIGINT/SIGTERM/SIGHUP wait while the file exists unregistered, so the cleanup never misses it.
   sigset_t terminating, previous;
   sigemptyset(&terminating);
   sigaddset(&terminating, SIGINT);
   sigaddset(&terminating, SIGTERM);
+  sigaddset(&terminating, SIGHUP);  // the CLI cleans up on SIGHUP too
   ::pthread_sigmask(SIG_BLOCK, &terminating, &previous);
   const int fd = ::mkstemp(pattern.data());
   const int err = errno;

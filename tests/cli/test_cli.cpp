@@ -9,8 +9,8 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
-#include "cloudforge/io/pcd.hpp"
 #include "cli/cli_runner.hpp"
+#include "cloudforge/io/pcd.hpp"
 #include "test_support.hpp"
 
 using namespace cloudforge;
@@ -62,7 +62,9 @@ TEST(Cli, ConvertRoundTripKeepsEveryAttribute) {
   for (const std::string flags : {"--ascii", "--binary", "--big-endian"}) {
     SCOPED_TRACE(flags);
     ASSERT_EQ(run_cli("convert " + pcd + " " + dir.file("a.ply") + " " + flags).code, 0);
-    ASSERT_EQ(run_cli("convert " + dir.file("a.ply") + " " + dir.file("b.pcd") + " --compressed").code, 0);
+    ASSERT_EQ(
+        run_cli("convert " + dir.file("a.ply") + " " + dir.file("b.pcd") + " --compressed").code,
+        0);
     PointCloud original = read_pcd(pcd);
     PointCloud back = read_pcd(dir.file("b.pcd"));
     // PLY has no organized layout or viewpoint; everything else must survive.
@@ -76,8 +78,9 @@ TEST(Cli, ConvertRoundTripKeepsEveryAttribute) {
 TEST(Cli, BadInputGivesOneLineAndExitOne) {
   test::TempDir dir;
   const std::string bad = dir.file("bad.pcd");
-  test::write_bytes(bad, "VERSION 0.7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nWIDTH 10\nHEIGHT 1\n"
-                         "POINTS 10\nDATA binary\n1234");
+  test::write_bytes(bad,
+                    "VERSION 0.7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nWIDTH 10\nHEIGHT 1\n"
+                    "POINTS 10\nDATA binary\n1234");
   Result r = run_cli("info " + bad);
   EXPECT_EQ(r.code, 1);
   EXPECT_EQ(lines(r.err), 1u) << r.err;
@@ -129,6 +132,11 @@ TEST(Cli, PermissionDeniedIsReported) {
   if (::geteuid() == 0 && std::system("command -v setpriv >/dev/null") != 0) {
     GTEST_SKIP() << "running as root without setpriv";
   }
+  // A checkout under a private folder (mktemp -d is 0700) is not reachable for 'nobody'.
+  if (::geteuid() == 0 &&
+      std::system((prefix + "test -x " + std::string(CLOUDFORGE_CLI_PATH)).c_str()) != 0) {
+    GTEST_SKIP() << "user 'nobody' cannot run " << CLOUDFORGE_CLI_PATH;
+  }
   const Result r = run_cli("info " + locked, prefix);
   EXPECT_EQ(r.code, 1) << r.err;
   EXPECT_NE(r.err.find("locked.pcd: permission denied"), std::string::npos) << r.err;
@@ -138,8 +146,8 @@ TEST(Cli, FilterSubcommandsComeFromTheStageSchema) {
   test::TempDir dir;
   ASSERT_EQ(run_cli("sample " + dir.path().string() + " --scans 1 --width 20 --height 10").code, 0);
   const std::string in = dir.file("scan_00.pcd"), out = dir.file("moved.pcd");
-  Result r = run_cli("filter transform " + in + " " + out +
-                     " --matrix 1,0,0,2,0,1,0,0,0,0,1,0,0,0,0,1");
+  Result r =
+      run_cli("filter transform " + in + " " + out + " --matrix 1,0,0,2,0,1,0,0,0,0,1,0,0,0,0,1");
   ASSERT_EQ(r.code, 0) << r.err;
   const PointCloud a = read_pcd(in), b = read_pcd(out);
   ASSERT_EQ(a.size(), b.size());
@@ -150,7 +158,8 @@ TEST(Cli, FilterSubcommandsComeFromTheStageSchema) {
   }
   r = run_cli("filter delay " + in + " " + out + " --seconds abc");
   EXPECT_EQ(r.code, 2);  // a bad option value is a usage error
-  EXPECT_NE(r.err.find("--seconds abc: expected a number in [0, 3600], got \"abc\""), std::string::npos)
+  EXPECT_NE(r.err.find("--seconds abc: expected a number in [0, 3600], got \"abc\""),
+            std::string::npos)
       << r.err;
   EXPECT_EQ(run_cli("filter nosuchfilter a.pcd b.pcd").code, 2);
 }
