@@ -49,8 +49,10 @@ const std::string& file_for(Encoding e, bool ply) {
   std::string& p = paths[ply][static_cast<int>(e)];
   if (p.empty()) {
     p = bench_file(std::string("bench_") + std::string(encoding_name(e)) + (ply ? ".ply" : ".pcd"));
-    if (ply) write_ply(p, sample_cloud(), {.encoding = e});
-    else write_pcd(p, sample_cloud(), {.encoding = e});
+    if (ply)
+      write_ply(p, sample_cloud(), {.encoding = e});
+    else
+      write_pcd(p, sample_cloud(), {.encoding = e});
   }
   return p;
 }

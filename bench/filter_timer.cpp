@@ -3,7 +3,8 @@
 //   filter_timer voxel FILE N LEAF        voxel_downsample centroids; COUNT = voxels
 //   filter_timer sor FILE N K STD         statistical_outlier_removal; COUNT = points kept
 //   filter_timer ror FILE N RADIUS MIN    radius_outlier_removal; COUNT = points kept
-//   filter_timer knn FILE N K             knn_all(k): tree build + the k nearest of every point; COUNT =
+//   filter_timer knn FILE N K             knn_all(k): tree build + the k nearest of every point;
+//   COUNT =
 //                                         neighbours found, CHECK = sum of their squared distances
 //   filter_timer make POINTS FILE [EVERY] writes the synthetic cloud (binary PCD, x y z only), an
 //                                         outlier every EVERY points (default 200, 0 = none)

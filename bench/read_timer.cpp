@@ -40,7 +40,8 @@ void copy_file(const char* path, std::vector<char>& buffer) {
 
 int main(int argc, char** argv) {
   if (argc < 4) {
-    std::fprintf(stderr, "usage: read_timer ours|copy|warmcopy FILE RUNS | read_timer make POINTS DIR\n");
+    std::fprintf(stderr,
+                 "usage: read_timer ours|copy|warmcopy FILE RUNS | read_timer make POINTS DIR\n");
     return 2;
   }
   const std::string mode = argv[1];
@@ -53,7 +54,8 @@ int main(int argc, char** argv) {
     std::uniform_real_distribution<float> u(-50.0f, 50.0f);
     for (auto& p : cloud.points) p = {u(rng), u(rng), u(rng)};
     cloud.set_unorganized();
-    cloudforge::write_pcd(dir + "/xyz_binary.pcd", cloud, {.encoding = cloudforge::Encoding::Binary});
+    cloudforge::write_pcd(dir + "/xyz_binary.pcd", cloud,
+                          {.encoding = cloudforge::Encoding::Binary});
     cloudforge::write_pcd(dir + "/xyz_compressed.pcd", cloud,
                           {.encoding = cloudforge::Encoding::Compressed});
     cloudforge::write_ply(dir + "/xyz_binary.ply", cloud);

@@ -16,8 +16,8 @@ namespace cloudforge::test {
 std::optional<std::string> data_file(const std::string& relative);
 
 // Skips the current test with a clear message when the real-data file is not available.
-#define CLOUDFORGE_REQUIRE_DATA(var, relative)                                              \
-  const auto var##_opt = ::cloudforge::test::data_file(relative);                           \
+#define CLOUDFORGE_REQUIRE_DATA(var, relative)                                               \
+  const auto var##_opt = ::cloudforge::test::data_file(relative);                            \
   if (!var##_opt) GTEST_SKIP() << "CLOUDFORGE_DATA not set or " << (relative) << " missing"; \
   const std::string var = *var##_opt
 

@@ -6,9 +6,12 @@ namespace cloudforge {
 
 std::size_t pixel_type_size(PixelType type) {
   switch (type) {
-    case PixelType::UInt8: return 1;
-    case PixelType::UInt16: return 2;
-    case PixelType::Float32: return 4;
+    case PixelType::UInt8:
+      return 1;
+    case PixelType::UInt16:
+      return 2;
+    case PixelType::Float32:
+      return 4;
   }
   return 0;
 }

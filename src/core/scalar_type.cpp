@@ -38,26 +38,46 @@ void store(double value, std::byte* p) {
 
 std::size_t scalar_size(ScalarType type) {
   switch (type) {
-    case ScalarType::Int8: case ScalarType::UInt8: return 1;
-    case ScalarType::Int16: case ScalarType::UInt16: return 2;
-    case ScalarType::Int32: case ScalarType::UInt32: case ScalarType::Float32: return 4;
-    case ScalarType::Int64: case ScalarType::UInt64: case ScalarType::Float64: return 8;
+    case ScalarType::Int8:
+    case ScalarType::UInt8:
+      return 1;
+    case ScalarType::Int16:
+    case ScalarType::UInt16:
+      return 2;
+    case ScalarType::Int32:
+    case ScalarType::UInt32:
+    case ScalarType::Float32:
+      return 4;
+    case ScalarType::Int64:
+    case ScalarType::UInt64:
+    case ScalarType::Float64:
+      return 8;
   }
   return 0;
 }
 
 std::string_view scalar_name(ScalarType type) {
   switch (type) {
-    case ScalarType::Int8: return "int8";
-    case ScalarType::UInt8: return "uint8";
-    case ScalarType::Int16: return "int16";
-    case ScalarType::UInt16: return "uint16";
-    case ScalarType::Int32: return "int32";
-    case ScalarType::UInt32: return "uint32";
-    case ScalarType::Int64: return "int64";
-    case ScalarType::UInt64: return "uint64";
-    case ScalarType::Float32: return "float32";
-    case ScalarType::Float64: return "float64";
+    case ScalarType::Int8:
+      return "int8";
+    case ScalarType::UInt8:
+      return "uint8";
+    case ScalarType::Int16:
+      return "int16";
+    case ScalarType::UInt16:
+      return "uint16";
+    case ScalarType::Int32:
+      return "int32";
+    case ScalarType::UInt32:
+      return "uint32";
+    case ScalarType::Int64:
+      return "int64";
+    case ScalarType::UInt64:
+      return "uint64";
+    case ScalarType::Float32:
+      return "float32";
+    case ScalarType::Float64:
+      return "float64";
   }
   return "?";
 }
@@ -68,9 +88,13 @@ bool is_floating(ScalarType type) {
 
 bool is_signed(ScalarType type) {
   switch (type) {
-    case ScalarType::UInt8: case ScalarType::UInt16: case ScalarType::UInt32:
-    case ScalarType::UInt64: return false;
-    default: return true;
+    case ScalarType::UInt8:
+    case ScalarType::UInt16:
+    case ScalarType::UInt32:
+    case ScalarType::UInt64:
+      return false;
+    default:
+      return true;
   }
 }
 
@@ -105,32 +129,52 @@ char pcd_letter(ScalarType type) {
 
 double load_as_double(ScalarType type, const std::byte* p) {
   switch (type) {
-    case ScalarType::Int8: return load<std::int8_t>(p);
-    case ScalarType::UInt8: return load<std::uint8_t>(p);
-    case ScalarType::Int16: return load<std::int16_t>(p);
-    case ScalarType::UInt16: return load<std::uint16_t>(p);
-    case ScalarType::Int32: return load<std::int32_t>(p);
-    case ScalarType::UInt32: return load<std::uint32_t>(p);
-    case ScalarType::Int64: return load<std::int64_t>(p);
-    case ScalarType::UInt64: return load<std::uint64_t>(p);
-    case ScalarType::Float32: return load<float>(p);
-    case ScalarType::Float64: return load<double>(p);
+    case ScalarType::Int8:
+      return load<std::int8_t>(p);
+    case ScalarType::UInt8:
+      return load<std::uint8_t>(p);
+    case ScalarType::Int16:
+      return load<std::int16_t>(p);
+    case ScalarType::UInt16:
+      return load<std::uint16_t>(p);
+    case ScalarType::Int32:
+      return load<std::int32_t>(p);
+    case ScalarType::UInt32:
+      return load<std::uint32_t>(p);
+    case ScalarType::Int64:
+      return load<std::int64_t>(p);
+    case ScalarType::UInt64:
+      return load<std::uint64_t>(p);
+    case ScalarType::Float32:
+      return load<float>(p);
+    case ScalarType::Float64:
+      return load<double>(p);
   }
   return 0.0;
 }
 
 void store_from_double(ScalarType type, double value, std::byte* p) {
   switch (type) {
-    case ScalarType::Int8: return store<std::int8_t>(value, p);
-    case ScalarType::UInt8: return store<std::uint8_t>(value, p);
-    case ScalarType::Int16: return store<std::int16_t>(value, p);
-    case ScalarType::UInt16: return store<std::uint16_t>(value, p);
-    case ScalarType::Int32: return store<std::int32_t>(value, p);
-    case ScalarType::UInt32: return store<std::uint32_t>(value, p);
-    case ScalarType::Int64: return store<std::int64_t>(value, p);
-    case ScalarType::UInt64: return store<std::uint64_t>(value, p);
-    case ScalarType::Float32: return store<float>(value, p);
-    case ScalarType::Float64: return store<double>(value, p);
+    case ScalarType::Int8:
+      return store<std::int8_t>(value, p);
+    case ScalarType::UInt8:
+      return store<std::uint8_t>(value, p);
+    case ScalarType::Int16:
+      return store<std::int16_t>(value, p);
+    case ScalarType::UInt16:
+      return store<std::uint16_t>(value, p);
+    case ScalarType::Int32:
+      return store<std::int32_t>(value, p);
+    case ScalarType::UInt32:
+      return store<std::uint32_t>(value, p);
+    case ScalarType::Int64:
+      return store<std::int64_t>(value, p);
+    case ScalarType::UInt64:
+      return store<std::uint64_t>(value, p);
+    case ScalarType::Float32:
+      return store<float>(value, p);
+    case ScalarType::Float64:
+      return store<double>(value, p);
   }
 }
 

@@ -64,8 +64,8 @@ std::vector<Eigen::Vector3f> compute_vertex_normals(const TriangleMesh& mesh) {
   const float nan = std::numeric_limits<float>::quiet_NaN();
   for (std::size_t i = 0; i < sum.size(); ++i) {
     const double len = sum[i].norm();
-    normals[i] = len > 0 ? Eigen::Vector3f((sum[i] / len).cast<float>())
-                         : Eigen::Vector3f::Constant(nan);
+    normals[i] =
+        len > 0 ? Eigen::Vector3f((sum[i] / len).cast<float>()) : Eigen::Vector3f::Constant(nan);
   }
   return normals;
 }

@@ -364,9 +364,9 @@ NormalsResult estimate_integral_normals(const PointCloud& cloud, const IntegralN
   progress.check_cancelled();
   progress.update(0.6, "integral normals");
   const Eigen::Vector3f viewpoint =
-      o.viewpoint ? Eigen::Vector3f(cloud.sensor_pose.inverse() *
-                                    Eigen::Vector3f((o.viewpoint->cast<double>() - cloud.origin)
-                                                        .cast<float>()))
+      o.viewpoint ? Eigen::Vector3f(
+                        cloud.sensor_pose.inverse() *
+                        Eigen::Vector3f((o.viewpoint->cast<double>() - cloud.origin).cast<float>()))
                   : Eigen::Vector3f::Zero();  // the sensor, in its frame
 
   // A valid pixel's point, for AverageDepthChange's tangents (x and y: the ray geometry).

@@ -98,13 +98,12 @@ NormalsResult estimate_normals(const PointCloud& cloud, const NormalOptions& opt
     case NormalOrientation::None:
       break;
     case NormalOrientation::TowardViewpoint:
-      orient_normals_toward_viewpoint(points, result.normals,
-                                      options.viewpoint
-                                          // a viewpoint in true coordinates (global shift)
-                                          ? Eigen::Vector3f((options.viewpoint->cast<double>() -
-                                                             cloud.origin)
-                                                                .cast<float>())
-                                          : Eigen::Vector3f(cloud.sensor_pose.translation()));
+      orient_normals_toward_viewpoint(
+          points, result.normals,
+          options.viewpoint
+              // a viewpoint in true coordinates (global shift)
+              ? Eigen::Vector3f((options.viewpoint->cast<double>() - cloud.origin).cast<float>())
+              : Eigen::Vector3f(cloud.sensor_pose.translation()));
       break;
     case NormalOrientation::TowardDirection:
       orient_normals_toward_direction(result.normals, options.direction);

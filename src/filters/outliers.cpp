@@ -71,8 +71,7 @@ NeighborDistanceStats mean_neighbor_distances(const PointCloud& cloud,
                  for (std::size_t i = 1; i < found.size(); ++i) {
                    sum += std::sqrt(double(found[i].squared_distance));
                  }
-                 stats.mean_distance[point] =
-                     static_cast<float>(sum / double(found.size() - 1));
+                 stats.mean_distance[point] = static_cast<float>(sum / double(found.size() - 1));
                });
 
   // In index order, in double, with each square rounded to float, as PCL sums: the threshold
@@ -128,11 +127,12 @@ std::vector<std::size_t> radius_outlier_removal_indices(const PointCloud& cloud,
     for (std::size_t j = 0; j < m; ++j) state[knn.point_of(j)] = all;
   } else {
     const double r2 = options.radius * options.radius;
-    for_each_knn(
-        knn, want, progress, "radius outliers", [&](std::size_t point, std::span<const Neighbor> found) {
-          const bool inlier = found.size() == want && double(found.back().squared_distance) <= r2;
-          state[point] = inlier ? 1 : 2;
-        });
+    for_each_knn(knn, want, progress, "radius outliers",
+                 [&](std::size_t point, std::span<const Neighbor> found) {
+                   const bool inlier =
+                       found.size() == want && double(found.back().squared_distance) <= r2;
+                   state[point] = inlier ? 1 : 2;
+                 });
   }
   return positions_where(state, options.return_removed ? 2 : 1);
 }

@@ -49,32 +49,52 @@ void append_as(std::string& out, const std::byte* in) {
 
 bool parse_scalar(std::string_view token, ScalarType type, std::byte* out) {
   switch (type) {
-    case ScalarType::Int8: return parse_signed<std::int8_t>(token, out);
-    case ScalarType::Int16: return parse_signed<std::int16_t>(token, out);
-    case ScalarType::Int32: return parse_signed<std::int32_t>(token, out);
-    case ScalarType::Int64: return parse_signed<std::int64_t>(token, out);
-    case ScalarType::UInt8: return parse_unsigned<std::uint8_t>(token, out);
-    case ScalarType::UInt16: return parse_unsigned<std::uint16_t>(token, out);
-    case ScalarType::UInt32: return parse_unsigned<std::uint32_t>(token, out);
-    case ScalarType::UInt64: return parse_unsigned<std::uint64_t>(token, out);
-    case ScalarType::Float32: return parse_floating<float>(token, out);
-    case ScalarType::Float64: return parse_floating<double>(token, out);
+    case ScalarType::Int8:
+      return parse_signed<std::int8_t>(token, out);
+    case ScalarType::Int16:
+      return parse_signed<std::int16_t>(token, out);
+    case ScalarType::Int32:
+      return parse_signed<std::int32_t>(token, out);
+    case ScalarType::Int64:
+      return parse_signed<std::int64_t>(token, out);
+    case ScalarType::UInt8:
+      return parse_unsigned<std::uint8_t>(token, out);
+    case ScalarType::UInt16:
+      return parse_unsigned<std::uint16_t>(token, out);
+    case ScalarType::UInt32:
+      return parse_unsigned<std::uint32_t>(token, out);
+    case ScalarType::UInt64:
+      return parse_unsigned<std::uint64_t>(token, out);
+    case ScalarType::Float32:
+      return parse_floating<float>(token, out);
+    case ScalarType::Float64:
+      return parse_floating<double>(token, out);
   }
   return false;
 }
 
 void append_scalar(std::string& out, ScalarType type, const std::byte* in) {
   switch (type) {
-    case ScalarType::Int8: return append_as<std::int8_t, std::int64_t>(out, in);
-    case ScalarType::Int16: return append_as<std::int16_t, std::int64_t>(out, in);
-    case ScalarType::Int32: return append_as<std::int32_t, std::int64_t>(out, in);
-    case ScalarType::Int64: return append_as<std::int64_t, std::int64_t>(out, in);
-    case ScalarType::UInt8: return append_as<std::uint8_t, std::uint64_t>(out, in);
-    case ScalarType::UInt16: return append_as<std::uint16_t, std::uint64_t>(out, in);
-    case ScalarType::UInt32: return append_as<std::uint32_t, std::uint64_t>(out, in);
-    case ScalarType::UInt64: return append_as<std::uint64_t, std::uint64_t>(out, in);
-    case ScalarType::Float32: return append_as<float, float>(out, in);
-    case ScalarType::Float64: return append_as<double, double>(out, in);
+    case ScalarType::Int8:
+      return append_as<std::int8_t, std::int64_t>(out, in);
+    case ScalarType::Int16:
+      return append_as<std::int16_t, std::int64_t>(out, in);
+    case ScalarType::Int32:
+      return append_as<std::int32_t, std::int64_t>(out, in);
+    case ScalarType::Int64:
+      return append_as<std::int64_t, std::int64_t>(out, in);
+    case ScalarType::UInt8:
+      return append_as<std::uint8_t, std::uint64_t>(out, in);
+    case ScalarType::UInt16:
+      return append_as<std::uint16_t, std::uint64_t>(out, in);
+    case ScalarType::UInt32:
+      return append_as<std::uint32_t, std::uint64_t>(out, in);
+    case ScalarType::UInt64:
+      return append_as<std::uint64_t, std::uint64_t>(out, in);
+    case ScalarType::Float32:
+      return append_as<float, float>(out, in);
+    case ScalarType::Float64:
+      return append_as<double, double>(out, in);
   }
 }
 

@@ -14,20 +14,28 @@ namespace cloudforge {
 
 std::string_view format_name(FileFormat format) {
   switch (format) {
-    case FileFormat::Pcd: return "pcd";
-    case FileFormat::Ply: return "ply";
-    case FileFormat::Obj: return "obj";
-    case FileFormat::Xyz: return "xyz";
+    case FileFormat::Pcd:
+      return "pcd";
+    case FileFormat::Ply:
+      return "ply";
+    case FileFormat::Obj:
+      return "obj";
+    case FileFormat::Xyz:
+      return "xyz";
   }
   return "?";
 }
 
 std::string_view encoding_name(Encoding encoding) {
   switch (encoding) {
-    case Encoding::Ascii: return "ascii";
-    case Encoding::Binary: return "binary";
-    case Encoding::BinaryBigEndian: return "binary_big_endian";
-    case Encoding::Compressed: return "binary_compressed";
+    case Encoding::Ascii:
+      return "ascii";
+    case Encoding::Binary:
+      return "binary";
+    case Encoding::BinaryBigEndian:
+      return "binary_big_endian";
+    case Encoding::Compressed:
+      return "binary_compressed";
   }
   return "?";
 }
@@ -41,8 +49,9 @@ FileFormat format_from_extension(const std::string& path) {
       ext == ".pts") {
     return FileFormat::Xyz;
   }
-  throw IoError(path, "unknown file extension '" + ext +
-                          "' (expected .pcd, .ply, .obj, .xyz, .xyzn, .xyzrgb, .txt, .csv or .pts)");
+  throw IoError(path,
+                "unknown file extension '" + ext +
+                    "' (expected .pcd, .ply, .obj, .xyz, .xyzn, .xyzrgb, .txt, .csv or .pts)");
 }
 
 void check_regular_file(const std::string& path) {
@@ -64,8 +73,9 @@ FileFormat detect_format(const std::string& path) {
     throw IoError(path, PositionKind::Line, 1, "not a PLY file: expected 'ply' as the first line");
   }
   if (by_extension != FileFormat::Ply && looks_ply) {
-    throw IoError(path, PositionKind::Line, 1,
-                  "the file is PLY but its extension says " + std::string(format_name(by_extension)));
+    throw IoError(
+        path, PositionKind::Line, 1,
+        "the file is PLY but its extension says " + std::string(format_name(by_extension)));
   }
   return by_extension;
 }

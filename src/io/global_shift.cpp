@@ -23,8 +23,8 @@ void append_coordinate(std::string& out, double origin, float local) {
     return;
   }
   char buffer[64];
-  const auto shortest = std::to_chars(buffer, buffer + sizeof(buffer), local,
-                                      std::chars_format::fixed);
+  const auto shortest =
+      std::to_chars(buffer, buffer + sizeof(buffer), local, std::chars_format::fixed);
   int decimals = 0;
   if (shortest.ec == std::errc()) {
     const std::string_view text(buffer, static_cast<std::size_t>(shortest.ptr - buffer));
@@ -37,8 +37,8 @@ void append_coordinate(std::string& out, double origin, float local) {
   // Within 1e-9 of exact in double for a whole-metre origin (readers and transforms choose
   // those) and a float local value, so the fixed decimals are those of the local value.
   const double value = origin + static_cast<double>(local);
-  const auto fixed = std::to_chars(buffer, buffer + sizeof(buffer), value,
-                                   std::chars_format::fixed, decimals);
+  const auto fixed =
+      std::to_chars(buffer, buffer + sizeof(buffer), value, std::chars_format::fixed, decimals);
   if (fixed.ec != std::errc()) {
     append_number(out, value);  // beyond 1e60 m: shortest form instead
     return;

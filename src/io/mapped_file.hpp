@@ -1,8 +1,8 @@
 #pragma once
 // A whole file's bytes in memory, read-only (internal to io/).
 #include <cstddef>
-#include <span>
 #include <memory>
+#include <span>
 #include <string>
 
 namespace cloudforge::io_detail {

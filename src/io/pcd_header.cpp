@@ -35,7 +35,8 @@ struct HeaderParser {
                                std::size_t line = 0) const {
     std::uint64_t v = 0;
     if (!parse_number(token, v)) {
-      fail_at(line, std::string(what) + ": expected a non-negative integer, got '" + std::string(token) + "'");
+      fail_at(line, std::string(what) + ": expected a non-negative integer, got '" +
+                        std::string(token) + "'");
     }
     return v;
   }
@@ -66,10 +67,15 @@ struct HeaderParser {
   void parse_data() {
     expect_values("DATA", 1);
     const std::string mode = lowercase(tokens[1]);
-    if (mode == "ascii") header.data = Encoding::Ascii;
-    else if (mode == "binary") header.data = Encoding::Binary;
-    else if (mode == "binary_compressed") header.data = Encoding::Compressed;
-    else fail("DATA: expected ascii, binary or binary_compressed, got '" + std::string(tokens[1]) + "'");
+    if (mode == "ascii")
+      header.data = Encoding::Ascii;
+    else if (mode == "binary")
+      header.data = Encoding::Binary;
+    else if (mode == "binary_compressed")
+      header.data = Encoding::Compressed;
+    else
+      fail("DATA: expected ascii, binary or binary_compressed, got '" + std::string(tokens[1]) +
+           "'");
   }
 
   // Builds the field list once SIZE, TYPE and COUNT are known.
@@ -78,15 +84,15 @@ struct HeaderParser {
     const std::size_t n = header.fields.size();
     if (sizes.size() != n) {
       fail_at(size_line, "SIZE has " + std::to_string(sizes.size()) + " values but FIELDS names " +
-           std::to_string(n) + " fields");
+                             std::to_string(n) + " fields");
     }
     if (types.size() != n) {
       fail_at(type_line, "TYPE has " + std::to_string(types.size()) + " values but FIELDS names " +
-           std::to_string(n) + " fields");
+                             std::to_string(n) + " fields");
     }
     if (!counts.empty() && counts.size() != n) {
-      fail_at(count_line, "COUNT has " + std::to_string(counts.size()) + " values but FIELDS names " +
-           std::to_string(n) + " fields");
+      fail_at(count_line, "COUNT has " + std::to_string(counts.size()) +
+                              " values but FIELDS names " + std::to_string(n) + " fields");
     }
     std::size_t offset = 0;
     for (std::size_t i = 0; i < n; ++i) {
@@ -96,15 +102,18 @@ struct HeaderParser {
       const auto scalar = type.size() == 1 ? scalar_from_pcd(type[0], size) : std::nullopt;
       if (!scalar) {
         if (type != "I" && type != "U" && type != "F") {
-          fail_at(type_line, "TYPE of field '" + f.name + "': expected I, U or F, got '" + std::string(type) + "'");
+          fail_at(type_line, "TYPE of field '" + f.name + "': expected I, U or F, got '" +
+                                 std::string(type) + "'");
         }
-        fail_at(size_line, "field '" + f.name + "': SIZE " + std::to_string(size) + " is not valid for TYPE " +
-             std::string(type) + (type == "F" ? " (expected 4 or 8)" : " (expected 1, 2, 4 or 8)"));
+        fail_at(size_line, "field '" + f.name + "': SIZE " + std::to_string(size) +
+                               " is not valid for TYPE " + std::string(type) +
+                               (type == "F" ? " (expected 4 or 8)" : " (expected 1, 2, 4 or 8)"));
       }
       f.type = *scalar;
       f.count = counts.empty() ? 1 : unsigned_value(counts[i], "COUNT", count_line);
       if (f.count == 0 || f.count > kMaxFieldCount) {
-        fail_at(count_line, "COUNT of field '" + f.name + "' must be 1 to " + std::to_string(kMaxFieldCount));
+        fail_at(count_line,
+                "COUNT of field '" + f.name + "' must be 1 to " + std::to_string(kMaxFieldCount));
       }
       f.offset = offset;
       offset += f.bytes();
@@ -126,7 +135,8 @@ struct HeaderParser {
       header.fields.clear();
       for (std::string_view name : rest()) {
         for (const PcdField& f : header.fields) {
-          if (f.name == name && name != "_") fail("FIELDS: field '" + std::string(name) + "' appears twice");
+          if (f.name == name && name != "_")
+            fail("FIELDS: field '" + std::string(name) + "' appears twice");
         }
         header.fields.push_back({std::string(name)});
       }
@@ -162,8 +172,10 @@ struct HeaderParser {
     } else if (key == "data") {
       parse_data();
     } else {
-      fail("expected a PCD header keyword (VERSION, FIELDS, SIZE, TYPE, COUNT, WIDTH, HEIGHT, "
-           "VIEWPOINT, POINTS, DATA), got '" + std::string(tokens[0].substr(0, 40)) + "'");
+      fail(
+          "expected a PCD header keyword (VERSION, FIELDS, SIZE, TYPE, COUNT, WIDTH, HEIGHT, "
+          "VIEWPOINT, POINTS, DATA), got '" +
+          std::string(tokens[0].substr(0, 40)) + "'");
     }
   }
 
@@ -228,8 +240,9 @@ std::string format_pcd_header(const PcdHeader& header) {
     append_number(out, v);
   }
   out += "\nPOINTS " + std::to_string(header.points) + "\nDATA ";
-  out += header.data == Encoding::Ascii ? "ascii" : header.data == Encoding::Binary ? "binary"
-                                                                                     : "binary_compressed";
+  out += header.data == Encoding::Ascii    ? "ascii"
+         : header.data == Encoding::Binary ? "binary"
+                                           : "binary_compressed";
   out += '\n';
   return out;
 }

@@ -5,7 +5,6 @@
 #include <mutex>
 #include <optional>
 
-
 extern "C" {
 #include <lzf.h>
 }
@@ -13,9 +12,9 @@ extern "C" {
 #include "cloudforge/core/error.hpp"
 #include "cloudforge/core/parallel.hpp"
 #include "cloudforge/io/pcd.hpp"
+#include "core/fresh_array.hpp"
 #include "io/direct_read.hpp"
 #include "io/field_codec.hpp"
-#include "core/fresh_array.hpp"
 #include "io/global_shift.hpp"
 #include "io/mapped_file.hpp"
 #include "io/pcd_header.hpp"
@@ -58,7 +57,8 @@ FieldRoles assign_roles(const PcdHeader& h, const std::string& file, bool requir
       if (f.name == names[k] && f.count == 1) *xyz_normal[k] = static_cast<int>(i), taken = true;
     }
     if (!taken && r.color < 0 && is_packed_color(f)) r.color = static_cast<int>(i), taken = true;
-    if (!taken && f.name == "intensity" && f.count == 1) r.intensity = static_cast<int>(i), taken = true;
+    if (!taken && f.name == "intensity" && f.count == 1)
+      r.intensity = static_cast<int>(i), taken = true;
     if (!taken) r.extras.push_back(i);
   }
   if ((r.x < 0 || r.y < 0 || r.z < 0) && require_xyz) {
@@ -217,7 +217,9 @@ std::vector<Column> field_major_columns(const PcdHeader& h, const std::byte* dat
   return cols;
 }
 
-std::string pts(std::size_t n) { return std::to_string(n); }
+std::string pts(std::size_t n) {
+  return std::to_string(n);
+}
 
 // Throws unless the file holds the POINTS * point_size bytes the header promises.
 void check_binary_size(const PcdHeader& h, std::size_t file_size, const std::string& file) {
@@ -253,8 +255,8 @@ std::vector<std::byte> decompress(const PcdHeader& h, std::span<const std::byte>
   }
   if (unpacked != expected) {
     throw IoError(file, PositionKind::Byte, start + 4,
-                  "binary_compressed holds " + pts(unpacked) + " bytes but POINTS=" + pts(h.points) +
-                      " needs " + pts(expected));
+                  "binary_compressed holds " + pts(unpacked) +
+                      " bytes but POINTS=" + pts(h.points) + " needs " + pts(expected));
   }
   if (packed > bytes.size() - start - 8) {
     throw IoError(file, PositionKind::Byte, start,
@@ -268,8 +270,8 @@ std::vector<std::byte> decompress(const PcdHeader& h, std::span<const std::byte>
     throw IoError(file, PositionKind::Byte, start, "binary_compressed sizes are inconsistent");
   }
   detail::allocate_array(out, expected);
-  const unsigned got = lzf_decompress(bytes.data() + start + 8, packed, out.data(),
-                                      static_cast<unsigned>(expected));
+  const unsigned got =
+      lzf_decompress(bytes.data() + start + 8, packed, out.data(), static_cast<unsigned>(expected));
   if (got != expected) {
     throw IoError(file, PositionKind::Byte, start + 8,
                   "binary_compressed data is corrupt (LZF decompression failed)");
@@ -298,8 +300,9 @@ std::vector<std::byte> parse_ascii(const PcdHeader& h, std::span<const std::byte
     lines.push_back({static_cast<std::size_t>(line.data() - base), line.size(), number});
   }
   if (lines.size() < h.points) {
-    throw IoError(file, PositionKind::Line, h.data_line + scanner.line_number(),
-                  "POINTS says " + pts(h.points) + " but DATA holds " + pts(lines.size()) + " lines");
+    throw IoError(
+        file, PositionKind::Line, h.data_line + scanner.line_number(),
+        "POINTS says " + pts(h.points) + " but DATA holds " + pts(lines.size()) + " lines");
   }
   std::size_t values_per_line = 0;
   for (const PcdField& f : h.fields) values_per_line += f.count;
@@ -426,10 +429,11 @@ std::optional<PointCloud> read_plain_xyz(const std::string& path, FileDescriptio
     return std::nullopt;  // e.g. a header beyond 64 KiB: the general path decides
   }
   const auto is_float = [&](std::size_t i, const char* name) {
-    return h.fields[i].name == name && h.fields[i].type == ScalarType::Float32 && h.fields[i].count == 1;
+    return h.fields[i].name == name && h.fields[i].type == ScalarType::Float32 &&
+           h.fields[i].count == 1;
   };
-  if (h.data != Encoding::Binary || h.fields.size() != 3 || !is_float(0, "x") || !is_float(1, "y") ||
-      !is_float(2, "z")) {
+  if (h.data != Encoding::Binary || h.fields.size() != 3 || !is_float(0, "x") ||
+      !is_float(1, "y") || !is_float(2, "z")) {
     return std::nullopt;
   }
   check_binary_size(h, head->file_size, path);

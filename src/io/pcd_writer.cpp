@@ -27,7 +27,9 @@ struct Source {
   bool packed_color = false;
 };
 
-const std::byte* as_bytes(const void* p) { return static_cast<const std::byte*>(p); }
+const std::byte* as_bytes(const void* p) {
+  return static_cast<const std::byte*>(p);
+}
 
 struct Layout {
   std::vector<Source> sources;
@@ -40,7 +42,8 @@ Layout plan_layout(const PointCloud& cloud) {
   Layout layout;
   auto add = [&](std::string name, ScalarType type, std::size_t count, const void* base,
                  std::size_t stride) {
-    layout.sources.push_back({{std::move(name), type, count, layout.point_size}, as_bytes(base), stride});
+    layout.sources.push_back(
+        {{std::move(name), type, count, layout.point_size}, as_bytes(base), stride});
     layout.point_size += scalar_size(type) * count;
   };
   const char* axes[] = {"x", "y", "z"};
@@ -55,20 +58,20 @@ Layout plan_layout(const PointCloud& cloud) {
     }
   } else {
     for (int k = 0; k < 3; ++k) {
-      add(axes[k], ScalarType::Float32, 1,
-          reinterpret_cast<const float*>(cloud.points.data()) + k, 12);
+      add(axes[k], ScalarType::Float32, 1, reinterpret_cast<const float*>(cloud.points.data()) + k,
+          12);
     }
   }
   if (cloud.has_normals()) {
     const char* names[] = {"normal_x", "normal_y", "normal_z"};
     for (int k = 0; k < 3; ++k) {
-      add(names[k], ScalarType::Float32, 1, reinterpret_cast<const float*>(cloud.normals.data()) + k,
-          12);
+      add(names[k], ScalarType::Float32, 1,
+          reinterpret_cast<const float*>(cloud.normals.data()) + k, 12);
     }
   }
   const Attribute* alpha = cloud.extra.find("alpha");
-  const bool use_alpha = cloud.has_colors() && alpha != nullptr && alpha->type == ScalarType::UInt8 &&
-                         alpha->count == 1;
+  const bool use_alpha = cloud.has_colors() && alpha != nullptr &&
+                         alpha->type == ScalarType::UInt8 && alpha->count == 1;
   if (cloud.has_colors()) {
     layout.packed_colors.resize(cloud.size());
     for (std::size_t i = 0; i < cloud.size(); ++i) {
@@ -115,8 +118,9 @@ void write_compressed(io_detail::AtomicFile& out, const Layout& layout, std::siz
                       const std::string& path) {
   const std::size_t raw_size = n * layout.point_size;
   if (layout.point_size != 0 && n > std::numeric_limits<std::uint32_t>::max() / layout.point_size) {
-    throw InvalidArgument("encoding", "binary_compressed holds at most 4 GiB of point data; write " +
-                                          path + " as binary instead");
+    throw InvalidArgument("encoding",
+                          "binary_compressed holds at most 4 GiB of point data; write " + path +
+                              " as binary instead");
   }
   std::vector<std::byte> raw(raw_size);
   std::size_t block = 0;
@@ -124,7 +128,8 @@ void write_compressed(io_detail::AtomicFile& out, const Layout& layout, std::siz
     const std::size_t bytes = s.field.bytes();
     std::byte* dst = raw.data() + block;
     parallel_for(n, 1 << 14, [&](std::size_t b, std::size_t e) {
-      for (std::size_t i = b; i < e; ++i) std::memcpy(dst + i * bytes, s.base + i * s.stride, bytes);
+      for (std::size_t i = b; i < e; ++i)
+        std::memcpy(dst + i * bytes, s.base + i * s.stride, bytes);
     });
     block += bytes * n;
   }
@@ -195,9 +200,15 @@ void write_pcd(const std::string& path, const PointCloud& cloud, const PcdWriteO
   io_detail::AtomicFile out(path, {.force = options.force});
   out.write(io_detail::format_pcd_header(header));
   switch (options.encoding) {
-    case Encoding::Binary: write_binary(out, layout, cloud.size(), options.progress); break;
-    case Encoding::Compressed: write_compressed(out, layout, cloud.size(), path); break;
-    default: write_ascii(out, layout, cloud.size(), options.progress); break;
+    case Encoding::Binary:
+      write_binary(out, layout, cloud.size(), options.progress);
+      break;
+    case Encoding::Compressed:
+      write_compressed(out, layout, cloud.size(), path);
+      break;
+    default:
+      write_ascii(out, layout, cloud.size(), options.progress);
+      break;
   }
   out.commit();
 }

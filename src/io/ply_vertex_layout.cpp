@@ -158,7 +158,9 @@ std::optional<VertexLayout> build_vertex_layout(const PlyElement& element, ReadT
 
 namespace {
 
-bool is_wide(ScalarType type) { return type != ScalarType::Float32 && scalar_size(type) >= 4; }
+bool is_wide(ScalarType type) {
+  return type != ScalarType::Float32 && scalar_size(type) >= 4;
+}
 
 bool has_wide_points(const VertexLayout& layout) {
   return std::any_of(layout.columns.begin(), layout.columns.end(), [](const VertexColumn& c) {
@@ -263,10 +265,10 @@ BoundLayout bind(const VertexLayout& layout, VertexArrays& out, bool swap) {
   if (!out.wide_points.empty()) {
     for (const VertexColumn& c : layout.columns) {
       if (c.slot != Slot::Point) continue;
-      bound.columns.push_back({DecodeKind::Double, c.type, c.offset,
-                               reinterpret_cast<std::byte*>(out.wide_points.data()) +
-                                   c.lane * sizeof(double),
-                               sizeof(Eigen::Vector3d)});
+      bound.columns.push_back(
+          {DecodeKind::Double, c.type, c.offset,
+           reinterpret_cast<std::byte*>(out.wide_points.data()) + c.lane * sizeof(double),
+           sizeof(Eigen::Vector3d)});
     }
   }
   return bound;

@@ -461,8 +461,7 @@ void write_file(const std::string& path, VertexSource vertices, const TriangleMe
 void write_ply(const std::string& path, const PointCloud& cloud, const PlyWriteOptions& options) {
   format_keyword(options.encoding);  // rejects Compressed before anything is touched
   cloud.validate();
-  VertexSource source{&cloud.points, &cloud.normals, &cloud.colors, &cloud.intensity,
-                      &cloud.extra};
+  VertexSource source{&cloud.points, &cloud.normals, &cloud.colors, &cloud.intensity, &cloud.extra};
   std::vector<Eigen::Vector3d> true_points;  // the global shift restored (docs/FORMATS.md)
   if (cloud.has_origin()) {
     true_points.resize(cloud.size());

@@ -19,8 +19,9 @@ bool parse_float(std::string_view token, T& value) {
     const bool negative = token.front() == '-';
     const bool tiny = token.find_first_of("eE") != std::string_view::npos &&
                       token.find("e-") != std::string_view::npos;
-    value = tiny ? T(0) : (negative ? -std::numeric_limits<T>::infinity()
-                                    : std::numeric_limits<T>::infinity());
+    value = tiny ? T(0)
+                 : (negative ? -std::numeric_limits<T>::infinity()
+                             : std::numeric_limits<T>::infinity());
     return true;
   }
   return ec == std::errc();
@@ -98,8 +99,12 @@ std::string lowercase(std::string_view s) {
   return out;
 }
 
-bool parse_number(std::string_view token, float& value) { return parse_float(token, value); }
-bool parse_number(std::string_view token, double& value) { return parse_float(token, value); }
+bool parse_number(std::string_view token, float& value) {
+  return parse_float(token, value);
+}
+bool parse_number(std::string_view token, double& value) {
+  return parse_float(token, value);
+}
 bool parse_number(std::string_view token, std::int64_t& value) {
   return parse_integer(token, value);
 }
@@ -107,9 +112,17 @@ bool parse_number(std::string_view token, std::uint64_t& value) {
   return parse_integer(token, value);
 }
 
-void append_number(std::string& out, float value) { append_float(out, value); }
-void append_number(std::string& out, double value) { append_float(out, value); }
-void append_number(std::string& out, std::int64_t value) { append_integer(out, value); }
-void append_number(std::string& out, std::uint64_t value) { append_integer(out, value); }
+void append_number(std::string& out, float value) {
+  append_float(out, value);
+}
+void append_number(std::string& out, double value) {
+  append_float(out, value);
+}
+void append_number(std::string& out, std::int64_t value) {
+  append_integer(out, value);
+}
+void append_number(std::string& out, std::uint64_t value) {
+  append_integer(out, value);
+}
 
 }  // namespace cloudforge::io_detail

@@ -23,14 +23,14 @@ using Clock = std::chrono::steady_clock;
 enum class Action { Run, LoadSaved, PassThrough, Skip };
 
 double cpu_seconds() {
-  rusage u {};
+  rusage u{};
   ::getrusage(RUSAGE_SELF, &u);
   return static_cast<double>(u.ru_utime.tv_sec + u.ru_stime.tv_sec) +
          static_cast<double>(u.ru_utime.tv_usec + u.ru_stime.tv_usec) * 1e-6;
 }
 
 double peak_rss_mb() {
-  rusage u {};
+  rusage u{};
   ::getrusage(RUSAGE_SELF, &u);
   return static_cast<double>(u.ru_maxrss) / 1024.0;
 }
@@ -42,8 +42,16 @@ json bbox_json(const CloudSummary& s) {
 class Executor {
  public:
   Executor(const Pipeline& p, const RunOptions& o)
-      : p_(p), o_(o), n_(p.nodes.size()), reports_(n_), outputs_(n_), actions_(n_, Action::Run),
-        hashes_(n_, 0), consumers_left_(n_, 0), started_(n_, false), finished_(n_, false),
+      : p_(p),
+        o_(o),
+        n_(p.nodes.size()),
+        reports_(n_),
+        outputs_(n_),
+        actions_(n_, Action::Run),
+        hashes_(n_, 0),
+        consumers_left_(n_, 0),
+        started_(n_, false),
+        finished_(n_, false),
         last_progress_(n_) {
     if (!o.workdir.empty()) store_.emplace(o.workdir);
     for (std::size_t i = 0; i < n_; ++i) {
@@ -83,7 +91,9 @@ class Executor {
   std::size_t running_ = 0;
   Clock::time_point start_;
 
-  double since_start() const { return std::chrono::duration<double>(Clock::now() - start_).count(); }
+  double since_start() const {
+    return std::chrono::duration<double>(Clock::now() - start_).count();
+  }
 
   void emit(json event) {
     std::lock_guard lock(event_mutex_);
@@ -96,10 +106,14 @@ class Executor {
     for (const StageNode& node : p_.nodes) {
       json inputs = json::array();
       for (std::size_t j : node.inputs) inputs.push_back(p_.nodes[j].tag);
-      stages.push_back({{"tag", node.tag}, {"type", node.definition->name}, {"inputs", inputs},
+      stages.push_back({{"tag", node.tag},
+                        {"type", node.definition->name},
+                        {"inputs", inputs},
                         {"params", node.params.json()}});
     }
-    emit({{"event", "pipeline_started"}, {"pipeline", p_.source}, {"stages", stages},
+    emit({{"event", "pipeline_started"},
+          {"pipeline", p_.source},
+          {"stages", stages},
           {"workdir", o_.workdir.string()}});
     for (const std::string& w : p_.warnings) emit({{"event", "warning"}, {"message", w}});
   }
@@ -196,7 +210,8 @@ class Executor {
     for (std::thread& t : threads) t.join();
     for (std::size_t i = 0; i < n_; ++i) {
       if (reports_[i].status == StageStatus::Pending) {
-        reports_[i].status = stop_ && first_error_.empty() ? StageStatus::Cancelled : StageStatus::NotRun;
+        reports_[i].status =
+            stop_ && first_error_.empty() ? StageStatus::Cancelled : StageStatus::NotRun;
       }
     }
   }
@@ -206,7 +221,8 @@ class Executor {
     StageReport& r = reports_[i];
     r.status = StageStatus::Cached;
     const auto saved = store_ ? store_->load_report(p_.nodes[i], i, hashes_[i]) : std::nullopt;
-    if (outputs_[i]) r.summary = summarize_data(*outputs_[i]);
+    if (outputs_[i])
+      r.summary = summarize_data(*outputs_[i]);
     else if (saved)
       r.summary = saved->value("summary", json());
     if (saved && saved->contains("preview") && (*saved)["preview"].is_string()) {
@@ -290,9 +306,14 @@ class Executor {
     if (out) {
       r.status = actions_[i] == Action::PassThrough ? StageStatus::Cached : StageStatus::Done;
       outputs_[i] = std::move(out);
-      emit({{"event", "stage_finished"}, {"stage", r.tag}, {"type", r.type},
-            {"status", stage_status_name(r.status)}, {"wall_s", r.wall_seconds},
-            {"cpu_s", r.cpu_seconds}, {"peak_rss_mb", r.peak_rss_mb}, {"summary", r.summary},
+      emit({{"event", "stage_finished"},
+            {"stage", r.tag},
+            {"type", r.type},
+            {"status", stage_status_name(r.status)},
+            {"wall_s", r.wall_seconds},
+            {"cpu_s", r.cpu_seconds},
+            {"peak_rss_mb", r.peak_rss_mb},
+            {"summary", r.summary},
             {"preview", r.preview}});
     } else if (cancelled) {
       r.status = StageStatus::Cancelled;
@@ -340,7 +361,8 @@ class Executor {
     try {
       reports_[i].preview = store_->write_preview(p_.nodes[i], i, out, o_.preview_points);
     } catch (const Error& e) {
-      emit({{"event", "warning"}, {"stage", reports_[i].tag},
+      emit({{"event", "warning"},
+            {"stage", reports_[i].tag},
             {"message", std::string("no preview: ") + e.what()}});
     }
   }
@@ -354,7 +376,9 @@ class Executor {
     report.wall_seconds = since_start();
     if (report.ok && store_ && !o_.keep_intermediate) store_->drop_outputs();
     json done = {{"event", "pipeline_finished"},
-                 {"status", report.ok ? "ok" : report.cancelled ? "cancelled" : "failed"},
+                 {"status", report.ok          ? "ok"
+                            : report.cancelled ? "cancelled"
+                                               : "failed"},
                  {"wall_s", report.wall_seconds}};
     if (!error.empty()) done["error"] = error;
     emit(done);
@@ -366,22 +390,30 @@ class Executor {
 
 const char* stage_status_name(StageStatus s) {
   switch (s) {
-    case StageStatus::Pending: return "pending";
-    case StageStatus::Running: return "running";
-    case StageStatus::Done: return "done";
-    case StageStatus::Cached: return "cached";
-    case StageStatus::Failed: return "failed";
-    case StageStatus::Cancelled: return "cancelled";
-    case StageStatus::NotRun: return "not_run";
+    case StageStatus::Pending:
+      return "pending";
+    case StageStatus::Running:
+      return "running";
+    case StageStatus::Done:
+      return "done";
+    case StageStatus::Cached:
+      return "cached";
+    case StageStatus::Failed:
+      return "failed";
+    case StageStatus::Cancelled:
+      return "cancelled";
+    case StageStatus::NotRun:
+      return "not_run";
   }
   return "?";
 }
 
 json summarize_data(const Data& data) {
   if (data.mesh) {
-    const CloudSummary s = summarize(std::span<const Eigen::Vector3f>(data.mesh->vertices),
-                                     {.spacing_samples = 0});
-    json j = {{"type", "mesh"}, {"vertices", data.mesh->vertices.size()},
+    const CloudSummary s =
+        summarize(std::span<const Eigen::Vector3f>(data.mesh->vertices), {.spacing_samples = 0});
+    json j = {{"type", "mesh"},
+              {"vertices", data.mesh->vertices.size()},
               {"triangles", data.mesh->triangles.size()}};
     if (s.finite > 0) j["bbox"] = bbox_json(s);
     return j;
@@ -393,7 +425,9 @@ json summarize_data(const Data& data) {
   if (c.has_colors()) attributes.push_back("colors");
   if (c.has_intensity()) attributes.push_back("intensity");
   for (const auto& e : c.extra) attributes.push_back(e.name);
-  json j = {{"type", "point_cloud"}, {"points", s.points}, {"finite", s.finite},
+  json j = {{"type", "point_cloud"},
+            {"points", s.points},
+            {"finite", s.finite},
             {"attributes", attributes}};
   if (c.is_organized()) j["organized"] = {c.width, c.height};
   if (s.finite > 0) j["bbox"] = bbox_json(s);

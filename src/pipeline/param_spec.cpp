@@ -47,15 +47,24 @@ bool all_points3(const nlohmann::json& v) {
 
 const char* param_type_name(ParamType type) {
   switch (type) {
-    case ParamType::Bool: return "bool";
-    case ParamType::Integer: return "integer";
-    case ParamType::Number: return "number";
-    case ParamType::String: return "string";
-    case ParamType::Path: return "path";
-    case ParamType::Choice: return "choice";
-    case ParamType::Vector3: return "vector3";
-    case ParamType::Matrix4: return "matrix4";
-    case ParamType::Points3: return "points3";
+    case ParamType::Bool:
+      return "bool";
+    case ParamType::Integer:
+      return "integer";
+    case ParamType::Number:
+      return "number";
+    case ParamType::String:
+      return "string";
+    case ParamType::Path:
+      return "path";
+    case ParamType::Choice:
+      return "choice";
+    case ParamType::Vector3:
+      return "vector3";
+    case ParamType::Matrix4:
+      return "matrix4";
+    case ParamType::Points3:
+      return "points3";
   }
   return "?";
 }
@@ -63,14 +72,24 @@ const char* param_type_name(ParamType type) {
 std::string ParamSpec::expectation() const {
   std::string base;
   switch (type) {
-    case ParamType::Bool: return "true or false";
-    case ParamType::Integer: base = "an integer"; break;
-    case ParamType::Number: base = "a number"; break;
-    case ParamType::String: return "a string";
-    case ParamType::Path: return "a file path (string)";
-    case ParamType::Vector3: return "an array of 3 numbers";
-    case ParamType::Matrix4: return "an array of 16 numbers (a row-major 4x4 matrix)";
-    case ParamType::Points3: return "an array of at least 3 points [x, y, z]";
+    case ParamType::Bool:
+      return "true or false";
+    case ParamType::Integer:
+      base = "an integer";
+      break;
+    case ParamType::Number:
+      base = "a number";
+      break;
+    case ParamType::String:
+      return "a string";
+    case ParamType::Path:
+      return "a file path (string)";
+    case ParamType::Vector3:
+      return "an array of 3 numbers";
+    case ParamType::Matrix4:
+      return "an array of 16 numbers (a row-major 4x4 matrix)";
+    case ParamType::Points3:
+      return "an array of at least 3 points [x, y, z]";
     case ParamType::Choice: {
       std::string s = "one of ";
       for (std::size_t i = 0; i < choices.size(); ++i) s += (i ? ", " : "") + choices[i];

@@ -60,7 +60,8 @@ void substitute(json& v, const std::map<std::string, std::string>& vars, const s
     }
     v = s;
   } else if (v.is_array()) {
-    for (std::size_t i = 0; i < v.size(); ++i) substitute(v[i], vars, path + "[" + std::to_string(i) + "]", problems);
+    for (std::size_t i = 0; i < v.size(); ++i)
+      substitute(v[i], vars, path + "[" + std::to_string(i) + "]", problems);
   } else if (v.is_object()) {
     for (auto& [k, e] : v.items()) substitute(e, vars, path + "." + k, problems);
   }
@@ -124,7 +125,8 @@ class Parser {
     return names;
   }
 
-  const StageDefinition* from_filename(const std::string& file, bool writer, const std::string& path) {
+  const StageDefinition* from_filename(const std::string& file, bool writer,
+                                       const std::string& path) {
     const StageDefinition* def =
         registry_.for_extension(file, writer ? StageKind::Writer : StageKind::Reader);
     if (def == nullptr) {
@@ -180,7 +182,8 @@ class Parser {
     std::map<std::string, int> seen_types;
     std::set<std::string> given;
     for (const Draft& d : drafts_) {
-      if (d.object.contains("tag") && d.object["tag"].is_string()) given.insert(d.object["tag"].get<std::string>());
+      if (d.object.contains("tag") && d.object["tag"].is_string())
+        given.insert(d.object["tag"].get<std::string>());
     }
     std::set<std::string> used;
     for (Draft& d : drafts_) {
@@ -231,11 +234,13 @@ class Parser {
     return nullptr;
   }
 
-  void set_param(Draft& d, const std::string& param, const std::string& text, const std::string& flag) {
+  void set_param(Draft& d, const std::string& param, const std::string& text,
+                 const std::string& flag) {
     const ParamSpec* spec = d.def ? d.def->param(param) : nullptr;
     if (spec == nullptr) {
       std::vector<std::string> names;
-      if (d.def) for (const auto& p : d.def->params) names.push_back(p.name);
+      if (d.def)
+        for (const auto& p : d.def->params) names.push_back(p.name);
       problems_.add(flag, "stage " + (d.def ? d.def->name : std::string("?")) +
                               " has no parameter '" + clipped(param) + "'" +
                               did_you_mean(param, names));
@@ -245,7 +250,8 @@ class Parser {
     d.origin[param] = flag;
   }
 
-  void override_file(const std::optional<std::string>& file, StageKind kind, const std::string& flag) {
+  void override_file(const std::optional<std::string>& file, StageKind kind,
+                     const std::string& flag) {
     if (!file) return;
     std::vector<Draft*> matches;
     for (Draft& d : drafts_) {
@@ -281,7 +287,8 @@ class Parser {
         problems_.add(flag, "expected STAGE.PARAM=VALUE (STAGE a tag or a stage type)");
         continue;
       }
-      if (Draft* d = target(key.substr(0, dot), flag)) set_param(*d, key.substr(dot + 1), text, flag);
+      if (Draft* d = target(key.substr(0, dot), flag))
+        set_param(*d, key.substr(dot + 1), text, flag);
     }
   }
 
@@ -390,7 +397,9 @@ class Parser {
       } else if (!ports.empty()) {
         // PDAL's rule: the previous stage, or every consecutive reader just before this stage.
         std::size_t j = i;
-        while (j > 0 && drafts_[j - 1].def->kind == StageKind::Reader && drafts_[j - 1].def->inputs.empty()) --j;
+        while (j > 0 && drafts_[j - 1].def->kind == StageKind::Reader &&
+               drafts_[j - 1].def->inputs.empty())
+          --j;
         if (j < i) {
           for (std::size_t k = j; k < i; ++k) node.inputs.push_back(k);
         } else if (i > 0) {
@@ -399,8 +408,9 @@ class Parser {
       }
       const bool variadic = ports.size() == 1 && ports[0].variadic;
       if (!ports.empty() && node.inputs.empty()) {
-        problems_.add(d.path, d.def->name + " needs an input, but nothing comes before it "
-                                            "(give it \"inputs\" or put a reader first)");
+        problems_.add(d.path, d.def->name +
+                                  " needs an input, but nothing comes before it "
+                                  "(give it \"inputs\" or put a reader first)");
       } else if (!variadic && !ports.empty() && node.inputs.size() != ports.size()) {
         problems_.add(d.path, d.def->name + " takes " + std::to_string(ports.size()) +
                                   " input(s) but is given " + std::to_string(node.inputs.size()) +
@@ -495,9 +505,12 @@ class Parser {
                                            " takes point clouds or meshes, not both (use "
                                            "mesh.to_points on the meshes)");
       }
-      if (def.output_for) node.output = def.output_for(node.params);
-      else if (!def.inputs.empty() && (def.output & (def.output - 1)) != 0) node.output = in_type;
-      else node.output = def.output;
+      if (def.output_for)
+        node.output = def.output_for(node.params);
+      else if (!def.inputs.empty() && (def.output & (def.output - 1)) != 0)
+        node.output = in_type;
+      else
+        node.output = def.output;
       // Decided once here, so the run reads the file as what validation promised downstream.
       if (node.params.has("as") && node.params.text("as") == "auto") {
         json params = node.params.json();
@@ -545,7 +558,8 @@ Pipeline parse_pipeline(const std::string& text, const std::string& source,
   Problems problems{source, {}};
   json stages = root.is_object() && root.contains("pipeline") ? root["pipeline"] : root;
   if (!stages.is_array()) {
-    throw PipelineError({source + ": expected a list of stages, or an object {\"pipeline\": [...]}"});
+    throw PipelineError(
+        {source + ": expected a list of stages, or an object {\"pipeline\": [...]}"});
   }
   if (stages.empty()) throw PipelineError({source + ": the pipeline has no stages"});
   substitute(stages, overrides.variables, "pipeline", problems);

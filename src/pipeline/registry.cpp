@@ -24,7 +24,8 @@ const ParamSpec* StageDefinition::param(const std::string& n) const {
 nlohmann::json StageDefinition::to_json() const {
   nlohmann::json ports = nlohmann::json::array();
   for (const PortSpec& p : inputs) {
-    ports.push_back({{"name", p.name}, {"types", port_types_name(p.types)}, {"variadic", p.variadic}});
+    ports.push_back(
+        {{"name", p.name}, {"types", port_types_name(p.types)}, {"variadic", p.variadic}});
   }
   nlohmann::json ps = nlohmann::json::array();
   for (const ParamSpec& p : params) ps.push_back(p.to_json());
@@ -65,10 +66,12 @@ std::string StageRegistry::closest(const std::string& name) const {
 
 const StageDefinition* StageRegistry::for_extension(const std::string& path, StageKind kind) const {
   std::string ext = std::filesystem::path(path).extension().string();
-  std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return std::tolower(c); });
+  std::transform(ext.begin(), ext.end(), ext.begin(),
+                 [](unsigned char c) { return std::tolower(c); });
   for (const auto& [n, stage] : stages_) {
     if (stage.kind != kind) continue;
-    if (std::find(stage.extensions.begin(), stage.extensions.end(), ext) != stage.extensions.end()) {
+    if (std::find(stage.extensions.begin(), stage.extensions.end(), ext) !=
+        stage.extensions.end()) {
       return &stage;
     }
   }
@@ -107,7 +110,8 @@ std::string nearest_name(const std::string& name, const std::vector<std::string>
   for (const std::string& c : candidates) {
     // An abbreviation ("secs" for "seconds") is as good as a one-letter typo.
     const bool abbreviation = name.size() >= 3 && c.size() > name.size() &&
-                              c.compare(0, 2, name, 0, 2) == 0 && edit_distance(name, c) == c.size() - name.size();
+                              c.compare(0, 2, name, 0, 2) == 0 &&
+                              edit_distance(name, c) == c.size() - name.size();
     const std::size_t d = abbreviation ? 1 : edit_distance(name, c);
     if (d < best_distance) best_distance = d, best = c;
   }

@@ -30,7 +30,9 @@ std::uint64_t fnv(std::uint64_t h, const void* data, std::size_t size) {
   return h;
 }
 
-std::uint64_t fnv(std::uint64_t h, const std::string& s) { return fnv(h, s.data(), s.size() + 1); }
+std::uint64_t fnv(std::uint64_t h, const std::string& s) {
+  return fnv(h, s.data(), s.size() + 1);
+}
 
 std::string hex(std::uint64_t h) {
   char buf[17];
@@ -41,7 +43,8 @@ std::string hex(std::uint64_t h) {
 // A file-name-safe version of a tag.
 std::string safe(const std::string& tag) {
   std::string s;
-  for (char c : tag) s += std::isalnum(static_cast<unsigned char>(c)) || c == '-' || c == '_' ? c : '_';
+  for (char c : tag)
+    s += std::isalnum(static_cast<unsigned char>(c)) || c == '-' || c == '_' ? c : '_';
   return s;
 }
 
@@ -99,25 +102,31 @@ std::filesystem::path RunStore::output_path(const StageNode& node, std::size_t i
   return root_ / "stages" / (stem(node, index) + "." + hex(hash) + (mesh ? ".ply" : ".pcd"));
 }
 
-std::optional<Data> RunStore::load(const StageNode& node, std::size_t index, std::uint64_t hash) const {
+std::optional<Data> RunStore::load(const StageNode& node, std::size_t index,
+                                   std::uint64_t hash) const {
   const auto path = output_path(node, index, hash, nullptr);
   if (!std::filesystem::exists(path)) return std::nullopt;
   if (node.output == kMesh) return Data::of(read_ply_mesh(path.string()));
   return Data::of(read_pcd(path.string()));
 }
 
-void RunStore::save(const StageNode& node, std::size_t index, std::uint64_t hash, const Data& data) const {
+void RunStore::save(const StageNode& node, std::size_t index, std::uint64_t hash,
+                    const Data& data) const {
   const auto path = output_path(node, index, hash, &data).string();
-  if (data.mesh) write_ply(path, *data.mesh);
-  else write_pcd(path, *data.cloud, {.encoding = Encoding::Binary});
+  if (data.mesh)
+    write_ply(path, *data.mesh);
+  else
+    write_pcd(path, *data.cloud, {.encoding = Encoding::Binary});
 }
 
 bool RunStore::writer_done(const StageNode& node, std::size_t index, std::uint64_t hash) const {
-  return std::filesystem::exists(root_ / "stages" / (stem(node, index) + "." + hex(hash) + ".done")) &&
+  return std::filesystem::exists(root_ / "stages" /
+                                 (stem(node, index) + "." + hex(hash) + ".done")) &&
          std::filesystem::exists(node.params.text("filename"));
 }
 
-void RunStore::mark_writer_done(const StageNode& node, std::size_t index, std::uint64_t hash) const {
+void RunStore::mark_writer_done(const StageNode& node, std::size_t index,
+                                std::uint64_t hash) const {
   std::ofstream(root_ / "stages" / (stem(node, index) + "." + hex(hash) + ".done"))
       << node.params.text("filename") << "\n";
 }
@@ -134,7 +143,8 @@ std::string RunStore::write_preview(const StageNode& node, std::size_t index, co
   const PointCloud& full = data.mesh ? vertices : *data.cloud;
   // Every k-th finite point, positions and colours only: small and quick for the viewer.
   std::vector<std::size_t> keep;
-  const std::size_t step = std::max<std::size_t>(1, (full.size() + max_points - 1) / std::max<std::size_t>(max_points, 1));
+  const std::size_t step = std::max<std::size_t>(
+      1, (full.size() + max_points - 1) / std::max<std::size_t>(max_points, 1));
   for (std::size_t i = 0; i < full.size(); i += step) {
     if (full.points[i].allFinite()) keep.push_back(i);
   }

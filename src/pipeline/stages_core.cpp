@@ -63,7 +63,8 @@ StageDefinition transform_stage() {
   s.description = "Apply a rigid transform (row-major 4x4) to a cloud or mesh";
   s.inputs = {{"in", kPointCloud | kMesh, false}};
   s.output = kPointCloud | kMesh;
-  s.params = {matrix4_param("matrix", "Row-major 4x4 rigid transform (rotation must be orthonormal)")};
+  s.params = {
+      matrix4_param("matrix", "Row-major 4x4 rigid transform (rotation must be orthonormal)")};
   s.output_for = nullptr;  // same type as the input
   s.run = [](const std::vector<Data>& in, const ParamValues& p, StageContext&) {
     const std::vector<double> m = p.numbers("matrix");
@@ -73,7 +74,8 @@ StageDefinition transform_stage() {
     }
     const Eigen::Matrix3d rot = mat.topLeftCorner<3, 3>();
     if (!(rot * rot.transpose()).isIdentity(1e-6) || mat.row(3) != Eigen::RowVector4d(0, 0, 0, 1)) {
-      throw InvalidArgument("matrix", "is not a rigid transform (orthonormal rotation, last row 0 0 0 1)");
+      throw InvalidArgument("matrix",
+                            "is not a rigid transform (orthonormal rotation, last row 0 0 0 1)");
     }
     RigidTransform t = RigidTransform::Identity();
     t.linear() = rot;
@@ -93,10 +95,12 @@ StageDefinition transform_stage() {
 StageDefinition delay_stage() {
   StageDefinition s;
   s.name = "filters.delay";
-  s.description = "Pass the input through unchanged after a delay (demos, monitor and resume tests)";
+  s.description =
+      "Pass the input through unchanged after a delay (demos, monitor and resume tests)";
   s.inputs = {{"in", kPointCloud | kMesh, false}};
   s.output = kPointCloud | kMesh;
-  s.params = {with_range(number_param("seconds", 1.0, "s", "How long to wait"), 0, false, 3600, false)};
+  s.params = {
+      with_range(number_param("seconds", 1.0, "s", "How long to wait"), 0, false, 3600, false)};
   s.run = [](const std::vector<Data>& in, const ParamValues& p, StageContext& ctx) {
     const auto total = std::chrono::duration<double>(p.number("seconds"));
     const auto start = std::chrono::steady_clock::now();
@@ -115,7 +119,8 @@ StageDefinition delay_stage() {
 StageDefinition range_scan_stage() {
   StageDefinition s;
   s.name = "synth.range_scan";
-  s.description = "Ray-cast the built-in sample scene into an organized noisy scan with a known pose";
+  s.description =
+      "Ray-cast the built-in sample scene into an organized noisy scan with a known pose";
   s.kind = StageKind::Reader;
   s.adds_attributes = {"normals", "colors", "intensity", "object"};
   s.params = {
@@ -125,7 +130,8 @@ StageDefinition range_scan_stage() {
                  false, 360, false),
       with_range(integer_param("width", 320, "px", "Scan width"), 1, false, 20000, false),
       with_range(integer_param("height", 240, "px", "Scan height"), 1, false, 20000, false),
-      with_range(number_param("fov", 70.0, "deg", "Horizontal field of view"), 1, false, 179, false),
+      with_range(number_param("fov", 70.0, "deg", "Horizontal field of view"), 1, false, 179,
+                 false),
       with_range(number_param("noise", 0.002, "m", "Range noise sigma"), 0, false, 1, false),
       with_range(integer_param("seed", 1, "", "Noise seed"), 0, false, std::nullopt, false),
   };
@@ -133,7 +139,8 @@ StageDefinition range_scan_stage() {
   s.run = [](const std::vector<Data>&, const ParamValues& p, StageContext&) {
     const auto views = static_cast<std::size_t>(p.integer("views"));
     const auto view = static_cast<std::size_t>(p.integer("view"));
-    if (view >= views) throw InvalidArgument("view", "must be < views (" + std::to_string(views) + ")");
+    if (view >= views)
+      throw InvalidArgument("view", "must be < views (" + std::to_string(views) + ")");
     RangeScanOptions o;
     o.width = static_cast<std::uint32_t>(p.integer("width"));
     o.height = static_cast<std::uint32_t>(p.integer("height"));

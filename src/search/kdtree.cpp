@@ -21,7 +21,9 @@ struct FinitePoints {
   std::size_t kdtree_get_point_count() const { return ids.size(); }
   float kdtree_get_pt(std::size_t i, std::size_t dim) const { return points[ids[i]][dim]; }
   template <class Box>
-  bool kdtree_get_bbox(Box&) const { return false; }
+  bool kdtree_get_bbox(Box&) const {
+    return false;
+  }
 };
 
 using Index = nanoflann::KDTreeSingleIndexAdaptor<
@@ -105,7 +107,9 @@ KdTree::KdTree(std::span<const Eigen::Vector3f> points) {
 
 KdTree::~KdTree() = default;
 
-std::size_t KdTree::size() const { return impl_->data.ids.size(); }
+std::size_t KdTree::size() const {
+  return impl_->data.ids.size();
+}
 
 void KdTree::search(const Eigen::Vector3f& query, const Neighborhood& hood,
                     std::vector<Neighbor>& out) const {

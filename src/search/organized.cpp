@@ -76,9 +76,8 @@ NeighborLists organized_neighbors_all(const PointCloud& cloud, const OrganizedNe
   hood.validate();
   check_organized(cloud);
   return search_detail::batch_neighbors(
-      cloud.size(), 4096, [&](std::size_t q, std::vector<Neighbor>& found) {
-        window_search(cloud, q, hood, found);
-      });
+      cloud.size(), 4096,
+      [&](std::size_t q, std::vector<Neighbor>& found) { window_search(cloud, q, hood, found); });
 }
 
 }  // namespace cloudforge

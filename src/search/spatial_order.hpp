@@ -1,6 +1,6 @@
 #pragma once
-// Internal to the library: an ordering of a cloud's finite points along a space-filling curve, so that
-// a kd-tree built over the reordered points and queried in that order touches memory that is
+// Internal to the library: an ordering of a cloud's finite points along a space-filling curve, so
+// that a kd-tree built over the reordered points and queried in that order touches memory that is
 // near in space (a large win on clouds stored in random order, none lost on scan-ordered ones).
 #include <cstdint>
 #include <span>

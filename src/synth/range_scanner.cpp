@@ -41,7 +41,8 @@ void hit_wall(const Ray& r, Hit& h) {
 }
 
 void hit_box(const Ray& r, Hit& h, const Eigen::Vector3d& lo, const Eigen::Vector3d& hi) {
-  double t0 = -std::numeric_limits<double>::infinity(), t1 = std::numeric_limits<double>::infinity();
+  double t0 = -std::numeric_limits<double>::infinity(),
+         t1 = std::numeric_limits<double>::infinity();
   int axis = 0;
   double sign = 1;
   for (int a = 0; a < 3; ++a) {
@@ -134,7 +135,9 @@ std::vector<Eigen::Isometry3d> sample_scene_viewpoints(std::size_t count) {
   std::vector<Eigen::Isometry3d> poses;
   for (std::size_t i = 0; i < count; ++i) {
     // Spread over the half circle in front of the wall so every scan sees most objects.
-    const double angle = -M_PI / 2 + (count > 1 ? (static_cast<double>(i) / static_cast<double>(count - 1) - 0.5) : 0) * 1.6;
+    const double angle =
+        -M_PI / 2 +
+        (count > 1 ? (static_cast<double>(i) / static_cast<double>(count - 1) - 0.5) : 0) * 1.6;
     const Eigen::Vector3d eye(4.5 * std::cos(angle), 4.5 * std::sin(angle), 1.6);
     poses.push_back(look_at(eye, {0, 0, 0.5}));
   }

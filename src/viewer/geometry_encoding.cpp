@@ -12,7 +12,9 @@ namespace {
 
 constexpr std::size_t kHeaderBytes = 16;
 
-std::size_t aligned4(std::size_t bytes) { return (bytes + 3) & ~std::size_t{3}; }
+std::size_t aligned4(std::size_t bytes) {
+  return (bytes + 3) & ~std::size_t{3};
+}
 
 // Where a field's per-point values live, looked up once per field rather than once per point:
 // the cloud's intensity channel when it has one, else the extra field of that name.
@@ -31,7 +33,9 @@ class FieldSource {
   const Attribute* extra_;
 };
 
-void put_u32(std::byte* at, std::uint32_t value) { std::memcpy(at, &value, 4); }
+void put_u32(std::byte* at, std::uint32_t value) {
+  std::memcpy(at, &value, 4);
+}
 
 std::int8_t to_snorm8(float v) {
   if (!std::isfinite(v)) return 0;
@@ -70,7 +74,8 @@ PointLayout layout_of(const PointCloud& cloud, std::span<const std::uint32_t> in
   return layout;
 }
 
-std::vector<std::byte> encode_points(const PointCloud& cloud, std::span<const std::uint32_t> indices,
+std::vector<std::byte> encode_points(const PointCloud& cloud,
+                                     std::span<const std::uint32_t> indices,
                                      const PointLayout& layout) {
   const std::size_t n = indices.size();
   if (n > std::numeric_limits<std::uint32_t>::max()) {

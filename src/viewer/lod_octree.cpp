@@ -32,7 +32,8 @@ class CellBitmap {
   std::vector<std::uint64_t> words_;
 };
 
-std::uint32_t cell_of(double coordinate, double origin, double cell_size, std::uint32_t resolution) {
+std::uint32_t cell_of(double coordinate, double origin, double cell_size,
+                      std::uint32_t resolution) {
   const double c = std::floor((coordinate - origin) / cell_size);
   if (c <= 0) return 0;
   return std::min(static_cast<std::uint32_t>(c), resolution - 1);

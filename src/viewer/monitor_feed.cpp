@@ -14,7 +14,9 @@ namespace fs = std::filesystem;
 
 MonitorFeed::MonitorFeed(fs::path run_dir, std::shared_ptr<LayerStore> layers,
                          std::shared_ptr<EventLog> log)
-    : previews_(std::move(run_dir) / "previews"), layers_(std::move(layers)), log_(std::move(log)) {}
+    : previews_(std::move(run_dir) / "previews"),
+      layers_(std::move(layers)),
+      log_(std::move(log)) {}
 
 void MonitorFeed::record(nlohmann::json event) {
   const auto preview = event.find("preview");

@@ -14,10 +14,10 @@
 
 #include <gtest/gtest.h>
 
+#include "cli/cli_runner.hpp"
 #include "cloudforge/io/obj.hpp"
 #include "cloudforge/io/pcd.hpp"
 #include "cloudforge/io/ply.hpp"
-#include "cli/cli_runner.hpp"
 #include "test_support.hpp"
 
 extern char** environ;

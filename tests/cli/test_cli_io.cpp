@@ -15,8 +15,8 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
-#include "cloudforge/io/pcd.hpp"
 #include "cli/cli_runner.hpp"
+#include "cloudforge/io/pcd.hpp"
 #include "test_support.hpp"
 
 using namespace cloudforge;
@@ -55,7 +55,7 @@ int convert_and_signal(const std::string& in, const std::string& out, int sig) {
   }
   ::kill(child, sig);
   ::waitpid(child, &status, 0);
-  if (!WIFEXITED(status)) return 1000 + WTERMSIG(status);  // killed: no handler ran
+  if (!WIFEXITED(status)) return 1000 + WTERMSIG(status);      // killed: no handler ran
   return WEXITSTATUS(status) == 0 ? -1 : WEXITSTATUS(status);  // 0: it finished first
 }
 

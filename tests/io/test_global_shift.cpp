@@ -25,8 +25,7 @@ namespace {
 std::vector<Eigen::Vector3d> utm_points() {
   std::vector<Eigen::Vector3d> p;
   for (int i = 0; i < 200; ++i) {
-    p.push_back(
-        {500000.123 + 0.001 * i, 4100000.456 + 0.017 * (i % 13), 12.345 + 0.003 * (i % 7)});
+    p.push_back({500000.123 + 0.001 * i, 4100000.456 + 0.017 * (i % 13), 12.345 + 0.003 * (i % 7)});
   }
   return p;
 }

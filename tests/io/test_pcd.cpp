@@ -22,7 +22,8 @@ std::string header(const std::string& fields, const std::string& size, const std
                    const std::string& count, std::size_t n, const std::string& data) {
   return "# .PCD v0.7 - Point Cloud Data file format\nVERSION 0.7\nFIELDS " + fields + "\nSIZE " +
          size + "\nTYPE " + type + "\nCOUNT " + count + "\nWIDTH " + std::to_string(n) +
-         "\nHEIGHT 1\nVIEWPOINT 0 0 0 1 0 0 0\nPOINTS " + std::to_string(n) + "\nDATA " + data + "\n";
+         "\nHEIGHT 1\nVIEWPOINT 0 0 0 1 0 0 0\nPOINTS " + std::to_string(n) + "\nDATA " + data +
+         "\n";
 }
 
 template <typename T>
@@ -54,8 +55,8 @@ TEST(Pcd, OrganizedCloudKeepsLayoutNanPointsAndPose) {
   cloud.height = 3;
   cloud.points[5] = Eigen::Vector3f::Constant(std::nanf(""));
   cloud.sensor_pose.translation() = Eigen::Vector3f(1, 2, 3);
-  cloud.sensor_pose.linear() = Eigen::AngleAxisf(static_cast<float>(M_PI), Eigen::Vector3f::UnitZ())
-                                   .toRotationMatrix();
+  cloud.sensor_pose.linear() =
+      Eigen::AngleAxisf(static_cast<float>(M_PI), Eigen::Vector3f::UnitZ()).toRotationMatrix();
   const std::string path = dir.file("o.pcd");
   write_pcd(path, cloud, {.encoding = Encoding::Ascii});
   const PointCloud back = read_pcd(path);
@@ -102,8 +103,8 @@ TEST(Pcd, AsciiPackedRgbAsFloatOrInteger) {
 
 TEST(Pcd, PaddingCountAndTypedFieldsInBinary) {
   // x y z as doubles, `_` padding of 4 bytes, a uint16 intensity, a 3-count int8 descriptor.
-  std::string text = header("x y z _ intensity desc", "8 8 8 1 2 1", "F F F U U I", "1 1 1 4 1 3",
-                            2, "binary");
+  std::string text =
+      header("x y z _ intensity desc", "8 8 8 1 2 1", "F F F U U I", "1 1 1 4 1 3", 2, "binary");
   for (int i = 0; i < 2; ++i) {
     put<double>(text, 0.5 + i);
     put<double>(text, -1.25);
@@ -139,8 +140,8 @@ TEST(Pcd, OldVersionHeaderWithoutViewpointOrCount) {
 }
 
 TEST(Pcd, PartialNormalsStayExtraFields) {
-  const std::string text = header("x y z normal_x", "4 4 4 4", "F F F F", "1 1 1 1", 1, "ascii") +
-                           "1 2 3 0.5\n";
+  const std::string text =
+      header("x y z normal_x", "4 4 4 4", "F F F F", "1 1 1 1", 1, "ascii") + "1 2 3 0.5\n";
   const PointCloud c = parse(text);
   EXPECT_FALSE(c.has_normals());
   ASSERT_TRUE(c.extra.contains("normal_x"));
@@ -177,7 +178,8 @@ TEST(Pcd, WriteIsAtomicWhenCancelled) {
                Cancelled);
   EXPECT_EQ(test::read_bytes(path), "precious");
   std::size_t files = 0;
-  for ([[maybe_unused]] const auto& entry : std::filesystem::directory_iterator(dir.path())) ++files;
+  for ([[maybe_unused]] const auto& entry : std::filesystem::directory_iterator(dir.path()))
+    ++files;
   EXPECT_EQ(files, 1u) << "a temporary file was left behind";
 }
 
@@ -215,8 +217,8 @@ TEST(Pcd, PlainXyzFastPathMatchesTheGeneralReader) {
   FileDescription fast_description, general_description;
   const PointCloud fast = read_pcd(path, &fast_description);  // straight into the points array
   const std::string bytes = test::read_bytes(path);
-  const PointCloud general = parse_pcd(std::as_bytes(std::span(bytes.data(), bytes.size())), path,
-                                       &general_description);
+  const PointCloud general =
+      parse_pcd(std::as_bytes(std::span(bytes.data(), bytes.size())), path, &general_description);
   EXPECT_TRUE(fast.identical_to(general));
   EXPECT_TRUE(fast.identical_to(cloud));
   EXPECT_EQ(fast_description.fields.size(), general_description.fields.size());

@@ -37,7 +37,9 @@ std::string replace(std::string s, const std::string& from, const std::string& t
 
 }  // namespace
 
-TEST(PcdBadInput, EmptyFile) { EXPECT_NE(error_of("").find("empty file"), std::string::npos); }
+TEST(PcdBadInput, EmptyFile) {
+  EXPECT_NE(error_of("").find("empty file"), std::string::npos);
+}
 
 TEST(PcdBadInput, GarbageBytes) {
   std::string garbage(256, '\0');
@@ -101,15 +103,16 @@ TEST(PcdBadInput, HugeDeclaredCountsAreCheckedBeforeAllocating) {
   big = replace(big, "POINTS 3", "POINTS 4000000000");
   EXPECT_NE(error_of(big + "DATA binary\n" + std::string(36, '\0')).find("POINTS says 4000000000"),
             std::string::npos);
-  EXPECT_NE(error_of(big + "DATA ascii\n1 2 3\n").find("POINTS says 4000000000"), std::string::npos);
+  EXPECT_NE(error_of(big + "DATA ascii\n1 2 3\n").find("POINTS says 4000000000"),
+            std::string::npos);
   // A compressed block that claims a huge uncompressed size.
   std::string compressed = big + "DATA binary_compressed\n";
   const std::uint32_t sizes[2] = {4, 0xfffffff0u};
   compressed.append(reinterpret_cast<const char*>(sizes), 8);
   compressed += "abcd";
   EXPECT_FALSE(error_of(compressed).empty());
-  EXPECT_FALSE(error_of(replace(kHeader, "COUNT 1 1 1", "COUNT 1 1 99999999999") + "DATA ascii\n")
-                   .empty());
+  EXPECT_FALSE(
+      error_of(replace(kHeader, "COUNT 1 1 1", "COUNT 1 1 99999999999") + "DATA ascii\n").empty());
 }
 
 TEST(PcdBadInput, CorruptCompressedData) {
@@ -139,7 +142,8 @@ TEST(PcdBadInput, MissingDataLineAndUnknownKeyword) {
 
 TEST(PcdBadInput, NoXyzFields) {
   const std::string text =
-      "VERSION 0.7\nFIELDS a\nSIZE 4\nTYPE F\nCOUNT 1\nWIDTH 1\nHEIGHT 1\nPOINTS 1\nDATA ascii\n1\n";
+      "VERSION 0.7\nFIELDS a\nSIZE 4\nTYPE F\nCOUNT 1\nWIDTH 1\nHEIGHT 1\nPOINTS 1\nDATA "
+      "ascii\n1\n";
   EXPECT_NE(error_of(text).find("no x y z fields"), std::string::npos);
 }
 

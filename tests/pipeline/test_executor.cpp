@@ -102,7 +102,8 @@ TEST(PipelineExecutor, FailureStopsDownstreamAndIsReported) {
   Recorded rec;
   RunOptions o;
   o.sinks = {rec.sink()};
-  const std::string text = R"(["${d}/missing.pcd", {"type": "filters.delay", "seconds": 0}, "${d}/out.ply"])";
+  const std::string text =
+      R"(["${d}/missing.pcd", {"type": "filters.delay", "seconds": 0}, "${d}/out.ply"])";
   const RunReport r = run_pipeline(make(text, dir_var(dir)), o);
   EXPECT_FALSE(r.ok);
   EXPECT_NE(r.error.find("missing.pcd: no such file"), std::string::npos) << r.error;

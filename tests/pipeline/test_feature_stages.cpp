@@ -65,7 +65,8 @@ TEST(NormalsPipelineStages, IntegralNormalsOnTheScan) {
       R"({"type": "features.integral_normals", "method": "simple_3d_gradient", "smoothing_size": 4})",
       dir);
   const NormalsResult expected = estimate_integral_normals(
-      test::stage_test_scan(), {.method = IntegralNormalMethod::Simple3DGradient, .smoothing_size = 4});
+      test::stage_test_scan(),
+      {.method = IntegralNormalMethod::Simple3DGradient, .smoothing_size = 4});
   EXPECT_TRUE(same_bits(got.normals, expected.normals));
   EXPECT_LT(expected.invalid, got.size());
 }

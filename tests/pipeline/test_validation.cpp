@@ -26,17 +26,25 @@ bool has(const std::string& haystack, const std::string& needle) {
 
 TEST(PipelineValidation, UnknownStageSuggestsTheClosest) {
   const std::string p = problems_of(R"(["in.pcd", {"type": "filters.mrege"}, "out.ply"])");
-  EXPECT_TRUE(has(p, "p.json: pipeline[1].type: unknown stage 'filters.mrege' (did you mean 'filters.merge'?)")) << p;
+  EXPECT_TRUE(has(
+      p, "p.json: pipeline[1].type: unknown stage 'filters.mrege' (did you mean 'filters.merge'?)"))
+      << p;
 }
 
 TEST(PipelineValidation, MisspelledParameterSuggestsTheClosest) {
-  const std::string p = problems_of(R"(["in.pcd", {"type": "filters.delay", "secnds": 1}, "out.ply"])");
-  EXPECT_TRUE(has(p, "pipeline[1].secnds: unknown parameter 'secnds' for filters.delay (did you mean 'seconds'?)")) << p;
+  const std::string p =
+      problems_of(R"(["in.pcd", {"type": "filters.delay", "secnds": 1}, "out.ply"])");
+  EXPECT_TRUE(has(
+      p,
+      "pipeline[1].secnds: unknown parameter 'secnds' for filters.delay (did you mean 'seconds'?)"))
+      << p;
 }
 
 TEST(PipelineValidation, WrongTypeAndOutOfRange) {
-  std::string p = problems_of(R"(["in.pcd", {"type": "filters.delay", "seconds": "abc"}, "o.ply"])");
-  EXPECT_TRUE(has(p, "p.json: pipeline[1].seconds: expected a number in [0, 3600], got \"abc\"")) << p;
+  std::string p =
+      problems_of(R"(["in.pcd", {"type": "filters.delay", "seconds": "abc"}, "o.ply"])");
+  EXPECT_TRUE(has(p, "p.json: pipeline[1].seconds: expected a number in [0, 3600], got \"abc\""))
+      << p;
   p = problems_of(R"([{"type": "synth.range_scan", "width": 0}, "o.ply"])");
   EXPECT_TRUE(has(p, "pipeline[0].width: expected an integer in [1, 20000], got 0")) << p;
   p = problems_of(R"([{"type": "synth.range_scan", "width": 2.5}, "o.ply"])");
@@ -75,7 +83,8 @@ TEST(PipelineValidation, CyclesAreFound) {
     {"type": "filters.delay", "tag": "a", "inputs": "b"},
     {"type": "filters.delay", "tag": "b", "inputs": "a"},
     {"type": "writers.ply", "filename": "o.ply", "inputs": "b"}])");
-  EXPECT_TRUE(has(p, "the stages a, b depend on each other in a cycle")) << p;  // not the writer after it
+  EXPECT_TRUE(has(p, "the stages a, b depend on each other in a cycle"))
+      << p;  // not the writer after it
 }
 
 TEST(PipelineValidation, PortTypeMismatch) {
@@ -96,7 +105,8 @@ TEST(PipelineValidation, InvalidJsonNamesLineAndColumn) {
 }
 
 TEST(PipelineValidation, BareFilenamesBecomeReadersThenWriters) {
-  const Pipeline p = parse_pipeline(R"(["a.pcd", "b.ply", {"type": "filters.merge"}, "c.ply", "d.xyz"])", "p.json");
+  const Pipeline p = parse_pipeline(
+      R"(["a.pcd", "b.ply", {"type": "filters.merge"}, "c.ply", "d.xyz"])", "p.json");
   ASSERT_EQ(p.nodes.size(), 5u);
   EXPECT_EQ(p.nodes[0].definition->name, "readers.pcd");
   EXPECT_EQ(p.nodes[1].definition->name, "readers.ply");
@@ -104,7 +114,7 @@ TEST(PipelineValidation, BareFilenamesBecomeReadersThenWriters) {
   EXPECT_EQ(p.nodes[3].definition->name, "writers.ply");
   EXPECT_EQ(p.nodes[4].definition->name, "writers.xyz");
   EXPECT_EQ(p.nodes[4].inputs, (std::vector<std::size_t>{3}));  // writers pass data on
-  EXPECT_EQ(p.nodes[1].params.text("as"), "point_cloud");  // "auto" resolved: b.ply is absent
+  EXPECT_EQ(p.nodes[1].params.text("as"), "point_cloud");       // "auto" resolved: b.ply is absent
 }
 
 TEST(PipelineValidation, TwoFilenamesAreAConversion) {
@@ -128,13 +138,19 @@ TEST(PipelineValidation, SetOverridesVariablesInputAndOutput) {
   EXPECT_EQ(p.nodes[0].params.text("filename"), "scan.pcd");
 
   PipelineOverrides bad;
-  bad.set = {{"filters.delay.secs", "1"}, {"filters.dely.seconds", "1"}, {"filters.delay.seconds", "x"}};
+  bad.set = {
+      {"filters.delay.secs", "1"}, {"filters.dely.seconds", "1"}, {"filters.delay.seconds", "x"}};
   const std::string msg = problems_of(R"(["in.pcd", {"type": "filters.delay"}, "o.ply"])", bad);
-  EXPECT_TRUE(has(msg, "--set filters.delay.secs=1: stage filters.delay has no parameter 'secs' (did you mean 'seconds'?)")) << msg;
-  EXPECT_TRUE(has(msg, "--set filters.dely.seconds=1: no stage is tagged or typed 'filters.dely'")) << msg;
+  EXPECT_TRUE(has(msg,
+                  "--set filters.delay.secs=1: stage filters.delay has no parameter 'secs' (did "
+                  "you mean 'seconds'?)"))
+      << msg;
+  EXPECT_TRUE(has(msg, "--set filters.dely.seconds=1: no stage is tagged or typed 'filters.dely'"))
+      << msg;
   EXPECT_TRUE(has(msg, "--set filters.delay.seconds=x: expected a number")) << msg;
   PipelineOverrides unknown_var;
-  EXPECT_TRUE(has(problems_of(R"(["${nope}.pcd", "o.ply"])", unknown_var), "unknown variable ${nope}"));
+  EXPECT_TRUE(
+      has(problems_of(R"(["${nope}.pcd", "o.ply"])", unknown_var), "unknown variable ${nope}"));
 }
 
 TEST(PipelineValidation, OrderIsTopologicalAndStableForDags) {
@@ -142,7 +158,8 @@ TEST(PipelineValidation, OrderIsTopologicalAndStableForDags) {
     {"type": "writers.ply", "filename": "o.ply", "inputs": "m"},
     {"type": "filters.merge", "tag": "m", "inputs": ["a", "b"]},
     {"type": "readers.pcd", "tag": "a", "filename": "a.pcd"},
-    {"type": "readers.pcd", "tag": "b", "filename": "b.pcd"}])", "p.json");
+    {"type": "readers.pcd", "tag": "b", "filename": "b.pcd"}])",
+                                    "p.json");
   EXPECT_EQ(p.order, (std::vector<std::size_t>{2, 3, 1, 0}));
 }
 

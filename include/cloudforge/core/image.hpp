@@ -28,7 +28,8 @@ struct Image {
   // Typed access to channel c of pixel (x, y); T must match `type`.
   template <typename T>
   T& at(std::uint32_t x, std::uint32_t y, std::uint32_t c = 0) {
-    return reinterpret_cast<T*>(data.data())[(static_cast<std::size_t>(y) * width + x) * channels + c];
+    return reinterpret_cast<T*>(
+        data.data())[(static_cast<std::size_t>(y) * width + x) * channels + c];
   }
   template <typename T>
   const T& at(std::uint32_t x, std::uint32_t y, std::uint32_t c = 0) const {

@@ -52,7 +52,9 @@ struct PointCloud {
 };
 
 // True when all three coordinates are finite.
-inline bool is_finite(const Eigen::Vector3f& p) { return p.allFinite(); }
+inline bool is_finite(const Eigen::Vector3f& p) {
+  return p.allFinite();
+}
 
 // Number of points with finite coordinates.
 std::size_t count_finite(const PointCloud& cloud);

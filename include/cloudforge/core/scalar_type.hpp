@@ -8,7 +8,16 @@
 namespace cloudforge {
 
 enum class ScalarType : std::uint8_t {
-  Int8, UInt8, Int16, UInt16, Int32, UInt32, Int64, UInt64, Float32, Float64
+  Int8,
+  UInt8,
+  Int16,
+  UInt16,
+  Int32,
+  UInt32,
+  Int64,
+  UInt64,
+  Float32,
+  Float64
 };
 
 // Size in bytes of one value.

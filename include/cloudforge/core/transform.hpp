@@ -16,7 +16,9 @@ struct SimilarityTransform {
   Eigen::Matrix3d rotation = Eigen::Matrix3d::Identity();
   Eigen::Vector3d translation = Eigen::Vector3d::Zero();
 
-  Eigen::Vector3d apply(const Eigen::Vector3d& x) const { return scale * rotation * x + translation; }
+  Eigen::Vector3d apply(const Eigen::Vector3d& x) const {
+    return scale * rotation * x + translation;
+  }
   SimilarityTransform inverse() const;
   Eigen::Matrix4d matrix() const;
   static SimilarityTransform from_rigid(const RigidTransform& t);

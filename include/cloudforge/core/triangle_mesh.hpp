@@ -29,7 +29,8 @@ struct TriangleMesh {
   bool identical_to(const TriangleMesh& other) const;
 };
 
-// Per-vertex normals as the area-weighted mean of incident face normals (NaN for isolated vertices).
+// Per-vertex normals as the area-weighted mean of incident face normals (NaN for isolated
+// vertices).
 std::vector<Eigen::Vector3f> compute_vertex_normals(const TriangleMesh& mesh);
 
 }  // namespace cloudforge

@@ -25,7 +25,7 @@ struct RandomSamplingOptions {
 };
 
 struct FarthestPointOptions {
-  std::size_t count = 1000;     // points wanted; all finite points when the cloud has no more
+  std::size_t count = 1000;  // points wanted; all finite points when the cloud has no more
   // The first point selected (a finite point); unset: the first finite point, so the default
   // works on organized scans whose first pixels are NaN.
   std::optional<std::size_t> start_index;

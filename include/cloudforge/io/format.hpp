@@ -17,7 +17,7 @@ enum class FileFormat : std::uint8_t { Pcd, Ply, Obj, Xyz };
 // Compressed; PLY has Ascii, Binary (little endian), BinaryBigEndian; OBJ and XYZ are Ascii.
 enum class Encoding : std::uint8_t { Ascii, Binary, BinaryBigEndian, Compressed };
 
-std::string_view format_name(FileFormat format);  // "pcd", "ply", "obj", "xyz"
+std::string_view format_name(FileFormat format);    // "pcd", "ply", "obj", "xyz"
 std::string_view encoding_name(Encoding encoding);  // "ascii", "binary", ...
 
 // One field (PCD) or property (PLY) as stored in the file.
@@ -32,10 +32,10 @@ struct FieldInfo {
 struct FileDescription {
   FileFormat format = FileFormat::Pcd;
   Encoding encoding = Encoding::Ascii;
-  std::string version;              // e.g. "0.7", "1.0"
-  std::vector<FieldInfo> fields;    // per-point fields in file order
-  std::size_t points = 0;           // point / vertex count
-  std::size_t faces = 0;            // polygons in the file (before triangulation)
+  std::string version;            // e.g. "0.7", "1.0"
+  std::vector<FieldInfo> fields;  // per-point fields in file order
+  std::size_t points = 0;         // point / vertex count
+  std::size_t faces = 0;          // polygons in the file (before triangulation)
   std::uint32_t width = 0, height = 0;
   std::vector<std::string> comments;  // PLY comment / obj_info lines, PCD # lines
 };

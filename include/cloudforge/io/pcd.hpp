@@ -37,6 +37,7 @@ struct PcdWriteOptions {
 
 // Writes x y z, normal_x.. , rgb (F4) or rgba (U4, when an "alpha" extra field exists),
 // intensity, then extra fields. Atomic: the target is replaced only after a complete write.
-void write_pcd(const std::string& path, const PointCloud& cloud, const PcdWriteOptions& options = {});
+void write_pcd(const std::string& path, const PointCloud& cloud,
+               const PcdWriteOptions& options = {});
 
 }  // namespace cloudforge

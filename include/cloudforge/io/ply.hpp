@@ -42,7 +42,9 @@ struct PlyWriteOptions {
 };
 
 // Atomic writes: the target is replaced only after a complete write.
-void write_ply(const std::string& path, const PointCloud& cloud, const PlyWriteOptions& options = {});
-void write_ply(const std::string& path, const TriangleMesh& mesh, const PlyWriteOptions& options = {});
+void write_ply(const std::string& path, const PointCloud& cloud,
+               const PlyWriteOptions& options = {});
+void write_ply(const std::string& path, const TriangleMesh& mesh,
+               const PlyWriteOptions& options = {});
 
 }  // namespace cloudforge

@@ -24,7 +24,9 @@ struct Data {
   std::shared_ptr<const PointCloud> cloud;
   std::shared_ptr<const TriangleMesh> mesh;
 
-  static Data of(PointCloud c) { return {std::make_shared<const PointCloud>(std::move(c)), nullptr}; }
+  static Data of(PointCloud c) {
+    return {std::make_shared<const PointCloud>(std::move(c)), nullptr};
+  }
   static Data of(TriangleMesh m) {
     return {nullptr, std::make_shared<const TriangleMesh>(std::move(m))};
   }

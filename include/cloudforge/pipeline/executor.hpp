@@ -19,12 +19,12 @@ namespace cloudforge::pipeline {
 using EventSink = std::function<void(const nlohmann::json& event)>;
 
 struct RunOptions {
-  std::filesystem::path workdir;       // run directory; empty: none (no previews, no resume)
-  bool keep_intermediate = false;      // keep every stage's output in workdir/intermediate
-  bool resume = false;                 // reuse outputs of unchanged stages from workdir (file
-                                       // readers are re-read, not saved)
-  std::size_t jobs = 2;                // stages allowed to run at the same time (>= 1)
-  std::size_t preview_points = 200000; // points in each stage's preview file (0: no previews)
+  std::filesystem::path workdir;        // run directory; empty: none (no previews, no resume)
+  bool keep_intermediate = false;       // keep every stage's output in workdir/intermediate
+  bool resume = false;                  // reuse outputs of unchanged stages from workdir (file
+                                        // readers are re-read, not saved)
+  std::size_t jobs = 2;                 // stages allowed to run at the same time (>= 1)
+  std::size_t preview_points = 200000;  // points in each stage's preview file (0: no previews)
   const std::atomic<bool>* cancel = nullptr;  // raise to stop cleanly (Ctrl-C)
   std::vector<EventSink> sinks;
 };
@@ -36,10 +36,10 @@ struct StageReport {
   std::string tag, type;
   StageStatus status = StageStatus::Pending;
   double wall_seconds = 0;
-  double cpu_seconds = 0;   // process CPU time while the stage ran (exact when it ran alone)
-  double peak_rss_mb = 0;   // process peak resident memory when the stage finished
-  nlohmann::json summary;   // points, bbox, attributes, ...
-  std::string preview;      // path of the preview file, if any
+  double cpu_seconds = 0;  // process CPU time while the stage ran (exact when it ran alone)
+  double peak_rss_mb = 0;  // process peak resident memory when the stage finished
+  nlohmann::json summary;  // points, bbox, attributes, ...
+  std::string preview;     // path of the preview file, if any
   std::string error;
 };
 
@@ -47,7 +47,7 @@ struct RunReport {
   bool ok = false;
   bool cancelled = false;
   double wall_seconds = 0;
-  std::string error;  // first failure
+  std::string error;                // first failure
   std::vector<StageReport> stages;  // in pipeline declaration order
 };
 

@@ -3,8 +3,9 @@
 //
 // A pipeline is JSON: a list of stages (or {"pipeline": [...]}) run in order, PDAL style. A stage
 // is a filename string (a reader while no filter came before it, else — and always as the last of
-// several stages — a writer, chosen by extension) or an object {"type": "filters.merge", "tag": "m", "inputs": ["a", "b"], params...}.
-// A stage without "inputs" takes the previous stage, or all consecutive readers just before it.
+// several stages — a writer, chosen by extension) or an object {"type": "filters.merge", "tag":
+// "m", "inputs": ["a", "b"], params...}. A stage without "inputs" takes the previous stage, or all
+// consecutive readers just before it.
 #include <map>
 #include <optional>
 #include <string>
@@ -17,19 +18,19 @@
 namespace cloudforge::pipeline {
 
 struct StageNode {
-  std::string tag;        // unique: the given tag, or the stage type (suffixed #2, #3 when repeated)
+  std::string tag;  // unique: the given tag, or the stage type (suffixed #2, #3 when repeated)
   std::string json_path;  // where it was declared: "pipeline[2]"
   const StageDefinition* definition = nullptr;
-  ParamValues params;                // validated, defaults filled in
-  std::vector<std::size_t> inputs;   // node indices, in port order
-  PortTypes output = kPointCloud;    // the resolved output type
+  ParamValues params;               // validated, defaults filled in
+  std::vector<std::size_t> inputs;  // node indices, in port order
+  PortTypes output = kPointCloud;   // the resolved output type
 };
 
 struct Pipeline {
-  std::string source;                // file name (for messages)
-  std::vector<StageNode> nodes;      // in declaration order
-  std::vector<std::size_t> order;    // a topological order of `nodes`
-  std::vector<std::string> warnings; // e.g. an output nobody uses
+  std::string source;                 // file name (for messages)
+  std::vector<StageNode> nodes;       // in declaration order
+  std::vector<std::size_t> order;     // a topological order of `nodes`
+  std::vector<std::string> warnings;  // e.g. an output nobody uses
 };
 
 struct PipelineOverrides {

@@ -32,7 +32,9 @@ class ParamValues {
   std::vector<double> numbers(const std::string& name) const {
     return values_.at(name).get<std::vector<double>>();
   }
-  bool has(const std::string& name) const { return values_.contains(name) && !values_[name].is_null(); }
+  bool has(const std::string& name) const {
+    return values_.contains(name) && !values_[name].is_null();
+  }
   const nlohmann::json& json() const { return values_; }
 
  private:
@@ -41,8 +43,8 @@ class ParamValues {
 
 // What a running stage may use besides its inputs and parameters.
 struct StageContext {
-  Progress progress;                                 // report fraction; honours cancellation
-  std::function<void(const std::string&)> warn;      // non-fatal problems, shown and logged
+  Progress progress;                             // report fraction; honours cancellation
+  std::function<void(const std::string&)> warn;  // non-fatal problems, shown and logged
 };
 
 enum class StageKind { Reader, Filter, Writer };

@@ -27,8 +27,8 @@ inline float squared_distance(const Eigen::Vector3f& a, const Eigen::Vector3f& b
 // One neighbourhood description for every search: k nearest (radius 0), all within a radius
 // (k 0), or hybrid: the k nearest among those within the radius (both set).
 struct Neighborhood {
-  std::size_t k = 0;   // neighbours wanted; 0 = no count limit
-  float radius = 0;    // metres; 0 = no distance limit
+  std::size_t k = 0;  // neighbours wanted; 0 = no count limit
+  float radius = 0;   // metres; 0 = no distance limit
 
   static Neighborhood knn(std::size_t k) { return {k, 0}; }
   static Neighborhood within(float radius) { return {0, radius}; }
@@ -60,12 +60,14 @@ class KdTree {
   // Neighbours of `query`, nearest first, ties broken by index so results never depend on the
   // build. A query point that is itself indexed is its own first neighbour (distance 0).
   // O(log n + result) expected.
-  void search(const Eigen::Vector3f& query, const Neighborhood& hood, std::vector<Neighbor>& out) const;
+  void search(const Eigen::Vector3f& query, const Neighborhood& hood,
+              std::vector<Neighbor>& out) const;
   void knn(const Eigen::Vector3f& query, std::size_t k, std::vector<Neighbor>& out) const {
     search(query, Neighborhood::knn(k), out);
   }
   // Every query in parallel; non-finite queries get empty lists. Deterministic.
-  NeighborLists search_all(std::span<const Eigen::Vector3f> queries, const Neighborhood& hood) const;
+  NeighborLists search_all(std::span<const Eigen::Vector3f> queries,
+                           const Neighborhood& hood) const;
   // Number of indexed (finite) points.
   std::size_t size() const;
 

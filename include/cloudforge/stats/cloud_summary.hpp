@@ -12,9 +12,9 @@ namespace cloudforge {
 
 struct CloudSummary {
   std::size_t points = 0;
-  std::size_t finite = 0;     // all three coordinates finite
-  std::size_t nan = 0;        // some coordinate NaN (invalid points of organized clouds)
-  std::size_t infinite = 0;   // some coordinate +-inf and none NaN
+  std::size_t finite = 0;    // all three coordinates finite
+  std::size_t nan = 0;       // some coordinate NaN (invalid points of organized clouds)
+  std::size_t infinite = 0;  // some coordinate +-inf and none NaN
   Eigen::Vector3d min = Eigen::Vector3d::Zero(), max = Eigen::Vector3d::Zero();  // finite points
   Eigen::Vector3d centroid = Eigen::Vector3d::Zero();                            // finite points
   // Mean distance from a point to its nearest neighbour, estimated over `spacing_samples`

@@ -12,12 +12,12 @@
 namespace cloudforge {
 
 struct RangeScanOptions {
-  std::uint32_t width = 320;          // pixels
-  std::uint32_t height = 240;         // pixels
-  double horizontal_fov_deg = 70.0;   // degrees; square pixels
-  double noise_sigma = 0.002;         // metres, Gaussian along each ray
-  double max_range = 15.0;            // metres; farther hits are invalid (NaN)
-  std::uint64_t seed = 1;             // noise seed; the same seed gives the same scan
+  std::uint32_t width = 320;         // pixels
+  std::uint32_t height = 240;        // pixels
+  double horizontal_fov_deg = 70.0;  // degrees; square pixels
+  double noise_sigma = 0.002;        // metres, Gaussian along each ray
+  double max_range = 15.0;           // metres; farther hits are invalid (NaN)
+  std::uint64_t seed = 1;            // noise seed; the same seed gives the same scan
   // Sensor to world; the sensor looks along its +z axis, +x right, +y down (as PinholeIntrinsics).
   Eigen::Isometry3d sensor_to_world = Eigen::Isometry3d::Identity();
 };

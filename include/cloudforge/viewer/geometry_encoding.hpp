@@ -35,7 +35,8 @@ constexpr std::uint32_t kPointBlobVersion = 1;
 PointLayout layout_of(const PointCloud& cloud, std::span<const std::uint32_t> indices);
 
 // The points at `indices` (in that order) encoded as described by `layout`. O(n * fields).
-std::vector<std::byte> encode_points(const PointCloud& cloud, std::span<const std::uint32_t> indices,
+std::vector<std::byte> encode_points(const PointCloud& cloud,
+                                     std::span<const std::uint32_t> indices,
                                      const PointLayout& layout);
 
 // The triangles as uint32 x 3t.

@@ -25,14 +25,14 @@ struct LoadedLayer {
   std::string name;
   std::filesystem::path path;
   bool is_mesh = false;
-  PointCloud cloud;                    // a mesh's vertices (with normals, colours, fields)
+  PointCloud cloud;  // a mesh's vertices (with normals, colours, fields)
   std::vector<Triangle> triangles;
-  std::vector<std::uint32_t> sent;     // indices of the points sent: finite ones (all of a mesh)
+  std::vector<std::uint32_t> sent;  // indices of the points sent: finite ones (all of a mesh)
   PointLayout layout;
   std::optional<LodTree> lod;          // clouds with more points than the budget
   std::vector<std::byte> points_blob;  // every sent point (empty when streamed by LOD)
   std::vector<std::byte> triangles_blob;
-  nlohmann::json info;                 // name, kind, counts, fields, bbox, lod summary
+  nlohmann::json info;  // name, kind, counts, fields, bbox, lod summary
 };
 
 // Reads a cloud or mesh for viewing (OBJ and PLY with faces are meshes, the rest clouds) and

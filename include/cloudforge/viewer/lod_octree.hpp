@@ -23,8 +23,8 @@ struct LodNode {
   double spacing = 0;                             // metres, typical gap between its points
   std::uint32_t depth = 0;
   std::uint32_t parent = kNone;
-  std::vector<std::uint32_t> children;            // child node ids (empty for a leaf)
-  std::uint32_t begin = 0, end = 0;               // its points: LodTree::indices[begin, end)
+  std::vector<std::uint32_t> children;  // child node ids (empty for a leaf)
+  std::uint32_t begin = 0, end = 0;     // its points: LodTree::indices[begin, end)
   std::size_t point_count() const { return end - begin; }
 };
 
