@@ -40,32 +40,23 @@ std::string option_help(const ParamSpec& p) {
   return help;
 }
 
-// Pipeline messages name "--set TYPE.PARAM=VALUE"; on this command the user typed "--PARAM VALUE".
-std::string as_option(std::string message, const std::string& type) {
-  const std::string prefix = "--set " + type + ".";
-  const std::size_t at = message.find(prefix);
-  if (at == std::string::npos) return message;
-  const std::size_t eq = message.find('=', at);
-  const std::size_t colon = message.find(": ", at);
-  if (eq == std::string::npos || colon == std::string::npos || eq > colon) return message;
-  const std::string param = message.substr(at + prefix.size(), eq - at - prefix.size());
-  return message.substr(0, at) + "--" + param + " " + message.substr(eq + 1, colon - eq - 1) +
-         message.substr(colon);
+std::string dashed(std::string name) {
+  std::replace(name.begin(), name.end(), '_', '-');
+  return name;
 }
 
-// The generated pipeline's places in this command's words: no "pipeline[2].filename" on a
+// The generated pipeline (reader, stage, writer) in this command's words: "--voxel-size abc" for
+// an option the user typed, "input" / "output" for the files, never "pipeline[2].filename" on a
 // command line that never mentioned a pipeline.
-std::string in_command_terms(std::string message) {
-  const std::pair<const char*, const char*> places[] = {{"pipeline[0].filename: ", "input: "},
-                                                        {"pipeline[2].filename: ", "output: "},
-                                                        {"pipeline[1]: ", ""},
-                                                        {" of reader readers.auto:", ":"}};
-  for (const auto& [from, to] : places) {
-    if (const std::size_t at = message.find(from); at != std::string::npos) {
-      message.replace(at, std::string(from).size(), to);
-    }
+Problem in_command_terms(Problem p) {
+  if (p.stage_index == 1 && !p.param.empty()) {
+    p.where = "--" + dashed(p.param) + (p.value.empty() ? "" : " " + p.value);
+  } else if (p.stage_index == 0 || p.stage_index == 2) {
+    p.where = p.stage_index == 0 ? "input" : "output";
+  } else if (p.stage_index == 1) {
+    p.where.clear();
   }
-  return message;
+  return p;
 }
 
 void add_stage_options(FilterCall& c) {
@@ -74,14 +65,13 @@ void add_stage_options(FilterCall& c) {
   add_write_flags(c.app, c.write);
   for (const ParamSpec& p : c.stage->params) {
     std::string names = "--" + p.name;
-    std::string dashed = p.name;
-    for (char& ch : dashed) ch = ch == '_' ? '-' : ch;
-    if (dashed != p.name) names += ",--" + dashed;
+    const std::string dash = dashed(p.name);
+    if (dash != p.name) names += ",--" + dash;
     if (p.type == ParamType::Bool) {
       // Bare (--keep-organized), --keep-organized=false or --no-keep-organized.
       std::string flag_names = "--" + p.name + "{true}";
-      if (dashed != p.name) flag_names += ",--" + dashed + "{true}";
-      flag_names += ",!--no-" + dashed;
+      if (dash != p.name) flag_names += ",--" + dash + "{true}";
+      flag_names += ",!--no-" + dash;
       c.app->add_flag(flag_names, c.flags[p.name], option_help(p));
       continue;
     }
@@ -112,25 +102,21 @@ int run_call(FilterCall& c, const GlobalOptions& global) {
   try {
     p = parse_pipeline(text.dump(), c.stage->name, StageRegistry::builtin(), o);
   } catch (const PipelineError& e) {
-    std::vector<std::string> problems;
-    // On this command there is no pipeline to add mesh.to_points to: say what to do instead.
-    const std::string mesh_hint =
-        "got a mesh from readers.auto: use mesh.to_points to drop the faces";
-    for (auto m : e.problems()) {
-      if (const std::size_t at = m.find(mesh_hint); at != std::string::npos) {
-        m.replace(at, mesh_hint.size(),
-                  "got a mesh from " + c.input +
-                      " (`cloudforge convert` it to .pcd first to drop the faces)");
+    std::vector<Problem> problems;
+    for (Problem problem : e.problems()) {
+      // On this command there is no pipeline to add mesh.to_points to: say what to do instead.
+      if (problem.stage_index == 1 && !problem.hint.empty()) {
+        problem.hint = "`cloudforge convert` " + c.input + " to .pcd first to drop the faces";
       }
-      problems.push_back(in_command_terms(as_option(m, c.stage->name)));
+      problems.push_back(in_command_terms(std::move(problem)));
     }
     throw PipelineError(problems, e.usage());
   }
   try {
     check_files(p);  // the output may not replace the input, and its folder must exist
   } catch (const PipelineError& e) {
-    std::vector<std::string> problems;
-    for (const auto& m : e.problems()) problems.push_back(in_command_terms(m));
+    std::vector<Problem> problems;
+    for (const Problem& problem : e.problems()) problems.push_back(in_command_terms(problem));
     throw PipelineError(problems);
   }
   ProgressBar bar(c.stage->name, global.quiet);
@@ -170,9 +156,7 @@ Runner add_family(CLI::App& app, const GlobalOptions& global, const std::string&
   for (FilterCall& c : *calls) {
     const std::string name = c.stage->name.substr(prefix.size());
     c.app = sub->add_subcommand(name, c.stage->description);
-    std::string dashed = name;
-    std::replace(dashed.begin(), dashed.end(), '_', '-');
-    if (dashed != name) c.app->alias(dashed);  // options accept dashes; so do the names
+    if (dashed(name) != name) c.app->alias(dashed(name));  // options take dashes; so do names
     add_stage_options(c);
   }
   return [calls, &global]() {

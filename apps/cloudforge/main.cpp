@@ -96,9 +96,7 @@ int main(int argc, char** argv) {
   try {
     for (CLI::App* sub : app.get_subcommands()) return runners.at(sub)();
   } catch (const pipeline::PipelineError& e) {
-    for (const std::string& problem : e.problems()) {
-      cli::print_error(problem);
-    }
+    for (const pipeline::Problem& problem : e.problems()) cli::print_error(problem.text());
     return e.usage() ? 2 : 1;
   } catch (const cli::UsageError& e) {
     cli::print_error(e.what());

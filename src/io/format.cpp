@@ -27,17 +27,8 @@ std::string_view format_name(FileFormat format) {
 }
 
 std::string_view encoding_name(Encoding encoding) {
-  switch (encoding) {
-    case Encoding::Ascii:
-      return "ascii";
-    case Encoding::Binary:
-      return "binary";
-    case Encoding::BinaryBigEndian:
-      return "binary_big_endian";
-    case Encoding::Compressed:
-      return "binary_compressed";
-  }
-  return "?";
+  const std::string_view name = name_of<Encoding>(kEncodingNames, encoding);
+  return name.empty() ? "?" : name;
 }
 
 FileFormat format_from_extension(const std::string& path) {

@@ -26,6 +26,8 @@ struct File {
   fs::path canonical;
   std::string where;  // "pipeline[3].filename" or "--events"
   std::string owner;  // "reader a", "writer b", "the event log"
+  std::string stage;  // the reader's or writer's type; empty for a log
+  std::size_t stage_index = Problem::kNoStage;
 };
 
 // One file under two names: the same canonical path, or (both existing) the same device and
@@ -56,10 +58,15 @@ std::string log_target_problem(const File& log) {
 }  // namespace
 
 void check_files(const Pipeline& p, const FileChecks& checks) {
-  std::vector<std::string> problems;
+  std::vector<Problem> problems;
   auto add = [&](const File& f, const std::string& message) {
-    problems.push_back(p.source + ": " + f.where + ": '" + detail::clipped(f.name) + "' " +
-                       message);
+    Problem& problem = problems.emplace_back();
+    problem.source = p.source;
+    problem.where = f.where;
+    problem.stage = f.stage;
+    problem.stage_index = f.stage_index;
+    if (f.stage_index != Problem::kNoStage) problem.param = "filename";
+    problem.message = "'" + detail::clipped(f.name) + "' " + message;
   };
   std::vector<File> reads, writes;
   for (const StageNode& n : p.nodes) {
@@ -67,13 +74,17 @@ void check_files(const Pipeline& p, const FileChecks& checks) {
     const StageKind kind = n.definition->kind;
     if (kind != StageKind::Reader && kind != StageKind::Writer) continue;
     const std::string file = n.params.text("filename");
-    File f{file, canonical_of(file), n.json_path + ".filename",
-           std::string(kind == StageKind::Reader ? "reader " : "writer ") + n.tag};
+    File f{file,
+           canonical_of(file),
+           n.json_path + ".filename",
+           std::string(kind == StageKind::Reader ? "reader " : "writer ") + n.tag,
+           n.definition->name,
+           static_cast<std::size_t>(&n - p.nodes.data())};
     (kind == StageKind::Reader ? reads : writes).push_back(std::move(f));
   }
   std::vector<File> logs;
   for (const auto& [flag, log] : checks.logs) {
-    logs.push_back({log, canonical_of(log), flag, "the event log"});
+    logs.push_back({log, canonical_of(log), flag, "the event log", "", Problem::kNoStage});
   }
   std::vector<fs::path> to_create;
   for (std::size_t i = 0; i < writes.size(); ++i) {

@@ -72,9 +72,9 @@ std::string line_column(const std::string& text, std::size_t byte) {
 
 json parse_json_text(const std::string& text, const std::string& source) {
   if (auto at = too_deep_at(text)) {
-    throw PipelineError({source + ":" + line_column(text, *at) + ": JSON nesting deeper than " +
-                         std::to_string(kMaxJsonDepth) + " levels at byte " + std::to_string(*at) +
-                         " (a pipeline needs a few)"});
+    throw PipelineError(source + ":" + line_column(text, *at),
+                        "JSON nesting deeper than " + std::to_string(kMaxJsonDepth) +
+                            " levels at byte " + std::to_string(*at) + " (a pipeline needs a few)");
   }
   json root;
   PositionedDom dom(root);
@@ -84,7 +84,7 @@ json parse_json_text(const std::string& text, const std::string& source) {
     const std::size_t at = dom.byte == 0 ? 0 : dom.byte - 1;
     std::string message = clipped(bare_message(dom.message), 160);
     if (dom.id == 406) message += " (expected a number within about ±1.8e308)";
-    throw PipelineError({source + ":" + line_column(text, at) + ": invalid JSON: " + message});
+    throw PipelineError(source + ":" + line_column(text, at), "invalid JSON: " + message);
   }
   return root;
 }

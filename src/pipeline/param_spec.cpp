@@ -1,5 +1,13 @@
 #include "cloudforge/pipeline/param_spec.hpp"
 
+#include <charconv>
+#include <cstdlib>
+#include <limits>
+
+#include <Eigen/Core>
+
+#include "cloudforge/pipeline/stage_params.hpp"
+
 #include <cmath>
 #include <sstream>
 
@@ -87,7 +95,7 @@ std::string ParamSpec::expectation() const {
     case ParamType::Vector3:
       return "an array of 3 numbers";
     case ParamType::Matrix4:
-      return "an array of 16 numbers (a row-major 4x4 matrix)";
+      return "an array of 16 numbers (a row-major 4x4 rigid transform)";
     case ParamType::Points3:
       return "an array of at least 3 points [x, y, z]";
     case ParamType::Choice: {
@@ -125,7 +133,11 @@ std::optional<std::string> ParamSpec::check(const nlohmann::json& v) const {
     case ParamType::Vector3:
       return all_numbers(v, 3) ? std::nullopt : std::optional(wrong);
     case ParamType::Matrix4:
-      return all_numbers(v, 16) ? std::nullopt : std::optional(wrong);
+      if (!all_numbers(v, 16)) return wrong;
+      if (auto why = not_rigid(v.get<std::vector<double>>())) {
+        return "expected a rigid transform, but " + *why;
+      }
+      return std::nullopt;
     case ParamType::Points3:
       return all_points3(v) ? std::nullopt : std::optional(wrong);
     case ParamType::Integer:
@@ -176,51 +188,81 @@ nlohmann::json ParamSpec::to_json() const {
   return j;
 }
 
-ParamSpec number_param(std::string name, double def, std::string unit, std::string help) {
-  return {std::move(name), ParamType::Number, def, std::move(unit), std::move(help)};
-}
-ParamSpec integer_param(std::string name, long long def, std::string unit, std::string help) {
-  return {std::move(name), ParamType::Integer, def, std::move(unit), std::move(help)};
-}
-ParamSpec bool_param(std::string name, bool def, std::string help) {
-  return {std::move(name), ParamType::Bool, def, "", std::move(help)};
-}
-ParamSpec string_param(std::string name, std::string def, std::string help) {
-  return {std::move(name), ParamType::String, std::move(def), "", std::move(help)};
-}
-ParamSpec path_param(std::string name, std::string help) {
-  ParamSpec p{std::move(name), ParamType::Path, nullptr, "", std::move(help)};
-  p.required = true;
-  return p;
-}
-ParamSpec choice_param(std::string name, std::string def, std::vector<std::string> choices,
-                       std::string help) {
-  ParamSpec p{std::move(name), ParamType::Choice, std::move(def), "", std::move(help)};
-  p.choices = std::move(choices);
-  return p;
-}
-ParamSpec vector3_param(std::string name, std::vector<double> def, std::string unit,
-                        std::string help) {
-  return {std::move(name), ParamType::Vector3, def, std::move(unit), std::move(help)};
-}
-ParamSpec matrix4_param(std::string name, std::string help) {
-  return {std::move(name), ParamType::Matrix4,
-          std::vector<double>{1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1}, "", std::move(help)};
+std::optional<std::string> not_rigid(const std::vector<double>& m) {
+  Eigen::Matrix4d mat;
+  for (int r = 0; r < 4; ++r) {
+    for (int c = 0; c < 4; ++c) mat(r, c) = m[static_cast<std::size_t>(r * 4 + c)];
+  }
+  if (mat.row(3) != Eigen::RowVector4d(0, 0, 0, 1)) return "its last row is not 0 0 0 1";
+  const Eigen::Matrix3d rot = mat.topLeftCorner<3, 3>();
+  const double off = (rot * rot.transpose() - Eigen::Matrix3d::Identity()).cwiseAbs().maxCoeff();
+  if (!(off <= kRigidTolerance)) {
+    return "its rotation is not orthonormal (R R^T differs from I by " + number_text(off) +
+           ", more than " + number_text(kRigidTolerance) + ")";
+  }
+  if (rot.determinant() < 0) return "its rotation is a reflection (determinant -1)";
+  return std::nullopt;
 }
 
-ParamSpec points3_param(std::string name, std::string unit, std::string help) {
-  ParamSpec p{std::move(name), ParamType::Points3, nullptr, std::move(unit), std::move(help)};
-  p.required = true;
-  return p;
+nlohmann::json float_json(float v) {
+  if (std::isinf(v)) return double_json(v);
+  char text[32];
+  const auto end = std::to_chars(text, text + sizeof text, v).ptr;
+  return std::strtod(std::string(text, end).c_str(), nullptr);
 }
 
-ParamSpec with_range(ParamSpec spec, std::optional<double> min, bool min_exclusive,
-                     std::optional<double> max, bool max_exclusive) {
-  spec.min = min;
-  spec.min_exclusive = min_exclusive;
-  spec.max = max;
-  spec.max_exclusive = max_exclusive;
-  return spec;
+nlohmann::json double_json(double v) {
+  if (std::isinf(v)) {
+    return v > 0 ? std::numeric_limits<double>::max() : std::numeric_limits<double>::lowest();
+  }
+  return v;
+}
+
+long long integer_of(const nlohmann::json& v) {
+  if (v.is_number_unsigned()) return static_cast<long long>(v.get<std::uint64_t>());
+  if (v.is_number_integer()) return v.get<long long>();
+  return static_cast<long long>(std::llround(v.get<double>()));
+}
+
+Eigen::Matrix4d matrix4_of(const nlohmann::json& v) {
+  Eigen::Matrix4d m;
+  for (int r = 0; r < 4; ++r) {
+    for (int c = 0; c < 4; ++c) m(r, c) = v.at(static_cast<std::size_t>(r * 4 + c)).get<double>();
+  }
+  return m;
+}
+
+nlohmann::json matrix4_json(const Eigen::Matrix4d& m) {
+  nlohmann::json out = nlohmann::json::array();
+  for (int r = 0; r < 4; ++r) {
+    for (int c = 0; c < 4; ++c) out.push_back(m(r, c));
+  }
+  return out;
+}
+
+nlohmann::json ParamCodec<std::vector<Eigen::Vector3f>>::to_json(
+    const std::vector<Eigen::Vector3f>& v) {
+  nlohmann::json out = nlohmann::json::array();
+  for (const auto& p : v) out.push_back(ParamCodec<Eigen::Vector3f>::to_json(p));
+  return out;
+}
+
+std::vector<Eigen::Vector3f> ParamCodec<std::vector<Eigen::Vector3f>>::from_json(
+    const nlohmann::json& v) {
+  std::vector<double> flat;
+  for (const auto& e : v) {
+    if (e.is_array()) {
+      for (const auto& c : e) flat.push_back(c.get<double>());
+    } else {
+      flat.push_back(e.get<double>());
+    }
+  }
+  std::vector<Eigen::Vector3f> out;
+  for (std::size_t i = 0; i + 2 < flat.size(); i += 3) {
+    out.emplace_back(static_cast<float>(flat[i]), static_cast<float>(flat[i + 1]),
+                     static_cast<float>(flat[i + 2]));
+  }
+  return out;
 }
 
 }  // namespace cloudforge::pipeline

@@ -24,12 +24,16 @@ std::string join_lines(const std::vector<std::string>& lines) {
 
 struct Problems {
   std::string source;
-  std::vector<std::string> list;
+  std::vector<Problem> list;
   std::size_t from_flags = 0;  // problems located in a command-line override
-  void add(const std::string& where, const std::string& message) {
-    if (where.rfind("--", 0) == 0) ++from_flags;
-    // Paths and messages can quote user text of any length: keep each problem one short line.
-    list.push_back(source + ": " + clipped(where, 160) + ": " + clipped(message, 400));
+  // Paths and messages can quote user text of any length: keep each problem one short line.
+  Problem& add(const std::string& where, const std::string& message) {
+    Problem& p = list.emplace_back();
+    p.source = source;
+    p.where = clipped(where, 160);
+    p.message = clipped(message, 400);
+    if (p.from_override()) ++from_flags;
+    return p;
   }
   bool any() const { return !list.empty(); }
 };
@@ -73,6 +77,7 @@ struct Draft {
   const StageDefinition* def = nullptr;
   bool inferred = false;  // the type came from the filename's extension (follows --input/--output)
   std::map<std::string, std::string> origin;  // param -> "--set ..." when overridden
+  std::map<std::string, std::string> given;   // param -> the override's text
 };
 
 const std::set<std::string> kReserved = {"type", "tag", "inputs"};
@@ -118,6 +123,18 @@ class Parser {
   std::vector<Draft> drafts_;
   std::vector<std::string> tags_;
   std::vector<json> params_;
+
+  // A problem with parameter `param` of `d`, placed where it was given (file or override).
+  Problem& add_param(const Draft& d, const std::string& param, const std::string& message) {
+    const auto origin = d.origin.find(param);
+    Problem& p =
+        problems_.add(origin != d.origin.end() ? origin->second : d.path + "." + param, message);
+    p.stage = d.def ? d.def->name : std::string();
+    p.stage_index = static_cast<std::size_t>(&d - drafts_.data());
+    p.param = param;
+    if (const auto text = d.given.find(param); text != d.given.end()) p.value = text->second;
+    return p;
+  }
 
   std::vector<std::string> stage_names() const {
     std::vector<std::string> names;
@@ -241,13 +258,16 @@ class Parser {
       std::vector<std::string> names;
       if (d.def)
         for (const auto& p : d.def->params) names.push_back(p.name);
-      problems_.add(flag, "stage " + (d.def ? d.def->name : std::string("?")) +
-                              " has no parameter '" + clipped(param) + "'" +
-                              did_you_mean(param, names));
+      d.origin[param] = flag;
+      d.given[param] = text;
+      add_param(d, param,
+                "stage " + (d.def ? d.def->name : std::string("?")) + " has no parameter '" +
+                    clipped(param) + "'" + did_you_mean(param, names));
       return;
     }
     d.object[param] = *spec->parse_text(text);
     d.origin[param] = flag;
+    d.given[param] = text;
   }
 
   void override_file(const std::optional<std::string>& file, StageKind kind,
@@ -335,13 +355,13 @@ class Parser {
         for (const auto& p : d.def->params) names.push_back(p.name);
         for (const auto& [key, value] : d.object.items()) {
           if (kReserved.count(key)) continue;
-          const std::string where = d.origin.count(key) ? d.origin[key] : d.path + "." + key;
           const ParamSpec* spec = d.def->param(key);
           if (spec == nullptr) {
-            problems_.add(where, "unknown parameter '" + clipped(key) + "' for " + d.def->name +
-                                     did_you_mean(key, names));
+            add_param(d, key,
+                      "unknown parameter '" + clipped(key) + "' for " + d.def->name +
+                          did_you_mean(key, names));
           } else if (auto bad = spec->check(value)) {
-            problems_.add(where, *bad);
+            add_param(d, key, *bad);
           } else {
             values[key] = value;
           }
@@ -349,10 +369,19 @@ class Parser {
         for (const ParamSpec& spec : d.def->params) {
           if (values.contains(spec.name) || d.object.contains(spec.name)) continue;
           if (spec.required) {
-            problems_.add(d.path, d.def->name + " needs the parameter '" + spec.name + "' (" +
-                                      spec.expectation() + ")");
+            Problem& p = problems_.add(d.path, d.def->name + " needs the parameter '" + spec.name +
+                                                   "' (" + spec.expectation() + ")");
+            p.stage = d.def->name;
+            p.stage_index = static_cast<std::size_t>(&d - drafts_.data());
+            p.param = spec.name;
           } else {
             values[spec.name] = spec.default_value;
+          }
+        }
+        // Checks across parameters, once each value passed its own.
+        if (d.def->check && values.size() == d.def->params.size()) {
+          for (const ParamProblem& bad : d.def->check(ParamValues(values))) {
+            add_param(d, bad.param, bad.message);
           }
         }
       }
@@ -496,7 +525,11 @@ class Parser {
         const PortSpec& port = def.inputs[std::min(k, def.inputs.size() - 1)];
         const PortTypes takes = accepted(node, port);
         if ((from.output & takes) == 0 || (from.output & ~takes) != 0) {
-          problems_.add(drafts_[i].path, port_mismatch(def, port, takes, from));
+          auto [message, hint] = port_mismatch(def, port, takes, from);
+          Problem& problem = problems_.add(drafts_[i].path, message);
+          problem.stage = def.name;
+          problem.stage_index = i;
+          problem.hint = hint;
         }
         in_type |= from.output;
       }
@@ -520,17 +553,20 @@ class Parser {
     }
   }
 
-  static std::string port_mismatch(const StageDefinition& def, const PortSpec& port,
-                                   PortTypes takes, const StageNode& from) {
+  // What is wrong, and what to do about it (empty when nothing simple helps).
+  static std::pair<std::string, std::string> port_mismatch(const StageDefinition& def,
+                                                           const PortSpec& port, PortTypes takes,
+                                                           const StageNode& from) {
     if (from.output == kMesh && (takes & kPointCloud) != 0) {
-      return def.name + " takes a point cloud; got a mesh from " + clipped(from.tag) +
-             ": use mesh.to_points to drop the faces";
+      return {def.name + " takes a point cloud; got a mesh from " + clipped(from.tag),
+              "use mesh.to_points to drop the faces"};
     }
     if (from.output == kPointCloud && takes == kMesh) {
-      return def.name + " takes a mesh; got a point cloud from " + clipped(from.tag);
+      return {def.name + " takes a mesh; got a point cloud from " + clipped(from.tag), ""};
     }
-    return def.name + " input '" + port.name + "' takes " + port_types_name(takes) + " but " +
-           clipped(from.tag) + " gives " + port_types_name(from.output);
+    return {def.name + " input '" + port.name + "' takes " + port_types_name(takes) + " but " +
+                clipped(from.tag) + " gives " + port_types_name(from.output),
+            ""};
   }
 
   void warn_unused(Pipeline& p) {
@@ -549,8 +585,25 @@ class Parser {
 
 }  // namespace
 
-PipelineError::PipelineError(std::vector<std::string> problems, bool usage)
-    : Error(join_lines(problems)), problems_(std::move(problems)), usage_(usage) {}
+std::string Problem::text() const {
+  std::string s = source;
+  if (!where.empty()) s += (s.empty() ? "" : ": ") + where;
+  return s + (s.empty() ? "" : ": ") + message + (hint.empty() ? "" : ": " + hint);
+}
+
+namespace {
+std::string problem_lines(const std::vector<Problem>& problems) {
+  std::vector<std::string> lines;
+  for (const Problem& p : problems) lines.push_back(p.text());
+  return join_lines(lines);
+}
+}  // namespace
+
+PipelineError::PipelineError(std::vector<Problem> problems, bool usage)
+    : Error(problem_lines(problems)), problems_(std::move(problems)), usage_(usage) {}
+
+PipelineError::PipelineError(const std::string& source, const std::string& message)
+    : PipelineError({Problem{.source = source, .message = message}}) {}
 
 Pipeline parse_pipeline(const std::string& text, const std::string& source,
                         const StageRegistry& registry, const PipelineOverrides& overrides) {
@@ -558,10 +611,9 @@ Pipeline parse_pipeline(const std::string& text, const std::string& source,
   Problems problems{source, {}};
   json stages = root.is_object() && root.contains("pipeline") ? root["pipeline"] : root;
   if (!stages.is_array()) {
-    throw PipelineError(
-        {source + ": expected a list of stages, or an object {\"pipeline\": [...]}"});
+    throw PipelineError(source, "expected a list of stages, or an object {\"pipeline\": [...]}");
   }
-  if (stages.empty()) throw PipelineError({source + ": the pipeline has no stages"});
+  if (stages.empty()) throw PipelineError(source, "the pipeline has no stages");
   substitute(stages, overrides.variables, "pipeline", problems);
   Parser parser(registry, overrides, problems);
   Pipeline p = parser.run(std::move(stages));

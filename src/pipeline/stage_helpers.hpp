@@ -1,47 +1,76 @@
 #pragma once
-// Private to pipeline/: the builders and parameter readers the filter and feature stages share.
+// Private to pipeline/: the builders every stage family uses to turn a StageParams declaration
+// and a library call into a StageDefinition.
 #include <functional>
-#include <optional>
+#include <memory>
 #include <string>
+#include <type_traits>
 #include <utility>
 #include <vector>
 
-#include <Eigen/Core>
-
 #include "cloudforge/pipeline/registry.hpp"
+#include "cloudforge/pipeline/stage_params.hpp"
 
-namespace cloudforge::pipeline::stage_helpers {
+namespace cloudforge::pipeline::detail {
 
-using CloudFilter = std::function<PointCloud(const PointCloud&, const ParamValues&, StageContext&)>;
-using CloudFeature = std::function<void(PointCloud&, const ParamValues&, StageContext&)>;
+template <class Options>
+using OptionsCheck = std::function<std::vector<ParamProblem>(const Options&)>;
 
-// A stage from one point cloud to another.
-inline StageDefinition cloud_filter(std::string name, std::string description,
-                                    std::vector<ParamSpec> params, CloudFilter filter) {
+// A stage whose parameters are `params`; `run(inputs, options, context)` gets the filled options.
+template <class Options, class Run>
+StageDefinition bound_stage(std::string name, std::string description, StageParams<Options> params,
+                            Run run, std::type_identity_t<OptionsCheck<Options>> check = {}) {
+  auto shared = std::make_shared<const StageParams<Options>>(std::move(params));
   StageDefinition s;
   s.name = std::move(name);
   s.description = std::move(description);
-  s.inputs = {{"in", kPointCloud, false}};
-  s.params = std::move(params);
-  s.run = [filter = std::move(filter)](const std::vector<Data>& in, const ParamValues& p,
-                                       StageContext& ctx) {
-    return Data::of(filter(*in.at(0).cloud, p, ctx));
+  s.params.assign(shared->specs().begin(), shared->specs().end());
+  s.bound_fields = [shared](const nlohmann::json& values) {
+    return shared->read_back(shared->fill(values));
   };
+  s.run = [shared, run = std::move(run)](const std::vector<Data>& in, const ParamValues& p,
+                                         StageContext& ctx) {
+    return run(in, shared->fill(p.json()), ctx);
+  };
+  if (check) {
+    s.check = [shared, check = std::move(check)](const ParamValues& p) {
+      return check(shared->fill(p.json()));
+    };
+  }
   return s;
 }
 
-// A stage that adds per-point fields (`adds`) to a copy of its input cloud.
-inline StageDefinition cloud_feature(std::string name, std::string description,
-                                     std::vector<ParamSpec> params, std::vector<std::string> adds,
-                                     CloudFeature feature) {
-  StageDefinition s =
-      cloud_filter(std::move(name), std::move(description), std::move(params),
-                   [feature = std::move(feature)](const PointCloud& in, const ParamValues& p,
-                                                  StageContext& ctx) {
-                     PointCloud out = in;
-                     feature(out, p, ctx);
-                     return out;
-                   });
+// A stage from one point cloud to another: `filter(cloud, options, context)`.
+template <class Options, class Filter>
+StageDefinition cloud_filter(std::string name, std::string description, StageParams<Options> params,
+                             Filter filter,
+                             std::type_identity_t<OptionsCheck<Options>> check = {}) {
+  StageDefinition s = bound_stage(
+      std::move(name), std::move(description), std::move(params),
+      [filter = std::move(filter)](const std::vector<Data>& in, const Options& o,
+                                   StageContext& ctx) {
+        return Data::of(filter(*in.at(0).cloud, o, ctx));
+      },
+      std::move(check));
+  s.inputs = {{"in", kPointCloud, false}};
+  return s;
+}
+
+// A stage that adds per-point fields (`adds`) to a copy of its input cloud:
+// `feature(cloud, options, context)` stores them (an add_* library call).
+template <class Options, class Feature>
+StageDefinition cloud_feature(std::string name, std::string description,
+                              StageParams<Options> params, std::vector<std::string> adds,
+                              Feature feature,
+                              std::type_identity_t<OptionsCheck<Options>> check = {}) {
+  StageDefinition s = cloud_filter(
+      std::move(name), std::move(description), std::move(params),
+      [feature = std::move(feature)](const PointCloud& in, const Options& o, StageContext& ctx) {
+        PointCloud out = in;
+        feature(out, o, ctx);
+        return out;
+      },
+      std::move(check));
   s.adds_attributes = std::move(adds);
   return s;
 }
@@ -64,38 +93,9 @@ inline StageDefinition on_mesh_vertices_too(StageDefinition s) {
   return s;
 }
 
-inline ParamSpec positive(ParamSpec p) {
-  return with_range(std::move(p), 0, true, std::nullopt, false);
-}
-inline ParamSpec at_least(ParamSpec p, double min) {
-  return with_range(std::move(p), min, false, std::nullopt, false);
+// Reports `ctx.warn(message)` when the stage has a place to say it.
+inline void warn(StageContext& ctx, const std::string& message) {
+  if (ctx.warn) ctx.warn(message);
 }
 
-inline std::size_t count(const ParamValues& p, const std::string& name) {
-  return static_cast<std::size_t>(p.integer(name));
-}
-
-inline Eigen::Vector3f vec3(const ParamValues& p, const std::string& name) {
-  const auto v = p.numbers(name);
-  return {static_cast<float>(v[0]), static_cast<float>(v[1]), static_cast<float>(v[2])};
-}
-
-// A points3 parameter (nested [[x, y, z], ...] or flat) as points.
-inline std::vector<Eigen::Vector3f> points3(const ParamValues& p, const std::string& name) {
-  std::vector<double> flat;
-  for (const auto& e : p.json().at(name)) {
-    if (e.is_array()) {
-      for (const auto& c : e) flat.push_back(c.get<double>());
-    } else {
-      flat.push_back(e.get<double>());
-    }
-  }
-  std::vector<Eigen::Vector3f> out;
-  for (std::size_t i = 0; i + 2 < flat.size(); i += 3) {
-    out.emplace_back(static_cast<float>(flat[i]), static_cast<float>(flat[i + 1]),
-                     static_cast<float>(flat[i + 2]));
-  }
-  return out;
-}
-
-}  // namespace cloudforge::pipeline::stage_helpers
+}  // namespace cloudforge::pipeline::detail

@@ -1,4 +1,5 @@
-// Filter stages: each adapts one function of filters/ (the algorithms stay free of JSON).
+// Filter stages: each declares its parameters on the options struct of one filters/ function and
+// runs that function on the filled struct (the algorithms stay free of JSON).
 #include "cloudforge/filters/adaptive_octree.hpp"
 #include "cloudforge/filters/crop.hpp"
 #include "cloudforge/filters/organized_depth.hpp"
@@ -12,221 +13,252 @@
 namespace cloudforge::pipeline {
 namespace {
 
-using namespace stage_helpers;
+using detail::cloud_filter;
 
-Eigen::Isometry3f pose(const ParamValues& p, const std::string& name) {
-  const auto m = p.numbers(name);
-  Eigen::Matrix4f mat;
-  for (int r = 0; r < 4; ++r) {
-    for (int c = 0; c < 4; ++c)
-      mat(r, c) = static_cast<float>(m[static_cast<std::size_t>(r * 4 + c)]);
-  }
-  Eigen::Isometry3f t;
-  t.matrix() = mat;
-  return t;
+// The two switches every selection filter shares, on whichever options struct has them.
+template <class Options, class Owner>
+void add_negative_and_layout(StageParams<Options>& p, bool Owner::*negative,
+                             bool Owner::*keep_organized, const std::string& negative_help) {
+  p.add("negative", negative, "", negative_help);
+  p.add("keep_organized", keep_organized, "",
+        "Keep the input's organized layout; points not kept become NaN");
 }
 
-ParamSpec keep_organized() {
-  return bool_param("keep_organized", false,
-                    "Keep the input's organized layout; points not kept become NaN");
-}
+// fill_holes takes its intrinsics as four numbers (0: estimate them from the cloud).
+struct FillHolesStageOptions : FillDepthHolesOptions {
+  double fx = 0, fy = 0, cx = 0, cy = 0;  // pixels
+};
 
 void add_downsampling(StageRegistry& r) {
-  r.add(cloud_filter(
-      "filters.voxel",
-      "Voxel grid downsampling: one point (centroid or nearest real point) per voxel",
-      {positive(number_param("voxel_size", 0.01, "m", "Edge of a cubic voxel")),
-       choice_param("mode", "centroid", {"centroid", "nearest"},
-                    "centroid: attributes averaged; nearest: the real point nearest the centroid"),
-       at_least(integer_param("min_points", 1, "points", "Voxels with fewer points give nothing"),
-                1)},
-      [](const PointCloud& c, const ParamValues& p, StageContext&) {
-        return voxel_downsample(c,
-                                {.voxel_size = static_cast<float>(p.number("voxel_size")),
-                                 .mode = p.text("mode") == "nearest" ? VoxelMode::NearestToCentroid
-                                                                     : VoxelMode::Centroid,
-                                 .min_points_per_voxel = count(p, "min_points")});
-      }));
+  StageParams<VoxelGridOptions> voxel;
+  voxel.add("voxel_size", &VoxelGridOptions::voxel_size, "m", "Edge of a cubic voxel").above(0);
+  voxel.add("mode", &VoxelGridOptions::mode, kVoxelModeNames,
+            "centroid: attributes averaged; nearest: the real point nearest the centroid");
+  voxel
+      .add("min_points", &VoxelGridOptions::min_points_per_voxel, "points",
+           "Voxels with fewer points give nothing")
+      .at_least(1);
+  r.add(
+      cloud_filter("filters.voxel",
+                   "Voxel grid downsampling: one point (centroid or nearest real point) per voxel",
+                   voxel, [](const PointCloud& c, const VoxelGridOptions& o, StageContext&) {
+                     return voxel_downsample(c, o);
+                   }));
+
+  StageParams<UniformSamplingOptions> uniform;
+  uniform.add("voxel_size", &UniformSamplingOptions::voxel_size, "m", "Edge of a cubic voxel")
+      .above(0);
   r.add(cloud_filter("filters.uniform", "Uniform sampling: the point nearest each voxel's centre",
-                     {positive(number_param("voxel_size", 0.01, "m", "Edge of a cubic voxel"))},
-                     [](const PointCloud& c, const ParamValues& p, StageContext&) {
-                       return uniform_sample(
-                           c, {.voxel_size = static_cast<float>(p.number("voxel_size"))});
+                     uniform,
+                     [](const PointCloud& c, const UniformSamplingOptions& o, StageContext&) {
+                       return uniform_sample(c, o);
                      }));
-  r.add(cloud_filter(
-      "filters.random", "Random sampling without replacement (seeded, original order kept)",
-      {at_least(integer_param("count", 1000, "points", "Points to keep"), 0),
-       at_least(integer_param("seed", 0, "", "Random seed"), 0)},
-      [](const PointCloud& c, const ParamValues& p, StageContext&) {
-        return random_sample(
-            c, {.count = count(p, "count"), .seed = static_cast<std::uint64_t>(p.integer("seed"))});
-      }));
-  r.add(cloud_filter(
-      "filters.farthest", "Farthest point sampling: each point the farthest from those chosen",
-      {at_least(integer_param("count", 1000, "points", "Points to keep"), 0),
-       at_least(integer_param("start_index", -1, "",
-                              "Index of the first point chosen (-1: the first finite point)"),
-                -1)},
-      [](const PointCloud& c, const ParamValues& p, StageContext& ctx) {
-        FarthestPointOptions o{.count = count(p, "count")};
-        if (p.integer("start_index") >= 0) o.start_index = count(p, "start_index");
-        return farthest_point_sample(c, o, ctx.progress);
-      }));
-  r.add(cloud_filter("filters.every_nth", "Keep every n-th point",
-                     {at_least(integer_param("n", 10, "", "Keep one point in n"), 1),
-                      at_least(integer_param("offset", 0, "", "First index kept"), 0)},
-                     [](const PointCloud& c, const ParamValues& p, StageContext&) {
-                       return every_nth(c, {.n = count(p, "n"), .offset = count(p, "offset")});
+
+  StageParams<RandomSamplingOptions> random;
+  random.add("count", &RandomSamplingOptions::count, "points", "Points to keep");
+  random.add("seed", &RandomSamplingOptions::seed, "", "Random seed");
+  r.add(cloud_filter("filters.random",
+                     "Random sampling without replacement (seeded, original order kept)", random,
+                     [](const PointCloud& c, const RandomSamplingOptions& o, StageContext&) {
+                       return random_sample(c, o);
                      }));
-  r.add(cloud_filter(
-      "filters.adaptive_octree",
-      "Adaptive octree sampling: split cells while their PCA complexity exceeds tau; one centroid "
-      "per leaf",
-      {choice_param("criterion", "complexity", {"complexity", "surface_variation"},
-                    "complexity: l3/(l2-l1); surface_variation: l1/(l1+l2+l3)"),
-       number_param("tau", 1.1, "", "A cell scoring above tau is split"),
-       positive(number_param("min_cell_size", 0.01, "m", "Cells this small are never split")),
-       at_least(
-           number_param("max_cell_size", 0, "m", "Larger cells are always split (0: no limit)"), 0),
-       at_least(
-           integer_param("min_points", 20, "points", "Cells with fewer points are never split"),
-           1)},
-      [](const PointCloud& c, const ParamValues& p, StageContext&) {
-        return adaptive_octree_sample(
-            c, {.criterion = p.text("criterion") == "surface_variation"
-                                 ? AdaptiveCriterion::SurfaceVariation
-                                 : AdaptiveCriterion::Complexity,
-                .tau = p.number("tau"),
-                .min_cell_size = static_cast<float>(p.number("min_cell_size")),
-                .max_cell_size = static_cast<float>(p.number("max_cell_size")),
-                .min_points = count(p, "min_points")});
-      }));
+
+  StageParams<FarthestPointOptions> farthest;
+  farthest.add("count", &FarthestPointOptions::count, "points", "Points to keep");
+  farthest.add("start_index", &FarthestPointOptions::start_index, "",
+               "Index of the first point chosen (-1: the first finite point)");
+  r.add(cloud_filter("filters.farthest",
+                     "Farthest point sampling: each point the farthest from those chosen", farthest,
+                     [](const PointCloud& c, const FarthestPointOptions& o, StageContext& ctx) {
+                       return farthest_point_sample(c, o, ctx.progress);
+                     }));
+
+  StageParams<EveryNthOptions> nth;
+  nth.add("n", &EveryNthOptions::n, "", "Keep one point in n").at_least(1);
+  nth.add("offset", &EveryNthOptions::offset, "", "First index kept");
+  r.add(cloud_filter("filters.every_nth", "Keep every n-th point", nth,
+                     [](const PointCloud& c, const EveryNthOptions& o, StageContext&) {
+                       return every_nth(c, o);
+                     }));
+
+  using Adaptive = AdaptiveOctreeOptions;
+  StageParams<Adaptive> adaptive;
+  adaptive.add("criterion", &Adaptive::criterion, kAdaptiveCriterionNames,
+               "complexity: l3/(l2-l1); surface_variation: l1/(l1+l2+l3)");
+  adaptive.add("tau", &Adaptive::tau, "", "A cell scoring above tau is split");
+  adaptive.add("min_cell_size", &Adaptive::min_cell_size, "m", "Cells this small are never split")
+      .above(0);
+  adaptive
+      .add("max_cell_size", &Adaptive::max_cell_size, "m",
+           "Larger cells are always split (0: no limit)")
+      .at_least(0);
+  adaptive
+      .add("min_points", &Adaptive::min_points, "points", "Cells with fewer points are never split")
+      .at_least(1);
+  r.add(cloud_filter("filters.adaptive_octree",
+                     "Adaptive octree sampling: split cells while their PCA complexity exceeds "
+                     "tau; one centroid per leaf",
+                     adaptive, [](const PointCloud& c, const Adaptive& o, StageContext&) {
+                       return adaptive_octree_sample(c, o);
+                     }));
 }
 
 void add_selection(StageRegistry& r) {
+  StageParams<PassThroughOptions> pass;
+  pass.add("field", &PassThroughOptions::field, "",
+           "x y z normal_x normal_y normal_z intensity r g b, or an extra field");
+  pass.add("component", &PassThroughOptions::component, "",
+           "Value index within a multi-valued field");
+  pass.add("min", &PassThroughOptions::min, "", "Lowest value kept (field units)");
+  pass.add("max", &PassThroughOptions::max, "", "Highest value kept (field units)");
+  add_negative_and_layout(pass, &PassThroughOptions::negative, &PassThroughOptions::keep_organized,
+                          "Keep the points outside [min, max] instead");
   r.add(cloud_filter(
-      "filters.pass_through", "Keep points whose field value lies in [min, max]",
-      {string_param("field", "z",
-                    "x y z normal_x normal_y normal_z intensity r g b, or an extra field"),
-       at_least(integer_param("component", 0, "", "Value index within a multi-valued field"), 0),
-       number_param("min", -1e30, "", "Lowest value kept (field units)"),
-       number_param("max", 1e30, "", "Highest value kept (field units)"),
-       bool_param("negative", false, "Keep the points outside [min, max] instead"),
-       keep_organized()},
-      [](const PointCloud& c, const ParamValues& p, StageContext&) {
-        return pass_through(c, {.field = p.text("field"),
-                                .component = count(p, "component"),
-                                .min = p.number("min"),
-                                .max = p.number("max"),
-                                .negative = p.flag("negative"),
-                                .keep_organized = p.flag("keep_organized")});
+      "filters.pass_through", "Keep points whose field value lies in [min, max]", pass,
+      [](const PointCloud& c, const PassThroughOptions& o, StageContext&) {
+        return pass_through(c, o);
+      },
+      [](const PassThroughOptions& o) {
+        std::vector<ParamProblem> out;
+        if (o.min > o.max) out.push_back({"min", "must be <= max"});
+        return out;
       }));
+
+  StageParams<CropBoxOptions> box;
+  box.add("min", &CropBoxOptions::min, "m", "Box corner in the box frame");
+  box.add("max", &CropBoxOptions::max, "m", "Box corner in the box frame");
+  box.add("pose", &CropBoxOptions::pose, "",
+          "Box frame to cloud frame, row-major 4x4 rigid transform");
+  add_negative_and_layout(box, &CropBoxOptions::negative, &CropBoxOptions::keep_organized,
+                          "Keep the points outside the box instead");
   r.add(cloud_filter(
-      "filters.crop", "Keep points inside an (optionally oriented) box",
-      {vector3_param("min", {-1, -1, -1}, "m", "Box corner in the box frame"),
-       vector3_param("max", {1, 1, 1}, "m", "Box corner in the box frame"),
-       matrix4_param("pose", "Box frame to cloud frame, row-major 4x4 rigid transform"),
-       bool_param("negative", false, "Keep the points outside the box instead"), keep_organized()},
-      [](const PointCloud& c, const ParamValues& p, StageContext&) {
-        return crop_box(c, {.min = vec3(p, "min"),
-                            .max = vec3(p, "max"),
-                            .pose = pose(p, "pose"),
-                            .negative = p.flag("negative"),
-                            .keep_organized = p.flag("keep_organized")});
+      "filters.crop", "Keep points inside an (optionally oriented) box", box,
+      [](const PointCloud& c, const CropBoxOptions& o, StageContext&) { return crop_box(c, o); },
+      [](const CropBoxOptions& o) {
+        std::vector<ParamProblem> out;
+        if ((o.min.array() > o.max.array()).any()) {
+          out.push_back({"min", "must be <= max on every axis"});
+        }
+        return out;
       }));
+
+  StageParams<CropPrismOptions> prism;
+  prism.add("polygon", &CropPrismOptions::polygon, "m",
+            "Polygon vertices in order, roughly coplanar; its normal by the right-hand rule "
+            "(counter-clockwise seen from where it points)");
+  prism.add("height_min", &CropPrismOptions::height_min, "m",
+            "Lowest signed height above the polygon's plane kept");
+  prism.add("height_max", &CropPrismOptions::height_max, "m",
+            "Highest signed height above the polygon's plane kept");
+  add_negative_and_layout(prism, &CropPrismOptions::negative, &CropPrismOptions::keep_organized,
+                          "Keep the points outside the prism instead");
   r.add(cloud_filter(
       "filters.crop_prism",
-      "Keep points inside a prism: a polygon extruded along its normal between two heights",
-      {points3_param("polygon", "m",
-                     "Polygon vertices in order, roughly coplanar; its normal by the right-hand "
-                     "rule (counter-clockwise seen from where it points)"),
-       number_param("height_min", 0, "m", "Lowest signed height above the polygon's plane kept"),
-       number_param("height_max", 1, "m", "Highest signed height above the polygon's plane kept"),
-       bool_param("negative", false, "Keep the points outside the prism instead"),
-       keep_organized()},
-      [](const PointCloud& c, const ParamValues& p, StageContext&) {
-        return crop_prism(c, {.polygon = points3(p, "polygon"),
-                              .height_min = static_cast<float>(p.number("height_min")),
-                              .height_max = static_cast<float>(p.number("height_max")),
-                              .negative = p.flag("negative"),
-                              .keep_organized = p.flag("keep_organized")});
+      "Keep points inside a prism: a polygon extruded along its normal between two heights", prism,
+      [](const PointCloud& c, const CropPrismOptions& o, StageContext&) {
+        return crop_prism(c, o);
+      },
+      [](const CropPrismOptions& o) {
+        std::vector<ParamProblem> out;
+        if (o.height_min > o.height_max) out.push_back({"height_min", "must be <= height_max"});
+        return out;
       }));
+
+  using Statistical = StatisticalOutlierOptions;
+  StageParams<Statistical> stat;
+  stat.add("k", &Statistical::k, "points", "Neighbours averaged").at_least(1);
+  stat.add("std_ratio", &Statistical::std_ratio, "", "Outlier above mean + std_ratio * stddev");
+  stat.add("return_removed", &Statistical::return_removed, "", "Output the outliers instead");
+  stat.add("keep_organized", &Statistical::keep_organized, "",
+           "Keep the input's organized layout; points not kept become NaN");
   r.add(cloud_filter(
       "filters.statistical_outlier",
-      "Remove points whose mean distance to their k neighbours is unusually large (as PCL)",
-      {at_least(integer_param("k", 50, "points", "Neighbours averaged"), 1),
-       number_param("std_ratio", 1.0, "", "Outlier above mean + std_ratio * stddev"),
-       bool_param("return_removed", false, "Output the outliers instead"), keep_organized()},
-      [](const PointCloud& c, const ParamValues& p, StageContext& ctx) {
-        return statistical_outlier_removal(c,
-                                           {.k = count(p, "k"),
-                                            .std_ratio = p.number("std_ratio"),
-                                            .return_removed = p.flag("return_removed"),
-                                            .keep_organized = p.flag("keep_organized")},
-                                           ctx.progress);
+      "Remove points whose mean distance to their k neighbours is unusually large (as PCL)", stat,
+      [](const PointCloud& c, const Statistical& o, StageContext& ctx) {
+        return statistical_outlier_removal(c, o, ctx.progress);
       }));
-  r.add(cloud_filter(
-      "filters.radius_outlier", "Remove points with fewer than min_neighbors others within radius",
-      {positive(number_param("radius", 0.05, "m", "Neighbourhood radius")),
-       at_least(integer_param("min_neighbors", 2, "points", "Other points needed within radius"),
-                0),
-       bool_param("return_removed", false, "Output the outliers instead"), keep_organized()},
-      [](const PointCloud& c, const ParamValues& p, StageContext& ctx) {
-        return radius_outlier_removal(c,
-                                      {.radius = p.number("radius"),
-                                       .min_neighbors = count(p, "min_neighbors"),
-                                       .return_removed = p.flag("return_removed"),
-                                       .keep_organized = p.flag("keep_organized")},
-                                      ctx.progress);
-      }));
+
+  StageParams<RadiusOutlierOptions> radius;
+  radius.add("radius", &RadiusOutlierOptions::radius, "m", "Neighbourhood radius").above(0);
+  radius.add("min_neighbors", &RadiusOutlierOptions::min_neighbors, "points",
+             "Other points needed within radius");
+  radius.add("return_removed", &RadiusOutlierOptions::return_removed, "",
+             "Output the outliers instead");
+  radius.add("keep_organized", &RadiusOutlierOptions::keep_organized, "",
+             "Keep the input's organized layout; points not kept become NaN");
+  r.add(cloud_filter("filters.radius_outlier",
+                     "Remove points with fewer than min_neighbors others within radius", radius,
+                     [](const PointCloud& c, const RadiusOutlierOptions& o, StageContext& ctx) {
+                       return radius_outlier_removal(c, o, ctx.progress);
+                     }));
+}
+
+// An odd window, or 0 where 0 means "from the sigma".
+std::vector<ParamProblem> odd_window(std::size_t window, bool zero_allowed) {
+  if (window % 2 == 1 || (zero_allowed && window == 0)) return {};
+  return {{"window", zero_allowed ? "must be odd (or 0)" : "must be odd"}};
 }
 
 void add_depth(StageRegistry& r) {
+  StageParams<MedianDepthOptions> median;
+  median.add("window", &MedianDepthOptions::window, "px", "Odd window size").at_least(1);
+  median
+      .add("max_depth_change", &MedianDepthOptions::max_depth_change, "m",
+           "Only depths this close to the centre's count (0: all)")
+      .at_least(0);
   r.add(cloud_filter(
       "filters.median_depth", "Median filter on the depth of an organized cloud (stays organized)",
-      {at_least(integer_param("window", 5, "px", "Odd window size"), 1),
-       at_least(number_param("max_depth_change", 0, "m",
-                             "Only depths this close to the centre's count (0: all)"),
-                0)},
-      [](const PointCloud& c, const ParamValues& p, StageContext&) {
-        return median_filter_depth(
-            c, {.window = count(p, "window"), .max_depth_change = p.number("max_depth_change")});
-      }));
+      median,
+      [](const PointCloud& c, const MedianDepthOptions& o, StageContext&) {
+        return median_filter_depth(c, o);
+      },
+      [](const MedianDepthOptions& o) { return odd_window(o.window, false); }));
+
+  StageParams<BilateralDepthOptions> bilateral;
+  bilateral
+      .add("sigma_spatial", &BilateralDepthOptions::sigma_spatial, "px",
+           "Gaussian width over pixels")
+      .above(0);
+  bilateral
+      .add("sigma_depth", &BilateralDepthOptions::sigma_depth, "m",
+           "Gaussian width over depth differences")
+      .above(0);
+  bilateral.add("window", &BilateralDepthOptions::window, "px",
+                "Odd window size (0: from sigma_spatial)");
   r.add(cloud_filter(
       "filters.bilateral_depth",
-      "Bilateral filter on the depth of an organized cloud (stays organized)",
-      {positive(number_param("sigma_spatial", 2.0, "px", "Gaussian width over pixels")),
-       positive(number_param("sigma_depth", 0.02, "m", "Gaussian width over depth differences")),
-       at_least(integer_param("window", 0, "px", "Odd window size (0: from sigma_spatial)"), 0)},
-      [](const PointCloud& c, const ParamValues& p, StageContext&) {
-        return bilateral_filter_depth(c, {.sigma_spatial = p.number("sigma_spatial"),
-                                          .sigma_depth = p.number("sigma_depth"),
-                                          .window = count(p, "window")});
-      }));
+      "Bilateral filter on the depth of an organized cloud (stays organized)", bilateral,
+      [](const PointCloud& c, const BilateralDepthOptions& o, StageContext&) {
+        return bilateral_filter_depth(c, o);
+      },
+      [](const BilateralDepthOptions& o) { return odd_window(o.window, true); }));
+
+  using Fill = FillHolesStageOptions;
+  StageParams<Fill> fill;
+  fill.add("max_iterations", &Fill::max_iterations, "", "Growth steps (0: no limit)");
+  fill.add("max_hole_size", &Fill::max_hole_size, "px", "Larger holes stay empty (0: no limit)");
+  fill.add("fx", &Fill::fx, "px", "Focal length x (0: estimate all four from the cloud)")
+      .at_least(0);
+  fill.add("fy", &Fill::fy, "px", "Focal length y").at_least(0);
+  fill.add("cx", &Fill::cx, "px", "Principal point x");
+  fill.add("cy", &Fill::cy, "px", "Principal point y");
+  fill.add("extrapolate", &Fill::extrapolate, "",
+           "Extrapolate inverse depth from the pixel beyond each neighbour (exact on planes, "
+           "noisier)");
   r.add(cloud_filter(
       "filters.fill_holes",
       "Fill missing depth of an organized cloud inward from valid neighbours (intrinsics "
       "estimated)",
-      {at_least(integer_param("max_iterations", 0, "", "Growth steps (0: no limit)"), 0),
-       at_least(integer_param("max_hole_size", 1000, "px", "Larger holes stay empty (0: no limit)"),
-                0),
-       at_least(number_param("fx", 0, "px", "Focal length x (0: estimate all four from the cloud)"),
-                0),
-       at_least(number_param("fy", 0, "px", "Focal length y"), 0),
-       number_param("cx", 0, "px", "Principal point x"),
-       number_param("cy", 0, "px", "Principal point y"),
-       bool_param("extrapolate", false,
-                  "Extrapolate inverse depth from the pixel beyond each neighbour (exact on "
-                  "planes, noisier)")},
-      [](const PointCloud& c, const ParamValues& p, StageContext&) {
-        FillDepthHolesOptions o{.max_iterations = count(p, "max_iterations"),
-                                .max_hole_size = count(p, "max_hole_size"),
-                                .extrapolate = p.flag("extrapolate")};
-        if (p.number("fx") > 0 && p.number("fy") > 0) {
-          o.intrinsics = PinholeIntrinsics{c.width,        c.height,       p.number("fx"),
-                                           p.number("fy"), p.number("cx"), p.number("cy")};
-        }
+      fill,
+      [](const PointCloud& c, Fill o, StageContext&) {
+        if (o.fx > 0 && o.fy > 0)
+          o.intrinsics = PinholeIntrinsics{c.width, c.height, o.fx, o.fy, o.cx, o.cy};
         return fill_depth_holes(c, o).cloud;
+      },
+      [](const Fill& o) {
+        std::vector<ParamProblem> out;
+        if ((o.fx > 0) != (o.fy > 0)) out.push_back({"fx", "give fx and fy together (or neither)"});
+        return out;
       }));
 }
 

@@ -25,7 +25,9 @@ std::vector<std::string> problems_of(const std::string& text, const PipelineOver
   try {
     parse_pipeline(text, "p.json", StageRegistry::builtin(), o);
   } catch (const PipelineError& e) {
-    return e.problems();
+    std::vector<std::string> lines;
+    for (const Problem& p : e.problems()) lines.push_back(p.text());
+    return lines;
   }
   ADD_FAILURE() << "validated: " << text.substr(0, 200);
   return {};

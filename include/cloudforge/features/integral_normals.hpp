@@ -9,6 +9,7 @@
 
 #include <Eigen/Core>
 
+#include "cloudforge/core/named_values.hpp"
 #include "cloudforge/core/point_cloud.hpp"
 #include "cloudforge/core/progress.hpp"
 #include "cloudforge/features/normals.hpp"
@@ -21,6 +22,11 @@ enum class IntegralNormalMethod {
   AverageDepthChange,  // tangents from the mean depth of windows left/right and above/below
   Simple3DGradient,    // tangents from the mean points of windows left/right and above/below
 };
+inline constexpr NamedValue<IntegralNormalMethod> kIntegralNormalMethodNames[] = {
+    {IntegralNormalMethod::CovarianceMatrix, "covariance"},
+    {IntegralNormalMethod::Average3DGradient, "average_3d_gradient"},
+    {IntegralNormalMethod::AverageDepthChange, "average_depth_change"},
+    {IntegralNormalMethod::Simple3DGradient, "simple_3d_gradient"}};
 
 struct IntegralNormalOptions {
   IntegralNormalMethod method = IntegralNormalMethod::CovarianceMatrix;

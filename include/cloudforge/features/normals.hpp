@@ -8,6 +8,7 @@
 
 #include <Eigen/Core>
 
+#include "cloudforge/core/named_values.hpp"
 #include "cloudforge/core/point_cloud.hpp"
 #include "cloudforge/core/progress.hpp"
 #include "cloudforge/search/kdtree.hpp"
@@ -20,6 +21,11 @@ enum class NormalOrientation {
   TowardDirection,      // n . direction >= 0
   MinimumSpanningTree,  // consistent over each connected surface (Open3D's tangent-plane MST)
 };
+inline constexpr NamedValue<NormalOrientation> kNormalOrientationNames[] = {
+    {NormalOrientation::TowardViewpoint, "viewpoint"},
+    {NormalOrientation::TowardDirection, "direction"},
+    {NormalOrientation::MinimumSpanningTree, "mst"},
+    {NormalOrientation::None, "none"}};
 
 struct NormalOptions {
   Neighborhood neighborhood = Neighborhood::knn(30);  // points used per fit (the point included)

@@ -28,6 +28,7 @@
 
 #include <Eigen/Core>
 
+#include "cloudforge/core/named_values.hpp"
 #include "cloudforge/core/point_cloud.hpp"
 
 namespace cloudforge {
@@ -36,6 +37,9 @@ enum class AdaptiveCriterion {
   Complexity,        // lambda3 / (lambda2 - lambda1), the formula; tau > 1
   SurfaceVariation,  // lambda1 / (lambda1 + lambda2 + lambda3) (Pauly et al.); 0 < tau < 1/3
 };
+inline constexpr NamedValue<AdaptiveCriterion> kAdaptiveCriterionNames[] = {
+    {AdaptiveCriterion::Complexity, "complexity"},
+    {AdaptiveCriterion::SurfaceVariation, "surface_variation"}};
 
 struct AdaptiveOctreeOptions {
   AdaptiveCriterion criterion = AdaptiveCriterion::Complexity;  // what a cell is scored by

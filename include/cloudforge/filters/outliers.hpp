@@ -22,7 +22,7 @@ struct StatisticalOutlierOptions {
 };
 
 struct RadiusOutlierOptions {
-  double radius = 0;              // metres; must be set (> 0)
+  double radius = 0.05;           // metres, > 0
   std::size_t min_neighbors = 2;  // other points within `radius` a point needs to be kept
   bool return_removed = false;    // return the outliers instead of the inliers
   bool keep_organized = false;    // cloud variant: keep the layout, points not returned become NaN

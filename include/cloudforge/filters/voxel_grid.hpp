@@ -18,6 +18,7 @@
 
 #include <Eigen/Core>
 
+#include "cloudforge/core/named_values.hpp"
 #include "cloudforge/core/point_cloud.hpp"
 
 namespace cloudforge {
@@ -32,6 +33,8 @@ enum class VoxelMode {
   // The input point nearest to the voxel's centroid (ties: lowest index), all attributes copied.
   NearestToCentroid,
 };
+inline constexpr NamedValue<VoxelMode> kVoxelModeNames[] = {
+    {VoxelMode::Centroid, "centroid"}, {VoxelMode::NearestToCentroid, "nearest"}};
 
 struct VoxelGridOptions {
   float voxel_size = 0.01f;               // metres, edge of a cubic voxel (finite, > 0)

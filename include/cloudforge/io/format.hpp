@@ -7,6 +7,7 @@
 #include <string_view>
 #include <vector>
 
+#include "cloudforge/core/named_values.hpp"
 #include "cloudforge/core/scalar_type.hpp"
 
 namespace cloudforge {
@@ -16,6 +17,11 @@ enum class FileFormat : std::uint8_t { Pcd, Ply, Obj, Xyz };
 // How the data section is stored. Not every format has every encoding: PCD has Ascii, Binary,
 // Compressed; PLY has Ascii, Binary (little endian), BinaryBigEndian; OBJ and XYZ are Ascii.
 enum class Encoding : std::uint8_t { Ascii, Binary, BinaryBigEndian, Compressed };
+inline constexpr NamedValue<Encoding> kEncodingNames[] = {
+    {Encoding::Ascii, "ascii"},
+    {Encoding::Binary, "binary"},
+    {Encoding::BinaryBigEndian, "binary_big_endian"},
+    {Encoding::Compressed, "binary_compressed"}};
 
 std::string_view format_name(FileFormat format);    // "pcd", "ply", "obj", "xyz"
 std::string_view encoding_name(Encoding encoding);  // "ascii", "binary", ...

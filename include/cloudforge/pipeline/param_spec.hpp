@@ -5,6 +5,7 @@
 #include <string>
 #include <vector>
 
+#include <Eigen/Core>
 #include <nlohmann/json.hpp>
 
 namespace cloudforge::pipeline {
@@ -28,6 +29,20 @@ struct ParamSpec {
 
   // "a number > 0", "an integer in [1, 100]", "one of ascii, binary", ...
   std::string expectation() const;
+  // Ranges, chained onto a declaration: `.above(0)` is > 0, `.in(1, 100)` is [1, 100].
+  ParamSpec& above(double v) { return set_min(v, true); }
+  ParamSpec& at_least(double v) { return set_min(v, false); }
+  ParamSpec& below(double v) { return set_max(v, true); }
+  ParamSpec& at_most(double v) { return set_max(v, false); }
+  ParamSpec& in(double lo, double hi) { return set_min(lo, false).set_max(hi, false); }
+  ParamSpec& set_min(double v, bool exclusive) {
+    min = v, min_exclusive = exclusive;
+    return *this;
+  }
+  ParamSpec& set_max(double v, bool exclusive) {
+    max = v, max_exclusive = exclusive;
+    return *this;
+  }
   // An error message when `value` does not fit, or nullopt when it does.
   std::optional<std::string> check(const nlohmann::json& value) const;
   // Parses a command-line text (from --set) into a JSON value of this type; nullopt if it
@@ -36,21 +51,17 @@ struct ParamSpec {
   nlohmann::json to_json() const;
 };
 
-// Builders that keep stage declarations short and readable.
-ParamSpec number_param(std::string name, double def, std::string unit, std::string help);
-ParamSpec integer_param(std::string name, long long def, std::string unit, std::string help);
-ParamSpec bool_param(std::string name, bool def, std::string help);
-ParamSpec string_param(std::string name, std::string def, std::string help);
-ParamSpec path_param(std::string name, std::string help);  // required
-ParamSpec choice_param(std::string name, std::string def, std::vector<std::string> choices,
-                       std::string help);
-ParamSpec vector3_param(std::string name, std::vector<double> def, std::string unit,
-                        std::string help);
-ParamSpec matrix4_param(std::string name, std::string help);  // defaults to identity
-ParamSpec points3_param(std::string name, std::string unit, std::string help);  // required
+// A rigid transform: rotation orthonormal within this (max |R R^T - I|), det R > 0, last row
+// exactly 0 0 0 1. Every matrix4 parameter is one.
+inline constexpr double kRigidTolerance = 1e-4;
+// Why the row-major 4x4 `m` (16 finite numbers) is not rigid, or nullopt when it is.
+std::optional<std::string> not_rigid(const std::vector<double>& m);
 
-// Range helpers: spec.with_min(0, true) means > 0.
-ParamSpec with_range(ParamSpec spec, std::optional<double> min, bool min_exclusive,
-                     std::optional<double> max, bool max_exclusive);
+// JSON values of the field types parameters bind to (see stage_params.hpp).
+nlohmann::json float_json(float v);    // the fewest digits that read back: 0.01f -> 0.01
+nlohmann::json double_json(double v);  // +-infinity as the largest finite double (JSON has none)
+long long integer_of(const nlohmann::json& v);        // an integer-valued number (5 or 5.0)
+Eigen::Matrix4d matrix4_of(const nlohmann::json& v);  // a row-major 4x4 (16 numbers)
+nlohmann::json matrix4_json(const Eigen::Matrix4d& m);
 
 }  // namespace cloudforge::pipeline

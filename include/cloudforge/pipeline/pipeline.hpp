@@ -40,17 +40,36 @@ struct PipelineOverrides {
   std::optional<std::string> output;                     // filename of the only writer
 };
 
-// Every problem found, one message per line; nothing has run when this is thrown.
+// One problem, with where it lies as fields, so each front end names places in its own words
+// (`--voxel-size` for `cloudforge filter`, `pipeline[1].voxel_size` for a pipeline file).
+struct Problem {
+  std::string source;  // the pipeline file ("p.json", or "p.json:3:14" for a JSON syntax error)
+  std::string where;   // a JSON path ("pipeline[1].voxel_size") or an override ("--set a.b=1")
+  std::string stage;   // the stage's type when the problem lies in one ("filters.voxel")
+  std::size_t stage_index = kNoStage;  // its position in the pipeline
+  std::string param;                   // the parameter, when it lies in one
+  std::string value;                   // the command-line text given, when an override gave it
+  std::string message;  // what is wrong, without the place: "expected a number > 0, got \"x\""
+  std::string hint;     // what to do about it, when something simple helps; may be empty
+
+  static constexpr std::size_t kNoStage = static_cast<std::size_t>(-1);
+  bool from_override() const { return where.rfind("--", 0) == 0; }
+  std::string text() const;  // "source: where: message: hint"
+};
+
+// Every problem found; nothing has run when this is thrown. what() is one problem per line.
 class PipelineError : public Error {
  public:
-  explicit PipelineError(std::vector<std::string> problems, bool usage = false);
-  const std::vector<std::string>& problems() const { return problems_; }
+  explicit PipelineError(std::vector<Problem> problems, bool usage = false);
+  // A problem with the whole input (no JSON path): "source: message".
+  PipelineError(const std::string& source, const std::string& message);
+  const std::vector<Problem>& problems() const { return problems_; }
   // True when every problem lies in a command-line override (--set, --input, --output): the CLI
   // reports those as usage errors (exit 2).
   bool usage() const { return usage_; }
 
  private:
-  std::vector<std::string> problems_;
+  std::vector<Problem> problems_;
   bool usage_ = false;
 };
 

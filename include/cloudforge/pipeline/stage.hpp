@@ -14,6 +14,12 @@
 
 namespace cloudforge::pipeline {
 
+// A problem with one parameter's value, found by a stage's own check.
+struct ParamProblem {
+  std::string param;
+  std::string message;
+};
+
 struct PortSpec {
   std::string name;
   PortTypes types = kPointCloud;
@@ -62,6 +68,13 @@ struct StageDefinition {
   // For readers: the output type depends on the file (readers.auto); report it from params.
   std::function<PortTypes(const ParamValues&)> output_for;
   std::function<Data(const std::vector<Data>& inputs, const ParamValues&, StageContext&)> run;
+  // Checks across parameters (min <= max, view < views), run at validation on values that each
+  // passed their own check: the problems as (parameter, message). May be empty.
+  std::function<std::vector<ParamProblem>(const ParamValues&)> check;
+  // For stages declared with StageParams: the options struct filled from `values` (defaults
+  // filled in), read back field by field. The registry test proves defaults and choice names
+  // round-trip through it. Empty for stages without parameters.
+  std::function<nlohmann::json(const nlohmann::json& values)> bound_fields;
 
   const ParamSpec* param(const std::string& n) const;
   nlohmann::json to_json() const;
