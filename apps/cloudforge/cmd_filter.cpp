@@ -53,6 +53,10 @@ Problem in_command_terms(Problem p) {
     p.where = "--" + dashed(p.param) + (p.value.empty() ? "" : " " + p.value);
   } else if (p.stage_index == 0 || p.stage_index == 2) {
     p.where = p.stage_index == 0 ? "input" : "output";
+    // There is one reader here: no need to name it.
+    if (p.related_stage_index == 0) {
+      p.message = "'" + p.value + "' is also the input: writing it would destroy the input";
+    }
   } else if (p.stage_index == 1) {
     p.where.clear();
   }
@@ -93,11 +97,12 @@ int run_call(FilterCall& c, const GlobalOptions& global) {
   }
   // An encoding flag the output format lacks fails here, naming the flag, before any reading.
   const WriteOptions w = write_options(c.write, c.output, global);
-  nlohmann::json writer{{"type", "writers.auto"}, {"filename", c.output}, {"force", w.force}};
+  nlohmann::json writer{
+      {"type", "writers.auto"}, {"tag", "output"}, {"filename", c.output}, {"force", w.force}};
   if (w.encoding) writer["encoding"] = std::string(encoding_name(*w.encoding));
-  const nlohmann::json text =
-      nlohmann::json::array({nlohmann::json{{"type", "readers.auto"}, {"filename", c.input}},
-                             nlohmann::json{{"type", c.stage->name}}, writer});
+  const nlohmann::json text = nlohmann::json::array(
+      {nlohmann::json{{"type", "readers.auto"}, {"tag", "input"}, {"filename", c.input}},
+       nlohmann::json{{"type", c.stage->name}}, writer});
   Pipeline p;
   try {
     p = parse_pipeline(text.dump(), c.stage->name, StageRegistry::builtin(), o);

@@ -59,8 +59,10 @@ std::string log_target_problem(const File& log) {
 
 void check_files(const Pipeline& p, const FileChecks& checks) {
   std::vector<Problem> problems;
-  auto add = [&](const File& f, const std::string& message) {
+  auto add = [&](const File& f, const std::string& message, const File* related = nullptr) {
     Problem& problem = problems.emplace_back();
+    if (related != nullptr) problem.related_stage_index = related->stage_index;
+    problem.value = f.name;
     problem.source = p.source;
     problem.where = f.where;
     problem.stage = f.stage;
@@ -91,7 +93,7 @@ void check_files(const Pipeline& p, const FileChecks& checks) {
     const File& w = writes[i];
     for (const File& r : reads) {
       if (same_file(r, w))
-        add(w, "is also the input of " + r.owner + ": writing it would destroy the input");
+        add(w, "is also the input of " + r.owner + ": writing it would destroy the input", &r);
     }
     for (std::size_t j = 0; j < i; ++j) {
       if (same_file(writes[j], w)) add(w, "is also written by " + writes[j].owner);

@@ -138,7 +138,7 @@ TEST(CliHardening, BadOptionValueIsAUsageError) {
   const std::string scan = sample_scan(dir);
   Result r = run_cli("filter voxel " + scan + " " + dir.file("o.pcd") + " --voxel-size abc");
   EXPECT_EQ(r.code, 2) << r.err;
-  EXPECT_TRUE(has(r.err, "--voxel_size abc: expected a number")) << r.err;
+  EXPECT_TRUE(has(r.err, "--voxel-size abc: expected a number")) << r.err;
   test::write_bytes(dir.file("p.json"), R"([{"type": "synth.range_scan"}, "o.pcd"])");
   r = run_cli("validate " + dir.file("p.json") + " --set synth.range_scan.width=abc");
   EXPECT_EQ(r.code, 2) << r.err;
@@ -215,7 +215,11 @@ TEST(CliHardening, MeshesKeepTheirFaces) {
   EXPECT_EQ(n.vertex_normals.size(), 4u);
   r = run_cli("filter voxel " + tri + " " + dir.file("v.pcd") + " --voxel-size 0.5");
   EXPECT_EQ(r.code, 1);
-  EXPECT_TRUE(has(r.err, "filters.voxel takes a point cloud; got a mesh from " + tri)) << r.err;
+  EXPECT_TRUE(has(r.err,
+                  "filters.voxel takes a point cloud; got a mesh from input: `cloudforge "
+                  "convert` " +
+                      tri + " to .pcd first"))
+      << r.err;
   EXPECT_FALSE(std::filesystem::exists(dir.file("v.pcd")));
   r = run_cli(
       "run pipelines/convert.json --input " + tri + " --output " + dir.file("t.ply") + " -q",

@@ -289,7 +289,7 @@ TEST(RadiusOutlierRemoval, KeepOrganizedAndThreadCounts) {
 
 TEST(RadiusOutlierRemoval, RejectsBadOptions) {
   const PointCloud cloud = planted_cloud(10, 1, nullptr);
-  EXPECT_THROW(radius_outlier_removal_indices(cloud, {}), InvalidArgument);
+  EXPECT_THROW(radius_outlier_removal_indices(cloud, {.radius = 0}), InvalidArgument);
   EXPECT_THROW(radius_outlier_removal_indices(cloud, {.radius = -1}), InvalidArgument);
   EXPECT_THROW(radius_outlier_removal_indices(cloud, {.radius = INFINITY}), InvalidArgument);
 }

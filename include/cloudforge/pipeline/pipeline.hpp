@@ -48,9 +48,11 @@ struct Problem {
   std::string stage;   // the stage's type when the problem lies in one ("filters.voxel")
   std::size_t stage_index = kNoStage;  // its position in the pipeline
   std::string param;                   // the parameter, when it lies in one
-  std::string value;                   // the command-line text given, when an override gave it
+  std::string value;    // what was given: an override's text, or the file a file check is about
   std::string message;  // what is wrong, without the place: "expected a number > 0, got \"x\""
   std::string hint;     // what to do about it, when something simple helps; may be empty
+  // The other stage a conflict is with (a writer whose file is a reader's input), if any.
+  std::size_t related_stage_index = kNoStage;
 
   static constexpr std::size_t kNoStage = static_cast<std::size_t>(-1);
   bool from_override() const { return where.rfind("--", 0) == 0; }

@@ -1,0 +1,409 @@
+// One test over the whole registry: every stage's reported defaults are its options struct's,
+// every choice name round-trips through the bound field, and every stage run on a small real
+// cloud gives what the direct library call with the same options gives.
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <functional>
+#include <map>
+#include <numbers>
+#include <sstream>
+
+#include <gtest/gtest.h>
+
+#include "cloudforge/core/concatenate.hpp"
+#include "cloudforge/core/transform.hpp"
+#include "cloudforge/features/boundary.hpp"
+#include "cloudforge/features/fpfh.hpp"
+#include "cloudforge/features/integral_normals.hpp"
+#include "cloudforge/features/normals.hpp"
+#include "cloudforge/features/pfh.hpp"
+#include "cloudforge/features/principal_curvatures.hpp"
+#include "cloudforge/filters/adaptive_octree.hpp"
+#include "cloudforge/filters/crop.hpp"
+#include "cloudforge/filters/organized_depth.hpp"
+#include "cloudforge/filters/outliers.hpp"
+#include "cloudforge/filters/pass_through.hpp"
+#include "cloudforge/filters/sampling.hpp"
+#include "cloudforge/filters/voxel_grid.hpp"
+#include "cloudforge/io/io.hpp"
+#include "cloudforge/pipeline/registry.hpp"
+#include "cloudforge/synth/range_scanner.hpp"
+#include "test_support.hpp"
+
+namespace cloudforge {
+namespace {
+
+using pipeline::Data;
+using pipeline::ParamSpec;
+using pipeline::ParamType;
+using pipeline::ParamValues;
+using pipeline::StageDefinition;
+using pipeline::StageRegistry;
+using json = nlohmann::json;
+
+const StageRegistry& registry() {
+  return StageRegistry::builtin();
+}
+
+// A value each required parameter can take, so a stage's defaults can be filled in.
+json required_value(const ParamSpec& p) {
+  if (p.type == ParamType::Points3) return json::parse("[[0,0,0],[1,0,0],[0,1,0]]");
+  return "some.pcd";  // paths
+}
+
+json defaults_of(const StageDefinition& s) {
+  json v = json::object();
+  for (const ParamSpec& p : s.params) v[p.name] = p.required ? required_value(p) : p.default_value;
+  return v;
+}
+
+TEST(StageRegistry, ReportedDefaultsAreTheOptionsStructs) {
+  for (const StageDefinition* s : registry().all()) {
+    if (s->params.empty()) continue;
+    ASSERT_TRUE(s->bound_fields) << s->name << " declares parameters not bound to options";
+    // Nothing given: the options struct's own defaults, read back through each binding.
+    const json from_struct = s->bound_fields(json::object());
+    for (const ParamSpec& p : s->params) {
+      if (p.required) continue;
+      EXPECT_EQ(from_struct.at(p.name), p.default_value) << s->name << "." << p.name;
+      EXPECT_FALSE(p.check(p.default_value))
+          << s->name << "." << p.name << ": default out of range";
+    }
+  }
+}
+
+TEST(StageRegistry, EveryParameterValueRoundTripsThroughItsField) {
+  for (const StageDefinition* s : registry().all()) {
+    if (s->params.empty()) continue;
+    const json defaults = defaults_of(*s);
+    EXPECT_EQ(s->bound_fields(defaults), defaults) << s->name;
+    for (const ParamSpec& p : s->params) {
+      for (const std::string& choice : p.choices) {
+        json v = defaults;
+        v[p.name] = choice;
+        EXPECT_EQ(s->bound_fields(v).at(p.name), choice) << s->name << "." << p.name;
+      }
+    }
+  }
+}
+
+TEST(StageRegistry, EveryMatrixParameterRefusesANonRigidTransform) {
+  const json scaled = json::parse("[2,0,0,0, 0,1,0,0, 0,0,1,0, 0,0,0,1]");
+  const json mirrored = json::parse("[-1,0,0,0, 0,1,0,0, 0,0,1,0, 0,0,0,1]");
+  const json projective = json::parse("[1,0,0,0, 0,1,0,0, 0,0,1,0, 0,0,0.5,1]");
+  const json nearly = json::parse("[1,0.00001,0,0, -0.00001,1,0,0, 0,0,1,0, 0,0,0,1]");
+  std::size_t matrices = 0;
+  for (const StageDefinition* s : registry().all()) {
+    for (const ParamSpec& p : s->params) {
+      if (p.type != ParamType::Matrix4) continue;
+      ++matrices;
+      EXPECT_TRUE(p.check(scaled)) << s->name;
+      EXPECT_TRUE(p.check(mirrored)) << s->name;
+      EXPECT_TRUE(p.check(projective)) << s->name;
+      EXPECT_FALSE(p.check(nearly)) << s->name;  // within 1e-4 of orthonormal
+    }
+  }
+  EXPECT_GE(matrices, 2u);  // filters.crop's pose and filters.transform's matrix
+}
+
+// --- every stage against its library call --------------------------------------------------
+
+struct Inputs {
+  PointCloud cloud;         // real, unorganized (the Stanford bunny scan)
+  PointCloud with_normals;  // the same with PCA normals
+  PointCloud organized;     // a 160x120 window of a real RGB-D frame
+  TriangleMesh mesh;        // a real mesh
+  test::TempDir dir;
+};
+
+// A w x h window of an organized cloud at (x0, y0), still organized.
+PointCloud window(const PointCloud& c, std::uint32_t x0, std::uint32_t y0, std::uint32_t w,
+                  std::uint32_t h) {
+  std::vector<std::size_t> rows;
+  for (std::uint32_t y = y0; y < y0 + h; ++y) {
+    for (std::uint32_t x = x0; x < x0 + w; ++x) rows.push_back(std::size_t{y} * c.width + x);
+  }
+  PointCloud out = c.select(rows);
+  out.width = w;
+  out.height = h;
+  return out;
+}
+
+// Runs stage `name` with `given` (the rest defaulted) on `in`, after checking the values pass
+// validation as a pipeline would.
+Data run_stage(const std::string& name, const json& given, const std::vector<Data>& in) {
+  const StageDefinition* s = registry().find(name);
+  json values = given;
+  for (const ParamSpec& p : s->params) {
+    if (!values.contains(p.name)) values[p.name] = p.default_value;
+    EXPECT_FALSE(p.check(values[p.name])) << name << "." << p.name << " = " << values[p.name];
+  }
+  if (s->check) {
+    EXPECT_TRUE(s->check(ParamValues(values)).empty()) << name;
+  }
+  pipeline::StageContext ctx;
+  return s->run(in, ParamValues(values), ctx);
+}
+
+std::string bytes_of(const std::string& path) {
+  std::ifstream f(path, std::ios::binary);
+  std::ostringstream s;
+  s << f.rdbuf();
+  return s.str();
+}
+
+// One stage's check: run it and the direct call, and compare.
+using StageCheck = std::function<void(Inputs&)>;
+
+void expect_same(const Data& got, const PointCloud& want, const std::string& name) {
+  ASSERT_TRUE(got.cloud) << name;
+  EXPECT_TRUE(got.cloud->identical_to(want)) << name;
+}
+
+std::map<std::string, StageCheck> stage_checks() {
+  std::map<std::string, StageCheck> m;
+  auto filter = [&m](const std::string& name, json given,
+                     std::function<PointCloud(const PointCloud&)> direct,
+                     PointCloud Inputs::*input = &Inputs::cloud) {
+    m[name] = [=](Inputs& in) {
+      const PointCloud& c = in.*input;
+      expect_same(run_stage(name, given, {Data::of(c)}), direct(c), name);
+    };
+  };
+  filter("filters.voxel", {{"voxel_size", 0.01}, {"mode", "nearest"}, {"min_points", 2}},
+         [](const PointCloud& c) {
+           return voxel_downsample(c, {.voxel_size = 0.01f,
+                                       .mode = VoxelMode::NearestToCentroid,
+                                       .min_points_per_voxel = 2});
+         });
+  filter("filters.uniform", {{"voxel_size", 0.008}},
+         [](const PointCloud& c) { return uniform_sample(c, {.voxel_size = 0.008f}); });
+  filter("filters.random", {{"count", 100}, {"seed", 7}},
+         [](const PointCloud& c) { return random_sample(c, {.count = 100, .seed = 7}); });
+  filter("filters.farthest", {{"count", 50}, {"start_index", 3}}, [](const PointCloud& c) {
+    return farthest_point_sample(c, {.count = 50, .start_index = 3});
+  });
+  filter("filters.every_nth", {{"n", 3}, {"offset", 1}},
+         [](const PointCloud& c) { return every_nth(c, {.n = 3, .offset = 1}); });
+  filter("filters.adaptive_octree",
+         {{"criterion", "surface_variation"},
+          {"tau", 0.05},
+          {"min_cell_size", 0.005},
+          {"min_points", 10}},
+         [](const PointCloud& c) {
+           return adaptive_octree_sample(c, {.criterion = AdaptiveCriterion::SurfaceVariation,
+                                             .tau = 0.05,
+                                             .min_cell_size = 0.005f,
+                                             .min_points = 10});
+         });
+  filter("filters.pass_through", {{"field", "y"}, {"min", 0.1}, {"max", 0.15}, {"negative", true}},
+         [](const PointCloud& c) {
+           return pass_through(c, {.field = "y", .min = 0.1, .max = 0.15, .negative = true});
+         });
+  // A quarter turn about z and a shift: the pose reader keeps rotation and translation.
+  const json pose = json::parse("[0,-1,0,0.01, 1,0,0,0.1, 0,0,1,0, 0,0,0,1]");
+  filter("filters.crop",
+         {{"min", {-0.05, -0.03, -0.05}}, {"max", {0.05, 0.03, 0.05}}, {"pose", pose}},
+         [](const PointCloud& c) {
+           Eigen::Isometry3f t = Eigen::Isometry3f::Identity();
+           t.linear() << 0, -1, 0, 1, 0, 0, 0, 0, 1;
+           t.translation() << 0.01f, 0.1f, 0;
+           return crop_box(
+               c, {.min = {-0.05f, -0.03f, -0.05f}, .max = {0.05f, 0.03f, 0.05f}, .pose = t});
+         });
+  filter("filters.crop_prism",
+         {{"polygon", {{-0.1, 0.05, 0}, {0.1, 0.05, 0}, {0, 0.2, 0}}},
+          {"height_min", -0.02},
+          {"height_max", 0.1},
+          {"keep_organized", true}},
+         [](const PointCloud& c) {
+           return crop_prism(c, {.polygon = {{-0.1f, 0.05f, 0}, {0.1f, 0.05f, 0}, {0, 0.2f, 0}},
+                                 .height_min = -0.02f,
+                                 .height_max = 0.1f,
+                                 .keep_organized = true});
+         });
+  filter("filters.statistical_outlier", {{"k", 10}, {"std_ratio", 0.5}, {"return_removed", true}},
+         [](const PointCloud& c) {
+           return statistical_outlier_removal(c,
+                                              {.k = 10, .std_ratio = 0.5, .return_removed = true});
+         });
+  filter("filters.radius_outlier", {{"radius", 0.006}, {"min_neighbors", 5}},
+         [](const PointCloud& c) {
+           return radius_outlier_removal(c, {.radius = 0.006, .min_neighbors = 5});
+         });
+  filter(
+      "filters.median_depth", {{"window", 3}, {"max_depth_change", 0.05}},
+      [](const PointCloud& c) {
+        return median_filter_depth(c, {.window = 3, .max_depth_change = 0.05});
+      },
+      &Inputs::organized);
+  filter(
+      "filters.bilateral_depth", {{"sigma_spatial", 1.5}, {"sigma_depth", 0.03}},
+      [](const PointCloud& c) {
+        return bilateral_filter_depth(c, {.sigma_spatial = 1.5, .sigma_depth = 0.03});
+      },
+      &Inputs::organized);
+  // The window starts at (240, 180) of a frame with its principal point at (320, 240).
+  filter(
+      "filters.fill_holes",
+      {{"max_hole_size", 50}, {"fx", 525}, {"fy", 525}, {"cx", 80}, {"cy", 60}},
+      [](const PointCloud& c) {
+        return fill_depth_holes(
+                   c, {.intrinsics = PinholeIntrinsics{c.width, c.height, 525, 525, 80, 60},
+                       .max_hole_size = 50})
+            .cloud;
+      },
+      &Inputs::organized);
+  filter("filters.transform", {{"matrix", pose}}, [](const PointCloud& c) {
+    RigidTransform t = RigidTransform::Identity();
+    t.linear() << 0, -1, 0, 1, 0, 0, 0, 0, 1;
+    t.translation() << 0.01, 0.1, 0;
+    PointCloud out = c;
+    transform_in_place(out, t);
+    return out;
+  });
+  filter("filters.delay", {{"seconds", 0}}, [](const PointCloud& c) { return c; });
+
+  auto feature = [&filter](const std::string& name, json given,
+                           std::function<void(PointCloud&)> direct,
+                           PointCloud Inputs::*input = &Inputs::with_normals) {
+    filter(
+        name, std::move(given),
+        [direct](const PointCloud& c) {
+          PointCloud out = c;
+          direct(out);
+          return out;
+        },
+        input);
+  };
+  feature(
+      "features.normals", {{"k", 15}, {"orient", "direction"}, {"direction", {0, 0, -1}}},
+      [](PointCloud& c) {
+        compute_normals(c, {.neighborhood = Neighborhood::knn(15),
+                            .orient = NormalOrientation::TowardDirection,
+                            .direction = {0, 0, -1}});
+      },
+      &Inputs::cloud);
+  feature(
+      "features.curvature", {{"k", 12}},
+      [](PointCloud& c) {
+        const NormalsResult r = estimate_normals(
+            c, {.neighborhood = Neighborhood::knn(12), .orient = NormalOrientation::None});
+        Attribute& a = c.extra.add("curvature", ScalarType::Float32, 1, c.size());
+        std::copy(r.curvature.begin(), r.curvature.end(), a.as<float>().begin());
+      },
+      &Inputs::cloud);
+  feature(
+      "features.integral_normals",
+      {{"method", "average_3d_gradient"},
+       {"smoothing_size", 5},
+       {"use_sensor_pose", false},
+       {"viewpoint", {0, 0, -1}}},
+      [](PointCloud& c) {
+        NormalsResult r =
+            estimate_integral_normals(c, {.method = IntegralNormalMethod::Average3DGradient,
+                                          .smoothing_size = 5,
+                                          .viewpoint = Eigen::Vector3f(0, 0, -1)});
+        c.normals = std::move(r.normals);
+        Attribute& a = c.extra.add("curvature", ScalarType::Float32, 1, c.size());
+        std::copy(r.curvature.begin(), r.curvature.end(), a.as<float>().begin());
+      },
+      &Inputs::organized);
+  feature("features.fpfh", {{"k", 0}, {"radius", 0.02}},
+          [](PointCloud& c) { add_fpfh(c, {.neighborhood = Neighborhood::within(0.02f)}); });
+  feature("features.pfh", {{"k", 10}, {"radius", 0}},
+          [](PointCloud& c) { add_pfh(c, {.neighborhood = Neighborhood::knn(10)}); });
+  feature("features.boundary", {{"k", 20}, {"angle_threshold", 1.2}}, [](PointCloud& c) {
+    add_boundary(c, {.neighborhood = Neighborhood::knn(20), .angle_threshold = 1.2});
+  });
+  feature("features.principal_curvatures", {{"k", 20}, {"radius", 0.03}}, [](PointCloud& c) {
+    add_principal_curvatures(c, {.neighborhood = Neighborhood::hybrid(20, 0.03f)});
+  });
+
+  m["filters.merge"] = [](Inputs& in) {
+    const std::vector<const PointCloud*> clouds = {&in.cloud, &in.with_normals};
+    expect_same(
+        run_stage("filters.merge", json::object(), {Data::of(in.cloud), Data::of(in.with_normals)}),
+        merge_clouds(clouds).cloud, "filters.merge");
+  };
+  m["mesh.to_points"] = [](Inputs& in) {
+    expect_same(run_stage("mesh.to_points", json::object(), {Data::of(in.mesh)}),
+                in.mesh.to_point_cloud(), "mesh.to_points");
+  };
+  m["synth.range_scan"] = [](Inputs&) {
+    const json given = {{"view", 1},    {"views", 4},    {"width", 40},
+                        {"height", 30}, {"noise", 0.01}, {"seed", 5}};
+    RangeScanOptions o{.width = 40, .height = 30, .noise_sigma = 0.01, .seed = 5};
+    o.sensor_to_world = sample_scene_viewpoints(4)[1];
+    expect_same(run_stage("synth.range_scan", given, {}), scan_sample_scene(o), "synth.range_scan");
+  };
+
+  // Readers give what the library's readers give; writers write the bytes the library writes.
+  for (const char* ext : {"pcd", "ply", "xyz"}) {
+    m[std::string("readers.") + ext] = [ext](Inputs& in) {
+      const std::string file = in.dir.file(std::string("r.") + ext);
+      write_point_cloud(file, in.with_normals);
+      expect_same(run_stage(std::string("readers.") + ext, {{"filename", file}}, {}),
+                  read_point_cloud(file), file);
+    };
+  }
+  m["readers.auto"] = [](Inputs& in) {
+    const std::string file = in.dir.file("auto.ply");
+    write_mesh(file, in.mesh);
+    const Data got = run_stage("readers.auto", {{"filename", file}}, {});
+    ASSERT_TRUE(got.mesh);  // a PLY with faces reads as a mesh
+    EXPECT_TRUE(got.mesh->identical_to(read_mesh(file)));
+  };
+  m["readers.obj"] = [](Inputs& in) {
+    const std::string file = in.dir.file("r.obj");
+    write_mesh(file, in.mesh);
+    const Data got = run_stage("readers.obj", {{"filename", file}, {"as", "point_cloud"}}, {});
+    expect_same(got, read_point_cloud(file), file);
+  };
+  const std::map<std::string, std::pair<std::string, std::optional<Encoding>>> writers = {
+      {"writers.pcd", {"pcd", Encoding::Compressed}},
+      {"writers.ply", {"ply", Encoding::BinaryBigEndian}},
+      {"writers.xyz", {"xyz", std::nullopt}},
+      {"writers.obj", {"obj", std::nullopt}},
+      {"writers.auto", {"pcd", Encoding::Ascii}}};
+  for (const auto& [name, how] : writers) {
+    m[name] = [name, how](Inputs& in) {
+      const auto& [ext, encoding] = how;
+      const std::string ours = in.dir.file(name + "." + ext);
+      const std::string direct = in.dir.file(name + ".direct." + ext);
+      json given = {{"filename", ours}};
+      if (encoding) given["encoding"] = std::string(encoding_name(*encoding));
+      run_stage(name, given, {Data::of(in.with_normals)});
+      write_point_cloud(direct, in.with_normals, WriteOptions{encoding});
+      EXPECT_EQ(bytes_of(ours), bytes_of(direct)) << name;
+    };
+  }
+  return m;
+}
+
+TEST(StageRegistry, EveryStageGivesItsLibraryCallsResult) {
+  CLOUDFORGE_REQUIRE_DATA(bunny, "clouds/bun0.pcd");
+  CLOUDFORGE_REQUIRE_DATA(frame, "rgbd/frame_20121214T142255.814212.pcd");
+  CLOUDFORGE_REQUIRE_DATA(cube, "meshes/cube.ply");
+  Inputs in;
+  in.cloud = read_point_cloud(bunny);
+  in.with_normals = in.cloud;
+  compute_normals(in.with_normals, {.neighborhood = Neighborhood::knn(15)});
+  in.organized = window(read_point_cloud(frame), 240, 180, 160, 120);
+  in.mesh = read_mesh(cube);
+  const auto checks = stage_checks();
+  for (const StageDefinition* s : registry().all()) {
+    const auto it = checks.find(s->name);
+    if (it == checks.end()) {
+      ADD_FAILURE() << s->name << " has no check here: add one (stage vs its library call)";
+      continue;
+    }
+    SCOPED_TRACE(s->name);
+    it->second(in);
+  }
+  EXPECT_EQ(checks.size(), registry().all().size()) << "a check names a stage that is gone";
+}
+
+}  // namespace
+}  // namespace cloudforge
