@@ -4,7 +4,7 @@
 
 #include <cstdlib>
 
-#include "test_support.hpp"
+#include "support/test_support.hpp"
 
 namespace cloudforge::test {
 

@@ -18,7 +18,7 @@
 #include "cloudforge/io/obj.hpp"
 #include "cloudforge/io/pcd.hpp"
 #include "cloudforge/io/ply.hpp"
-#include "test_support.hpp"
+#include "support/test_support.hpp"
 
 extern char** environ;
 

@@ -17,7 +17,7 @@
 
 #include "cli/cli_runner.hpp"
 #include "cloudforge/io/pcd.hpp"
-#include "test_support.hpp"
+#include "support/test_support.hpp"
 
 using namespace cloudforge;
 namespace fs = std::filesystem;

@@ -12,7 +12,7 @@
 #include "cli/cli_runner.hpp"
 #include "cloudforge/core/concatenate.hpp"
 #include "cloudforge/io/xyz.hpp"
-#include "test_support.hpp"
+#include "support/test_support.hpp"
 
 using namespace cloudforge;
 using test::run_cli;

@@ -13,7 +13,7 @@
 
 #include <gtest/gtest.h>
 
-#include "test_support.hpp"
+#include "support/test_support.hpp"
 #include "viewer/server_fixture.hpp"
 
 namespace cloudforge {

@@ -8,7 +8,7 @@
 #include "cloudforge/core/error.hpp"
 #include "cloudforge/core/image.hpp"
 #include "cloudforge/core/transform.hpp"
-#include "test_support.hpp"
+#include "support/test_support.hpp"
 
 using namespace cloudforge;
 

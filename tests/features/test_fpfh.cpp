@@ -10,7 +10,7 @@
 #include "cloudforge/features/normals.hpp"
 #include "cloudforge/io/pcd.hpp"
 #include "features/pcl_feature_fixture.hpp"
-#include "test_support.hpp"
+#include "support/test_support.hpp"
 
 namespace cloudforge {
 namespace {

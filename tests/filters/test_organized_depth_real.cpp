@@ -4,7 +4,7 @@
 
 #include "cloudforge/filters/organized_depth.hpp"
 #include "cloudforge/io/pcd.hpp"
-#include "test_support.hpp"
+#include "support/test_support.hpp"
 
 using namespace cloudforge;
 

@@ -20,7 +20,7 @@
 #include "cloudforge/filters/outliers.hpp"
 #include "cloudforge/io/pcd.hpp"
 #include "cloudforge/search/kdtree.hpp"
-#include "test_support.hpp"
+#include "support/test_support.hpp"
 
 using namespace cloudforge;
 

@@ -6,7 +6,7 @@
 
 #include "cloudforge/core/error.hpp"
 #include "cloudforge/filters/pass_through.hpp"
-#include "test_support.hpp"
+#include "support/test_support.hpp"
 
 using namespace cloudforge;
 

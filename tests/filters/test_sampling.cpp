@@ -12,7 +12,7 @@
 #include "cloudforge/filters/sampling.hpp"
 #include "cloudforge/search/kdtree.hpp"
 #include "cloudforge/search/voxel_hash.hpp"
-#include "test_support.hpp"
+#include "support/test_support.hpp"
 
 using namespace cloudforge;
 

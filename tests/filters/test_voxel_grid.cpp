@@ -13,7 +13,7 @@
 #include "cloudforge/filters/voxel_grid.hpp"
 #include "cloudforge/io/pcd.hpp"
 #include "cloudforge/search/voxel_hash.hpp"
-#include "test_support.hpp"
+#include "support/test_support.hpp"
 
 using namespace cloudforge;
 

@@ -16,7 +16,7 @@
 #include "cloudforge/io/io.hpp"
 #include "cloudforge/io/temporary_files.hpp"
 #include "io/atomic_file.hpp"
-#include "test_support.hpp"
+#include "support/test_support.hpp"
 
 using namespace cloudforge;
 namespace fs = std::filesystem;

@@ -13,7 +13,7 @@
 #include "cloudforge/io/pcd.hpp"
 #include "cloudforge/io/ply.hpp"
 #include "cloudforge/io/xyz.hpp"
-#include "test_support.hpp"
+#include "support/test_support.hpp"
 
 using namespace cloudforge;
 using cloudforge::test::TempDir;

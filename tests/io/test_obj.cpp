@@ -18,7 +18,7 @@
 
 #include "cloudforge/core/error.hpp"
 #include "cloudforge/io/obj.hpp"
-#include "test_support.hpp"
+#include "support/test_support.hpp"
 
 using namespace cloudforge;
 using cloudforge::test::TempDir;

@@ -8,7 +8,7 @@
 
 #include "cloudforge/core/error.hpp"
 #include "cloudforge/io/pcd.hpp"
-#include "test_support.hpp"
+#include "support/test_support.hpp"
 
 using namespace cloudforge;
 

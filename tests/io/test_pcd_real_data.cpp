@@ -9,7 +9,7 @@
 #include <gtest/gtest.h>
 
 #include "cloudforge/io/pcd.hpp"
-#include "test_support.hpp"
+#include "support/test_support.hpp"
 
 using namespace cloudforge;
 

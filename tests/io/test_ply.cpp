@@ -11,7 +11,7 @@
 
 #include "cloudforge/core/error.hpp"
 #include "cloudforge/io/ply.hpp"
-#include "test_support.hpp"
+#include "support/test_support.hpp"
 
 namespace cloudforge {
 namespace {

@@ -8,7 +8,7 @@
 #include "cloudforge/pipeline/executor.hpp"
 #include "cloudforge/pipeline/pipeline.hpp"
 #include "cloudforge/synth/range_scanner.hpp"
-#include "test_support.hpp"
+#include "support/test_support.hpp"
 
 namespace cloudforge::test {
 

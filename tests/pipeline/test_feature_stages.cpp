@@ -12,7 +12,7 @@
 #include "cloudforge/pipeline/registry.hpp"
 #include "cloudforge/synth/range_scanner.hpp"
 #include "stage_run.hpp"
-#include "test_support.hpp"
+#include "support/test_support.hpp"
 
 using namespace cloudforge;
 using namespace cloudforge::pipeline;

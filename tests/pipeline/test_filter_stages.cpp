@@ -8,7 +8,7 @@
 #include "cloudforge/pipeline/executor.hpp"
 #include "cloudforge/synth/range_scanner.hpp"
 #include "stage_run.hpp"
-#include "test_support.hpp"
+#include "support/test_support.hpp"
 
 using namespace cloudforge;
 using namespace cloudforge::pipeline;

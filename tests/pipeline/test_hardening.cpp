@@ -13,7 +13,7 @@
 #include "cloudforge/io/ply.hpp"
 #include "cloudforge/pipeline/executor.hpp"
 #include "pipeline/recorded_events.hpp"
-#include "test_support.hpp"
+#include "support/test_support.hpp"
 
 using namespace cloudforge;
 using namespace cloudforge::pipeline;

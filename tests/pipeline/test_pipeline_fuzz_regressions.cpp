@@ -7,7 +7,7 @@
 
 #include "cloudforge/pipeline/pipeline.hpp"
 #include "pipeline_fuzz_input.hpp"
-#include "test_support.hpp"
+#include "support/test_support.hpp"
 
 using namespace cloudforge;
 using namespace cloudforge::pipeline;

@@ -6,7 +6,7 @@
 #include "cloudforge/core/parallel.hpp"
 #include "cloudforge/search/kdtree.hpp"
 #include "cloudforge/stats/cloud_summary.hpp"
-#include "test_support.hpp"
+#include "support/test_support.hpp"
 
 using namespace cloudforge;
 

@@ -9,7 +9,7 @@
 #include <string>
 
 #include "cloudforge/viewer/server.hpp"
-#include "test_support.hpp"
+#include "support/test_support.hpp"
 // After Eigen: the OpenSSL headers httplib pulls in define macros that break Eigen's.
 #include <httplib.h>
 #include "cloudforge/core/error.hpp"

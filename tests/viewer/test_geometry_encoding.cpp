@@ -7,7 +7,7 @@
 
 #include "cloudforge/core/error.hpp"
 #include "cloudforge/viewer/geometry_encoding.hpp"
-#include "test_support.hpp"
+#include "support/test_support.hpp"
 
 namespace cloudforge::viewer {
 namespace {

@@ -6,7 +6,7 @@
 
 #include "cloudforge/io/io.hpp"
 #include "cloudforge/viewer/layer_store.hpp"
-#include "test_support.hpp"
+#include "support/test_support.hpp"
 
 namespace cloudforge::viewer {
 namespace {

@@ -6,7 +6,7 @@
 
 #include "cloudforge/core/error.hpp"
 #include "cloudforge/viewer/lod_octree.hpp"
-#include "test_support.hpp"
+#include "support/test_support.hpp"
 
 namespace cloudforge::viewer {
 namespace {

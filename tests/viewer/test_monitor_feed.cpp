@@ -5,7 +5,7 @@
 
 #include "cloudforge/io/io.hpp"
 #include "cloudforge/viewer/monitor_feed.hpp"
-#include "test_support.hpp"
+#include "support/test_support.hpp"
 
 namespace cloudforge::viewer {
 namespace {

@@ -4,7 +4,7 @@
 #include <fstream>
 
 #include "cloudforge/viewer/path_safety.hpp"
-#include "test_support.hpp"
+#include "support/test_support.hpp"
 
 namespace cloudforge::viewer {
 namespace {
