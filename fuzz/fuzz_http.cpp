@@ -18,6 +18,7 @@
 #include <string>
 #include <string_view>
 
+#include "cloudforge/pipeline/events.hpp"
 #include "cloudforge/viewer/server.hpp"
 
 namespace {
@@ -48,7 +49,8 @@ LiveServer& live_server() {
     layers->get(layers->add(s->dir / "root" / "tri.obj"));
     layers->get(layers->add(s->dir / "root" / "sub" / "scan.xyz"));
     auto events = std::make_shared<EventLog>();
-    events->append({{"event", "pipeline_started"}, {"stages", nlohmann::json::array()}});
+    events->append(
+        cloudforge::pipeline::events::pipeline_started("p.json", "", nlohmann::json::array()));
     events->close();
     ServerOptions options;
     options.web_dir = s->dir / "web";

@@ -3,8 +3,8 @@ include(GoogleTest)
 
 find_package(nlohmann_json 3 REQUIRED)
 
-# What the tests share (tests/support): real-data lookup, temporary folders, seeded clouds.
-# Included as "support/NAME.hpp".
+# What the tests share (tests/support): real-data lookup, temporary folders, seeded clouds, the
+# JSON Schema checker. Included as "support/NAME.hpp".
 file(GLOB CLOUDFORGE_TEST_SUPPORT_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/support/*.cpp)
 add_library(cloudforge_test_support STATIC ${CLOUDFORGE_TEST_SUPPORT_SOURCES})
 target_include_directories(cloudforge_test_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
@@ -25,6 +25,8 @@ target_link_libraries(cloudforge_tests PRIVATE cloudforge_test_support cloudforg
 target_compile_options(cloudforge_tests PRIVATE ${CLOUDFORGE_WARNINGS})
 target_compile_definitions(cloudforge_tests PRIVATE
   CLOUDFORGE_FIXTURES_DIR="${CMAKE_CURRENT_SOURCE_DIR}/fixtures"
-  CLOUDFORGE_CLI_PATH="$<TARGET_FILE:cloudforge_cli>")
+  CLOUDFORGE_CLI_PATH="$<TARGET_FILE:cloudforge_cli>"
+  CLOUDFORGE_RUN_EVENTS_SCHEMA="${PROJECT_SOURCE_DIR}/web/schema/run_events.schema.json"
+  CLOUDFORGE_WEB_SOURCE_DIR="${PROJECT_SOURCE_DIR}/web/src")
 add_dependencies(cloudforge_tests cloudforge_cli)
 gtest_discover_tests(cloudforge_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)

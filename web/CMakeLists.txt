@@ -24,9 +24,11 @@ add_custom_command(
 file(GLOB web_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*)
 add_custom_command(
   OUTPUT ${CLOUDFORGE_WEB_DIST}/app.js ${CLOUDFORGE_WEB_DIST}/index.html
+         ${CLOUDFORGE_WEB_DIST}/schema/run_events.schema.json
   COMMAND ${CMAKE_COMMAND} -E env NODE_PATH=${web_deps}/node_modules
           ${NODE_PROGRAM} ${CMAKE_CURRENT_SOURCE_DIR}/build.cjs ${CLOUDFORGE_WEB_DIST}
   DEPENDS ${npm_stamp} ${web_sources} ${CMAKE_CURRENT_SOURCE_DIR}/build.cjs
+          ${CMAKE_CURRENT_SOURCE_DIR}/schema/run_events.schema.json
   COMMENT "esbuild: bundling the front end")
 add_custom_target(cloudforge_web ALL DEPENDS ${CLOUDFORGE_WEB_DIST}/app.js)
 add_dependencies(cloudforge_cli cloudforge_web)

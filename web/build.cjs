@@ -1,4 +1,5 @@
-// Bundles web/src into the folder given as the first argument (app.js, index.html, style.css).
+// Bundles web/src into the folder given as the first argument (app.js, index.html, style.css,
+// schema/run_events.schema.json).
 // Run by CMake with NODE_PATH pointing at the build folder's node_modules.
 const path = require('path');
 const fs = require('fs');
@@ -21,3 +22,7 @@ esbuild.buildSync({
 for (const file of ['index.html', 'style.css']) {
   fs.copyFileSync(path.join(src, file), path.join(out, file));
 }
+// The run-event schema (also bundled into app.js), served for tools that read the event stream.
+fs.mkdirSync(path.join(out, 'schema'), { recursive: true });
+fs.copyFileSync(path.join(__dirname, 'schema', 'run_events.schema.json'),
+  path.join(out, 'schema', 'run_events.schema.json'));

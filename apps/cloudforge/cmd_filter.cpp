@@ -10,6 +10,7 @@
 
 #include "cli_context.hpp"
 #include "cloudforge/core/error.hpp"
+#include "cloudforge/pipeline/events.hpp"
 #include "cloudforge/pipeline/executor.hpp"
 #include "write_flags.hpp"
 
@@ -137,9 +138,9 @@ int run_call(FilterCall& c, const GlobalOptions& global) {
   RunOptions run;
   Progress progress = bar.progress();
   run.sinks.push_back([progress, &global](const nlohmann::json& e) {
-    if (e["event"] == "progress" && progress.report) progress.report(e["fraction"], "");
+    if (events::is(e, events::kProgress) && progress.report) progress.report(e["fraction"], "");
     // What the output format cannot store (the writer's notes), as convert prints it.
-    if (e["event"] == "warning") note(global, "note: " + e.value("message", std::string()));
+    if (events::is(e, events::kWarning)) note(global, "note: " + e.value("message", std::string()));
   });
   const RunReport r = run_pipeline(p, run);
   if (!r.ok) throw Error(r.error);

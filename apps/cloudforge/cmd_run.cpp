@@ -10,6 +10,7 @@
 #include "cloudforge/core/error.hpp"
 #include "cloudforge/core/printable.hpp"
 #include "cloudforge/io/temporary_files.hpp"
+#include "cloudforge/pipeline/events.hpp"
 #include "cloudforge/pipeline/executor.hpp"
 #include "cloudforge/viewer/monitor_feed.hpp"
 #include "signal_cleanup.hpp"
@@ -20,6 +21,7 @@ namespace {
 
 using nlohmann::json;
 using namespace cloudforge::pipeline;
+namespace field = events::field;
 
 std::atomic<bool> g_interrupted{false};
 std::atomic<int> g_signal{SIGINT};
@@ -85,20 +87,22 @@ class TerminalView {
 
   void operator()(const json& e) {
     if (quiet_) return;
-    const std::string kind = e["event"];
-    if (kind == "stage_started") {
-      running_[e["stage"]] = 0.0;
-    } else if (kind == "progress") {
-      running_[e["stage"]] = e["fraction"].get<double>();
-    } else if (kind == "stage_finished" || kind == "error" || kind == "stage_cancelled") {
-      running_.erase(e["stage"].get<std::string>());
+    const std::string_view kind = events::name_of(e);
+    if (kind == events::kStageStarted) {
+      running_[e[field::kStage]] = 0.0;
+    } else if (kind == events::kProgress) {
+      running_[e[field::kStage]] = e[field::kFraction].get<double>();
+    } else if (kind == events::kStageFinished || kind == events::kError ||
+               kind == events::kStageCancelled) {
+      running_.erase(e[field::kStage].get<std::string>());
       clear();
       print_finished(e);
-    } else if (kind == "warning") {
+    } else if (kind == events::kWarning) {
       clear();
-      const std::string stage = e.contains("stage") ? e["stage"].get<std::string>() + ": " : "";
+      const std::string stage =
+          e.contains(field::kStage) ? e[field::kStage].get<std::string>() + ": " : "";
       std::fprintf(stderr, "cloudforge: warning: %s\n",
-                   printable(stage + e["message"].get<std::string>()).c_str());
+                   printable(stage + e[field::kMessage].get<std::string>()).c_str());
     }
     draw();
   }
@@ -126,15 +130,16 @@ class TerminalView {
   }
 
   static void print_finished(const json& e) {
-    const std::string kind = e["event"];
-    if (kind == "error") {
-      std::fprintf(stderr, "  failed    %s: %s\n", e["stage"].get<std::string>().c_str(),
-                   e["message"].get<std::string>().c_str());
-    } else if (kind == "stage_cancelled") {
-      std::fprintf(stderr, "  cancelled %s\n", e["stage"].get<std::string>().c_str());
+    const std::string_view kind = events::name_of(e);
+    const std::string stage = e[field::kStage];
+    if (kind == events::kError) {
+      std::fprintf(stderr, "  failed    %s: %s\n", stage.c_str(),
+                   e[field::kMessage].get<std::string>().c_str());
+    } else if (kind == events::kStageCancelled) {
+      std::fprintf(stderr, "  cancelled %s\n", stage.c_str());
     } else {
-      std::fprintf(stderr, "  %-9s %s (%.2f s)\n", e["status"].get<std::string>().c_str(),
-                   e["stage"].get<std::string>().c_str(), e["wall_s"].get<double>());
+      std::fprintf(stderr, "  %-9s %s (%.2f s)\n", e[field::kStatus].get<std::string>().c_str(),
+                   stage.c_str(), e[field::kWallS].get<double>());
     }
   }
 };

@@ -10,6 +10,7 @@
 
 #include <sys/resource.h>
 
+#include "cloudforge/pipeline/events.hpp"
 #include "cloudforge/stats/cloud_summary.hpp"
 #include "pipeline/run_store.hpp"
 
@@ -97,7 +98,8 @@ class Executor {
 
   void emit(json event) {
     std::lock_guard lock(event_mutex_);
-    event["time"] = since_start();  // under the lock: stages on two threads keep times in order
+    // Under the lock: stages on two threads keep times in order.
+    event[events::field::kTime] = since_start();
     for (const EventSink& sink : o_.sinks) sink(event);
   }
 
@@ -106,16 +108,11 @@ class Executor {
     for (const StageNode& node : p_.nodes) {
       json inputs = json::array();
       for (std::size_t j : node.inputs) inputs.push_back(p_.nodes[j].tag);
-      stages.push_back({{"tag", node.tag},
-                        {"type", node.definition->name},
-                        {"inputs", inputs},
-                        {"params", node.params.json()}});
+      stages.push_back(
+          events::stage_entry(node.tag, node.definition->name, inputs, node.params.json()));
     }
-    emit({{"event", "pipeline_started"},
-          {"pipeline", p_.source},
-          {"stages", stages},
-          {"workdir", o_.workdir.string()}});
-    for (const std::string& w : p_.warnings) emit({{"event", "warning"}, {"message", w}});
+    emit(events::pipeline_started(p_.source, o_.workdir.string(), stages));
+    for (const std::string& w : p_.warnings) emit(events::warning(w));
   }
 
   // Hashes every stage and decides, from the sinks back, which stages must run, which outputs
@@ -232,15 +229,12 @@ class Executor {
     }
     if (r.preview.empty() && outputs_[i] && store_ && o_.preview_points > 0)
       preview(i, *outputs_[i]);
-    emit({{"event", "stage_finished"},
-          {"stage", r.tag},
-          {"type", r.type},
-          {"status", "cached"},
-          {"wall_s", 0.0},
-          {"cpu_s", 0.0},
-          {"peak_rss_mb", peak_rss_mb()},
-          {"summary", r.summary},
-          {"preview", r.preview}});
+    emit(events::stage_finished({.stage = r.tag,
+                                 .type = r.type,
+                                 .status = stage_status_name(r.status),
+                                 .peak_rss_mb = peak_rss_mb(),
+                                 .summary = r.summary,
+                                 .preview = r.preview}));
   }
 
   StageContext context(std::size_t i) {
@@ -251,11 +245,9 @@ class Executor {
       const auto now = Clock::now();
       if (now - last_progress_[i] < std::chrono::milliseconds(100) && fraction < 1.0) return;
       last_progress_[i] = now;
-      emit({{"event", "progress"}, {"stage", tag}, {"fraction", fraction}, {"message", message}});
+      emit(events::progress(tag, fraction, message));
     };
-    ctx.warn = [this, tag](const std::string& message) {
-      emit({{"event", "warning"}, {"stage", tag}, {"message", message}});
-    };
+    ctx.warn = [this, tag](const std::string& message) { emit(events::warning(tag, message)); };
     return ctx;
   }
 
@@ -268,7 +260,7 @@ class Executor {
       for (std::size_t j : node.inputs) inputs.push_back(*outputs_[j]);
       r.status = StageStatus::Running;
     }
-    emit({{"event", "stage_started"}, {"stage", r.tag}, {"type", r.type}});
+    emit(events::stage_started(r.tag, r.type));
     const auto wall0 = Clock::now();
     const double cpu0 = cpu_seconds();
     std::optional<Data> out;
@@ -306,24 +298,23 @@ class Executor {
     if (out) {
       r.status = actions_[i] == Action::PassThrough ? StageStatus::Cached : StageStatus::Done;
       outputs_[i] = std::move(out);
-      emit({{"event", "stage_finished"},
-            {"stage", r.tag},
-            {"type", r.type},
-            {"status", stage_status_name(r.status)},
-            {"wall_s", r.wall_seconds},
-            {"cpu_s", r.cpu_seconds},
-            {"peak_rss_mb", r.peak_rss_mb},
-            {"summary", r.summary},
-            {"preview", r.preview}});
+      emit(events::stage_finished({.stage = r.tag,
+                                   .type = r.type,
+                                   .status = stage_status_name(r.status),
+                                   .wall_s = r.wall_seconds,
+                                   .cpu_s = r.cpu_seconds,
+                                   .peak_rss_mb = r.peak_rss_mb,
+                                   .summary = r.summary,
+                                   .preview = r.preview}));
     } else if (cancelled) {
       r.status = StageStatus::Cancelled;
-      emit({{"event", "stage_cancelled"}, {"stage", r.tag}});
+      emit(events::stage_cancelled(r.tag));
     } else {
       r.status = StageStatus::Failed;
       r.error = error;
       if (first_error_.empty()) first_error_ = r.tag + ": " + error;
       stop_ = true;
-      emit({{"event", "error"}, {"stage", r.tag}, {"message", error}});
+      emit(events::error(r.tag, error));
     }
     finished_[i] = true;
     // Free inputs nobody else still needs, so long pipelines keep memory bounded.
@@ -361,9 +352,7 @@ class Executor {
     try {
       reports_[i].preview = store_->write_preview(p_.nodes[i], i, out, o_.preview_points);
     } catch (const Error& e) {
-      emit({{"event", "warning"},
-            {"stage", reports_[i].tag},
-            {"message", std::string("no preview: ") + e.what()}});
+      emit(events::warning(reports_[i].tag, std::string("no preview: ") + e.what()));
     }
   }
 
@@ -375,13 +364,10 @@ class Executor {
     report.ok = error.empty() && !stop_;
     report.wall_seconds = since_start();
     if (report.ok && store_ && !o_.keep_intermediate) store_->drop_outputs();
-    json done = {{"event", "pipeline_finished"},
-                 {"status", report.ok          ? "ok"
-                            : report.cancelled ? "cancelled"
-                                               : "failed"},
-                 {"wall_s", report.wall_seconds}};
-    if (!error.empty()) done["error"] = error;
-    emit(done);
+    emit(events::pipeline_finished(report.ok          ? events::run_status::kOk
+                                   : report.cancelled ? events::run_status::kCancelled
+                                                      : events::run_status::kFailed,
+                                   report.wall_seconds, error));
     return report;
   }
 };

@@ -6,11 +6,13 @@
 #include <thread>
 
 #include "cloudforge/core/error.hpp"
+#include "cloudforge/pipeline/events.hpp"
 #include "cloudforge/viewer/path_safety.hpp"
 
 namespace cloudforge::viewer {
 
 namespace fs = std::filesystem;
+namespace events = pipeline::events;
 
 MonitorFeed::MonitorFeed(fs::path run_dir, std::shared_ptr<LayerStore> layers,
                          std::shared_ptr<EventLog> log)
@@ -19,18 +21,19 @@ MonitorFeed::MonitorFeed(fs::path run_dir, std::shared_ptr<LayerStore> layers,
       log_(std::move(log)) {}
 
 void MonitorFeed::record(nlohmann::json event) {
-  const auto preview = event.find("preview");
+  const auto preview = event.find(events::field::kPreview);
   if (preview != event.end() && preview->is_string() && !preview->get<std::string>().empty()) {
     // By file name only, and never through a symlink that leaves previews/.
     const std::string name = fs::path(preview->get<std::string>()).filename().string();
     const auto file = resolve_under_root(previews_, name);
     std::error_code ec;
     if (file && fs::is_regular_file(*file, ec)) {
-      event["preview_layer"] = layers_->add(*file, event.value("stage", name));
+      event[events::field::kPreviewLayer] =
+          layers_->add(*file, event.value(events::field::kStage, name));
     }
   }
   log_->append(event);
-  if (event.value("event", "") == "pipeline_finished") log_->close();
+  if (events::is(event, events::kPipelineFinished)) log_->close();
 }
 
 std::size_t follow_event_file(const fs::path& run_dir, MonitorFeed& feed,
@@ -58,7 +61,7 @@ std::size_t follow_event_file(const fs::path& run_dir, MonitorFeed& feed,
       }
       pending.clear();
       ++count;
-      const bool finished = event.value("event", "") == "pipeline_finished";
+      const bool finished = events::is(event, events::kPipelineFinished);
       feed.record(std::move(event));
       if (finished) return count;
     } else {

@@ -12,12 +12,14 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
+#include "cloudforge/pipeline/events.hpp"
 #include "support/test_support.hpp"
 
 extern char** environ;
 
 using namespace cloudforge;
 using nlohmann::json;
+namespace run_events = cloudforge::pipeline::events;
 
 namespace {
 
@@ -54,10 +56,10 @@ std::vector<json> events_in(const std::string& path) {
 }
 
 // Waits (up to 30 s) until the event log holds `kind` for `stage`.
-bool wait_for_event(const std::string& log, const std::string& kind, const std::string& stage) {
+bool wait_for_event(const std::string& log, std::string_view kind, const std::string& stage) {
   for (int i = 0; i < 3000; ++i) {
     for (const json& e : events_in(log)) {
-      if (e["event"] == kind && e.value("stage", "") == stage) return true;
+      if (run_events::is(e, kind) && e.value("stage", "") == stage) return true;
     }
     std::this_thread::sleep_for(std::chrono::milliseconds(10));
   }
@@ -66,7 +68,7 @@ bool wait_for_event(const std::string& log, const std::string& kind, const std::
 
 std::string status_of(const std::vector<json>& events, const std::string& stage) {
   for (const json& e : events) {
-    if (e["event"] == "stage_finished" && e["stage"] == stage) return e["status"];
+    if (run_events::is(e, run_events::kStageFinished) && e["stage"] == stage) return e["status"];
   }
   return "none";
 }
@@ -89,7 +91,7 @@ TEST(CliRun, KilledRunResumesWithOnlyTheUnfinishedStages) {
   const std::string p = write_pipeline(dir);
   const std::string out = "out=" + dir.path().string(), work = dir.file("run");
   const pid_t pid = spawn_cli({"run", p, "--var", out, "--workdir", work, "-q"}, dir.file("log1"));
-  ASSERT_TRUE(wait_for_event(work + "/events.jsonl", "stage_started", "late"));
+  ASSERT_TRUE(wait_for_event(work + "/events.jsonl", run_events::kStageStarted, "late"));
   ::kill(pid, SIGKILL);  // a crash: no chance to clean up
   EXPECT_EQ(wait_exit(pid), 128 + SIGKILL);
   EXPECT_TRUE(std::filesystem::exists(dir.file("a.pcd")));
@@ -105,7 +107,8 @@ TEST(CliRun, KilledRunResumesWithOnlyTheUnfinishedStages) {
   EXPECT_EQ(status_of(events, "late"), "done");
   EXPECT_EQ(status_of(events, "final"), "done");
   int started = 0;
-  for (const json& e : events) started += e["event"] == "stage_started" && e["stage"] != "early";
+  for (const json& e : events)
+    started += run_events::is(e, run_events::kStageStarted) && e["stage"] != "early";
   EXPECT_EQ(started, 2) << "only late and final may run again";
 
   // The resumed result equals an uninterrupted run's.
@@ -126,7 +129,7 @@ TEST(CliRun, SignalsStopCleanlyWith128PlusTheSignal) {
     const std::string events = dir.file("events.jsonl");
     const pid_t pid = spawn_cli(
         {"run", p, "--var", "out=" + dir.path().string(), "--events", events}, dir.file("log"));
-    ASSERT_TRUE(wait_for_event(events, "stage_started", "late"));
+    ASSERT_TRUE(wait_for_event(events, run_events::kStageStarted, "late"));
     ::kill(pid, sig);
     EXPECT_EQ(wait_exit(pid), 128 + sig) << test::read_bytes(dir.file("log"));
     EXPECT_FALSE(std::filesystem::exists(dir.file("b.pcd")));
@@ -135,7 +138,7 @@ TEST(CliRun, SignalsStopCleanlyWith128PlusTheSignal) {
     }
     const auto log = events_in(events);
     ASSERT_FALSE(log.empty());
-    EXPECT_EQ(log.back()["event"], "pipeline_finished");
+    EXPECT_TRUE(run_events::is(log.back(), run_events::kPipelineFinished));
     EXPECT_EQ(log.back()["status"], "cancelled");
   }
 }

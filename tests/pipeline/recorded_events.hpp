@@ -6,6 +6,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "cloudforge/pipeline/events.hpp"
 #include "cloudforge/pipeline/executor.hpp"
 
 namespace cloudforge::test {
@@ -20,10 +21,11 @@ struct RecordedEvents {
     };
   }
   // The stage tags of the events named `kind`, in order.
-  std::vector<std::string> of_kind(const std::string& kind) {
+  std::vector<std::string> of_kind(std::string_view kind) {
     std::vector<std::string> stages;
     for (const nlohmann::json& e : events) {
-      if (e["event"] == kind) stages.push_back(e.value("stage", ""));
+      if (pipeline::events::is(e, kind))
+        stages.push_back(e.value(pipeline::events::field::kStage, ""));
     }
     return stages;
   }

@@ -5,6 +5,7 @@
 
 #include "cloudforge/core/parallel.hpp"
 #include "cloudforge/io/pcd.hpp"
+#include "cloudforge/pipeline/events.hpp"
 #include "cloudforge/pipeline/executor.hpp"
 #include "pipeline/recorded_events.hpp"
 #include "support/test_support.hpp"
@@ -46,8 +47,8 @@ TEST(PipelineExecutor, DiamondWithTwoWritersRunsEveryStageOnce) {
   o.sinks = {rec.sink()};
   const RunReport r = run_pipeline(make(kDiamond, dir_var(dir)), o);
   ASSERT_TRUE(r.ok) << r.error;
-  EXPECT_EQ(rec.of_kind("stage_started").size(), 6u);
-  EXPECT_EQ(rec.of_kind("stage_finished").size(), 6u);
+  EXPECT_EQ(rec.of_kind(events::kStageStarted).size(), 6u);
+  EXPECT_EQ(rec.of_kind(events::kStageFinished).size(), 6u);
   const PointCloud merged = read_pcd(dir.file("a.pcd"));
   EXPECT_EQ(merged.size(), 2u * 32 * 24);
   // The right branch moved its copy 5 m along x: the two halves differ by exactly that.
@@ -73,28 +74,28 @@ TEST(PipelineExecutor, EventsComeInALegalOrder) {
   o.workdir = dir.path() / "run";
   ASSERT_TRUE(run_pipeline(make(kDiamond, dir_var(dir)), o).ok);
   ASSERT_FALSE(rec.events.empty());
-  EXPECT_EQ(rec.events.front()["event"], "pipeline_started");
+  EXPECT_TRUE(events::is(rec.events.front(), events::kPipelineStarted));
   EXPECT_EQ(rec.events.front()["stages"].size(), 6u);
-  EXPECT_EQ(rec.events.back()["event"], "pipeline_finished");
+  EXPECT_TRUE(events::is(rec.events.back(), events::kPipelineFinished));
   EXPECT_EQ(rec.events.back()["status"], "ok");
   std::map<std::string, int> state;  // 0 waiting, 1 started, 2 finished
   double last_time = 0;
   for (const json& e : rec.events) {
     EXPECT_GE(e["time"].get<double>(), last_time);
     last_time = e["time"].get<double>();
-    const std::string kind = e["event"];
-    if (kind == "stage_started") {
+    const std::string_view kind = events::name_of(e);
+    if (kind == events::kStageStarted) {
       EXPECT_EQ(state[e["stage"]]++, 0);
     }
-    if (kind == "progress") {
+    if (kind == events::kProgress) {
       EXPECT_EQ(state[e["stage"]], 1);
     }
-    if (kind == "stage_finished") {
+    if (kind == events::kStageFinished) {
       EXPECT_EQ(state[e["stage"]]++, 1);
       EXPECT_TRUE(std::filesystem::exists(e["preview"].get<std::string>())) << e.dump();
     }
   }
-  EXPECT_FALSE(rec.of_kind("progress").empty());  // the delay stage reports progress
+  EXPECT_FALSE(rec.of_kind(events::kProgress).empty());  // the delay stage reports progress
 }
 
 TEST(PipelineExecutor, FailureStopsDownstreamAndIsReported) {
@@ -110,7 +111,7 @@ TEST(PipelineExecutor, FailureStopsDownstreamAndIsReported) {
   EXPECT_EQ(r.stages[0].status, StageStatus::Failed);
   EXPECT_EQ(r.stages[2].status, StageStatus::NotRun);
   EXPECT_FALSE(std::filesystem::exists(dir.file("out.ply")));
-  EXPECT_EQ(rec.of_kind("error"), std::vector<std::string>{"readers.pcd"});
+  EXPECT_EQ(rec.of_kind(events::kError), std::vector<std::string>{"readers.pcd"});
   EXPECT_EQ(rec.events.back()["status"], "failed");
 }
 

@@ -11,6 +11,7 @@
 #include "cloudforge/io/obj.hpp"
 #include "cloudforge/io/pcd.hpp"
 #include "cloudforge/io/ply.hpp"
+#include "cloudforge/pipeline/events.hpp"
 #include "cloudforge/pipeline/executor.hpp"
 #include "pipeline/recorded_events.hpp"
 #include "support/test_support.hpp"
@@ -268,7 +269,7 @@ TEST(PipelineHardening, MergeStageWarnsAboutFilledAttributes) {
   EXPECT_TRUE(m.extra.contains("object"));
   std::size_t notes = 0;
   for (const json& e : rec.events)
-    notes += e["event"] == "warning" && e.value("stage", "") == "filters.merge";
+    notes += events::is(e, events::kWarning) && e.value("stage", "") == "filters.merge";
   EXPECT_GE(notes, 2u);
 }
 
@@ -348,7 +349,7 @@ TEST(PipelineHardening, ResumedCachedStagesReportSummaryAndPreview) {
   ASSERT_TRUE(r.ok) << r.error;
   std::size_t finished = 0;
   for (const json& e : rec.events) {
-    if (e["event"] != "stage_finished") continue;
+    if (!events::is(e, events::kStageFinished)) continue;
     ++finished;
     EXPECT_EQ(e["status"], "cached") << e.dump();
     ASSERT_TRUE(e["summary"].is_object()) << e.dump();

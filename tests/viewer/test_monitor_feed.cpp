@@ -4,6 +4,8 @@
 #include <fstream>
 
 #include "cloudforge/io/io.hpp"
+#include "cloudforge/pipeline/events.hpp"
+#include "cloudforge/pipeline/executor.hpp"
 #include "cloudforge/viewer/monitor_feed.hpp"
 #include "support/test_support.hpp"
 
@@ -24,16 +26,23 @@ TEST(MonitorFeed, PreviewSymlinksOutOfPreviewsAreIgnored) {
   auto layers = std::make_shared<LayerStore>();
   auto log = std::make_shared<EventLog>();
   MonitorFeed feed(run, layers, log);
-  feed.record({{"event", "stage_finished"}, {"stage", "a"}, {"preview", "ok.pcd"}});
-  feed.record({{"event", "stage_finished"}, {"stage", "b"}, {"preview", "leak.pcd"}});
-  feed.record({{"event", "stage_finished"}, {"stage", "c"}, {"preview", "../../private.pcd"}});
+  auto finished = [](std::string_view stage, std::string_view preview) {
+    return pipeline::events::stage_finished(
+        {.stage = stage,
+         .type = "filters.delay",
+         .status = pipeline::stage_status_name(pipeline::StageStatus::Done),
+         .preview = preview});
+  };
+  feed.record(finished("a", "ok.pcd"));
+  feed.record(finished("b", "leak.pcd"));
+  feed.record(finished("c", "../../private.pcd"));
   ASSERT_EQ(layers->size(), 1u);
   EXPECT_EQ(layers->list()[0]["name"], "a");
   const auto events = log->wait_since(0, std::chrono::milliseconds(0));
   ASSERT_EQ(events.size(), 3u);
-  EXPECT_NE(events[0].find("preview_layer"), std::string::npos);
-  EXPECT_EQ(events[1].find("preview_layer"), std::string::npos);
-  EXPECT_EQ(events[2].find("preview_layer"), std::string::npos);
+  EXPECT_NE(events[0].find(pipeline::events::field::kPreviewLayer), std::string::npos);
+  EXPECT_EQ(events[1].find(pipeline::events::field::kPreviewLayer), std::string::npos);
+  EXPECT_EQ(events[2].find(pipeline::events::field::kPreviewLayer), std::string::npos);
 }
 
 }  // namespace

@@ -6,6 +6,7 @@
 #include <set>
 
 #include "cloudforge/io/io.hpp"
+#include "cloudforge/pipeline/events.hpp"
 #include "cloudforge/viewer/geometry_encoding.hpp"
 #include "viewer/server_fixture.hpp"
 
@@ -113,15 +114,18 @@ TEST_F(ServerFixture, BrowsesAndOpensOnlyUnderTheRoot) {
 
 TEST_F(ServerFixture, StreamsRunEventsAsServerSentEvents) {
   auto events = std::make_shared<EventLog>();
-  events->append({{"event", "pipeline_started"}, {"stages", json::array()}});
-  events->append({{"event", "pipeline_finished"}, {"status", "ok"}});
+  const json started = pipeline::events::pipeline_started("p.json", "", json::array());
+  const json finished =
+      pipeline::events::pipeline_finished(pipeline::events::run_status::kOk, 0.5, "");
+  events->append(started);
+  events->append(finished);
   events->close();
   start({}, events);
   auto stream = client->Get("/api/events");
   ASSERT_TRUE(stream);
   EXPECT_EQ(stream->get_header_value("Content-Type"), "text/event-stream");
-  EXPECT_NE(stream->body.find("data: {\"event\":\"pipeline_started\""), std::string::npos);
-  EXPECT_NE(stream->body.find("\"status\":\"ok\""), std::string::npos);
+  EXPECT_NE(stream->body.find("data: " + started.dump() + "\n\n"), std::string::npos);
+  EXPECT_NE(stream->body.find("data: " + finished.dump() + "\n\n"), std::string::npos);
   EXPECT_NE(stream->body.find("event: end"), std::string::npos);
 }
 

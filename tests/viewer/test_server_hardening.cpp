@@ -8,6 +8,7 @@
 #include <fstream>
 #include <thread>
 
+#include "cloudforge/pipeline/events.hpp"
 #include "viewer/server_fixture.hpp"
 
 namespace cloudforge::viewer {
@@ -212,7 +213,7 @@ TEST_F(HardeningFixture, CrossOriginPostsAreRefused) {
 // is a minute here, so a worker held by an idle connection stays held for the whole test.
 TEST_F(HardeningFixture, StreamsAndIdleClientsDoNotStarveOtherRequests) {
   auto events = std::make_shared<EventLog>();  // left open: streams stay open
-  events->append({{"event", "pipeline_started"}, {"stages", json::array()}});
+  events->append(pipeline::events::pipeline_started("p.json", "", json::array()));
   ServerOptions options;
   options.max_event_streams = 40;
   options.idle_timeout = std::chrono::seconds(60);

@@ -2,6 +2,7 @@
 // (server-sent events), and each stage's preview shown in the viewer.
 import { fetchJson } from './layers.js';
 import { formatNumber } from './colormap.js';
+import { RunEvent } from './run_events.js';
 
 const $ = (id) => document.getElementById(id);
 
@@ -33,12 +34,12 @@ export class Monitor {
   handle(e) {
     const stage = this.stages.get(e.stage);
     switch (e.event) {
-      case 'pipeline_started': this.build(e.stages); break;
-      case 'stage_started': if (stage) this.setState(stage, 'running'); break;
-      case 'progress':
+      case RunEvent.PIPELINE_STARTED: this.build(e.stages); break;
+      case RunEvent.STAGE_STARTED: if (stage) this.setState(stage, 'running'); break;
+      case RunEvent.PROGRESS:
         if (stage) stage.bar.style.width = `${Math.round(100 * e.fraction)}%`;
         break;
-      case 'stage_finished':
+      case RunEvent.STAGE_FINISHED:
         if (!stage) break;
         this.setState(stage, e.status);
         stage.bar.style.width = '100%';
@@ -48,11 +49,11 @@ export class Monitor {
           if (!this.pinned) this.showPreview(stage);
         }
         break;
-      case 'error':
+      case RunEvent.ERROR:
         if (stage) { this.setState(stage, 'failed'); stage.detail.textContent = e.message; }
         break;
-      case 'stage_cancelled': if (stage) this.setState(stage, 'cancelled'); break;
-      case 'pipeline_finished':
+      case RunEvent.STAGE_CANCELLED: if (stage) this.setState(stage, 'cancelled'); break;
+      case RunEvent.PIPELINE_FINISHED:
         this.finished = true;
         $('run-status').textContent = `${e.status} (${formatNumber(e.wall_s)} s)${e.error ? ': ' + e.error : ''}`;
         $('run-status').dataset.status = e.status;

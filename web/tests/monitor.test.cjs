@@ -45,6 +45,11 @@ main('browser.monitor', async (t) => {
     await page.screenshot({ path: path.join(t.opts.artifacts, 'monitor-running.png') });
     await waitForRun(page);
     check(await page.locator('#run-status').getAttribute('data-status') === 'ok', 'the run finished ok');
+    // The run-event schema the front end was built from is served beside it.
+    const served = await (await fetch(new URL('schema/run_events.schema.json', live.url))).json();
+    const schemaFile = path.join(__dirname, '..', 'schema', 'run_events.schema.json');
+    check(JSON.stringify(served) === JSON.stringify(JSON.parse(fs.readFileSync(schemaFile, 'utf8'))),
+      'the monitor serves /schema/run_events.schema.json');
     const done = await stageStates(page);
     for (const s of done) {
       const history = s.history.split(' ');

@@ -14,8 +14,8 @@
 
 namespace cloudforge::pipeline {
 
-// Receives every run event (see docs/PIPELINES.md for the schema). Called from several threads,
-// never concurrently.
+// Receives every run event (names and fields: cloudforge/pipeline/events.hpp; schema:
+// web/schema/run_events.schema.json). Called from several threads, never concurrently.
 using EventSink = std::function<void(const nlohmann::json& event)>;
 
 struct RunOptions {
