@@ -3,8 +3,8 @@ include(GoogleTest)
 
 find_package(nlohmann_json 3 REQUIRED)
 
-# What the tests share (tests/support): real-data lookup, temporary folders, seeded clouds, the
-# JSON Schema checker. Included as "support/NAME.hpp".
+# What the tests share (tests/support): real-data lookup, temporary folders, seeded synthetic
+# shapes, the JSON Schema checker. Included as "support/NAME.hpp".
 file(GLOB CLOUDFORGE_TEST_SUPPORT_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/support/*.cpp)
 add_library(cloudforge_test_support STATIC ${CLOUDFORGE_TEST_SUPPORT_SOURCES})
 target_include_directories(cloudforge_test_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})

@@ -18,6 +18,7 @@
 #include "cloudforge/io/obj.hpp"
 #include "cloudforge/io/pcd.hpp"
 #include "cloudforge/io/ply.hpp"
+#include "support/shapes.hpp"
 #include "support/test_support.hpp"
 
 extern char** environ;
@@ -37,13 +38,6 @@ std::size_t lines(const std::string& s) {
   std::size_t n = 0;
   for (char c : s) n += c == '\n';
   return n;
-}
-
-TriangleMesh square_mesh() {
-  TriangleMesh m;
-  m.vertices = {{0, 0, 0}, {1, 0, 0}, {1, 1, 0}, {0, 1, 0}};
-  m.triangles = {{0, 1, 2}, {0, 2, 3}};
-  return m;
 }
 
 // A small organized scan from `cloudforge sample` (its first pixels are NaN).
@@ -202,7 +196,7 @@ TEST(CliHardening, FarthestWorksWithItsDefaultsOnAnOrganizedScan) {
 
 TEST(CliHardening, MeshesKeepTheirFaces) {
   test::TempDir dir;
-  write_obj(dir.file("tri.obj"), square_mesh());
+  write_obj(dir.file("tri.obj"), test::unit_square_mesh());
   const std::string tri = dir.file("tri.obj");
   Result r = run_cli("filter transform " + tri + " " + dir.file("moved.obj") +
                      " --matrix 1,0,0,2,0,1,0,0,0,0,1,0,0,0,0,1 -q");

@@ -10,21 +10,15 @@
 #include "cloudforge/features/normals.hpp"
 #include "cloudforge/io/pcd.hpp"
 #include "features/pcl_feature_fixture.hpp"
+#include "support/shapes.hpp"
 #include "support/test_support.hpp"
 
 namespace cloudforge {
 namespace {
 
+// A bumpy sphere (varied features) with estimated normals.
 PointCloud sphere_with_normals(std::size_t n, std::uint32_t seed) {
-  std::mt19937 rng(seed);
-  std::normal_distribution<float> g(0, 1);
-  PointCloud c;
-  for (std::size_t i = 0; i < n; ++i) {
-    Eigen::Vector3f d(g(rng), g(rng), g(rng));
-    d.normalize();
-    c.points.push_back(d * (1.0f + 0.3f * d.x() * d.y()));  // a bumpy sphere: varied features
-  }
-  c.set_unorganized();
+  PointCloud c = test::bumpy_sphere(n, seed);
   compute_normals(c, {.neighborhood = Neighborhood::knn(15), .orient = NormalOrientation::None});
   return c;
 }

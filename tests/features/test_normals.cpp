@@ -9,25 +9,14 @@
 #include "cloudforge/core/error.hpp"
 #include "cloudforge/core/parallel.hpp"
 #include "features/pca.hpp"
+#include "support/shapes.hpp"
 
 namespace cloudforge {
 namespace {
 
 constexpr double kDeg = 180.0 / std::numbers::pi;
 
-PointCloud noisy_sphere(std::size_t n, float sigma, std::uint32_t seed,
-                        Eigen::Vector3f centre = {0, 0, 0}) {
-  std::mt19937 rng(seed);
-  std::normal_distribution<float> g(0, 1);
-  PointCloud c;
-  for (std::size_t i = 0; i < n; ++i) {
-    Eigen::Vector3f d(g(rng), g(rng), g(rng));
-    d.normalize();
-    c.points.push_back(centre + d * (1.0f + sigma * g(rng)));
-  }
-  c.set_unorganized();
-  return c;
-}
+using test::noisy_sphere;
 
 double angle_deg(const Eigen::Vector3f& a, const Eigen::Vector3f& b) {
   const double c = std::clamp(static_cast<double>(a.normalized().dot(b.normalized())), -1.0, 1.0);
@@ -37,14 +26,7 @@ double angle_deg(const Eigen::Vector3f& a, const Eigen::Vector3f& b) {
 TEST(Normals, TiltedPlaneIsExactAndFlatAndFacesViewpoint) {
   const Eigen::Vector3f n_true = Eigen::Vector3f(1, 2, 3).normalized();
   const Eigen::Vector3f u = n_true.unitOrthogonal(), v = n_true.cross(u);
-  PointCloud c;
-  for (int i = 0; i < 40; ++i) {
-    for (int j = 0; j < 40; ++j) {
-      c.points.push_back(Eigen::Vector3f(5, -3, 2) + 0.01f * static_cast<float>(i) * u +
-                         0.013f * static_cast<float>(j) * v);
-    }
-  }
-  c.set_unorganized();
+  PointCloud c = test::plane_grid({5, -3, 2}, u, v, 40, 40, 0.01f, 0.013f);
   c.sensor_pose.translation() = Eigen::Vector3f(5, -3, 2) - 10 * n_true;  // viewer on the -n side
   const NormalsResult r = estimate_normals(c, {.neighborhood = Neighborhood::knn(12)});
   EXPECT_EQ(r.invalid, 0u);
@@ -79,14 +61,7 @@ TEST(Normals, NoisySphereIsAccurateAndMstOrientsOutward) {
 }
 
 TEST(Normals, CylinderNormalsAreRadial) {
-  PointCloud c;
-  for (int i = 0; i < 200; ++i) {
-    for (int j = 0; j < 60; ++j) {
-      const float a = 2 * std::numbers::pi_v<float> * static_cast<float>(i) / 200;
-      c.points.emplace_back(0.5f * std::cos(a), 0.5f * std::sin(a), 0.02f * static_cast<float>(j));
-    }
-  }
-  c.set_unorganized();
+  const PointCloud c = test::cylinder(200, 60, 0.5f, 0.02f);  // 200 around, 60 along
   const NormalsResult r = estimate_normals(c, {.neighborhood = Neighborhood::within(0.05f),
                                                .orient = NormalOrientation::TowardViewpoint,
                                                .viewpoint = Eigen::Vector3f(0, 0, 0.6f)});

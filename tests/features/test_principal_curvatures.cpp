@@ -2,30 +2,19 @@
 
 #include <cmath>
 #include <cstring>
-#include <numbers>
-#include <random>
 
 #include <gtest/gtest.h>
 
 #include "cloudforge/core/error.hpp"
 #include "cloudforge/core/parallel.hpp"
 #include "cloudforge/features/normals.hpp"
+#include "support/shapes.hpp"
 
 namespace cloudforge {
 namespace {
 
 TEST(Curvature, SphereHasEqualCurvaturesOneOverRadius) {
-  std::mt19937 rng(3);
-  std::normal_distribution<float> g(0, 1);
-  PointCloud c;
-  const float radius = 0.5f;
-  for (int i = 0; i < 20000; ++i) {
-    Eigen::Vector3f d(g(rng), g(rng), g(rng));
-    d.normalize();
-    c.points.push_back(radius * d);
-    c.normals.push_back(d);  // outward
-  }
-  c.set_unorganized();
+  const PointCloud c = test::sphere_with_normals(20000, 0.5f, 3);  // normals outward
   const PrincipalCurvatures r =
       estimate_principal_curvatures(c, {.neighborhood = Neighborhood::knn(20)});
   EXPECT_EQ(r.invalid, 0u);
@@ -36,16 +25,7 @@ TEST(Curvature, SphereHasEqualCurvaturesOneOverRadius) {
 }
 
 TEST(Curvature, CylinderK1AroundK2Along) {
-  PointCloud c;
-  const float radius = 0.25f;
-  for (int i = 0; i < 300; ++i) {
-    for (int j = 0; j < 80; ++j) {
-      const float a = 2 * std::numbers::pi_v<float> * static_cast<float>(i) / 300;
-      c.points.emplace_back(radius * std::cos(a), radius * std::sin(a),
-                            0.006f * static_cast<float>(j));
-    }
-  }
-  c.set_unorganized();
+  PointCloud c = test::cylinder(300, 80, 0.25f, 0.006f);  // radius 0.25, 300 around, 80 along
   // Estimated (PCA) normals smooth the normal field a little: k1 comes out a few % low.
   PointCloud est = c;
   compute_normals(est, {.neighborhood = Neighborhood::knn(16),
@@ -79,13 +59,8 @@ TEST(Curvature, CylinderK1AroundK2Along) {
 }
 
 TEST(Curvature, PlaneIsFlatAndBadInputThrows) {
-  PointCloud c;
-  for (int i = 0; i < 20; ++i) {
-    for (int j = 0; j < 20; ++j) {
-      c.points.emplace_back(0.01f * static_cast<float>(i), 0.01f * static_cast<float>(j), 1.0f);
-      c.normals.emplace_back(0, 0, 1);
-    }
-  }
+  PointCloud c = test::plane_grid({0, 0, 1}, Eigen::Vector3f::UnitX(), Eigen::Vector3f::UnitY(), 20,
+                                  20, 0.01f, 0.01f, Eigen::Vector3f::UnitZ());
   c.points.emplace_back(5, 5, 5);  // alone: no tangent span
   c.normals.emplace_back(0, 0, 1);
   c.set_unorganized();

@@ -6,16 +6,16 @@
 
 #include "cloudforge/core/error.hpp"
 #include "cloudforge/filters/crop.hpp"
+#include "support/shapes.hpp"
 #include "support/test_support.hpp"
 
 using namespace cloudforge;
 
 namespace {
 
+// random_cloud with y NaN in every 37th point from 0.
 PointCloud cloud_with_nans(std::size_t n, std::uint32_t seed) {
-  PointCloud c = test::random_cloud(n, seed);
-  for (std::size_t i = 0; i < n; i += 37) c.points[i].y() = std::nanf("");
-  return c;
+  return test::random_cloud_with_nans(n, seed, 1, 0, 37);
 }
 
 Eigen::Matrix3d rotation(double ax, double ay, double az) {

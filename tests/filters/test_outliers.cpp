@@ -20,6 +20,7 @@
 #include "cloudforge/filters/outliers.hpp"
 #include "cloudforge/io/pcd.hpp"
 #include "cloudforge/search/kdtree.hpp"
+#include "support/shapes.hpp"
 #include "support/test_support.hpp"
 
 using namespace cloudforge;
@@ -28,26 +29,7 @@ namespace {
 
 constexpr float kNaN = std::numeric_limits<float>::quiet_NaN();
 
-// A noisy sphere shell with planted far outliers, exact duplicates and NaN points.
-PointCloud planted_cloud(std::size_t n, std::uint32_t seed, std::vector<std::size_t>* planted) {
-  PointCloud cloud = test::random_cloud(n, seed);
-  std::mt19937 rng(seed + 1);
-  std::normal_distribution<float> g(0.0f, 1.0f);
-  std::uniform_real_distribution<float> far(3.0f, 6.0f);
-  for (std::size_t i = 0; i < n; ++i) {
-    const Eigen::Vector3f dir = Eigen::Vector3f(g(rng), g(rng), g(rng)).normalized();
-    cloud.points[i] = dir * (1.0f + 0.02f * g(rng));
-  }
-  for (std::size_t i = 7; i < n; i += 97) {  // far away, alone
-    cloud.points[i] = Eigen::Vector3f(g(rng), g(rng), g(rng)).normalized() * far(rng);
-  }
-  for (std::size_t i = 11; i < n; i += 131) cloud.points[i] = Eigen::Vector3f::Constant(kNaN);
-  for (std::size_t i = 13; i + 1 < n; i += 151) cloud.points[i + 1] = cloud.points[i];
-  for (std::size_t i = 0; planted && i < n; ++i) {
-    if (cloud.points[i].norm() > 2.5f) planted->push_back(i);
-  }
-  return cloud;
-}
+using test::planted_cloud;  // a noisy sphere shell with planted outliers, duplicates and NaNs
 
 // For every point, the squared distances to every other finite point, ascending (empty for a
 // non-finite point). O(n^2 log n).

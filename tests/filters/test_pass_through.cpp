@@ -6,16 +6,18 @@
 
 #include "cloudforge/core/error.hpp"
 #include "cloudforge/filters/pass_through.hpp"
+#include "support/shapes.hpp"
 #include "support/test_support.hpp"
 
 using namespace cloudforge;
 
 namespace {
 
+// random_cloud with NaN in every 23rd point's z from 1, and in some intensities, normals and
+// histogram values.
 PointCloud cloud_with_nans(std::size_t n, std::uint32_t seed) {
-  PointCloud c = test::random_cloud(n, seed);
+  PointCloud c = test::random_cloud_with_nans(n, seed, 2, 1, 23);
   const float nan = std::nanf("");
-  for (std::size_t i = 1; i < n; i += 23) c.points[i].z() = nan;
   for (std::size_t i = 4; i < n; i += 19) c.intensity[i] = nan;
   for (std::size_t i = 6; i < n; i += 29) c.normals[i].y() = nan;
   Attribute* hist = c.extra.find("hist");

@@ -12,16 +12,16 @@
 #include "cloudforge/filters/sampling.hpp"
 #include "cloudforge/search/kdtree.hpp"
 #include "cloudforge/search/voxel_hash.hpp"
+#include "support/shapes.hpp"
 #include "support/test_support.hpp"
 
 using namespace cloudforge;
 
 namespace {
 
+// random_cloud with x NaN in every 17th point from 2.
 PointCloud cloud_with_nans(std::size_t n, std::uint32_t seed) {
-  PointCloud c = test::random_cloud(n, seed);
-  for (std::size_t i = 2; i < n; i += 17) c.points[i].x() = std::nanf("");
-  return c;
+  return test::random_cloud_with_nans(n, seed, 0, 2, 17);
 }
 
 }  // namespace

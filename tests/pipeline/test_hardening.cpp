@@ -14,6 +14,7 @@
 #include "cloudforge/pipeline/events.hpp"
 #include "cloudforge/pipeline/executor.hpp"
 #include "pipeline/recorded_events.hpp"
+#include "support/shapes.hpp"
 #include "support/test_support.hpp"
 
 using namespace cloudforge;
@@ -46,14 +47,6 @@ PipelineOverrides dir_var(const test::TempDir& dir) {
   PipelineOverrides o;
   o.variables = {{"d", dir.path().string()}};
   return o;
-}
-
-// A unit square as two triangles, with an extra vertex field.
-TriangleMesh square_mesh() {
-  TriangleMesh m;
-  m.vertices = {{0, 0, 0}, {1, 0, 0}, {1, 1, 0}, {0, 1, 0}};
-  m.triangles = {{0, 1, 2}, {0, 2, 3}};
-  return m;
 }
 
 using Recorded = test::RecordedEvents;
@@ -185,7 +178,7 @@ TEST(PipelineHardening, InputAndOutputOverridesRetypeFilenameStages) {
 
 TEST(PipelineHardening, MeshesKeepTheirFacesThroughTransformNormalsAndMerge) {
   test::TempDir dir;
-  write_obj(dir.file("tri.obj"), square_mesh());
+  write_obj(dir.file("tri.obj"), test::unit_square_mesh());
   const Pipeline p = parse_pipeline(R"([
     {"type": "readers.auto", "tag": "a", "filename": "${d}/tri.obj"},
     {"type": "filters.transform", "tag": "moved", "matrix": [1,0,0,5, 0,1,0,0, 0,0,1,0, 0,0,0,1]},
@@ -209,7 +202,7 @@ TEST(PipelineHardening, MeshesKeepTheirFacesThroughTransformNormalsAndMerge) {
 
 TEST(PipelineHardening, PlyReadersKeepFacesUnlessAskedForPoints) {
   test::TempDir dir;
-  write_ply(dir.file("tri.ply"), square_mesh());
+  write_ply(dir.file("tri.ply"), test::unit_square_mesh());
   PipelineOverrides o = dir_var(dir);
   EXPECT_EQ(parse_pipeline(R"(["${d}/tri.ply", "o.ply"])", "p.json", StageRegistry::builtin(), o)
                 .nodes[0]

@@ -1,11 +1,12 @@
 #pragma once
-// Brute-force neighbour references and random test clouds shared by the search tests.
+// Brute-force neighbour references shared by the search tests (their random clouds:
+// test::random_points in support/shapes.hpp).
 #include <algorithm>
 #include <cmath>
-#include <random>
 #include <vector>
 
 #include "cloudforge/search/kdtree.hpp"
+#include "support/shapes.hpp"
 
 namespace cloudforge::test {
 
@@ -24,19 +25,6 @@ inline std::vector<Neighbor> brute_force(const std::vector<Eigen::Vector3f>& pts
   });
   if (hood.k > 0 && all.size() > hood.k) all.resize(hood.k);
   return all;
-}
-
-inline std::vector<Eigen::Vector3f> random_points(std::size_t n, std::uint32_t seed, bool on_grid) {
-  std::mt19937 rng(seed);
-  std::uniform_real_distribution<float> u(-1.0f, 1.0f);
-  std::uniform_int_distribution<int> gi(-4, 4);
-  auto g = [&] { return static_cast<float>(gi(rng)); };
-  std::vector<Eigen::Vector3f> pts(n);
-  for (auto& p : pts) {
-    // Grid points create many exactly tied distances.
-    p = on_grid ? Eigen::Vector3f(g(), g(), g()) * 0.25f : Eigen::Vector3f(u(rng), u(rng), u(rng));
-  }
-  return pts;
 }
 
 }  // namespace cloudforge::test

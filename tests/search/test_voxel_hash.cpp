@@ -10,21 +10,16 @@
 #include "cloudforge/core/error.hpp"
 #include "cloudforge/core/parallel.hpp"
 #include "cloudforge/search/voxel_hash.hpp"
+#include "support/shapes.hpp"
 
 using namespace cloudforge;
 
 namespace {
 
+// Uniform points, by default with a NaN y in every 97th.
 std::vector<Eigen::Vector3f> random_points(std::size_t n, std::uint32_t seed, float extent,
                                            float offset = 0, std::size_t nan_every = 97) {
-  std::mt19937 rng(seed);
-  std::uniform_real_distribution<float> u(-extent, extent);
-  std::vector<Eigen::Vector3f> pts(n);
-  for (std::size_t i = 0; i < n; ++i) {
-    pts[i] = Eigen::Vector3f(u(rng), u(rng), u(rng)) + Eigen::Vector3f::Constant(offset);
-    if (nan_every > 0 && i % nan_every == 5) pts[i].y() = std::nanf("");
-  }
-  return pts;
+  return test::uniform_points(n, seed, extent, offset, nan_every);
 }
 
 using Reference = std::map<VoxelKey, std::vector<std::uint32_t>>;
