@@ -11,9 +11,11 @@
 #include "cloudforge/io/obj.hpp"
 #include "cloudforge/io/pcd.hpp"
 #include "cloudforge/io/ply.hpp"
+#include "cloudforge/pipeline/events.hpp"
 #include "cloudforge/pipeline/executor.hpp"
 #include "pipeline/recorded_events.hpp"
-#include "test_support.hpp"
+#include "support/shapes.hpp"
+#include "support/test_support.hpp"
 
 using namespace cloudforge;
 using namespace cloudforge::pipeline;
@@ -47,14 +49,6 @@ PipelineOverrides dir_var(const test::TempDir& dir) {
   PipelineOverrides o;
   o.variables = {{"d", dir.path().string()}};
   return o;
-}
-
-// A unit square as two triangles, with an extra vertex field.
-TriangleMesh square_mesh() {
-  TriangleMesh m;
-  m.vertices = {{0, 0, 0}, {1, 0, 0}, {1, 1, 0}, {0, 1, 0}};
-  m.triangles = {{0, 1, 2}, {0, 2, 3}};
-  return m;
 }
 
 using Recorded = test::RecordedEvents;
@@ -186,7 +180,7 @@ TEST(PipelineHardening, InputAndOutputOverridesRetypeFilenameStages) {
 
 TEST(PipelineHardening, MeshesKeepTheirFacesThroughTransformNormalsAndMerge) {
   test::TempDir dir;
-  write_obj(dir.file("tri.obj"), square_mesh());
+  write_obj(dir.file("tri.obj"), test::unit_square_mesh());
   const Pipeline p = parse_pipeline(R"([
     {"type": "readers.auto", "tag": "a", "filename": "${d}/tri.obj"},
     {"type": "filters.transform", "tag": "moved", "matrix": [1,0,0,5, 0,1,0,0, 0,0,1,0, 0,0,0,1]},
@@ -210,7 +204,7 @@ TEST(PipelineHardening, MeshesKeepTheirFacesThroughTransformNormalsAndMerge) {
 
 TEST(PipelineHardening, PlyReadersKeepFacesUnlessAskedForPoints) {
   test::TempDir dir;
-  write_ply(dir.file("tri.ply"), square_mesh());
+  write_ply(dir.file("tri.ply"), test::unit_square_mesh());
   PipelineOverrides o = dir_var(dir);
   EXPECT_EQ(parse_pipeline(R"(["${d}/tri.ply", "o.ply"])", "p.json", StageRegistry::builtin(), o)
                 .nodes[0]
@@ -270,7 +264,7 @@ TEST(PipelineHardening, MergeStageWarnsAboutFilledAttributes) {
   EXPECT_TRUE(m.extra.contains("object"));
   std::size_t notes = 0;
   for (const json& e : rec.events)
-    notes += e["event"] == "warning" && e.value("stage", "") == "filters.merge";
+    notes += events::is(e, events::kWarning) && e.value("stage", "") == "filters.merge";
   EXPECT_GE(notes, 2u);
 }
 
@@ -350,7 +344,7 @@ TEST(PipelineHardening, ResumedCachedStagesReportSummaryAndPreview) {
   ASSERT_TRUE(r.ok) << r.error;
   std::size_t finished = 0;
   for (const json& e : rec.events) {
-    if (e["event"] != "stage_finished") continue;
+    if (!events::is(e, events::kStageFinished)) continue;
     ++finished;
     EXPECT_EQ(e["status"], "cached") << e.dump();
     ASSERT_TRUE(e["summary"].is_object()) << e.dump();
