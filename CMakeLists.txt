@@ -14,6 +14,8 @@ option(CLOUDFORGE_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(CLOUDFORGE_BUILD_BENCH "Build the Google Benchmark programs" ON)
 option(CLOUDFORGE_BUILD_FUZZ "Build libFuzzer targets (needs clang)" OFF)
 
+include(GNUInstallDirs)
+
 find_program(CCACHE_PROGRAM ccache)
 if(CCACHE_PROGRAM)
   set(CMAKE_CXX_COMPILER_LAUNCHER "${CCACHE_PROGRAM}")
@@ -44,7 +46,8 @@ list(FILTER CLOUDFORGE_SOURCES EXCLUDE REGEX "/src/viewer/")
 add_library(cloudforge ${CLOUDFORGE_SOURCES})
 add_library(cloudforge::cloudforge ALIAS cloudforge)
 target_include_directories(cloudforge
-  PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:include>
+  PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+         $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>
   PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_link_libraries(cloudforge PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json PRIVATE TBB::tbb nanoflann::nanoflann liblzf::liblzf)
 target_compile_options(cloudforge PRIVATE ${CLOUDFORGE_WARNINGS})
@@ -71,3 +74,32 @@ endif()
 if(CLOUDFORGE_BUILD_FUZZ)
   add_subdirectory(fuzz)
 endif()
+
+# `cmake --install build [--prefix P]`: the libraries, every public header, the CLI (bin/), the
+# web bundle (share/cloudforge/web, web/CMakeLists.txt) and a CMake package, so that
+# find_package(cloudforge) gives cloudforge::cloudforge (and cloudforge::viewer). See
+# cmake/cloudforgeConfig.cmake.in for the dependencies a consumer finds.
+include(CMakePackageConfigHelpers)
+set(CLOUDFORGE_CMAKE_DIR ${CMAKE_INSTALL_LIBDIR}/cmake/cloudforge)
+install(DIRECTORY include/cloudforge DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+install(TARGETS cloudforge cloudforge_viewer EXPORT cloudforgeTargets
+        ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
+        LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
+        RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR}
+        INCLUDES DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+install(TARGETS cloudforge_cli RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+install(EXPORT cloudforgeTargets NAMESPACE cloudforge:: DESTINATION ${CLOUDFORGE_CMAKE_DIR})
+get_target_property(library_type cloudforge TYPE)
+get_target_property(viewer_type cloudforge_viewer TYPE)
+if(library_type STREQUAL "STATIC_LIBRARY" OR viewer_type STREQUAL "STATIC_LIBRARY")
+  set(CLOUDFORGE_STATIC TRUE)
+else()
+  set(CLOUDFORGE_STATIC FALSE)
+endif()
+configure_package_config_file(cmake/cloudforgeConfig.cmake.in
+  ${PROJECT_BINARY_DIR}/cloudforgeConfig.cmake INSTALL_DESTINATION ${CLOUDFORGE_CMAKE_DIR})
+write_basic_package_version_file(${PROJECT_BINARY_DIR}/cloudforgeConfigVersion.cmake
+  COMPATIBILITY SameMinorVersion)
+install(FILES ${PROJECT_BINARY_DIR}/cloudforgeConfig.cmake
+              ${PROJECT_BINARY_DIR}/cloudforgeConfigVersion.cmake
+        DESTINATION ${CLOUDFORGE_CMAKE_DIR})

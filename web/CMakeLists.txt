@@ -19,7 +19,7 @@ add_custom_command(
   COMMAND ${CMAKE_COMMAND} -E touch ${npm_stamp}
   WORKING_DIRECTORY ${web_deps}
   DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/package.json ${CMAKE_CURRENT_SOURCE_DIR}/package-lock.json
-  COMMENT "npm ci: three.js, esbuild, playwright-core")
+  COMMENT "npm ci: three.js, esbuild, playwright-core, eslint, prettier")
 
 file(GLOB web_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*)
 add_custom_command(
@@ -30,6 +30,9 @@ add_custom_command(
   COMMENT "esbuild: bundling the front end")
 add_custom_target(cloudforge_web ALL DEPENDS ${CLOUDFORGE_WEB_DIST}/app.js)
 add_dependencies(cloudforge_cli cloudforge_web)
+# The whole bundle (app.js, its source map, index.html, style.css), where the installed CLI looks
+# (src/viewer/CMakeLists.txt passes the path relative to bin/).
+install(DIRECTORY ${CLOUDFORGE_WEB_DIST}/ DESTINATION ${CMAKE_INSTALL_DATADIR}/cloudforge/web)
 
 if(CLOUDFORGE_BUILD_TESTS)
   # Exit code 77: chromium is not installed (the only reason these tests skip).

@@ -545,15 +545,23 @@ std::string ViewerServer::url() const {
   return "http://" + (v6 ? "[" + host + "]" : host) + ":" + std::to_string(impl_->port) + "/";
 }
 
+// The bundle's folder relative to the installed executable's (src/viewer/CMakeLists.txt).
+#ifndef CLOUDFORGE_WEB_INSTALL_DIR
+#define CLOUDFORGE_WEB_INSTALL_DIR "../share/cloudforge/web"
+#endif
+
 fs::path find_web_dir() {
   std::vector<fs::path> tried;
   if (const char* env = std::getenv("CLOUDFORGE_WEB_DIR"); env && *env) tried.emplace_back(env);
+  // An installed binary's own bundle first (PREFIX/bin -> PREFIX/share/cloudforge/web), so that
+  // it never serves the build folder's, which may be newer or gone; a build-tree binary has
+  // nothing there and falls through to its build folder.
+  std::error_code ec;
+  const fs::path exe = fs::read_symlink("/proc/self/exe", ec);
+  if (!ec) tried.push_back((exe.parent_path() / CLOUDFORGE_WEB_INSTALL_DIR).lexically_normal());
 #ifdef CLOUDFORGE_WEB_BUILD_DIR
   tried.emplace_back(CLOUDFORGE_WEB_BUILD_DIR);
 #endif
-  std::error_code ec;
-  const fs::path exe = fs::read_symlink("/proc/self/exe", ec);
-  if (!ec) tried.push_back(exe.parent_path().parent_path() / "share" / "cloudforge" / "web");
   std::string list;
   for (const fs::path& dir : tried) {
     if (fs::is_regular_file(dir / "index.html", ec)) return dir;

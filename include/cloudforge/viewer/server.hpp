@@ -55,8 +55,9 @@ class ViewerServer {
   std::unique_ptr<Impl> impl_;
 };
 
-// The built front end: $CLOUDFORGE_WEB_DIR, else the build tree's bundle, else
-// <prefix>/share/cloudforge/web beside the executable. Throws IoError naming what was tried.
+// The built front end: $CLOUDFORGE_WEB_DIR, else PREFIX/share/cloudforge/web beside the
+// executable (PREFIX/bin: an installed one), else the build tree's bundle. Throws IoError
+// naming what was tried.
 std::filesystem::path find_web_dir();
 
 // True for "localhost" and addresses (inet_pton) in 127.0.0.0/8 or ::1 (also v4-mapped);
