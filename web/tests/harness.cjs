@@ -63,7 +63,7 @@ async function launchBrowser() {
   });
 }
 
-async function openPage(browser, url, artifacts) {
+async function openPage(browser, url) {
   const page = await browser.newPage({ viewport: { width: 1000, height: 640 }, acceptDownloads: true });
   const log = [];
   page.on('console', (m) => log.push(`${m.type()}: ${m.text()}`));
