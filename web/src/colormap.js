@@ -1,16 +1,36 @@
 // Colour maps for scalar fields and the legend that explains them.
 // Each map is a few control points interpolated linearly (enough for a legend-readable ramp).
 const MAPS = {
-  turbo: [[48, 18, 59], [70, 131, 249], [27, 207, 212], [98, 252, 108], [210, 233, 53],
-          [254, 155, 45], [218, 57, 7], [122, 4, 3]],
-  viridis: [[68, 1, 84], [59, 82, 139], [33, 145, 140], [94, 201, 98], [253, 231, 37]],
-  gray: [[20, 20, 20], [235, 235, 235]],
+  turbo: [
+    [48, 18, 59],
+    [70, 131, 249],
+    [27, 207, 212],
+    [98, 252, 108],
+    [210, 233, 53],
+    [254, 155, 45],
+    [218, 57, 7],
+    [122, 4, 3],
+  ],
+  viridis: [
+    [68, 1, 84],
+    [59, 82, 139],
+    [33, 145, 140],
+    [94, 201, 98],
+    [253, 231, 37],
+  ],
+  gray: [
+    [20, 20, 20],
+    [235, 235, 235],
+  ],
 };
 
 // Writes the colour of t in [0, 1] into out[offset..offset+2] as 0..1 floats.
 export function mapColor(name, t, out, offset) {
   const stops = MAPS[name] || MAPS.turbo;
-  if (!Number.isFinite(t)) { out[offset] = out[offset + 1] = out[offset + 2] = 0.35; return; }
+  if (!Number.isFinite(t)) {
+    out[offset] = out[offset + 1] = out[offset + 2] = 0.35;
+    return;
+  }
   const x = Math.min(1, Math.max(0, t)) * (stops.length - 1);
   const i = Math.min(stops.length - 2, Math.floor(x));
   const f = x - i;

@@ -7,7 +7,9 @@ for (let i = 0; i < 256; ++i) {
   SRGB_TO_LINEAR[i] = c <= 0.04045 ? c / 12.92 : Math.pow((c + 0.055) / 1.055, 2.4);
 }
 // three.js expects linear vertex colours; file colours and our ramps are sRGB.
-function linear(v) { return v <= 0.04045 ? v / 12.92 : Math.pow((v + 0.055) / 1.055, 2.4); }
+function linear(v) {
+  return v <= 0.04045 ? v / 12.92 : Math.pow((v + 0.055) / 1.055, 2.4);
+}
 
 export const SOLID_POINT = [0.85, 0.85, 0.9];
 
@@ -37,7 +39,8 @@ export function modeLabel(mode) {
 
 // One layer's value range for a mode (keyed by the mode), or null for modes without one.
 export function rangeOf(info, mode) {
-  if (mode === 'height') return { mode, name: 'height (z)', min: info.bbox.min[2], max: info.bbox.max[2] };
+  if (mode === 'height')
+    return { mode, name: 'height (z)', min: info.bbox.min[2], max: info.bbox.max[2] };
   if (mode.startsWith('field:')) {
     const f = info.fields.find((x) => x.name === mode.slice(6));
     return f ? { mode, name: f.name, min: f.min, max: f.max } : null;

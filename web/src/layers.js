@@ -23,11 +23,25 @@ export async function fetchJson(url, init) {
 export function makePoints(data, info, settings) {
   const geometry = new THREE.BufferGeometry();
   geometry.setAttribute('position', new THREE.BufferAttribute(data.positions, 3));
-  geometry.setAttribute('color', new THREE.BufferAttribute(computeColors(data, info,
-    effectiveMode(info, settings.colorMode), settings.colorMap, settings.ranges), 3));
+  geometry.setAttribute(
+    'color',
+    new THREE.BufferAttribute(
+      computeColors(
+        data,
+        info,
+        effectiveMode(info, settings.colorMode),
+        settings.colorMap,
+        settings.ranges,
+      ),
+      3,
+    ),
+  );
   geometry.computeBoundingSphere();
-  const material = new THREE.PointsMaterial({ size: settings.pointSize, vertexColors: true,
-    sizeAttenuation: false });
+  const material = new THREE.PointsMaterial({
+    size: settings.pointSize,
+    vertexColors: true,
+    sizeAttenuation: false,
+  });
   const points = new THREE.Points(geometry, material);
   points.userData.data = data;
   points.userData.colorKey = colorKey(info, settings);
@@ -41,8 +55,15 @@ export function recolor(object, data, info, settings) {
   if (object.userData.colorKey === key) return;
   object.userData.colorKey = key;
   const attr = object.geometry.getAttribute('color');
-  attr.array.set(computeColors(data, info, effectiveMode(info, settings.colorMode),
-    settings.colorMap, settings.ranges));
+  attr.array.set(
+    computeColors(
+      data,
+      info,
+      effectiveMode(info, settings.colorMode),
+      settings.colorMap,
+      settings.ranges,
+    ),
+  );
   attr.needsUpdate = true;
 }
 
@@ -50,9 +71,13 @@ export function makeNormalLines(data, length, maxLines = MAX_NORMAL_LINES) {
   const stride = Math.max(1, Math.ceil(data.count / maxLines));
   const lines = [];
   for (let i = 0; i < data.count; i += stride) {
-    const nx = data.normals[3 * i] / 127, ny = data.normals[3 * i + 1] / 127, nz = data.normals[3 * i + 2] / 127;
+    const nx = data.normals[3 * i] / 127,
+      ny = data.normals[3 * i + 1] / 127,
+      nz = data.normals[3 * i + 2] / 127;
     if (nx === 0 && ny === 0 && nz === 0) continue;
-    const x = data.positions[3 * i], y = data.positions[3 * i + 1], z = data.positions[3 * i + 2];
+    const x = data.positions[3 * i],
+      y = data.positions[3 * i + 1],
+      z = data.positions[3 * i + 2];
     lines.push(x, y, z, x + nx * length, y + ny * length, z + nz * length);
   }
   const geometry = new THREE.BufferGeometry();
@@ -83,7 +108,10 @@ export class Layer {
 
   async load(settings) {
     const buffer = await fetchBinary(`/api/layers/${this.id}/points.bin`);
-    this.data = decodePoints(buffer, this.info.fields.map((f) => f.name));
+    this.data = decodePoints(
+      buffer,
+      this.info.fields.map((f) => f.name),
+    );
     this.points = makePoints(this.data, this.info, settings);
     this.group.add(this.points);
     if (this.info.kind === 'mesh') {
@@ -97,24 +125,44 @@ export class Layer {
       } else {
         geometry.computeVertexNormals();
       }
-      this.mesh = new THREE.Mesh(geometry, new THREE.MeshStandardMaterial({
-        vertexColors: true, side: THREE.DoubleSide, roughness: 0.8, metalness: 0.0 }));
-      this.wire = new THREE.Mesh(geometry, new THREE.MeshBasicMaterial({
-        color: 0x99bbdd, wireframe: true }));
+      this.mesh = new THREE.Mesh(
+        geometry,
+        new THREE.MeshStandardMaterial({
+          vertexColors: true,
+          side: THREE.DoubleSide,
+          roughness: 0.8,
+          metalness: 0.0,
+        }),
+      );
+      this.wire = new THREE.Mesh(
+        geometry,
+        new THREE.MeshBasicMaterial({
+          color: 0x99bbdd,
+          wireframe: true,
+        }),
+      );
       this.group.add(this.mesh, this.wire);
     }
-    this.loaded = true;  // apply() from other layers' loads may run while this one awaits
+    this.loaded = true; // apply() from other layers' loads may run while this one awaits
     this.apply(settings);
   }
 
   // Shown points (for the status line and picking).
-  pointSets() { return this.points && this.visible ? [this.points] : []; }
-  shownPoints() { return this.data ? this.data.count : 0; }
+  pointSets() {
+    return this.points && this.visible ? [this.points] : [];
+  }
+  shownPoints() {
+    return this.data ? this.data.count : 0;
+  }
 
   apply(settings) {
     if (!this.loaded) return;
-    const mode = settings.renderMode === 'auto'
-      ? (this.info.kind === 'mesh' ? 'mesh' : 'points') : settings.renderMode;
+    const mode =
+      settings.renderMode === 'auto'
+        ? this.info.kind === 'mesh'
+          ? 'mesh'
+          : 'points'
+        : settings.renderMode;
     const isMesh = this.info.kind === 'mesh';
     this.points.visible = !isMesh || mode === 'points' || mode === 'points+mesh';
     if (isMesh) {
@@ -129,14 +177,19 @@ export class Layer {
     recolor(this.points, this.data, this.info, settings);
     this.box.visible = settings.showBBox;
     if (settings.showNormals && this.data.normals && !this.normalLines) {
-      this.normalLines = makeNormalLines(this.data, bboxOf(this.info).getSize(new THREE.Vector3()).length() * 0.01);
+      this.normalLines = makeNormalLines(
+        this.data,
+        bboxOf(this.info).getSize(new THREE.Vector3()).length() * 0.01,
+      );
       this.group.add(this.normalLines);
     }
     if (this.normalLines) this.normalLines.visible = settings.showNormals;
     this.group.visible = this.visible;
   }
 
-  update() { return false; }
+  update() {
+    return false;
+  }
 
   dispose() {
     this.group.traverse((o) => {

@@ -3,11 +3,19 @@
 // pixels on screen.
 import * as THREE from 'three';
 import { decodePoints } from './decode.js';
-import { Layer, bboxOf, fetchBinary, fetchJson, makeNormalLines, makePoints, recolor } from './layers.js';
+import {
+  Layer,
+  bboxOf,
+  fetchBinary,
+  fetchJson,
+  makeNormalLines,
+  makePoints,
+  recolor,
+} from './layers.js';
 
-const MAX_REQUESTS = 4;        // nodes fetched at the same time
-const MIN_SPACING_PX = 1.0;    // refine while a node's point spacing covers more pixels than this
-const NORMAL_LINES_PER_NODE = 1000;  // decimated per node: a refined view shows more, never a flood
+const MAX_REQUESTS = 4; // nodes fetched at the same time
+const MIN_SPACING_PX = 1.0; // refine while a node's point spacing covers more pixels than this
+const NORMAL_LINES_PER_NODE = 1000; // decimated per node: a refined view shows more, never a flood
 
 export class LodLayer extends Layer {
   constructor(id, info, pointBudget) {
@@ -24,9 +32,14 @@ export class LodLayer extends Layer {
     this.settings = settings;
     const hierarchy = await fetchJson(`/api/layers/${this.id}/lod.json`);
     this.nodes = hierarchy.nodes.map((n, id) => ({
-      id, ...n, state: 'idle', object: null,
-      box: new THREE.Box3(new THREE.Vector3(...n.min),
-        new THREE.Vector3(n.min[0] + n.size, n.min[1] + n.size, n.min[2] + n.size)),
+      id,
+      ...n,
+      state: 'idle',
+      object: null,
+      box: new THREE.Box3(
+        new THREE.Vector3(...n.min),
+        new THREE.Vector3(n.min[0] + n.size, n.min[1] + n.size, n.min[2] + n.size),
+      ),
     }));
     await this.loadNode(this.nodes[0]);
   }
@@ -36,7 +49,10 @@ export class LodLayer extends Layer {
     this.inFlight++;
     try {
       const buffer = await fetchBinary(`/api/layers/${this.id}/lod/${node.id}.bin`);
-      const data = decodePoints(buffer, this.info.fields.map((f) => f.name));
+      const data = decodePoints(
+        buffer,
+        this.info.fields.map((f) => f.name),
+      );
       node.object = makePoints(data, this.info, this.settings);
       node.object.userData.node = node.id;
       node.object.visible = false;
@@ -58,8 +74,10 @@ export class LodLayer extends Layer {
   update(camera, viewportHeight) {
     if (!this.nodes.length || !this.visible) return false;
     const frustum = new THREE.Frustum().setFromProjectionMatrix(
-      new THREE.Matrix4().multiplyMatrices(camera.projectionMatrix, camera.matrixWorldInverse));
-    const pixelsPerRadian = viewportHeight / (2 * Math.tan(THREE.MathUtils.degToRad(camera.fov) / 2));
+      new THREE.Matrix4().multiplyMatrices(camera.projectionMatrix, camera.matrixWorldInverse),
+    );
+    const pixelsPerRadian =
+      viewportHeight / (2 * Math.tan(THREE.MathUtils.degToRad(camera.fov) / 2));
     const wanted = new Set();
     const queue = [{ node: this.nodes[0], priority: Infinity }];
     let points = 0;
@@ -123,8 +141,12 @@ export class LodLayer extends Layer {
     return this.nodes.filter((n) => n.object && n.object.visible).map((n) => n.object);
   }
 
-  shownPoints() { return this.shown || 0; }
-  loadedNodes() { return this.nodes.filter((n) => n.state === 'loaded').length; }
+  shownPoints() {
+    return this.shown || 0;
+  }
+  loadedNodes() {
+    return this.nodes.filter((n) => n.state === 'loaded').length;
+  }
 
   apply(settings) {
     this.settings = settings;

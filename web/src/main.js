@@ -8,8 +8,14 @@ import { fetchJson } from './layers.js';
 const $ = (id) => document.getElementById(id);
 
 const settings = {
-  renderMode: 'auto', shading: 'smooth', colorMode: 'auto', colorMap: 'turbo', pointSize: 2,
-  showNormals: false, showBBox: false, showAxes: true,
+  renderMode: 'auto',
+  shading: 'smooth',
+  colorMode: 'auto',
+  colorMap: 'turbo',
+  pointSize: 2,
+  showNormals: false,
+  showBBox: false,
+  showAxes: true,
 };
 
 async function openLayer(viewer, panel, id, errors) {
@@ -41,18 +47,23 @@ async function browse(viewer, panel, path, errors) {
     li.addEventListener('click', onclick);
     list.append(li);
   };
-  if (path) entry('..', 'dir', () => browse(viewer, panel, path.split('/').slice(0, -1).join('/'), errors));
-  for (const d of listing.dirs) entry(d, 'dir', () => browse(viewer, panel, path ? `${path}/${d}` : d, errors));
+  if (path)
+    entry('..', 'dir', () => browse(viewer, panel, path.split('/').slice(0, -1).join('/'), errors));
+  for (const d of listing.dirs)
+    entry(d, 'dir', () => browse(viewer, panel, path ? `${path}/${d}` : d, errors));
   for (const f of listing.files) {
     entry(`${f.name} (${(f.bytes / 1e6).toFixed(1)} MB)`, 'file', async () => {
       const rel = path ? `${path}/${f.name}` : f.name;
       try {
-        const { id } = await fetchJson(`/api/open?path=${encodeURIComponent(rel)}`, { method: 'POST' });
+        const { id } = await fetchJson(`/api/open?path=${encodeURIComponent(rel)}`, {
+          method: 'POST',
+        });
         if (viewer.layers.some((l) => l.id === id)) return;
         await openLayer(viewer, panel, id, errors);
         if (viewer.layers.length === 1) viewer.fitToView();
         panel.refresh();
-      } catch (e) {  // clicks happen after startup: nothing else would show this
+      } catch (e) {
+        // clicks happen after startup: nothing else would show this
         errors.push(`${rel}: ${e.message}`);
         panel.showError(`${rel}: ${e.message}`);
       }
@@ -87,6 +98,7 @@ async function main() {
 
 main().catch((e) => {
   const panel = window.cloudforge && window.cloudforge.panel;
-  if (panel) panel.showError(e.message); else $('status').textContent = `error: ${e.message}`;
+  if (panel) panel.showError(e.message);
+  else $('status').textContent = `error: ${e.message}`;
   window.cloudforge = { ...(window.cloudforge || {}), fatal: e.message, ready: true };
 });

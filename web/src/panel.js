@@ -7,7 +7,9 @@ const $ = (id) => document.getElementById(id);
 function el(tag, attrs = {}, ...children) {
   const e = document.createElement(tag);
   for (const [k, v] of Object.entries(attrs)) {
-    if (k === 'class') e.className = v; else if (k.startsWith('on')) e.addEventListener(k.slice(2), v); else e.setAttribute(k, v);
+    if (k === 'class') e.className = v;
+    else if (k.startsWith('on')) e.addEventListener(k.slice(2), v);
+    else e.setAttribute(k, v);
   }
   for (const c of children) e.append(c);
   return e;
@@ -19,27 +21,39 @@ function dl(pairs) {
   return list;
 }
 
-function vec(v) { return v.map(formatNumber).join(', '); }
+function vec(v) {
+  return v.map(formatNumber).join(', ');
+}
 
 export class Panel {
   constructor(viewer) {
     this.viewer = viewer;
     this.picks = [];
     this.measuring = false;
-    this.errors = [];  // shown after the status line until the page is reloaded
+    this.errors = []; // shown after the status line until the page is reloaded
     const s = viewer.settings;
     const bind = (id, key, parse = (v) => v) => {
       $(id).value = s[key];
-      $(id).addEventListener('input', () => { s[key] = parse($(id).value); this.changed(); });
+      $(id).addEventListener('input', () => {
+        s[key] = parse($(id).value);
+        this.changed();
+      });
     };
     bind('render-mode', 'renderMode');
     bind('shading', 'shading');
     bind('color-mode', 'colorMode');
     bind('color-map', 'colorMap');
     bind('point-size', 'pointSize', Number);
-    for (const [id, key] of [['show-normals', 'showNormals'], ['show-bbox', 'showBBox'], ['show-axes', 'showAxes']]) {
+    for (const [id, key] of [
+      ['show-normals', 'showNormals'],
+      ['show-bbox', 'showBBox'],
+      ['show-axes', 'showAxes'],
+    ]) {
       $(id).checked = s[key];
-      $(id).addEventListener('change', () => { s[key] = $(id).checked; this.changed(); });
+      $(id).addEventListener('change', () => {
+        s[key] = $(id).checked;
+        this.changed();
+      });
     }
     $('fit').addEventListener('click', () => viewer.fitToView());
     $('walk').addEventListener('click', () => {
@@ -73,25 +87,45 @@ export class Panel {
   installPicking() {
     const canvas = this.viewer.renderer.domElement;
     let down = null;
-    canvas.addEventListener('pointerdown', (e) => { down = [e.clientX, e.clientY]; });
+    canvas.addEventListener('pointerdown', (e) => {
+      down = [e.clientX, e.clientY];
+    });
     canvas.addEventListener('pointerup', (e) => {
-      if (!down || Math.hypot(e.clientX - down[0], e.clientY - down[1]) > 4 || e.button !== 0) return;
+      if (!down || Math.hypot(e.clientX - down[0], e.clientY - down[1]) > 4 || e.button !== 0)
+        return;
       this.pickAt(e.clientX, e.clientY);
     });
   }
 
   pickAt(x, y) {
     const hit = this.viewer.pick(x, y);
-    if (!hit) { $('pick').textContent = 'No point there.'; return null; }
+    if (!hit) {
+      $('pick').textContent = 'No point there.';
+      return null;
+    }
     const { layer, object, index, data, position } = hit;
     // The blob position is the file's index only when the whole layer was sent.
     const node = object.userData.node;
-    const indexLabel = node !== undefined ? `point # in LOD node ${node}`
-      : layer.info.points_in_file !== layer.info.points ? 'point # (finite points only)' : 'index';
-    const pairs = [['layer', layer.info.name], [indexLabel, String(index)], ['x, y, z', vec(position.toArray())]];
-    if (data.colors) pairs.push(['rgb', Array.from(data.colors.subarray(3 * index, 3 * index + 3)).join(', ')]);
-    if (data.normals) pairs.push(['normal', vec(Array.from(data.normals.subarray(3 * index, 3 * index + 3), (v) => v / 127))]);
-    for (const [name, values] of Object.entries(data.fields)) pairs.push([name, formatNumber(values[index])]);
+    const indexLabel =
+      node !== undefined
+        ? `point # in LOD node ${node}`
+        : layer.info.points_in_file !== layer.info.points
+          ? 'point # (finite points only)'
+          : 'index';
+    const pairs = [
+      ['layer', layer.info.name],
+      [indexLabel, String(index)],
+      ['x, y, z', vec(position.toArray())],
+    ];
+    if (data.colors)
+      pairs.push(['rgb', Array.from(data.colors.subarray(3 * index, 3 * index + 3)).join(', ')]);
+    if (data.normals)
+      pairs.push([
+        'normal',
+        vec(Array.from(data.normals.subarray(3 * index, 3 * index + 3), (v) => v / 127)),
+      ]);
+    for (const [name, values] of Object.entries(data.fields))
+      pairs.push([name, formatNumber(values[index])]);
     $('pick').replaceChildren(dl(pairs));
     $('pick').dataset.picked = position.toArray().join(',');
     if (this.measuring) {
@@ -100,7 +134,8 @@ export class Panel {
       this.viewer.showMeasure(this.picks);
       if (this.picks.length === 2) {
         const d = this.picks[0].distanceTo(this.picks[1]);
-        $('distance').textContent = `distance: ${formatNumber(d)} (Δ ${vec(this.picks[1].clone().sub(this.picks[0]).toArray())})`;
+        $('distance').textContent =
+          `distance: ${formatNumber(d)} (Δ ${vec(this.picks[1].clone().sub(this.picks[0]).toArray())})`;
         $('distance').dataset.distance = String(d);
       } else {
         $('distance').textContent = 'Pick a second point.';
@@ -116,7 +151,10 @@ export class Panel {
     for (const layer of this.viewer.layers) {
       const box = el('input', { type: 'checkbox', 'data-layer': String(layer.id) });
       box.checked = layer.visible;
-      box.addEventListener('change', () => { layer.visible = box.checked; this.changed(); });
+      box.addEventListener('change', () => {
+        layer.visible = box.checked;
+        this.changed();
+      });
       list.append(el('li', {}, box, el('span', {}, layer.info.name)));
     }
     const modes = new Set(['auto']);
@@ -129,15 +167,23 @@ export class Panel {
     info.replaceChildren();
     for (const layer of this.viewer.layers) {
       const i = layer.info;
-      const pairs = [['file', i.name], ['kind', `${i.kind} (${i.format} ${i.encoding})`],
-        [i.kind === 'mesh' ? 'vertices' : 'points', String(i.points)]];
-      if (i.points_in_file !== i.points) pairs.push(['in file', `${i.points_in_file} (non-finite dropped)`]);
+      const pairs = [
+        ['file', i.name],
+        ['kind', `${i.kind} (${i.format} ${i.encoding})`],
+        [i.kind === 'mesh' ? 'vertices' : 'points', String(i.points)],
+      ];
+      if (i.points_in_file !== i.points)
+        pairs.push(['in file', `${i.points_in_file} (non-finite dropped)`]);
       if (i.kind === 'mesh') pairs.push(['triangles', String(i.triangles)]);
       if (i.organized) pairs.push(['organized', `${i.organized[0]} x ${i.organized[1]}`]);
       pairs.push(['fields', i.file_fields.join(' ')]);
       pairs.push(['bbox min', vec(i.bbox.min)], ['bbox max', vec(i.bbox.max)]);
       if (i.lod) pairs.push(['LOD', `${i.lod.nodes} nodes, streamed by screen-space error`]);
-      const block = el('div', { class: 'layer-info', 'data-layer': String(layer.id), 'data-points': String(i.points) });
+      const block = el('div', {
+        class: 'layer-info',
+        'data-layer': String(layer.id),
+        'data-points': String(i.points),
+      });
       block.append(dl(pairs));
       info.append(block);
     }
@@ -149,7 +195,9 @@ export class Panel {
   updateLegend() {
     const s = this.viewer.settings;
     const layer = this.viewer.layers.find((l) => l.visible);
-    const range = layer ? colorRange(layer.info, effectiveMode(layer.info, s.colorMode), s.ranges) : null;
+    const range = layer
+      ? colorRange(layer.info, effectiveMode(layer.info, s.colorMode), s.ranges)
+      : null;
     $('legend').hidden = !range;
     if (!range) return;
     drawLegend($('legend-bar'), s.colorMap);
@@ -165,7 +213,9 @@ export class Panel {
   }
 
   updateStatus() {
-    let points = 0, triangles = 0, streamed = false;
+    let points = 0,
+      triangles = 0,
+      streamed = false;
     for (const layer of this.viewer.layers) {
       if (!layer.visible) continue;
       points += layer.shownPoints();
@@ -174,8 +224,10 @@ export class Panel {
     }
     const status = $('status');
     status.dataset.points = String(points);
-    status.textContent = `${points.toLocaleString('en')} points${triangles ? `, ${triangles.toLocaleString('en')} triangles` : ''} shown` +
-      (streamed ? ' (LOD)' : '') + (this.errors.length ? ` — error: ${this.errors.join('; ')}` : '');
+    status.textContent =
+      `${points.toLocaleString('en')} points${triangles ? `, ${triangles.toLocaleString('en')} triangles` : ''} shown` +
+      (streamed ? ' (LOD)' : '') +
+      (this.errors.length ? ` — error: ${this.errors.join('; ')}` : '');
     status.classList.toggle('error', this.errors.length > 0);
   }
 }

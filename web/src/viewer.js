@@ -21,7 +21,7 @@ export class Viewer {
     container.prepend(this.renderer.domElement);
     this.scene = new THREE.Scene();
     this.camera = new THREE.PerspectiveCamera(50, 1, 0.01, 1000);
-    this.camera.up.set(0, 0, 1);  // scans and scenes are z-up
+    this.camera.up.set(0, 0, 1); // scans and scenes are z-up
     this.scene.add(this.camera);
     this.scene.add(new THREE.AmbientLight(0xffffff, 0.6));
     const headlight = new THREE.DirectionalLight(0xffffff, 1.6);
@@ -42,7 +42,8 @@ export class Viewer {
   }
 
   resize() {
-    const w = Math.max(1, this.container.clientWidth), h = Math.max(1, this.container.clientHeight);
+    const w = Math.max(1, this.container.clientWidth),
+      h = Math.max(1, this.container.clientHeight);
     this.renderer.setSize(w, h, false);
     this.camera.aspect = w / h;
     this.camera.updateProjectionMatrix();
@@ -74,14 +75,14 @@ export class Viewer {
     layer.onChange = () => this.requestRender();
     this.layers.push(layer);
     this.scene.add(layer.group);
-    this.updateRanges();  // its info is known: colour it with the union from the start
+    this.updateRanges(); // its info is known: colour it with the union from the start
     try {
       await layer.load(this.settings);
     } catch (e) {
       this.removeLayer(layer);
       throw e;
     }
-    this.applySettings();  // the union may have grown: recolours the others if so
+    this.applySettings(); // the union may have grown: recolours the others if so
     return layer;
   }
 
@@ -120,7 +121,9 @@ export class Viewer {
     this.camera.near = distance / 1000;
     this.camera.far = distance * 100;
     this.camera.updateProjectionMatrix();
-    this.camera.position.copy(center).add(new THREE.Vector3(0.6, -1.0, 0.7).normalize().multiplyScalar(distance));
+    this.camera.position
+      .copy(center)
+      .add(new THREE.Vector3(0.6, -1.0, 0.7).normalize().multiplyScalar(distance));
     this.camera.up.set(0, 0, 1);
     this.controls.target.copy(center);
     this.controls.update();
@@ -138,7 +141,9 @@ export class Viewer {
       this.controls.enabled = true;
       const dir = new THREE.Vector3();
       this.camera.getWorldDirection(dir);
-      this.controls.target.copy(this.camera.position).addScaledVector(dir, this.controls.target.distanceTo(this.camera.position) || 1);
+      this.controls.target
+        .copy(this.camera.position)
+        .addScaledVector(dir, this.controls.target.distanceTo(this.camera.position) || 1);
       this.controls.update();
     }
   }
@@ -148,24 +153,35 @@ export class Viewer {
   // the object's blob: the file's index only for a whole layer that dropped no points.
   pick(clientX, clientY) {
     const rect = this.renderer.domElement.getBoundingClientRect();
-    const px = clientX - rect.left, py = clientY - rect.top;
-    const m = new THREE.Matrix4().multiplyMatrices(this.camera.projectionMatrix, this.camera.matrixWorldInverse).elements;
-    const w = rect.width, h = rect.height;
-    let best = null, bestScore = Infinity;
+    const px = clientX - rect.left,
+      py = clientY - rect.top;
+    const m = new THREE.Matrix4().multiplyMatrices(
+      this.camera.projectionMatrix,
+      this.camera.matrixWorldInverse,
+    ).elements;
+    const w = rect.width,
+      h = rect.height;
+    let best = null,
+      bestScore = Infinity;
     for (const layer of this.layers) {
       for (const object of layer.pointSets()) {
         const data = object.userData.data;
         const p = data.positions;
         for (let i = 0; i < data.count; ++i) {
-          const x = p[3 * i], y = p[3 * i + 1], z = p[3 * i + 2];
+          const x = p[3 * i],
+            y = p[3 * i + 1],
+            z = p[3 * i + 2];
           const cw = m[3] * x + m[7] * y + m[11] * z + m[15];
           if (cw <= 0) continue;
-          const sx = ((m[0] * x + m[4] * y + m[8] * z + m[12]) / cw * 0.5 + 0.5) * w;
-          const sy = (0.5 - (m[1] * x + m[5] * y + m[9] * z + m[13]) / cw * 0.5) * h;
+          const sx = (((m[0] * x + m[4] * y + m[8] * z + m[12]) / cw) * 0.5 + 0.5) * w;
+          const sy = (0.5 - ((m[1] * x + m[5] * y + m[9] * z + m[13]) / cw) * 0.5) * h;
           const d2 = (sx - px) * (sx - px) + (sy - py) * (sy - py);
           if (d2 > PICK_RADIUS_PX * PICK_RADIUS_PX) continue;
-          const score = d2 + cw * 1e-6;  // nearer the click first, then nearer the camera
-          if (score < bestScore) { bestScore = score; best = { layer, object, index: i, data, position: new THREE.Vector3(x, y, z) }; }
+          const score = d2 + cw * 1e-6; // nearer the click first, then nearer the camera
+          if (score < bestScore) {
+            bestScore = score;
+            best = { layer, object, index: i, data, position: new THREE.Vector3(x, y, z) };
+          }
         }
       }
     }
@@ -176,7 +192,10 @@ export class Viewer {
   screenPosition(position) {
     const rect = this.renderer.domElement.getBoundingClientRect();
     const v = position.clone().project(this.camera);
-    return { x: rect.left + (v.x * 0.5 + 0.5) * rect.width, y: rect.top + (0.5 - v.y * 0.5) * rect.height };
+    return {
+      x: rect.left + (v.x * 0.5 + 0.5) * rect.width,
+      y: rect.top + (0.5 - v.y * 0.5) * rect.height,
+    };
   }
 
   showMeasure(points) {
@@ -187,13 +206,18 @@ export class Viewer {
     this.measureGroup.clear();
     const size = this.sceneBox().getSize(new THREE.Vector3()).length() * 0.004;
     for (const p of points) {
-      const marker = new THREE.Mesh(new THREE.SphereGeometry(size, 12, 8), new THREE.MeshBasicMaterial({ color: 0xff4466 }));
+      const marker = new THREE.Mesh(
+        new THREE.SphereGeometry(size, 12, 8),
+        new THREE.MeshBasicMaterial({ color: 0xff4466 }),
+      );
       marker.position.copy(p);
       this.measureGroup.add(marker);
     }
     if (points.length === 2) {
       const geometry = new THREE.BufferGeometry().setFromPoints(points);
-      this.measureGroup.add(new THREE.Line(geometry, new THREE.LineBasicMaterial({ color: 0xff4466 })));
+      this.measureGroup.add(
+        new THREE.Line(geometry, new THREE.LineBasicMaterial({ color: 0xff4466 })),
+      );
     }
     this.requestRender();
   }
@@ -207,13 +231,18 @@ export class Viewer {
   nonBackgroundPixels() {
     this.render();
     const gl = this.renderer.getContext();
-    const w = gl.drawingBufferWidth, h = gl.drawingBufferHeight;
+    const w = gl.drawingBufferWidth,
+      h = gl.drawingBufferHeight;
     const px = new Uint8Array(4 * w * h);
     gl.readPixels(0, 0, w, h, gl.RGBA, gl.UNSIGNED_BYTE, px);
     const ref = [(BACKGROUND >> 16) & 255, (BACKGROUND >> 8) & 255, BACKGROUND & 255];
     let count = 0;
     for (let i = 0; i < px.length; i += 4) {
-      if (Math.abs(px[i] - ref[0]) + Math.abs(px[i + 1] - ref[1]) + Math.abs(px[i + 2] - ref[2]) > 24) count++;
+      if (
+        Math.abs(px[i] - ref[0]) + Math.abs(px[i + 1] - ref[1]) + Math.abs(px[i + 2] - ref[2]) >
+        24
+      )
+        count++;
     }
     return count;
   }

@@ -7,15 +7,27 @@ export class WalkControls {
     this.element = element;
     this.onChange = onChange;
     this.enabled = false;
-    this.speed = 1;  // metres per second, set from the scene size
+    this.speed = 1; // metres per second, set from the scene size
     this.keys = new Set();
     this.euler = new THREE.Euler(0, 0, 0, 'ZXY');
     this.last = 0;
     this.dragging = null;
-    element.addEventListener('pointerdown', (e) => { if (this.enabled) this.dragging = [e.clientX, e.clientY]; });
-    window.addEventListener('pointerup', () => { this.dragging = null; });
+    element.addEventListener('pointerdown', (e) => {
+      if (this.enabled) this.dragging = [e.clientX, e.clientY];
+    });
+    window.addEventListener('pointerup', () => {
+      this.dragging = null;
+    });
     window.addEventListener('pointermove', (e) => this.look(e));
-    window.addEventListener('keydown', (e) => { if (this.enabled && !e.target.closest('input,select')) { this.keys.add(e.code); if (!this.running) { this.running = true; this.tick(); } } });
+    window.addEventListener('keydown', (e) => {
+      if (this.enabled && !e.target.closest('input,select')) {
+        this.keys.add(e.code);
+        if (!this.running) {
+          this.running = true;
+          this.tick();
+        }
+      }
+    });
     window.addEventListener('keyup', (e) => this.keys.delete(e.code));
   }
 
@@ -30,11 +42,17 @@ export class WalkControls {
     this.orient();
   }
 
-  disable() { this.enabled = false; this.keys.clear(); }
+  disable() {
+    this.enabled = false;
+    this.keys.clear();
+  }
 
   orient() {
-    const dir = new THREE.Vector3(Math.cos(this.pitch) * Math.cos(this.yaw),
-      Math.cos(this.pitch) * Math.sin(this.yaw), Math.sin(this.pitch));
+    const dir = new THREE.Vector3(
+      Math.cos(this.pitch) * Math.cos(this.yaw),
+      Math.cos(this.pitch) * Math.sin(this.yaw),
+      Math.sin(this.pitch),
+    );
     this.camera.up.set(0, 0, 1);
     this.camera.lookAt(this.camera.position.clone().add(dir));
     this.onChange();
@@ -50,7 +68,11 @@ export class WalkControls {
   }
 
   tick() {
-    if (!this.enabled || this.keys.size === 0) { this.last = 0; this.running = false; return; }
+    if (!this.enabled || this.keys.size === 0) {
+      this.last = 0;
+      this.running = false;
+      return;
+    }
     const now = performance.now();
     const dt = this.last ? Math.min(0.1, (now - this.last) / 1000) : 1 / 60;
     this.last = now;

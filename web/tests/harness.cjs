@@ -23,23 +23,39 @@ function chromiumPath() {
   return null;
 }
 
-function tempDir(name) { return fs.mkdtempSync(path.join(os.tmpdir(), `cloudforge-${name}-`)); }
+function tempDir(name) {
+  return fs.mkdtempSync(path.join(os.tmpdir(), `cloudforge-${name}-`));
+}
 
-function run(cli, ...argv) { return execFileSync(cli, argv, { encoding: 'utf8' }); }
+function run(cli, ...argv) {
+  return execFileSync(cli, argv, { encoding: 'utf8' });
+}
 
 // Starts `cloudforge ARGS...` and resolves {url, proc} once it prints its URL.
 function startServer(cli, argv, timeoutMs = 60000) {
   return new Promise((resolve, reject) => {
     const proc = spawn(cli, argv, { stdio: ['ignore', 'pipe', 'pipe'] });
-    let out = '', err = '';
-    const timer = setTimeout(() => { proc.kill('SIGKILL'); reject(new Error(`no URL from cloudforge ${argv.join(' ')}:\n${out}\n${err}`)); }, timeoutMs);
+    let out = '',
+      err = '';
+    const timer = setTimeout(() => {
+      proc.kill('SIGKILL');
+      reject(new Error(`no URL from cloudforge ${argv.join(' ')}:\n${out}\n${err}`));
+    }, timeoutMs);
     proc.stdout.on('data', (d) => {
       out += d;
       const m = out.match(/(http:\/\/[^\s]+\/) \(Ctrl-C/);
-      if (m) { clearTimeout(timer); resolve({ url: m[1], proc, output: () => out, errors: () => err }); }
+      if (m) {
+        clearTimeout(timer);
+        resolve({ url: m[1], proc, output: () => out, errors: () => err });
+      }
     });
-    proc.stderr.on('data', (d) => { err += d; });
-    proc.on('exit', (code) => { clearTimeout(timer); reject(new Error(`cloudforge exited ${code}:\n${out}\n${err}`)); });
+    proc.stderr.on('data', (d) => {
+      err += d;
+    });
+    proc.on('exit', (code) => {
+      clearTimeout(timer);
+      reject(new Error(`cloudforge exited ${code}:\n${out}\n${err}`));
+    });
   });
 }
 
@@ -59,18 +75,28 @@ async function launchBrowser() {
     executablePath: chromiumPath(),
     headless: true,
     // Software WebGL (SwiftShader): CI machines have no GPU.
-    args: ['--no-sandbox', '--disable-gpu', '--enable-unsafe-swiftshader', '--use-angle=swiftshader'],
+    args: [
+      '--no-sandbox',
+      '--disable-gpu',
+      '--enable-unsafe-swiftshader',
+      '--use-angle=swiftshader',
+    ],
   });
 }
 
 async function openPage(browser, url) {
-  const page = await browser.newPage({ viewport: { width: 1000, height: 640 }, acceptDownloads: true });
+  const page = await browser.newPage({
+    viewport: { width: 1000, height: 640 },
+    acceptDownloads: true,
+  });
   const log = [];
   page.on('console', (m) => log.push(`${m.type()}: ${m.text()}`));
   page.on('pageerror', (e) => log.push(`pageerror: ${e.message}`));
   page.consoleLog = log;
   await page.goto(url);
-  await page.waitForFunction(() => window.cloudforge && window.cloudforge.ready, null, { timeout: 120000 });
+  await page.waitForFunction(() => window.cloudforge && window.cloudforge.ready, null, {
+    timeout: 120000,
+  });
   return page;
 }
 
@@ -90,8 +116,15 @@ async function main(name, body) {
   const servers = [];
   const context = {
     opts,
-    start: async (argv) => { const s = await startServer(opts.cli, argv); servers.push(s); return s; },
-    stop: async (s) => { servers.splice(servers.indexOf(s), 1); return stopServer(s); },
+    start: async (argv) => {
+      const s = await startServer(opts.cli, argv);
+      servers.push(s);
+      return s;
+    },
+    stop: async (s) => {
+      servers.splice(servers.indexOf(s), 1);
+      return stopServer(s);
+    },
     browser: async () => (browser ||= await launchBrowser()),
     pages: [],
   };
