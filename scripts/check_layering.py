@@ -84,9 +84,11 @@ def main(argv):
         ["git", "-C", ROOT, "ls-files"], check=True, capture_output=True, text=True
     ).stdout.split()
     errors = []
+    checked = 0
     for path in files:
         if not CXX.search(path):
             continue
+        checked += 1
         part, public = part_of(path)
         if part not in rows:
             errors.append(f"{path}: '{part or '(top level)'}' has no row in scripts/layering.txt")
@@ -117,6 +119,7 @@ def main(argv):
     if errors:
         print(f"layering: {len(errors)} violation(s) of scripts/layering.txt", file=sys.stderr)
         return 1
+    print(f"layering: {checked} C++ files follow scripts/layering.txt", file=sys.stderr)
     return 0
 
 

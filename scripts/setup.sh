@@ -1,12 +1,14 @@
 #!/usr/bin/env bash
-# Installs every Debian package the build, the tests and the main job need. Idempotent; run as
+# Installs every Debian package the build, the tests, the CI checks and the main job need (npm
+# packages come from web/package-lock.json, installed by the build). Idempotent; run as
 # root or with sudo on Debian 12. `scripts/setup.sh --bench` also installs the peers the
 # side-by-side benchmarks compare against (PCL, Open3D: several hundred MB).
 set -euo pipefail
 packages=(cmake ninja-build g++ ccache pkg-config
   libeigen3-dev libnanoflann-dev liblzf-dev libcli11-dev nlohmann-json3-dev libtbb-dev
   libgtest-dev libbenchmark-dev clang libclang-rt-14-dev util-linux
-  libcpp-httplib-dev nodejs chromium)
+  libcpp-httplib-dev nodejs chromium
+  clang-format python3 curl)  # the checks: scripts/check_format.sh, check_layering.py, check_install.sh
 # npm: Debian's package, unless a node installation that bundles npm (NodeSource) provides it;
 # the two conflict, so only ask for it when there is no npm at all.
 if ! command -v npm >/dev/null 2>&1; then packages+=(npm); fi
