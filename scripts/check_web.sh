@@ -19,8 +19,8 @@ cd "$root/web"
 export NODE_PATH=$deps${NODE_PATH:+:$NODE_PATH}
 export PATH=$deps/.bin:$PATH
 status=0
-npm run --silent lint || { echo "web: eslint failed (cd web && npx eslint --fix . fixes some)" >&2; status=1; }
-npm run --silent format:check || { echo "web: prettier failed (cd web && npx prettier --write .)" >&2; status=1; }
+npm run --silent lint || { echo "web: eslint failed (cd web && npm ci && npx eslint --fix . fixes some)" >&2; status=1; }
+npm run --silent format:check || { echo "web: prettier failed (fix: cd web && npm ci && npm run format)" >&2; status=1; }
 npm test --silent >"$build/web-unit-tests.log" 2>&1 || {
   cat "$build/web-unit-tests.log" >&2
   echo "web: npm test failed" >&2
