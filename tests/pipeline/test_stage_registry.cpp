@@ -29,7 +29,7 @@
 #include "cloudforge/io/io.hpp"
 #include "cloudforge/pipeline/registry.hpp"
 #include "cloudforge/synth/range_scanner.hpp"
-#include "test_support.hpp"
+#include "support/test_support.hpp"
 
 namespace cloudforge {
 namespace {
