@@ -24,5 +24,7 @@ for (const file of ['index.html', 'style.css']) {
 }
 // The run-event schema (also bundled into app.js), served for tools that read the event stream.
 fs.mkdirSync(path.join(out, 'schema'), { recursive: true });
-fs.copyFileSync(path.join(__dirname, 'schema', 'run_events.schema.json'),
-  path.join(out, 'schema', 'run_events.schema.json'));
+fs.copyFileSync(
+  path.join(__dirname, 'schema', 'run_events.schema.json'),
+  path.join(out, 'schema', 'run_events.schema.json'),
+);

@@ -8,7 +8,8 @@ const $ = (id) => document.getElementById(id);
 
 function describe(summary) {
   if (!summary) return '';
-  if (summary.type === 'mesh') return `${summary.vertices} vertices, ${summary.triangles} triangles`;
+  if (summary.type === 'mesh')
+    return `${summary.vertices} vertices, ${summary.triangles} triangles`;
   return `${summary.points} points`;
 }
 
@@ -17,8 +18,8 @@ export class Monitor {
     this.viewer = viewer;
     this.panel = panel;
     this.stages = new Map();
-    this.pinned = null;      // a stage the user clicked: its preview stays shown
-    this.shown = null;       // {tag, layer}
+    this.pinned = null; // a stage the user clicked: its preview stays shown
+    this.shown = null; // {tag, layer}
     this.previewChain = Promise.resolve();
     this.fitted = false;
     this.finished = false;
@@ -28,14 +29,18 @@ export class Monitor {
     $('monitor').hidden = false;
     const source = new EventSource('/api/events');
     source.onmessage = (m) => this.handle(JSON.parse(m.data));
-    source.addEventListener('end', () => source.close());  // a finished run is not replayed
+    source.addEventListener('end', () => source.close()); // a finished run is not replayed
   }
 
   handle(e) {
     const stage = this.stages.get(e.stage);
     switch (e.event) {
-      case RunEvent.PIPELINE_STARTED: this.build(e.stages); break;
-      case RunEvent.STAGE_STARTED: if (stage) this.setState(stage, 'running'); break;
+      case RunEvent.PIPELINE_STARTED:
+        this.build(e.stages);
+        break;
+      case RunEvent.STAGE_STARTED:
+        if (stage) this.setState(stage, 'running');
+        break;
       case RunEvent.PROGRESS:
         if (stage) stage.bar.style.width = `${Math.round(100 * e.fraction)}%`;
         break;
@@ -50,15 +55,22 @@ export class Monitor {
         }
         break;
       case RunEvent.ERROR:
-        if (stage) { this.setState(stage, 'failed'); stage.detail.textContent = e.message; }
+        if (stage) {
+          this.setState(stage, 'failed');
+          stage.detail.textContent = e.message;
+        }
         break;
-      case RunEvent.STAGE_CANCELLED: if (stage) this.setState(stage, 'cancelled'); break;
+      case RunEvent.STAGE_CANCELLED:
+        if (stage) this.setState(stage, 'cancelled');
+        break;
       case RunEvent.PIPELINE_FINISHED:
         this.finished = true;
-        $('run-status').textContent = `${e.status} (${formatNumber(e.wall_s)} s)${e.error ? ': ' + e.error : ''}`;
+        $('run-status').textContent =
+          `${e.status} (${formatNumber(e.wall_s)} s)${e.error ? ': ' + e.error : ''}`;
         $('run-status').dataset.status = e.status;
         break;
-      default: break;
+      default:
+        break;
     }
   }
 
@@ -94,10 +106,23 @@ export class Monitor {
         box.innerHTML = `<div class="tag"></div><div class="type"></div><div class="inputs"></div><div class="state"></div><div class="bar"></div><div class="detail"></div>`;
         box.querySelector('.tag').textContent = s.tag;
         box.querySelector('.type').textContent = s.type;
-        box.querySelector('.inputs').textContent = s.inputs.length ? `← ${s.inputs.join(', ')}` : '';
+        box.querySelector('.inputs').textContent = s.inputs.length
+          ? `← ${s.inputs.join(', ')}`
+          : '';
         box.querySelector('.bar').append(bar);
-        const stage = { tag: s.tag, box, bar, detail: box.querySelector('.detail'), stateText: box.querySelector('.state'), history: [], previewLayer: undefined };
-        box.addEventListener('click', () => { this.pinned = stage; this.showPreview(stage); });
+        const stage = {
+          tag: s.tag,
+          box,
+          bar,
+          detail: box.querySelector('.detail'),
+          stateText: box.querySelector('.state'),
+          history: [],
+          previewLayer: undefined,
+        };
+        box.addEventListener('click', () => {
+          this.pinned = stage;
+          this.showPreview(stage);
+        });
         this.stages.set(s.tag, stage);
         this.setState(stage, 'waiting');
         col.append(box);
@@ -117,18 +142,29 @@ export class Monitor {
   showPreview(stage) {
     for (const s of this.stages.values()) s.box.classList.toggle('selected', s === stage);
     if (stage.previewLayer === undefined) return this.previewChain;
-    this.previewChain = this.previewChain.then(async () => {
-      // A preview queued automatically must not replace the one the user picked since.
-      if (this.pinned && this.pinned !== stage) return;
-      if (this.shown && this.shown.tag === stage.tag) return;
-      const info = await fetchJson(`/api/layers/${stage.previewLayer}/info`);
-      if (this.shown) this.viewer.removeLayer(this.shown.layer);
-      const layer = await this.viewer.addLayer(stage.previewLayer, { ...info, name: `${stage.tag} (preview)` }, this.panel.pointBudget);
-      this.shown = { tag: stage.tag, layer };
-      if (!this.fitted) { this.viewer.fitToView(); this.fitted = true; }
-      this.panel.refresh();
-      document.body.dataset.preview = stage.tag;
-    }).catch((err) => { stage.detail.textContent = `preview: ${err.message}`; });
+    this.previewChain = this.previewChain
+      .then(async () => {
+        // A preview queued automatically must not replace the one the user picked since.
+        if (this.pinned && this.pinned !== stage) return;
+        if (this.shown && this.shown.tag === stage.tag) return;
+        const info = await fetchJson(`/api/layers/${stage.previewLayer}/info`);
+        if (this.shown) this.viewer.removeLayer(this.shown.layer);
+        const layer = await this.viewer.addLayer(
+          stage.previewLayer,
+          { ...info, name: `${stage.tag} (preview)` },
+          this.panel.pointBudget,
+        );
+        this.shown = { tag: stage.tag, layer };
+        if (!this.fitted) {
+          this.viewer.fitToView();
+          this.fitted = true;
+        }
+        this.panel.refresh();
+        document.body.dataset.preview = stage.tag;
+      })
+      .catch((err) => {
+        stage.detail.textContent = `preview: ${err.message}`;
+      });
     return this.previewChain;
   }
 }

@@ -7,5 +7,6 @@ import schema from '../schema/run_events.schema.json';
 
 export const runEventsSchema = schema;
 
-export const RunEvent = Object.freeze(Object.fromEntries(
-  schema.properties.event.enum.map((name) => [name.toUpperCase(), name])));
+export const RunEvent = Object.freeze(
+  Object.fromEntries(schema.properties.event.enum.map((name) => [name.toUpperCase(), name])),
+);
