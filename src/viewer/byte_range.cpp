@@ -7,7 +7,7 @@
 #include <limits>
 #include <optional>
 
-namespace cloudforge::viewer {
+namespace cloudforge::viewer::detail {
 namespace {
 
 constexpr std::uint64_t kSaturated = std::numeric_limits<std::uint64_t>::max();
@@ -100,4 +100,4 @@ ByteRangeAnswer answer_range(std::string_view header, std::uint64_t total) {
   return {ByteRangeAnswer::Kind::Part, *first, end - *first + 1, total};
 }
 
-}  // namespace cloudforge::viewer
+}  // namespace cloudforge::viewer::detail

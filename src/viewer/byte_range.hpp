@@ -6,7 +6,7 @@
 #include <string>
 #include <string_view>
 
-namespace cloudforge::viewer {
+namespace cloudforge::viewer::detail {
 
 struct ByteRangeAnswer {
   enum class Kind { Whole, Part, Unsatisfiable };
@@ -24,4 +24,4 @@ struct ByteRangeAnswer {
 // Numbers too large for 64 bits saturate, so they are past the end rather than wrapped.
 ByteRangeAnswer answer_range(std::string_view header, std::uint64_t total);
 
-}  // namespace cloudforge::viewer
+}  // namespace cloudforge::viewer::detail

@@ -2,7 +2,7 @@
 // next enqueue or by shutdown, never by itself.
 #include "connection_pool.hpp"
 
-namespace cloudforge::viewer {
+namespace cloudforge::viewer::detail {
 
 ConnectionPool::ConnectionPool(std::size_t max_workers, std::chrono::milliseconds idle_exit)
     : max_workers_(max_workers == 0 ? 1 : max_workers), idle_exit_(idle_exit) {}
@@ -75,4 +75,4 @@ std::size_t ConnectionPool::worker_count() const {
   return workers_.size();
 }
 
-}  // namespace cloudforge::viewer
+}  // namespace cloudforge::viewer::detail

@@ -14,7 +14,7 @@
 
 #include <httplib.h>
 
-namespace cloudforge::viewer {
+namespace cloudforge::viewer::detail {
 
 class ConnectionPool final : public httplib::TaskQueue {
  public:
@@ -48,4 +48,4 @@ class ConnectionPool final : public httplib::TaskQueue {
   bool shutting_down_ = false;
 };
 
-}  // namespace cloudforge::viewer
+}  // namespace cloudforge::viewer::detail

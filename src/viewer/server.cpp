@@ -47,9 +47,9 @@ void send_error(httplib::Response& res, int status, const std::string& message) 
 void send_bytes(const httplib::Request& req, httplib::Response& res,
                 std::shared_ptr<const void> owner, const char* data, std::size_t size,
                 const std::string& type, const char* caching) {
-  const ByteRangeAnswer range = answer_range(req.get_header_value("Range"), size);
+  const detail::ByteRangeAnswer range = detail::answer_range(req.get_header_value("Range"), size);
   res.set_header("Accept-Ranges", "bytes");
-  if (range.kind == ByteRangeAnswer::Kind::Unsatisfiable) {
+  if (range.kind == detail::ByteRangeAnswer::Kind::Unsatisfiable) {
     res.set_header("Content-Range", range.content_range());
     return send_error(res, 416,
                       "range not satisfiable: the body has " + std::to_string(size) + " bytes");
@@ -57,7 +57,7 @@ void send_bytes(const httplib::Request& req, httplib::Response& res,
   res.set_header("Cache-Control", caching);
   // httplib takes a provider of length 0 for one of unknown length and calls it forever.
   if (range.length == 0) return res.set_content(std::string(), type);
-  if (range.kind == ByteRangeAnswer::Kind::Part) {
+  if (range.kind == detail::ByteRangeAnswer::Kind::Part) {
     res.status = range.status();
     res.set_header("Content-Range", range.content_range());
   }
@@ -337,7 +337,9 @@ struct ViewerServer::Impl {
       listening_socket = sock;  // httplib calls this for the listening socket only
     });
     http.set_default_headers({{"X-Content-Type-Options", "nosniff"}});
-    http.new_task_queue = [max = options.max_connections] { return new ConnectionPool(max); };
+    http.new_task_queue = [max = options.max_connections] {
+      return new detail::ConnectionPool(max);
+    };
     http.set_read_timeout(options.idle_timeout);
     http.set_write_timeout(options.idle_timeout);
     // Whole seconds only in httplib, at least one.

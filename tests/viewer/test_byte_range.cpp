@@ -3,7 +3,7 @@
 
 #include "viewer/byte_range.hpp"
 
-namespace cloudforge::viewer {
+namespace cloudforge::viewer::detail {
 namespace {
 
 using Kind = ByteRangeAnswer::Kind;
@@ -68,4 +68,4 @@ TEST(ByteRange, ServedBytesNeverPassTheEnd) {
 }
 
 }  // namespace
-}  // namespace cloudforge::viewer
+}  // namespace cloudforge::viewer::detail
