@@ -28,8 +28,8 @@
 #include "cloudforge/features/fpfh.hpp"
 #include "cloudforge/features/integral_normals.hpp"
 #include "cloudforge/features/normals.hpp"
-#include "cloudforge/io/obj.hpp"
-#include "cloudforge/io/pcd.hpp"
+#include "cloudforge/io/obj/obj.hpp"
+#include "cloudforge/io/pcd/pcd.hpp"
 #include "median_time.hpp"
 
 using namespace cloudforge;
@@ -166,7 +166,7 @@ int run_mode(int argc, char** argv) {
       PointCloud finite;
       for (std::size_t i : keep) finite.points.push_back(t.points[i]);
       finite.set_unorganized();
-      compute_normals(finite, {.neighborhood = Neighborhood::knn(30)});
+      add_normals(finite, {.neighborhood = Neighborhood::knn(30)});
       finite.extra.clear();
       write_pcd(dir + "/table_finite.pcd", finite);
     }
@@ -205,7 +205,7 @@ int run_mode(int argc, char** argv) {
     const PointCloud c = read_pcd(argv[2]);
     const float radius = std::strtof(argv[3], nullptr);
     const double s = median_seconds(std::atoi(argv[4]), [&] {
-      benchmark::DoNotOptimize(compute_fpfh(c, {.neighborhood = Neighborhood::within(radius)}));
+      benchmark::DoNotOptimize(estimate_fpfh(c, {.neighborhood = Neighborhood::within(radius)}));
     });
     std::printf("%.6f\n", s);
     return 0;
@@ -295,7 +295,7 @@ BENCHMARK(BM_IntegralNormals)->DenseRange(0, 3)->Unit(benchmark::kMillisecond);
 void BM_Fpfh(benchmark::State& state) {
   PointCloud c = noisy_sphere(50000, 0.002f, 1);
   for (auto _ : state)
-    benchmark::DoNotOptimize(compute_fpfh(c, {.neighborhood = Neighborhood::within(0.05f)}));
+    benchmark::DoNotOptimize(estimate_fpfh(c, {.neighborhood = Neighborhood::within(0.05f)}));
 }
 BENCHMARK(BM_Fpfh)->Unit(benchmark::kMillisecond);
 

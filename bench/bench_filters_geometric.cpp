@@ -13,7 +13,7 @@
 
 #include "cloudforge/filters/sampling.hpp"
 #include "cloudforge/filters/voxel_grid.hpp"
-#include "cloudforge/io/pcd.hpp"
+#include "cloudforge/io/pcd/pcd.hpp"
 
 namespace {
 

@@ -10,8 +10,8 @@
 
 #include <benchmark/benchmark.h>
 
-#include "cloudforge/io/pcd.hpp"
-#include "cloudforge/io/ply.hpp"
+#include "cloudforge/io/pcd/pcd.hpp"
+#include "cloudforge/io/ply/ply.hpp"
 
 namespace {
 

@@ -20,7 +20,7 @@
 #include "cloudforge/filters/outliers.hpp"
 #include "cloudforge/filters/voxel_grid.hpp"
 #include "cloudforge/io/io.hpp"
-#include "cloudforge/io/pcd.hpp"
+#include "cloudforge/io/pcd/pcd.hpp"
 #include "cloudforge/search/all_points_knn.hpp"
 #include "cloudforge/synth/range_scanner.hpp"
 #include "median_time.hpp"

@@ -12,8 +12,8 @@
 #include <vector>
 
 #include "cloudforge/io/io.hpp"
-#include "cloudforge/io/pcd.hpp"
-#include "cloudforge/io/ply.hpp"
+#include "cloudforge/io/pcd/pcd.hpp"
+#include "cloudforge/io/ply/ply.hpp"
 #include "median_time.hpp"
 
 namespace {

@@ -5,7 +5,7 @@ if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
   message(FATAL_ERROR "CLOUDFORGE_BUILD_FUZZ needs clang (CMAKE_CXX_COMPILER=clang++)")
 endif()
 file(GLOB CLOUDFORGE_FUZZ_SOURCES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/src/core/*.cpp
-     ${PROJECT_SOURCE_DIR}/src/io/*.cpp)
+     ${PROJECT_SOURCE_DIR}/src/io/*.cpp ${PROJECT_SOURCE_DIR}/src/io/*/*.cpp)
 add_library(cloudforge_fuzz_io STATIC ${CLOUDFORGE_FUZZ_SOURCES})
 target_include_directories(cloudforge_fuzz_io PUBLIC ${PROJECT_SOURCE_DIR}/include
                                               PRIVATE ${PROJECT_SOURCE_DIR}/src)

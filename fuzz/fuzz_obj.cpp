@@ -4,7 +4,7 @@
 #include <span>
 
 #include "cloudforge/core/error.hpp"
-#include "cloudforge/io/obj.hpp"
+#include "cloudforge/io/obj/obj.hpp"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   try {

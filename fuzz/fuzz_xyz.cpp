@@ -4,7 +4,7 @@
 #include <span>
 
 #include "cloudforge/core/error.hpp"
-#include "cloudforge/io/xyz.hpp"
+#include "cloudforge/io/text/xyz.hpp"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   try {

@@ -31,7 +31,7 @@ Runner add_convert_command(CLI::App& app, const GlobalOptions& global) {
     ProgressBar read_bar("reading " + o->input, global.quiet);
     // A PLY without faces is a cloud: read as one, it keeps its global shift and attributes.
     if (holds_mesh(o->input)) {
-      TriangleMesh mesh = read_mesh(o->input, nullptr, read_bar.progress());
+      TriangleMesh mesh = read_mesh(o->input, nullptr, {.progress = read_bar.progress()});
       float largest = 0.0f;
       for (const Eigen::Vector3f& v : mesh.vertices) {
         if (v.allFinite()) largest = std::max(largest, v.cwiseAbs().maxCoeff());
@@ -45,7 +45,7 @@ Runner add_convert_command(CLI::App& app, const GlobalOptions& global) {
       w.progress = bar.progress();
       write_mesh(o->output, mesh, w);
     } else {
-      PointCloud cloud = read_point_cloud(o->input, nullptr, read_bar.progress());
+      PointCloud cloud = read_point_cloud(o->input, nullptr, {.progress = read_bar.progress()});
       ProgressBar bar("writing " + o->output, global.quiet);
       w.progress = bar.progress();
       write_point_cloud(o->output, cloud, w);

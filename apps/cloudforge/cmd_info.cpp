@@ -8,8 +8,8 @@
 #include "cli_context.hpp"
 #include "cloudforge/core/error.hpp"
 #include "cloudforge/io/io.hpp"
-#include "cloudforge/io/pcd.hpp"
-#include "cloudforge/io/ply.hpp"
+#include "cloudforge/io/pcd/pcd.hpp"
+#include "cloudforge/io/ply/ply.hpp"
 #include "cloudforge/stats/cloud_summary.hpp"
 
 namespace cloudforge::cli {
@@ -52,29 +52,25 @@ FileReport inspect(const std::string& path, const InfoOptions& o, const GlobalOp
   PointCloud cloud;
   const FileFormat format = detect_format(path);
   if (format == FileFormat::Ply || format == FileFormat::Obj) {
-    TriangleMesh mesh = read_mesh(path, &r.description, bar.progress());
+    TriangleMesh mesh = read_mesh(path, &r.description, {.progress = bar.progress()});
     r.triangles = mesh.triangles.size();
     r.is_mesh = r.triangles > 0;
     if (!mesh.triangle_uvs.empty()) r.arrays.push_back("uvs");
-    // Moved, not copied (to_point_cloud copies): info on a large PLY cloud reads it once.
-    cloud.points = std::move(mesh.vertices);
-    cloud.normals = std::move(mesh.vertex_normals);
-    cloud.colors = std::move(mesh.vertex_colors);
-    cloud.extra = std::move(mesh.vertex_extra);
-    cloud.set_unorganized();
+    // Moved, not copied: info on a large PLY cloud holds it once.
+    cloud = std::move(mesh).to_point_cloud();
     // A cloud of double coordinates: read again as a cloud, which keeps them exact (shifted).
     if (format == FileFormat::Ply && !r.is_mesh && has_wide_positions(r.description)) {
-      cloud = read_ply_cloud(path, nullptr, bar.progress());
+      cloud = read_ply_cloud(path, nullptr, {.progress = bar.progress()});
     }
   } else if (format == FileFormat::Pcd) {
-    cloud = read_pcd(path, &r.description, bar.progress(), {.require_xyz = false});
+    cloud = read_pcd(path, &r.description, {.progress = bar.progress(), .require_xyz = false});
     int xyz = 0;
     for (const FieldInfo& f : r.description.fields) {
       xyz += (f.name == "x" || f.name == "y" || f.name == "z") && f.count == 1;
     }
     r.positions = xyz == 3;
   } else {
-    cloud = read_point_cloud(path, &r.description, bar.progress());
+    cloud = read_point_cloud(path, &r.description, {.progress = bar.progress()});
   }
   r.organized = cloud.is_organized();
   r.width = cloud.width;

@@ -6,7 +6,7 @@
 
 #include <sys/mman.h>
 
-namespace cloudforge::detail {
+namespace cloudforge::core::detail {
 
 // Asks for transparent huge pages on a large fresh array before its first touch: page faults
 // otherwise dominate a binary read (10M points: ~320 ms of faults vs ~11 ms on a 2-core VM).
@@ -42,4 +42,4 @@ void assign_array(std::vector<T>& v, std::size_t n, const T& value) {
   v.assign(n, value);
 }
 
-}  // namespace cloudforge::detail
+}  // namespace cloudforge::core::detail

@@ -3,6 +3,7 @@
 #include <cstring>
 #include <limits>
 #include <string>
+#include <utility>
 
 #include "cloudforge/core/error.hpp"
 
@@ -30,12 +31,25 @@ void TriangleMesh::validate() const {
   }
 }
 
-PointCloud TriangleMesh::to_point_cloud() const {
+PointCloud TriangleMesh::to_point_cloud() const& {
   PointCloud cloud;
   cloud.points = vertices;
   cloud.normals = vertex_normals;
   cloud.colors = vertex_colors;
   cloud.extra = vertex_extra;
+  cloud.set_unorganized();
+  return cloud;
+}
+
+PointCloud TriangleMesh::to_point_cloud() && {
+  PointCloud cloud;
+  cloud.points = std::move(vertices);
+  cloud.normals = std::move(vertex_normals);
+  cloud.colors = std::move(vertex_colors);
+  cloud.extra = std::move(vertex_extra);
+  vertices.clear();  // a moved-from vector is only "valid but unspecified"
+  vertex_normals.clear();
+  vertex_colors.clear();
   cloud.set_unorganized();
   return cloud;
 }
@@ -51,7 +65,7 @@ bool TriangleMesh::identical_to(const TriangleMesh& o) const {
          same(triangle_uvs, o.triangle_uvs) && vertex_extra == o.vertex_extra;
 }
 
-std::vector<Eigen::Vector3f> compute_vertex_normals(const TriangleMesh& mesh) {
+std::vector<Eigen::Vector3f> estimate_vertex_normals(const TriangleMesh& mesh) {
   std::vector<Eigen::Vector3d> sum(mesh.vertices.size(), Eigen::Vector3d::Zero());
   for (const Triangle& t : mesh.triangles) {
     const Eigen::Vector3d a = mesh.vertices[t[0]].cast<double>();

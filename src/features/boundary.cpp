@@ -11,7 +11,7 @@ namespace cloudforge {
 
 BoundaryResult estimate_boundary(const PointCloud& cloud, const BoundaryOptions& options,
                                  const Progress& progress) {
-  features_detail::check_feature_input(cloud, options.neighborhood);
+  features::detail::check_feature_input(cloud, options.neighborhood);
   if (!(options.angle_threshold > 0 && options.angle_threshold < 2 * std::numbers::pi)) {
     throw InvalidArgument("angle_threshold", "must be in (0, 2 pi) radians");
   }
@@ -19,7 +19,7 @@ BoundaryResult estimate_boundary(const PointCloud& cloud, const BoundaryOptions&
   const std::span<const Eigen::Vector3f> points(cloud.points);
   BoundaryResult r;
   r.boundary.assign(n, 0);
-  features_detail::for_each_neighborhood(
+  features::detail::for_each_neighborhood(
       points, options.neighborhood, progress, 0.0, 1.0,
       [&](std::size_t p, std::span<const Neighbor> hood) {
         const Eigen::Vector3f& q = points[p];

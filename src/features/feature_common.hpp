@@ -12,11 +12,11 @@
 #include "cloudforge/core/parallel.hpp"
 #include "cloudforge/core/point_cloud.hpp"
 #include "cloudforge/core/progress.hpp"
-#include "cloudforge/features/fpfh.hpp"
+#include "cloudforge/features/histograms.hpp"
 #include "cloudforge/search/kdtree.hpp"
 #include "features/neighborhood_blocks.hpp"
 
-namespace cloudforge::features_detail {
+namespace cloudforge::features::detail {
 
 // Two passes over every neighbourhood (FPFH: SPFH first, then their weighted sums): the lists
 // of the first pass are kept for the second while they take at most `cache_bytes`, beyond which
@@ -138,4 +138,10 @@ inline void store_histograms(PointCloud& cloud, std::string_view name, const Fea
   std::copy(h.values.begin(), h.values.end(), a.as<float>().begin());
 }
 
-}  // namespace cloudforge::features_detail
+// The one place curvature goes into a cloud (add_normals, add_curvature, add_integral_normals).
+inline void store_curvature(PointCloud& cloud, std::span<const float> curvature) {
+  Attribute& a = cloud.extra.add("curvature", ScalarType::Float32, 1, cloud.size());
+  std::copy(curvature.begin(), curvature.end(), a.as<float>().begin());
+}
+
+}  // namespace cloudforge::features::detail

@@ -11,12 +11,12 @@
 
 namespace cloudforge {
 
-using features_detail::angle_bin;
-using features_detail::cosine_bin;
+using features::detail::angle_bin;
+using features::detail::cosine_bin;
 
-FeatureHistograms compute_fpfh(const PointCloud& cloud, const FpfhOptions& options,
-                               const Progress& progress) {
-  features_detail::check_feature_input(cloud, options.neighborhood);
+FeatureHistograms estimate_fpfh(const PointCloud& cloud, const FpfhOptions& options,
+                                const Progress& progress) {
+  features::detail::check_feature_input(cloud, options.neighborhood);
   constexpr int kSub = 11;
   const std::size_t n = cloud.size();
   const std::span<const Eigen::Vector3f> points(cloud.points);
@@ -29,7 +29,7 @@ FeatureHistograms compute_fpfh(const PointCloud& cloud, const FpfhOptions& optio
   out.values.assign(n * kFpfhBins, 0.0f);
   // Neighbour lists stay cached between the passes up to this size (then searched again).
   constexpr std::size_t kCacheBytes = std::size_t{512} << 20;
-  features_detail::two_pass_neighborhoods(
+  features::detail::two_pass_neighborhoods(
       points, options.neighborhood, progress, kCacheBytes,
       [&](std::size_t p, std::span<const Neighbor> hood) {
         if (!valid(p)) return;
@@ -40,8 +40,8 @@ FeatureHistograms compute_fpfh(const PointCloud& cloud, const FpfhOptions& optio
         float* h = spfh.data() + p * kFpfhBins;
         for (const Neighbor& q : hood) {
           if (q.index == p || !normals[q.index].allFinite()) continue;
-          const auto f = features_detail::pair_features(points[p], normals[p], points[q.index],
-                                                        normals[q.index]);
+          const auto f = features::detail::pair_features(points[p], normals[p], points[q.index],
+                                                         normals[q.index]);
           h[angle_bin(f.f1, kSub)] += incr;
           h[kSub + cosine_bin(f.f2, kSub)] += incr;
           h[2 * kSub + cosine_bin(f.f3, kSub)] += incr;
@@ -65,14 +65,15 @@ FeatureHistograms compute_fpfh(const PointCloud& cloud, const FpfhOptions& optio
           h[b] = static_cast<float>(static_cast<double>(h[b]) * factor);
         }
       });
-  features_detail::mark_invalid_histograms(out, n, valid);
+  features::detail::mark_invalid_histograms(out, n, valid);
   return out;
 }
 
-std::size_t add_fpfh(PointCloud& cloud, const FpfhOptions& options, const Progress& progress) {
-  FeatureHistograms h = compute_fpfh(cloud, options, progress);
-  features_detail::store_histograms(cloud, "fpfh", h);
-  return h.invalid;
+FeatureHistograms add_fpfh(PointCloud& cloud, const FpfhOptions& options,
+                           const Progress& progress) {
+  FeatureHistograms h = estimate_fpfh(cloud, options, progress);
+  features::detail::store_histograms(cloud, "fpfh", h);
+  return h;
 }
 
 }  // namespace cloudforge

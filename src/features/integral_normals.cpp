@@ -11,6 +11,7 @@
 #include "cloudforge/core/error.hpp"
 #include "cloudforge/core/parallel.hpp"
 #include "core/fresh_array.hpp"
+#include "features/feature_common.hpp"
 #include "features/pca.hpp"
 
 namespace cloudforge {
@@ -26,7 +27,7 @@ struct IntegralImage {
   void build(std::size_t width, std::size_t height, Value value) {
     w = width;
     h = height;
-    detail::assign_array(s, (w + 1) * (h + 1), std::array<double, N + 1>{});
+    core::detail::assign_array(s, (w + 1) * (h + 1), std::array<double, N + 1>{});
     parallel_for(h, 8, [&](std::size_t b, std::size_t e) {
       std::array<double, N> v;
       for (std::size_t y = b; y < e; ++y) {
@@ -221,7 +222,7 @@ bool covariance_normal(const IntegralImage<9>& cov, const Window& q, Eigen::Vect
   a(1, 0) = a(0, 1);
   a(2, 0) = a(0, 2);
   a(2, 1) = a(1, 2);
-  const auto e = features_detail::symmetric_eigen(a);
+  const auto e = features::detail::symmetric_eigen(a);
   if (!(e.values(1) > 1e-10 * e.values(2))) return false;
   normal = e.vectors.col(0);
   const double sum = e.values.sum();
@@ -294,7 +295,7 @@ NormalsResult estimate_integral_normals(const PointCloud& cloud, const IntegralN
   std::vector<Eigen::Vector3f> in_sensor;
   if (posed) {
     const Eigen::Isometry3f to_sensor = cloud.sensor_pose.inverse();
-    detail::allocate_array(in_sensor, n);
+    core::detail::allocate_array(in_sensor, n);
     parallel_for(n, 4096, [&](std::size_t b, std::size_t e) {
       for (std::size_t i = b; i < e; ++i) in_sensor[i] = to_sensor * cloud.points[i];
     });
@@ -302,8 +303,8 @@ NormalsResult estimate_integral_normals(const PointCloud& cloud, const IntegralN
   const std::vector<Eigen::Vector3f>& P = posed ? in_sensor : cloud.points;
   constexpr float kNaN = std::numeric_limits<float>::quiet_NaN();
   NormalsResult r;
-  detail::assign_array(r.normals, n, Eigen::Vector3f(Eigen::Vector3f::Constant(kNaN)));
-  detail::assign_array(r.curvature, n, kNaN);
+  core::detail::assign_array(r.normals, n, Eigen::Vector3f(Eigen::Vector3f::Constant(kNaN)));
+  core::detail::assign_array(r.curvature, n, kNaN);
 
   const std::vector<std::uint8_t> flag = edge_map(P, w, h, o.max_depth_change_factor);
   const float max_half = o.depth_dependent_smoothing ? 1000.0f : o.smoothing_size;
@@ -422,6 +423,15 @@ NormalsResult estimate_integral_normals(const PointCloud& cloud, const IntegralN
   }
   r.invalid = r.non_finite + r.degenerate;
   progress.update(1.0, "integral normals");
+  return r;
+}
+
+NormalsResult add_integral_normals(PointCloud& cloud, const IntegralNormalOptions& options,
+                                   const Progress& progress) {
+  NormalsResult r = estimate_integral_normals(cloud, options, progress);
+  features::detail::store_curvature(cloud, r.curvature);
+  cloud.normals = std::move(r.normals);
+  r.normals.clear();
   return r;
 }
 

@@ -5,7 +5,7 @@
 #include "cloudforge/core/parallel.hpp"
 #include "search/spatial_order.hpp"
 
-namespace cloudforge::features_detail {
+namespace cloudforge::features::detail {
 
 NeighborhoodBlocks::NeighborhoodBlocks(std::span<const Eigen::Vector3f> points,
                                        const Neighborhood& hood)
@@ -16,7 +16,7 @@ NeighborhoodBlocks::NeighborhoodBlocks(std::span<const Eigen::Vector3f> points,
     size_ = knn_->size();
   } else {
     tree_ = std::make_unique<KdTree>(points);
-    order_ = detail::spatial_order(points);
+    order_ = search::detail::spatial_order(points);
     size_ = order_.size();
   }
 }
@@ -67,4 +67,4 @@ NeighborLists NeighborhoodBlocks::block(std::size_t begin, std::size_t end,
   return lists;
 }
 
-}  // namespace cloudforge::features_detail
+}  // namespace cloudforge::features::detail

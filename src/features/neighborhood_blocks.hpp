@@ -13,7 +13,7 @@
 #include "cloudforge/search/all_points_knn.hpp"
 #include "cloudforge/search/kdtree.hpp"
 
-namespace cloudforge::features_detail {
+namespace cloudforge::features::detail {
 
 class NeighborhoodBlocks {
  public:
@@ -32,4 +32,4 @@ class NeighborhoodBlocks {
   std::vector<std::uint32_t> order_;   // the finite points in Morton order (with tree_)
 };
 
-}  // namespace cloudforge::features_detail
+}  // namespace cloudforge::features::detail

@@ -11,16 +11,17 @@
 #include "core/fresh_array.hpp"
 #include "features/feature_common.hpp"
 #include "features/pca.hpp"
+#include "features/plane_fit.hpp"
 
 namespace cloudforge {
-namespace detail {
+namespace features::detail {
 
 PlaneFit fit_plane(std::span<const Eigen::Vector3f> points, std::span<const Neighbor> neighbors) {
   constexpr float kNaN = std::numeric_limits<float>::quiet_NaN();
   PlaneFit fit{Eigen::Vector3f::Constant(kNaN), kNaN, Eigen::Vector3d::Zero(), false};
   if (neighbors.size() < 3) return fit;
-  const features_detail::Covariance c = features_detail::covariance_of(points, neighbors);
-  const features_detail::Eigen3 e = features_detail::symmetric_eigen(c.matrix);
+  const features::detail::Covariance c = features::detail::covariance_of(points, neighbors);
+  const features::detail::Eigen3 e = features::detail::symmetric_eigen(c.matrix);
   fit.eigenvalues = e.values;
   const double l0 = e.values(0), l1 = e.values(1), l2 = e.values(2);
   // Coincident points (l2 == 0) and collinear ones (l1 at the level of float rounding of the
@@ -37,7 +38,7 @@ PlaneFit fit_plane(std::span<const Eigen::Vector3f> points, std::span<const Neig
   return fit;
 }
 
-}  // namespace detail
+}  // namespace features::detail
 
 void orient_normals_toward_viewpoint(std::span<const Eigen::Vector3f> points,
                                      std::span<Eigen::Vector3f> normals,
@@ -71,17 +72,18 @@ NormalsResult estimate_normals(const PointCloud& cloud, const NormalOptions& opt
   const std::size_t n = cloud.size();
   NormalsResult result;
   constexpr float kNaN = std::numeric_limits<float>::quiet_NaN();
-  detail::assign_array(result.normals, n, Eigen::Vector3f(Eigen::Vector3f::Constant(kNaN)));
-  detail::assign_array(result.curvature, n, kNaN);
+  core::detail::assign_array(result.normals, n, Eigen::Vector3f(Eigen::Vector3f::Constant(kNaN)));
+  core::detail::assign_array(result.curvature, n, kNaN);
   const std::span<const Eigen::Vector3f> points(cloud.points);
   const bool mst = options.orient == NormalOrientation::MinimumSpanningTree;
   // Blocks bound the neighbour lists' memory to block * k entries whatever the cloud's size.
-  features_detail::for_each_neighborhood_blocked(
+  features::detail::for_each_neighborhood_blocked(
       points, options.neighborhood, progress, 0.0, mst ? 0.5 : 1.0, 1 << 15,
       [&](std::size_t p, std::span<const Neighbor> hood) {
-        detail::PlaneFit fit = detail::fit_plane(points, hood);
+        features::detail::PlaneFit fit = features::detail::fit_plane(points, hood);
         if (options.refine_iterations > 0) {
-          fit = detail::refine_plane(points, hood, points[p], fit, options.refine_iterations);
+          fit = features::detail::refine_plane(points, hood, points[p], fit,
+                                               options.refine_iterations);
         }
         result.normals[p] = fit.normal;
         result.curvature[p] = fit.curvature;
@@ -122,14 +124,21 @@ NormalsResult estimate_normals(const PointCloud& cloud, const NormalOptions& opt
   return result;
 }
 
-NormalsResult compute_normals(PointCloud& cloud, const NormalOptions& options,
-                              const Progress& progress) {
+NormalsResult add_normals(PointCloud& cloud, const NormalOptions& options,
+                          const Progress& progress) {
   NormalsResult r = estimate_normals(cloud, options, progress);
+  features::detail::store_curvature(cloud, r.curvature);
   cloud.normals = std::move(r.normals);
-  Attribute& a = cloud.extra.add("curvature", ScalarType::Float32, 1, cloud.size());
-  std::copy(r.curvature.begin(), r.curvature.end(), a.as<float>().begin());
   r.normals.clear();
-  r.curvature.clear();
+  return r;
+}
+
+NormalsResult add_curvature(PointCloud& cloud, const NormalOptions& options,
+                            const Progress& progress) {
+  NormalOptions unoriented = options;
+  unoriented.orient = NormalOrientation::None;
+  NormalsResult r = estimate_normals(cloud, unoriented, progress);
+  features::detail::store_curvature(cloud, r.curvature);
   return r;
 }
 

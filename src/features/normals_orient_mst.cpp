@@ -77,7 +77,7 @@ void orient_normals_mst(std::span<const Eigen::Vector3f> points, std::span<Eigen
   // 1. Edges of the kNN graph (slot i * k + j for the j-th neighbour of i other than itself).
   std::vector<Edge> edges(n * k, Edge{0, kNone, kNone});
   {
-    features_detail::for_each_neighborhood_blocked(
+    features::detail::for_each_neighborhood_blocked(
         points, Neighborhood::knn(k + 1), progress, 0.0, 0.5, 1 << 15,
         [&](std::size_t i, std::span<const Neighbor> hood) {
           if (!valid(i)) return;

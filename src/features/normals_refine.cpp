@@ -6,8 +6,9 @@
 
 #include "cloudforge/features/normals.hpp"
 #include "features/pca.hpp"
+#include "features/plane_fit.hpp"
 
-namespace cloudforge::detail {
+namespace cloudforge::features::detail {
 
 PlaneFit refine_plane(std::span<const Eigen::Vector3f> points, std::span<const Neighbor> neighbors,
                       const Eigen::Vector3f& at, const PlaneFit& fit, std::size_t iterations) {
@@ -41,7 +42,7 @@ PlaneFit refine_plane(std::span<const Eigen::Vector3f> points, std::span<const N
       const Eigen::Vector3d d = points[neighbors[i].index].cast<double>() - centroid;
       cov.noalias() += residual[i] * d * d.transpose();
     }
-    const features_detail::Eigen3 e = features_detail::symmetric_eigen(cov / total);
+    const features::detail::Eigen3 e = features::detail::symmetric_eigen(cov / total);
     Eigen::Vector3d next = e.vectors.col(0).normalized();
     if (!next.allFinite() || !(e.values(1) > 0)) break;
     if (next.dot(n) < 0) next = -next;
@@ -54,4 +55,4 @@ PlaneFit refine_plane(std::span<const Eigen::Vector3f> points, std::span<const N
   return out;
 }
 
-}  // namespace cloudforge::detail
+}  // namespace cloudforge::features::detail

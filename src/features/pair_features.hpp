@@ -6,7 +6,7 @@
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 
-namespace cloudforge::features_detail {
+namespace cloudforge::features::detail {
 
 struct PairFeatures {
   float f1, f2, f3, f4;  // angle of n2 in (u, w) in [-pi, pi]; v . n2; u . d / |d|; |d|
@@ -59,4 +59,4 @@ inline int cosine_bin(float f, int bins) {
   return b < 0 ? 0 : (b >= bins ? bins - 1 : b);
 }
 
-}  // namespace cloudforge::features_detail
+}  // namespace cloudforge::features::detail

@@ -8,7 +8,7 @@
 
 #include "cloudforge/search/kdtree.hpp"
 
-namespace cloudforge::features_detail {
+namespace cloudforge::features::detail {
 
 struct Covariance {
   Eigen::Vector3d centroid = Eigen::Vector3d::Zero();
@@ -75,4 +75,4 @@ inline Eigen3 symmetric_eigen(const Eigen::Matrix3d& m) {
   return r;
 }
 
-}  // namespace cloudforge::features_detail
+}  // namespace cloudforge::features::detail

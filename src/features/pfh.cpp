@@ -9,9 +9,9 @@
 
 namespace cloudforge {
 
-FeatureHistograms compute_pfh(const PointCloud& cloud, const PfhOptions& options,
-                              const Progress& progress) {
-  features_detail::check_feature_input(cloud, options.neighborhood);
+FeatureHistograms estimate_pfh(const PointCloud& cloud, const PfhOptions& options,
+                               const Progress& progress) {
+  features::detail::check_feature_input(cloud, options.neighborhood);
   constexpr int kSplit = 5;
   const std::size_t n = cloud.size();
   const std::span<const Eigen::Vector3f> points(cloud.points);
@@ -20,7 +20,7 @@ FeatureHistograms compute_pfh(const PointCloud& cloud, const PfhOptions& options
   FeatureHistograms out;
   out.bins = kPfhBins;
   out.values.assign(n * kPfhBins, 0.0f);
-  features_detail::for_each_neighborhood(
+  features::detail::for_each_neighborhood(
       points, options.neighborhood, progress, 0.0, 1.0,
       [&](std::size_t p, std::span<const Neighbor> hood) {
         float* h = out.values.data() + p * kPfhBins;
@@ -35,23 +35,23 @@ FeatureHistograms compute_pfh(const PointCloud& cloud, const PfhOptions& options
         const float incr = 100.0f / static_cast<float>(m * (m - 1) / 2);
         for (std::size_t i = 0; i < m; ++i) {
           for (std::size_t j = 0; j < i; ++j) {
-            const auto f = features_detail::pair_features(points[idx[i]], normals[idx[i]],
-                                                          points[idx[j]], normals[idx[j]]);
-            const int bin = features_detail::angle_bin(f.f1, kSplit) +
-                            kSplit * features_detail::cosine_bin(f.f2, kSplit) +
-                            kSplit * kSplit * features_detail::cosine_bin(f.f3, kSplit);
+            const auto f = features::detail::pair_features(points[idx[i]], normals[idx[i]],
+                                                           points[idx[j]], normals[idx[j]]);
+            const int bin = features::detail::angle_bin(f.f1, kSplit) +
+                            kSplit * features::detail::cosine_bin(f.f2, kSplit) +
+                            kSplit * kSplit * features::detail::cosine_bin(f.f3, kSplit);
             h[bin] += incr;
           }
         }
       });
-  features_detail::mark_invalid_histograms(out, n, valid);
+  features::detail::mark_invalid_histograms(out, n, valid);
   return out;
 }
 
-std::size_t add_pfh(PointCloud& cloud, const PfhOptions& options, const Progress& progress) {
-  FeatureHistograms h = compute_pfh(cloud, options, progress);
-  features_detail::store_histograms(cloud, "pfh", h);
-  return h.invalid;
+FeatureHistograms add_pfh(PointCloud& cloud, const PfhOptions& options, const Progress& progress) {
+  FeatureHistograms h = estimate_pfh(cloud, options, progress);
+  features::detail::store_histograms(cloud, "pfh", h);
+  return h;
 }
 
 }  // namespace cloudforge

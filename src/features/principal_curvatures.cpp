@@ -14,7 +14,7 @@ namespace cloudforge {
 PrincipalCurvatures estimate_principal_curvatures(const PointCloud& cloud,
                                                   const PrincipalCurvatureOptions& options,
                                                   const Progress& progress) {
-  features_detail::check_feature_input(cloud, options.neighborhood);
+  features::detail::check_feature_input(cloud, options.neighborhood);
   const std::size_t n = cloud.size();
   constexpr float kNaN = std::numeric_limits<float>::quiet_NaN();
   PrincipalCurvatures r;
@@ -23,7 +23,7 @@ PrincipalCurvatures estimate_principal_curvatures(const PointCloud& cloud,
   r.direction1.assign(n, Eigen::Vector3f::Constant(kNaN));
   const std::span<const Eigen::Vector3f> points(cloud.points);
   const auto& normals = cloud.normals;
-  features_detail::for_each_neighborhood(
+  features::detail::for_each_neighborhood(
       points, options.neighborhood, progress, 0.0, 1.0,
       [&](std::size_t p, std::span<const Neighbor> hood) {
         if (!is_finite(points[p]) || !normals[p].allFinite()) return;
@@ -63,8 +63,9 @@ PrincipalCurvatures estimate_principal_curvatures(const PointCloud& cloud,
   return r;
 }
 
-std::size_t add_principal_curvatures(PointCloud& cloud, const PrincipalCurvatureOptions& options,
-                                     const Progress& progress) {
+PrincipalCurvatures add_principal_curvatures(PointCloud& cloud,
+                                             const PrincipalCurvatureOptions& options,
+                                             const Progress& progress) {
   PrincipalCurvatures r = estimate_principal_curvatures(cloud, options, progress);
   const std::size_t n = cloud.size();
   auto k1 = cloud.extra.add("k1", ScalarType::Float32, 1, n).as<float>();
@@ -75,7 +76,7 @@ std::size_t add_principal_curvatures(PointCloud& cloud, const PrincipalCurvature
     k2[i] = r.k2[i];
     for (int c = 0; c < 3; ++c) d[i * 3 + static_cast<std::size_t>(c)] = r.direction1[i][c];
   }
-  return r.invalid;
+  return r;
 }
 
 }  // namespace cloudforge

@@ -98,8 +98,8 @@ PointCloud adaptive_octree_sample(const PointCloud& cloud, const AdaptiveOctreeO
     offsets[k + 1] = tree.node(leaves[k]).end;
   }
   std::vector<std::uint32_t> storage;
-  const auto groups = detail::groups_from_rows(tree.point_indices(), offsets, 1, storage);
-  return detail::average_groups(cloud, groups);
+  const auto groups = filters::detail::groups_from_rows(tree.point_indices(), offsets, 1, storage);
+  return filters::detail::average_groups(cloud, groups);
 }
 
 }  // namespace cloudforge

@@ -26,7 +26,7 @@ std::vector<std::size_t> crop_box_indices(const PointCloud& cloud, const CropBox
   if (cloud.has_origin()) {  // the box is in true coordinates: test origin + p in double
     const Eigen::Isometry3d to_box_d = to_box.cast<double>();
     const Eigen::Array3d lo_d = lo.cast<double>(), hi_d = hi.cast<double>();
-    return detail::indices_where(cloud.size(), [&](std::size_t i) {
+    return filters::detail::indices_where(cloud.size(), [&](std::size_t i) {
       const Eigen::Vector3f& p = cloud.points[i];
       if (!p.allFinite()) return false;
       const Eigen::Array3d q = (to_box_d * (cloud.origin + p.cast<double>())).array();
@@ -34,7 +34,7 @@ std::vector<std::size_t> crop_box_indices(const PointCloud& cloud, const CropBox
       return inside != negative;
     });
   }
-  return detail::indices_where(cloud.size(), [&](std::size_t i) {
+  return filters::detail::indices_where(cloud.size(), [&](std::size_t i) {
     const Eigen::Vector3f& p = cloud.points[i];
     if (!p.allFinite()) return false;
     const Eigen::Vector3f q = to_box * p;
@@ -44,7 +44,8 @@ std::vector<std::size_t> crop_box_indices(const PointCloud& cloud, const CropBox
 }
 
 PointCloud crop_box(const PointCloud& cloud, const CropBoxOptions& options) {
-  return detail::keep_points(cloud, crop_box_indices(cloud, options), options.keep_organized);
+  return filters::detail::keep_points(cloud, crop_box_indices(cloud, options),
+                                      options.keep_organized);
 }
 
 std::vector<std::size_t> crop_prism_indices(const PointCloud& cloud,
@@ -93,7 +94,7 @@ std::vector<std::size_t> crop_prism_indices(const PointCloud& cloud,
   }
   const double hmin = options.height_min, hmax = options.height_max;
   const bool negative = options.negative;
-  return detail::indices_where(cloud.size(), [&](std::size_t i) {
+  return filters::detail::indices_where(cloud.size(), [&](std::size_t i) {
     const Eigen::Vector3f& p = cloud.points[i];
     if (!p.allFinite()) return false;
     const Eigen::Vector3d d = cloud.origin + p.cast<double>() - centre;  // true coordinates
@@ -116,7 +117,8 @@ std::vector<std::size_t> crop_prism_indices(const PointCloud& cloud,
 }
 
 PointCloud crop_prism(const PointCloud& cloud, const CropPrismOptions& options) {
-  return detail::keep_points(cloud, crop_prism_indices(cloud, options), options.keep_organized);
+  return filters::detail::keep_points(cloud, crop_prism_indices(cloud, options),
+                                      options.keep_organized);
 }
 
 }  // namespace cloudforge

@@ -9,7 +9,7 @@
 #include "cloudforge/core/parallel.hpp"
 #include "cloudforge/core/point_cloud.hpp"
 
-namespace cloudforge::detail {
+namespace cloudforge::filters::detail {
 
 // Indices i in [0, n) with keep(i), ascending; evaluated in parallel over fixed chunks.
 template <typename Keep>
@@ -51,4 +51,4 @@ inline PointCloud keep_points(const PointCloud& cloud, std::span<const std::size
   return out;
 }
 
-}  // namespace cloudforge::detail
+}  // namespace cloudforge::filters::detail

@@ -6,7 +6,7 @@
 
 #include "cloudforge/core/parallel.hpp"
 
-namespace cloudforge::detail {
+namespace cloudforge::filters::detail {
 namespace {
 
 constexpr std::size_t kGroupGrain = 512;
@@ -225,4 +225,4 @@ std::vector<std::size_t> nearest_to_targets(const PointCloud& cloud, const Point
   return kept;
 }
 
-}  // namespace cloudforge::detail
+}  // namespace cloudforge::filters::detail

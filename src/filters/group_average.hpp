@@ -10,7 +10,7 @@
 
 #include "cloudforge/core/point_cloud.hpp"
 
-namespace cloudforge::detail {
+namespace cloudforge::filters::detail {
 
 // Group g holds the cloud points members[begins[g] .. ends[g]) (at least one), in a fixed order:
 // ascending for voxels, which nearest_to_* rely on for ties by lowest index.
@@ -45,4 +45,4 @@ std::vector<std::size_t> nearest_to_centroids(const PointCloud& cloud, const Poi
 std::vector<std::size_t> nearest_to_targets(const PointCloud& cloud, const PointGroups& groups,
                                             std::span<const Eigen::Vector3d> targets);
 
-}  // namespace cloudforge::detail
+}  // namespace cloudforge::filters::detail

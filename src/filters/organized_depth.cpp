@@ -7,7 +7,7 @@
 #include "filters/organized_depth_common.hpp"
 
 namespace cloudforge {
-namespace detail {
+namespace filters::detail {
 
 SensorFrame::SensorFrame(const Eigen::Isometry3f& sensor_pose)
     : pose_(sensor_pose.cast<double>()),
@@ -51,7 +51,7 @@ std::vector<double> pixel_depths(const PointCloud& cloud, const SensorFrame& fra
   return z;
 }
 
-}  // namespace detail
+}  // namespace filters::detail
 
 namespace {
 
@@ -79,8 +79,8 @@ bool fit_line(const LineSums& s, double& slope, double& intercept) {
 }  // namespace
 
 PinholeIntrinsics estimate_pinhole_intrinsics(const PointCloud& cloud) {
-  detail::require_organized(cloud);
-  const detail::SensorFrame frame = detail::SensorFrame::of(cloud);
+  filters::detail::require_organized(cloud);
+  const filters::detail::SensorFrame frame = filters::detail::SensorFrame::of(cloud);
   const std::size_t width = cloud.width;
   const BothSums sums = parallel_reduce(
       cloud.size(), 1 << 14, BothSums{},

@@ -8,7 +8,7 @@
 
 #include "cloudforge/core/point_cloud.hpp"
 
-namespace cloudforge::detail {
+namespace cloudforge::filters::detail {
 
 // Depth along the sensor's viewing axis and moves along a point's viewing ray. With an identity
 // sensor pose (the usual depth-camera cloud) depth is exactly p.z.
@@ -57,4 +57,4 @@ void require_organized(const PointCloud& cloud);
 // the sensor (depth <= 0): such pixels take no part in any filter. Parallel.
 std::vector<double> pixel_depths(const PointCloud& cloud, const SensorFrame& frame);
 
-}  // namespace cloudforge::detail
+}  // namespace cloudforge::filters::detail

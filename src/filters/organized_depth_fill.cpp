@@ -188,13 +188,13 @@ PinholeIntrinsics checked_intrinsics(const PointCloud& cloud, const PinholeIntri
 
 FillDepthHolesResult fill_depth_holes(const PointCloud& cloud,
                                       const FillDepthHolesOptions& options) {
-  detail::require_organized(cloud);
+  filters::detail::require_organized(cloud);
   FillDepthHolesResult result;
   if (options.intrinsics) result.intrinsics = checked_intrinsics(cloud, *options.intrinsics);
   result.cloud = cloud;
   const std::size_t width = cloud.width, height = cloud.height;
-  const detail::SensorFrame frame = detail::SensorFrame::of(cloud);
-  std::vector<double> depth = detail::pixel_depths(cloud, frame);
+  const filters::detail::SensorFrame frame = filters::detail::SensorFrame::of(cloud);
+  std::vector<double> depth = filters::detail::pixel_depths(cloud, frame);
   std::vector<std::uint32_t> hole_of;
   const std::vector<std::vector<std::size_t>> holes = find_holes(cloud, hole_of);
   result.holes = holes.size();

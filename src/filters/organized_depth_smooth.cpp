@@ -23,8 +23,8 @@ void check_window(std::size_t window) {
 // parallel, and moves each point along its ray to the depth returned.
 template <typename NewDepth>
 PointCloud replace_depths(const PointCloud& cloud, NewDepth new_depth) {
-  const detail::SensorFrame frame = detail::SensorFrame::of(cloud);
-  const std::vector<double> z = detail::pixel_depths(cloud, frame);
+  const filters::detail::SensorFrame frame = filters::detail::SensorFrame::of(cloud);
+  const std::vector<double> z = filters::detail::pixel_depths(cloud, frame);
   PointCloud out = cloud;
   const std::size_t width = cloud.width;
   parallel_for(cloud.height, 4, [&](std::size_t rb, std::size_t re) {
@@ -44,7 +44,7 @@ PointCloud replace_depths(const PointCloud& cloud, NewDepth new_depth) {
 }  // namespace
 
 PointCloud median_filter_depth(const PointCloud& cloud, const MedianDepthOptions& options) {
-  detail::require_organized(cloud);
+  filters::detail::require_organized(cloud);
   check_window(options.window);
   if (!(options.max_depth_change >= 0) || !std::isfinite(options.max_depth_change)) {
     throw InvalidArgument("max_depth_change", "must be a finite depth >= 0 metres (0 = no limit)");
@@ -78,7 +78,7 @@ PointCloud median_filter_depth(const PointCloud& cloud, const MedianDepthOptions
 }
 
 PointCloud bilateral_filter_depth(const PointCloud& cloud, const BilateralDepthOptions& options) {
-  detail::require_organized(cloud);
+  filters::detail::require_organized(cloud);
   if (!(options.sigma_spatial > 0) || !std::isfinite(options.sigma_spatial)) {
     throw InvalidArgument("sigma_spatial", "must be a finite number of pixels > 0");
   }

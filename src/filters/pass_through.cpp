@@ -91,7 +91,7 @@ std::vector<std::size_t> pass_through_indices(const PointCloud& cloud,
   const auto value = field_reader(cloud, options);
   const double lo = options.min, hi = options.max;
   const bool negative = options.negative;
-  return detail::indices_where(cloud.size(), [&](std::size_t i) {
+  return filters::detail::indices_where(cloud.size(), [&](std::size_t i) {
     if (!cloud.points[i].allFinite()) return false;
     const double v = value(i);
     if (std::isnan(v)) return false;
@@ -101,7 +101,8 @@ std::vector<std::size_t> pass_through_indices(const PointCloud& cloud,
 }
 
 PointCloud pass_through(const PointCloud& cloud, const PassThroughOptions& options) {
-  return detail::keep_points(cloud, pass_through_indices(cloud, options), options.keep_organized);
+  return filters::detail::keep_points(cloud, pass_through_indices(cloud, options),
+                                      options.keep_organized);
 }
 
 }  // namespace cloudforge

@@ -39,8 +39,8 @@ class SplitMix64 {
 };
 
 std::vector<std::size_t> finite_indices(const PointCloud& cloud) {
-  return detail::indices_where(cloud.size(),
-                               [&](std::size_t i) { return cloud.points[i].allFinite(); });
+  return filters::detail::indices_where(cloud.size(),
+                                        [&](std::size_t i) { return cloud.points[i].allFinite(); });
 }
 
 }  // namespace
@@ -63,8 +63,8 @@ std::vector<std::size_t> uniform_sample_indices(const PointCloud& cloud,
     }
   });
   std::vector<std::uint32_t> storage;
-  const auto groups = detail::groups_from_rows(grid.order(), grid.offsets(), 1, storage);
-  return detail::nearest_to_targets(cloud, groups, centres);
+  const auto groups = filters::detail::groups_from_rows(grid.order(), grid.offsets(), 1, storage);
+  return filters::detail::nearest_to_targets(cloud, groups, centres);
 }
 
 PointCloud uniform_sample(const PointCloud& cloud, const UniformSamplingOptions& options) {

@@ -20,21 +20,21 @@ VoxelHashGrid make_grid(const PointCloud& cloud, const VoxelGridOptions& options
 PointCloud voxel_downsample(const PointCloud& cloud, const VoxelGridOptions& options) {
   const VoxelHashGrid grid = make_grid(cloud, options);
   std::vector<std::uint32_t> storage;
-  const detail::PointGroups groups =
-      detail::groups_from_rows(grid.order(), grid.offsets(), options.min_points_per_voxel, storage);
+  const filters::detail::PointGroups groups = filters::detail::groups_from_rows(
+      grid.order(), grid.offsets(), options.min_points_per_voxel, storage);
   if (options.mode == VoxelMode::NearestToCentroid) {
-    return cloud.select(detail::nearest_to_centroids(cloud, groups));
+    return cloud.select(filters::detail::nearest_to_centroids(cloud, groups));
   }
-  return detail::average_groups(cloud, groups);
+  return filters::detail::average_groups(cloud, groups);
 }
 
 std::vector<std::size_t> voxel_downsample_indices(const PointCloud& cloud,
                                                   const VoxelGridOptions& options) {
   const VoxelHashGrid grid = make_grid(cloud, options);
   std::vector<std::uint32_t> storage;
-  const detail::PointGroups groups =
-      detail::groups_from_rows(grid.order(), grid.offsets(), options.min_points_per_voxel, storage);
-  return detail::nearest_to_centroids(cloud, groups);
+  const filters::detail::PointGroups groups = filters::detail::groups_from_rows(
+      grid.order(), grid.offsets(), options.min_points_per_voxel, storage);
+  return filters::detail::nearest_to_centroids(cloud, groups);
 }
 
 }  // namespace cloudforge

@@ -16,7 +16,7 @@
 #include "cloudforge/core/error.hpp"
 #include "cloudforge/io/temporary_files.hpp"
 
-namespace cloudforge::io_detail {
+namespace cloudforge::io::detail {
 namespace {
 
 namespace fs = std::filesystem;
@@ -153,13 +153,13 @@ void AtomicFile::commit() {
   slot_ = -1;
 }
 
-}  // namespace cloudforge::io_detail
+}  // namespace cloudforge::io::detail
 
 namespace cloudforge {
 
 void remove_temporary_files() noexcept {
-  for (auto& slot : io_detail::g_slots) {
-    if (slot.state.load() == io_detail::kLive) ::unlink(slot.path);
+  for (auto& slot : io::detail::g_slots) {
+    if (slot.state.load() == io::detail::kLive) ::unlink(slot.path);
   }
 }
 

@@ -6,7 +6,7 @@
 #include <string>
 #include <string_view>
 
-namespace cloudforge::io_detail {
+namespace cloudforge::io::detail {
 
 struct AtomicFileOptions {
   bool force = false;  // replace a target we may not write to (read-only)
@@ -40,4 +40,4 @@ class AtomicFile {
   bool committed_ = false;
 };
 
-}  // namespace cloudforge::io_detail
+}  // namespace cloudforge::io::detail

@@ -10,7 +10,7 @@
 #include "cloudforge/core/error.hpp"
 #include "io/mapped_file.hpp"
 
-namespace cloudforge::io_detail {
+namespace cloudforge::io::detail {
 namespace {
 
 // pread until `size` bytes are in or the file ends; returns the bytes read.
@@ -46,4 +46,4 @@ void read_range(const std::string& path, std::size_t offset, std::size_t size, v
   }
 }
 
-}  // namespace cloudforge::io_detail
+}  // namespace cloudforge::io::detail

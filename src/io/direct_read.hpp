@@ -6,7 +6,7 @@
 #include <string>
 #include <vector>
 
-namespace cloudforge::io_detail {
+namespace cloudforge::io::detail {
 
 struct FileHead {
   std::vector<std::byte> bytes;  // the first bytes of the file (at most the size asked for)
@@ -20,4 +20,4 @@ std::optional<FileHead> read_head(const std::string& path, std::size_t max_bytes
 // Reads `size` bytes at `offset` into `out`; throws IoError naming the file and the offset.
 void read_range(const std::string& path, std::size_t offset, std::size_t size, void* out);
 
-}  // namespace cloudforge::io_detail
+}  // namespace cloudforge::io::detail

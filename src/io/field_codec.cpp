@@ -7,7 +7,7 @@
 
 #include "io/text_scan.hpp"
 
-namespace cloudforge::io_detail {
+namespace cloudforge::io::detail {
 namespace {
 
 template <typename T>
@@ -103,4 +103,4 @@ void byte_swap(std::byte* data, std::size_t size, std::size_t count) {
   for (std::size_t i = 0; i < count; ++i) std::reverse(data + i * size, data + (i + 1) * size);
 }
 
-}  // namespace cloudforge::io_detail
+}  // namespace cloudforge::io::detail

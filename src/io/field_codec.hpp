@@ -7,7 +7,7 @@
 
 #include "cloudforge/core/scalar_type.hpp"
 
-namespace cloudforge::io_detail {
+namespace cloudforge::io::detail {
 
 // Parses `token` as a value of `type` into `out` (scalar_size(type) bytes, native order). Integer
 // types reject fractions and out-of-range values; float types accept nan/inf. False on failure.
@@ -19,4 +19,4 @@ void append_scalar(std::string& out, ScalarType type, const std::byte* in);
 // Reverses the byte order of `count` values of `size` bytes each, in place.
 void byte_swap(std::byte* data, std::size_t size, std::size_t count);
 
-}  // namespace cloudforge::io_detail
+}  // namespace cloudforge::io::detail

@@ -41,7 +41,7 @@ std::string_view encoding_name(Encoding encoding) {
 }
 
 FileFormat format_from_extension(const std::string& path) {
-  const std::string ext = io_detail::lowercase(std::filesystem::path(path).extension().string());
+  const std::string ext = io::detail::lowercase(std::filesystem::path(path).extension().string());
   if (ext == ".pcd") return FileFormat::Pcd;
   if (ext == ".ply") return FileFormat::Ply;
   if (ext == ".obj") return FileFormat::Obj;
@@ -55,12 +55,12 @@ FileFormat format_from_extension(const std::string& path) {
 }
 
 void check_regular_file(const std::string& path) {
-  ::close(io_detail::open_regular_file(path));
+  ::close(io::detail::open_regular_file(path));
 }
 
 FileFormat detect_format(const std::string& path) {
   const FileFormat by_extension = format_from_extension(path);
-  const int fd = io_detail::open_regular_file(path);  // a FIFO or a folder fails here, unread
+  const int fd = io::detail::open_regular_file(path);  // a FIFO or a folder fails here, unread
   char head[64] = {};
   ssize_t got = 0;
   do {

@@ -7,7 +7,7 @@
 
 #include "io/text_scan.hpp"
 
-namespace cloudforge::io_detail {
+namespace cloudforge::io::detail {
 
 float shifted(double value, double origin) {
   const double local = value - origin;
@@ -46,4 +46,4 @@ void append_coordinate(std::string& out, double origin, float local) {
   out.append(buffer, fixed.ptr);
 }
 
-}  // namespace cloudforge::io_detail
+}  // namespace cloudforge::io::detail

@@ -11,7 +11,7 @@
 
 #include "cloudforge/core/global_shift.hpp"
 
-namespace cloudforge::io_detail {
+namespace cloudforge::io::detail {
 
 constexpr double kShiftThreshold = kGlobalShiftThreshold;
 
@@ -54,4 +54,4 @@ float shifted(double value, double origin);
 // shortest form of `local` has (at most 9), so 500000 + 0.123f prints as 500000.123.
 void append_coordinate(std::string& out, double origin, float local);
 
-}  // namespace cloudforge::io_detail
+}  // namespace cloudforge::io::detail

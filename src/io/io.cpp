@@ -3,10 +3,10 @@
 #include <cmath>
 
 #include "cloudforge/core/error.hpp"
-#include "cloudforge/io/obj.hpp"
-#include "cloudforge/io/pcd.hpp"
-#include "cloudforge/io/ply.hpp"
-#include "cloudforge/io/xyz.hpp"
+#include "cloudforge/io/obj/obj.hpp"
+#include "cloudforge/io/pcd/pcd.hpp"
+#include "cloudforge/io/ply/ply.hpp"
+#include "cloudforge/io/text/xyz.hpp"
 
 namespace cloudforge {
 namespace {
@@ -65,27 +65,27 @@ TriangleMesh obj_points(const std::string& path, const PointCloud& cloud,
 }  // namespace
 
 PointCloud read_point_cloud(const std::string& path, FileDescription* description,
-                            const Progress& progress) {
+                            const ReadOptions& options) {
   switch (detect_format(path)) {
     case FileFormat::Pcd:
-      return read_pcd(path, description, progress);
+      return read_pcd(path, description, {.progress = options.progress});
     case FileFormat::Ply:
-      return read_ply_cloud(path, description, progress);
+      return read_ply_cloud(path, description, options);
     case FileFormat::Obj:
-      return read_obj(path, description, progress).to_point_cloud();
+      return read_obj(path, description, options).to_point_cloud();
     case FileFormat::Xyz:
-      return read_xyz(path, description, progress);
+      return read_xyz(path, description, options);
   }
   throw IoError(path, "unsupported format");
 }
 
 TriangleMesh read_mesh(const std::string& path, FileDescription* description,
-                       const Progress& progress) {
+                       const ReadOptions& options) {
   switch (detect_format(path)) {
     case FileFormat::Ply:
-      return read_ply_mesh(path, description, progress);
+      return read_ply_mesh(path, description, options);
     case FileFormat::Obj:
-      return read_obj(path, description, progress);
+      return read_obj(path, description, options);
     case FileFormat::Pcd:
     case FileFormat::Xyz:
       break;

@@ -11,7 +11,7 @@
 #include "cloudforge/core/error.hpp"
 #include "core/fresh_array.hpp"
 
-namespace cloudforge::io_detail {
+namespace cloudforge::io::detail {
 namespace {
 
 [[noreturn]] void fail_open(const std::string& path, int err) {
@@ -70,7 +70,7 @@ MappedFile::MappedFile(const std::string& path) : path_(path) {
   }
   if (size_ <= kReadLimit) {
     buffer_.reset(new std::byte[size_]);  // default-initialised: the read is the first touch
-    detail::advise_huge_pages(buffer_.get(), size_);
+    core::detail::advise_huge_pages(buffer_.get(), size_);
     const bool ok = read_all(fd, buffer_.get(), size_);
     const int err = errno;
     ::close(fd);
@@ -91,4 +91,4 @@ MappedFile::~MappedFile() {
   if (mapped_) ::munmap(const_cast<std::byte*>(data_), size_);
 }
 
-}  // namespace cloudforge::io_detail
+}  // namespace cloudforge::io::detail

@@ -5,7 +5,7 @@
 #include <span>
 #include <string>
 
-namespace cloudforge::io_detail {
+namespace cloudforge::io::detail {
 
 // Opens `path` read-only without blocking (a FIFO would wait for a writer) and returns the fd of
 // a regular file; throws IoError ("no such file", "is a directory", "is a FIFO, not a regular
@@ -37,4 +37,4 @@ class MappedFile {
   bool mapped_ = false;
 };
 
-}  // namespace cloudforge::io_detail
+}  // namespace cloudforge::io::detail

@@ -3,7 +3,7 @@
 #include <cmath>
 #include <limits>
 
-namespace cloudforge::io_detail {
+namespace cloudforge::io::detail {
 namespace {
 
 template <typename T>
@@ -125,4 +125,4 @@ void append_number(std::string& out, std::uint64_t value) {
   append_integer(out, value);
 }
 
-}  // namespace cloudforge::io_detail
+}  // namespace cloudforge::io::detail

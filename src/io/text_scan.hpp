@@ -8,7 +8,7 @@
 #include <string_view>
 #include <vector>
 
-namespace cloudforge::io_detail {
+namespace cloudforge::io::detail {
 
 // Walks a text line by line; line numbers are 1-based.
 class LineScanner {
@@ -47,4 +47,4 @@ void append_number(std::string& out, double value);
 void append_number(std::string& out, std::int64_t value);
 void append_number(std::string& out, std::uint64_t value);
 
-}  // namespace cloudforge::io_detail
+}  // namespace cloudforge::io::detail

@@ -9,8 +9,8 @@
 #include <unistd.h>
 
 #include "cloudforge/core/error.hpp"
-#include "cloudforge/io/pcd.hpp"
-#include "cloudforge/io/ply.hpp"
+#include "cloudforge/io/pcd/pcd.hpp"
+#include "cloudforge/io/ply/ply.hpp"
 
 namespace cloudforge::pipeline::detail {
 namespace {

@@ -71,22 +71,18 @@ void add_normals(StageRegistry& r) {
                                      "little noisier on smooth surfaces)"),
                        0)}),
       {"normals", "curvature"}, [](PointCloud& c, const ParamValues& p, StageContext& ctx) {
-        const NormalsResult res = compute_normals(c, normal_options(p), ctx.progress);
+        const NormalsResult res = cloudforge::add_normals(c, normal_options(p), ctx.progress);
         if (res.degenerate > 0 && ctx.warn) {
           ctx.warn(std::to_string(res.degenerate) +
                    " points have too few or degenerate neighbours: NaN normals");
         }
       })));
-  r.add(cloud_feature(
-      "features.curvature",
-      "Curvature (surface variation l0 / (l0 + l1 + l2)) only; normals untouched",
-      neighborhood_params(30, 0), {"curvature"},
-      [](PointCloud& c, const ParamValues& p, StageContext& ctx) {
-        const NormalsResult res = estimate_normals(
-            c, {.neighborhood = neighborhood(p), .orient = NormalOrientation::None}, ctx.progress);
-        Attribute& a = c.extra.add("curvature", ScalarType::Float32, 1, c.size());
-        std::copy(res.curvature.begin(), res.curvature.end(), a.as<float>().begin());
-      }));
+  r.add(cloud_feature("features.curvature",
+                      "Curvature (surface variation l0 / (l0 + l1 + l2)) only; normals untouched",
+                      neighborhood_params(30, 0), {"curvature"},
+                      [](PointCloud& c, const ParamValues& p, StageContext& ctx) {
+                        add_curvature(c, {.neighborhood = neighborhood(p)}, ctx.progress);
+                      }));
   r.add(cloud_feature(
       "features.integral_normals",
       "Normals of an organized cloud from integral images, not smeared across depth edges",
@@ -119,10 +115,7 @@ void add_normals(StageRegistry& r) {
             .depth_reference = static_cast<float>(p.number("depth_reference")),
             .max_depth_change_factor = static_cast<float>(p.number("max_depth_change_factor"))};
         if (!p.flag("use_sensor_pose")) o.viewpoint = vec3(p, "viewpoint");
-        NormalsResult res = estimate_integral_normals(c, o, ctx.progress);
-        c.normals = std::move(res.normals);
-        Attribute& a = c.extra.add("curvature", ScalarType::Float32, 1, c.size());
-        std::copy(res.curvature.begin(), res.curvature.end(), a.as<float>().begin());
+        add_integral_normals(c, o, ctx.progress);
       }));
 }
 

@@ -37,8 +37,9 @@ StageDefinition reader(std::string name, std::string what, std::vector<std::stri
   }
   s.run = [](const std::vector<Data>&, const ParamValues& p, StageContext& ctx) {
     const std::string file = p.text("filename");
-    if (output_as(p) == kMesh) return Data::of(read_mesh(file, nullptr, ctx.progress));
-    return Data::of(read_point_cloud(file, nullptr, ctx.progress));
+    if (output_as(p) == kMesh)
+      return Data::of(read_mesh(file, nullptr, {.progress = ctx.progress}));
+    return Data::of(read_point_cloud(file, nullptr, {.progress = ctx.progress}));
   };
   return s;
 }

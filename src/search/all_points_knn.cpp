@@ -12,11 +12,11 @@
 namespace cloudforge {
 namespace {
 
-using detail::kKnnLeafMax;
-using detail::KnnBox;
+using search::detail::kKnnLeafMax;
+using search::detail::KnnBox;
 // Below this depth splits are at the middle of the box; deeper, by count, which bounds the depth
-// (and the search's stack) whatever the points: detail::kKnnMaxDepth.
-constexpr std::size_t kMidpointDepth = detail::kKnnMidpointDepth;
+// (and the search's stack) whatever the points: search::detail::kKnnMaxDepth.
+constexpr std::size_t kMidpointDepth = search::detail::kKnnMidpointDepth;
 
 struct Item {
   float p[3];
@@ -72,7 +72,7 @@ std::size_t split(Item* items, std::size_t b, std::size_t e, const KnnBox& box, 
 // kKnnLeafMax points, stored leaf by leaf in depth-first order (a spatially coherent order).
 struct AllPointsKnn::Impl {
   template <typename T>
-  using Array = detail::BulkVector<T, std::size_t{512} << 10>;
+  using Array = search::detail::BulkVector<T, std::size_t{512} << 10>;
   Array<float> xs, ys, zs;                // points leaf by leaf
   Array<std::uint32_t> ids;               // their positions in the input
   std::vector<KnnBox> boxes;              // tight bounds of every node's points
@@ -167,7 +167,7 @@ struct AllPointsKnn::Impl {
     leaf_begin.back() = static_cast<std::uint32_t>(items.size());
   }
 
-  detail::KnnTreeView view() const {
+  search::detail::KnnTreeView view() const {
     return {xs.data(),
             ys.data(),
             zs.data(),
@@ -210,9 +210,9 @@ void AllPointsKnn::search(std::size_t begin, std::size_t end, std::size_t k, Nei
   const std::size_t w = width(k);
   if (w == 0 || begin >= end) return;
   const Impl& t = *impl_;
-  std::vector<std::uint64_t> keys(detail::kKnnLeafMax * w);
-  const detail::KnnTreeView tree = t.view();
-  detail::search_kernel(detail::knn_kernel_for(w))(
+  std::vector<std::uint64_t> keys(search::detail::kKnnLeafMax * w);
+  const search::detail::KnnTreeView tree = t.view();
+  search::detail::search_kernel(search::detail::knn_kernel_for(w))(
       {&tree, t.leaf_of(begin), begin, end, w, keys.data(), out});
 }
 
@@ -225,7 +225,7 @@ NeighborLists knn_all(std::span<const Eigen::Vector3f> points, std::size_t k,
   for (std::size_t i = 0; i < points.size(); ++i) {
     lists.offsets[i + 1] = lists.offsets[i] + (points[i].allFinite() ? w : 0);
   }
-  detail::allocate_array(lists.items, lists.offsets.back());
+  core::detail::allocate_array(lists.items, lists.offsets.back());
   for_each_knn(knn, k, progress, "nearest neighbours",
                [&](std::size_t point, std::span<const Neighbor> found) {
                  std::copy(found.begin(), found.end(),

@@ -7,7 +7,7 @@
 #include "cloudforge/core/parallel.hpp"
 #include "cloudforge/search/kdtree.hpp"
 
-namespace cloudforge::search_detail {
+namespace cloudforge::search::detail {
 
 // Calls search(q, found) for every q in [0, n) in parallel chunks of `chunk` queries; each chunk
 // fills its own lists and the chunks are concatenated in order, so the output never depends on
@@ -40,4 +40,4 @@ NeighborLists batch_neighbors(std::size_t n, std::size_t chunk, const Search& se
   return all;
 }
 
-}  // namespace cloudforge::search_detail
+}  // namespace cloudforge::search::detail

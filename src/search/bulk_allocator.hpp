@@ -16,7 +16,7 @@
 #include <sys/mman.h>
 #endif
 
-namespace cloudforge::detail {
+namespace cloudforge::search::detail {
 
 // Blocks of huge_from bytes or more are mapped (4 MiB by default; the kNN tree's arrays, built
 // anew for every search, from 512 KiB).
@@ -90,4 +90,4 @@ struct BulkAllocator {
 template <typename T, std::size_t huge_from = std::size_t{4} << 20>
 using BulkVector = std::vector<T, BulkAllocator<T, huge_from>>;
 
-}  // namespace cloudforge::detail
+}  // namespace cloudforge::search::detail

@@ -10,7 +10,7 @@
 
 #include "cloudforge/core/parallel.hpp"
 
-namespace cloudforge::detail {
+namespace cloudforge::search::detail {
 
 struct FiniteBounds {
   Eigen::Vector3f min = Eigen::Vector3f::Constant(std::numeric_limits<float>::infinity());
@@ -66,4 +66,4 @@ inline FiniteBounds finite_bounds_by_chunk(std::span<const Eigen::Vector3f> poin
   return all;
 }
 
-}  // namespace cloudforge::detail
+}  // namespace cloudforge::search::detail

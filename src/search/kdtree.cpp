@@ -37,13 +37,6 @@ bool nearer(const Neighbor& a, const Neighbor& b) {
 
 }  // namespace
 
-void Neighborhood::validate() const {
-  if (!(radius >= 0) || !std::isfinite(radius)) {
-    throw InvalidArgument("radius", "must be a finite distance >= 0");
-  }
-  if (k == 0 && radius == 0) throw InvalidArgument("k/radius", "set k > 0, radius > 0, or both");
-}
-
 struct KdTree::Impl {
   FinitePoints data;
   Index index;
@@ -132,7 +125,7 @@ void KdTree::search(const Eigen::Vector3f& query, const Neighborhood& hood,
 NeighborLists KdTree::search_all(std::span<const Eigen::Vector3f> queries,
                                  const Neighborhood& hood) const {
   hood.validate();
-  return search_detail::batch_neighbors(
+  return search::detail::batch_neighbors(
       queries.size(), 2048,
       [&](std::size_t q, std::vector<Neighbor>& found) { search(queries[q], hood, found); });
 }

@@ -4,7 +4,7 @@
 #include "search/knn_kernel_dispatch.hpp"
 #include "search/knn_leaf_batch.hpp"
 
-namespace cloudforge::detail {
+namespace cloudforge::search::detail {
 namespace {
 
 void search_portable(const KnnSearchRequest& r) {
@@ -83,4 +83,4 @@ KnnSearchFn search_kernel(KnnKernel kernel) {
   }
 }
 
-}  // namespace cloudforge::detail
+}  // namespace cloudforge::search::detail

@@ -5,7 +5,7 @@
 #include <optional>
 #include <vector>
 
-namespace cloudforge::detail {
+namespace cloudforge::search::detail {
 
 enum class KnnKernel {
   Portable,    // baseline x86-64 (or any CPU): sorted insertion that stops at its place
@@ -22,4 +22,4 @@ void force_knn_kernel(std::optional<KnnKernel> kernel);
 // The variant a search of rows of `width` neighbours uses now.
 KnnKernel knn_kernel_for(std::size_t width);
 
-}  // namespace cloudforge::detail
+}  // namespace cloudforge::search::detail

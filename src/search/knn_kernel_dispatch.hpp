@@ -3,11 +3,11 @@
 #include "search/knn_kernel.hpp"
 #include "search/knn_leaf_batch.hpp"
 
-namespace cloudforge::detail {
+namespace cloudforge::search::detail {
 
 using KnnSearchFn = void (*)(const KnnSearchRequest& request);
 
 // The variant's search (see KnnSearchRequest).
 KnnSearchFn search_kernel(KnnKernel kernel);
 
-}  // namespace cloudforge::detail
+}  // namespace cloudforge::search::detail

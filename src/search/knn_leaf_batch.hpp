@@ -9,7 +9,7 @@
 
 #include "cloudforge/search/kdtree.hpp"
 
-namespace cloudforge::detail {
+namespace cloudforge::search::detail {
 
 #define CLOUDFORGE_KNN_INLINE [[gnu::always_inline]] inline
 
@@ -234,4 +234,4 @@ CLOUDFORGE_KNN_INLINE void knn_search_range(const KnnSearchRequest& r) {
 
 #undef CLOUDFORGE_KNN_INLINE
 
-}  // namespace cloudforge::detail
+}  // namespace cloudforge::search::detail

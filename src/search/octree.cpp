@@ -60,7 +60,7 @@ void Octree::build(const OctreeOptions& options, const SplitTest& should_split) 
   if (n >= std::numeric_limits<std::uint32_t>::max()) {
     throw InvalidArgument("points", "more than 2^32-2 points (" + std::to_string(n) + ")");
   }
-  const detail::FiniteBounds bounds = detail::finite_bounds(points_);
+  const search::detail::FiniteBounds bounds = search::detail::finite_bounds(points_);
   if (bounds.count == 0) return;
   const std::size_t m = bounds.count;
   const Eigen::Vector3d lo = bounds.min.cast<double>();
@@ -84,19 +84,19 @@ void Octree::build(const OctreeOptions& options, const SplitTest& should_split) 
   const unsigned code_bits = 3 * levels + 1;
   const std::uint64_t sentinel = std::uint64_t{1} << (3 * levels);
   const unsigned index_bits = static_cast<unsigned>(std::bit_width(n - 1));
-  detail::BulkVector<std::uint64_t> codes(m);
+  search::detail::BulkVector<std::uint64_t> codes(m);
   indices_.resize(m);
   constexpr std::size_t kGrain = std::size_t{1} << 14;
   if (code_bits + index_bits <= 64) {
-    detail::BulkVector<std::uint64_t> words(n), scratch;
+    search::detail::BulkVector<std::uint64_t> words(n), scratch;
     parallel_for(n, kGrain, [&](std::size_t b, std::size_t e) {
       for (std::size_t i = b; i < e; ++i) {
         const std::uint64_t c = points_[i].allFinite() ? code_of(points_[i]) : sentinel;
         words[i] = (c << index_bits) | i;
       }
     });
-    detail::radix_sort(words, scratch, code_bits,
-                       [index_bits](std::uint64_t w) { return w >> index_bits; });
+    search::detail::radix_sort(words, scratch, code_bits,
+                               [index_bits](std::uint64_t w) { return w >> index_bits; });
     const std::uint64_t mask = (std::uint64_t{1} << index_bits) - 1;
     parallel_for(m, kGrain, [&](std::size_t b, std::size_t e) {
       for (std::size_t j = b; j < e; ++j) {
@@ -109,14 +109,14 @@ void Octree::build(const OctreeOptions& options, const SplitTest& should_split) 
       std::uint64_t code;
       std::uint32_t index;
     };
-    detail::BulkVector<Item> items(n), scratch;
+    search::detail::BulkVector<Item> items(n), scratch;
     parallel_for(n, kGrain, [&](std::size_t b, std::size_t e) {
       for (std::size_t i = b; i < e; ++i) {
         items[i] = {points_[i].allFinite() ? code_of(points_[i]) : sentinel,
                     static_cast<std::uint32_t>(i)};
       }
     });
-    detail::radix_sort(items, scratch, code_bits, [](const Item& it) { return it.code; });
+    search::detail::radix_sort(items, scratch, code_bits, [](const Item& it) { return it.code; });
     parallel_for(m, kGrain, [&](std::size_t b, std::size_t e) {
       for (std::size_t j = b; j < e; ++j) {
         codes[j] = items[j].code;

@@ -75,7 +75,7 @@ void organized_neighbors(const PointCloud& cloud, std::size_t index,
 NeighborLists organized_neighbors_all(const PointCloud& cloud, const OrganizedNeighborhood& hood) {
   hood.validate();
   check_organized(cloud);
-  return search_detail::batch_neighbors(
+  return search::detail::batch_neighbors(
       cloud.size(), 4096,
       [&](std::size_t q, std::vector<Neighbor>& found) { window_search(cloud, q, hood, found); });
 }

@@ -8,7 +8,7 @@
 
 #include "cloudforge/core/parallel.hpp"
 
-namespace cloudforge::detail {
+namespace cloudforge::search::detail {
 
 // Sorts `data` stably by key(element), an unsigned value below 2^key_bits. `scratch` becomes the
 // second buffer (n elements). Digits of at most 11 bits; a digit every element shares is skipped.
@@ -74,4 +74,4 @@ void radix_sort(Vec& data, Vec& scratch, unsigned key_bits, KeyFn key) {
   if (src != data.data()) data.swap(scratch);
 }
 
-}  // namespace cloudforge::detail
+}  // namespace cloudforge::search::detail

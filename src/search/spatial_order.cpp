@@ -6,7 +6,7 @@
 #include "cloudforge/core/error.hpp"
 #include "cloudforge/core/parallel.hpp"
 
-namespace cloudforge::detail {
+namespace cloudforge::search::detail {
 namespace {
 
 // Spreads the low 10 bits of x so that two zero bits separate each of them.
@@ -92,4 +92,4 @@ std::vector<std::uint32_t> spatial_order(std::span<const Eigen::Vector3f> points
   return order;
 }
 
-}  // namespace cloudforge::detail
+}  // namespace cloudforge::search::detail

@@ -8,10 +8,10 @@
 
 #include <Eigen/Core>
 
-namespace cloudforge::detail {
+namespace cloudforge::search::detail {
 
 // Positions in `points` of its finite points, sorted by the Morton (Z-order) code of a 1024^3 grid
 // over their bounding box, ties by position. Deterministic; O(n): three radix passes.
 std::vector<std::uint32_t> spatial_order(std::span<const Eigen::Vector3f> points);
 
-}  // namespace cloudforge::detail
+}  // namespace cloudforge::search::detail

@@ -106,9 +106,9 @@ struct Packing {
 }  // namespace
 
 struct VoxelHashGrid::Storage {
-  detail::BulkVector<VoxelKey> keys;
-  detail::BulkVector<std::uint32_t> offsets{0};
-  detail::BulkVector<std::uint32_t> order;
+  search::detail::BulkVector<VoxelKey> keys;
+  search::detail::BulkVector<std::uint32_t> offsets{0};
+  search::detail::BulkVector<std::uint32_t> order;
 };
 
 VoxelHashGrid::~VoxelHashGrid() = default;
@@ -148,8 +148,9 @@ VoxelHashGrid::VoxelHashGrid(std::span<const Eigen::Vector3f> points, const Voxe
     throw InvalidArgument("points", "more than 2^32-2 points (" + std::to_string(n) + ")");
   }
   constexpr std::size_t kChunk = std::size_t{1} << 15;
-  std::vector<detail::FiniteBounds> parts;
-  const detail::FiniteBounds bounds = detail::finite_bounds_by_chunk(points, kChunk, parts);
+  std::vector<search::detail::FiniteBounds> parts;
+  const search::detail::FiniteBounds bounds =
+      search::detail::finite_bounds_by_chunk(points, kChunk, parts);
   if (bounds.count == 0) return;
   min_ = bounds.min;
   max_ = bounds.max;
@@ -232,12 +233,12 @@ VoxelHashGrid::VoxelHashGrid(std::span<const Eigen::Vector3f> points, const Voxe
 
   if (key_bits + index_bits <= 64) {
     // One word per point: packed key above, index below; sorting the key bits keeps index order.
-    detail::BulkVector<std::uint64_t> words, scratch;
+    search::detail::BulkVector<std::uint64_t> words, scratch;
     fill_finite(words, [packed_of, points, index_bits](std::size_t i) {
       return (packed_of(points[i]) << index_bits) | i;
     });
-    detail::radix_sort(words, scratch, key_bits,
-                       [index_bits](std::uint64_t w) { return w >> index_bits; });
+    search::detail::radix_sort(words, scratch, key_bits,
+                               [index_bits](std::uint64_t w) { return w >> index_bits; });
     decltype(scratch)().swap(scratch);  // free the sort's second buffer now
     const std::uint64_t index_mask = (std::uint64_t{1} << index_bits) - 1;
     const std::uint64_t* const w = words.data();
@@ -253,11 +254,11 @@ VoxelHashGrid::VoxelHashGrid(std::span<const Eigen::Vector3f> points, const Voxe
       std::uint64_t key;
       std::uint32_t index;
     };
-    detail::BulkVector<Item> items, scratch;
+    search::detail::BulkVector<Item> items, scratch;
     fill_finite(items, [packed_of, points](std::size_t i) {
       return Item{packed_of(points[i]), static_cast<std::uint32_t>(i)};
     });
-    detail::radix_sort(items, scratch, key_bits, [](const Item& it) { return it.key; });
+    search::detail::radix_sort(items, scratch, key_bits, [](const Item& it) { return it.key; });
     decltype(scratch)().swap(scratch);  // free the sort's second buffer now
     const Item* const it = items.data();
     build_rows([it](std::size_t j) { return it[j].key; },
@@ -271,7 +272,7 @@ VoxelHashGrid::VoxelHashGrid(std::span<const Eigen::Vector3f> points, const Voxe
       VoxelKey key;
       std::uint32_t index;
     };
-    detail::BulkVector<Item> items;
+    search::detail::BulkVector<Item> items;
     fill_finite(items, [&](std::size_t i) {
       const Eigen::Vector3f& p = points[i];
       return Item{{rule.axis(p.x(), 0), rule.axis(p.y(), 1), rule.axis(p.z(), 2)},

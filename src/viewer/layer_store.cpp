@@ -86,7 +86,7 @@ std::shared_ptr<const LoadedLayer> load_layer(const fs::path& path, std::string 
     mesh.validate();
     layer->is_mesh = !mesh.triangles.empty();
     layer->triangles = std::move(mesh.triangles);
-    layer->cloud = mesh.to_point_cloud();
+    layer->cloud = std::move(mesh).to_point_cloud();
   } else {
     layer->cloud = read_point_cloud(path.string(), &description);
   }

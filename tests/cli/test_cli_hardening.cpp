@@ -15,9 +15,9 @@
 #include <gtest/gtest.h>
 
 #include "cli/cli_runner.hpp"
-#include "cloudforge/io/obj.hpp"
-#include "cloudforge/io/pcd.hpp"
-#include "cloudforge/io/ply.hpp"
+#include "cloudforge/io/obj/obj.hpp"
+#include "cloudforge/io/pcd/pcd.hpp"
+#include "cloudforge/io/ply/ply.hpp"
 #include "test_support.hpp"
 
 extern char** environ;

@@ -11,7 +11,7 @@
 
 #include "cli/cli_runner.hpp"
 #include "cloudforge/core/concatenate.hpp"
-#include "cloudforge/io/xyz.hpp"
+#include "cloudforge/io/text/xyz.hpp"
 #include "test_support.hpp"
 
 using namespace cloudforge;

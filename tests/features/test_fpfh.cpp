@@ -8,7 +8,7 @@
 #include "cloudforge/core/error.hpp"
 #include "cloudforge/core/parallel.hpp"
 #include "cloudforge/features/normals.hpp"
-#include "cloudforge/io/pcd.hpp"
+#include "cloudforge/io/pcd/pcd.hpp"
 #include "features/pcl_feature_fixture.hpp"
 #include "test_support.hpp"
 
@@ -25,7 +25,7 @@ PointCloud sphere_with_normals(std::size_t n, std::uint32_t seed) {
     c.points.push_back(d * (1.0f + 0.3f * d.x() * d.y()));  // a bumpy sphere: varied features
   }
   c.set_unorganized();
-  compute_normals(c, {.neighborhood = Neighborhood::knn(15), .orient = NormalOrientation::None});
+  add_normals(c, {.neighborhood = Neighborhood::knn(15), .orient = NormalOrientation::None});
   return c;
 }
 
@@ -36,7 +36,7 @@ TEST(Fpfh, MatchesPclOnBunny) {
   const PointCloud c = read_pcd(path);
   ASSERT_TRUE(c.has_normals());
   const FeatureHistograms h =
-      compute_fpfh(c, {.neighborhood = Neighborhood::within(static_cast<float>(fx.fpfh_radius))});
+      estimate_fpfh(c, {.neighborhood = Neighborhood::within(static_cast<float>(fx.fpfh_radius))});
   ASSERT_EQ(h.bins, kFpfhBins);
   EXPECT_EQ(h.invalid, 0u);
   std::size_t compared = 0;
@@ -53,7 +53,7 @@ TEST(Fpfh, MatchesPclOnBunny) {
 
 TEST(Fpfh, SubHistogramsSumTo100AndAreRotationInvariant) {
   PointCloud c = sphere_with_normals(3000, 4);
-  const FeatureHistograms a = compute_fpfh(c, {.neighborhood = Neighborhood::within(0.2f)});
+  const FeatureHistograms a = estimate_fpfh(c, {.neighborhood = Neighborhood::within(0.2f)});
   for (std::size_t i = 0; i < c.size(); ++i) {
     for (std::size_t s = 0; s < 3; ++s) {
       double sum = 0;
@@ -67,7 +67,7 @@ TEST(Fpfh, SubHistogramsSumTo100AndAreRotationInvariant) {
     c.points[i] = r * c.points[i] + Eigen::Vector3f(0.5f, -1, 2);
     c.normals[i] = r * c.normals[i];
   }
-  const FeatureHistograms b = compute_fpfh(c, {.neighborhood = Neighborhood::within(0.2f)});
+  const FeatureHistograms b = estimate_fpfh(c, {.neighborhood = Neighborhood::within(0.2f)});
   double l1 = 0;
   for (std::size_t i = 0; i < a.values.size(); ++i) l1 += std::abs(a.values[i] - b.values[i]);
   // Bins may flip for values on an edge; on average the histograms are the same.
@@ -78,7 +78,7 @@ TEST(Fpfh, NaNForMissingNormalsAndThrowsWithoutNormals) {
   PointCloud c = sphere_with_normals(500, 5);
   c.normals[7] = Eigen::Vector3f::Constant(std::nanf(""));
   c.points[9] = Eigen::Vector3f::Constant(std::nanf(""));
-  const std::size_t invalid = add_fpfh(c, {.neighborhood = Neighborhood::within(0.3f)});
+  const std::size_t invalid = add_fpfh(c, {.neighborhood = Neighborhood::within(0.3f)}).invalid;
   EXPECT_EQ(invalid, 2u);
   const Attribute* f = c.extra.find("fpfh");
   ASSERT_NE(f, nullptr);
@@ -87,15 +87,15 @@ TEST(Fpfh, NaNForMissingNormalsAndThrowsWithoutNormals) {
   EXPECT_TRUE(std::isnan(f->get(9, 32)));
   EXPECT_FALSE(std::isnan(f->get(8, 0)));
   c.normals.clear();
-  EXPECT_THROW(compute_fpfh(c), InvalidArgument);
+  EXPECT_THROW(estimate_fpfh(c), InvalidArgument);
 }
 
 TEST(Fpfh, DeterministicAcrossThreadCounts) {
   const PointCloud c = sphere_with_normals(20000, 6);
   set_thread_limit(1);
-  const FeatureHistograms a = compute_fpfh(c, {.neighborhood = Neighborhood::within(0.08f)});
+  const FeatureHistograms a = estimate_fpfh(c, {.neighborhood = Neighborhood::within(0.08f)});
   set_thread_limit(0);
-  const FeatureHistograms b = compute_fpfh(c, {.neighborhood = Neighborhood::within(0.08f)});
+  const FeatureHistograms b = estimate_fpfh(c, {.neighborhood = Neighborhood::within(0.08f)});
   EXPECT_EQ(a.values, b.values);
 }
 
@@ -104,9 +104,9 @@ TEST(Fpfh, HybridNeighbourhoodsEqualRadiusOnesWhenKIsNotBinding) {
   // Hybrid lists come from the all-points kNN search cut at the radius, radius lists from the
   // kd-tree: with k above every count within the radius both must give the same histograms.
   const PointCloud c = sphere_with_normals(20000, 8);
-  const FeatureHistograms radius = compute_fpfh(c, {.neighborhood = Neighborhood::within(0.08f)});
+  const FeatureHistograms radius = estimate_fpfh(c, {.neighborhood = Neighborhood::within(0.08f)});
   const FeatureHistograms hybrid =
-      compute_fpfh(c, {.neighborhood = Neighborhood::hybrid(300, 0.08f)});
+      estimate_fpfh(c, {.neighborhood = Neighborhood::hybrid(300, 0.08f)});
   EXPECT_EQ(radius.values, hybrid.values);
   EXPECT_EQ(radius.invalid, hybrid.invalid);
 }

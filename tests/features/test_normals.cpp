@@ -146,7 +146,7 @@ TEST(Normals, EigenSolverMatchesIterativeOnNearDegenerateMatrices) {
     const double e = std::pow(10.0, -static_cast<double>(t % 12 + 1));
     Eigen::Vector3d d(e * std::abs(g(rng)), 1.0, 1.0 + e * std::abs(g(rng)));
     const Eigen::Matrix3d m = q * d.asDiagonal() * q.transpose();
-    const auto r = features_detail::symmetric_eigen(m);
+    const auto r = features::detail::symmetric_eigen(m);
     const Eigen::Vector3d n = r.vectors.col(0);
     const double residual = (m * n - r.values(0) * n).norm();
     worst = std::max(worst, residual);
@@ -157,7 +157,7 @@ TEST(Normals, EigenSolverMatchesIterativeOnNearDegenerateMatrices) {
 
 TEST(Normals, ComputeNormalsStoresCurvatureField) {
   PointCloud c = noisy_sphere(2000, 0.0f, 5);
-  const NormalsResult r = compute_normals(c, {.neighborhood = Neighborhood::knn(10)});
+  const NormalsResult r = add_normals(c, {.neighborhood = Neighborhood::knn(10)});
   EXPECT_EQ(r.invalid, 0u);
   ASSERT_EQ(c.normals.size(), c.size());
   const Attribute* curv = c.extra.find("curvature");

@@ -6,7 +6,7 @@
 #include <gtest/gtest.h>
 
 #include "cloudforge/core/parallel.hpp"
-#include "cloudforge/io/pcd.hpp"
+#include "cloudforge/io/pcd/pcd.hpp"
 #include "features/pcl_feature_fixture.hpp"
 #include "test_support.hpp"
 
@@ -19,7 +19,7 @@ TEST(Pfh, MatchesPclOnBunny) {
   ASSERT_EQ(fx.pfh.size(), 4u);
   const PointCloud c = read_pcd(path);
   const FeatureHistograms h =
-      compute_pfh(c, {.neighborhood = Neighborhood::within(static_cast<float>(fx.pfh_radius))});
+      estimate_pfh(c, {.neighborhood = Neighborhood::within(static_cast<float>(fx.pfh_radius))});
   ASSERT_EQ(h.bins, kPfhBins);
   for (const auto& row : fx.pfh) {
     ASSERT_EQ(row.values.size(), kPfhBins);
@@ -34,9 +34,9 @@ TEST(Pfh, SumsTo100StoredAndDeterministic) {
   CLOUDFORGE_REQUIRE_DATA(path, "clouds/bun0.pcd");
   PointCloud c = read_pcd(path);
   set_thread_limit(1);
-  const FeatureHistograms a = compute_pfh(c, {.neighborhood = Neighborhood::within(0.03f)});
+  const FeatureHistograms a = estimate_pfh(c, {.neighborhood = Neighborhood::within(0.03f)});
   set_thread_limit(0);
-  const std::size_t invalid = add_pfh(c, {.neighborhood = Neighborhood::within(0.03f)});
+  const std::size_t invalid = add_pfh(c, {.neighborhood = Neighborhood::within(0.03f)}).invalid;
   EXPECT_EQ(invalid, 0u);
   const Attribute* p = c.extra.find("pfh");
   ASSERT_NE(p, nullptr);

@@ -48,9 +48,9 @@ TEST(Curvature, CylinderK1AroundK2Along) {
   c.set_unorganized();
   // Estimated (PCA) normals smooth the normal field a little: k1 comes out a few % low.
   PointCloud est = c;
-  compute_normals(est, {.neighborhood = Neighborhood::knn(16),
-                        .orient = NormalOrientation::TowardViewpoint,
-                        .viewpoint = Eigen::Vector3f(0, 0, 0.24f)});
+  add_normals(est, {.neighborhood = Neighborhood::knn(16),
+                    .orient = NormalOrientation::TowardViewpoint,
+                    .viewpoint = Eigen::Vector3f(0, 0, 0.24f)});
   for (auto& nrm : est.normals) nrm = -nrm;  // outward
   const PrincipalCurvatures e =
       estimate_principal_curvatures(est, {.neighborhood = Neighborhood::knn(16)});
@@ -62,7 +62,8 @@ TEST(Curvature, CylinderK1AroundK2Along) {
   const PrincipalCurvatures one =
       estimate_principal_curvatures(c, {.neighborhood = Neighborhood::knn(16)});
   set_thread_limit(0);
-  const std::size_t invalid = add_principal_curvatures(c, {.neighborhood = Neighborhood::knn(16)});
+  const std::size_t invalid =
+      add_principal_curvatures(c, {.neighborhood = Neighborhood::knn(16)}).invalid;
   EXPECT_EQ(invalid, 0u);
   const auto k1 = c.extra.find("k1")->as<float>();
   const auto k2 = c.extra.find("k2")->as<float>();

@@ -3,7 +3,7 @@
 #include <gtest/gtest.h>
 
 #include "cloudforge/filters/organized_depth.hpp"
-#include "cloudforge/io/pcd.hpp"
+#include "cloudforge/io/pcd/pcd.hpp"
 #include "test_support.hpp"
 
 using namespace cloudforge;

@@ -18,7 +18,7 @@
 #include "cloudforge/core/error.hpp"
 #include "cloudforge/core/parallel.hpp"
 #include "cloudforge/filters/outliers.hpp"
-#include "cloudforge/io/pcd.hpp"
+#include "cloudforge/io/pcd/pcd.hpp"
 #include "cloudforge/search/kdtree.hpp"
 #include "test_support.hpp"
 

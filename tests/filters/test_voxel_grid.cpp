@@ -11,7 +11,7 @@
 #include "cloudforge/core/error.hpp"
 #include "cloudforge/core/parallel.hpp"
 #include "cloudforge/filters/voxel_grid.hpp"
-#include "cloudforge/io/pcd.hpp"
+#include "cloudforge/io/pcd/pcd.hpp"
 #include "cloudforge/search/voxel_hash.hpp"
 #include "test_support.hpp"
 

@@ -96,7 +96,7 @@ TEST(AtomicWrite, RefusesANonRegularTarget) {
 TEST(TemporaryFiles, RemovedByTheSignalCleanup) {
   test::TempDir dir;
   const std::string target = dir.file("out.pcd");
-  io_detail::AtomicFile file(target);
+  io::detail::AtomicFile file(target);
   file.write("partial");
   ASSERT_EQ(entries(dir.path()), 1u);  // the hidden temporary file
   remove_temporary_files();
@@ -116,7 +116,7 @@ TEST(TemporaryFiles, ChildKilledMidWriteLeavesNothing) {
       remove_temporary_files();
       ::_exit(128 + sig);
     });
-    io_detail::AtomicFile file(target);
+    io::detail::AtomicFile file(target);
     file.write("partial");
     ::raise(SIGTERM);
     ::_exit(0);  // not reached

@@ -6,10 +6,10 @@
 #include <gtest/gtest.h>
 
 #include "cloudforge/core/error.hpp"
-#include "cloudforge/io/obj.hpp"
-#include "cloudforge/io/pcd.hpp"
-#include "cloudforge/io/ply.hpp"
-#include "cloudforge/io/xyz.hpp"
+#include "cloudforge/io/obj/obj.hpp"
+#include "cloudforge/io/pcd/pcd.hpp"
+#include "cloudforge/io/ply/ply.hpp"
+#include "cloudforge/io/text/xyz.hpp"
 #include "test_support.hpp"
 
 using namespace cloudforge;

@@ -17,7 +17,7 @@
 #include <gtest/gtest.h>
 
 #include "cloudforge/core/error.hpp"
-#include "cloudforge/io/obj.hpp"
+#include "cloudforge/io/obj/obj.hpp"
 #include "test_support.hpp"
 
 using namespace cloudforge;
@@ -331,9 +331,9 @@ TEST(ObjBadInput, CancelledRead) {
   Progress progress;
   progress.cancel = &cancel;
   const auto* data = reinterpret_cast<const std::byte*>(text.data());
-  EXPECT_THROW(
-      parse_obj(std::span<const std::byte>(data, text.size()), "big.obj", nullptr, progress),
-      Cancelled);
+  EXPECT_THROW(parse_obj(std::span<const std::byte>(data, text.size()), "big.obj", nullptr,
+                         {.progress = progress}),
+               Cancelled);
 }
 
 // --- Real meshes -------------------------------------------------------------------------------

@@ -7,7 +7,7 @@
 #include <cmath>
 
 #include "cloudforge/core/error.hpp"
-#include "cloudforge/io/pcd.hpp"
+#include "cloudforge/io/pcd/pcd.hpp"
 #include "test_support.hpp"
 
 using namespace cloudforge;
@@ -163,7 +163,7 @@ TEST(PcdRead, DescriptorFileWithoutXyzReadsAsPclDoes) {
       "POINTS 2\nDATA ascii\n1 2 3\n4 5 6\n";
   FileDescription d;
   const PointCloud c = parse_pcd(std::as_bytes(std::span(text.data(), text.size())), "f.pcd", &d,
-                                 {}, {.require_xyz = false});
+                                 {.require_xyz = false});
   ASSERT_EQ(c.size(), 2u);
   EXPECT_TRUE(std::isnan(c.points[1].x()));
   const Attribute* fpfh = c.extra.find("fpfh");

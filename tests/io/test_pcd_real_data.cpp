@@ -8,7 +8,7 @@
 
 #include <gtest/gtest.h>
 
-#include "cloudforge/io/pcd.hpp"
+#include "cloudforge/io/pcd/pcd.hpp"
 #include "test_support.hpp"
 
 using namespace cloudforge;

@@ -10,7 +10,7 @@
 #include <string>
 
 #include "cloudforge/core/error.hpp"
-#include "cloudforge/io/ply.hpp"
+#include "cloudforge/io/ply/ply.hpp"
 #include "test_support.hpp"
 
 namespace cloudforge {

@@ -12,7 +12,7 @@
 
 #include "cloudforge/core/error.hpp"
 #include "cloudforge/core/parallel.hpp"
-#include "cloudforge/io/xyz.hpp"
+#include "cloudforge/io/text/xyz.hpp"
 #include "test_support.hpp"
 
 using namespace cloudforge;
@@ -335,7 +335,8 @@ TEST(XyzBadInput, CancelledRead) {
   Progress progress;
   progress.cancel = &cancel;
   const auto* data = reinterpret_cast<const std::byte*>(text.data());
-  EXPECT_THROW(parse_xyz(std::span<const std::byte>(data, text.size()), "c.xyz", nullptr, progress),
+  EXPECT_THROW(parse_xyz(std::span<const std::byte>(data, text.size()), "c.xyz", nullptr,
+                         {.progress = progress}),
                Cancelled);
 }
 

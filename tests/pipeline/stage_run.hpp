@@ -4,7 +4,7 @@
 
 #include <gtest/gtest.h>
 
-#include "cloudforge/io/pcd.hpp"
+#include "cloudforge/io/pcd/pcd.hpp"
 #include "cloudforge/pipeline/executor.hpp"
 #include "cloudforge/pipeline/pipeline.hpp"
 #include "cloudforge/synth/range_scanner.hpp"

@@ -4,7 +4,7 @@
 #include <mutex>
 
 #include "cloudforge/core/parallel.hpp"
-#include "cloudforge/io/pcd.hpp"
+#include "cloudforge/io/pcd/pcd.hpp"
 #include "cloudforge/pipeline/executor.hpp"
 #include "pipeline/recorded_events.hpp"
 #include "test_support.hpp"

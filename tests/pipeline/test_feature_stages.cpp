@@ -7,7 +7,7 @@
 #include "cloudforge/features/fpfh.hpp"
 #include "cloudforge/features/integral_normals.hpp"
 #include "cloudforge/features/normals.hpp"
-#include "cloudforge/io/pcd.hpp"
+#include "cloudforge/io/pcd/pcd.hpp"
 #include "cloudforge/pipeline/executor.hpp"
 #include "cloudforge/pipeline/registry.hpp"
 #include "cloudforge/synth/range_scanner.hpp"
@@ -48,7 +48,7 @@ TEST(NormalsPipelineStages, NormalsThenFpfhEqualTheLibraryCalls) {
          {"type": "features.boundary", "k": 12})",
       dir);
   PointCloud expected = test::stage_test_scan();
-  compute_normals(expected, {.neighborhood = Neighborhood::knn(12)});
+  add_normals(expected, {.neighborhood = Neighborhood::knn(12)});
   add_fpfh(expected, {.neighborhood = Neighborhood::hybrid(40, 0.1f)});
   add_boundary(expected, {.neighborhood = Neighborhood::knn(12)});
   ASSERT_EQ(got.size(), expected.size());

@@ -4,7 +4,7 @@
 #include "cloudforge/filters/crop.hpp"
 #include "cloudforge/filters/outliers.hpp"
 #include "cloudforge/filters/voxel_grid.hpp"
-#include "cloudforge/io/pcd.hpp"
+#include "cloudforge/io/pcd/pcd.hpp"
 #include "cloudforge/pipeline/executor.hpp"
 #include "cloudforge/synth/range_scanner.hpp"
 #include "stage_run.hpp"

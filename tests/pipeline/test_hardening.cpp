@@ -8,9 +8,9 @@
 #include <gtest/gtest.h>
 
 #include "cloudforge/core/concatenate.hpp"
-#include "cloudforge/io/obj.hpp"
-#include "cloudforge/io/pcd.hpp"
-#include "cloudforge/io/ply.hpp"
+#include "cloudforge/io/obj/obj.hpp"
+#include "cloudforge/io/pcd/pcd.hpp"
+#include "cloudforge/io/ply/ply.hpp"
 #include "cloudforge/pipeline/executor.hpp"
 #include "pipeline/recorded_events.hpp"
 #include "test_support.hpp"

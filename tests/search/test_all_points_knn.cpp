@@ -72,17 +72,17 @@ TEST(AllPointsKnn, SameResultsAsKdTreeAndAnyThreadCount) {
 
 // Every compiled variant of the kernel this CPU runs gives the same lists as brute force.
 TEST(AllPointsKnn, EveryKernelVariantMatchesBruteForce) {
-  const auto kernels = detail::available_knn_kernels();
+  const auto kernels = search::detail::available_knn_kernels();
   EXPECT_GE(kernels.size(), 2u);  // the portable ones run everywhere
   auto pts = test::random_points(2500, 17, true);
   pts[3] = Eigen::Vector3f::Constant(std::nanf(""));
   for (std::size_t i = 0; i < pts.size(); i += 9) pts[i] += Eigen::Vector3f(1e5f, 0, -1e5f);
-  for (const detail::KnnKernel kernel : kernels) {
+  for (const search::detail::KnnKernel kernel : kernels) {
     SCOPED_TRACE(static_cast<int>(kernel));
-    detail::force_knn_kernel(kernel);
+    search::detail::force_knn_kernel(kernel);
     for (std::size_t k : {1, 7, 16, 17, 51}) expect_brute_force(pts, k);
   }
-  detail::force_knn_kernel(std::nullopt);
+  search::detail::force_knn_kernel(std::nullopt);
 }
 
 // Shapes that stress the tree's middle-of-box splits: points spaced geometrically (each split

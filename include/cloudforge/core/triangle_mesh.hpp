@@ -24,13 +24,16 @@ struct TriangleMesh {
   bool empty() const { return vertices.empty(); }
   // Throws InvalidArgument on an index out of range or a mis-sized optional array.
   void validate() const;
-  // The vertices (with normals, colours, extra fields) as a point cloud.
-  PointCloud to_point_cloud() const;
+  // The vertices (with normals, colours, extra fields) as a point cloud: copied from an lvalue,
+  // moved out of an rvalue (std::move(mesh).to_point_cloud(): the mesh's vertex arrays are left
+  // empty, its triangles and UVs untouched).
+  PointCloud to_point_cloud() const&;
+  PointCloud to_point_cloud() &&;
   bool identical_to(const TriangleMesh& other) const;
 };
 
 // Per-vertex normals as the area-weighted mean of incident face normals (NaN for isolated
 // vertices).
-std::vector<Eigen::Vector3f> compute_vertex_normals(const TriangleMesh& mesh);
+std::vector<Eigen::Vector3f> estimate_vertex_normals(const TriangleMesh& mesh);
 
 }  // namespace cloudforge

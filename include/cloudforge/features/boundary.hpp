@@ -8,7 +8,7 @@
 
 #include "cloudforge/core/point_cloud.hpp"
 #include "cloudforge/core/progress.hpp"
-#include "cloudforge/search/kdtree.hpp"
+#include "cloudforge/search/neighborhood.hpp"
 
 namespace cloudforge {
 
@@ -31,7 +31,8 @@ struct BoundaryResult {
 BoundaryResult estimate_boundary(const PointCloud& cloud, const BoundaryOptions& options = {},
                                  const Progress& progress = {});
 
-// estimate_boundary stored as the extra field "boundary" (uint8). Returns the result's counts.
+// estimate_boundary, stored as the extra field "boundary" (uint8). Returns the result (its array
+// also kept).
 BoundaryResult add_boundary(PointCloud& cloud, const BoundaryOptions& options = {},
                             const Progress& progress = {});
 

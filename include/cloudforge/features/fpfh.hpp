@@ -3,12 +3,11 @@
 // descriptors are interchangeable: 3 sub-histograms of 11 bins (f1 angle, f2, f3), each summing
 // to 100.
 #include <cstddef>
-#include <span>
-#include <vector>
 
 #include "cloudforge/core/point_cloud.hpp"
 #include "cloudforge/core/progress.hpp"
-#include "cloudforge/search/kdtree.hpp"
+#include "cloudforge/features/histograms.hpp"
+#include "cloudforge/search/neighborhood.hpp"
 
 namespace cloudforge {
 
@@ -20,14 +19,6 @@ struct FpfhOptions {
   Neighborhood neighborhood = Neighborhood::within(0.05f);
 };
 
-struct FeatureHistograms {
-  std::size_t bins = 0;       // values per point
-  std::vector<float> values;  // point-major: point i's histogram is values[i * bins .. + bins)
-  std::size_t invalid = 0;    // points whose histogram is NaN (no finite position or normal)
-
-  std::span<const float> of(std::size_t i) const { return {values.data() + i * bins, bins}; }
-};
-
 // FPFH of every point. As PCL: SPFH(p) bins the pair features of p with each neighbour q != p,
 // 100 / (neighbours - 1) per pair; FPFH(p) = sum over neighbours q at non-zero distance of
 // SPFH(q) / |p - q|^2 (squared distance, as PCL), each sub-histogram rescaled to sum 100; p's own
@@ -36,11 +27,12 @@ struct FeatureHistograms {
 // neighbourhoods, whose lists are kept between them while they take at most 512 MB (8 bytes per
 // neighbour; beyond that the second pass searches again); 2 x 33 floats per point. Throws
 // InvalidArgument when the cloud has no normals or the neighbourhood is invalid; Cancelled.
-FeatureHistograms compute_fpfh(const PointCloud& cloud, const FpfhOptions& options = {},
-                               const Progress& progress = {});
+FeatureHistograms estimate_fpfh(const PointCloud& cloud, const FpfhOptions& options = {},
+                                const Progress& progress = {});
 
-// compute_fpfh, stored as the extra field "fpfh" (float32, count 33). Returns the NaN count.
-std::size_t add_fpfh(PointCloud& cloud, const FpfhOptions& options = {},
-                     const Progress& progress = {});
+// estimate_fpfh, stored as the extra field "fpfh" (float32, count 33). Returns the result (its
+// values also kept).
+FeatureHistograms add_fpfh(PointCloud& cloud, const FpfhOptions& options = {},
+                           const Progress& progress = {});
 
 }  // namespace cloudforge

@@ -52,4 +52,9 @@ NormalsResult estimate_integral_normals(const PointCloud& cloud,
                                         const IntegralNormalOptions& options = {},
                                         const Progress& progress = {});
 
+// estimate_integral_normals, stored as add_normals stores estimate_normals: cloud.normals and the
+// extra field "curvature" (float32). Returns the result, its normals moved into the cloud.
+NormalsResult add_integral_normals(PointCloud& cloud, const IntegralNormalOptions& options = {},
+                                   const Progress& progress = {});
+
 }  // namespace cloudforge

@@ -10,7 +10,7 @@
 
 #include "cloudforge/core/point_cloud.hpp"
 #include "cloudforge/core/progress.hpp"
-#include "cloudforge/search/kdtree.hpp"
+#include "cloudforge/search/neighborhood.hpp"
 
 namespace cloudforge {
 
@@ -49,10 +49,16 @@ struct NormalsResult {
 NormalsResult estimate_normals(const PointCloud& cloud, const NormalOptions& options = {},
                                const Progress& progress = {});
 
-// estimate_normals, then stores the normals in cloud.normals and the curvature as the extra field
-// "curvature" (float32). Returns the result's counts (its arrays moved into the cloud).
-NormalsResult compute_normals(PointCloud& cloud, const NormalOptions& options = {},
-                              const Progress& progress = {});
+// estimate_normals, stored: the normals in cloud.normals, the curvature as the extra field
+// "curvature" (float32). Returns the result, its normals moved into the cloud (curvature kept).
+NormalsResult add_normals(PointCloud& cloud, const NormalOptions& options = {},
+                          const Progress& progress = {});
+
+// The curvature of estimate_normals alone, stored as the extra field "curvature" (float32);
+// cloud.normals is left untouched. options.orient is ignored (orienting never changes the
+// curvature, so it is skipped). Returns the result (normals and curvature kept).
+NormalsResult add_curvature(PointCloud& cloud, const NormalOptions& options = {},
+                            const Progress& progress = {});
 
 // Flips each normal so that n . (viewpoint - p) >= 0. NaN normals stay NaN. O(n), parallel.
 void orient_normals_toward_viewpoint(std::span<const Eigen::Vector3f> points,
@@ -69,21 +75,5 @@ void orient_normals_toward_direction(std::span<Eigen::Vector3f> normals,
 // ~0.6 GB); time O(n k log(n k)). Deterministic. Throws InvalidArgument when k < 1.
 void orient_normals_mst(std::span<const Eigen::Vector3f> points, std::span<Eigen::Vector3f> normals,
                         std::size_t k = 10, const Progress& progress = {});
-
-namespace detail {
-// Fit of one neighbourhood (exposed for tests and the other feature modules).
-struct PlaneFit {
-  Eigen::Vector3f normal;       // NaN when degenerate
-  float curvature;              // NaN when degenerate
-  Eigen::Vector3d eigenvalues;  // ascending
-  bool ok;
-};
-// Fits a plane to points[indices]; needs >= 3 points that are neither coincident nor collinear.
-PlaneFit fit_plane(std::span<const Eigen::Vector3f> points, std::span<const Neighbor> neighbors);
-// The robust re-fit of NormalOptions::refine_iterations, from `fit` of the point `at`; returns
-// `fit` unchanged when it is degenerate or a weighted fit is.
-PlaneFit refine_plane(std::span<const Eigen::Vector3f> points, std::span<const Neighbor> neighbors,
-                      const Eigen::Vector3f& at, const PlaneFit& fit, std::size_t iterations);
-}  // namespace detail
 
 }  // namespace cloudforge

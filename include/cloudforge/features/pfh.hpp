@@ -3,7 +3,10 @@
 // neighbourhood (the query included) binned jointly into 5 x 5 x 5 = 125 bins summing to 100.
 #include <cstddef>
 
-#include "cloudforge/features/fpfh.hpp"
+#include "cloudforge/core/point_cloud.hpp"
+#include "cloudforge/core/progress.hpp"
+#include "cloudforge/features/histograms.hpp"
+#include "cloudforge/search/neighborhood.hpp"
 
 namespace cloudforge {
 
@@ -15,12 +18,13 @@ struct PfhOptions {
 
 // PFH of every point: bin f1 + 5 f2 + 25 f3 of each pair (i, j), j before i in the neighbour
 // order, 100 / (m (m - 1) / 2) per pair for m neighbours. Cost O(m^2) per point; parallel,
-// deterministic. NaN for points without a finite position and normal. Throws as compute_fpfh.
-FeatureHistograms compute_pfh(const PointCloud& cloud, const PfhOptions& options = {},
-                              const Progress& progress = {});
+// deterministic. NaN for points without a finite position and normal. Throws as estimate_fpfh.
+FeatureHistograms estimate_pfh(const PointCloud& cloud, const PfhOptions& options = {},
+                               const Progress& progress = {});
 
-// compute_pfh stored as the extra field "pfh" (float32, count 125). Returns the NaN count.
-std::size_t add_pfh(PointCloud& cloud, const PfhOptions& options = {},
-                    const Progress& progress = {});
+// estimate_pfh, stored as the extra field "pfh" (float32, count 125). Returns the result (its
+// values also kept).
+FeatureHistograms add_pfh(PointCloud& cloud, const PfhOptions& options = {},
+                          const Progress& progress = {});
 
 }  // namespace cloudforge

@@ -7,7 +7,7 @@
 
 #include "cloudforge/core/point_cloud.hpp"
 #include "cloudforge/core/progress.hpp"
-#include "cloudforge/search/kdtree.hpp"
+#include "cloudforge/search/neighborhood.hpp"
 
 namespace cloudforge {
 
@@ -32,10 +32,10 @@ PrincipalCurvatures estimate_principal_curvatures(const PointCloud& cloud,
                                                   const PrincipalCurvatureOptions& options = {},
                                                   const Progress& progress = {});
 
-// Stores the result as extra fields "k1", "k2" (float32) and "k1_direction" (float32, count 3).
-// Returns the number of NaN points.
-std::size_t add_principal_curvatures(PointCloud& cloud,
-                                     const PrincipalCurvatureOptions& options = {},
-                                     const Progress& progress = {});
+// estimate_principal_curvatures, stored as extra fields "k1", "k2" (float32) and "k1_direction"
+// (float32, count 3). Returns the result (its arrays also kept).
+PrincipalCurvatures add_principal_curvatures(PointCloud& cloud,
+                                             const PrincipalCurvatureOptions& options = {},
+                                             const Progress& progress = {});
 
 }  // namespace cloudforge

@@ -7,6 +7,7 @@
 #include <string_view>
 #include <vector>
 
+#include "cloudforge/core/progress.hpp"
 #include "cloudforge/core/scalar_type.hpp"
 
 namespace cloudforge {
@@ -38,6 +39,12 @@ struct FileDescription {
   std::size_t faces = 0;          // polygons in the file (before triangulation)
   std::uint32_t width = 0, height = 0;
   std::vector<std::string> comments;  // PLY comment / obj_info lines, PCD # lines
+};
+
+// The per-call knobs of every reader (read_point_cloud, read_mesh, each format's read_* and
+// parse_*), as WriteOptions is for the writers; PCD's readers take PcdReadOptions.
+struct ReadOptions {
+  Progress progress;
 };
 
 // Receives one line for each attribute or layout a writer cannot store and leaves out (never

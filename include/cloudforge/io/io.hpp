@@ -13,11 +13,11 @@ namespace cloudforge {
 
 // Any supported file as a cloud (a mesh gives its vertices).
 PointCloud read_point_cloud(const std::string& path, FileDescription* description = nullptr,
-                            const Progress& progress = {});
+                            const ReadOptions& options = {});
 // A PLY or OBJ file as a mesh (a PLY without faces gives a mesh without triangles); throws IoError
 // for formats that cannot hold a mesh.
 TriangleMesh read_mesh(const std::string& path, FileDescription* description = nullptr,
-                       const Progress& progress = {});
+                       const ReadOptions& options = {});
 // True for the files read_mesh should read so no face is lost: an .obj, or a .ply whose header
 // declares faces (by extension; a PLY without faces is a cloud and keeps its global shift).
 bool holds_mesh(const std::string& path);

@@ -16,7 +16,7 @@
 
 #include "cloudforge/core/error.hpp"
 #include "cloudforge/core/parallel.hpp"
-#include "cloudforge/io/xyz.hpp"
+#include "cloudforge/io/text/xyz.hpp"
 #include "io/global_shift.hpp"
 #include "io/mapped_file.hpp"
 #include "io/text_scan.hpp"
@@ -24,9 +24,9 @@
 namespace cloudforge {
 namespace {
 
-using io_detail::LineScanner;
-using io_detail::parse_number;
-using io_detail::split_tokens;
+using io::detail::LineScanner;
+using io::detail::parse_number;
+using io::detail::split_tokens;
 
 constexpr std::size_t kChunkBytes = std::size_t{2} << 20;
 constexpr std::size_t kMaxComments = 64;
@@ -167,7 +167,7 @@ std::optional<Layout> layout_from_names(const std::vector<std::string_view>& tok
   std::vector<std::string> seen;
   for (std::string_view token : tokens) {
     const std::string_view written = unquote(token);
-    const Role role = role_from_name(io_detail::lowercase(written));
+    const Role role = role_from_name(io::detail::lowercase(written));
     Column c = role == Role::Extra ? Column{role, std::string(written)} : column(role);
     if (std::find(seen.begin(), seen.end(), c.name) != seen.end()) {
       error = ParseError{0, "column '" + c.name + "' appears twice in the header"};
@@ -228,7 +228,7 @@ class PreambleScanner {
       const std::size_t line_begin = scanner.offset();
       if (!scanner.next(line)) break;
       line_ = scanner.line_number();
-      const std::string_view content = io_detail::trim(line);
+      const std::string_view content = io::detail::trim(line);
       if (content.empty()) continue;
       if (const auto body = comment_body(content)) {
         comment_line(*body);
@@ -257,7 +257,7 @@ class PreambleScanner {
       split_tokens(body, tokens_, /*csv=*/true);
       if (!tokens_.empty() && !is_number(tokens_.front()) && try_header(/*required=*/false)) return;
     }
-    const std::string_view text = io_detail::trim(body);
+    const std::string_view text = io::detail::trim(body);
     if (!text.empty() && result_.comments.size() < kMaxComments) {
       result_.comments.emplace_back(text);
     }
@@ -314,7 +314,7 @@ struct Chunk {
   std::size_t begin = 0, end = 0;  // byte range in the text, whole lines
   std::vector<float> values;
   std::vector<double> coordinates;  // x y z of each row as double, for the global shift
-  io_detail::ShiftScan shift;
+  io::detail::ShiftScan shift;
   std::vector<double> extra_values;          // the extra columns of each row as double
   std::vector<std::uint8_t> extra_integral;  // per extra column: every value integer text
   std::vector<std::uint8_t> extra_large;     // per extra column: some |value| > 2^24
@@ -366,7 +366,7 @@ class ChunkParser {
     LineScanner scanner(text);
     std::string_view line;
     while (scanner.next(line)) {
-      const std::string_view content = io_detail::trim(line);
+      const std::string_view content = io::detail::trim(line);
       if (content.empty() || comment_body(content)) continue;
       split_tokens(content, tokens_, /*csv=*/true);
       if (tokens_.empty()) continue;  // only separators (",,,"): an empty CSV row
@@ -498,9 +498,9 @@ class CloudAssembler {
       const std::size_t i = first_point + row;
       if (shifted_) {
         const double* w = chunk.coordinates.data() + row * 3;
-        cloud_.points[i] = {io_detail::shifted(w[0], origin_.x()),
-                            io_detail::shifted(w[1], origin_.y()),
-                            io_detail::shifted(w[2], origin_.z())};
+        cloud_.points[i] = {io::detail::shifted(w[0], origin_.x()),
+                            io::detail::shifted(w[1], origin_.y()),
+                            io::detail::shifted(w[2], origin_.z())};
       } else {
         cloud_.points[i] = {v[x], v[y], v[z]};
       }
@@ -537,7 +537,7 @@ class CloudAssembler {
 };
 
 bool has_pts_extension(std::string_view name) {
-  return io_detail::lowercase(std::filesystem::path(name).extension().string()) == ".pts";
+  return io::detail::lowercase(std::filesystem::path(name).extension().string()) == ".pts";
 }
 
 std::size_t first_line_length(std::string_view text, std::size_t begin) {
@@ -604,7 +604,8 @@ void describe(const Preamble& preamble, const PointCloud& cloud, bool fractional
 }  // namespace
 
 PointCloud parse_xyz(std::span<const std::byte> bytes, std::string_view name,
-                     FileDescription* description, const Progress& progress) {
+                     FileDescription* description, const ReadOptions& options) {
+  const Progress& progress = options.progress;
   const std::string_view text(reinterpret_cast<const char*>(bytes.data()), bytes.size());
   const Preamble preamble = PreambleScanner(text, name, has_pts_extension(name)).scan();
   std::vector<Chunk> chunks;
@@ -615,7 +616,7 @@ PointCloud parse_xyz(std::span<const std::byte> bytes, std::string_view name,
   std::size_t points = 0;
   bool fractional_colors = false;
   std::vector<std::size_t> first_point;
-  io_detail::ShiftScan shift;
+  io::detail::ShiftScan shift;
   for (const Chunk& chunk : chunks) {
     first_point.push_back(points);
     points += chunk.rows;
@@ -654,9 +655,9 @@ PointCloud parse_xyz(std::span<const std::byte> bytes, std::string_view name,
 }
 
 PointCloud read_xyz(const std::string& path, FileDescription* description,
-                    const Progress& progress) {
-  const io_detail::MappedFile file(path);
-  return parse_xyz(file.bytes(), path, description, progress);
+                    const ReadOptions& options) {
+  const io::detail::MappedFile file(path);
+  return parse_xyz(file.bytes(), path, description, options);
 }
 
 }  // namespace cloudforge

@@ -1,6 +1,6 @@
 // The PLY vertex column plan and its decoders: which array each vertex property fills, and the
 // decode of packed rows into those arrays, column by column over cache-sized blocks, in parallel.
-#include "io/ply_vertex_layout.hpp"
+#include "io/ply/ply_vertex_layout.hpp"
 
 #include <algorithm>
 #include <array>
@@ -12,12 +12,12 @@
 #include "cloudforge/core/parallel.hpp"
 #include "core/fresh_array.hpp"
 #include "io/global_shift.hpp"
-#include "io/ply_values.hpp"
+#include "io/ply/ply_values.hpp"
 
-namespace cloudforge::io_detail::ply {
+namespace cloudforge::io::detail::ply {
 namespace {
 
-using detail::allocate_array;
+using core::detail::allocate_array;
 
 static_assert(sizeof(Eigen::Vector3f) == 3 * sizeof(float), "points are packed float triples");
 static_assert(sizeof(Rgb8) == 3, "colours are packed byte triples");
@@ -317,7 +317,7 @@ void decode_column(const BoundColumn& c, const std::byte* rows, std::size_t stri
       case DecodeKind::Color8:
         return decode_colors<T, Swap>(src, stride, dst, c.dst_step, count);
       case DecodeKind::Raw:
-        return io_detail::copy_strided<sizeof(T), Swap>(src, stride, dst, c.dst_step, count);
+        return io::detail::copy_strided<sizeof(T), Swap>(src, stride, dst, c.dst_step, count);
     }
   });
 }
@@ -355,9 +355,9 @@ void decode_rows(const std::byte* rows, std::size_t stride, std::size_t count, b
   });
 }
 
-}  // namespace cloudforge::io_detail::ply
+}  // namespace cloudforge::io::detail::ply
 
-namespace cloudforge::io_detail::ply {
+namespace cloudforge::io::detail::ply {
 
 Eigen::Vector3d shift_points(VertexArrays& arrays) {
   std::vector<Eigen::Vector3d> wide = std::move(arrays.wide_points);
@@ -384,4 +384,4 @@ Eigen::Vector3d shift_points(VertexArrays& arrays) {
   return origin;
 }
 
-}  // namespace cloudforge::io_detail::ply
+}  // namespace cloudforge::io::detail::ply

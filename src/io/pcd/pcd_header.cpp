@@ -1,4 +1,4 @@
-#include "io/pcd_header.hpp"
+#include "io/pcd/pcd_header.hpp"
 
 #include <cmath>
 #include <limits>
@@ -6,7 +6,7 @@
 #include "cloudforge/core/error.hpp"
 #include "io/text_scan.hpp"
 
-namespace cloudforge::io_detail {
+namespace cloudforge::io::detail {
 namespace {
 
 // Largest COUNT we accept: PCL's largest descriptors hold a few thousand values per point.
@@ -247,4 +247,4 @@ std::string format_pcd_header(const PcdHeader& header) {
   return out;
 }
 
-}  // namespace cloudforge::io_detail
+}  // namespace cloudforge::io::detail

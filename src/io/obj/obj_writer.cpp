@@ -6,7 +6,7 @@
 #include <string>
 
 #include "cloudforge/core/error.hpp"
-#include "cloudforge/io/obj.hpp"
+#include "cloudforge/io/obj/obj.hpp"
 #include "io/atomic_file.hpp"
 #include "io/global_shift.hpp"
 #include "io/text_scan.hpp"
@@ -14,14 +14,14 @@
 namespace cloudforge {
 namespace {
 
-using io_detail::append_number;
+using io::detail::append_number;
 
 constexpr std::size_t kFlushBytes = std::size_t{1} << 20;
 
 // Collects text and hands it to the file a megabyte at a time, checking for cancellation.
 class ChunkedText {
  public:
-  ChunkedText(io_detail::AtomicFile& file, const Progress& progress, std::size_t total_lines)
+  ChunkedText(io::detail::AtomicFile& file, const Progress& progress, std::size_t total_lines)
       : file_(file), progress_(progress), total_lines_(total_lines) {
     text_.reserve(kFlushBytes + 4096);
   }
@@ -41,7 +41,7 @@ class ChunkedText {
   }
 
  private:
-  io_detail::AtomicFile& file_;
+  io::detail::AtomicFile& file_;
   const Progress& progress_;
   std::size_t total_lines_;
   std::size_t lines_ = 0;
@@ -64,14 +64,14 @@ void write_vertices(const TriangleMesh& mesh, const Eigen::Vector3d& origin, Chu
     if (shifted) {  // true coordinates of a shifted cloud
       for (int k = 0; k < 3; ++k) {
         out.text().push_back(' ');
-        io_detail::append_coordinate(out.text(), origin[k], p[k]);
+        io::detail::append_coordinate(out.text(), origin[k], p[k]);
       }
     } else {
       // Above the shift threshold the float's exact value (as a double): the shortest float
       // text (4100000.2 for 4100000.25) reads back as another value in double-parsing tools.
       for (int k = 0; k < 3; ++k) {
         out.text().push_back(' ');
-        if (std::fabs(p[k]) >= io_detail::kShiftThreshold) {
+        if (std::fabs(p[k]) >= io::detail::kShiftThreshold) {
           append_number(out.text(), static_cast<double>(p[k]));
         } else {
           append_number(out.text(), p[k]);
@@ -195,7 +195,7 @@ void write_obj(const std::string& path, const TriangleMesh& input, const ObjWrit
     for (const auto& e : input.vertex_extra) names += (names.empty() ? "" : ", ") + e.name;
     note(path + ": OBJ cannot store the vertex fields " + names + "; they are not written");
   }
-  io_detail::AtomicFile file(path, {.force = options.force});
+  io::detail::AtomicFile file(path, {.force = options.force});
   const std::size_t total_lines = mesh.vertices.size() + mesh.vertex_normals.size() +
                                   mesh.triangle_uvs.size() + mesh.triangles.size() + 1;
   ChunkedText out(file, progress, total_lines);

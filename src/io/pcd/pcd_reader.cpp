@@ -11,20 +11,20 @@ extern "C" {
 
 #include "cloudforge/core/error.hpp"
 #include "cloudforge/core/parallel.hpp"
-#include "cloudforge/io/pcd.hpp"
+#include "cloudforge/io/pcd/pcd.hpp"
 #include "core/fresh_array.hpp"
 #include "io/direct_read.hpp"
 #include "io/field_codec.hpp"
 #include "io/global_shift.hpp"
 #include "io/mapped_file.hpp"
-#include "io/pcd_header.hpp"
+#include "io/pcd/pcd_header.hpp"
 #include "io/text_scan.hpp"
 
 namespace cloudforge {
 namespace {
 
-using io_detail::PcdField;
-using io_detail::PcdHeader;
+using io::detail::PcdField;
+using io::detail::PcdHeader;
 
 constexpr std::size_t kGrain = 1 << 14;  // points per parallel chunk
 
@@ -98,7 +98,7 @@ void extract_floats(Column c, ScalarType type, std::size_t n, float* out, std::s
 void extract_vectors(const PcdHeader& h, const std::vector<Column>& cols, int ix, int iy, int iz,
                      std::vector<Eigen::Vector3f>& out) {
   const std::size_t n = h.points;
-  detail::allocate_array(out, n);
+  core::detail::allocate_array(out, n);
   if (n == 0) return;  // empty arrays have null data: no pointer arithmetic on them
   float* dst = reinterpret_cast<float*>(out.data());
   const PcdField& fx = h.fields[ix];
@@ -137,16 +137,16 @@ Eigen::Vector3d shift_points(const PcdHeader& h, const std::vector<Column>& cols
   if (!is_wide(tx) && !is_wide(ty) && !is_wide(tz)) return Eigen::Vector3d::Zero();
   const Column cx = cols[r.x], cy = cols[r.y], cz = cols[r.z];
   const auto scan = parallel_reduce(
-      h.points, kGrain, io_detail::ShiftScan{},
+      h.points, kGrain, io::detail::ShiftScan{},
       [&](std::size_t b, std::size_t e) {
-        io_detail::ShiftScan part;
+        io::detail::ShiftScan part;
         for (std::size_t i = b; i < e; ++i) {
           part.add(load_as_double(tx, cx.at(i)), load_as_double(ty, cy.at(i)),
                    load_as_double(tz, cz.at(i)));
         }
         return part;
       },
-      [](io_detail::ShiftScan a, const io_detail::ShiftScan& later) {
+      [](io::detail::ShiftScan a, const io::detail::ShiftScan& later) {
         a.append(later);
         return a;
       });
@@ -154,9 +154,9 @@ Eigen::Vector3d shift_points(const PcdHeader& h, const std::vector<Column>& cols
   if ((origin.array() == 0.0).all()) return origin;
   parallel_for(h.points, kGrain, [&](std::size_t b, std::size_t e) {
     for (std::size_t i = b; i < e; ++i) {
-      points[i] = {io_detail::shifted(load_as_double(tx, cx.at(i)), origin.x()),
-                   io_detail::shifted(load_as_double(ty, cy.at(i)), origin.y()),
-                   io_detail::shifted(load_as_double(tz, cz.at(i)), origin.z())};
+      points[i] = {io::detail::shifted(load_as_double(tx, cx.at(i)), origin.x()),
+                   io::detail::shifted(load_as_double(ty, cy.at(i)), origin.y()),
+                   io::detail::shifted(load_as_double(tz, cz.at(i)), origin.z())};
     }
   });
   return origin;
@@ -166,7 +166,7 @@ Eigen::Vector3d shift_points(const PcdHeader& h, const std::vector<Column>& cols
 // alpha of an `rgba` field as the extra field "alpha".
 void extract_colors(const PcdHeader& h, Column c, const PcdField& f, PointCloud& cloud) {
   const std::size_t n = h.points;
-  detail::allocate_array(cloud.colors, n);
+  core::detail::allocate_array(cloud.colors, n);
   std::vector<std::uint8_t> alpha(f.name == "rgba" ? n : 0);
   parallel_for(n, kGrain, [&](std::size_t b, std::size_t e) {
     for (std::size_t i = b; i < e; ++i) {
@@ -187,7 +187,7 @@ void extract_colors(const PcdHeader& h, Column c, const PcdField& f, PointCloud&
 void extract_extra(const PcdHeader& h, Column c, const PcdField& f, PointCloud& cloud) {
   Attribute& a = cloud.extra.add(f.name, f.type, f.count, 0);
   const std::size_t bytes = f.bytes();
-  detail::allocate_array(a.bytes, h.points * bytes);
+  core::detail::allocate_array(a.bytes, h.points * bytes);
   std::byte* dst = a.bytes.data();
   parallel_for(h.points, kGrain, [&](std::size_t b, std::size_t e) {
     if (c.stride == bytes) {
@@ -269,7 +269,7 @@ std::vector<std::byte> decompress(const PcdHeader& h, std::span<const std::byte>
   if (packed == 0 || expected / packed > 104) {
     throw IoError(file, PositionKind::Byte, start, "binary_compressed sizes are inconsistent");
   }
-  detail::allocate_array(out, expected);
+  core::detail::allocate_array(out, expected);
   const unsigned got =
       lzf_decompress(bytes.data() + start + 8, packed, out.data(), static_cast<unsigned>(expected));
   if (got != expected) {
@@ -286,12 +286,12 @@ struct LineRef {
 // Parses the ascii data lines into point records laid out like binary data.
 std::vector<std::byte> parse_ascii(const PcdHeader& h, std::span<const std::byte> bytes,
                                    const std::string& file) {
-  io_detail::LineScanner scanner(bytes.subspan(h.data_offset));
+  io::detail::LineScanner scanner(bytes.subspan(h.data_offset));
   std::vector<LineRef> lines;
   std::string_view line;
   const char* base = reinterpret_cast<const char*>(bytes.data());
   while (scanner.next(line)) {
-    if (io_detail::trim(line).empty()) continue;
+    if (io::detail::trim(line).empty()) continue;
     const std::size_t number = h.data_line + scanner.line_number();
     if (lines.size() == h.points) {
       throw IoError(file, PositionKind::Line, number,
@@ -315,7 +315,7 @@ std::vector<std::byte> parse_ascii(const PcdHeader& h, std::span<const std::byte
     std::vector<std::string_view> tokens;
     for (std::size_t i = b; i < e; ++i) {
       const LineRef& ref = lines[i];
-      io_detail::split_tokens(std::string_view(base + ref.offset, ref.length), tokens);
+      io::detail::split_tokens(std::string_view(base + ref.offset, ref.length), tokens);
       std::string problem;
       if (tokens.size() != values_per_line) {
         problem = "expected " + pts(values_per_line) + " values, found " + pts(tokens.size());
@@ -325,11 +325,11 @@ std::vector<std::byte> parse_ascii(const PcdHeader& h, std::span<const std::byte
       for (const PcdField& f : h.fields) {
         for (std::size_t c = 0; c < f.count && problem.empty(); ++c, ++t) {
           std::byte* out = record + f.offset + c * scalar_size(f.type);
-          bool ok = io_detail::parse_scalar(tokens[t], f.type, out);
+          bool ok = io::detail::parse_scalar(tokens[t], f.type, out);
           // PCL prints a packed float rgb as its integer bit pattern.
           if (is_packed_color(f) && f.type == ScalarType::Float32 &&
               tokens[t].find_first_of(".eEnN") == std::string_view::npos) {
-            ok = io_detail::parse_scalar(tokens[t], ScalarType::UInt32, out);
+            ok = io::detail::parse_scalar(tokens[t], ScalarType::UInt32, out);
           }
           if (!ok) {
             problem = "field '" + f.name + "': expected a " + std::string(scalar_name(f.type)) +
@@ -364,10 +364,10 @@ void describe(const PcdHeader& h, FileDescription* d) {
 }  // namespace
 
 PointCloud parse_pcd(std::span<const std::byte> bytes, std::string_view name,
-                     FileDescription* description, const Progress& progress,
-                     const PcdReadOptions& options) {
+                     FileDescription* description, const PcdReadOptions& options) {
+  const Progress& progress = options.progress;
   const std::string file(name);
-  const PcdHeader h = io_detail::parse_pcd_header(bytes, file);
+  const PcdHeader h = io::detail::parse_pcd_header(bytes, file);
   const FieldRoles roles = assign_roles(h, file, options.require_xyz);
   progress.update(0.0, "reading PCD");
 
@@ -390,14 +390,14 @@ PointCloud parse_pcd(std::span<const std::byte> bytes, std::string_view name,
     extract_vectors(h, cols, roles.x, roles.y, roles.z, cloud.points);
     cloud.origin = shift_points(h, cols, roles, cloud.points);
   } else {
-    detail::allocate_array(cloud.points, h.points);  // no positions: NaN, as PCL leaves them
+    core::detail::allocate_array(cloud.points, h.points);  // no positions: NaN, as PCL leaves them
     std::fill(cloud.points.begin(), cloud.points.end(),
               Eigen::Vector3f::Constant(std::numeric_limits<float>::quiet_NaN()));
   }
   if (roles.nx >= 0) extract_vectors(h, cols, roles.nx, roles.ny, roles.nz, cloud.normals);
   if (roles.color >= 0) extract_colors(h, cols[roles.color], h.fields[roles.color], cloud);
   if (roles.intensity >= 0) {
-    detail::allocate_array(cloud.intensity, h.points);
+    core::detail::allocate_array(cloud.intensity, h.points);
     extract_floats(cols[roles.intensity], h.fields[roles.intensity].type, h.points,
                    cloud.intensity.data(), 1);
   }
@@ -420,11 +420,11 @@ namespace {
 // The most common large file, binary x y z floats and nothing else, is read straight into the
 // points array: one copy from the page cache instead of a read and a copy.
 std::optional<PointCloud> read_plain_xyz(const std::string& path, FileDescription* description) {
-  const auto head = io_detail::read_head(path, 64 * 1024);
+  const auto head = io::detail::read_head(path, 64 * 1024);
   if (!head || head->bytes.empty()) return std::nullopt;  // the general path reports why
   PcdHeader h;
   try {
-    h = io_detail::parse_pcd_header(head->bytes, path);
+    h = io::detail::parse_pcd_header(head->bytes, path);
   } catch (const IoError&) {
     return std::nullopt;  // e.g. a header beyond 64 KiB: the general path decides
   }
@@ -438,8 +438,8 @@ std::optional<PointCloud> read_plain_xyz(const std::string& path, FileDescriptio
   }
   check_binary_size(h, head->file_size, path);
   PointCloud cloud;
-  detail::allocate_array(cloud.points, h.points);
-  io_detail::read_range(path, h.data_offset, h.points * 12, cloud.points.data());
+  core::detail::allocate_array(cloud.points, h.points);
+  io::detail::read_range(path, h.data_offset, h.points * 12, cloud.points.data());
   cloud.width = h.width;
   cloud.height = h.height;
   cloud.sensor_pose = h.viewpoint;
@@ -449,11 +449,11 @@ std::optional<PointCloud> read_plain_xyz(const std::string& path, FileDescriptio
 
 }  // namespace
 
-PointCloud read_pcd(const std::string& path, FileDescription* description, const Progress& progress,
+PointCloud read_pcd(const std::string& path, FileDescription* description,
                     const PcdReadOptions& options) {
   if (auto plain = read_plain_xyz(path, description)) return std::move(*plain);
-  const io_detail::MappedFile file(path);
-  return parse_pcd(file.bytes(), path, description, progress, options);
+  const io::detail::MappedFile file(path);
+  return parse_pcd(file.bytes(), path, description, options);
 }
 
 }  // namespace cloudforge

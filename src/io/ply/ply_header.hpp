@@ -13,7 +13,7 @@
 #include "cloudforge/core/scalar_type.hpp"
 #include "cloudforge/io/format.hpp"
 
-namespace cloudforge::io_detail {
+namespace cloudforge::io::detail {
 
 struct PlyProperty {
   std::string name;
@@ -144,4 +144,4 @@ decltype(auto) with_scalar_type(ScalarType type, F&& f) {
   return f(double{});
 }
 
-}  // namespace cloudforge::io_detail
+}  // namespace cloudforge::io::detail

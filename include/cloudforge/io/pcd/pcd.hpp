@@ -17,17 +17,17 @@ namespace cloudforge {
 // `_` padding skipped; every other field (COUNT > 1 too) -> extra with its type and count.
 // NaN points are kept. Throws IoError with the line (ascii/header) or byte offset (binary).
 struct PcdReadOptions {
+  Progress progress;
   // False: a valid PCD without x y z (a descriptor file, e.g. only `fpfh`) reads as PCL reads it,
   // its fields kept and its points NaN; true: such a file is an error citing its FIELDS line.
   bool require_xyz = true;
 };
 
 PointCloud read_pcd(const std::string& path, FileDescription* description = nullptr,
-                    const Progress& progress = {}, const PcdReadOptions& options = {});
+                    const PcdReadOptions& options = {});
 // The same from bytes in memory; `name` is used in error messages.
 PointCloud parse_pcd(std::span<const std::byte> bytes, std::string_view name,
-                     FileDescription* description = nullptr, const Progress& progress = {},
-                     const PcdReadOptions& options = {});
+                     FileDescription* description = nullptr, const PcdReadOptions& options = {});
 
 struct PcdWriteOptions {
   Encoding encoding = Encoding::Binary;  // Ascii, Binary or Compressed (binary_compressed)

@@ -27,9 +27,9 @@ namespace cloudforge {
 // - Every data line must hold exactly the column count. Parsed in parallel chunks, joined in file
 //   order: the result does not depend on the thread count. Cost: one pass, O(file size).
 PointCloud read_xyz(const std::string& path, FileDescription* description = nullptr,
-                    const Progress& progress = {});
+                    const ReadOptions& options = {});
 PointCloud parse_xyz(std::span<const std::byte> bytes, std::string_view name,
-                     FileDescription* description = nullptr, const Progress& progress = {});
+                     FileDescription* description = nullptr, const ReadOptions& options = {});
 
 // Writes a "# x y z [nx ny nz] [r g b] [intensity] [extra...]" header then one line per point,
 // space-separated (comma-separated for .csv, whose header is a plain "x,y,z,..." title row),

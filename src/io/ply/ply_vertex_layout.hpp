@@ -13,9 +13,9 @@
 #include "cloudforge/core/point_cloud.hpp"
 #include "cloudforge/core/progress.hpp"
 #include "cloudforge/core/scalar_type.hpp"
-#include "io/ply_header.hpp"
+#include "io/ply/ply_header.hpp"
 
-namespace cloudforge::io_detail::ply {
+namespace cloudforge::io::detail::ply {
 
 // Meshes have no intensity array, so there intensity stays an extra with its own type.
 enum class ReadTarget : std::uint8_t { Cloud, Mesh };
@@ -102,4 +102,4 @@ Eigen::Vector3d shift_points(VertexArrays& arrays);
 void decode_rows(const std::byte* rows, std::size_t stride, std::size_t count, bool swap,
                  const BoundLayout& bound, const Progress& progress);
 
-}  // namespace cloudforge::io_detail::ply
+}  // namespace cloudforge::io::detail::ply

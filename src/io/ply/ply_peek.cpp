@@ -3,7 +3,7 @@
 #include <sstream>
 #include <string>
 
-#include "cloudforge/io/ply.hpp"
+#include "cloudforge/io/ply/ply.hpp"
 
 namespace cloudforge {
 

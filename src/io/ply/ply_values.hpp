@@ -8,7 +8,7 @@
 #include <limits>
 #include <type_traits>
 
-namespace cloudforge::io_detail::ply {
+namespace cloudforge::io::detail::ply {
 
 constexpr std::size_t kNoProperty = std::numeric_limits<std::size_t>::max();
 
@@ -55,4 +55,4 @@ std::int64_t to_int64(T v) {
   }
 }
 
-}  // namespace cloudforge::io_detail::ply
+}  // namespace cloudforge::io::detail::ply

@@ -9,15 +9,15 @@
 #include <vector>
 
 #include "cloudforge/core/error.hpp"
-#include "cloudforge/io/obj.hpp"
+#include "cloudforge/io/obj/obj.hpp"
 #include "io/mapped_file.hpp"
 #include "io/text_scan.hpp"
 
 namespace cloudforge {
 namespace {
 
-using io_detail::LineScanner;
-using io_detail::parse_number;
+using io::detail::LineScanner;
+using io::detail::parse_number;
 
 constexpr std::uint32_t kNone = std::numeric_limits<std::uint32_t>::max();
 constexpr std::size_t kLinesPerProgressCheck = std::size_t{1} << 16;
@@ -31,7 +31,7 @@ struct Corner {
 };
 
 bool ends_with_backslash(std::string_view line) {
-  line = io_detail::trim(line);
+  line = io::detail::trim(line);
   return !line.empty() && line.back() == '\\';
 }
 
@@ -90,7 +90,7 @@ class ObjParser {
     if (!ends_with_backslash(line)) return true;
     joined_.clear();
     while (ends_with_backslash(line)) {
-      line = io_detail::trim(line);
+      line = io::detail::trim(line);
       joined_.append(line.substr(0, line.size() - 1));
       joined_.push_back(' ');
       if (!scanner.next(line)) line = {};
@@ -101,14 +101,14 @@ class ObjParser {
   }
 
   void parse_line(std::string_view line) {
-    const std::string_view content = io_detail::trim(line);
+    const std::string_view content = io::detail::trim(line);
     if (content.empty()) return;
     if (content.front() == '#') {
       keep_header_comment(content.substr(1));
       return;
     }
     seen_content_ = true;
-    io_detail::split_tokens(strip_comment(content), tokens_);
+    io::detail::split_tokens(strip_comment(content), tokens_);
     if (tokens_.empty()) return;
     const std::string_view keyword = tokens_.front();
     const std::span<const std::string_view> values(tokens_.data() + 1, tokens_.size() - 1);
@@ -150,8 +150,8 @@ class ObjParser {
 
   // Comments above the first element describe the file (`cloudforge info` shows them).
   void keep_header_comment(std::string_view text) {
-    text = io_detail::trim(text);
-    while (!text.empty() && text.front() == '#') text = io_detail::trim(text.substr(1));
+    text = io::detail::trim(text);
+    while (!text.empty() && text.front() == '#') text = io::detail::trim(text.substr(1));
     if (seen_content_ || text.empty() || comments_.size() >= kMaxComments) return;
     comments_.emplace_back(text);
   }
@@ -359,14 +359,14 @@ class ObjParser {
 }  // namespace
 
 TriangleMesh parse_obj(std::span<const std::byte> bytes, std::string_view name,
-                       FileDescription* description, const Progress& progress) {
-  return ObjParser(bytes, name, progress).parse(description);
+                       FileDescription* description, const ReadOptions& options) {
+  return ObjParser(bytes, name, options.progress).parse(description);
 }
 
 TriangleMesh read_obj(const std::string& path, FileDescription* description,
-                      const Progress& progress) {
-  const io_detail::MappedFile file(path);
-  return parse_obj(file.bytes(), path, description, progress);
+                      const ReadOptions& options) {
+  const io::detail::MappedFile file(path);
+  return parse_obj(file.bytes(), path, description, options);
 }
 
 }  // namespace cloudforge

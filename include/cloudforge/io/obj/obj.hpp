@@ -27,9 +27,9 @@ namespace cloudforge {
 //   no v or f and a line that is no OBJ statement is an error citing that line (not an OBJ).
 //   Cost: one pass, O(file size).
 TriangleMesh read_obj(const std::string& path, FileDescription* description = nullptr,
-                      const Progress& progress = {});
+                      const ReadOptions& options = {});
 TriangleMesh parse_obj(std::span<const std::byte> bytes, std::string_view name,
-                       FileDescription* description = nullptr, const Progress& progress = {});
+                       FileDescription* description = nullptr, const ReadOptions& options = {});
 
 struct ObjWriteOptions {
   Progress progress;

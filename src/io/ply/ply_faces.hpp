@@ -17,10 +17,10 @@
 #include "cloudforge/core/error.hpp"
 #include "cloudforge/core/progress.hpp"
 #include "cloudforge/core/triangle_mesh.hpp"
-#include "io/ply_header.hpp"
-#include "io/ply_values.hpp"
+#include "io/ply/ply_header.hpp"
+#include "io/ply/ply_values.hpp"
 
-namespace cloudforge::io_detail::ply {
+namespace cloudforge::io::detail::ply {
 
 struct FaceLayout {
   std::size_t indices = kNoProperty;    // property index of vertex_indices / vertex_index
@@ -222,4 +222,4 @@ std::size_t read_simple_faces(std::span<const std::byte> bytes, std::size_t pos,
   return pos;
 }
 
-}  // namespace cloudforge::io_detail::ply
+}  // namespace cloudforge::io::detail::ply

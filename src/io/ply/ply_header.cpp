@@ -1,4 +1,4 @@
-#include "io/ply_header.hpp"
+#include "io/ply/ply_header.hpp"
 
 #include <algorithm>
 #include <array>
@@ -7,7 +7,7 @@
 #include "cloudforge/core/error.hpp"
 #include "io/text_scan.hpp"
 
-namespace cloudforge::io_detail {
+namespace cloudforge::io::detail {
 namespace {
 
 struct TypeName {
@@ -230,4 +230,4 @@ std::string_view ply_type_name(ScalarType type) {
   return "float";
 }
 
-}  // namespace cloudforge::io_detail
+}  // namespace cloudforge::io::detail

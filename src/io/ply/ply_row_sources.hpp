@@ -13,11 +13,11 @@
 #include "cloudforge/core/error.hpp"
 #include "cloudforge/core/scalar_type.hpp"
 #include "io/field_codec.hpp"
-#include "io/ply_header.hpp"
-#include "io/ply_values.hpp"
+#include "io/ply/ply_header.hpp"
+#include "io/ply/ply_values.hpp"
 #include "io/text_scan.hpp"
 
-namespace cloudforge::io_detail::ply {
+namespace cloudforge::io::detail::ply {
 
 inline std::string quoted(std::string_view s) {
   return "\"" + std::string(s) + "\"";
@@ -127,7 +127,7 @@ class AsciiRowSource {
 
   void load(std::string_view line) {
     line_ = line;
-    io_detail::split_tokens(line, tokens_);
+    io::detail::split_tokens(line, tokens_);
     next_ = 0;
   }
   void begin_row() {}
@@ -141,8 +141,8 @@ class AsciiRowSource {
   // Parses a scalar into native byte order.
   void read_raw(ScalarType type, std::byte* out) {
     const std::string_view token = next_token();
-    if (!io_detail::parse_scalar(token, type, out)) {
-      fail("invalid " + std::string(io_detail::ply_type_name(type)) + " value " + quoted(token));
+    if (!io::detail::parse_scalar(token, type, out)) {
+      fail("invalid " + std::string(io::detail::ply_type_name(type)) + " value " + quoted(token));
     }
   }
 
@@ -227,4 +227,4 @@ void skip_row(Source& source, const PlyElement& element) {
   }
 }
 
-}  // namespace cloudforge::io_detail::ply
+}  // namespace cloudforge::io::detail::ply

@@ -1,12 +1,12 @@
 // PLY faces: the parts of the face builder and the face readers that run once per element or
 // only on an error, kept out of the per-row code in ply_faces.hpp.
-#include "io/ply_faces.hpp"
+#include "io/ply/ply_faces.hpp"
 
 #include "core/fresh_array.hpp"
 
-namespace cloudforge::io_detail::ply {
+namespace cloudforge::io::detail::ply {
 
-using detail::advise_huge_pages;
+using core::detail::advise_huge_pages;
 
 void FaceBuilder::reserve(std::uint64_t faces, bool with_uvs) {
   if (!keep_) return;
@@ -22,4 +22,4 @@ std::string face_too_small(std::uint64_t face, std::uint64_t corners) {
          " vertices; a face needs at least 3";
 }
 
-}  // namespace cloudforge::io_detail::ply
+}  // namespace cloudforge::io::detail::ply

@@ -8,16 +8,16 @@ extern "C" {
 
 #include "cloudforge/core/error.hpp"
 #include "cloudforge/core/parallel.hpp"
-#include "cloudforge/io/pcd.hpp"
+#include "cloudforge/io/pcd/pcd.hpp"
 #include "io/atomic_file.hpp"
 #include "io/field_codec.hpp"
-#include "io/pcd_header.hpp"
+#include "io/pcd/pcd_header.hpp"
 #include "io/text_scan.hpp"
 
 namespace cloudforge {
 namespace {
 
-using io_detail::PcdField;
+using io::detail::PcdField;
 
 // One output field and where its values come from: value i at base + i * stride.
 struct Source {
@@ -95,7 +95,7 @@ Layout plan_layout(const PointCloud& cloud) {
 
 constexpr std::size_t kChunkPoints = 1 << 16;
 
-void write_binary(io_detail::AtomicFile& out, const Layout& layout, std::size_t n,
+void write_binary(io::detail::AtomicFile& out, const Layout& layout, std::size_t n,
                   const Progress& progress) {
   std::vector<std::byte> buffer(std::min(n, kChunkPoints) * layout.point_size);
   for (std::size_t begin = 0; begin < n; begin += kChunkPoints) {
@@ -114,7 +114,7 @@ void write_binary(io_detail::AtomicFile& out, const Layout& layout, std::size_t 
   }
 }
 
-void write_compressed(io_detail::AtomicFile& out, const Layout& layout, std::size_t n,
+void write_compressed(io::detail::AtomicFile& out, const Layout& layout, std::size_t n,
                       const std::string& path) {
   const std::size_t raw_size = n * layout.point_size;
   if (layout.point_size != 0 && n > std::numeric_limits<std::uint32_t>::max() / layout.point_size) {
@@ -145,7 +145,7 @@ void write_compressed(io_detail::AtomicFile& out, const Layout& layout, std::siz
   out.write(packed.data(), sizes[0]);
 }
 
-void write_ascii(io_detail::AtomicFile& out, const Layout& layout, std::size_t n,
+void write_ascii(io::detail::AtomicFile& out, const Layout& layout, std::size_t n,
                  const Progress& progress) {
   for (std::size_t begin = 0; begin < n; begin += kChunkPoints) {
     const std::size_t end = std::min(n, begin + kChunkPoints);
@@ -163,7 +163,7 @@ void write_ascii(io_detail::AtomicFile& out, const Layout& layout, std::size_t n
               if (!first) s += ' ';
               first = false;
               const ScalarType type = src.packed_color ? ScalarType::UInt32 : src.field.type;
-              io_detail::append_scalar(s, type, value + c * scalar_size(type));
+              io::detail::append_scalar(s, type, value + c * scalar_size(type));
             }
           }
           s += '\n';
@@ -184,7 +184,7 @@ void write_pcd(const std::string& path, const PointCloud& cloud, const PcdWriteO
     throw InvalidArgument("encoding", "PCD has ascii, binary and binary_compressed data only");
   }
   const Layout layout = plan_layout(cloud);
-  io_detail::PcdHeader header;
+  io::detail::PcdHeader header;
   for (const Source& s : layout.sources) header.fields.push_back(s.field);
   header.points = cloud.size();
   header.width = cloud.is_organized() ? cloud.width : static_cast<std::uint32_t>(cloud.size());
@@ -197,8 +197,8 @@ void write_pcd(const std::string& path, const PointCloud& cloud, const PcdWriteO
   }
   header.data = options.encoding;
 
-  io_detail::AtomicFile out(path, {.force = options.force});
-  out.write(io_detail::format_pcd_header(header));
+  io::detail::AtomicFile out(path, {.force = options.force});
+  out.write(io::detail::format_pcd_header(header));
   switch (options.encoding) {
     case Encoding::Binary:
       write_binary(out, layout, cloud.size(), options.progress);

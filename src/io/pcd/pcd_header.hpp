@@ -12,7 +12,7 @@
 #include "cloudforge/core/scalar_type.hpp"
 #include "cloudforge/io/format.hpp"
 
-namespace cloudforge::io_detail {
+namespace cloudforge::io::detail {
 
 struct PcdField {
   std::string name;
@@ -42,4 +42,4 @@ PcdHeader parse_pcd_header(std::span<const std::byte> bytes, const std::string& 
 // The header text for `header` (VERSION 0.7), ending with the DATA line and its newline.
 std::string format_pcd_header(const PcdHeader& header);
 
-}  // namespace cloudforge::io_detail
+}  // namespace cloudforge::io::detail

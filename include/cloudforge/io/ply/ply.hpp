@@ -24,14 +24,15 @@ bool ply_declares_faces(const std::string& path);
 // per-face "texcoord" lists -> triangle_uvs. Other elements are skipped. Throws IoError with the
 // line (ascii/header) or byte offset (binary).
 TriangleMesh read_ply_mesh(const std::string& path, FileDescription* description = nullptr,
-                           const Progress& progress = {});
+                           const ReadOptions& options = {});
 TriangleMesh parse_ply_mesh(std::span<const std::byte> bytes, std::string_view name,
-                            FileDescription* description = nullptr, const Progress& progress = {});
+                            FileDescription* description = nullptr,
+                            const ReadOptions& options = {});
 // The vertices as a cloud (faces, if any, are read and validated but dropped).
 PointCloud read_ply_cloud(const std::string& path, FileDescription* description = nullptr,
-                          const Progress& progress = {});
+                          const ReadOptions& options = {});
 PointCloud parse_ply_cloud(std::span<const std::byte> bytes, std::string_view name,
-                           FileDescription* description = nullptr, const Progress& progress = {});
+                           FileDescription* description = nullptr, const ReadOptions& options = {});
 
 struct PlyWriteOptions {
   Encoding encoding = Encoding::Binary;  // Ascii, Binary (little endian) or BinaryBigEndian

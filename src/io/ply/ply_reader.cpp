@@ -17,46 +17,46 @@
 
 #include "cloudforge/core/error.hpp"
 #include "cloudforge/core/parallel.hpp"
-#include "cloudforge/io/ply.hpp"
+#include "cloudforge/io/ply/ply.hpp"
 #include "core/fresh_array.hpp"
 #include "io/direct_read.hpp"
 #include "io/mapped_file.hpp"
-#include "io/ply_faces.hpp"
-#include "io/ply_header.hpp"
-#include "io/ply_row_sources.hpp"
-#include "io/ply_values.hpp"
-#include "io/ply_vertex_layout.hpp"
+#include "io/ply/ply_faces.hpp"
+#include "io/ply/ply_header.hpp"
+#include "io/ply/ply_row_sources.hpp"
+#include "io/ply/ply_values.hpp"
+#include "io/ply/ply_vertex_layout.hpp"
 #include "io/text_scan.hpp"
 
 namespace cloudforge {
 namespace {
 
-using detail::allocate_array;
+using core::detail::allocate_array;
 
-using io_detail::PlyElement;
-using io_detail::PlyHeader;
-using io_detail::PlyProperty;
+using io::detail::PlyElement;
+using io::detail::PlyHeader;
+using io::detail::PlyProperty;
 
-using io_detail::ply::allocate;
-using io_detail::ply::AsciiRowSource;
-using io_detail::ply::AsciiText;
-using io_detail::ply::BinarySource;
-using io_detail::ply::bind;
-using io_detail::ply::BoundLayout;
-using io_detail::ply::build_vertex_layout;
-using io_detail::ply::decode_rows;
-using io_detail::ply::FaceArrays;
-using io_detail::ply::FaceBuilder;
-using io_detail::ply::FaceLayout;
-using io_detail::ply::FaceRowReader;
-using io_detail::ply::kNoProperty;
-using io_detail::ply::pack_row;
-using io_detail::ply::read_simple_faces;
-using io_detail::ply::ReadTarget;
-using io_detail::ply::skip_row;
-using io_detail::ply::StripRowReader;
-using io_detail::ply::VertexArrays;
-using io_detail::ply::VertexLayout;
+using io::detail::ply::allocate;
+using io::detail::ply::AsciiRowSource;
+using io::detail::ply::AsciiText;
+using io::detail::ply::BinarySource;
+using io::detail::ply::bind;
+using io::detail::ply::BoundLayout;
+using io::detail::ply::build_vertex_layout;
+using io::detail::ply::decode_rows;
+using io::detail::ply::FaceArrays;
+using io::detail::ply::FaceBuilder;
+using io::detail::ply::FaceLayout;
+using io::detail::ply::FaceRowReader;
+using io::detail::ply::kNoProperty;
+using io::detail::ply::pack_row;
+using io::detail::ply::read_simple_faces;
+using io::detail::ply::ReadTarget;
+using io::detail::ply::skip_row;
+using io::detail::ply::StripRowReader;
+using io::detail::ply::VertexArrays;
+using io::detail::ply::VertexLayout;
 
 static_assert(sizeof(Eigen::Vector3f) == 3 * sizeof(float), "points are packed float triples");
 
@@ -77,7 +77,7 @@ class AsciiLines {
 
   bool next_row(std::string_view& line) {
     while (scanner_.next(line)) {
-      if (!io_detail::trim(line).empty()) return true;
+      if (!io::detail::trim(line).empty()) return true;
     }
     return false;
   }
@@ -92,7 +92,7 @@ class AsciiLines {
 
  private:
   const AsciiText& text_;
-  io_detail::LineScanner scanner_;
+  io::detail::LineScanner scanner_;
 };
 
 // Keeps the first (lowest-row) error of a parallel ascii parse, so errors are deterministic.
@@ -121,7 +121,7 @@ class PlyBodyReader {
                 bool keep_faces, const Progress& progress)
       : bytes_(bytes),
         file_(file),
-        header_(io_detail::parse_ply_header(bytes, file)),
+        header_(io::detail::parse_ply_header(bytes, file)),
         target_(target),
         keep_faces_(keep_faces),
         progress_(progress),
@@ -454,8 +454,9 @@ PlyContents parse_contents(std::span<const std::byte> bytes, std::string_view na
 }  // namespace
 
 TriangleMesh parse_ply_mesh(std::span<const std::byte> bytes, std::string_view name,
-                            FileDescription* description, const Progress& progress) {
-  PlyContents c = parse_contents(bytes, name, ReadTarget::Mesh, true, description, progress);
+                            FileDescription* description, const ReadOptions& options) {
+  PlyContents c =
+      parse_contents(bytes, name, ReadTarget::Mesh, true, description, options.progress);
   TriangleMesh mesh;
   c.vertices.wide_points = {};  // meshes keep float vertices (no origin; docs/FORMATS.md)
   mesh.vertices = std::move(c.vertices.points);
@@ -468,10 +469,11 @@ TriangleMesh parse_ply_mesh(std::span<const std::byte> bytes, std::string_view n
 }
 
 PointCloud parse_ply_cloud(std::span<const std::byte> bytes, std::string_view name,
-                           FileDescription* description, const Progress& progress) {
-  PlyContents c = parse_contents(bytes, name, ReadTarget::Cloud, false, description, progress);
+                           FileDescription* description, const ReadOptions& options) {
+  PlyContents c =
+      parse_contents(bytes, name, ReadTarget::Cloud, false, description, options.progress);
   PointCloud cloud;
-  cloud.origin = io_detail::ply::shift_points(c.vertices);
+  cloud.origin = io::detail::ply::shift_points(c.vertices);
   cloud.points = std::move(c.vertices.points);
   cloud.normals = std::move(c.vertices.normals);
   cloud.colors = std::move(c.vertices.colors);
@@ -482,9 +484,9 @@ PointCloud parse_ply_cloud(std::span<const std::byte> bytes, std::string_view na
 }
 
 TriangleMesh read_ply_mesh(const std::string& path, FileDescription* description,
-                           const Progress& progress) {
-  const io_detail::MappedFile file(path);
-  return parse_ply_mesh(file.bytes(), path, description, progress);
+                           const ReadOptions& options) {
+  const io::detail::MappedFile file(path);
+  return parse_ply_mesh(file.bytes(), path, description, options);
 }
 
 namespace {
@@ -492,11 +494,11 @@ namespace {
 // A binary little-endian file of float x y z vertices and nothing else is read straight into the
 // points array: one copy from the page cache instead of a read and a copy.
 std::optional<PointCloud> read_plain_xyz(const std::string& path, FileDescription* description) {
-  const auto head = io_detail::read_head(path, 64 * 1024);
+  const auto head = io::detail::read_head(path, 64 * 1024);
   if (!head || head->bytes.empty()) return std::nullopt;  // the general path reports why
   PlyHeader h;
   try {
-    h = io_detail::parse_ply_header(head->bytes, path);
+    h = io::detail::parse_ply_header(head->bytes, path);
   } catch (const IoError&) {
     return std::nullopt;
   }
@@ -514,7 +516,7 @@ std::optional<PointCloud> read_plain_xyz(const std::string& path, FileDescriptio
   if (v.count > (head->file_size - h.data_offset) / 12) return std::nullopt;  // let it say why
   PointCloud cloud;
   allocate_array(cloud.points, v.count);
-  io_detail::read_range(path, h.data_offset, v.count * 12, cloud.points.data());
+  io::detail::read_range(path, h.data_offset, v.count * 12, cloud.points.data());
   cloud.set_unorganized();
   if (description != nullptr) describe(h, *description);
   return cloud;
@@ -523,10 +525,10 @@ std::optional<PointCloud> read_plain_xyz(const std::string& path, FileDescriptio
 }  // namespace
 
 PointCloud read_ply_cloud(const std::string& path, FileDescription* description,
-                          const Progress& progress) {
+                          const ReadOptions& options) {
   if (auto plain = read_plain_xyz(path, description)) return std::move(*plain);
-  const io_detail::MappedFile file(path);
-  return parse_ply_cloud(file.bytes(), path, description, progress);
+  const io::detail::MappedFile file(path);
+  return parse_ply_cloud(file.bytes(), path, description, options);
 }
 
 }  // namespace cloudforge

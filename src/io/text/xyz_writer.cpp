@@ -8,7 +8,7 @@
 #include <vector>
 
 #include "cloudforge/core/parallel.hpp"
-#include "cloudforge/io/xyz.hpp"
+#include "cloudforge/io/text/xyz.hpp"
 #include "io/atomic_file.hpp"
 #include "io/field_codec.hpp"
 #include "io/global_shift.hpp"
@@ -17,7 +17,7 @@
 namespace cloudforge {
 namespace {
 
-using io_detail::append_number;
+using io::detail::append_number;
 
 constexpr std::size_t kBlockPoints = 32768;
 
@@ -73,7 +73,7 @@ class XyzFormatter {
   // back as another value, and a shifted one.
   void append_position(std::string& out, float value, bool first = false) const {
     if (!first) out.push_back(separator_);
-    if (std::fabs(value) >= io_detail::kShiftThreshold) {
+    if (std::fabs(value) >= io::detail::kShiftThreshold) {
       append_number(out, static_cast<double>(value));
     } else {
       append_number(out, value);
@@ -83,11 +83,11 @@ class XyzFormatter {
   void append_point(std::string& out, std::size_t i) const {
     const Eigen::Vector3f& p = cloud_.points[i];
     if (cloud_.has_origin()) {  // true coordinates (docs/FORMATS.md, global shift)
-      io_detail::append_coordinate(out, cloud_.origin.x(), p.x());
+      io::detail::append_coordinate(out, cloud_.origin.x(), p.x());
       out.push_back(separator_);
-      io_detail::append_coordinate(out, cloud_.origin.y(), p.y());
+      io::detail::append_coordinate(out, cloud_.origin.y(), p.y());
       out.push_back(separator_);
-      io_detail::append_coordinate(out, cloud_.origin.z(), p.z());
+      io::detail::append_coordinate(out, cloud_.origin.z(), p.z());
     } else {
       append_position(out, p.x(), /*first=*/true);
       append_position(out, p.y());
@@ -111,7 +111,7 @@ class XyzFormatter {
       const Attribute& a = entry.attribute;
       for (std::size_t c = 0; c < a.count; ++c) {
         out.push_back(separator_);
-        io_detail::append_scalar(out, a.type, a.bytes.data() + (i * a.count + c) * a.value_size());
+        io::detail::append_scalar(out, a.type, a.bytes.data() + (i * a.count + c) * a.value_size());
       }
     }
     out.push_back('\n');
@@ -122,7 +122,7 @@ class XyzFormatter {
 };
 
 bool has_csv_extension(const std::string& path) {
-  return io_detail::lowercase(std::filesystem::path(path).extension().string()) == ".csv";
+  return io::detail::lowercase(std::filesystem::path(path).extension().string()) == ".csv";
 }
 
 }  // namespace
@@ -131,7 +131,7 @@ void write_xyz(const std::string& path, const PointCloud& cloud, const XyzWriteO
   cloud.validate();
   const Progress& progress = options.progress;
   const XyzFormatter formatter(cloud, has_csv_extension(path) ? ',' : ' ');
-  io_detail::AtomicFile file(path, {.force = options.force});
+  io::detail::AtomicFile file(path, {.force = options.force});
   file.write(formatter.header());
 
   const std::size_t n = cloud.size();

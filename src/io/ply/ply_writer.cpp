@@ -10,16 +10,16 @@
 
 #include "cloudforge/core/error.hpp"
 #include "cloudforge/core/parallel.hpp"
-#include "cloudforge/io/ply.hpp"
+#include "cloudforge/io/ply/ply.hpp"
 #include "io/atomic_file.hpp"
 #include "io/field_codec.hpp"
-#include "io/ply_header.hpp"
+#include "io/ply/ply_header.hpp"
 #include "io/text_scan.hpp"
 
 namespace cloudforge {
 namespace {
 
-using io_detail::copy_strided;
+using io::detail::copy_strided;
 
 constexpr std::size_t kBlockBytes = std::size_t{1} << 20;  // one write per block
 constexpr std::size_t kAsciiRowsPerBlock = 16384;
@@ -193,13 +193,13 @@ std::string make_header(Encoding encoding, const std::string& comment, std::size
   h += "element vertex " + std::to_string(vertices) + "\n";
   for (const WriteColumn& c : columns) {
     h += "property ";
-    h += io_detail::ply_type_name(c.type);
+    h += io::detail::ply_type_name(c.type);
     h += " " + c.name + "\n";
   }
   if (faces != nullptr) {
     h += "element face " + std::to_string(faces->count) + "\n";
     h += "property list uchar ";
-    h += io_detail::ply_type_name(faces->index);
+    h += io::detail::ply_type_name(faces->index);
     h += " vertex_indices\n";
     if (faces->uvs) h += "property list uchar float texcoord\n";
   }
@@ -233,7 +233,7 @@ bool needs_swap(Encoding encoding) {
   return big_endian_output(encoding) != (std::endian::native == std::endian::big);
 }
 
-void write_binary_vertices(io_detail::AtomicFile& file, const std::vector<WriteColumn>& columns,
+void write_binary_vertices(io::detail::AtomicFile& file, const std::vector<WriteColumn>& columns,
                            std::size_t n, Encoding encoding, const Progress& progress) {
   std::vector<std::size_t> offsets;
   std::size_t stride = 0;
@@ -263,7 +263,7 @@ void write_binary_vertices(io_detail::AtomicFile& file, const std::vector<WriteC
 // Formats row blocks in parallel, then writes them in order, so the output never depends on
 // the thread count.
 template <typename FormatRow>
-void write_ascii_rows(io_detail::AtomicFile& file, std::size_t n, const Progress& progress,
+void write_ascii_rows(io::detail::AtomicFile& file, std::size_t n, const Progress& progress,
                       std::string_view what, const FormatRow& format_row) {
   const std::size_t blocks_per_batch = std::max<std::size_t>(2, 2 * thread_limit());
   const std::size_t rows_per_batch = blocks_per_batch * kAsciiRowsPerBlock;
@@ -286,12 +286,12 @@ void write_ascii_rows(io_detail::AtomicFile& file, std::size_t n, const Progress
   }
 }
 
-void write_ascii_vertices(io_detail::AtomicFile& file, const std::vector<WriteColumn>& columns,
+void write_ascii_vertices(io::detail::AtomicFile& file, const std::vector<WriteColumn>& columns,
                           std::size_t n, const Progress& progress) {
   write_ascii_rows(file, n, progress, "writing vertices", [&](std::string& text, std::size_t i) {
     for (std::size_t k = 0; k < columns.size(); ++k) {
       if (k > 0) text += ' ';
-      io_detail::append_scalar(text, columns[k].type, columns[k].src + i * columns[k].src_step);
+      io::detail::append_scalar(text, columns[k].type, columns[k].src + i * columns[k].src_step);
     }
     text += '\n';
   });
@@ -311,7 +311,7 @@ void put(std::byte*& out, T value, bool swap) {
   out += sizeof(T);
 }
 
-void write_binary_faces(io_detail::AtomicFile& file, const TriangleMesh& mesh, Encoding encoding,
+void write_binary_faces(io::detail::AtomicFile& file, const TriangleMesh& mesh, Encoding encoding,
                         const Progress& progress) {
   const bool uvs = !mesh.triangle_uvs.empty();
   const bool swap = needs_swap(encoding);
@@ -336,7 +336,7 @@ void write_binary_faces(io_detail::AtomicFile& file, const TriangleMesh& mesh, E
   }
 }
 
-void write_ascii_faces(io_detail::AtomicFile& file, const TriangleMesh& mesh,
+void write_ascii_faces(io::detail::AtomicFile& file, const TriangleMesh& mesh,
                        const Progress& progress) {
   const bool uvs = !mesh.triangle_uvs.empty();
   write_ascii_rows(file, mesh.triangles.size(), progress, "writing faces",
@@ -344,7 +344,7 @@ void write_ascii_faces(io_detail::AtomicFile& file, const TriangleMesh& mesh,
                      text += '3';
                      for (std::uint32_t v : mesh.triangles[t]) {
                        text += ' ';
-                       io_detail::append_number(text, static_cast<std::uint64_t>(v));
+                       io::detail::append_number(text, static_cast<std::uint64_t>(v));
                      }
                      if (uvs) {
                        text += " 6";
@@ -352,7 +352,7 @@ void write_ascii_faces(io_detail::AtomicFile& file, const TriangleMesh& mesh,
                          for (float value : {mesh.triangle_uvs[3 * t + c].x(),
                                              mesh.triangle_uvs[3 * t + c].y()}) {
                            text += ' ';
-                           io_detail::append_number(text, value);
+                           io::detail::append_number(text, value);
                          }
                        }
                      }
@@ -407,7 +407,7 @@ const AttributeMap& narrow_64bit_extras(const AttributeMap& extra, AttributeMap&
       narrowed.add(entry.name, a.type, a.count, 0) = a;
       if (notes) {
         notes(path + ": field " + entry.name + " holds 64-bit integers no other PLY type stores " +
-              "exactly; written as " + std::string(io_detail::ply_type_name(a.type)) +
+              "exactly; written as " + std::string(io::detail::ply_type_name(a.type)) +
               ", which many PLY readers do not accept");
       }
       continue;
@@ -418,7 +418,7 @@ const AttributeMap& narrow_64bit_extras(const AttributeMap& extra, AttributeMap&
     }
     if (notes) {
       notes(path + ": field " + entry.name + " (" + std::string(scalar_name(a.type)) +
-            ") written as PLY " + std::string(io_detail::ply_type_name(to)) +
+            ") written as PLY " + std::string(io::detail::ply_type_name(to)) +
             " (classic PLY has no 64-bit integers; every value is exact)");
     }
   }
@@ -437,7 +437,7 @@ void write_file(const std::string& path, VertexSource vertices, const TriangleMe
   }
   const std::string header = make_header(options.encoding, options.comment, n, columns,
                                          mesh != nullptr ? &shape : nullptr);
-  io_detail::AtomicFile file(path, {.force = options.force});
+  io::detail::AtomicFile file(path, {.force = options.force});
   file.write(header);
   const bool ascii = options.encoding == Encoding::Ascii;
   if (ascii) {
