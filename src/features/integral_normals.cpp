@@ -270,10 +270,8 @@ bool tangent_normal(const IntegralImage<3>& mean, const Window& q, const Pixel* 
   return true;
 }
 
-}  // namespace
-
-NormalsResult estimate_integral_normals(const PointCloud& cloud, const IntegralNormalOptions& o,
-                                        const Progress& progress) {
+// Throws InvalidArgument for an unorganized cloud or options out of range, before any work.
+void check_input(const PointCloud& cloud, const IntegralNormalOptions& o) {
   if (!cloud.is_organized())
     throw InvalidArgument("cloud", "integral-image normals need an organized cloud");
   cloud.validate();
@@ -289,59 +287,79 @@ NormalsResult estimate_integral_normals(const PointCloud& cloud, const IntegralN
   if (!(o.depth_reference > 0) || !std::isfinite(o.depth_reference)) {
     throw InvalidArgument("depth_reference", "must be positive metres");
   }
-  const std::size_t w = cloud.width, h = cloud.height, n = w * h;
-  // Work in the sensor frame, where z is depth along the optical axis (a copy only when needed).
-  const bool posed = !cloud.sensor_pose.isApprox(Eigen::Isometry3f::Identity(), 0.0f);
-  std::vector<Eigen::Vector3f> in_sensor;
-  if (posed) {
-    const Eigen::Isometry3f to_sensor = cloud.sensor_pose.inverse();
-    core::detail::allocate_array(in_sensor, n);
-    parallel_for(n, 4096, [&](std::size_t b, std::size_t e) {
-      for (std::size_t i = b; i < e; ++i) in_sensor[i] = to_sensor * cloud.points[i];
-    });
-  }
-  const std::vector<Eigen::Vector3f>& P = posed ? in_sensor : cloud.points;
-  constexpr float kNaN = std::numeric_limits<float>::quiet_NaN();
-  NormalsResult r;
-  core::detail::assign_array(r.normals, n, Eigen::Vector3f(Eigen::Vector3f::Constant(kNaN)));
-  core::detail::assign_array(r.curvature, n, kNaN);
+}
 
-  const std::vector<std::uint8_t> flag = edge_map(P, w, h, o.max_depth_change_factor);
-  const float max_half = o.depth_dependent_smoothing ? 1000.0f : o.smoothing_size;
-  const auto cap = static_cast<std::uint16_t>(std::min(1001.0f, max_half + 2));
-  const std::vector<std::uint16_t> dist = chessboard_distance(flag, w, h, cap);
-  progress.check_cancelled();
-  progress.update(0.2, "integral normals");
+// The points in the sensor frame, where z is depth along the optical axis: the cloud's own array
+// when it is not posed, else a transformed copy kept in `storage` (a copy only when needed).
+const std::vector<Eigen::Vector3f>& sensor_frame_points(const PointCloud& cloud, bool posed,
+                                                        std::vector<Eigen::Vector3f>& storage) {
+  if (!posed) return cloud.points;
+  const std::size_t n = cloud.points.size();
+  const Eigen::Isometry3f to_sensor = cloud.sensor_pose.inverse();
+  core::detail::allocate_array(storage, n);
+  parallel_for(n, 4096, [&](std::size_t b, std::size_t e) {
+    for (std::size_t i = b; i < e; ++i) storage[i] = to_sensor * cloud.points[i];
+  });
+  return storage;
+}
 
-  // Coordinates relative to a reference point keep the sums' cancellation small.
+// The pixels' points relative to a reference point (the first finite one): coordinates near zero
+// keep the sums' cancellation small.
+struct LocalPoints {
+  const std::vector<Eigen::Vector3f>& P;
+  std::size_t w = 0;
   Eigen::Vector3d ref = Eigen::Vector3d::Zero();
-  for (std::size_t i = 0; i < n; ++i) {
-    if (is_finite(P[i])) {
-      ref = P[i].cast<double>();
-      break;
+
+  LocalPoints(const std::vector<Eigen::Vector3f>& points, std::size_t width) : P(points), w(width) {
+    for (const Eigen::Vector3f& p : P) {
+      if (is_finite(p)) {
+        ref = p.cast<double>();
+        break;
+      }
     }
   }
-  auto local = [&](std::size_t x, std::size_t y) {
+  Eigen::Vector3d at(std::size_t x, std::size_t y) const {
     return (P[y * w + x].cast<double>() - ref).eval();
-  };
-  // Pixels that enter the sums: valid ones not in a doubtful (unconfirmed) jump.
-  auto summed = [&](std::size_t x, std::size_t y) { return flag[y * w + x] == 0; };
+  }
+};
 
+// A valid pixel's point, for AverageDepthChange's tangents (x and y: the ray geometry).
+struct ValidPixel {
+  const LocalPoints& local;
+  bool operator()(long px, long py, Eigen::Vector3d& out) const {
+    const auto x = static_cast<std::size_t>(px), y = static_cast<std::size_t>(py);
+    if (!is_finite(local.P[y * local.w + x])) return false;
+    out = local.at(x, y);
+    return true;
+  }
+};
+
+// The summed-area tables of the quantities the methods average; only the method's own is built.
+struct WindowSums {
   IntegralImage<9> cov;   // x y z xx xy xz yy yz zz
   IntegralImage<6> grad;  // horizontal gradient xyz, vertical gradient xyz
   IntegralImage<3> mean;  // xyz (z alone for AverageDepthChange)
-  switch (o.method) {
+};
+
+// Builds the method's table. Pixels that enter the sums: valid ones not in a doubtful
+// (unconfirmed) jump (flag 0).
+void build_window_sums(IntegralNormalMethod method, const LocalPoints& local, std::size_t h,
+                       const std::vector<std::uint8_t>& flag, WindowSums& sums) {
+  const std::vector<Eigen::Vector3f>& P = local.P;
+  const std::size_t w = local.w;
+  auto summed = [&](std::size_t x, std::size_t y) { return flag[y * w + x] == 0; };
+  switch (method) {
     case IntegralNormalMethod::CovarianceMatrix:
-      cov.build(w, h, [&](std::size_t x, std::size_t y, std::array<double, 9>& v) {
+      sums.cov.build(w, h, [&](std::size_t x, std::size_t y, std::array<double, 9>& v) {
         if (!summed(x, y)) return false;
-        const Eigen::Vector3d p = local(x, y);
+        const Eigen::Vector3d p = local.at(x, y);
         v = {p.x(),         p.y(),         p.z(),         p.x() * p.x(), p.x() * p.y(),
              p.x() * p.z(), p.y() * p.y(), p.y() * p.z(), p.z() * p.z()};
         return true;
       });
       break;
     case IntegralNormalMethod::Average3DGradient:
-      grad.build(w, h, [&](std::size_t x, std::size_t y, std::array<double, 6>& v) {
+      sums.grad.build(w, h, [&](std::size_t x, std::size_t y, std::array<double, 6>& v) {
         // Both central differences must exist and stay on one side of any edge.
         if (x == 0 || y == 0 || x + 1 >= w || y + 1 >= h || flag[y * w + x]) return false;
         const std::size_t i = y * w + x;
@@ -354,30 +372,49 @@ NormalsResult estimate_integral_normals(const PointCloud& cloud, const IntegralN
       break;
     case IntegralNormalMethod::AverageDepthChange:
     case IntegralNormalMethod::Simple3DGradient:
-      mean.build(w, h, [&](std::size_t x, std::size_t y, std::array<double, 3>& v) {
+      sums.mean.build(w, h, [&](std::size_t x, std::size_t y, std::array<double, 3>& v) {
         if (!summed(x, y)) return false;
-        const Eigen::Vector3d p = local(x, y);
+        const Eigen::Vector3d p = local.at(x, y);
         v = {p.x(), p.y(), p.z()};
         return true;
       });
       break;
   }
-  progress.check_cancelled();
-  progress.update(0.6, "integral normals");
-  const Eigen::Vector3f viewpoint =
-      o.viewpoint ? Eigen::Vector3f(
-                        cloud.sensor_pose.inverse() *
-                        Eigen::Vector3f((o.viewpoint->cast<double>() - cloud.origin).cast<float>()))
-                  : Eigen::Vector3f::Zero();  // the sensor, in its frame
+}
 
-  // A valid pixel's point, for AverageDepthChange's tangents (x and y: the ray geometry).
-  auto pixel = [&](long px, long py, Eigen::Vector3d& out) {
-    const auto x = static_cast<std::size_t>(px), y = static_cast<std::size_t>(py);
-    if (!is_finite(P[y * w + x])) return false;
-    out = local(x, y);
-    return true;
-  };
-  const bool depth_only = o.method == IntegralNormalMethod::AverageDepthChange;
+// The viewpoint normals face, in the sensor frame (default: the sensor itself).
+Eigen::Vector3f sensor_frame_viewpoint(const PointCloud& cloud, const IntegralNormalOptions& o) {
+  if (!o.viewpoint) return Eigen::Vector3f::Zero();
+  // a viewpoint in true coordinates (global shift), then into the sensor frame
+  return cloud.sensor_pose.inverse() *
+         Eigen::Vector3f((o.viewpoint->cast<double>() - cloud.origin).cast<float>());
+}
+
+// The (unnormalized) normal of window q by the method; false when the window cannot give one.
+bool window_normal(IntegralNormalMethod method, const WindowSums& sums, const Window& q,
+                   const ValidPixel& pixel, Eigen::Vector3d& normal, float& curvature) {
+  switch (method) {
+    case IntegralNormalMethod::CovarianceMatrix:
+      return covariance_normal(sums.cov, q, normal, curvature);
+    case IntegralNormalMethod::Average3DGradient:
+      return gradient_normal(sums.grad, q, normal);
+    case IntegralNormalMethod::AverageDepthChange:
+      return tangent_normal(sums.mean, q, &pixel, normal);
+    case IntegralNormalMethod::Simple3DGradient:
+      return tangent_normal<ValidPixel>(sums.mean, q, nullptr, normal);
+  }
+  return false;
+}
+
+// Every valid pixel's window (placed by the distance transform `dist`), its normal facing
+// `viewpoint` and brought back to the cloud's frame; pixels without a window stay NaN.
+void fill_pixel_normals(const PointCloud& cloud, const IntegralNormalOptions& o,
+                        const LocalPoints& local, std::size_t h,
+                        const std::vector<std::uint16_t>& dist, const WindowSums& sums,
+                        const Eigen::Vector3f& viewpoint, bool posed, NormalsResult& r) {
+  const std::vector<Eigen::Vector3f>& P = local.P;
+  const std::size_t w = local.w;
+  const ValidPixel pixel{local};
   parallel_for(h, 4, [&](std::size_t yb, std::size_t ye) {
     for (std::size_t y = yb; y < ye; ++y) {
       for (std::size_t x = 0; x < w; ++x) {
@@ -391,20 +428,8 @@ NormalsResult estimate_integral_normals(const PointCloud& cloud, const IntegralN
                         static_cast<long>(w), static_cast<long>(h));
         if (q.half < 1 || static_cast<float>(q.half) < o.min_smoothing_size) continue;
         Eigen::Vector3d normal;
-        float curvature = kNaN;
-        bool ok = false;
-        switch (o.method) {
-          case IntegralNormalMethod::CovarianceMatrix:
-            ok = covariance_normal(cov, q, normal, curvature);
-            break;
-          case IntegralNormalMethod::Average3DGradient:
-            ok = gradient_normal(grad, q, normal);
-            break;
-          case IntegralNormalMethod::AverageDepthChange:
-          case IntegralNormalMethod::Simple3DGradient:
-            ok = tangent_normal(mean, q, depth_only ? &pixel : nullptr, normal);
-            break;
-        }
+        float curvature = std::numeric_limits<float>::quiet_NaN();
+        const bool ok = window_normal(o.method, sums, q, pixel, normal, curvature);
         const double len = ok ? normal.norm() : 0.0;
         if (!(len > 0) || !std::isfinite(len)) continue;
         Eigen::Vector3f nf = (normal / len).cast<float>();
@@ -414,7 +439,11 @@ NormalsResult estimate_integral_normals(const PointCloud& cloud, const IntegralN
       }
     }
   });
-  for (std::size_t i = 0; i < n; ++i) {
+}
+
+// The result's counts: NaN points, and valid points left without a normal.
+void count_invalid(const std::vector<Eigen::Vector3f>& P, NormalsResult& r) {
+  for (std::size_t i = 0; i < P.size(); ++i) {
     if (!is_finite(P[i])) {
       ++r.non_finite;
     } else if (!r.normals[i].allFinite()) {
@@ -422,6 +451,38 @@ NormalsResult estimate_integral_normals(const PointCloud& cloud, const IntegralN
     }
   }
   r.invalid = r.non_finite + r.degenerate;
+}
+
+}  // namespace
+
+NormalsResult estimate_integral_normals(const PointCloud& cloud, const IntegralNormalOptions& o,
+                                        const Progress& progress) {
+  check_input(cloud, o);
+  const std::size_t w = cloud.width, h = cloud.height, n = w * h;
+  const bool posed = !cloud.sensor_pose.isApprox(Eigen::Isometry3f::Identity(), 0.0f);
+  std::vector<Eigen::Vector3f> in_sensor;
+  const std::vector<Eigen::Vector3f>& P = sensor_frame_points(cloud, posed, in_sensor);
+  constexpr float kNaN = std::numeric_limits<float>::quiet_NaN();
+  NormalsResult r;
+  core::detail::assign_array(r.normals, n, Eigen::Vector3f(Eigen::Vector3f::Constant(kNaN)));
+  core::detail::assign_array(r.curvature, n, kNaN);
+
+  // Where windows may go: the edges, and each pixel's distance to the nearest one.
+  const std::vector<std::uint8_t> flag = edge_map(P, w, h, o.max_depth_change_factor);
+  const float max_half = o.depth_dependent_smoothing ? 1000.0f : o.smoothing_size;
+  const auto cap = static_cast<std::uint16_t>(std::min(1001.0f, max_half + 2));
+  const std::vector<std::uint16_t> dist = chessboard_distance(flag, w, h, cap);
+  progress.check_cancelled();
+  progress.update(0.2, "integral normals");
+
+  const LocalPoints local(P, w);
+  WindowSums sums;
+  build_window_sums(o.method, local, h, flag, sums);
+  progress.check_cancelled();
+  progress.update(0.6, "integral normals");
+
+  fill_pixel_normals(cloud, o, local, h, dist, sums, sensor_frame_viewpoint(cloud, o), posed, r);
+  count_invalid(P, r);
   progress.update(1.0, "integral normals");
   return r;
 }

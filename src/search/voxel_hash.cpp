@@ -103,6 +103,200 @@ struct Packing {
   }
 };
 
+constexpr std::size_t kChunk = std::size_t{1} << 15;  // points per bounds chunk
+
+// Indices are stored in 32 bits (with one value to spare).
+void check_point_count(std::size_t n) {
+  if (n >= std::numeric_limits<std::uint32_t>::max()) {
+    throw InvalidArgument("points", "more than 2^32-2 points (" + std::to_string(n) + ")");
+  }
+}
+
+// The packing of the keys in the bounding box, and the bits a packed key and an index need.
+struct KeyBox {
+  Packing packing;
+  unsigned key_bits = 0;  // 65 when the box holds more than 2^64 voxels
+  unsigned index_bits = 0;
+};
+
+KeyBox key_box(const KeyRule& rule, const Eigen::Vector3f& min, const Eigen::Vector3f& max,
+               std::size_t n) {
+  // Both rules are monotonic in p, so the bounding box's corner keys bound every point's key.
+  const VoxelKey lo = rule.key(min), hi = rule.key(max);
+  const std::uint64_t nx = static_cast<std::uint64_t>(hi.x - lo.x) + 1;
+  KeyBox box{Packing{lo, static_cast<std::uint64_t>(hi.y - lo.y) + 1,
+                     static_cast<std::uint64_t>(hi.z - lo.z) + 1}};
+  std::uint64_t cells = 0, xy = 0;
+  const bool overflow = __builtin_mul_overflow(nx, box.packing.ny, &xy) ||
+                        __builtin_mul_overflow(xy, box.packing.nz, &cells);
+  box.index_bits = static_cast<unsigned>(std::bit_width(n - 1));
+  box.key_bits = overflow ? 65u : static_cast<unsigned>(std::bit_width(cells - 1));
+  return box;
+}
+
+// The input points with the finite count of each kChunk-point chunk.
+struct FiniteChunks {
+  std::span<const Eigen::Vector3f> points;
+  std::span<const search::detail::FiniteBounds> parts;
+  std::size_t count = 0;  // finite points in all
+};
+
+// Writes make(i) for every finite point i, compacted in index order (chunk c starts after the
+// finite points of the chunks before it), so the sort input needs no second pass.
+template <typename Out, typename Make>
+void fill_finite(const FiniteChunks& finite, Out& out, Make make) {
+  const std::span<const search::detail::FiniteBounds> parts = finite.parts;
+  const std::size_t n = finite.points.size();
+  std::vector<std::size_t> start(parts.size() + 1, 0);
+  for (std::size_t c = 0; c < parts.size(); ++c) start[c + 1] = start[c] + parts[c].count;
+  out.resize(finite.count);
+  parallel_for(parts.size(), 1, [&, make](std::size_t cb, std::size_t ce) {
+    for (std::size_t c = cb; c < ce; ++c) {
+      auto* dst = out.data() + start[c];
+      const Eigen::Vector3f* src = finite.points.data();
+      for (std::size_t i = c * kChunk, e = std::min(n, i + kChunk); i < e; ++i) {
+        if (src[i].allFinite()) *dst++ = make(i);
+      }
+    }
+  });
+}
+
+// The grid's arrays, filled by build_rows.
+struct Rows {
+  search::detail::BulkVector<VoxelKey>& keys;
+  search::detail::BulkVector<std::uint32_t>& offsets;
+  search::detail::BulkVector<std::uint32_t>& order;
+};
+
+// Cuts the sorted sequence of m items into voxels in parallel: word(j) identifies the voxel of
+// item j, index(j) its point, decode(j, cursor) its key (two passes: count voxel starts per chunk,
+// then write, so every chunk knows where its voxels go).
+template <typename Word, typename Index, typename Decode>
+void build_rows(std::size_t m, Word word, Index index, Decode decode, const Rows& rows) {
+  rows.order.resize(m);  // after the sort's scratch is freed: the peak stays at the sort's
+  const std::size_t chunk = std::size_t{1} << 16;
+  const std::size_t chunks = (m + chunk - 1) / chunk;
+  std::vector<std::size_t> first(chunks + 1, 0);
+  // Local copies of the accessors and raw pointers: the stores below must not force reloads of
+  // captured state through possibly aliasing references.
+  parallel_for(chunks, 1, [&, word](std::size_t cb, std::size_t ce) {
+    for (std::size_t c = cb; c < ce; ++c) {
+      std::size_t starts = 0;
+      for (std::size_t j = c * chunk, e = std::min(m, j + chunk); j < e; ++j) {
+        starts += (j == 0 || word(j) != word(j - 1)) ? 1 : 0;
+      }
+      first[c + 1] = starts;
+    }
+  });
+  for (std::size_t c = 0; c < chunks; ++c) first[c + 1] += first[c];
+  const std::size_t voxels = first[chunks];
+  rows.keys.resize(voxels);
+  rows.offsets.resize(voxels + 1);
+  rows.offsets[voxels] = static_cast<std::uint32_t>(m);
+  std::uint32_t* const order_out = rows.order.data();
+  std::uint32_t* const offsets_out = rows.offsets.data();
+  VoxelKey* const keys_out = rows.keys.data();
+  parallel_for(chunks, 1, [&, word, index, decode](std::size_t cb, std::size_t ce) {
+    for (std::size_t c = cb; c < ce; ++c) {
+      std::size_t v = first[c];
+      Packing::Cursor cursor;
+      for (std::size_t j = c * chunk, e = std::min(m, j + chunk); j < e; ++j) {
+        order_out[j] = index(j);
+        if (j == 0 || word(j) != word(j - 1)) {
+          keys_out[v] = decode(j, cursor);
+          offsets_out[v] = static_cast<std::uint32_t>(j);
+          ++v;
+        }
+      }
+    }
+  });
+}
+
+// The packed key of a point inside the box. Captures by value: stores into the output must not
+// force reloads of the constants.
+auto packed_key(const Packing& packing, const KeyRule& rule) {
+  return [packing, rule](const Eigen::Vector3f& p) {
+    return packing.pack(rule.axis(p.x(), 0), rule.axis(p.y(), 1), rule.axis(p.z(), 2));
+  };
+}
+
+// One word per point: packed key above, index below; sorting the key bits keeps index order
+// (8 bytes per point, the common case).
+void sort_into_words(const FiniteChunks& finite, const KeyRule& rule, const KeyBox& box,
+                     const Rows& rows) {
+  const auto packed_of = packed_key(box.packing, rule);
+  const std::span<const Eigen::Vector3f> points = finite.points;
+  const unsigned index_bits = box.index_bits;
+  search::detail::BulkVector<std::uint64_t> words, scratch;
+  fill_finite(finite, words, [packed_of, points, index_bits](std::size_t i) {
+    return (packed_of(points[i]) << index_bits) | i;
+  });
+  search::detail::radix_sort(words, scratch, box.key_bits,
+                             [index_bits](std::uint64_t w) { return w >> index_bits; });
+  decltype(scratch)().swap(scratch);  // free the sort's second buffer now
+  const std::uint64_t index_mask = (std::uint64_t{1} << index_bits) - 1;
+  const std::uint64_t* const w = words.data();
+  const unsigned ib = index_bits;
+  const Packing packing = box.packing;
+  build_rows(
+      finite.count, [w, ib](std::size_t j) { return w[j] >> ib; },
+      [w, index_mask](std::size_t j) { return static_cast<std::uint32_t>(w[j] & index_mask); },
+      [w, ib, packing](std::size_t j, Packing::Cursor& at) {
+        return packing.unpack_next(w[j] >> ib, at);
+      },
+      rows);
+}
+
+// A 64-bit packed key and a 32-bit index per point, when the two do not share one word.
+void sort_packed_items(const FiniteChunks& finite, const KeyRule& rule, const KeyBox& box,
+                       const Rows& rows) {
+  struct Item {
+    std::uint64_t key;
+    std::uint32_t index;
+  };
+  const auto packed_of = packed_key(box.packing, rule);
+  const std::span<const Eigen::Vector3f> points = finite.points;
+  search::detail::BulkVector<Item> items, scratch;
+  fill_finite(finite, items, [packed_of, points](std::size_t i) {
+    return Item{packed_of(points[i]), static_cast<std::uint32_t>(i)};
+  });
+  search::detail::radix_sort(items, scratch, box.key_bits, [](const Item& it) { return it.key; });
+  decltype(scratch)().swap(scratch);  // free the sort's second buffer now
+  const Item* const it = items.data();
+  const Packing packing = box.packing;
+  build_rows(
+      finite.count, [it](std::size_t j) { return it[j].key; },
+      [it](std::size_t j) { return it[j].index; },
+      [it, packing](std::size_t j, Packing::Cursor& at) {
+        return packing.unpack_next(it[j].key, at);
+      },
+      rows);
+}
+
+// The bounding box holds more than 2^64 voxels: no packing fits, so full keys are sorted (rare;
+// single-threaded sort).
+void sort_full_keys(const FiniteChunks& finite, const KeyRule& rule, const Rows& rows) {
+  struct Item {
+    VoxelKey key;
+    std::uint32_t index;
+  };
+  const std::span<const Eigen::Vector3f> points = finite.points;
+  search::detail::BulkVector<Item> items;
+  fill_finite(finite, items, [&](std::size_t i) {
+    const Eigen::Vector3f& p = points[i];
+    return Item{{rule.axis(p.x(), 0), rule.axis(p.y(), 1), rule.axis(p.z(), 2)},
+                static_cast<std::uint32_t>(i)};
+  });
+  std::sort(items.begin(), items.end(), [](const Item& a, const Item& b) {
+    return a.key != b.key ? a.key < b.key : a.index < b.index;
+  });
+  const Item* const it = items.data();
+  build_rows(
+      finite.count, [it](std::size_t j) { return it[j].key; },
+      [it](std::size_t j) { return it[j].index; },
+      [it](std::size_t j, Packing::Cursor&) { return it[j].key; }, rows);
+}
+
 }  // namespace
 
 struct VoxelHashGrid::Storage {
@@ -143,11 +337,8 @@ VoxelHashGrid::VoxelHashGrid(std::span<const Eigen::Vector3f> points, const Voxe
     : points_(points), lattice_(lattice), storage_(std::make_unique<Storage>()) {
   lattice_.validate();
   offsets_ = storage_->offsets;
-  const std::size_t n = points.size();
-  if (n >= std::numeric_limits<std::uint32_t>::max()) {
-    throw InvalidArgument("points", "more than 2^32-2 points (" + std::to_string(n) + ")");
-  }
-  constexpr std::size_t kChunk = std::size_t{1} << 15;
+  check_point_count(points.size());
+  // Per-chunk counts let the key pass write the finite points compacted, in parallel.
   std::vector<search::detail::FiniteBounds> parts;
   const search::detail::FiniteBounds bounds =
       search::detail::finite_bounds_by_chunk(points, kChunk, parts);
@@ -155,140 +346,20 @@ VoxelHashGrid::VoxelHashGrid(std::span<const Eigen::Vector3f> points, const Voxe
   min_ = bounds.min;
   max_ = bounds.max;
   const KeyRule rule(lattice_);
-  // Both rules are monotonic in p, so the bounding box's corner keys bound every point's key.
-  const VoxelKey lo = rule.key(min_), hi = rule.key(max_);
-  const std::uint64_t nx = static_cast<std::uint64_t>(hi.x - lo.x) + 1;
-  const Packing packing{lo, static_cast<std::uint64_t>(hi.y - lo.y) + 1,
-                        static_cast<std::uint64_t>(hi.z - lo.z) + 1};
-  std::uint64_t cells = 0, xy = 0;
-  const bool overflow =
-      __builtin_mul_overflow(nx, packing.ny, &xy) || __builtin_mul_overflow(xy, packing.nz, &cells);
-  const unsigned index_bits = static_cast<unsigned>(std::bit_width(n - 1));
-  const unsigned key_bits = overflow ? 65u : static_cast<unsigned>(std::bit_width(cells - 1));
-  // Captures by value: stores into the output must not force reloads of the constants.
-  auto packed_of = [packing, rule](const Eigen::Vector3f& p) {
-    return packing.pack(rule.axis(p.x(), 0), rule.axis(p.y(), 1), rule.axis(p.z(), 2));
-  };
-  // Writes make(i) for every finite point i, compacted in index order (chunk c starts after the
-  // finite points of the chunks before it).
-  auto fill_finite = [&](auto& out, auto make) {
-    std::vector<std::size_t> start(parts.size() + 1, 0);
-    for (std::size_t c = 0; c < parts.size(); ++c) start[c + 1] = start[c] + parts[c].count;
-    out.resize(bounds.count);
-    parallel_for(parts.size(), 1, [&, make](std::size_t cb, std::size_t ce) {
-      for (std::size_t c = cb; c < ce; ++c) {
-        auto* dst = out.data() + start[c];
-        const Eigen::Vector3f* src = points.data();
-        for (std::size_t i = c * kChunk, e = std::min(n, i + kChunk); i < e; ++i) {
-          if (src[i].allFinite()) *dst++ = make(i);
-        }
-      }
-    });
-  };
-
-  const std::size_t m = bounds.count;
-  auto& order = storage_->order;
-  auto& keys = storage_->keys;
-  auto& offsets = storage_->offsets;
-  // Cuts the sorted sequence into voxels in parallel: word(j) identifies the voxel of item j.
-  auto build_rows = [&](auto word, auto index, auto decode) {
-    order.resize(m);  // after the sort's scratch is freed: the peak stays at the sort's
-    const std::size_t chunk = std::size_t{1} << 16;
-    const std::size_t chunks = (m + chunk - 1) / chunk;
-    std::vector<std::size_t> first(chunks + 1, 0);
-    // Local copies of the accessors and raw pointers: the stores below must not force reloads of
-    // captured state through possibly aliasing references.
-    parallel_for(chunks, 1, [&, word](std::size_t cb, std::size_t ce) {
-      for (std::size_t c = cb; c < ce; ++c) {
-        std::size_t starts = 0;
-        for (std::size_t j = c * chunk, e = std::min(m, j + chunk); j < e; ++j) {
-          starts += (j == 0 || word(j) != word(j - 1)) ? 1 : 0;
-        }
-        first[c + 1] = starts;
-      }
-    });
-    for (std::size_t c = 0; c < chunks; ++c) first[c + 1] += first[c];
-    const std::size_t voxels = first[chunks];
-    keys.resize(voxels);
-    offsets.resize(voxels + 1);
-    offsets[voxels] = static_cast<std::uint32_t>(m);
-    std::uint32_t* const order_out = order.data();
-    std::uint32_t* const offsets_out = offsets.data();
-    VoxelKey* const keys_out = keys.data();
-    parallel_for(chunks, 1, [&, word, index, decode](std::size_t cb, std::size_t ce) {
-      for (std::size_t c = cb; c < ce; ++c) {
-        std::size_t v = first[c];
-        Packing::Cursor cursor;
-        for (std::size_t j = c * chunk, e = std::min(m, j + chunk); j < e; ++j) {
-          order_out[j] = index(j);
-          if (j == 0 || word(j) != word(j - 1)) {
-            keys_out[v] = decode(j, cursor);
-            offsets_out[v] = static_cast<std::uint32_t>(j);
-            ++v;
-          }
-        }
-      }
-    });
-  };
-
-  if (key_bits + index_bits <= 64) {
-    // One word per point: packed key above, index below; sorting the key bits keeps index order.
-    search::detail::BulkVector<std::uint64_t> words, scratch;
-    fill_finite(words, [packed_of, points, index_bits](std::size_t i) {
-      return (packed_of(points[i]) << index_bits) | i;
-    });
-    search::detail::radix_sort(words, scratch, key_bits,
-                               [index_bits](std::uint64_t w) { return w >> index_bits; });
-    decltype(scratch)().swap(scratch);  // free the sort's second buffer now
-    const std::uint64_t index_mask = (std::uint64_t{1} << index_bits) - 1;
-    const std::uint64_t* const w = words.data();
-    const unsigned ib = index_bits;
-    build_rows(
-        [w, ib](std::size_t j) { return w[j] >> ib; },
-        [w, index_mask](std::size_t j) { return static_cast<std::uint32_t>(w[j] & index_mask); },
-        [w, ib, packing](std::size_t j, Packing::Cursor& at) {
-          return packing.unpack_next(w[j] >> ib, at);
-        });
-  } else if (key_bits <= 64) {
-    struct Item {
-      std::uint64_t key;
-      std::uint32_t index;
-    };
-    search::detail::BulkVector<Item> items, scratch;
-    fill_finite(items, [packed_of, points](std::size_t i) {
-      return Item{packed_of(points[i]), static_cast<std::uint32_t>(i)};
-    });
-    search::detail::radix_sort(items, scratch, key_bits, [](const Item& it) { return it.key; });
-    decltype(scratch)().swap(scratch);  // free the sort's second buffer now
-    const Item* const it = items.data();
-    build_rows([it](std::size_t j) { return it[j].key; },
-               [it](std::size_t j) { return it[j].index; },
-               [it, packing](std::size_t j, Packing::Cursor& at) {
-                 return packing.unpack_next(it[j].key, at);
-               });
+  const KeyBox box = key_box(rule, min_, max_, points.size());
+  const FiniteChunks finite{points, parts, bounds.count};
+  const Rows rows{storage_->keys, storage_->offsets, storage_->order};
+  // The narrowest sort that holds the keys: fewer bytes per point is faster and peaks lower.
+  if (box.key_bits + box.index_bits <= 64) {
+    sort_into_words(finite, rule, box, rows);
+  } else if (box.key_bits <= 64) {
+    sort_packed_items(finite, rule, box, rows);
   } else {
-    // The bounding box holds more than 2^64 voxels: sort full keys (rare; single-threaded sort).
-    struct Item {
-      VoxelKey key;
-      std::uint32_t index;
-    };
-    search::detail::BulkVector<Item> items;
-    fill_finite(items, [&](std::size_t i) {
-      const Eigen::Vector3f& p = points[i];
-      return Item{{rule.axis(p.x(), 0), rule.axis(p.y(), 1), rule.axis(p.z(), 2)},
-                  static_cast<std::uint32_t>(i)};
-    });
-    std::sort(items.begin(), items.end(), [](const Item& a, const Item& b) {
-      return a.key != b.key ? a.key < b.key : a.index < b.index;
-    });
-    const Item* const it = items.data();
-    build_rows([it](std::size_t j) { return it[j].key; },
-               [it](std::size_t j) { return it[j].index; },
-               [it](std::size_t j, Packing::Cursor&) { return it[j].key; });
+    sort_full_keys(finite, rule, rows);
   }
-  keys_ = keys;
-  offsets_ = offsets;
-  order_ = order;
+  keys_ = storage_->keys;
+  offsets_ = storage_->offsets;
+  order_ = storage_->order;
 }
 
 std::optional<std::size_t> VoxelHashGrid::find(const VoxelKey& key) const {
