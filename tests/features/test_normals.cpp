@@ -155,7 +155,7 @@ TEST(Normals, EigenSolverMatchesIterativeOnNearDegenerateMatrices) {
   EXPECT_LT(worst, 1e-9);
 }
 
-TEST(Normals, ComputeNormalsStoresCurvatureField) {
+TEST(Normals, AddNormalsStoresCurvatureField) {
   PointCloud c = noisy_sphere(2000, 0.0f, 5);
   const NormalsResult r = add_normals(c, {.neighborhood = Neighborhood::knn(10)});
   EXPECT_EQ(r.invalid, 0u);
