@@ -391,17 +391,18 @@ Eigen::Vector3f sensor_frame_viewpoint(const PointCloud& cloud, const IntegralNo
 }
 
 // The (unnormalized) normal of window q by the method; false when the window cannot give one.
+// `depth_pixel`: the pixels' points for AverageDepthChange, else null (one tangent_normal call
+// site for both tangent methods, so it stays inlined in the pixel loop).
 bool window_normal(IntegralNormalMethod method, const WindowSums& sums, const Window& q,
-                   const ValidPixel& pixel, Eigen::Vector3d& normal, float& curvature) {
+                   const ValidPixel* depth_pixel, Eigen::Vector3d& normal, float& curvature) {
   switch (method) {
     case IntegralNormalMethod::CovarianceMatrix:
       return covariance_normal(sums.cov, q, normal, curvature);
     case IntegralNormalMethod::Average3DGradient:
       return gradient_normal(sums.grad, q, normal);
     case IntegralNormalMethod::AverageDepthChange:
-      return tangent_normal(sums.mean, q, &pixel, normal);
     case IntegralNormalMethod::Simple3DGradient:
-      return tangent_normal<ValidPixel>(sums.mean, q, nullptr, normal);
+      return tangent_normal(sums.mean, q, depth_pixel, normal);
   }
   return false;
 }
@@ -415,6 +416,8 @@ void fill_pixel_normals(const PointCloud& cloud, const IntegralNormalOptions& o,
   const std::vector<Eigen::Vector3f>& P = local.P;
   const std::size_t w = local.w;
   const ValidPixel pixel{local};
+  const ValidPixel* depth_pixel =
+      o.method == IntegralNormalMethod::AverageDepthChange ? &pixel : nullptr;
   parallel_for(h, 4, [&](std::size_t yb, std::size_t ye) {
     for (std::size_t y = yb; y < ye; ++y) {
       for (std::size_t x = 0; x < w; ++x) {
@@ -429,7 +432,7 @@ void fill_pixel_normals(const PointCloud& cloud, const IntegralNormalOptions& o,
         if (q.half < 1 || static_cast<float>(q.half) < o.min_smoothing_size) continue;
         Eigen::Vector3d normal;
         float curvature = std::numeric_limits<float>::quiet_NaN();
-        const bool ok = window_normal(o.method, sums, q, pixel, normal, curvature);
+        const bool ok = window_normal(o.method, sums, q, depth_pixel, normal, curvature);
         const double len = ok ? normal.norm() : 0.0;
         if (!(len > 0) || !std::isfinite(len)) continue;
         Eigen::Vector3f nf = (normal / len).cast<float>();
