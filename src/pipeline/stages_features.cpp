@@ -77,7 +77,7 @@ void add_normals(StageRegistry& r) {
       "PCA normals and curvature (surface variation) from k-nearest / radius neighbourhoods",
       normals, {"normals", "curvature"},
       [](PointCloud& c, const Normals& o, StageContext& ctx) {
-        const NormalsResult res = compute_normals(c, o.resolved(), ctx.progress);
+        const NormalsResult res = cloudforge::add_normals(c, o.resolved(), ctx.progress);
         if (res.degenerate > 0) {
           detail::warn(ctx, std::to_string(res.degenerate) +
                                 " points have too few or degenerate neighbours: NaN normals");
@@ -93,9 +93,7 @@ void add_normals(StageRegistry& r) {
       "Curvature (surface variation l0 / (l0 + l1 + l2)) only; normals untouched", curvature,
       {"curvature"},
       [](PointCloud& c, const NormalOptions& o, StageContext& ctx) {
-        const NormalsResult res = estimate_normals(c, o, ctx.progress);
-        Attribute& a = c.extra.add("curvature", ScalarType::Float32, 1, c.size());
-        std::copy(res.curvature.begin(), res.curvature.end(), a.as<float>().begin());
+        add_curvature(c, o, ctx.progress);
       },
       neighborhood_set<NormalOptions>));
 
@@ -122,10 +120,7 @@ void add_normals(StageRegistry& r) {
       "features.integral_normals",
       "Normals of an organized cloud from integral images, not smeared across depth edges",
       integral, {"normals", "curvature"}, [](PointCloud& c, const Integral& o, StageContext& ctx) {
-        NormalsResult res = estimate_integral_normals(c, o.resolved(), ctx.progress);
-        c.normals = std::move(res.normals);
-        Attribute& a = c.extra.add("curvature", ScalarType::Float32, 1, c.size());
-        std::copy(res.curvature.begin(), res.curvature.end(), a.as<float>().begin());
+        add_integral_normals(c, o.resolved(), ctx.progress);
       }));
 }
 

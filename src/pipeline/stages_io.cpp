@@ -37,8 +37,9 @@ StageDefinition reader(std::string name, std::string what, std::vector<std::stri
   StageDefinition s = detail::bound_stage(
       std::move(name), "Read " + what, p,
       [](const std::vector<Data>&, const ReaderStageOptions& o, StageContext& ctx) {
-        if (output_as(o) == kMesh) return Data::of(read_mesh(o.filename, nullptr, ctx.progress));
-        return Data::of(read_point_cloud(o.filename, nullptr, ctx.progress));
+        if (output_as(o) == kMesh)
+          return Data::of(read_mesh(o.filename, nullptr, {.progress = ctx.progress}));
+        return Data::of(read_point_cloud(o.filename, nullptr, {.progress = ctx.progress}));
       });
   s.kind = StageKind::Reader;
   s.extensions = std::move(extensions);

@@ -280,9 +280,9 @@ std::map<std::string, StageCheck> stage_checks() {
   feature(
       "features.normals", {{"k", 15}, {"orient", "direction"}, {"direction", {0, 0, -1}}},
       [](PointCloud& c) {
-        compute_normals(c, {.neighborhood = Neighborhood::knn(15),
-                            .orient = NormalOrientation::TowardDirection,
-                            .direction = {0, 0, -1}});
+        add_normals(c, {.neighborhood = Neighborhood::knn(15),
+                        .orient = NormalOrientation::TowardDirection,
+                        .direction = {0, 0, -1}});
       },
       &Inputs::cloud);
   feature(
@@ -389,7 +389,7 @@ TEST(StageRegistry, EveryStageGivesItsLibraryCallsResult) {
   Inputs in;
   in.cloud = read_point_cloud(bunny);
   in.with_normals = in.cloud;
-  compute_normals(in.with_normals, {.neighborhood = Neighborhood::knn(15)});
+  add_normals(in.with_normals, {.neighborhood = Neighborhood::knn(15)});
   in.organized = window(read_point_cloud(frame), 240, 180, 160, 120);
   in.mesh = read_mesh(cube);
   const auto checks = stage_checks();
