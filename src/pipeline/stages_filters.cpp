@@ -24,6 +24,13 @@ void add_negative_and_layout(StageParams<Options>& p, bool Owner::*negative,
         "Keep the input's organized layout; points not kept become NaN");
 }
 
+// The problem when a range's `low` end lies above its `high` end (none when it does not).
+std::vector<ParamProblem> in_order(double low, double high, const std::string& low_name,
+                                   const std::string& high_name) {
+  if (low <= high) return {};
+  return {{low_name, "must be <= " + high_name}};
+}
+
 // fill_holes takes its intrinsics as four numbers (0: estimate them from the cloud).
 struct FillHolesStageOptions : FillDepthHolesOptions {
   double fx = 0, fy = 0, cx = 0, cy = 0;  // pixels
@@ -118,11 +125,7 @@ void add_selection(StageRegistry& r) {
       [](const PointCloud& c, const PassThroughOptions& o, StageContext&) {
         return pass_through(c, o);
       },
-      [](const PassThroughOptions& o) {
-        std::vector<ParamProblem> out;
-        if (o.min > o.max) out.push_back({"min", "must be <= max"});
-        return out;
-      }));
+      [](const PassThroughOptions& o) { return in_order(o.min, o.max, "min", "max"); }));
 
   StageParams<CropBoxOptions> box;
   box.add("min", &CropBoxOptions::min, "m", "Box corner in the box frame");
@@ -159,9 +162,7 @@ void add_selection(StageRegistry& r) {
         return crop_prism(c, o);
       },
       [](const CropPrismOptions& o) {
-        std::vector<ParamProblem> out;
-        if (o.height_min > o.height_max) out.push_back({"height_min", "must be <= height_max"});
-        return out;
+        return in_order(o.height_min, o.height_max, "height_min", "height_max");
       }));
 
   using Statistical = StatisticalOutlierOptions;
