@@ -111,8 +111,10 @@ int run_call(FilterCall& c, const GlobalOptions& global) {
     std::vector<Problem> problems;
     for (Problem problem : e.problems()) {
       // On this command there is no pipeline to add mesh.to_points to: say what to do instead.
-      if (problem.stage_index == 1 && !problem.hint.empty()) {
-        problem.hint = "`cloudforge convert` " + c.input + " to .pcd first to drop the faces";
+      if (!problem.hint.empty()) {
+        problem.hint = problem.stage_index == 2
+                           ? "give the output a mesh format (.ply or .obj)"
+                           : "`cloudforge convert` " + c.input + " to .pcd first to drop the faces";
       }
       problems.push_back(in_command_terms(std::move(problem)));
     }
@@ -122,7 +124,10 @@ int run_call(FilterCall& c, const GlobalOptions& global) {
     check_files(p);  // the output may not replace the input, and its folder must exist
   } catch (const PipelineError& e) {
     std::vector<Problem> problems;
-    for (const Problem& problem : e.problems()) problems.push_back(in_command_terms(problem));
+    for (Problem problem : e.problems()) {
+      if (!problem.hint.empty()) problem.hint = "create it first";  // this command has no --mkdir
+      problems.push_back(in_command_terms(std::move(problem)));
+    }
     throw PipelineError(problems);
   }
   ProgressBar bar(c.stage->name, global.quiet);

@@ -13,9 +13,10 @@ namespace cloudforge {
 namespace {
 
 void check_window(std::size_t window) {
-  if (window == 0 || window % 2 == 0) {
-    throw InvalidArgument("window",
-                          "must be an odd number of pixels >= 1, got " + std::to_string(window));
+  if (window == 0 || window % 2 == 0 || window > kMaxDepthWindow) {
+    throw InvalidArgument("window", "must be an odd number of pixels in [1, " +
+                                        std::to_string(kMaxDepthWindow) + "], got " +
+                                        std::to_string(window));
   }
 }
 
@@ -79,8 +80,11 @@ PointCloud median_filter_depth(const PointCloud& cloud, const MedianDepthOptions
 
 PointCloud bilateral_filter_depth(const PointCloud& cloud, const BilateralDepthOptions& options) {
   filters::detail::require_organized(cloud);
-  if (!(options.sigma_spatial > 0) || !std::isfinite(options.sigma_spatial)) {
-    throw InvalidArgument("sigma_spatial", "must be a finite number of pixels > 0");
+  // The window it implies must fit kMaxDepthWindow (and the cast below must not overflow).
+  if (!(options.sigma_spatial > 0) ||
+      !(options.sigma_spatial <= static_cast<double>(kMaxDepthWindow / 4))) {
+    throw InvalidArgument("sigma_spatial", "must be a number of pixels in (0, " +
+                                               std::to_string(kMaxDepthWindow / 4) + "]");
   }
   if (!(options.sigma_depth > 0) || !std::isfinite(options.sigma_depth)) {
     throw InvalidArgument("sigma_depth", "must be a finite depth > 0 metres");

@@ -64,7 +64,7 @@ NeighborDistanceStats mean_neighbor_distances(const PointCloud& cloud,
   if (m < 2) return stats;
 
   // The k + 1 nearest include the point itself (or a duplicate of it): both at distance 0.
-  const std::size_t want = std::min(options.k + 1, m);
+  const std::size_t want = std::min(options.k, m - 1) + 1;  // never wraps (k may be SIZE_MAX)
   for_each_knn(knn, want, progress, "mean neighbour distances",
                [&](std::size_t point, std::span<const Neighbor> found) {
                  double sum = 0;
@@ -121,8 +121,10 @@ std::vector<std::size_t> radius_outlier_removal_indices(const PointCloud& cloud,
   std::vector<std::uint8_t> state(cloud.size(), 0);
   const AllPointsKnn knn(cloud.points);
   const std::size_t m = knn.size();
-  const std::size_t want = options.min_neighbors + 1;  // the point itself comes first
-  if (options.min_neighbors == 0 || want > m) {
+  // The point itself comes first; more neighbours than the cloud holds removes every point.
+  const bool too_many = options.min_neighbors >= m;
+  const std::size_t want = too_many ? m : options.min_neighbors + 1;
+  if (options.min_neighbors == 0 || too_many) {
     const std::uint8_t all = options.min_neighbors == 0 ? 1 : 2;
     for (std::size_t j = 0; j < m; ++j) state[knn.point_of(j)] = all;
   } else {

@@ -59,7 +59,8 @@ std::string log_target_problem(const File& log) {
 
 void check_files(const Pipeline& p, const FileChecks& checks) {
   std::vector<Problem> problems;
-  auto add = [&](const File& f, const std::string& message, const File* related = nullptr) {
+  auto add = [&](const File& f, const std::string& message,
+                 const File* related = nullptr) -> Problem& {
     Problem& problem = problems.emplace_back();
     if (related != nullptr) problem.related_stage_index = related->stage_index;
     problem.value = f.name;
@@ -69,6 +70,7 @@ void check_files(const Pipeline& p, const FileChecks& checks) {
     problem.stage_index = f.stage_index;
     if (f.stage_index != Problem::kNoStage) problem.param = "filename";
     problem.message = "'" + detail::clipped(f.name) + "' " + message;
+    return problem;
   };
   std::vector<File> reads, writes;
   for (const StageNode& n : p.nodes) {
@@ -104,8 +106,9 @@ void check_files(const Pipeline& p, const FileChecks& checks) {
     if (fs::exists(folder, ec)) {
       add(w, "cannot be written: '" + detail::clipped(folder.string()) + "' is not a folder");
     } else if (checks.missing_folders == MissingFolders::Refuse) {
-      add(w, "cannot be written: the folder '" + detail::clipped(folder.string()) +
-                 "' does not exist (create it, or run with --mkdir)");
+      add(w,
+          "cannot be written: the folder '" + detail::clipped(folder.string()) + "' does not exist")
+          .hint = "create it, or run with --mkdir";
     } else if (checks.missing_folders == MissingFolders::Create) {
       to_create.push_back(folder);
     }

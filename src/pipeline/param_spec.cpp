@@ -16,10 +16,10 @@
 namespace cloudforge::pipeline {
 namespace {
 
+// The fewest digits that read back to `v` (a range of 2 pi reads 6.283185307179586, not 6.28319).
 std::string number_text(double v) {
-  std::ostringstream s;
-  s << v;
-  return s.str();
+  char text[32];
+  return std::string(text, std::to_chars(text, text + sizeof text, v).ptr);
 }
 
 using detail::shown;
@@ -49,6 +49,27 @@ bool all_points3(const nlohmann::json& v) {
     return true;
   }
   return v.size() >= 9 && v.size() % 3 == 0 && all_numbers(v, v.size());
+}
+
+// Why a finite number cannot be stored as a float (it would become infinite or 0), or nullopt.
+std::optional<std::string> beyond_float(double d) {
+  const double a = std::abs(d);
+  if (a > std::numeric_limits<float>::max()) return "beyond single precision (at most 3.4e38)";
+  if (a != 0 && a < std::numeric_limits<float>::min()) {
+    return "too small for single precision (at least 1.2e-38, or 0)";
+  }
+  return std::nullopt;
+}
+
+// The first number in `v` (a number or nested arrays of them) a float cannot hold.
+std::optional<std::string> beyond_float_in(const nlohmann::json& v) {
+  if (v.is_number()) return beyond_float(v.get<double>());
+  if (v.is_array()) {
+    for (const auto& e : v) {
+      if (auto why = beyond_float_in(e)) return why;
+    }
+  }
+  return std::nullopt;
 }
 
 }  // namespace
@@ -114,6 +135,15 @@ std::string ParamSpec::expectation() const {
 }
 
 std::optional<std::string> ParamSpec::check(const nlohmann::json& v) const {
+  const std::string wrong = "expected " + expectation() + ", got " + shown(v);
+  if (auto bad = check_value(v)) return bad;
+  if (single_precision) {
+    if (auto why = beyond_float_in(v)) return wrong + ": " + *why;
+  }
+  return std::nullopt;
+}
+
+std::optional<std::string> ParamSpec::check_value(const nlohmann::json& v) const {
   const std::string wrong = "expected " + expectation() + ", got " + shown(v);
   switch (type) {
     case ParamType::Bool:

@@ -234,12 +234,14 @@ class Parser {
 
   // The one stage a --set / --input / --output refers to, or nullptr (reported).
   Draft* target(const std::string& ref, const std::string& flag) {
-    for (std::size_t i = 0; i < drafts_.size(); ++i) {
-      if (tags_[i] == ref) return &drafts_[i];
-    }
     std::vector<Draft*> by_type;
     for (Draft& d : drafts_) {
       if (d.def && d.def->name == ref) by_type.push_back(&d);
+    }
+    for (std::size_t i = 0; i < drafts_.size(); ++i) {
+      // A tag the user gave; a type used as its own tag counts only when one stage has it.
+      if (tags_[i] == ref && (drafts_[i].object.contains("tag") || by_type.size() <= 1))
+        return &drafts_[i];
     }
     if (by_type.size() == 1) return by_type[0];
     if (by_type.size() > 1) {
@@ -294,21 +296,25 @@ class Parser {
   }
 
   void apply_overrides() {
-    std::map<std::string, std::string> seen;  // one value per parameter: a repeat is a mistake
+    // One value per parameter of a stage, however it is named (tag or type): a repeat is a
+    // mistake.
+    std::map<std::pair<const Draft*, std::string>, std::string> seen;
     for (const auto& [key, text] : overrides_.set) {
       const std::string flag = "--set " + key + "=" + text;
-      if (auto [it, fresh] = seen.emplace(key, text); !fresh) {
-        problems_.add(flag, key + " is already set to '" + clipped(it->second) +
-                                "' by an earlier --set (give each parameter once)");
-        continue;
-      }
       const std::size_t dot = key.rfind('.');
       if (dot == std::string::npos || dot == 0 || dot + 1 == key.size()) {
         problems_.add(flag, "expected STAGE.PARAM=VALUE (STAGE a tag or a stage type)");
         continue;
       }
-      if (Draft* d = target(key.substr(0, dot), flag))
-        set_param(*d, key.substr(dot + 1), text, flag);
+      Draft* d = target(key.substr(0, dot), flag);
+      if (d == nullptr) continue;
+      const std::string param = key.substr(dot + 1);
+      if (auto [it, fresh] = seen.emplace(std::pair{d, param}, key + "=" + text); !fresh) {
+        problems_.add(flag, param + " is already set by an earlier --set " + clipped(it->second) +
+                                " (give each parameter once)");
+        continue;
+      }
+      set_param(*d, param, text, flag);
     }
   }
 
@@ -381,7 +387,11 @@ class Parser {
         // Checks across parameters, once each value passed its own.
         if (d.def->check && values.size() == d.def->params.size()) {
           for (const ParamProblem& bad : d.def->check(ParamValues(values))) {
-            add_param(d, bad.param, bad.message);
+            std::string at = bad.param;
+            for (const std::string& other : bad.also) {
+              if (!d.object.contains(at) && d.object.contains(other)) at = other;
+            }
+            add_param(d, at, bad.message);
           }
         }
       }

@@ -135,7 +135,8 @@ StageDefinition range_scan_stage() {
       detail::OptionsCheck<Scan>([](const Scan& o) {
         std::vector<ParamProblem> out;
         if (o.view >= o.views) {
-          out.push_back({"view", "must be < views (" + std::to_string(o.views) + ")"});
+          out.push_back(
+              {"view", "view must be < views (" + std::to_string(o.views) + ")", {"views"}});
         }
         return out;
       }));

@@ -33,7 +33,7 @@ void add_neighborhood(StageParams<Options>& p) {
 template <class Options>
 std::vector<ParamProblem> neighborhood_set(const Options& o) {
   if (o.neighborhood.k > 0 || o.neighborhood.radius > 0) return {};
-  return {{"k", "set k or radius (or both): with neither, no neighbour is limited"}};
+  return {{"k", "set k or radius (or both): with neither, no neighbour is limited", {"radius"}}};
 }
 
 // Options whose normals face the cloud's sensor pose unless a fixed viewpoint is asked for.
@@ -68,10 +68,12 @@ void add_normals(StageRegistry& r) {
   normals
       .add("mst_k", &Normals::mst_k, "points",
            "Neighbours per point in the orientation graph (orient=mst)")
-      .at_least(1);
-  normals.add("refine_iterations", &Normals::refine_iterations, "",
-              "Robust re-fits that down-weight neighbours across creases (0 = plain PCA; 5 for "
-              "sharp-edged CAD-like shapes; a little noisier on smooth surfaces)");
+      .in(1, 1000);
+  normals
+      .add("refine_iterations", &Normals::refine_iterations, "",
+           "Robust re-fits that down-weight neighbours across creases (0 = plain PCA; 5 for "
+           "sharp-edged CAD-like shapes; a little noisier on smooth surfaces)")
+      .at_most(100);
   r.add(on_mesh_vertices_too(cloud_feature(
       "features.normals",
       "PCA normals and curvature (surface variation) from k-nearest / radius neighbourhoods",

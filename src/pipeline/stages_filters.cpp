@@ -28,13 +28,25 @@ void add_negative_and_layout(StageParams<Options>& p, bool Owner::*negative,
 std::vector<ParamProblem> in_order(double low, double high, const std::string& low_name,
                                    const std::string& high_name) {
   if (low <= high) return {};
-  return {{low_name, "must be <= " + high_name}};
+  return {{low_name, low_name + " must be <= " + high_name, {high_name}}};
 }
 
 // fill_holes takes its intrinsics as four numbers (0: estimate them from the cloud).
 struct FillHolesStageOptions : FillDepthHolesOptions {
   double fx = 0, fy = 0, cx = 0, cy = 0;  // pixels
 };
+
+// Each criterion scores on its own scale: tau must lie inside it.
+std::vector<ParamProblem> tau_fits(const AdaptiveOctreeOptions& o) {
+  if (o.criterion == AdaptiveCriterion::Complexity && !(o.tau > 1)) {
+    return {
+        {"tau", "must be > 1 for criterion complexity (a planar cell scores 1)", {"criterion"}}};
+  }
+  if (o.criterion == AdaptiveCriterion::SurfaceVariation && !(o.tau > 0 && o.tau < 1.0 / 3)) {
+    return {{"tau", "must be in (0, 1/3) for criterion surface_variation", {"criterion"}}};
+  }
+  return {};
+}
 
 void add_downsampling(StageRegistry& r) {
   StageParams<VoxelGridOptions> voxel;
@@ -102,12 +114,15 @@ void add_downsampling(StageRegistry& r) {
   adaptive
       .add("min_points", &Adaptive::min_points, "points", "Cells with fewer points are never split")
       .at_least(1);
-  r.add(cloud_filter("filters.adaptive_octree",
-                     "Adaptive octree sampling: split cells while their PCA complexity exceeds "
-                     "tau; one centroid per leaf",
-                     adaptive, [](const PointCloud& c, const Adaptive& o, StageContext&) {
-                       return adaptive_octree_sample(c, o);
-                     }));
+  r.add(cloud_filter(
+      "filters.adaptive_octree",
+      "Adaptive octree sampling: split cells while their PCA complexity exceeds "
+      "tau; one centroid per leaf",
+      adaptive,
+      [](const PointCloud& c, const Adaptive& o, StageContext&) {
+        return adaptive_octree_sample(c, o);
+      },
+      [](const Adaptive& o) { return tau_fits(o); }));
 }
 
 void add_selection(StageRegistry& r) {
@@ -140,7 +155,7 @@ void add_selection(StageRegistry& r) {
       [](const CropBoxOptions& o) {
         std::vector<ParamProblem> out;
         if ((o.min.array() > o.max.array()).any()) {
-          out.push_back({"min", "must be <= max on every axis"});
+          out.push_back({"min", "min must be <= max on every axis", {"max"}});
         }
         return out;
       }));
@@ -202,7 +217,7 @@ std::vector<ParamProblem> odd_window(std::size_t window, bool zero_allowed) {
 
 void add_depth(StageRegistry& r) {
   StageParams<MedianDepthOptions> median;
-  median.add("window", &MedianDepthOptions::window, "px", "Odd window size").at_least(1);
+  median.add("window", &MedianDepthOptions::window, "px", "Odd window size").in(1, kMaxDepthWindow);
   median
       .add("max_depth_change", &MedianDepthOptions::max_depth_change, "m",
            "Only depths this close to the centre's count (0: all)")
@@ -219,13 +234,16 @@ void add_depth(StageRegistry& r) {
   bilateral
       .add("sigma_spatial", &BilateralDepthOptions::sigma_spatial, "px",
            "Gaussian width over pixels")
-      .above(0);
+      .above(0)
+      .at_most(kMaxDepthWindow / 4);
   bilateral
       .add("sigma_depth", &BilateralDepthOptions::sigma_depth, "m",
            "Gaussian width over depth differences")
       .above(0);
-  bilateral.add("window", &BilateralDepthOptions::window, "px",
-                "Odd window size (0: from sigma_spatial)");
+  bilateral
+      .add("window", &BilateralDepthOptions::window, "px",
+           "Odd window size (0: from sigma_spatial)")
+      .at_most(kMaxDepthWindow);
   r.add(cloud_filter(
       "filters.bilateral_depth",
       "Bilateral filter on the depth of an organized cloud (stays organized)", bilateral,
@@ -258,7 +276,9 @@ void add_depth(StageRegistry& r) {
       },
       [](const Fill& o) {
         std::vector<ParamProblem> out;
-        if ((o.fx > 0) != (o.fy > 0)) out.push_back({"fx", "give fx and fy together (or neither)"});
+        if ((o.fx > 0) != (o.fy > 0)) {
+          out.push_back({"fx", "give fx and fy together (or neither)", {"fy"}});
+        }
         return out;
       }));
 }

@@ -109,7 +109,7 @@ TEST(CliHardening, MissingOutputFolderIsRefusedUnlessMkdir) {
       R"([{"type": "synth.range_scan", "width": 8, "height": 6}, "${out}/deep/o.pcd"])");
   Result r = run_cli("run " + dir.file("p.json") + " --var out=" + dir.file("typo") + " -q");
   EXPECT_EQ(r.code, 1);
-  EXPECT_TRUE(has(r.err, "does not exist (create it, or run with --mkdir)")) << r.err;
+  EXPECT_TRUE(has(r.err, "does not exist: create it, or run with --mkdir")) << r.err;
   EXPECT_FALSE(std::filesystem::exists(dir.file("typo")));
   r = run_cli("validate " + dir.file("p.json") + " --var out=" + dir.file("typo") + " --mkdir -q");
   EXPECT_EQ(r.code, 0) << r.err;

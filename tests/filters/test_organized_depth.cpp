@@ -458,6 +458,12 @@ TEST(OrganizedDepthFilters, RejectUnorganizedCloudsAndBadOptions) {
   const PointCloud image = render(camera(10, 10), wall_and_box);
   EXPECT_THROW(median_filter_depth(image, {.window = 4}), InvalidArgument);
   EXPECT_THROW(median_filter_depth(image, {.window = 0}), InvalidArgument);
+  // Windows past kMaxDepthWindow (odd ones too) and the sigmas implying them: refused, not a
+  // wrapped pixel offset or a window^2 allocation.
+  EXPECT_THROW(median_filter_depth(image, {.window = SIZE_MAX}), InvalidArgument);
+  EXPECT_THROW(median_filter_depth(image, {.window = kMaxDepthWindow + 2}), InvalidArgument);
+  EXPECT_THROW(bilateral_filter_depth(image, {.window = SIZE_MAX}), InvalidArgument);
+  EXPECT_THROW(bilateral_filter_depth(image, {.sigma_spatial = 1e300}), InvalidArgument);
   EXPECT_THROW(median_filter_depth(image, {.max_depth_change = -1}), InvalidArgument);
   EXPECT_THROW(bilateral_filter_depth(image, {.sigma_spatial = 0}), InvalidArgument);
   EXPECT_THROW(bilateral_filter_depth(image, {.sigma_depth = -1}), InvalidArgument);

@@ -269,6 +269,15 @@ TEST(RadiusOutlierRemoval, KeepOrganizedAndThreadCounts) {
   EXPECT_LT(count_finite(all), count_finite(cloud));
 }
 
+// Counts beyond the cloud (up to SIZE_MAX) mean "all the others", never a wrapped k + 1.
+TEST(OutlierRemoval, CountsBeyondTheCloudMeanAllTheOthers) {
+  const PointCloud cloud = planted_cloud(200, 3, nullptr);
+  EXPECT_TRUE(
+      radius_outlier_removal_indices(cloud, {.radius = 10, .min_neighbors = SIZE_MAX}).empty());
+  EXPECT_EQ(statistical_outlier_removal_indices(cloud, {.k = SIZE_MAX}),
+            statistical_outlier_removal_indices(cloud, {.k = 199}));
+}
+
 TEST(RadiusOutlierRemoval, RejectsBadOptions) {
   const PointCloud cloud = planted_cloud(10, 1, nullptr);
   EXPECT_THROW(radius_outlier_removal_indices(cloud, {.radius = 0}), InvalidArgument);

@@ -119,8 +119,9 @@ TEST(PipelineHardening, RepeatedSetIsAnError) {
                    StageRegistry::builtin(), o);
     FAIL() << "validated";
   } catch (const PipelineError& e) {
-    EXPECT_TRUE(
-        has(e.what(), "--set filters.delay.seconds=2: filters.delay.seconds is already set to '1'"))
+    EXPECT_TRUE(has(e.what(),
+                    "--set filters.delay.seconds=2: seconds is already set by an earlier --set "
+                    "filters.delay.seconds=1"))
         << e.what();
     EXPECT_TRUE(e.usage());  // only command-line problems: the CLI exits 2
   }
@@ -303,7 +304,7 @@ TEST(PipelineHardening, FileChecksRefuseClobberingAndMissingFolders) {
       has(p, "--events: '" + dir.file("out.ply") + "' is also the output of writer writers.ply"))
       << p;
   p = problems(R"(["${d}/a.pcd", "${d}/typo/out.ply"])", {});
-  EXPECT_TRUE(has(p, "does not exist (create it, or run with --mkdir)")) << p;
+  EXPECT_TRUE(has(p, "does not exist: create it, or run with --mkdir")) << p;
   EXPECT_FALSE(std::filesystem::exists(dir.path() / "typo"));
   EXPECT_EQ(problems(R"(["${d}/a.pcd", "${d}/typo/out.ply"])",
                      {.missing_folders = MissingFolders::Allow}),

@@ -147,7 +147,7 @@ TEST(StageValidation, ChecksAcrossParametersNameTheParameter) {
   }
   const auto view = problems_of(R"([{"type": "synth.range_scan", "view": 3, "views": 3}])");
   ASSERT_EQ(view.size(), 1u);
-  EXPECT_EQ(view[0].text(), "p.json: pipeline[0].view: must be < views (3)");
+  EXPECT_EQ(view[0].text(), "p.json: pipeline[0].view: view must be < views (3)");
 }
 
 TEST(StageValidation, AnOverrideProblemCarriesTheTextGiven) {
@@ -160,6 +160,45 @@ TEST(StageValidation, AnOverrideProblemCarriesTheTextGiven) {
   EXPECT_EQ(p[0].param, "voxel_size");
   EXPECT_EQ(p[0].value, "abc");
   EXPECT_EQ(p[0].stage, "filters.voxel");
+}
+
+TEST(StageValidation, AProblemAcrossParametersIsPlacedAtTheOneGiven) {
+  PipelineOverrides o;
+  o.set = {{"filters.crop.max", "-2,0,0"}};
+  const auto p = problems_of("[" + kScan + R"(, {"type": "filters.crop"}])", o);
+  ASSERT_EQ(p.size(), 1u);
+  EXPECT_EQ(p[0].param, "max");
+  EXPECT_TRUE(p[0].from_override());  // so the CLI reports a usage error naming --max
+  const auto fy = problems_of("[" + kScan + R"(, {"type": "filters.fill_holes", "fy": 500}])");
+  ASSERT_EQ(fy.size(), 1u);
+  EXPECT_EQ(fy[0].where, "pipeline[1].fy");
+}
+
+TEST(StageValidation, FloatFieldsRefuseWhatAFloatCannotHold) {
+  for (const char* stage : {R"({"type": "filters.voxel", "voxel_size": 1e39})",
+                            R"({"type": "filters.voxel", "voxel_size": 1e-50})",
+                            R"({"type": "filters.crop", "max": [1e39, 1, 1]})"}) {
+    const auto p = problems_of("[" + kScan + ", " + std::string(stage) + "]");
+    ASSERT_EQ(p.size(), 1u) << stage;
+    EXPECT_NE(p[0].message.find("single precision"), std::string::npos) << p[0].message;
+  }
+}
+
+TEST(StageValidation, OverridesNameEachStageParameterOnce) {
+  const std::string two =
+      "[" + kScan + R"(, {"type": "filters.delay"}, {"type": "filters.delay"}])";
+  PipelineOverrides by_type;
+  by_type.set = {{"filters.delay.seconds", "0"}};
+  const auto p = problems_of(two, by_type);  // a type two stages have names neither
+  ASSERT_EQ(p.size(), 1u);
+  EXPECT_NE(p[0].message.find("several stages are filters.delay"), std::string::npos);
+  PipelineOverrides twice;
+  twice.set = {{"s.views", "10"}, {"synth.range_scan.views", "2"}};
+  const auto q =
+      problems_of(R"([{"type": "synth.range_scan", "tag": "s", "width": 8, "height": 6}])", twice);
+  ASSERT_EQ(q.size(), 1u);
+  EXPECT_NE(q[0].message.find("already set by an earlier --set s.views=10"), std::string::npos)
+      << q[0].message;
 }
 
 }  // namespace

@@ -18,6 +18,10 @@
 
 namespace cloudforge {
 
+// The largest window the depth filters take (pixels): window^2 work per pixel beyond it is
+// never what a user meant, and larger values would overflow pixel offsets.
+inline constexpr std::size_t kMaxDepthWindow = 1001;
+
 struct MedianDepthOptions {
   std::size_t window = 5;       // pixels, odd and >= 1: the median runs over window x window pixels
   double max_depth_change = 0;  // metres; > 0: only depths within this of the centre's take part

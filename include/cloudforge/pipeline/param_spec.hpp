@@ -26,6 +26,8 @@ struct ParamSpec {
   bool min_exclusive = false, max_exclusive = false;
   std::vector<std::string> choices;  // for Choice
   bool required = false;
+  // Stored as float: every number must fit one (|x| <= 3.4e38, and not so small it becomes 0).
+  bool single_precision = false;
 
   // "a number > 0", "an integer in [1, 100]", "one of ascii, binary", ...
   std::string expectation() const;
@@ -45,6 +47,8 @@ struct ParamSpec {
   }
   // An error message when `value` does not fit, or nullopt when it does.
   std::optional<std::string> check(const nlohmann::json& value) const;
+  // check() without the single-precision test.
+  std::optional<std::string> check_value(const nlohmann::json& value) const;
   // Parses a command-line text (from --set) into a JSON value of this type; nullopt if it
   // cannot be read as one.
   std::optional<nlohmann::json> parse_text(const std::string& text) const;

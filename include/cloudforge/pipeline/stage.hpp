@@ -18,6 +18,9 @@ namespace cloudforge::pipeline {
 struct ParamProblem {
   std::string param;
   std::string message;
+  // The other parameters it involves (max for "min must be <= max"): validation reports it at
+  // the first of them all the user gave, so it names what they typed.
+  std::vector<std::string> also = {};
 };
 
 struct PortSpec {

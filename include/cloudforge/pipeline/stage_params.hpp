@@ -80,9 +80,9 @@ struct ParamCodec<std::optional<std::size_t>> {
     return v ? nlohmann::json(static_cast<std::uint64_t>(*v)) : nlohmann::json(-1);
   }
   static std::optional<std::size_t> from_json(const nlohmann::json& v) {
-    const long long i = integer_of(v);
-    if (i < 0) return std::nullopt;
-    return static_cast<std::size_t>(i);
+    if (v.is_number_unsigned()) return static_cast<std::size_t>(v.get<std::uint64_t>());
+    if (integer_of(v) < 0) return std::nullopt;
+    return static_cast<std::size_t>(integer_of(v));
   }
 };
 
@@ -228,6 +228,11 @@ class StageParams {
     } else {
       spec.default_value = Codec::to_json(access(probe));
     }
+    // Float storage: a value the JSON double holds but a float does not is refused.
+    spec.single_precision = std::is_same_v<Field, float> ||
+                            std::is_same_v<Field, Eigen::Vector3f> ||
+                            std::is_same_v<Field, std::vector<Eigen::Vector3f>> ||
+                            std::is_same_v<Field, Eigen::Isometry3f>;
     if constexpr (std::is_same_v<Field, std::optional<std::size_t>>) {
       spec.min = -1;
     } else if constexpr (std::is_integral_v<Field> && std::is_unsigned_v<Field> &&
