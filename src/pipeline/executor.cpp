@@ -5,7 +5,9 @@
 #include <condition_variable>
 #include <filesystem>
 #include <mutex>
+#include <new>
 #include <optional>
+#include <stdexcept>
 #include <thread>
 
 #include <sys/resource.h>
@@ -276,6 +278,10 @@ class Executor {
       }
     } catch (const Cancelled&) {
       cancelled = true;
+    } catch (const std::bad_alloc&) {
+      error = "out of memory";  // std::bad_alloc's own text means nothing to a user
+    } catch (const std::length_error&) {
+      error = "out of memory (an array larger than this machine can hold was asked for)";
     } catch (const std::exception& e) {
       error = e.what();
     }
