@@ -13,6 +13,7 @@
 #include "cloudforge/core/point_cloud.hpp"
 #include "cloudforge/core/progress.hpp"
 #include "cloudforge/features/histograms.hpp"
+#include "cloudforge/features/normals.hpp"
 #include "cloudforge/search/kdtree.hpp"
 #include "features/neighborhood_blocks.hpp"
 
@@ -142,6 +143,14 @@ inline void store_histograms(PointCloud& cloud, std::string_view name, const Fea
 inline void store_curvature(PointCloud& cloud, std::span<const float> curvature) {
   Attribute& a = cloud.extra.add("curvature", ScalarType::Float32, 1, cloud.size());
   std::copy(curvature.begin(), curvature.end(), a.as<float>().begin());
+}
+
+// Normals and curvature of `r` into the cloud (add_normals, add_integral_normals); the normals
+// are moved, so `r` keeps only the curvature and the counts.
+inline void store_normals(PointCloud& cloud, NormalsResult& r) {
+  store_curvature(cloud, r.curvature);
+  cloud.normals = std::move(r.normals);
+  r.normals.clear();
 }
 
 }  // namespace cloudforge::features::detail

@@ -493,9 +493,7 @@ NormalsResult estimate_integral_normals(const PointCloud& cloud, const IntegralN
 NormalsResult add_integral_normals(PointCloud& cloud, const IntegralNormalOptions& options,
                                    const Progress& progress) {
   NormalsResult r = estimate_integral_normals(cloud, options, progress);
-  features::detail::store_curvature(cloud, r.curvature);
-  cloud.normals = std::move(r.normals);
-  r.normals.clear();
+  features::detail::store_normals(cloud, r);
   return r;
 }
 

@@ -127,9 +127,7 @@ NormalsResult estimate_normals(const PointCloud& cloud, const NormalOptions& opt
 NormalsResult add_normals(PointCloud& cloud, const NormalOptions& options,
                           const Progress& progress) {
   NormalsResult r = estimate_normals(cloud, options, progress);
-  features::detail::store_curvature(cloud, r.curvature);
-  cloud.normals = std::move(r.normals);
-  r.normals.clear();
+  features::detail::store_normals(cloud, r);
   return r;
 }
 
