@@ -10,6 +10,7 @@
 
 #include "cli_context.hpp"
 #include "cloudforge/core/error.hpp"
+#include "cloudforge/core/printable.hpp"
 #include "cloudforge/pipeline/events.hpp"
 #include "cloudforge/pipeline/executor.hpp"
 #include "write_flags.hpp"
@@ -120,6 +121,11 @@ int run_call(FilterCall& c, const GlobalOptions& global) {
     }
     throw PipelineError(problems, e.usage());
   }
+  // Values the stage ignores (a viewpoint while the sensor pose is used), in this command's words.
+  for (const Problem& ignored : p.warnings) {
+    note(global, "note: " + printable(in_command_terms(ignored).text()));
+  }
+  p.warnings.clear();  // said here; the run would repeat them in the pipeline's words
   try {
     check_files(p);  // the output may not replace the input, and its folder must exist
   } catch (const PipelineError& e) {

@@ -281,8 +281,8 @@ Runner add_validate_command(CLI::App& app, const GlobalOptions& global) {
   return [o, &global]() {
     const Pipeline p = load_pipeline(o->pipeline, StageRegistry::builtin(), overrides_from(*o));
     check_files(p, {.missing_folders = o->mkdir ? MissingFolders::Allow : MissingFolders::Refuse});
-    for (const std::string& w : p.warnings)
-      std::fprintf(stderr, "cloudforge: warning: %s\n", printable(w).c_str());
+    for (const Problem& w : p.warnings)
+      std::fprintf(stderr, "cloudforge: warning: %s\n", printable(w.text()).c_str());
     if (!global.quiet) {
       std::printf("%s: valid, %zu stages\n", o->pipeline.c_str(), p.nodes.size());
       for (std::size_t i : p.order) {

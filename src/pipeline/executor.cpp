@@ -114,7 +114,7 @@ class Executor {
           events::stage_entry(node.tag, node.definition->name, inputs, node.params.json()));
     }
     emit(events::pipeline_started(p_.source, o_.workdir.string(), stages));
-    for (const std::string& w : p_.warnings) emit(events::warning(w));
+    for (const Problem& w : p_.warnings) emit(events::warning(w.text()));
   }
 
   // Hashes every stage and decides, from the sinks back, which stages must run, which outputs

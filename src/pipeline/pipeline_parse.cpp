@@ -112,6 +112,7 @@ class Parser {
     order(out);
     if (problems_.any()) return out;
     resolve_ports(out);
+    out.warnings = notes_;
     warn_unused(out);
     return out;
   }
@@ -123,16 +124,25 @@ class Parser {
   std::vector<Draft> drafts_;
   std::vector<std::string> tags_;
   std::vector<json> params_;
+  std::vector<Problem> notes_;  // warnings from the stages' own checks
 
   // A problem with parameter `param` of `d`, placed where it was given (file or override).
-  Problem& add_param(const Draft& d, const std::string& param, const std::string& message) {
+  Problem param_problem(const Draft& d, const std::string& param, const std::string& message) {
     const auto origin = d.origin.find(param);
-    Problem& p =
-        problems_.add(origin != d.origin.end() ? origin->second : d.path + "." + param, message);
+    Problem p;
+    p.source = problems_.source;
+    p.where = clipped(origin != d.origin.end() ? origin->second : d.path + "." + param, 160);
+    p.message = clipped(message, 400);
     p.stage = d.def ? d.def->name : std::string();
     p.stage_index = static_cast<std::size_t>(&d - drafts_.data());
     p.param = param;
     if (const auto text = d.given.find(param); text != d.given.end()) p.value = text->second;
+    return p;
+  }
+  Problem& add_param(const Draft& d, const std::string& param, const std::string& message) {
+    Problem& p = problems_.add("", "");
+    p = param_problem(d, param, message);
+    if (p.from_override()) ++problems_.from_flags;
     return p;
   }
 
@@ -391,7 +401,11 @@ class Parser {
             for (const std::string& other : bad.also) {
               if (!d.object.contains(at) && d.object.contains(other)) at = other;
             }
-            add_param(d, at, bad.message);
+            if (bad.warning) {
+              notes_.push_back(param_problem(d, at, bad.message));
+            } else {
+              add_param(d, at, bad.message);
+            }
           }
         }
       }
@@ -586,8 +600,12 @@ class Parser {
     }
     for (std::size_t i = 0; i < p.nodes.size(); ++i) {
       if (!used[i] && p.nodes[i].definition->kind != StageKind::Writer) {
-        p.warnings.push_back(problems_.source + ": " + p.nodes[i].json_path + ": the output of " +
-                             p.nodes[i].tag + " is not used by any stage");
+        p.warnings.push_back(
+            Problem{.source = problems_.source,
+                    .where = p.nodes[i].json_path,
+                    .stage = p.nodes[i].definition->name,
+                    .stage_index = i,
+                    .message = "the output of " + p.nodes[i].tag + " is not used by any stage"});
       }
     }
   }

@@ -49,6 +49,14 @@ struct WithSensorSwitch : Base {
   }
 };
 
+// A fixed viewpoint given while the sensor pose is used is ignored: say so.
+template <class Base>
+std::vector<ParamProblem> viewpoint_notes(const WithSensorSwitch<Base>& o) {
+  if (!o.use_sensor_pose || o.fixed_viewpoint.isZero()) return {};
+  return {
+      {"viewpoint", "is ignored while use_sensor_pose is true (set it false to use it)", {}, true}};
+}
+
 template <class Base>
 void add_sensor_switch(StageParams<WithSensorSwitch<Base>>& p, const std::string& help) {
   p.add("use_sensor_pose", &WithSensorSwitch<Base>::use_sensor_pose, "", help);
@@ -85,7 +93,18 @@ void add_normals(StageRegistry& r) {
                                 " points have too few or degenerate neighbours: NaN normals");
         }
       },
-      neighborhood_set<Normals>)));
+      [](const Normals& o) {
+        std::vector<ParamProblem> out = neighborhood_set(o);
+        for (ParamProblem& n : viewpoint_notes(o)) out.push_back(std::move(n));
+        const Normals defaults;
+        if (o.orient != NormalOrientation::TowardDirection && o.direction != defaults.direction) {
+          out.push_back({"direction", "is used only with orient=direction", {}, true});
+        }
+        if (o.orient != NormalOrientation::MinimumSpanningTree && o.mst_k != defaults.mst_k) {
+          out.push_back({"mst_k", "is used only with orient=mst", {}, true});
+        }
+        return out;
+      })));
 
   // Only the neighbourhood matters: the eigenvalues do not depend on the normals' orientation.
   StageParams<NormalOptions> curvature(NormalOptions{.orient = NormalOrientation::None});
@@ -121,9 +140,11 @@ void add_normals(StageRegistry& r) {
   r.add(cloud_feature(
       "features.integral_normals",
       "Normals of an organized cloud from integral images, not smeared across depth edges",
-      integral, {"normals", "curvature"}, [](PointCloud& c, const Integral& o, StageContext& ctx) {
+      integral, {"normals", "curvature"},
+      [](PointCloud& c, const Integral& o, StageContext& ctx) {
         add_integral_normals(c, o.resolved(), ctx.progress);
-      }));
+      },
+      viewpoint_notes<IntegralNormalOptions>));
 }
 
 void add_descriptors(StageRegistry& r) {

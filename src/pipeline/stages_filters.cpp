@@ -279,6 +279,9 @@ void add_depth(StageRegistry& r) {
         if ((o.fx > 0) != (o.fy > 0)) {
           out.push_back({"fx", "give fx and fy together (or neither)", {"fy"}});
         }
+        if (o.fx == 0 && o.fy == 0 && (o.cx != 0 || o.cy != 0)) {
+          out.push_back({o.cx != 0 ? "cx" : "cy", "is used only with fx and fy", {}, true});
+        }
         return out;
       }));
 }

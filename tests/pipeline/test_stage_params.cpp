@@ -201,5 +201,21 @@ TEST(StageValidation, OverridesNameEachStageParameterOnce) {
       << q[0].message;
 }
 
+TEST(StageValidation, AValueTheStageIgnoresIsANoteNotAProblem) {
+  const Pipeline p = parse_pipeline("[" + kScan + R"(, {"type": "features.normals",
+      "viewpoint": [0, 0, 10], "mst_k": 20}, "out.pcd"])",
+                                    "p.json");
+  std::vector<std::string> notes;
+  for (const Problem& w : p.warnings) notes.push_back(w.where + ": " + w.message);
+  EXPECT_EQ(notes, (std::vector<std::string>{
+                       "pipeline[1].viewpoint: is ignored while use_sensor_pose is true (set it "
+                       "false to use it)",
+                       "pipeline[1].mst_k: is used only with orient=mst"}));
+  const Pipeline used = parse_pipeline("[" + kScan + R"(, {"type": "features.normals",
+      "viewpoint": [0, 0, 10], "use_sensor_pose": false}, "out.pcd"])",
+                                       "p.json");
+  EXPECT_TRUE(used.warnings.empty());
+}
+
 }  // namespace
 }  // namespace cloudforge::pipeline

@@ -17,29 +17,6 @@
 
 namespace cloudforge::pipeline {
 
-struct StageNode {
-  std::string tag;  // unique: the given tag, or the stage type (suffixed #2, #3 when repeated)
-  std::string json_path;  // where it was declared: "pipeline[2]"
-  const StageDefinition* definition = nullptr;
-  ParamValues params;               // validated, defaults filled in
-  std::vector<std::size_t> inputs;  // node indices, in port order
-  PortTypes output = kPointCloud;   // the resolved output type
-};
-
-struct Pipeline {
-  std::string source;                 // file name (for messages)
-  std::vector<StageNode> nodes;       // in declaration order
-  std::vector<std::size_t> order;     // a topological order of `nodes`
-  std::vector<std::string> warnings;  // e.g. an output nobody uses
-};
-
-struct PipelineOverrides {
-  std::vector<std::pair<std::string, std::string>> set;  // "TAG_OR_TYPE.param" -> text value
-  std::map<std::string, std::string> variables;          // replace ${name} in string values
-  std::optional<std::string> input;                      // filename of the only reader
-  std::optional<std::string> output;                     // filename of the only writer
-};
-
 // One problem, with where it lies as fields, so each front end names places in its own words
 // (`--voxel-size` for `cloudforge filter`, `pipeline[1].voxel_size` for a pipeline file).
 struct Problem {
@@ -57,6 +34,29 @@ struct Problem {
   static constexpr std::size_t kNoStage = static_cast<std::size_t>(-1);
   bool from_override() const { return where.rfind("--", 0) == 0; }
   std::string text() const;  // "source: where: message: hint"
+};
+
+struct StageNode {
+  std::string tag;  // unique: the given tag, or the stage type (suffixed #2, #3 when repeated)
+  std::string json_path;  // where it was declared: "pipeline[2]"
+  const StageDefinition* definition = nullptr;
+  ParamValues params;               // validated, defaults filled in
+  std::vector<std::size_t> inputs;  // node indices, in port order
+  PortTypes output = kPointCloud;   // the resolved output type
+};
+
+struct Pipeline {
+  std::string source;              // file name (for messages)
+  std::vector<StageNode> nodes;    // in declaration order
+  std::vector<std::size_t> order;  // a topological order of `nodes`
+  std::vector<Problem> warnings;   // e.g. an output nobody uses, a parameter that is ignored
+};
+
+struct PipelineOverrides {
+  std::vector<std::pair<std::string, std::string>> set;  // "TAG_OR_TYPE.param" -> text value
+  std::map<std::string, std::string> variables;          // replace ${name} in string values
+  std::optional<std::string> input;                      // filename of the only reader
+  std::optional<std::string> output;                     // filename of the only writer
 };
 
 // Every problem found; nothing has run when this is thrown. what() is one problem per line.

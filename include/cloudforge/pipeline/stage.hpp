@@ -21,6 +21,7 @@ struct ParamProblem {
   // The other parameters it involves (max for "min must be <= max"): validation reports it at
   // the first of them all the user gave, so it names what they typed.
   std::vector<std::string> also = {};
+  bool warning = false;  // a note (a value that is ignored), not an error
 };
 
 struct PortSpec {
