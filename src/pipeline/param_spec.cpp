@@ -135,10 +135,11 @@ std::string ParamSpec::expectation() const {
 }
 
 std::optional<std::string> ParamSpec::check(const nlohmann::json& v) const {
-  const std::string wrong = "expected " + expectation() + ", got " + shown(v);
   if (auto bad = check_value(v)) return bad;
   if (single_precision) {
-    if (auto why = beyond_float_in(v)) return wrong + ": " + *why;
+    if (auto why = beyond_float_in(v)) {
+      return "expected " + expectation() + ", got " + shown(v) + ": " + *why;
+    }
   }
   return std::nullopt;
 }

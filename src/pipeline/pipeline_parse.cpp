@@ -28,12 +28,15 @@ struct Problems {
   std::size_t from_flags = 0;  // problems located in a command-line override
   // Paths and messages can quote user text of any length: keep each problem one short line.
   Problem& add(const std::string& where, const std::string& message) {
-    Problem& p = list.emplace_back();
+    Problem p;
     p.source = source;
     p.where = clipped(where, 160);
     p.message = clipped(message, 400);
+    return add(std::move(p));
+  }
+  Problem& add(Problem p) {
     if (p.from_override()) ++from_flags;
-    return p;
+    return list.emplace_back(std::move(p));
   }
   bool any() const { return !list.empty(); }
 };
@@ -140,10 +143,7 @@ class Parser {
     return p;
   }
   Problem& add_param(const Draft& d, const std::string& param, const std::string& message) {
-    Problem& p = problems_.add("", "");
-    p = param_problem(d, param, message);
-    if (p.from_override()) ++problems_.from_flags;
-    return p;
+    return problems_.add(param_problem(d, param, message));
   }
 
   std::vector<std::string> stage_names() const {

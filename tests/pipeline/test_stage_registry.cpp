@@ -73,6 +73,44 @@ TEST(StageRegistry, ReportedDefaultsAreTheOptionsStructs) {
   }
 }
 
+// The same, against the library's structs read here directly rather than through the bindings:
+// a parameter bound to the wrong field, or a stage default that differs from the library's,
+// fails this where the read-back above would agree with itself.
+TEST(StageRegistry, ReportedDefaultsMatchTheLibraryStructsReadDirectly) {
+  auto reported = [](const std::string& stage, const std::string& param) {
+    return registry().find(stage)->param(param)->default_value;
+  };
+  auto as_float = [](float v) { return pipeline::float_json(v); };
+  const VoxelGridOptions voxel;
+  EXPECT_EQ(reported("filters.voxel", "voxel_size"), as_float(voxel.voxel_size));
+  EXPECT_EQ(reported("filters.voxel", "min_points"), voxel.min_points_per_voxel);
+  const StatisticalOutlierOptions sor;
+  EXPECT_EQ(reported("filters.statistical_outlier", "k"), sor.k);
+  EXPECT_EQ(reported("filters.statistical_outlier", "std_ratio"), sor.std_ratio);
+  const RadiusOutlierOptions ror;
+  EXPECT_EQ(reported("filters.radius_outlier", "radius"), ror.radius);
+  EXPECT_EQ(reported("filters.radius_outlier", "min_neighbors"), ror.min_neighbors);
+  const NormalOptions normals;
+  EXPECT_EQ(reported("features.normals", "k"), normals.neighborhood.k);
+  EXPECT_EQ(reported("features.normals", "radius"), as_float(normals.neighborhood.radius));
+  EXPECT_EQ(reported("features.normals", "mst_k"), normals.mst_k);
+  EXPECT_EQ(reported("features.normals", "refine_iterations"), normals.refine_iterations);
+  const FpfhOptions fpfh;
+  EXPECT_EQ(reported("features.fpfh", "radius"), as_float(fpfh.neighborhood.radius));
+  EXPECT_EQ(reported("features.boundary", "angle_threshold"), BoundaryOptions{}.angle_threshold);
+  const RangeScanOptions scan;
+  EXPECT_EQ(reported("synth.range_scan", "width"), scan.width);
+  EXPECT_EQ(reported("synth.range_scan", "height"), scan.height);
+  EXPECT_EQ(reported("synth.range_scan", "fov"), scan.horizontal_fov_deg);
+  EXPECT_EQ(reported("synth.range_scan", "noise"), scan.noise_sigma);
+  EXPECT_EQ(reported("synth.range_scan", "seed"), scan.seed);
+  EXPECT_EQ(reported("filters.median_depth", "window"), MedianDepthOptions{}.window);
+  EXPECT_EQ(reported("filters.bilateral_depth", "sigma_spatial"),
+            BilateralDepthOptions{}.sigma_spatial);
+  EXPECT_EQ(reported("filters.adaptive_octree", "tau"), AdaptiveOctreeOptions{}.tau);
+  EXPECT_EQ(reported("filters.random", "count"), RandomSamplingOptions{}.count);
+}
+
 TEST(StageRegistry, EveryParameterValueRoundTripsThroughItsField) {
   for (const StageDefinition* s : registry().all()) {
     if (s->params.empty()) continue;
