@@ -437,7 +437,11 @@ struct ViewerServer::Impl {
         if (!file || !fs::is_regular_file(*file) || !viewable_extension(*file)) {
           return send_error(res, 404, "no such viewable file under the root");
         }
-        send_json(res, {{"id", layers->add(*file, rel)}});
+        const std::size_t id = layers->add(*file, rel);
+        // Read it now, while the path is the one just checked: loading on first use let a file
+        // swapped for a symlink afterwards be read from outside the root.
+        layers->get(id);
+        send_json(res, {{"id", id}});
       });
     });
   }

@@ -167,8 +167,12 @@ TEST_F(ServerFixture, ErrorsNeverShowServerPaths) {
   start_serving_root();
   auto opened = client->Post("/api/open?path=sub/bad.pcd");
   ASSERT_TRUE(opened);
-  ASSERT_EQ(opened->status, 200) << opened->body;
-  const std::string id = std::to_string(json::parse(opened->body)["id"].get<int>());
+  // The file is read at open (a later swap must not redirect it), so its error comes now, in
+  // the same words; the layer stays registered (id 0: the first) and says it again each time.
+  ASSERT_EQ(opened->status, 422) << opened->body;
+  EXPECT_EQ(json::parse(opened->body)["error"].get<std::string>().rfind("sub/bad.pcd", 0), 0u);
+  EXPECT_EQ(opened->body.find(dir.path().string()), std::string::npos) << opened->body;
+  const std::string id = "0";
   for (const std::string route : {"/info", "/points.bin", "/lod.json"}) {
     auto res = client->Get("/api/layers/" + id + route);
     ASSERT_TRUE(res);
@@ -188,6 +192,25 @@ TEST_F(ServerFixture, ErrorsNeverShowServerPaths) {
 }
 
 // A token of a message ends at a space; the root's path need not, so it is cut as a whole.
+// A file swapped for a symlink to one outside the root after it was opened is never read: the
+// server reads it at open, right after checking the path.
+TEST_F(ServerFixture, AFileSwappedForASymlinkAfterOpenIsNotFollowed) {
+  test::write_bytes((root / "swap.xyz").string(), "0 0 0\n1 1 1\n2 2 2\n");
+  test::write_bytes((dir.path() / "outside.xyz").string(), "0 0 0\n1 1 1\n2 2 2\n3 3 3\n4 4 4\n");
+  start_serving_root();
+  auto opened = client->Post("/api/open?path=swap.xyz");
+  ASSERT_TRUE(opened);
+  ASSERT_EQ(opened->status, 200) << opened->body;
+  const std::string id = std::to_string(json::parse(opened->body)["id"].get<int>());
+  fs::remove(root / "swap.xyz");
+  fs::create_symlink(dir.path() / "outside.xyz", root / "swap.xyz");
+  auto info = client->Get("/api/layers/" + id + "/info");
+  ASSERT_TRUE(info);
+  ASSERT_EQ(info->status, 200) << info->body;
+  EXPECT_NE(info->body.find("\"points\":3"), std::string::npos) << info->body;
+  EXPECT_EQ(info->body.find("\"points\":5"), std::string::npos) << info->body;
+}
+
 TEST_F(ServerFixture, ErrorsNeverShowServerPathsWithSpaces) {
   const fs::path spaced = dir.path() / "my data" / "sp root";
   fs::create_directories(spaced / "in dir");
@@ -198,7 +221,7 @@ TEST_F(ServerFixture, ErrorsNeverShowServerPathsWithSpaces) {
   start(options);
   auto opened = client->Post("/api/open?path=in%20dir/bad.xyz");
   ASSERT_TRUE(opened);
-  ASSERT_EQ(opened->status, 200) << opened->body;
+  ASSERT_EQ(opened->status, 422) << opened->body;  // read at open; layer 0 keeps the error
   auto res = client->Get("/api/layers/0/info");
   ASSERT_TRUE(res);
   EXPECT_EQ(res->status, 422);
