@@ -6,74 +6,66 @@
 #include <vector>
 
 #include "cloudforge/core/error.hpp"
-#include "cloudforge/registration/similarity.hpp"
-#include "cloudforge/search/kdtree.hpp"
+#include "registration/icp_cloud.hpp"
+#include "registration/icp_steps.hpp"
 
 namespace cloudforge {
 namespace {
 
-void check_options(const IcpOptions& o) {
-  if (!(o.max_correspondence_distance > 0) || !std::isfinite(o.max_correspondence_distance)) {
-    throw InvalidArgument("max_correspondence_distance", "must be a finite distance > 0 metres");
+using registration::detail::IcpCloud;
+using registration::detail::Pairs;
+
+void check_distance(const char* name, double d) {
+  if (!(d > 0) || !std::isfinite(d)) {
+    throw InvalidArgument(name, "must be a finite distance > 0 metres");
   }
+}
+
+bool is_rigid(const SimilarityTransform& t) {
+  const Eigen::Matrix3d& r = t.rotation;
+  return t.translation.allFinite() && r.allFinite() &&
+         (r * r.transpose() - Eigen::Matrix3d::Identity()).cwiseAbs().maxCoeff() <= 1e-4 &&
+         r.determinant() > 0;
+}
+
+void check_options(const IcpOptions& o) {
+  check_distance("max_correspondence_distance", o.max_correspondence_distance);
   if (!(o.kept_fraction > 0 && o.kept_fraction <= 1)) {
     throw InvalidArgument("kept_fraction", "must be in (0, 1]");
   }
   if (!(o.min_step >= 0) || !std::isfinite(o.min_step)) {
     throw InvalidArgument("min_step", "must be a finite distance >= 0 metres");
   }
-}
-
-std::vector<Eigen::Vector3f> finite_points(const PointCloud& c, const std::string& which) {
-  std::vector<Eigen::Vector3f> out;
-  for (const auto& p : c.points) {
-    if (is_finite(p)) out.push_back(p);
+  if (!(o.max_normal_angle_deg > 0 && o.max_normal_angle_deg <= 180)) {
+    throw InvalidArgument("max_normal_angle_deg", "must be in (0, 180] degrees");
   }
-  if (out.size() < 3) {
-    throw InvalidArgument(which,
-                          "needs at least 3 finite points, has " + std::to_string(out.size()));
+  if (!(o.kernel_scale >= 0) || !std::isfinite(o.kernel_scale)) {
+    throw InvalidArgument("kernel_scale", "must be a finite distance >= 0 metres (0 = adaptive)");
   }
-  return out;
-}
-
-// The pairs one step uses: source index -> target point, and their distances.
-struct Pairs {
-  std::vector<Eigen::Vector3f> source, target;
-  std::vector<double> distance;
-};
-
-Pairs correspond(const std::vector<Eigen::Vector3f>& source, const SimilarityTransform& t,
-                 const std::vector<Eigen::Vector3f>& target, const KdTree& tree,
-                 const IcpOptions& o) {
-  std::vector<Eigen::Vector3f> moved(source.size());
-  for (std::size_t i = 0; i < source.size(); ++i) {
-    moved[i] = t.apply(source[i].cast<double>()).cast<float>();
+  if (o.with_scale && o.metric != IcpMetric::PointToPoint) {
+    throw InvalidArgument("with_scale", "is only possible with point_to_point ICP");
   }
-  const NeighborLists nearest = tree.search_all(moved, Neighborhood::knn(1));
-  const double max2 = o.max_correspondence_distance * o.max_correspondence_distance;
-  std::vector<double> d2;
-  for (std::size_t i = 0; i < source.size(); ++i) {
-    const auto n = nearest.of(i);
-    d2.push_back(n.empty() ? INFINITY : n[0].squared_distance);
+  if (!is_rigid(o.initial) || !(o.initial.scale > 0) || !std::isfinite(o.initial.scale) ||
+      (!o.with_scale && o.initial.scale != 1)) {
+    throw InvalidArgument("initial", o.with_scale ? "must be a rotation, a scale > 0 and a "
+                                                    "finite translation"
+                                                  : "must be rigid (orthonormal rotation "
+                                                    "within 1e-4, det > 0, scale 1)");
   }
-  // Trimming: the closest kept_fraction of all pairs, ties kept together.
-  double limit = max2;
-  if (o.kept_fraction < 1) {
-    std::vector<double> sorted = d2;
-    const std::size_t keep = std::max<std::size_t>(
-        1, static_cast<std::size_t>(std::floor(o.kept_fraction * static_cast<double>(d2.size()))));
-    std::nth_element(sorted.begin(), sorted.begin() + static_cast<std::ptrdiff_t>(keep - 1),
-                     sorted.end());
-    limit = std::min(limit, sorted[keep - 1]);
+  if (!(o.photometric_weight >= 0 && o.photometric_weight <= 1)) {
+    throw InvalidArgument("photometric_weight", "must be in [0, 1]");
   }
-  Pairs p;
-  for (std::size_t i = 0; i < source.size(); ++i) {
-    if (!(d2[i] <= limit)) continue;
-    p.source.push_back(source[i]);
-    p.target.push_back(target[nearest.of(i)[0].index]);
-    p.distance.push_back(std::sqrt(d2[i]));
+  if (o.covariance_neighbors < 3 || o.gradient_neighbors < 3) {
+    throw InvalidArgument(
+        o.covariance_neighbors < 3 ? "covariance_neighbors" : "gradient_neighbors",
+        "must be at least 3");
   }
-  return p;
+  for (const IcpLevel& l : o.pyramid) {
+    if (!(l.voxel_size >= 0) || !std::isfinite(l.voxel_size)) {
+      throw InvalidArgument("pyramid", "voxel sizes must be finite and >= 0 metres");
+    }
+    check_distance("pyramid", l.max_correspondence_distance);
+  }
 }
 
 // How far a step moves the source: the largest motion of its bounding box's corners.
@@ -87,48 +79,108 @@ double step_size(const SimilarityTransform& a, const SimilarityTransform& b,
   return most;
 }
 
-void score(IcpResult& r, const Pairs& p, std::size_t finite) {
-  r.correspondences = p.source.size();
-  r.fitness = static_cast<double>(p.source.size()) / static_cast<double>(finite);
-  double sum = 0;
-  for (double d : p.distance) sum += d * d;
-  r.inlier_rmse = p.distance.empty() ? 0 : std::sqrt(sum / static_cast<double>(p.distance.size()));
+Eigen::AlignedBox3d bounds(const IcpCloud& c) {
+  Eigen::AlignedBox3d box;
+  for (const auto& p : c.points) box.extend(p.cast<double>());
+  return box;
+}
+
+struct LevelOutcome {
+  std::size_t iterations = 0;
+  bool converged = false;
+};
+
+LevelOutcome run_level(const IcpCloud& src, const IcpCloud& dst, const IcpLevel& level,
+                       const IcpOptions& o, SimilarityTransform& t, const Progress& progress,
+                       const std::string& label) {
+  const Eigen::AlignedBox3d box = bounds(src);
+  // The adaptive scale never collapses below a thousandth of the correspondence distance.
+  const double scale_floor = 1e-3 * level.max_correspondence_distance;
+  LevelOutcome out;
+  SimilarityTransform before = t;
+  for (std::size_t it = 0; it < level.max_iterations; ++it) {
+    progress.check_cancelled();
+    const Pairs pairs =
+        registration::detail::correspond(src, t, dst, level.max_correspondence_distance, o);
+    if (pairs.size() < 3) break;  // flagged: not converged
+    double k = o.kernel_scale;
+    if (o.kernel != RobustKernel::None && k == 0) {
+      k = adaptive_kernel_scale(
+          o.kernel, registration::detail::pair_residuals(src, dst, t, pairs, o), scale_floor);
+    }
+    SimilarityTransform next;
+    try {
+      next = registration::detail::icp_step(src, dst, t, pairs, o, k);
+    } catch (const InvalidArgument&) {
+      break;  // degenerate pairs (all on a line, or no motion constrained): stop, flagged
+    }
+    const double moved = step_size(next, t, box);
+    // A 2-cycle (the pairs flip between two sets) is as far as ICP gets: stop there too.
+    const bool cycling = it > 0 && step_size(next, before, box) <= o.min_step;
+    before = t;
+    t = next;
+    out.iterations = it + 1;
+    progress.update(
+        static_cast<double>(it + 1) / static_cast<double>(level.max_iterations),
+        label + " iteration " + std::to_string(it + 1) + " pairs " + std::to_string(pairs.size()));
+    if (moved <= o.min_step || cycling) {
+      out.converged = true;
+      break;
+    }
+  }
+  return out;
 }
 
 }  // namespace
 
+std::vector<IcpLevel> multiscale_levels(double v) {
+  check_distance("voxel_size", v);
+  return {{4 * v, 8 * v, 40}, {2 * v, 4 * v, 30}, {v, 2 * v, 20}};
+}
+
 IcpResult estimate_icp(const PointCloud& source, const PointCloud& target,
                        const IcpOptions& options, const Progress& progress) {
   check_options(options);
-  const std::vector<Eigen::Vector3f> src = finite_points(source, "source");
-  const std::vector<Eigen::Vector3f> dst = finite_points(target, "target");
-  const KdTree tree(dst);
-  Eigen::AlignedBox3d box;
-  for (const auto& p : src) box.extend(p.cast<double>());
+  std::vector<IcpLevel> levels = options.pyramid;
+  if (levels.empty()) {
+    levels.push_back({0, options.max_correspondence_distance, options.max_iterations});
+  }
   IcpResult r;
   r.transform = options.initial;
-  for (std::size_t it = 0; it < options.max_iterations; ++it) {
-    progress.check_cancelled();
-    const Pairs pairs = correspond(src, r.transform, dst, tree, options);
-    if (pairs.source.size() < 3) break;  // flagged: not converged
-    SimilarityEstimate step;
-    try {
-      step =
-          estimate_similarity(pairs.source, pairs.target, {}, {.with_scale = options.with_scale});
-    } catch (const InvalidArgument&) {
-      break;  // degenerate pairs (all on a line): stop, flagged
-    }
-    const double moved = step_size(step.transform, r.transform, box);
-    r.transform = step.transform;
-    r.iterations = it + 1;
-    progress.update(static_cast<double>(it + 1) / static_cast<double>(options.max_iterations),
-                    "icp");
-    if (moved <= options.min_step) {
-      r.converged = true;
-      break;
-    }
+  for (std::size_t l = 0; l < levels.size(); ++l) {
+    const IcpCloud src = registration::detail::prepare_icp_cloud(source, levels[l].voxel_size,
+                                                                 options, false, "source");
+    const IcpCloud dst = registration::detail::prepare_icp_cloud(target, levels[l].voxel_size,
+                                                                 options, true, "target");
+    const std::string label =
+        "icp level " + std::to_string(l + 1) + "/" + std::to_string(levels.size());
+    const LevelOutcome o = run_level(src, dst, levels[l], options, r.transform, progress, label);
+    r.iterations += o.iterations;
+    r.converged = o.converged;
   }
-  score(r, correspond(src, r.transform, dst, tree, options), src.size());
+  // Scored on the full clouds (points only, plus normals for the degeneracy check).
+  IcpOptions scoring = options;
+  scoring.metric = IcpMetric::PointToPoint;
+  scoring.max_normal_angle_deg = 180;
+  const IcpCloud src = registration::detail::prepare_icp_cloud(source, 0, scoring, false, "source");
+  IcpCloud dst = registration::detail::prepare_icp_cloud(target, 0, scoring, true, "target");
+  const Pairs pairs = registration::detail::correspond(
+      src, r.transform, dst, levels.back().max_correspondence_distance, scoring);
+  r.correspondences = pairs.size();
+  r.fitness = static_cast<double>(pairs.size()) / static_cast<double>(src.points.size());
+  double sum = 0;
+  for (double d : pairs.distance) sum += d * d;
+  r.inlier_rmse = pairs.size() ? std::sqrt(sum / static_cast<double>(pairs.size())) : 0;
+  r.information = registration::detail::point_to_point_information(dst, pairs);
+  if (target.has_normals()) {
+    dst.normals.clear();
+    for (std::size_t i = 0; i < target.points.size(); ++i) {
+      if (is_finite(target.points[i])) dst.normals.push_back(target.normals[i]);
+    }
+    const Eigen::AlignedBox3d box = bounds(src);
+    r.unconstrained = registration::detail::unconstrained_directions(
+        src, dst, r.transform, pairs, std::max(0.5 * box.diagonal().norm(), 1e-9), 1e-3);
+  }
   return r;
 }
 
