@@ -3,8 +3,9 @@
 #include <cmath>
 #include <limits>
 
-#include "cloudforge/core/error.hpp"
 #include "cloudforge/core/parallel.hpp"
+#include "synth/counter_random.hpp"
+#include "synth/pinhole_rays.hpp"
 
 namespace cloudforge {
 namespace {
@@ -96,31 +97,20 @@ Hit cast(const Ray& r) {
   return h;
 }
 
-// Counter-based generator: the noise of a pixel depends on (seed, pixel) only, not on threads.
-std::uint64_t mix(std::uint64_t x) {
-  x += 0x9e3779b97f4a7c15ull;
-  x = (x ^ (x >> 30)) * 0xbf58476d1ce4e5b9ull;
-  x = (x ^ (x >> 27)) * 0x94d049bb133111ebull;
-  return x ^ (x >> 31);
-}
-
-double gaussian(std::uint64_t seed, std::uint64_t index) {
-  const std::uint64_t a = mix(seed * 0x100000001b3ull ^ mix(index));
-  const std::uint64_t b = mix(a);
-  const double u1 = (static_cast<double>(a >> 11) + 1.0) * 0x1.0p-53;
-  const double u2 = static_cast<double>(b >> 11) * 0x1.0p-53;
-  return std::sqrt(-2.0 * std::log(u1)) * std::cos(2.0 * M_PI * u2);
-}
-
 constexpr Rgb8 kColors[] = {{0, 0, 0},     {150, 140, 120}, {200, 200, 190},
                             {180, 60, 40}, {40, 120, 200},  {60, 170, 70}};
 
 }  // namespace
 
-Eigen::Isometry3d look_at(const Eigen::Vector3d& eye, const Eigen::Vector3d& target) {
+Eigen::Isometry3d look_at(const Eigen::Vector3d& eye, const Eigen::Vector3d& target,
+                          const Eigen::Vector3d& up) {
   const Eigen::Vector3d forward = (target - eye).normalized();
-  Eigen::Vector3d right = forward.cross(Eigen::Vector3d::UnitZ());
-  if (right.norm() < 1e-9) right = Eigen::Vector3d::UnitX();
+  Eigen::Vector3d right = forward.cross(up);
+  if (right.norm() < 1e-9) {
+    // Looking along `up`: any image x axis perpendicular to the view will do.
+    right = std::abs(forward.x()) < 0.9 ? Eigen::Vector3d::UnitX() : Eigen::Vector3d::UnitY();
+    right -= forward * forward.dot(right);
+  }
   right.normalize();
   const Eigen::Vector3d down = forward.cross(right);
   Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();
@@ -145,13 +135,8 @@ std::vector<Eigen::Isometry3d> sample_scene_viewpoints(std::size_t count) {
 }
 
 PointCloud scan_sample_scene(const RangeScanOptions& o) {
-  if (o.width == 0 || o.height == 0) throw InvalidArgument("width/height", "must be > 0");
-  if (!(o.horizontal_fov_deg > 0 && o.horizontal_fov_deg < 180)) {
-    throw InvalidArgument("horizontal_fov_deg", "must be in (0, 180)");
-  }
-  if (!(o.noise_sigma >= 0)) throw InvalidArgument("noise_sigma", "must be >= 0");
-  const double f = 0.5 * o.width / std::tan(0.5 * o.horizontal_fov_deg * M_PI / 180.0);
-  const double cx = 0.5 * (o.width - 1), cy = 0.5 * (o.height - 1);
+  synth::detail::check_scan_options(o);
+  const synth::detail::PinholeRays rays(o);
   const std::size_t n = static_cast<std::size_t>(o.width) * o.height;
   const float nan = std::numeric_limits<float>::quiet_NaN();
 
@@ -161,24 +146,20 @@ PointCloud scan_sample_scene(const RangeScanOptions& o) {
   cloud.colors.assign(n, Rgb8{});
   cloud.intensity.assign(n, 0.0f);
   Attribute& object = cloud.extra.add("object", ScalarType::UInt8, 1, n);
-  const Eigen::Matrix3d rotation = o.sensor_to_world.linear();
-  const Eigen::Vector3d origin = o.sensor_to_world.translation();
 
   parallel_for(o.height, 4, [&](std::size_t row_begin, std::size_t row_end) {
     for (std::size_t v = row_begin; v < row_end; ++v) {
       for (std::size_t u = 0; u < o.width; ++u) {
         const std::size_t i = v * o.width + u;
-        const Eigen::Vector3d dir_sensor((static_cast<double>(u) - cx) / f,
-                                         (static_cast<double>(v) - cy) / f, 1.0);
-        const Ray ray{origin, (rotation * dir_sensor).normalized()};
+        const Ray ray{rays.origin(), rays.direction(u, v)};
         const Hit hit = cast(ray);
         if (hit.object == 0 || hit.t > o.max_range) continue;
-        const double t = hit.t + o.noise_sigma * gaussian(o.seed, i);
+        const double t = hit.t + o.noise_sigma * synth::detail::gaussian(o.seed, i);
         const double cos_incidence = std::abs(hit.normal.dot(ray.dir));
         cloud.points[i] = ray.at(t).cast<float>();
         cloud.normals[i] = hit.normal.cast<float>();
         cloud.colors[i] = kColors[hit.object];
-        cloud.intensity[i] = static_cast<float>(1000.0 * cos_incidence / (1.0 + 0.1 * t * t));
+        cloud.intensity[i] = synth::detail::scan_intensity(cos_incidence, t);
         object.bytes[i] = std::byte{hit.object};
       }
     }

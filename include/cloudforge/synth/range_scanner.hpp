@@ -22,8 +22,10 @@ struct RangeScanOptions {
   Eigen::Isometry3d sensor_to_world = Eigen::Isometry3d::Identity();
 };
 
-// Sensor pose at `eye` looking at `target`, with world +z up.
-Eigen::Isometry3d look_at(const Eigen::Vector3d& eye, const Eigen::Vector3d& target);
+// Sensor pose at `eye` looking at `target`, with `up` (world +z by default) up in the image.
+// Looking along `up` itself picks an image x axis perpendicular to the view (world x where it can).
+Eigen::Isometry3d look_at(const Eigen::Vector3d& eye, const Eigen::Vector3d& target,
+                          const Eigen::Vector3d& up = Eigen::Vector3d::UnitZ());
 
 // `count` sensor poses on a circle of radius 4.5 m around the scene, 1.6 m high.
 std::vector<Eigen::Isometry3d> sample_scene_viewpoints(std::size_t count);
