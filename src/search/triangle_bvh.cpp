@@ -191,8 +191,12 @@ TriangleBvh::TriangleBvh(const TriangleMesh& mesh) : impl_(std::make_unique<Impl
   const std::size_t nv = mesh.vertices.size();
   std::vector<Tri> tris;
   Builder builder{{}, {}, {}, impl_->nodes};
+  // Reserved up front: on a large mesh the build is bound by writing fresh memory.
+  const std::size_t n = mesh.triangles.size();
+  tris.reserve(n), builder.order.reserve(n), builder.boxes.reserve(n), builder.centres.reserve(n);
+  impl_->nodes.reserve(2 * (n / kLeafSize + 1));
   Box all;
-  for (std::size_t t = 0; t < mesh.triangles.size(); ++t) {
+  for (std::size_t t = 0; t < n; ++t) {
     const Triangle& f = mesh.triangles[t];
     for (std::uint32_t v : f) {
       if (v >= nv) {
@@ -226,7 +230,7 @@ TriangleBvh::TriangleBvh(const TriangleMesh& mesh) : impl_(std::make_unique<Impl
   for (std::uint32_t k : builder.order) impl_->tris.push_back(tris[k]);
   // Pad every box a little so rounding in the slab test never culls a hit the triangle test finds.
   const double pad = 1e-9 * (all.hi - all.lo).norm() + 1e-300;
-  for (Node& n : impl_->nodes) n.box.lo.array() -= pad, n.box.hi.array() += pad;
+  for (Node& node : impl_->nodes) node.box.lo.array() -= pad, node.box.hi.array() += pad;
 }
 
 TriangleBvh::~TriangleBvh() = default;
