@@ -33,11 +33,11 @@ PointCloud scan_mesh(const TriangleMesh& mesh, const TriangleBvh& bvh,
                      const RangeScanOptions& options);
 
 // `count` sensor poses on a circle around the centre of `box`, each looking at the centre
-// (look_at with `up`): at distance_factor times the box's half diagonal from the centre (2 keeps
-// the box inside a 70 degree view), `elevation_deg` above the plane through the centre
-// perpendicular to `up` (in (-90, 90)), at azimuths start_azimuth_deg + i * 360 / count degrees,
-// counter-clockwise seen from `up`. Azimuth 0 is world +x made perpendicular to `up` (+y when
-// `up` is within 26 degrees of the x axis): for up = +z, azimuth 0 is on +x and 90 on +y.
+// (look_at with `up`): at distance_factor times the box's half diagonal from the centre (at 2
+// the box's bounding sphere spans 60 degrees of the view), `elevation_deg` above the plane through
+// the centre perpendicular to `up` (in (-90, 90)), at azimuths start_azimuth_deg + i * 360 / count
+// degrees, counter-clockwise seen from `up`. Azimuth 0 is world +x made perpendicular to `up` (+y
+// when `up` is within 26 degrees of the x axis): for up = +z, azimuth 0 is on +x and 90 on +y.
 // Throws InvalidArgument for an empty or zero-size box, a factor not > 0, a zero `up` or
 // non-finite values. Deterministic; O(count).
 std::vector<Eigen::Isometry3d> orbit_viewpoints(
