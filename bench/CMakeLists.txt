@@ -13,3 +13,8 @@ target_compile_options(read_timer PRIVATE ${CLOUDFORGE_WARNINGS})
 add_executable(filter_timer filter_timer.cpp)
 target_link_libraries(filter_timer PRIVATE cloudforge::cloudforge)
 target_compile_options(filter_timer PRIVATE ${CLOUDFORGE_WARNINGS})
+
+# Registration trial sets and our side of bench/compare_registration.sh.
+add_executable(registration_trials registration_trials.cpp)
+target_link_libraries(registration_trials PRIVATE cloudforge::cloudforge)
+target_compile_options(registration_trials PRIVATE ${CLOUDFORGE_WARNINGS})

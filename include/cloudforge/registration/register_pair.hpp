@@ -1,0 +1,75 @@
+#pragma once
+// Two scans to one frame with defaults that work on real scans: normals where missing, global
+// registration when there is no guess, multi-scale robust point-to-plane ICP, and a verdict on
+// whether the result can be trusted (what `cloudforge register` and registration.icp run).
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "cloudforge/core/point_cloud.hpp"
+#include "cloudforge/core/progress.hpp"
+#include "cloudforge/core/transform.hpp"
+#include "cloudforge/registration/global.hpp"
+#include "cloudforge/registration/icp.hpp"
+
+namespace cloudforge {
+
+// When a registration may be believed. Each failed test is one reason.
+struct TrustThresholds {
+  double min_fitness = 0.25;  // fraction of the source paired within the finest distance
+  double max_rmse = 0.5;      // times the finest correspondence distance
+  // Smallest / largest eigenvalue of the information matrix (rotations scaled by the source's
+  // radius): below this a motion is barely constrained.
+  double min_information_ratio = 1e-4;
+};
+
+struct Trust {
+  bool trusted = false;
+  std::vector<std::string> reasons;  // why not, one line each; empty when trusted
+};
+
+// The verdict on an ICP result whose finest correspondence distance was `finest_distance` and
+// whose source has bounding-box radius `radius` (metres).
+Trust assess_registration(const IcpResult& r, double finest_distance, double radius,
+                          const TrustThresholds& thresholds = {});
+
+struct PairRegistrationOptions {
+  // Source -> target guess; unset = global registration (FPFH + RANSAC or FGR) finds one.
+  std::optional<SimilarityTransform> initial;
+  // Metres: the finest pyramid level; 0 = from the clouds (auto_voxel_size).
+  double voxel_size = 0;
+  IcpMetric metric = IcpMetric::PointToPlane;
+  RobustKernel kernel = RobustKernel::Tukey;
+  GlobalMethod global_method = GlobalMethod::Ransac;  // when there is no guess
+  std::uint64_t seed = 1;                              // global registration's draws
+  TrustThresholds trust;
+};
+
+struct PairRegistration {
+  SimilarityTransform transform;  // source -> target
+  IcpResult fine;
+  bool global_used = false;       // no guess was given, global registration made one
+  double global_fitness = 0;      // of the global step on its downsampled clouds
+  double voxel_size = 0;          // metres, the finest level used
+  std::vector<IcpLevel> levels;   // the pyramid used
+  bool normals_estimated = false;  // the clouds had none (or ICP needed them): PCA, k = 20
+  Trust trust;
+};
+
+// The finest voxel size for registering `a` and `b`: the larger of their median point spacing
+// (nearest neighbour, over up to 2000 evenly spread points) and 1/200 of the larger bounding-box
+// diagonal, so dense scans are thinned and sparse ones kept whole.
+double auto_voxel_size(const PointCloud& a, const PointCloud& b);
+
+// The pyramid for finest voxel v and clouds of bounding-box diagonal d: four levels, voxels from
+// max(v, d / 50) down to v, correspondence distances from d / 4 (reaching across large initial
+// errors; the robust kernel keeps the far pairs from pulling) down to 2 v.
+std::vector<IcpLevel> reaching_levels(double voxel_size, double diagonal);
+
+// Registers `source` to `target` (see the top). InvalidArgument as estimate_icp; an untrusted
+// result is returned with its reasons, never thrown. Deterministic for a seed.
+PairRegistration register_pair(const PointCloud& source, const PointCloud& target,
+                               const PairRegistrationOptions& options = {},
+                               const Progress& progress = {});
+
+}  // namespace cloudforge
