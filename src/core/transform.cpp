@@ -1,5 +1,7 @@
 #include "cloudforge/core/transform.hpp"
 
+#include <charconv>
+
 #include "cloudforge/core/global_shift.hpp"
 #include "cloudforge/core/parallel.hpp"
 
@@ -25,6 +27,28 @@ SimilarityTransform SimilarityTransform::from_rigid(const RigidTransform& t) {
   s.rotation = t.rotation();
   s.translation = t.translation();
   return s;
+}
+
+namespace {
+
+// The fewest digits that read back to `v`.
+std::string number_text(double v) {
+  char text[32];
+  return std::string(text, std::to_chars(text, text + sizeof text, v).ptr);
+}
+
+}  // namespace
+
+std::optional<std::string> not_rigid(const Eigen::Matrix4d& m) {
+  if (m.row(3) != Eigen::RowVector4d(0, 0, 0, 1)) return "its last row is not 0 0 0 1";
+  const Eigen::Matrix3d rot = m.topLeftCorner<3, 3>();
+  const double off = (rot * rot.transpose() - Eigen::Matrix3d::Identity()).cwiseAbs().maxCoeff();
+  if (!(off <= kRigidTolerance)) {
+    return "its rotation is not orthonormal (R R^T differs from I by " + number_text(off) +
+           ", more than " + number_text(kRigidTolerance) + ")";
+  }
+  if (rot.determinant() < 0) return "its rotation is a reflection (determinant -1)";
+  return std::nullopt;
 }
 
 namespace {

@@ -220,19 +220,8 @@ nlohmann::json ParamSpec::to_json() const {
 }
 
 std::optional<std::string> not_rigid(const std::vector<double>& m) {
-  Eigen::Matrix4d mat;
-  for (int r = 0; r < 4; ++r) {
-    for (int c = 0; c < 4; ++c) mat(r, c) = m[static_cast<std::size_t>(r * 4 + c)];
-  }
-  if (mat.row(3) != Eigen::RowVector4d(0, 0, 0, 1)) return "its last row is not 0 0 0 1";
-  const Eigen::Matrix3d rot = mat.topLeftCorner<3, 3>();
-  const double off = (rot * rot.transpose() - Eigen::Matrix3d::Identity()).cwiseAbs().maxCoeff();
-  if (!(off <= kRigidTolerance)) {
-    return "its rotation is not orthonormal (R R^T differs from I by " + number_text(off) +
-           ", more than " + number_text(kRigidTolerance) + ")";
-  }
-  if (rot.determinant() < 0) return "its rotation is a reflection (determinant -1)";
-  return std::nullopt;
+  return cloudforge::not_rigid(
+      Eigen::Map<const Eigen::Matrix<double, 4, 4, Eigen::RowMajor>>(m.data()));
 }
 
 nlohmann::json float_json(float v) {

@@ -1,5 +1,8 @@
 #pragma once
 // Rigid and similarity transforms and their application to clouds and meshes.
+#include <optional>
+#include <string>
+
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 
@@ -23,6 +26,12 @@ struct SimilarityTransform {
   Eigen::Matrix4d matrix() const;
   static SimilarityTransform from_rigid(const RigidTransform& t);
 };
+
+// A rigid transform: rotation orthonormal within this (max |R R^T - I|), det R > 0, last row
+// exactly 0 0 0 1. Every pose a user gives (matrix4 parameters, pose files) is checked so.
+inline constexpr double kRigidTolerance = 1e-4;
+// Why the 4x4 `m` (finite numbers) is not rigid, or nullopt when it is.
+std::optional<std::string> not_rigid(const Eigen::Matrix4d& m);
 
 // Transforms points and rotates normals; the sensor pose moves with the cloud. Parallel, O(n).
 // A cloud with an origin (or a translation beyond kGlobalShiftThreshold) is transformed in its

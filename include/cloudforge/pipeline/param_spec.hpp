@@ -8,6 +8,8 @@
 #include <Eigen/Core>
 #include <nlohmann/json.hpp>
 
+#include "cloudforge/core/transform.hpp"
+
 namespace cloudforge::pipeline {
 
 enum class ParamType { Bool, Integer, Number, String, Path, Choice, Vector3, Matrix4, Points3 };
@@ -55,9 +57,8 @@ struct ParamSpec {
   nlohmann::json to_json() const;
 };
 
-// A rigid transform: rotation orthonormal within this (max |R R^T - I|), det R > 0, last row
-// exactly 0 0 0 1. Every matrix4 parameter is one.
-inline constexpr double kRigidTolerance = 1e-4;
+// Every matrix4 parameter is rigid as core/transform.hpp's not_rigid() defines it.
+inline constexpr double kRigidTolerance = cloudforge::kRigidTolerance;
 // Why the row-major 4x4 `m` (16 finite numbers) is not rigid, or nullopt when it is.
 std::optional<std::string> not_rigid(const std::vector<double>& m);
 
