@@ -103,8 +103,8 @@ int make(const std::string& dir, const std::string& mesh_path, int per_group) {
       for (int attempt = 0;; ++attempt) {
         const double azimuth = 360 * u(rng), apart = 60 + 60 * u(rng);
         RangeScanOptions scan{.noise_sigma = 0.0005, .seed = 2 * static_cast<std::uint64_t>(id)};
-        scan.sensor_to_world = orbit_viewpoints(box, 1, 1.6, -10 + 40 * u(rng), azimuth,
-                                                Eigen::Vector3d::UnitY())[0];
+        scan.sensor_to_world =
+            orbit_viewpoints(box, 1, 1.6, -10 + 40 * u(rng), azimuth, Eigen::Vector3d::UnitY())[0];
         a = finite_only(scan_mesh(mesh, bvh, scan));
         scan.seed += 1;
         scan.sensor_to_world = orbit_viewpoints(box, 1, 1.6, -10 + 40 * u(rng), azimuth + apart,
@@ -123,7 +123,8 @@ int make(const std::string& dir, const std::string& mesh_path, int per_group) {
       const Eigen::Vector3d centre = box_of(a).center();
       const Eigen::Isometry3d guess =
           truth * about(centre, Eigen::AngleAxisd(angle * M_PI / 180, random_axis(rng)).matrix());
-      const std::string src = "s" + std::to_string(id) + ".pcd", tgt = "t" + std::to_string(id) + ".pcd";
+      const std::string src = "s" + std::to_string(id) + ".pcd",
+                        tgt = "t" + std::to_string(id) + ".pcd";
       write_pcd(dir + "/" + src, a, {.encoding = Encoding::Binary});
       write_pcd(dir + "/" + tgt, b, {.encoding = Encoding::Binary});
       list << id << ' ' << src << ' ' << tgt << " rot" << angle;
@@ -179,19 +180,24 @@ SimilarityTransform register_one(const std::string& method, const PointCloud& s,
     return estimate_icp(with_normals(s, p.normal_k), with_normals(t, p.normal_k), icp).transform;
   }
   if (method == "custom") {  // EXPERIMENT
-    auto env = [](const char* n, double d) { const char* v = getenv(n); return v ? atof(v) : d; };
+    auto env = [](const char* n, double d) {
+      const char* v = getenv(n);
+      return v ? atof(v) : d;
+    };
     PointCloud sn = with_normals(s, p.normal_k), tn = with_normals(t, p.normal_k);
     const double v = auto_voxel_size(sn, tn);
     const double coarse_frac = env("CF_COARSE", 50), reach = env("CF_REACH", 4);
     const int nlev = static_cast<int>(env("CF_LEVELS", 4));
     const double coarse = std::max(v, diagonal / coarse_frac);
-    IcpOptions o{.initial = guess, .metric = static_cast<IcpMetric>(static_cast<int>(env("CF_METRIC", 1))),
+    IcpOptions o{.initial = guess,
+                 .metric = static_cast<IcpMetric>(static_cast<int>(env("CF_METRIC", 1))),
                  .reciprocal = env("CF_RECIP", 0) > 0,
                  .max_normal_angle_deg = env("CF_NANGLE", 180),
                  .kernel = static_cast<RobustKernel>(static_cast<int>(env("CF_KERNEL", 3)))};
     for (int l = 0; l < nlev; ++l) {
       const double f = nlev == 1 ? 1 : l / double(nlev - 1);
-      o.pyramid.push_back({coarse * std::pow(v / coarse, f), (diagonal / reach) * std::pow(2 * v / (diagonal / reach), f),
+      o.pyramid.push_back({coarse * std::pow(v / coarse, f),
+                           (diagonal / reach) * std::pow(2 * v / (diagonal / reach), f),
                            static_cast<std::size_t>(env("CF_ITERS", 40))});
     }
     const int starts = static_cast<int>(env("CF_STARTS", 0));
@@ -219,7 +225,10 @@ SimilarityTransform register_one(const std::string& method, const PointCloud& s,
       score.initial = h.transform;
       score.pyramid = {{0, 2 * v, 0}};
       const double f = estimate_icp(sn, tn, score).fitness;
-      if (f > best) { best = f; winner = h.transform; }
+      if (f > best) {
+        best = f;
+        winner = h.transform;
+      }
     }
     tail.initial = winner;
     return estimate_icp(sn, tn, tail).transform;
@@ -277,7 +286,8 @@ int main(int argc, char** argv) {
       }
       return run(argv[2], argv[3], p);
     }
-    std::fprintf(stderr, "usage: registration_trials make DIR MESH TRIALS | run DIR METHOD [...]\n");
+    std::fprintf(stderr,
+                 "usage: registration_trials make DIR MESH TRIALS | run DIR METHOD [...]\n");
     return 2;
   } catch (const std::exception& e) {
     std::fprintf(stderr, "registration_trials: %s\n", e.what());

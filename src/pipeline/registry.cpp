@@ -85,6 +85,7 @@ const StageRegistry& StageRegistry::builtin() {
     register_core_stages(r);
     register_filter_stages(r);
     register_feature_stages(r);
+    register_registration_stages(r);
     return r;
   }();
   return registry;

@@ -21,13 +21,6 @@ void check_distance(const char* name, double d) {
   }
 }
 
-bool is_rigid(const SimilarityTransform& t) {
-  const Eigen::Matrix3d& r = t.rotation;
-  return t.translation.allFinite() && r.allFinite() &&
-         (r * r.transpose() - Eigen::Matrix3d::Identity()).cwiseAbs().maxCoeff() <= 1e-4 &&
-         r.determinant() > 0;
-}
-
 void check_options(const IcpOptions& o) {
   check_distance("max_correspondence_distance", o.max_correspondence_distance);
   if (!(o.kept_fraction > 0 && o.kept_fraction <= 1)) {
@@ -45,8 +38,10 @@ void check_options(const IcpOptions& o) {
   if (o.with_scale && o.metric != IcpMetric::PointToPoint) {
     throw InvalidArgument("with_scale", "is only possible with point_to_point ICP");
   }
-  if (!is_rigid(o.initial) || !(o.initial.scale > 0) || !std::isfinite(o.initial.scale) ||
-      (!o.with_scale && o.initial.scale != 1)) {
+  Eigen::Matrix4d unscaled = o.initial.matrix();
+  unscaled.topLeftCorner<3, 3>() = o.initial.rotation;
+  if (!unscaled.allFinite() || not_rigid(unscaled) || !(o.initial.scale > 0) ||
+      !std::isfinite(o.initial.scale) || (!o.with_scale && o.initial.scale != 1)) {
     throw InvalidArgument("initial", o.with_scale ? "must be a rotation, a scale > 0 and a "
                                                     "finite translation"
                                                   : "must be rigid (orthonormal rotation "
@@ -171,7 +166,13 @@ IcpResult estimate_icp(const PointCloud& source, const PointCloud& target,
   double sum = 0;
   for (double d : pairs.distance) sum += d * d;
   r.inlier_rmse = pairs.size() ? std::sqrt(sum / static_cast<double>(pairs.size())) : 0;
-  r.information = registration::detail::point_to_point_information(dst, pairs);
+  Eigen::Isometry3d rigid = Eigen::Isometry3d::Identity();
+  rigid.linear() = r.transform.rotation;
+  rigid.translation() = r.transform.translation;
+  if (r.transform.scale == 1 && pairs.size() > 0) {
+    r.information = estimate_information_matrix(source, target, rigid,
+                                                levels.back().max_correspondence_distance);
+  }
   if (target.has_normals()) {
     dst.normals.clear();
     for (std::size_t i = 0; i < target.points.size(); ++i) {

@@ -242,17 +242,6 @@ SimilarityTransform icp_step(const IcpCloud& s, const IcpCloud& d, const Similar
   }
 }
 
-Matrix6d point_to_point_information(const IcpCloud& d, const Pairs& p) {
-  return accumulate(p.size(),
-                    [&](std::size_t k, System& acc) {
-                      const Eigen::Vector3d q = d.points[p.target[k]].cast<double>();
-                      Eigen::Matrix<double, 3, 6> j;
-                      j << -skew(q), Eigen::Matrix3d::Identity();
-                      acc.h.noalias() += j.transpose() * j;
-                    })
-      .h;
-}
-
 std::vector<Vector6d> unconstrained_directions(const IcpCloud& s, const IcpCloud& d,
                                                const SimilarityTransform& t, const Pairs& p,
                                                double radius, double relative) {

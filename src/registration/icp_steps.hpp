@@ -32,9 +32,6 @@ std::vector<double> pair_residuals(const IcpCloud& source, const IcpCloud& targe
                                    const SimilarityTransform& t, const Pairs& pairs,
                                    const IcpOptions& options);
 
-// Point-to-point information (sum of J^T J, J = [-[q]x, I]) of the pairs' target points.
-Matrix6d point_to_point_information(const IcpCloud& target, const Pairs& pairs);
-
 // Unconstrained directions of the point-to-plane Hessian of the pairs (target normals needed),
 // rotations scaled by `radius`; `relative` is the eigenvalue threshold against the largest.
 std::vector<Vector6d> unconstrained_directions(const IcpCloud& source, const IcpCloud& target,

@@ -64,6 +64,37 @@ bool usable(const PairwiseResult& r, double min_fitness) {
   return r.information.allFinite();
 }
 
+// Without initial poses the scans' frames are unrelated: poses come from the kept edges along a
+// maximum spanning tree by fitness from the reference (Prim), those edges become the trusted
+// backbone and every other edge a loop closure the graph may prune.
+void chain_poses(PoseGraph& graph, std::vector<MultiwayEdge*>& kept, std::size_t reference) {
+  const std::size_t n = graph.poses.size();
+  std::vector<bool> placed(n, false);
+  placed[reference] = true;
+  for (auto& e : graph.edges) e.loop_closure = true;
+  for (;;) {
+    std::size_t best = graph.edges.size();
+    for (std::size_t k = 0; k < graph.edges.size(); ++k) {
+      const PoseGraphEdge& e = graph.edges[k];
+      if (placed[e.from] == placed[e.to]) continue;
+      if (best == graph.edges.size() || kept[k]->pairwise.fitness > kept[best]->pairwise.fitness) {
+        best = k;
+      }
+    }
+    if (best == graph.edges.size()) return;  // the rest is not linked to the reference
+    PoseGraphEdge& e = graph.edges[best];
+    if (placed[e.from]) {
+      graph.poses[e.to] = graph.poses[e.from] * e.from_to_to.inverse();
+      placed[e.to] = true;
+    } else {
+      graph.poses[e.from] = graph.poses[e.to] * e.from_to_to;
+      placed[e.from] = true;
+    }
+    e.loop_closure = false;
+    kept[best]->loop_closure = false;
+  }
+}
+
 }  // namespace
 
 PairwiseRegistration icp_pairwise(const IcpOptions& icp) {
@@ -123,11 +154,15 @@ MultiwayResult register_multiway(std::span<const PointCloud> scans, const Multiw
                            .information = e.pairwise.information,
                            .loop_closure = e.loop_closure});
   }
-  result.graph = optimize_pose_graph(graph, options.graph);
   std::vector<MultiwayEdge*> in_graph;
   for (auto& e : result.edges) {
     if (e.status == MultiwayEdgeStatus::Kept) in_graph.push_back(&e);
   }
+  if (options.initial_poses.empty()) {
+    for (auto* e : in_graph) e->loop_closure = true;
+    chain_poses(graph, in_graph, options.graph.reference_node);
+  }
+  result.graph = optimize_pose_graph(graph, options.graph);
   for (std::size_t g : result.graph.pruned_edges) in_graph[g]->status = MultiwayEdgeStatus::Pruned;
   result.poses = result.graph.poses;
   progress.update(1.0, "pose graph");

@@ -12,6 +12,38 @@
 namespace cloudforge::registration::detail {
 namespace {
 
+// rho(s) of Geman-McClure on the squared residual s: a^2 s / (a^2 + s) (Ceres has none).
+class GemanMcClureLoss final : public ceres::LossFunction {
+ public:
+  explicit GemanMcClureLoss(double a) : b_(a * a) {}
+  void Evaluate(double s, double rho[3]) const override {
+    const double d = b_ + s;
+    rho[0] = b_ * s / d;
+    rho[1] = b_ * b_ / (d * d);
+    rho[2] = -2 * b_ * b_ / (d * d * d);
+  }
+
+ private:
+  double b_;
+};
+
+// The Ceres loss of a kernel at scale `a` (nullptr: plain least squares).
+ceres::LossFunction* loss_function(RobustKernel kernel, double a) {
+  switch (kernel) {
+    case RobustKernel::Huber:
+      return new ceres::HuberLoss(a);
+    case RobustKernel::Cauchy:
+      return new ceres::CauchyLoss(a);
+    case RobustKernel::Tukey:
+      return new ceres::TukeyLoss(a);
+    case RobustKernel::GemanMcClure:
+      return new GemanMcClureLoss(a);
+    case RobustKernel::None:
+      break;
+  }
+  return nullptr;
+}
+
 // The square root W of an information matrix (W^T W = information), through its eigenvalues so
 // that a rank-deficient (degenerate) one works too.
 Matrix6d information_sqrt(const Matrix6d& information) {
@@ -128,13 +160,8 @@ SolveOutcome solve_pose_graph(const PoseGraph& graph, std::span<const std::size_
     auto* cost = new ceres::AutoDiffCostFunction<EdgeResidual, 6, 4, 3, 4, 3>(
         new EdgeResidual{Eigen::Quaterniond(e.from_to_to.rotation()).normalized().conjugate(),
                          e.from_to_to.translation(), information_sqrt(e.information)});
-    ceres::LossFunction* loss = nullptr;
     const double a = options.robust_scale * std::sqrt(edge_point_weight(e.information));
-    if (e.loop_closure && options.robust_kernel == RobustKernel::Huber) {
-      loss = new ceres::HuberLoss(a);
-    } else if (e.loop_closure && options.robust_kernel == RobustKernel::Cauchy) {
-      loss = new ceres::CauchyLoss(a);
-    }
+    ceres::LossFunction* loss = e.loop_closure ? loss_function(options.robust_kernel, a) : nullptr;
     problem.AddResidualBlock(cost, loss, q[e.from].data(), t[e.from].data(), q[e.to].data(),
                              t[e.to].data());
   }

@@ -76,7 +76,8 @@ Trust assess_registration(const IcpResult& r, double finest_distance, double rad
   }
   Eigen::Matrix<double, 6, 1> s;
   s << radius, radius, radius, 1, 1, 1;
-  const Matrix6d scaled = s.cwiseInverse().asDiagonal() * r.information * s.cwiseInverse().asDiagonal();
+  const Matrix6d scaled =
+      s.cwiseInverse().asDiagonal() * r.information * s.cwiseInverse().asDiagonal();
   const Eigen::SelfAdjointEigenSolver<Matrix6d> eig(scaled);
   const double largest = eig.eigenvalues().maxCoeff(), smallest = eig.eigenvalues().minCoeff();
   if (!(largest > 0) || smallest / largest < t.min_information_ratio) {

@@ -27,7 +27,10 @@
 #include "cloudforge/filters/sampling.hpp"
 #include "cloudforge/filters/voxel_grid.hpp"
 #include "cloudforge/io/io.hpp"
+#include "cloudforge/io/poses.hpp"
 #include "cloudforge/pipeline/registry.hpp"
+#include "cloudforge/registration/merge_scans.hpp"
+#include "cloudforge/registration/register_pair.hpp"
 #include "cloudforge/synth/range_scanner.hpp"
 #include "support/test_support.hpp"
 
@@ -197,6 +200,54 @@ using StageCheck = std::function<void(Inputs&)>;
 void expect_same(const Data& got, const PointCloud& want, const std::string& name) {
   ASSERT_TRUE(got.cloud) << name;
   EXPECT_TRUE(got.cloud->identical_to(want)) << name;
+}
+
+// The registration stages: the pair of bun0 and a moved copy (a known motion), and a pose file.
+void add_registration_checks(std::map<std::string, StageCheck>& m) {
+  const auto moved = [](const PointCloud& c) {
+    PointCloud out = c;
+    Eigen::Isometry3d t = Eigen::Isometry3d::Identity();
+    t.linear() = Eigen::AngleAxisd(0.2, Eigen::Vector3d(1, 2, 3).normalized()).matrix();
+    t.translation() = Eigen::Vector3d(0.01, -0.02, 0.005);
+    transform_in_place(out, t);
+    return out;
+  };
+  const auto aligned = [](const PointCloud& c, const PairRegistration& r) {
+    PointCloud out = c;
+    transform_in_place(out, r.transform);
+    return out;
+  };
+  m["registration.icp"] = [moved, aligned](Inputs& in) {
+    const PointCloud source = moved(in.cloud);
+    expect_same(
+        run_stage("registration.icp", json::object(), {Data::of(source), Data::of(in.cloud)}),
+        aligned(source, register_pair(source, in.cloud, {.initial = SimilarityTransform{}})),
+        "registration.icp");
+  };
+  m["registration.global"] = [moved, aligned](Inputs& in) {
+    const PointCloud source = moved(in.cloud);
+    expect_same(
+        run_stage("registration.global", {{"seed", 3}}, {Data::of(source), Data::of(in.cloud)}),
+        aligned(source, register_pair(source, in.cloud, {.seed = 3})), "registration.global");
+  };
+  m["registration.multiway"] = [moved](Inputs& in) {
+    const std::vector<PointCloud> scans = {moved(in.cloud), in.cloud};
+    expect_same(run_stage("registration.multiway", json::object(),
+                          {Data::of(scans[0]), Data::of(scans[1])}),
+                merge_scans(scans).model, "registration.multiway");
+  };
+  m["registration.apply"] = [](Inputs& in) {
+    const std::string file = in.dir.file("poses.json");
+    Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();
+    pose.translation() = Eigen::Vector3d(1, 2, 3);
+    const std::vector<ScanPose> poses = {{"a", Eigen::Isometry3d::Identity()}, {"b", pose}};
+    write_pose_json(file, poses);
+    PointCloud want = in.cloud;
+    transform_in_place(want, pose);
+    expect_same(
+        run_stage("registration.apply", {{"poses", file}, {"scan", "b"}}, {Data::of(in.cloud)}),
+        want, "registration.apply");
+  };
 }
 
 std::map<std::string, StageCheck> stage_checks() {
@@ -417,6 +468,7 @@ std::map<std::string, StageCheck> stage_checks() {
       EXPECT_EQ(bytes_of(ours), bytes_of(direct)) << name;
     };
   }
+  add_registration_checks(m);
   return m;
 }
 

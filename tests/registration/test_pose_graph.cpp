@@ -135,7 +135,8 @@ TEST(PoseGraph, AConsistentGraphIsSolvedExactly) {
   Ring r = noisy_ring(false);
   for (auto& e : r.graph.edges) e.from_to_to = relative(r.truth, e.from, e.to);
   // The start is the noisy chain; the measurements are now exact.
-  for (auto kernel : {RobustKernel::None, RobustKernel::Huber, RobustKernel::Cauchy}) {
+  for (auto kernel : {RobustKernel::None, RobustKernel::Huber, RobustKernel::Cauchy,
+                      RobustKernel::Tukey, RobustKernel::GemanMcClure}) {
     const PoseGraphResult out = optimize_pose_graph(r.graph, {.robust_kernel = kernel});
     EXPECT_TRUE(out.converged);
     const Errors e = worst_error(out.poses, r.truth);

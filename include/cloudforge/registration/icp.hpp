@@ -14,6 +14,7 @@
 #include "cloudforge/core/point_cloud.hpp"
 #include "cloudforge/core/progress.hpp"
 #include "cloudforge/core/transform.hpp"
+#include "cloudforge/registration/information.hpp"
 #include "cloudforge/registration/robust_kernel.hpp"
 
 namespace cloudforge {
@@ -69,9 +70,6 @@ struct IcpOptions {
 // 40, 30, 20 iterations. InvalidArgument unless v is finite and > 0.
 std::vector<IcpLevel> multiscale_levels(double voxel_size);
 
-using Matrix6d = Eigen::Matrix<double, 6, 6>;
-using Vector6d = Eigen::Matrix<double, 6, 1>;
-
 struct IcpResult {
   SimilarityTransform transform;  // source -> target
   // Scored on the full clouds at the finest level's distance:
@@ -80,9 +78,8 @@ struct IcpResult {
   std::size_t correspondences = 0;
   std::size_t iterations = 0;  // over all levels
   bool converged = false;      // false: an iteration budget ran out, or too few pairs were left
-  // Point-to-point information of the kept pairs at the result (sum of J^T J, parameters
-  // rx ry rz tx ty tz of a small motion applied after the transform, rotations about the
-  // target frame's origin): the weight of this pair in a pose graph.
+  // Point-to-point information at the result and the finest distance
+  // (estimate_information_matrix): the weight of this pair in a pose graph.
   Matrix6d information = Matrix6d::Zero();
   // Unit directions (same parameter order, rotations scaled by the source's radius so both are
   // metres) the geometry leaves unconstrained, e.g. sliding along a plane; empty when none.

@@ -32,7 +32,9 @@ using PairwiseRegistration = std::function<PairwiseResult(
     const PointCloud& source, const PointCloud& target, const Eigen::Isometry3d& initial)>;
 
 struct MultiwayOptions {
-  // scan -> world guesses, one per scan; empty: every scan at the identity.
+  // scan -> world guesses, one per scan; empty: the frames are unrelated, and the poses come
+  // from the registered pairs along a maximum spanning tree by fitness (its edges trusted,
+  // every other pair a loop closure the graph may prune).
   std::vector<Eigen::Isometry3d> initial_poses;
   // Non-consecutive pairs are tried when their world boxes (under the initial poses, grown by
   // icp.max_correspondence_distance) share at least this fraction of the smaller box's volume.

@@ -11,6 +11,7 @@
 
 #include "cloudforge/core/named_values.hpp"
 #include "cloudforge/registration/information.hpp"
+#include "cloudforge/registration/robust_kernel.hpp"
 
 namespace cloudforge {
 
@@ -32,10 +33,6 @@ struct PoseGraph {
   std::vector<Eigen::Isometry3d> poses;  // scan -> world; the initial values
   std::vector<PoseGraphEdge> edges;
 };
-
-enum class RobustKernel : std::uint8_t { None, Huber, Cauchy };
-inline constexpr NamedValue<RobustKernel> kRobustKernelNames[] = {
-    {RobustKernel::None, "none"}, {RobustKernel::Huber, "huber"}, {RobustKernel::Cauchy, "cauchy"}};
 
 // An edge's misfit in metres: sqrt(e^T Information e / (trace(translation block) / 3)) with e the
 // 6-vector between prediction and measurement, the RMS displacement of the edge's points when the

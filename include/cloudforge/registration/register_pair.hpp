@@ -17,7 +17,9 @@ namespace cloudforge {
 // When a registration may be believed. Each failed test is one reason.
 struct TrustThresholds {
   double min_fitness = 0.25;  // fraction of the source paired within the finest distance
-  double max_rmse = 0.5;      // times the finest correspondence distance
+  // Times the finest correspondence distance d; pairs spread evenly over [0, d] would give
+  // 0.577: a result must at least beat that (sparse scans pair at about their spacing).
+  double max_rmse = 0.6;
   // Smallest / largest eigenvalue of the information matrix (rotations scaled by the source's
   // radius): below this a motion is barely constrained.
   double min_information_ratio = 1e-4;
@@ -41,17 +43,17 @@ struct PairRegistrationOptions {
   IcpMetric metric = IcpMetric::PointToPlane;
   RobustKernel kernel = RobustKernel::Tukey;
   GlobalMethod global_method = GlobalMethod::Ransac;  // when there is no guess
-  std::uint64_t seed = 1;                              // global registration's draws
+  std::uint64_t seed = 1;                             // global registration's draws
   TrustThresholds trust;
 };
 
 struct PairRegistration {
   SimilarityTransform transform;  // source -> target
   IcpResult fine;
-  bool global_used = false;       // no guess was given, global registration made one
-  double global_fitness = 0;      // of the global step on its downsampled clouds
-  double voxel_size = 0;          // metres, the finest level used
-  std::vector<IcpLevel> levels;   // the pyramid used
+  bool global_used = false;        // no guess was given, global registration made one
+  double global_fitness = 0;       // of the global step on its downsampled clouds
+  double voxel_size = 0;           // metres, the finest level used
+  std::vector<IcpLevel> levels;    // the pyramid used
   bool normals_estimated = false;  // the clouds had none (or ICP needed them): PCA, k = 20
   Trust trust;
 };

@@ -1,0 +1,100 @@
+#include "registration_cli.hpp"
+
+#include <chrono>
+#include <cstdio>
+
+#include <nlohmann/json.hpp>
+
+#include "cloudforge/pipeline/events.hpp"
+
+namespace cloudforge::cli {
+
+struct EventFile::State {
+  std::ofstream out;
+  std::string stage;
+  std::chrono::steady_clock::time_point start = std::chrono::steady_clock::now();
+  void emit(nlohmann::json e) {
+    e[pipeline::events::field::kTime] =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    out << e.dump() << '\n' << std::flush;  // a live reader sees every line as it happens
+  }
+};
+
+EventFile::EventFile(const std::string& path, std::string stage) {
+  if (path.empty()) return;
+  state_ = std::make_shared<State>();
+  state_->stage = std::move(stage);
+  state_->out.open(path, std::ios::trunc);
+  if (!state_->out) throw IoError(path, "cannot write the events file");
+}
+
+Progress EventFile::progress(Progress inner) {
+  if (!state_) return inner;
+  Progress p = inner;
+  p.report = [state = state_, inner](double fraction, std::string_view message) {
+    if (inner.report) inner.report(fraction, message);
+    state->emit(pipeline::events::progress(state->stage, fraction, message));
+  };
+  return p;
+}
+
+void EventFile::finish(bool ok) {
+  if (!state_) return;
+  const double wall =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - state_->start).count();
+  state_->emit(pipeline::events::pipeline_finished(
+      ok ? pipeline::events::run_status::kOk : pipeline::events::run_status::kFailed, wall,
+      ok ? "" : "the result failed the trust checks"));
+}
+
+Eigen::Isometry3d rigid_of(const SimilarityTransform& t) {
+  Eigen::Isometry3d r = Eigen::Isometry3d::Identity();
+  r.linear() = t.rotation;
+  r.translation() = t.translation;
+  return r;
+}
+
+void print_pair_report(const PairRegistration& r, const std::string& source,
+                       const std::string& target, bool json) {
+  const Eigen::Matrix4d m = r.transform.matrix();
+  if (json) {
+    nlohmann::json j{{"source", source},
+                     {"target", target},
+                     {"trusted", r.trust.trusted},
+                     {"reasons", r.trust.reasons},
+                     {"global", r.global_used},
+                     {"fitness", r.fine.fitness},
+                     {"inlier_rmse", r.fine.inlier_rmse},
+                     {"iterations", r.fine.iterations},
+                     {"converged", r.fine.converged},
+                     {"voxel_size", r.voxel_size},
+                     {"normals_estimated", r.normals_estimated}};
+    for (int i = 0; i < 4; ++i) {
+      for (int k = 0; k < 4; ++k) j["transform"].push_back(m(i, k));
+    }
+    for (int i = 0; i < 6; ++i) {
+      for (int k = 0; k < 6; ++k) j["information"].push_back(r.fine.information(i, k));
+    }
+    std::printf("%s\n", j.dump(2).c_str());
+    return;
+  }
+  std::printf("register: %s -> %s: %s\n", source.c_str(), target.c_str(),
+              r.trust.trusted ? "trusted" : "NOT trusted");
+  std::printf("  %s%zu-level ICP, finest voxel %.4g m\n",
+              r.global_used ? "global (FPFH + RANSAC), then " : "", r.levels.size(), r.voxel_size);
+  std::printf("  fitness %.4f  inlier RMSE %.4g m  iterations %zu  converged %s\n", r.fine.fitness,
+              r.fine.inlier_rmse, r.fine.iterations, r.fine.converged ? "yes" : "no");
+  for (const std::string& why : r.trust.reasons) std::printf("  - %s\n", why.c_str());
+  std::printf("transform (source -> target):\n");
+  for (int i = 0; i < 4; ++i) {
+    std::printf("  %.17g %.17g %.17g %.17g\n", m(i, 0), m(i, 1), m(i, 2), m(i, 3));
+  }
+}
+
+Error untrusted_error(const Trust& trust) {
+  std::string why;
+  for (const std::string& r : trust.reasons) why += (why.empty() ? "" : "; ") + r;
+  return Error("the registration cannot be trusted: " + why + " (--accept-weak keeps it anyway)");
+}
+
+}  // namespace cloudforge::cli
