@@ -39,13 +39,13 @@ using Cloud = pcl::PointCloud<pcl::PointNormal>;
 using Features = pcl::PointCloud<pcl::FPFHSignature33>;
 
 struct Params {
-  double max_corr = 0.02;        // fine ICP correspondence distance, x D
-  int iterations = 100;          // fine ICP iteration cap
-  double rel_eps = 1e-6;         // relative change of the MSE that ends ICP
-  int normal_k = 20;             // neighbours for normals and GICP covariances
-  double voxel = 0.02;           // global registration's voxel, x D
+  double max_corr = 0.02;  // fine ICP correspondence distance, x D
+  int iterations = 100;    // fine ICP iteration cap
+  double rel_eps = 1e-6;   // relative change of the MSE that ends ICP
+  int normal_k = 20;       // neighbours for normals and GICP covariances
+  double voxel = 0.02;     // global registration's voxel, x D
   int ransac_iterations = 100000;
-  int ransac_k = 1;              // nearest features a RANSAC sample draws from
+  int ransac_k = 1;  // nearest features a RANSAC sample draws from
 };
 
 const unsigned threads = std::thread::hardware_concurrency();
@@ -77,9 +77,12 @@ void estimate_normals(Cloud& cloud, int k, double r) {
   pcl::NormalEstimationOMP<pcl::PointNormal, pcl::Normal> ne(threads);
   Cloud::Ptr in(new Cloud(cloud));
   ne.setInputCloud(in);
-  ne.setSearchMethod(pcl::search::KdTree<pcl::PointNormal>::Ptr(new pcl::search::KdTree<pcl::PointNormal>));
-  if (k > 0) ne.setKSearch(k);
-  else ne.setRadiusSearch(r);
+  ne.setSearchMethod(
+      pcl::search::KdTree<pcl::PointNormal>::Ptr(new pcl::search::KdTree<pcl::PointNormal>));
+  if (k > 0)
+    ne.setKSearch(k);
+  else
+    ne.setRadiusSearch(r);
   pcl::PointCloud<pcl::Normal> n;
   ne.compute(n);
   for (std::size_t i = 0; i < cloud.size(); ++i) {
@@ -90,7 +93,8 @@ void estimate_normals(Cloud& cloud, int k, double r) {
   }
 }
 
-template <typename Icp> void set_criteria(Icp& icp, const Params& p, double d) {
+template <typename Icp>
+void set_criteria(Icp& icp, const Params& p, double d) {
   icp.setMaxCorrespondenceDistance(p.max_corr * d);
   icp.setMaximumIterations(p.iterations);
   icp.setEuclideanFitnessEpsilon(p.rel_eps);
@@ -123,7 +127,8 @@ Eigen::Matrix4f ransac(const Cloud::Ptr& src, Cloud::Ptr tgt, const Params& p, d
     pcl::FPFHEstimationOMP<pcl::PointNormal, pcl::PointNormal, pcl::FPFHSignature33> fpfh(threads);
     fpfh.setInputCloud(down[i]);
     fpfh.setInputNormals(down[i]);
-    fpfh.setSearchMethod(pcl::search::KdTree<pcl::PointNormal>::Ptr(new pcl::search::KdTree<pcl::PointNormal>));
+    fpfh.setSearchMethod(
+        pcl::search::KdTree<pcl::PointNormal>::Ptr(new pcl::search::KdTree<pcl::PointNormal>));
     fpfh.setRadiusSearch(5 * v);
     fpfh.compute(*feat[i]);
   }
@@ -184,15 +189,19 @@ int main(int argc, char** argv) {
   }
   const std::string dir = argv[1], method = argv[2];
   Params p;
-  std::map<std::string, double*> reals = {{"--max-corr", &p.max_corr}, {"--rel-eps", &p.rel_eps},
-                                          {"--voxel", &p.voxel}};
-  std::map<std::string, int*> ints = {{"--iterations", &p.iterations}, {"--normal-k", &p.normal_k},
+  std::map<std::string, double*> reals = {
+      {"--max-corr", &p.max_corr}, {"--rel-eps", &p.rel_eps}, {"--voxel", &p.voxel}};
+  std::map<std::string, int*> ints = {{"--iterations", &p.iterations},
+                                      {"--normal-k", &p.normal_k},
                                       {"--ransac-iterations", &p.ransac_iterations},
                                       {"--ransac-k", &p.ransac_k}};
   for (int i = 3; i < argc; i += 2) {
-    if (reals.count(argv[i])) *reals[argv[i]] = std::atof(argv[i + 1]);
-    else if (ints.count(argv[i])) *ints[argv[i]] = std::atoi(argv[i + 1]);
-    else return std::fprintf(stderr, "pcl_registration: unknown option %s\n", argv[i]), 2;
+    if (reals.count(argv[i]))
+      *reals[argv[i]] = std::atof(argv[i + 1]);
+    else if (ints.count(argv[i]))
+      *ints[argv[i]] = std::atoi(argv[i + 1]);
+    else
+      return std::fprintf(stderr, "pcl_registration: unknown option %s\n", argv[i]), 2;
   }
   std::srand(1);  // SampleConsensusPrerejective draws with rand()
   std::ifstream trials(dir + "/trials.txt");
