@@ -19,7 +19,7 @@ struct RegisterOptions {
   std::string source, target, init, output, transform_out, events;
   bool accept_weak = false, json = false;
   double voxel_size = 0;
-  std::string metric = "point_to_plane", kernel = "tukey";
+  std::string metric = "symmetric", kernel = "tukey";
   std::uint64_t seed = 1;
   WriteFlags write;
 };

@@ -15,7 +15,7 @@ using detail::bound_stage;
 
 struct PairStageOptions {
   double voxel_size = 0;  // metres, the finest ICP level; 0 = from the clouds
-  IcpMetric metric = IcpMetric::PointToPlane;
+  IcpMetric metric = IcpMetric::Symmetric;
   RobustKernel kernel = RobustKernel::Tukey;
   bool accept_weak = false;
   std::string transform_out;  // a 4x4 text file for the source -> target transform; "" = none

@@ -40,7 +40,7 @@ struct PairRegistrationOptions {
   std::optional<SimilarityTransform> initial;
   // Metres: the finest pyramid level; 0 = from the clouds (auto_voxel_size).
   double voxel_size = 0;
-  IcpMetric metric = IcpMetric::PointToPlane;
+  IcpMetric metric = IcpMetric::Symmetric;  // the widest basin of the five (bench/compare_registration.sh)
   RobustKernel kernel = RobustKernel::Tukey;
   GlobalMethod global_method = GlobalMethod::Ransac;  // when there is no guess
   std::uint64_t seed = 1;                             // global registration's draws
