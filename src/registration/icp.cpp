@@ -126,6 +126,36 @@ LevelOutcome run_level(const IcpCloud& src, const IcpCloud& dst, const IcpLevel&
   return out;
 }
 
+PointCloud as_cloud(const IcpCloud& c) {
+  PointCloud out;
+  out.points = c.points;
+  out.set_unorganized();
+  return out;
+}
+
+// Fitness, RMSE, information and unconstrained directions at the finest level.
+void score(IcpResult& r, const IcpCloud& src, const IcpCloud& dst, double distance,
+           const IcpOptions& options) {
+  IcpOptions plain = options;
+  plain.max_normal_angle_deg = 180;  // every pair within the distance counts
+  const Pairs pairs = registration::detail::correspond(src, r.transform, dst, distance, plain);
+  r.correspondences = pairs.size();
+  r.fitness = static_cast<double>(pairs.size()) / static_cast<double>(src.points.size());
+  double sum = 0;
+  for (double d : pairs.distance) sum += d * d;
+  r.inlier_rmse = pairs.size() ? std::sqrt(sum / static_cast<double>(pairs.size())) : 0;
+  if (r.transform.scale == 1 && pairs.size() > 0) {
+    Eigen::Isometry3d rigid = Eigen::Isometry3d::Identity();
+    rigid.linear() = r.transform.rotation;
+    rigid.translation() = r.transform.translation;
+    r.information = estimate_information_matrix(as_cloud(src), as_cloud(dst), rigid, distance);
+  }
+  if (!dst.normals.empty()) {
+    r.unconstrained = registration::detail::unconstrained_directions(
+        src, dst, r.transform, pairs, std::max(0.5 * bounds(src).diagonal().norm(), 1e-9), 1e-3);
+  }
+}
+
 }  // namespace
 
 std::vector<IcpLevel> multiscale_levels(double v) {
@@ -142,46 +172,19 @@ IcpResult estimate_icp(const PointCloud& source, const PointCloud& target,
   }
   IcpResult r;
   r.transform = options.initial;
+  IcpCloud src, dst;  // after the loop: the finest level's, which the result is scored on
   for (std::size_t l = 0; l < levels.size(); ++l) {
-    const IcpCloud src = registration::detail::prepare_icp_cloud(source, levels[l].voxel_size,
-                                                                 options, false, "source");
-    const IcpCloud dst = registration::detail::prepare_icp_cloud(target, levels[l].voxel_size,
-                                                                 options, true, "target");
+    src = registration::detail::prepare_icp_cloud(source, levels[l].voxel_size, options, false,
+                                                  "source");
+    dst = registration::detail::prepare_icp_cloud(target, levels[l].voxel_size, options, true,
+                                                  "target");
     const std::string label =
         "icp level " + std::to_string(l + 1) + "/" + std::to_string(levels.size());
     const LevelOutcome o = run_level(src, dst, levels[l], options, r.transform, progress, label);
     r.iterations += o.iterations;
     r.converged = o.converged;
   }
-  // Scored on the full clouds (points only, plus normals for the degeneracy check).
-  IcpOptions scoring = options;
-  scoring.metric = IcpMetric::PointToPoint;
-  scoring.max_normal_angle_deg = 180;
-  const IcpCloud src = registration::detail::prepare_icp_cloud(source, 0, scoring, false, "source");
-  IcpCloud dst = registration::detail::prepare_icp_cloud(target, 0, scoring, true, "target");
-  const Pairs pairs = registration::detail::correspond(
-      src, r.transform, dst, levels.back().max_correspondence_distance, scoring);
-  r.correspondences = pairs.size();
-  r.fitness = static_cast<double>(pairs.size()) / static_cast<double>(src.points.size());
-  double sum = 0;
-  for (double d : pairs.distance) sum += d * d;
-  r.inlier_rmse = pairs.size() ? std::sqrt(sum / static_cast<double>(pairs.size())) : 0;
-  Eigen::Isometry3d rigid = Eigen::Isometry3d::Identity();
-  rigid.linear() = r.transform.rotation;
-  rigid.translation() = r.transform.translation;
-  if (r.transform.scale == 1 && pairs.size() > 0) {
-    r.information = estimate_information_matrix(source, target, rigid,
-                                                levels.back().max_correspondence_distance);
-  }
-  if (target.has_normals()) {
-    dst.normals.clear();
-    for (std::size_t i = 0; i < target.points.size(); ++i) {
-      if (is_finite(target.points[i])) dst.normals.push_back(target.normals[i]);
-    }
-    const Eigen::AlignedBox3d box = bounds(src);
-    r.unconstrained = registration::detail::unconstrained_directions(
-        src, dst, r.transform, pairs, std::max(0.5 * box.diagonal().norm(), 1e-9), 1e-3);
-  }
+  score(r, src, dst, levels.back().max_correspondence_distance, options);
   return r;
 }
 

@@ -6,6 +6,7 @@
 
 #include "cloudforge/core/error.hpp"
 #include "cloudforge/core/parallel.hpp"
+#include "cloudforge/features/normals.hpp"
 #include "cloudforge/filters/voxel_grid.hpp"
 
 namespace cloudforge::registration::detail {
@@ -90,7 +91,7 @@ IcpCloud prepare_icp_cloud(const PointCloud& cloud, double voxel_size, const Icp
   const bool want_normals =
       is_target ? needs_target_normals(options) : needs_source_normals(options);
   const std::string metric_name(name_of<IcpMetric>(kIcpMetricNames, options.metric));
-  if (want_normals && !cloud.has_normals()) {
+  if (want_normals && !cloud.has_normals() && !options.estimate_normals) {
     throw InvalidArgument(which, "has no normals, which " + metric_name +
                                      " ICP needs: compute them first (features.normals, "
                                      "`cloudforge normals`)");
@@ -98,16 +99,24 @@ IcpCloud prepare_icp_cloud(const PointCloud& cloud, double voxel_size, const Icp
   if (needs_colors(options) && !cloud.has_colors()) {
     throw InvalidArgument(which, "has no colours, which colored ICP needs");
   }
-  const PointCloud level =
-      voxel_size > 0 ? voxel_downsample(cloud, {.voxel_size = static_cast<float>(voxel_size)})
-                     : PointCloud{};
-  const PointCloud& c = voxel_size > 0 ? level : cloud;
+  PointCloud level = voxel_size > 0
+                         ? voxel_downsample(cloud, {.voxel_size = static_cast<float>(voxel_size)})
+                         : PointCloud{};
+  const bool estimate = want_normals && !cloud.has_normals();
+  if (estimate) {
+    if (voxel_size <= 0) level = cloud;
+    add_normals(level, {.neighborhood = Neighborhood::knn(20)});  // faces level.sensor_pose
+  }
+  const PointCloud& c = voxel_size > 0 || estimate ? level : cloud;
+  // A target's own normals are kept even when the metric does not need them: the result's
+  // unconstrained directions come from them.
+  const bool keep_normals = want_normals || (is_target && c.has_normals());
   IcpCloud out;
   for (std::size_t i = 0; i < c.points.size(); ++i) {
     if (!is_finite(c.points[i])) continue;
     if (want_normals && !is_finite(c.normals[i])) continue;
     out.points.push_back(c.points[i]);
-    if (want_normals) out.normals.push_back(c.normals[i]);
+    if (keep_normals) out.normals.push_back(c.normals[i]);
     if (needs_colors(options)) {
       const Rgb8 rgb = c.colors[i];
       out.intensity.push_back((static_cast<float>(rgb.r) + rgb.g + rgb.b) / (3 * 255.0f));

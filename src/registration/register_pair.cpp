@@ -2,13 +2,13 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <cstdio>
+#include <unordered_set>
 
 #include <Eigen/Eigenvalues>
 
-#include "cloudforge/features/normals.hpp"
 #include "cloudforge/registration/global.hpp"
-#include "cloudforge/search/kdtree.hpp"
 
 namespace cloudforge {
 namespace {
@@ -27,29 +27,22 @@ Eigen::AlignedBox3d finite_box(const PointCloud& c) {
   return box;
 }
 
-double median_spacing(const PointCloud& c) {
-  std::vector<Eigen::Vector3f> pts;
+// The typical point spacing of a scanned surface, without a search tree: the points of a
+// surface crossing m voxels of edge c cover about m c^2, so n points lie about sqrt(m c^2 / n)
+// apart.
+double surface_spacing(const PointCloud& c, double diagonal) {
+  const double cell = diagonal / 50;
+  std::unordered_set<std::uint64_t> occupied;
+  std::size_t n = 0;
   for (const auto& p : c.points) {
-    if (is_finite(p)) pts.push_back(p);
+    if (!is_finite(p)) continue;
+    ++n;
+    const auto key = [&](float x) {
+      return static_cast<std::uint64_t>(static_cast<std::int64_t>(std::floor(x / cell)) & 0x1fffff);
+    };
+    occupied.insert(key(p.x()) << 42 | key(p.y()) << 21 | key(p.z()));
   }
-  if (pts.size() < 2) return 0;
-  const KdTree tree(pts);
-  const std::size_t stride = std::max<std::size_t>(1, pts.size() / 2000);
-  std::vector<double> d;
-  std::vector<Neighbor> hood;
-  for (std::size_t i = 0; i < pts.size(); i += stride) {
-    tree.knn(pts[i], 2, hood);
-    if (hood.size() == 2) d.push_back(std::sqrt(hood[1].squared_distance));
-  }
-  std::nth_element(d.begin(), d.begin() + static_cast<std::ptrdiff_t>(d.size() / 2), d.end());
-  return d[d.size() / 2];
-}
-
-// Normals for the metrics that need them, from the cloud's own neighbours, facing its sensor.
-PointCloud with_normals(const PointCloud& c) {
-  PointCloud out = c;
-  add_normals(out, {.neighborhood = Neighborhood::knn(20)});
-  return out;
+  return n ? cell * std::sqrt(static_cast<double>(occupied.size()) / static_cast<double>(n)) : 0;
 }
 
 bool metric_needs_normals(IcpMetric m) {
@@ -91,7 +84,8 @@ Trust assess_registration(const IcpResult& r, double finest_distance, double rad
 double auto_voxel_size(const PointCloud& a, const PointCloud& b) {
   const double diagonal =
       std::max(finite_box(a).diagonal().norm(), finite_box(b).diagonal().norm());
-  return std::max({median_spacing(a), median_spacing(b), diagonal / 200});
+  if (!(diagonal > 0)) return 1e-3;  // a single point: any size; estimate_icp refuses it
+  return std::max({surface_spacing(a, diagonal), surface_spacing(b, diagonal), diagonal / 100});
 }
 
 std::vector<IcpLevel> reaching_levels(double v, double d) {
@@ -110,12 +104,11 @@ PairRegistration register_pair(const PointCloud& source_in, const PointCloud& ta
                                const PairRegistrationOptions& o, const Progress& progress) {
   PairRegistration out;
   const bool want_normals = metric_needs_normals(o.metric);
-  PointCloud source = source_in, target = target_in;
-  if ((want_normals || !o.initial) && (!source.has_normals() || !target.has_normals())) {
-    if (!source.has_normals()) source = with_normals(source_in);
-    if (!target.has_normals()) target = with_normals(target_in);
-    out.normals_estimated = true;
-  }
+  const PointCloud& source = source_in;
+  const PointCloud& target = target_in;
+  // Missing normals are estimated per pyramid level, on the level's points (and by
+  // register_global on its own downsampled clouds): never on the full clouds.
+  out.normals_estimated = want_normals && (!source.has_normals() || !target.has_normals());
   out.voxel_size = o.voxel_size > 0 ? o.voxel_size : auto_voxel_size(source, target);
   const double diagonal =
       std::max(finite_box(source).diagonal().norm(), finite_box(target).diagonal().norm());
@@ -133,7 +126,8 @@ PairRegistration register_pair(const PointCloud& source_in, const PointCloud& ta
     if (global.valid) start = global.transform;
   }
   out.levels = reaching_levels(out.voxel_size, diagonal);
-  IcpOptions icp{.initial = start, .metric = o.metric, .kernel = o.kernel};
+  IcpOptions icp{
+      .initial = start, .metric = o.metric, .kernel = o.kernel, .estimate_normals = true};
   icp.pyramid = out.levels;
   out.fine = estimate_icp(source, target, icp, progress);
   out.transform = out.fine.transform;

@@ -61,6 +61,9 @@ struct IcpOptions {
   // Coarse to fine; empty = one level on the clouds as given, with the distance and iterations
   // above. multiscale_levels() builds the usual three.
   std::vector<IcpLevel> pyramid;
+  // true: normals a metric needs but a cloud lacks are estimated at each level from the level's
+  // points (PCA of 20 neighbours, facing the cloud's sensor); false: that is an error.
+  bool estimate_normals = false;
   std::size_t covariance_neighbors = 20;  // Generalized: neighbours of each local covariance
   std::size_t gradient_neighbors = 20;    // Colored: neighbours of each intensity gradient
   double photometric_weight = 0.032;      // Colored: weight of the intensity term in [0, 1]
@@ -72,14 +75,15 @@ std::vector<IcpLevel> multiscale_levels(double voxel_size);
 
 struct IcpResult {
   SimilarityTransform transform;  // source -> target
-  // Scored on the full clouds at the finest level's distance:
+  // Scored at the finest level (its clouds and correspondence distance):
   double fitness = 0;      // finite source points with a kept correspondence / finite source points
   double inlier_rmse = 0;  // metres, RMS distance of the kept pairs
   std::size_t correspondences = 0;
   std::size_t iterations = 0;  // over all levels
   bool converged = false;      // false: an iteration budget ran out, or too few pairs were left
-  // Point-to-point information at the result and the finest distance
-  // (estimate_information_matrix): the weight of this pair in a pose graph.
+  // Point-to-point information at the result on the finest level's clouds and distance
+  // (estimate_information_matrix; zero for a similarity): the weight of this pair in a pose
+  // graph.
   Matrix6d information = Matrix6d::Zero();
   // Unit directions (same parameter order, rotations scaled by the source's radius so both are
   // metres) the geometry leaves unconstrained, e.g. sliding along a plane; empty when none.
@@ -89,10 +93,11 @@ struct IcpResult {
 };
 
 // Aligns `source` to `target`; non-finite points (and, for metrics that need them, points with
-// non-finite normals) are ignored. The result is flagged (converged = false), never thrown, when
-// it stops early; InvalidArgument for bad options, a cloud with fewer than 3 usable points, or a
-// metric's missing normals or colours (naming the stage that computes them). Deterministic
-// whatever the thread count. O(iterations * n log m) per level.
+// non-finite normals) are ignored. Normals of the given clouds are voxel-averaged per level. The
+// result is flagged (converged = false), never thrown, when it stops early; InvalidArgument for bad
+// options, a cloud with fewer than 3 usable points, or a metric's missing normals or colours
+// (naming the stage that computes them). Deterministic whatever the thread count. O(iterations * n
+// log m) per level.
 IcpResult estimate_icp(const PointCloud& source, const PointCloud& target,
                        const IcpOptions& options = {}, const Progress& progress = {});
 

@@ -40,7 +40,8 @@ struct PairRegistrationOptions {
   std::optional<SimilarityTransform> initial;
   // Metres: the finest pyramid level; 0 = from the clouds (auto_voxel_size).
   double voxel_size = 0;
-  IcpMetric metric = IcpMetric::Symmetric;  // the widest basin of the five (bench/compare_registration.sh)
+  IcpMetric metric =
+      IcpMetric::Symmetric;  // the widest basin of the five (bench/compare_registration.sh)
   RobustKernel kernel = RobustKernel::Tukey;
   GlobalMethod global_method = GlobalMethod::Ransac;  // when there is no guess
   std::uint64_t seed = 1;                             // global registration's draws
@@ -54,13 +55,13 @@ struct PairRegistration {
   double global_fitness = 0;       // of the global step on its downsampled clouds
   double voxel_size = 0;           // metres, the finest level used
   std::vector<IcpLevel> levels;    // the pyramid used
-  bool normals_estimated = false;  // the clouds had none (or ICP needed them): PCA, k = 20
+  bool normals_estimated = false;  // a cloud had none: estimated per level (PCA, k = 20)
   Trust trust;
 };
 
-// The finest voxel size for registering `a` and `b`: the larger of their median point spacing
-// (nearest neighbour, over up to 2000 evenly spread points) and 1/200 of the larger bounding-box
-// diagonal, so dense scans are thinned and sparse ones kept whole.
+// The finest voxel size for registering `a` and `b`: the larger of their point spacings
+// (estimated from the voxels their surfaces occupy) and 1/100 of the larger bounding-box
+// diagonal, so dense scans are thinned and sparse ones kept whole. O(n).
 double auto_voxel_size(const PointCloud& a, const PointCloud& b);
 
 // The pyramid for finest voxel v and clouds of bounding-box diagonal d: four levels, voxels from
