@@ -51,6 +51,9 @@ MergedScans merge_scans(std::span<const PointCloud> scans, const MergeScansOptio
   m.min_box_overlap = o.global ? 0 : m.min_box_overlap;  // unrelated frames: every pair
   m.min_fitness = o.pair.trust.min_fitness;
   m.icp.max_correspondence_distance = 2 * out.voxel_size;
+  // The graph's scales follow the scans' resolution, not a fixed number of metres.
+  m.graph.robust_scale = 2 * out.voxel_size;
+  m.graph.edge_prune_threshold = 5 * out.voxel_size;
   // Rough frames: the scans' points are already near their place in the world.
   if (!o.global) m.initial_poses.assign(scans.size(), Eigen::Isometry3d::Identity());
   out.multiway = register_multiway(scans, m, pairwise, progress);

@@ -95,6 +95,25 @@ void chain_poses(PoseGraph& graph, std::vector<MultiwayEdge*>& kept, std::size_t
   }
 }
 
+// A loop closure far from what the spanning tree says (a pair registered into the wrong basin:
+// the bunny's front on its back) would drag the whole graph before pruning could see it: such
+// closures are dropped before the solve. The tree's own drift is far below `limit`.
+void drop_inconsistent_closures(PoseGraph& graph, std::vector<MultiwayEdge*>& kept, double limit) {
+  std::vector<PoseGraphEdge> edges;
+  std::vector<MultiwayEdge*> still;
+  for (std::size_t k = 0; k < graph.edges.size(); ++k) {
+    if (graph.edges[k].loop_closure &&
+        pose_graph_edge_misfit(graph.edges[k], graph.poses) > limit) {
+      kept[k]->status = MultiwayEdgeStatus::Pruned;
+      continue;
+    }
+    edges.push_back(graph.edges[k]);
+    still.push_back(kept[k]);
+  }
+  graph.edges = std::move(edges);
+  kept = std::move(still);
+}
+
 }  // namespace
 
 PairwiseRegistration icp_pairwise(const IcpOptions& icp) {
@@ -161,6 +180,7 @@ MultiwayResult register_multiway(std::span<const PointCloud> scans, const Multiw
   if (options.initial_poses.empty()) {
     for (auto* e : in_graph) e->loop_closure = true;
     chain_poses(graph, in_graph, options.graph.reference_node);
+    drop_inconsistent_closures(graph, in_graph, 4 * options.graph.edge_prune_threshold);
   }
   result.graph = optimize_pose_graph(graph, options.graph);
   for (std::size_t g : result.graph.pruned_edges) in_graph[g]->status = MultiwayEdgeStatus::Pruned;

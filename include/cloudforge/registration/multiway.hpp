@@ -34,7 +34,8 @@ using PairwiseRegistration = std::function<PairwiseResult(
 struct MultiwayOptions {
   // scan -> world guesses, one per scan; empty: the frames are unrelated, and the poses come
   // from the registered pairs along a maximum spanning tree by fitness (its edges trusted,
-  // every other pair a loop closure the graph may prune).
+  // every other pair a loop closure the graph may prune; closures farther than 4 times
+  // graph.edge_prune_threshold from the tree's poses are dropped before the solve).
   std::vector<Eigen::Isometry3d> initial_poses;
   // Non-consecutive pairs are tried when their world boxes (under the initial poses, grown by
   // icp.max_correspondence_distance) share at least this fraction of the smaller box's volume.
@@ -48,7 +49,7 @@ struct MultiwayOptions {
 
 enum class MultiwayEdgeStatus : std::uint8_t {
   Kept,     // in the final pose graph
-  Pruned,   // a loop closure the pose graph pruned
+  Pruned,   // a loop closure the pose graph pruned (or that disagreed with the spanning tree)
   Dropped,  // the pairwise step failed or its fitness was below min_fitness
 };
 
