@@ -9,8 +9,9 @@ file(GLOB CLOUDFORGE_FUZZ_SOURCES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/src/co
 add_library(cloudforge_fuzz_io STATIC ${CLOUDFORGE_FUZZ_SOURCES})
 target_include_directories(cloudforge_fuzz_io PUBLIC ${PROJECT_SOURCE_DIR}/include
                                               PRIVATE ${PROJECT_SOURCE_DIR}/src)
-target_link_libraries(cloudforge_fuzz_io PUBLIC Eigen3::Eigen PRIVATE TBB::tbb liblzf::liblzf)
-foreach(name pcd ply obj xyz)
+target_link_libraries(cloudforge_fuzz_io PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json
+                                         PRIVATE TBB::tbb liblzf::liblzf)
+foreach(name pcd ply obj xyz poses)
   add_executable(fuzz_${name} fuzz_${name}.cpp)
   target_link_libraries(fuzz_${name} PRIVATE cloudforge_fuzz_io)
   target_link_options(fuzz_${name} PRIVATE -fsanitize=fuzzer)
@@ -22,11 +23,11 @@ endforeach()
 file(GLOB CLOUDFORGE_FUZZ_ALGORITHM_SOURCES CONFIGURE_DEPENDS
      ${PROJECT_SOURCE_DIR}/src/search/*.cpp ${PROJECT_SOURCE_DIR}/src/filters/*.cpp
      ${PROJECT_SOURCE_DIR}/src/features/*.cpp ${PROJECT_SOURCE_DIR}/src/synth/*.cpp
-     ${PROJECT_SOURCE_DIR}/src/stats/*.cpp)
+     ${PROJECT_SOURCE_DIR}/src/stats/*.cpp ${PROJECT_SOURCE_DIR}/src/registration/*.cpp)
 add_library(cloudforge_fuzz_algorithms STATIC ${CLOUDFORGE_FUZZ_ALGORITHM_SOURCES})
 target_include_directories(cloudforge_fuzz_algorithms PRIVATE ${PROJECT_SOURCE_DIR}/src)
 target_link_libraries(cloudforge_fuzz_algorithms PUBLIC cloudforge_fuzz_io
-                      PRIVATE TBB::tbb nanoflann::nanoflann)
+                      PRIVATE TBB::tbb nanoflann::nanoflann Ceres::ceres)
 target_compile_options(cloudforge_fuzz_algorithms PRIVATE -O0 -g0 -fno-sanitize=all)
 
 # The pipeline front end: JSON, overrides and validation against the real stage registry.

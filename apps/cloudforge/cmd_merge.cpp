@@ -77,18 +77,25 @@ Runner add_merge_command(CLI::App& app, const GlobalOptions& global) {
   sub->add_option("--events", o->events, "Write progress events (JSON lines) to this file");
   add_write_flags(sub, o->write);
   return [o, &global]() {
+    check_outputs(o->scans, {{"--output", o->output},
+                             {"--poses-out", o->poses_out},
+                             {"--poses-text", o->poses_text},
+                             {"--events", o->events}});
     const WriteOptions w = write_options(o->write, o->output, global);
     std::vector<PointCloud> scans;
-    for (const std::string& s : o->scans) scans.push_back(read_point_cloud(s));
+    for (const std::string& s : o->scans) {
+      scans.push_back(read_point_cloud(s));
+      require_points(scans.back(), s);
+    }
     EventFile events(o->events, "merge");
     ProgressBar bar("merge", global.quiet);
     const MergedScans m = merge_scans(
         scans,
         {.global = !o->rough, .voxel_size = o->voxel_size, .fuse_voxel_size = o->fuse_voxel_size},
         events.progress(bar.progress()));
-    events.finish(m.unconnected.empty() || o->accept_weak);
     print_merge(m, *o, global.quiet);
     if (!m.unconnected.empty() && !o->accept_weak) {
+      events.finish(false);
       std::string which;
       for (std::size_t i : m.unconnected) which += (which.empty() ? "" : ", ") + o->scans[i];
       throw Error("the merge cannot be trusted: no trusted pair links " + which + " to " +
@@ -99,6 +106,7 @@ Runner add_merge_command(CLI::App& app, const GlobalOptions& global) {
     if (!o->poses_out.empty()) write_pose_json(o->poses_out, poses, {.force = o->write.force});
     if (!o->poses_text.empty()) write_pose_text(o->poses_text, poses, {.force = o->write.force});
     write_point_cloud(o->output, m.model, w);
+    events.finish(true);
     return 0;
   };
 }

@@ -69,13 +69,17 @@ Runner add_register_command(CLI::App& app, const GlobalOptions& global) {
     options.seed = o->seed;
     const PointCloud source = read_point_cloud(o->source);
     const PointCloud target = read_point_cloud(o->target);
+    require_points(source, o->source);
+    require_points(target, o->target);
     EventFile events(o->events, "register");
     ProgressBar bar("register", global.quiet);
     const PairRegistration r =
         register_pair(source, target, options, events.progress(bar.progress()));
-    events.finish(r.trust.trusted || o->accept_weak);
     print_pair_report(r, o->source, o->target, o->json);
-    if (!r.trust.trusted && !o->accept_weak) throw untrusted_error(r.trust);
+    if (!r.trust.trusted && !o->accept_weak) {
+      events.finish(false);
+      throw untrusted_error(r.trust);
+    }
     if (!o->transform_out.empty()) {
       const ScanPose pose{o->source, rigid_of(r.transform)};
       write_pose_text(o->transform_out, {&pose, 1}, {.force = o->write.force});
@@ -85,6 +89,7 @@ Runner add_register_command(CLI::App& app, const GlobalOptions& global) {
       transform_in_place(aligned, r.transform);
       write_point_cloud(o->output, aligned, w);
     }
+    events.finish(true);  // after the outputs: a failed write leaves no "ok" behind
     return 0;
   };
 }

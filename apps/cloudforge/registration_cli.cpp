@@ -2,9 +2,11 @@
 
 #include <chrono>
 #include <cstdio>
+#include <filesystem>
 
 #include <nlohmann/json.hpp>
 
+#include "cli_context.hpp"
 #include "cloudforge/pipeline/events.hpp"
 
 namespace cloudforge::cli {
@@ -52,6 +54,40 @@ Eigen::Isometry3d rigid_of(const SimilarityTransform& t) {
   r.linear() = t.rotation;
   r.translation() = t.translation;
   return r;
+}
+
+void check_outputs(const std::vector<std::string>& inputs,
+                   const std::vector<std::pair<std::string, std::string>>& outputs) {
+  namespace fs = std::filesystem;
+  const auto same = [](const std::string& a, const std::string& b) {
+    std::error_code ec;
+    return fs::weakly_canonical(a, ec) == fs::weakly_canonical(b, ec);
+  };
+  for (std::size_t i = 0; i < outputs.size(); ++i) {
+    const auto& [flag, path] = outputs[i];
+    if (path.empty()) continue;
+    for (const std::string& in : inputs) {
+      if (same(path, in)) throw UsageError(flag + " " + path + ": would replace the input " + in);
+    }
+    for (std::size_t k = 0; k < i; ++k) {
+      if (!outputs[k].second.empty() && same(path, outputs[k].second)) {
+        throw UsageError(flag + " " + path + ": is also " + outputs[k].first);
+      }
+    }
+    const fs::path folder = fs::path(path).parent_path();
+    if (!folder.empty() && !fs::is_directory(folder)) {
+      throw UsageError(flag + " " + path + ": the folder " + folder.string() + " does not exist");
+    }
+  }
+}
+
+void require_points(const PointCloud& cloud, const std::string& path) {
+  std::size_t finite = 0;
+  for (const auto& p : cloud.points) finite += is_finite(p);
+  if (finite < 3) {
+    throw IoError(
+        path, "has " + std::to_string(finite) + " finite points; registration needs at least 3");
+  }
 }
 
 void print_pair_report(const PairRegistration& r, const std::string& source,

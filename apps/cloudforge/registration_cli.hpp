@@ -4,11 +4,14 @@
 #include <fstream>
 #include <memory>
 #include <string>
+#include <utility>
+#include <vector>
 
 #include <CLI/CLI.hpp>
 
 #include "cloudforge/core/error.hpp"
 #include "cloudforge/core/named_values.hpp"
+#include "cloudforge/core/point_cloud.hpp"
 #include "cloudforge/core/progress.hpp"
 #include "cloudforge/core/transform.hpp"
 #include "cloudforge/registration/register_pair.hpp"
@@ -41,6 +44,14 @@ class EventFile {
 };
 
 Eigen::Isometry3d rigid_of(const SimilarityTransform& t);
+
+// Before any work: an output (flag, path; empty paths skipped) that would replace an input or
+// another output, or whose folder does not exist, is a usage error naming the flag.
+void check_outputs(const std::vector<std::string>& inputs,
+                   const std::vector<std::pair<std::string, std::string>>& outputs);
+
+// Each cloud read for registration must have 3 finite points: an IoError naming the file.
+void require_points(const PointCloud& cloud, const std::string& path);
 
 // The report on stdout: verdict, fitness, RMSE, iterations, the 4x4; as one JSON object with
 // `json`.

@@ -1,5 +1,6 @@
 // Pose files as 4x4 text blocks, each optionally after a "scan NAME" header.
 #include <array>
+#include <set>
 #include <string>
 #include <vector>
 
@@ -33,10 +34,13 @@ class BlockReader {
     if (!rows_.empty() || has_header_) cut_short(number, "a new \"scan\" header");
     const std::string name(trim(line.substr(kHeader.size())));
     if (name.empty()) fail(number, "the \"scan\" header has no name (expected \"scan NAME\")");
+    if (!seen_.insert(name).second) fail(number, "scan \"" + name + "\" appears twice");
     name_ = name;
     has_header_ = true;
     header_line_ = number;
   }
+
+  std::set<std::string> seen_;  // header names so far
 
   void row(std::string_view line, std::size_t number) {
     io::detail::split_tokens(line, tokens_);
@@ -130,7 +134,11 @@ void write_pose_text(const std::string& path, std::span<const ScanPose> poses,
 
 std::vector<ScanPose> read_pose_text(const std::string& path) {
   const io::detail::MappedFile file(path);
-  io::detail::LineScanner lines(file.bytes());
+  return parse_pose_text(file.bytes(), path);
+}
+
+std::vector<ScanPose> parse_pose_text(std::span<const std::byte> bytes, const std::string& path) {
+  io::detail::LineScanner lines(bytes);
   BlockReader reader(path);
   std::string_view line;
   while (lines.next(line)) {

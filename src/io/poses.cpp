@@ -97,6 +97,11 @@ ParsedFile parse_with_lines(const std::string& path, std::string_view text) {
     const auto colon = what.find(": ", what.find("column"));
     if (colon != std::string::npos) what = what.substr(colon + 2);
     throw IoError(path, PositionKind::Line, line, "not valid JSON: " + what);
+  } catch (const nlohmann::json::exception& e) {  // e.g. a number beyond double's range
+    std::string what = e.what();
+    const auto bracket = what.find("] ");
+    if (bracket != std::string::npos) what = what.substr(bracket + 2);
+    throw IoError(path, "not valid JSON: " + what);
   }
   return out;
 }
@@ -163,8 +168,11 @@ void write_pose_json(const std::string& path, std::span<const ScanPose> poses,
 
 std::vector<ScanPose> read_pose_json(const std::string& path) {
   const io::detail::MappedFile file(path);
-  const std::string_view text(reinterpret_cast<const char*>(file.bytes().data()),
-                              file.bytes().size());
+  return parse_pose_json(file.bytes(), path);
+}
+
+std::vector<ScanPose> parse_pose_json(std::span<const std::byte> bytes, const std::string& path) {
+  const std::string_view text(reinterpret_cast<const char*>(bytes.data()), bytes.size());
   const ParsedFile parsed = parse_with_lines(path, text);
   const nlohmann::json& root = parsed.root;
   if (!root.is_object())
@@ -186,6 +194,13 @@ std::vector<ScanPose> read_pose_json(const std::string& path) {
     const EntryLines lines =
         i < parsed.entries.size() ? parsed.entries[i] : EntryLines{.object = parsed.poses_line};
     out.push_back(read_entry(path, root["poses"][i], lines, i));
+    for (std::size_t k = 0; k < i; ++k) {
+      if (out[k].scan == out[i].scan) {
+        throw IoError(path, PositionKind::Line, lines.object,
+                      "poses[" + std::to_string(i) + "]: scan \"" + out[i].scan +
+                          "\" appears twice (also poses[" + std::to_string(k) + "])");
+      }
+    }
   }
   return out;
 }

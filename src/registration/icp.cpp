@@ -180,7 +180,10 @@ IcpResult estimate_icp(const PointCloud& source, const PointCloud& target,
                                                   "target");
     const std::string label =
         "icp level " + std::to_string(l + 1) + "/" + std::to_string(levels.size());
-    const LevelOutcome o = run_level(src, dst, levels[l], options, r.transform, progress, label);
+    const double n = static_cast<double>(levels.size());
+    const LevelOutcome o =
+        run_level(src, dst, levels[l], options, r.transform,
+                  progress.part(static_cast<double>(l) / n, static_cast<double>(l + 1) / n), label);
     r.iterations += o.iterations;
     r.converged = o.converged;
   }

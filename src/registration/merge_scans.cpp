@@ -5,6 +5,7 @@
 
 #include "cloudforge/core/error.hpp"
 #include "cloudforge/registration/fuse.hpp"
+#include "registration/local_frame.hpp"
 
 namespace cloudforge {
 namespace {
@@ -22,25 +23,41 @@ Eigen::Isometry3d rigid_of(const SimilarityTransform& t) {
 
 }  // namespace
 
-MergedScans merge_scans(std::span<const PointCloud> scans, const MergeScansOptions& o,
+MergedScans merge_scans(std::span<const PointCloud> given, const MergeScansOptions& o,
                         const Progress& progress) {
-  if (scans.size() < 2) {
-    throw InvalidArgument("scans", "needs at least 2, has " + std::to_string(scans.size()));
+  if (given.size() < 2) {
+    throw InvalidArgument("scans", "needs at least 2, has " + std::to_string(given.size()));
   }
+  // Everything relative to the first scan's origin (survey coordinates keep float precision).
+  const Eigen::Vector3d origin = given[0].origin;
+  std::vector<PointCloud> local;
+  for (const PointCloud& s : given) local.push_back(registration::detail::in_frame_of(s, origin));
+  const std::span<const PointCloud> scans = local;
   MergedScans out;
-  out.voxel_size = o.voxel_size > 0 ? o.voxel_size : auto_voxel_size(scans[0], scans[1]);
-  std::size_t done = 0;
-  const std::size_t pairs = o.global ? scans.size() * (scans.size() - 1) / 2 : scans.size();
+  for (std::size_t i = 0; i < scans.size(); ++i) {
+    std::size_t finite = 0;
+    for (const auto& p : scans[i].points) finite += is_finite(p);
+    if (finite < 3) {
+      throw InvalidArgument("scans[" + std::to_string(i) + "]",
+                            "has " + std::to_string(finite) + " finite points, needs at least 3");
+    }
+    if (o.voxel_size <= 0) {  // the coarsest scan sets it, so each keeps points at every level
+      out.voxel_size = std::max(out.voxel_size, auto_voxel_size(scans[i], scans[i]));
+    }
+  }
+  if (o.voxel_size > 0) out.voxel_size = o.voxel_size;
   const PairwiseRegistration pairwise = [&](const PointCloud& source, const PointCloud& target,
                                             const Eigen::Isometry3d& initial) {
     progress.check_cancelled();
     PairRegistrationOptions p = o.pair;
     p.voxel_size = out.voxel_size;
     if (!o.global) p.initial = similarity_of(initial);
-    const PairRegistration r = register_pair(source, target, p);
-    ++done;
-    progress.update(std::min(1.0, static_cast<double>(done) / static_cast<double>(pairs)),
-                    "pair " + std::to_string(done) + (r.trust.trusted ? " trusted" : " dropped"));
+    PairRegistration r;
+    try {
+      r = register_pair(source, target, p);
+    } catch (const InvalidArgument&) {
+      return PairwiseResult{};  // too little left at this resolution: the pair is dropped
+    }
     return PairwiseResult{.transform = rigid_of(r.transform),
                           .information = r.fine.information,
                           .fitness = r.fine.fitness,
@@ -61,6 +78,10 @@ MergedScans merge_scans(std::span<const PointCloud> scans, const MergeScansOptio
   out.unconnected = out.multiway.graph.unconnected_nodes;
   const double fuse = o.fuse_voxel_size > 0 ? o.fuse_voxel_size : out.voxel_size;
   out.model = fuse_scans(scans, out.poses, {.voxel_size = static_cast<float>(fuse)});
+  out.model.origin = origin;
+  for (auto& p : out.poses) {
+    p = rigid_of(registration::detail::to_world(SimilarityTransform::from_rigid(p), origin));
+  }
   return out;
 }
 

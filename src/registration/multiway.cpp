@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <map>
 #include <string>
 
 #include "cloudforge/core/error.hpp"
@@ -64,34 +65,78 @@ bool usable(const PairwiseResult& r, double min_fitness) {
   return r.information.allFinite();
 }
 
-// Without initial poses the scans' frames are unrelated: poses come from the kept edges along a
-// maximum spanning tree by fitness from the reference (Prim), those edges become the trusted
-// backbone and every other edge a loop closure the graph may prune.
-void chain_poses(PoseGraph& graph, std::vector<MultiwayEdge*>& kept, std::size_t reference) {
-  const std::size_t n = graph.poses.size();
+// A maximum spanning tree from the reference (Prim) by `better`, skipping `banned` edges: the
+// poses it implies and which edges it uses.
+struct Tree {
+  std::vector<Eigen::Isometry3d> poses;
+  std::vector<bool> uses;
+};
+
+template <class Better>
+Tree spanning_tree(const PoseGraph& graph, std::size_t reference, const std::vector<bool>& banned,
+                   Better better) {
+  const std::size_t n = graph.poses.size(), none = graph.edges.size();
+  Tree t{graph.poses, std::vector<bool>(graph.edges.size(), false)};
   std::vector<bool> placed(n, false);
   placed[reference] = true;
-  for (auto& e : graph.edges) e.loop_closure = true;
   for (;;) {
-    std::size_t best = graph.edges.size();
+    std::size_t best = none;
     for (std::size_t k = 0; k < graph.edges.size(); ++k) {
       const PoseGraphEdge& e = graph.edges[k];
-      if (placed[e.from] == placed[e.to]) continue;
-      if (best == graph.edges.size() || kept[k]->pairwise.fitness > kept[best]->pairwise.fitness) {
-        best = k;
-      }
+      if (banned[k] || placed[e.from] == placed[e.to]) continue;
+      if (best == none || better(k, best)) best = k;
     }
-    if (best == graph.edges.size()) return;  // the rest is not linked to the reference
-    PoseGraphEdge& e = graph.edges[best];
+    if (best == none) return t;  // the rest is not linked to the reference
+    const PoseGraphEdge& e = graph.edges[best];
     if (placed[e.from]) {
-      graph.poses[e.to] = graph.poses[e.from] * e.from_to_to.inverse();
-      placed[e.to] = true;
+      t.poses[e.to] = t.poses[e.from] * e.from_to_to.inverse();
     } else {
-      graph.poses[e.from] = graph.poses[e.to] * e.from_to_to;
-      placed[e.from] = true;
+      t.poses[e.from] = t.poses[e.to] * e.from_to_to;
     }
-    e.loop_closure = false;
-    kept[best]->loop_closure = false;
+    placed[e.from] = placed[e.to] = true;
+    t.uses[best] = true;
+  }
+}
+
+std::size_t consensus(const PoseGraph& graph, const Tree& t, double limit) {
+  std::size_t agree = 0;
+  for (const PoseGraphEdge& e : graph.edges) agree += pose_graph_edge_misfit(e, t.poses) <= limit;
+  return agree;
+}
+
+// Without initial poses the scans' frames are unrelated, and a pair registered into a wrong
+// basin (the bunny's front on its back) can score a high fitness. Spanning trees by fitness are
+// scored by how many edges agree with their poses, and tree edges are banned one at a time while
+// that consensus grows; the best tree gives the initial poses, its edges the trusted backbone,
+// and every other edge is a loop closure the graph may prune.
+void chain_poses(PoseGraph& graph, std::vector<MultiwayEdge*>& kept, std::size_t reference,
+                 double limit) {
+  const auto by_fitness = [&](std::size_t a, std::size_t b) {
+    return kept[a]->pairwise.fitness > kept[b]->pairwise.fitness;
+  };
+  // Hill climbing over banned sets: ban the tree edge whose loss raises the consensus most.
+  std::vector<bool> banned(graph.edges.size(), false);
+  Tree best = spanning_tree(graph, reference, banned, by_fitness);
+  std::size_t best_score = consensus(graph, best, limit);
+  for (std::size_t round = 0; round < graph.poses.size(); ++round) {
+    std::size_t pick = graph.edges.size();
+    Tree pick_tree;
+    for (std::size_t k = 0; k < graph.edges.size(); ++k) {
+      if (!best.uses[k]) continue;
+      banned[k] = true;
+      Tree t = spanning_tree(graph, reference, banned, by_fitness);
+      banned[k] = false;
+      const std::size_t score = consensus(graph, t, limit);
+      if (score > best_score) best_score = score, pick = k, pick_tree = std::move(t);
+    }
+    if (pick == graph.edges.size()) break;
+    banned[pick] = true;
+    best = std::move(pick_tree);
+  }
+  graph.poses = best.poses;
+  for (std::size_t k = 0; k < graph.edges.size(); ++k) {
+    graph.edges[k].loop_closure = !best.uses[k];
+    kept[k]->loop_closure = !best.uses[k];
   }
 }
 
@@ -179,7 +224,8 @@ MultiwayResult register_multiway(std::span<const PointCloud> scans, const Multiw
   }
   if (options.initial_poses.empty()) {
     for (auto* e : in_graph) e->loop_closure = true;
-    chain_poses(graph, in_graph, options.graph.reference_node);
+    chain_poses(graph, in_graph, options.graph.reference_node,
+                4 * options.graph.edge_prune_threshold);
     drop_inconsistent_closures(graph, in_graph, 4 * options.graph.edge_prune_threshold);
   }
   result.graph = optimize_pose_graph(graph, options.graph);

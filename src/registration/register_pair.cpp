@@ -8,7 +8,9 @@
 
 #include <Eigen/Eigenvalues>
 
+#include "cloudforge/core/error.hpp"
 #include "cloudforge/registration/global.hpp"
+#include "registration/local_frame.hpp"
 
 namespace cloudforge {
 namespace {
@@ -50,6 +52,9 @@ bool metric_needs_normals(IcpMetric m) {
 }
 
 }  // namespace
+
+static PairRegistration register_local(const PointCloud& source, const PointCloud& target,
+                                       const PairRegistrationOptions& o, const Progress& progress);
 
 Trust assess_registration(const IcpResult& r, double finest_distance, double radius,
                           const TrustThresholds& t) {
@@ -102,10 +107,33 @@ std::vector<IcpLevel> reaching_levels(double v, double d) {
 
 PairRegistration register_pair(const PointCloud& source_in, const PointCloud& target_in,
                                const PairRegistrationOptions& o, const Progress& progress) {
+  for (const auto& [c, which] :
+       {std::pair{&source_in, "source"}, std::pair{&target_in, "target"}}) {
+    std::size_t finite = 0;
+    for (const auto& p : c->points) finite += is_finite(p);
+    if (finite < 3) {
+      throw InvalidArgument(
+          which, "has " + std::to_string(finite) + " finite points; registration needs at least 3");
+    }
+  }
+  if (!source_in.has_origin() && !target_in.has_origin()) {
+    return register_local(source_in, target_in, o, progress);
+  }
+  using registration::detail::in_frame_of;
+  const Eigen::Vector3d origin = target_in.origin;
+  PairRegistrationOptions local = o;
+  if (o.initial) local.initial = registration::detail::to_local(*o.initial, origin);
+  PairRegistration r = register_local(in_frame_of(source_in, origin),
+                                      in_frame_of(target_in, origin), local, progress);
+  r.transform = registration::detail::to_world(r.transform, origin);
+  r.fine.transform = r.transform;
+  return r;
+}
+
+static PairRegistration register_local(const PointCloud& source, const PointCloud& target,
+                                       const PairRegistrationOptions& o, const Progress& progress) {
   PairRegistration out;
   const bool want_normals = metric_needs_normals(o.metric);
-  const PointCloud& source = source_in;
-  const PointCloud& target = target_in;
   // Missing normals are estimated per pyramid level, on the level's points (and by
   // register_global on its own downsampled clouds): never on the full clouds.
   out.normals_estimated = want_normals && (!source.has_normals() || !target.has_normals());
@@ -120,7 +148,7 @@ PairRegistration register_pair(const PointCloud& source_in, const PointCloud& ta
                     .voxel_size = std::max(out.voxel_size, diagonal / 40)};
     g.ransac.seed = o.seed;
     g.fgr.seed = o.seed;
-    const GlobalResult global = register_global(source, target, g, progress);
+    const GlobalResult global = register_global(source, target, g, progress.part(0, 0.3));
     out.global_used = true;
     out.global_fitness = global.fitness;
     if (global.valid) start = global.transform;
@@ -129,13 +157,10 @@ PairRegistration register_pair(const PointCloud& source_in, const PointCloud& ta
   IcpOptions icp{
       .initial = start, .metric = o.metric, .kernel = o.kernel, .estimate_normals = true};
   icp.pyramid = out.levels;
-  out.fine = estimate_icp(source, target, icp, progress);
+  out.fine = estimate_icp(source, target, icp, progress.part(out.global_used ? 0.3 : 0, 1));
   out.transform = out.fine.transform;
   out.trust = assess_registration(out.fine, out.levels.back().max_correspondence_distance,
                                   finite_box(source).diagonal().norm() / 2, o.trust);
-  if (out.global_used && !out.trust.trusted) {
-    out.trust.reasons.push_back("global registration fitness " + number(out.global_fitness));
-  }
   return out;
 }
 

@@ -19,6 +19,17 @@ struct Progress {
   }
   // Throws Cancelled when the flag is raised.
   void check_cancelled() const;
+  // The same reporter for one part of a longer job: fractions in [0, 1] (clamped) are mapped
+  // onto [begin, end] of the whole, so a multi-step job reports one rising fraction.
+  Progress part(double begin, double end) const {
+    Progress p = *this;
+    if (report) {
+      p.report = [inner = report, begin, end](double f, std::string_view message) {
+        inner(begin + (end - begin) * (f < 0 ? 0 : f > 1 ? 1 : f), message);
+      };
+    }
+    return p;
+  }
 };
 
 }  // namespace cloudforge

@@ -1,6 +1,7 @@
 #pragma once
 // Pose files: one rigid scan -> world transform per scan, as JSON or as 4x4 text blocks. Written
 // by multiway registration, read by registration.apply and by other tools.
+#include <cstddef>
 #include <span>
 #include <string>
 #include <vector>
@@ -42,5 +43,9 @@ void write_pose_text(const std::string& path, std::span<const ScanPose> poses,
 // with the line: a row that is not 4 numbers, a block cut short (a header or the end of the file
 // before its 4th row), a header without a name, a pose that is not rigid.
 std::vector<ScanPose> read_pose_text(const std::string& path);
+
+// The same two readers on bytes in memory; `path` names them in errors (the fuzz targets).
+std::vector<ScanPose> parse_pose_json(std::span<const std::byte> bytes, const std::string& path);
+std::vector<ScanPose> parse_pose_text(std::span<const std::byte> bytes, const std::string& path);
 
 }  // namespace cloudforge
