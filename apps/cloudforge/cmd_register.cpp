@@ -59,6 +59,9 @@ Runner add_register_command(CLI::App& app, const GlobalOptions& global) {
   sub->add_option("--events", o->events, "Write progress events (JSON lines) to this file");
   add_write_flags(sub, o->write);
   return [o, &global]() {
+    check_outputs(
+        {o->source, o->target, o->init},
+        {{"--output", o->output}, {"--transform-out", o->transform_out}, {"--events", o->events}});
     const WriteOptions w =
         o->output.empty() ? WriteOptions{} : write_options(o->write, o->output, global);
     PairRegistrationOptions options;
