@@ -8,26 +8,19 @@
 #include "cloudforge/core/error.hpp"
 #include "cloudforge/core/parallel.hpp"
 #include "cloudforge/registration/icp.hpp"
+#include "registration/global_cases.hpp"
 #include "support/shapes.hpp"
 
 namespace cloudforge {
 namespace {
 
-SimilarityTransform pose(double degrees, Eigen::Vector3d axis, Eigen::Vector3d t) {
-  SimilarityTransform s;
-  s.rotation = Eigen::AngleAxisd(degrees * M_PI / 180, axis.normalized()).matrix();
-  s.translation = t;
-  return s;
-}
+using test::rotation_error_deg;
+const auto pose = test::rigid;
 
 PointCloud moved(const PointCloud& c, const SimilarityTransform& t) {
   PointCloud out = c;
   for (auto& p : out.points) p = t.apply(p.cast<double>()).cast<float>();
   return out;
-}
-
-double rotation_error_deg(const SimilarityTransform& a, const SimilarityTransform& b) {
-  return Eigen::AngleAxisd(a.rotation.transpose() * b.rotation).angle() * 180 / M_PI;
 }
 
 // The target, and a source that `truth` maps back onto it.

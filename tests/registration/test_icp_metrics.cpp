@@ -11,21 +11,14 @@
 #include "cloudforge/core/parallel.hpp"
 #include "cloudforge/features/normals.hpp"
 #include "cloudforge/registration/icp.hpp"
+#include "registration/global_cases.hpp"
 #include "support/shapes.hpp"
 
 namespace cloudforge {
 namespace {
 
-SimilarityTransform pose(double degrees, Eigen::Vector3d axis, Eigen::Vector3d t) {
-  SimilarityTransform s;
-  s.rotation = Eigen::AngleAxisd(degrees * M_PI / 180, axis.normalized()).matrix();
-  s.translation = t;
-  return s;
-}
-
-double rotation_error_deg(const SimilarityTransform& a, const SimilarityTransform& b) {
-  return Eigen::AngleAxisd(a.rotation.transpose() * b.rotation).angle() * 180 / M_PI;
-}
+using test::rotation_error_deg;
+const auto pose = test::rigid;
 
 double translation_error(const SimilarityTransform& a, const SimilarityTransform& b) {
   return (a.translation - b.translation).norm();

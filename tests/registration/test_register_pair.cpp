@@ -9,6 +9,7 @@
 #include "cloudforge/registration/register_pair.hpp"
 #include "cloudforge/search/triangle_bvh.hpp"
 #include "cloudforge/synth/mesh_scanner.hpp"
+#include "registration/global_cases.hpp"
 #include "support/shapes.hpp"
 #include "support/test_support.hpp"
 
@@ -19,16 +20,6 @@ double angle_deg(const Eigen::Matrix3d& a, const Eigen::Matrix3d& b) {
   return Eigen::AngleAxisd(a.transpose() * b).angle() * 180 / M_PI;
 }
 
-// bun0 -> bun4 by careful ICP (0.03, 0.01, 0.004 m) from 72 starts, the basin most of them
-// reached (fitness 0.640, RMSE 2.53 mm), as in tests/registration/global_cases.hpp.
-SimilarityTransform bunny_reference() {
-  SimilarityTransform t;
-  t.rotation =
-      Eigen::Quaterniond(0.9551965, 0.0074224, -0.2958340, -0.0051833).normalized().matrix();
-  t.translation = Eigen::Vector3d(0.0366678, -0.0007100, 0.0380848);
-  return t;
-}
-
 TEST(RegisterPair, RealBunnyScansWithoutAGuessMatchCarefulIcp) {
   CLOUDFORGE_REQUIRE_DATA(bun0, "clouds/bun0.pcd");
   CLOUDFORGE_REQUIRE_DATA(bun4, "clouds/bun4.pcd");
@@ -36,7 +27,7 @@ TEST(RegisterPair, RealBunnyScansWithoutAGuessMatchCarefulIcp) {
   const PairRegistration global = register_pair(s, t);
   EXPECT_TRUE(global.global_used);
   EXPECT_TRUE(global.trust.trusted) << testing::PrintToString(global.trust.reasons);
-  const SimilarityTransform ref = bunny_reference();
+  const SimilarityTransform ref = test::bun0_to_bun4();
   EXPECT_LT(angle_deg(global.transform.rotation, ref.rotation), 1.0);
   EXPECT_LT((global.transform.translation - ref.translation).norm(), 0.002);
   // From a hand-made guess (34 degrees about -y): the same answer.
