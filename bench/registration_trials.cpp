@@ -19,6 +19,8 @@
 #include <sstream>
 #include <string>
 
+#include <Eigen/SVD>
+
 #include "cloudforge/core/error.hpp"
 #include "cloudforge/features/normals.hpp"
 #include "cloudforge/io/io.hpp"
@@ -151,8 +153,12 @@ SimilarityTransform from_row_major(std::istringstream& in) {
   for (int i = 0; i < 4; ++i) {
     for (int k = 0; k < 4; ++k) in >> m(i, k);
   }
+  // The nearest rotation: guesses typed with 3 decimals (the script's bun0 -> bun4 one) are
+  // off by more than the 1e-4 estimate_icp accepts; the peers take them as they are.
+  const Eigen::JacobiSVD<Eigen::Matrix3d> svd(m.topLeftCorner<3, 3>(),
+                                              Eigen::ComputeFullU | Eigen::ComputeFullV);
   SimilarityTransform t;
-  t.rotation = m.topLeftCorner<3, 3>();
+  t.rotation = svd.matrixU() * svd.matrixV().transpose();
   t.translation = m.topRightCorner<3, 1>();
   return t;
 }
@@ -178,60 +184,6 @@ SimilarityTransform register_one(const std::string& method, const PointCloud& s,
   if (method == "symmetric") {
     icp.metric = IcpMetric::Symmetric;
     return estimate_icp(with_normals(s, p.normal_k), with_normals(t, p.normal_k), icp).transform;
-  }
-  if (method == "custom") {  // EXPERIMENT
-    auto env = [](const char* n, double d) {
-      const char* v = getenv(n);
-      return v ? atof(v) : d;
-    };
-    PointCloud sn = with_normals(s, p.normal_k), tn = with_normals(t, p.normal_k);
-    const double v = auto_voxel_size(sn, tn);
-    const double coarse_frac = env("CF_COARSE", 50), reach = env("CF_REACH", 4);
-    const int nlev = static_cast<int>(env("CF_LEVELS", 4));
-    const double coarse = std::max(v, diagonal / coarse_frac);
-    IcpOptions o{.initial = guess,
-                 .metric = static_cast<IcpMetric>(static_cast<int>(env("CF_METRIC", 1))),
-                 .reciprocal = env("CF_RECIP", 0) > 0,
-                 .max_normal_angle_deg = env("CF_NANGLE", 180),
-                 .kernel = static_cast<RobustKernel>(static_cast<int>(env("CF_KERNEL", 3)))};
-    for (int l = 0; l < nlev; ++l) {
-      const double f = nlev == 1 ? 1 : l / double(nlev - 1);
-      o.pyramid.push_back({coarse * std::pow(v / coarse, f),
-                           (diagonal / reach) * std::pow(2 * v / (diagonal / reach), f),
-                           static_cast<std::size_t>(env("CF_ITERS", 40))});
-    }
-    const int starts = static_cast<int>(env("CF_STARTS", 0));
-    if (starts == 0) return estimate_icp(sn, tn, o).transform;
-    const double angle = env("CF_SPREAD", 45) * M_PI / 180;
-    const int coarse_levels = static_cast<int>(env("CF_CL", 2));
-    IcpOptions head = o, tail = o;
-    head.pyramid.assign(o.pyramid.begin(), o.pyramid.begin() + coarse_levels);
-    tail.pyramid.assign(o.pyramid.begin() + coarse_levels, o.pyramid.end());
-    const Eigen::Vector3d c = box_of(s).center();
-    double best = -1;
-    SimilarityTransform winner = guess;
-    for (int k = 0; k <= 6; ++k) {
-      SimilarityTransform start = guess;
-      if (k > 0) {
-        Eigen::Vector3d axis = Eigen::Vector3d::Zero();
-        axis[(k - 1) / 2] = (k % 2) ? 1 : -1;
-        const Eigen::Matrix3d r = Eigen::AngleAxisd(angle, axis).matrix();
-        start.rotation = guess.rotation * r;
-        start.translation = guess.rotation * (c - r * c) + guess.translation;
-      }
-      head.initial = start;
-      const IcpResult h = estimate_icp(sn, tn, head);
-      IcpOptions score = o;
-      score.initial = h.transform;
-      score.pyramid = {{0, 2 * v, 0}};
-      const double f = estimate_icp(sn, tn, score).fitness;
-      if (f > best) {
-        best = f;
-        winner = h.transform;
-      }
-    }
-    tail.initial = winner;
-    return estimate_icp(sn, tn, tail).transform;
   }
   PairRegistrationOptions pair;
   if (method == "icp_multiscale") {
