@@ -84,7 +84,7 @@ Runner add_register_command(CLI::App& app, const GlobalOptions& global) {
       throw untrusted_error(r.trust);
     }
     if (!o->transform_out.empty()) {
-      const ScanPose pose{o->source, rigid_of(r.transform)};
+      const ScanPose pose{o->source, r.transform.rigid()};
       write_pose_text(o->transform_out, {&pose, 1}, {.force = o->write.force});
     }
     if (!o->output.empty()) {

@@ -49,13 +49,6 @@ void EventFile::finish(bool ok) {
       ok ? "" : "the result failed the trust checks"));
 }
 
-Eigen::Isometry3d rigid_of(const SimilarityTransform& t) {
-  Eigen::Isometry3d r = Eigen::Isometry3d::Identity();
-  r.linear() = t.rotation;
-  r.translation() = t.translation;
-  return r;
-}
-
 void check_outputs(const std::vector<std::string>& inputs,
                    const std::vector<std::pair<std::string, std::string>>& outputs) {
   namespace fs = std::filesystem;

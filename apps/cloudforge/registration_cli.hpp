@@ -43,8 +43,6 @@ class EventFile {
   std::shared_ptr<State> state_;
 };
 
-Eigen::Isometry3d rigid_of(const SimilarityTransform& t);
-
 // Before any work: an output (flag, path; empty paths skipped) that would replace an input or
 // another output, or whose folder does not exist, is a usage error naming the flag.
 void check_outputs(const std::vector<std::string>& inputs,

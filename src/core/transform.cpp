@@ -22,6 +22,13 @@ Eigen::Matrix4d SimilarityTransform::matrix() const {
   return m;
 }
 
+RigidTransform SimilarityTransform::rigid() const {
+  RigidTransform r = RigidTransform::Identity();
+  r.linear() = rotation;
+  r.translation() = translation;
+  return r;
+}
+
 SimilarityTransform SimilarityTransform::from_rigid(const RigidTransform& t) {
   SimilarityTransform s;
   s.rotation = t.rotation();

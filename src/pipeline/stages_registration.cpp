@@ -43,13 +43,6 @@ void add_pair_params(StageParams<Options>& p) {
         "Write the source -> target 4x4 to this text file (empty = do not)");
 }
 
-Eigen::Isometry3d rigid_of(const SimilarityTransform& t) {
-  Eigen::Isometry3d r = Eigen::Isometry3d::Identity();
-  r.linear() = t.rotation;
-  r.translation() = t.translation;
-  return r;
-}
-
 // Runs the pair registration and turns its verdict into the stage's outcome.
 Data run_pair(const std::vector<Data>& in, const PairStageOptions& o,
               const std::optional<SimilarityTransform>& initial, std::uint64_t seed,
@@ -70,7 +63,7 @@ Data run_pair(const std::vector<Data>& in, const PairStageOptions& o,
   ctx.progress.update(1, "fitness " + std::to_string(r.fine.fitness) + ", inlier RMSE " +
                              std::to_string(r.fine.inlier_rmse) + " m");
   if (!o.transform_out.empty()) {
-    const ScanPose pose{"source", rigid_of(r.transform)};
+    const ScanPose pose{"source", r.transform.rigid()};
     write_pose_text(o.transform_out, {&pose, 1}, {.force = true});
   }
   PointCloud aligned = source;

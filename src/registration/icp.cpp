@@ -126,13 +126,6 @@ LevelOutcome run_level(const IcpCloud& src, const IcpCloud& dst, const IcpLevel&
   return out;
 }
 
-PointCloud as_cloud(const IcpCloud& c) {
-  PointCloud out;
-  out.points = c.points;
-  out.set_unorganized();
-  return out;
-}
-
 // Fitness, RMSE, information and unconstrained directions at the finest level.
 void score(IcpResult& r, const IcpCloud& src, const IcpCloud& dst, double distance,
            const IcpOptions& options) {
@@ -144,11 +137,10 @@ void score(IcpResult& r, const IcpCloud& src, const IcpCloud& dst, double distan
   double sum = 0;
   for (double d : pairs.distance) sum += d * d;
   r.inlier_rmse = pairs.size() ? std::sqrt(sum / static_cast<double>(pairs.size())) : 0;
-  if (r.transform.scale == 1 && pairs.size() > 0) {
-    Eigen::Isometry3d rigid = Eigen::Isometry3d::Identity();
-    rigid.linear() = r.transform.rotation;
-    rigid.translation() = r.transform.translation;
-    r.information = estimate_information_matrix(as_cloud(src), as_cloud(dst), rigid, distance);
+  if (r.transform.scale == 1) {  // the pairs just found: no second search
+    std::vector<Eigen::Vector3f> q(pairs.size());
+    for (std::size_t k = 0; k < pairs.size(); ++k) q[k] = dst.points[pairs.target[k]];
+    r.information = point_to_point_information(q);
   }
   if (!dst.normals.empty()) {
     r.unconstrained = registration::detail::unconstrained_directions(

@@ -70,6 +70,17 @@ Matrix6d estimate_information_matrix(const PointCloud& source, const PointCloud&
       [](const Matrix6d& a, const Matrix6d& b) -> Matrix6d { return a + b; });
 }
 
+Matrix6d point_to_point_information(std::span<const Eigen::Vector3f> q) {
+  return parallel_reduce(
+      q.size(), 4096, Matrix6d(Matrix6d::Zero()),
+      [&](std::size_t b, std::size_t e) {
+        Matrix6d sum = Matrix6d::Zero();
+        for (std::size_t i = b; i < e; ++i) sum += pair_information(q[i].cast<double>(), nullptr);
+        return sum;
+      },
+      [](const Matrix6d& a, const Matrix6d& b) -> Matrix6d { return a + b; });
+}
+
 DegenerateDirections degenerate_directions(const Matrix6d& information, double relative_threshold) {
   if (!information.allFinite()) throw InvalidArgument("information", "must be finite");
   if (!(relative_threshold >= 0 && relative_threshold < 1)) {

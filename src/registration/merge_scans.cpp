@@ -14,13 +14,6 @@ SimilarityTransform similarity_of(const Eigen::Isometry3d& t) {
   return SimilarityTransform::from_rigid(t);
 }
 
-Eigen::Isometry3d rigid_of(const SimilarityTransform& t) {
-  Eigen::Isometry3d r = Eigen::Isometry3d::Identity();
-  r.linear() = t.rotation;
-  r.translation() = t.translation;
-  return r;
-}
-
 }  // namespace
 
 MergedScans merge_scans(std::span<const PointCloud> given, const MergeScansOptions& o,
@@ -58,7 +51,7 @@ MergedScans merge_scans(std::span<const PointCloud> given, const MergeScansOptio
     } catch (const InvalidArgument&) {
       return PairwiseResult{};  // too little left at this resolution: the pair is dropped
     }
-    return PairwiseResult{.transform = rigid_of(r.transform),
+    return PairwiseResult{.transform = r.transform.rigid(),
                           .information = r.fine.information,
                           .fitness = r.fine.fitness,
                           .inlier_rmse = r.fine.inlier_rmse,
@@ -80,7 +73,7 @@ MergedScans merge_scans(std::span<const PointCloud> given, const MergeScansOptio
   out.model = fuse_scans(scans, out.poses, {.voxel_size = static_cast<float>(fuse)});
   out.model.origin = origin;
   for (auto& p : out.poses) {
-    p = rigid_of(registration::detail::to_world(SimilarityTransform::from_rigid(p), origin));
+    p = registration::detail::to_world(SimilarityTransform::from_rigid(p), origin).rigid();
   }
   return out;
 }

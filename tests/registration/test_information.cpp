@@ -95,6 +95,15 @@ TEST(Information, PointToPlaneWeighsTheMotionAlongTheNormals) {
   EXPECT_NEAR(d.dot(info * d), sum, 1e-3 * sum);
 }
 
+TEST(Information, FromKnownPairsItIsWhatTheSearchAddsUp) {
+  // A cloud on itself: every point pairs with itself, so both sum the same target points.
+  const PointCloud c = test::bumpy_sphere(2000, 3);
+  const Matrix6d searched = estimate_information_matrix(c, c, Eigen::Isometry3d::Identity(), 1e-6);
+  const Matrix6d given = point_to_point_information(c.points);
+  EXPECT_LT((searched - given).cwiseAbs().maxCoeff(), 1e-9 * searched.cwiseAbs().maxCoeff());
+  EXPECT_DOUBLE_EQ(given(3, 3), 2000.0);  // the translation block counts the pairs
+}
+
 TEST(Information, OnlyPairsWithinTheDistanceCount) {
   const PointCloud target = plane();
   const PointCloud far = moved(target, Eigen::Isometry3d(Eigen::Translation3d(0, 0, 0.2)));

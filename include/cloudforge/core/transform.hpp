@@ -25,6 +25,8 @@ struct SimilarityTransform {
   SimilarityTransform inverse() const;
   Eigen::Matrix4d matrix() const;
   static SimilarityTransform from_rigid(const RigidTransform& t);
+  // The rotation and translation as a rigid transform (the scale dropped).
+  RigidTransform rigid() const;
 };
 
 // A rigid transform: rotation orthonormal within this (max |R R^T - I|), det R > 0, last row

@@ -81,9 +81,8 @@ struct IcpResult {
   std::size_t correspondences = 0;
   std::size_t iterations = 0;  // over all levels
   bool converged = false;      // false: an iteration budget ran out, or too few pairs were left
-  // Point-to-point information at the result on the finest level's clouds and distance
-  // (estimate_information_matrix; zero for a similarity): the weight of this pair in a pose
-  // graph.
+  // Point-to-point information of the kept pairs at the result on the finest level
+  // (point_to_point_information; zero for a similarity): the weight of this pair in a pose graph.
   Matrix6d information = Matrix6d::Zero();
   // Unit directions (same parameter order, rotations scaled by the source's radius so both are
   // metres) the geometry leaves unconstrained, e.g. sliding along a plane; empty when none.

@@ -2,6 +2,7 @@
 // How well a registered pair pins down its transform: the 6x6 information matrix J^T J of the
 // pair's residuals (the weight of a pose-graph edge) and the directions it leaves unconstrained
 // (a plane on a plane slides and spins; those directions are reported, not hidden).
+#include <span>
 #include <vector>
 
 #include <Eigen/Core>
@@ -38,6 +39,11 @@ Matrix6d estimate_information_matrix(
     const PointCloud& source, const PointCloud& target, const Eigen::Isometry3d& source_to_target,
     double max_correspondence_distance,
     InformationResidual residual = InformationResidual::PointToPoint);
+
+// The point-to-point information of pairs already found: the sum over their target points q of
+// [-[q]x  I]^T [-[q]x  I] (what estimate_information_matrix adds up after its own search).
+// Deterministic. O(n).
+Matrix6d point_to_point_information(std::span<const Eigen::Vector3f> paired_target_points);
 
 struct DegenerateDirections {
   // Unit eigenvectors (rx, ry, rz, tx, ty, tz) of the information matrix whose eigenvalue is at
