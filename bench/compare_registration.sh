@@ -10,9 +10,10 @@
 # error < 1 degree and translation error < 1% of the source's bbox diagonal. Fine methods start
 # from the guess; global ones (ransac, fgr) ignore it. Last, the real scans bun0.pcd -> bun4.pcd
 # registered globally (no guess) by each global method: their transforms side by side.
-# Usage: bench/compare_registration.sh [TRIALS] (default 20). Needs `scripts/setup.sh --bench`
-# (libpcl-dev, python3-open3d) and $CLOUDFORGE_DATA (default ../shared/data). Builds into build/
-# unless CLOUDFORGE_BUILD_DIR names another build folder.
+# Usage: [FINE_PEERS="pcl o3d"] [GLOBAL_TRIALS=3] bench/compare_registration.sh [TRIALS] (default
+# 20). Needs `scripts/setup.sh --bench` (libpcl-dev, python3-open3d) and $CLOUDFORGE_DATA
+# (default ../shared/data). Builds into build/ unless CLOUDFORGE_BUILD_DIR names another build
+# folder.
 set -euo pipefail
 trials=${1:-20}
 # shellcheck source-path=SCRIPTDIR source=compare_common.sh
@@ -71,8 +72,12 @@ entries() {  # SIDE METHOD...: SIDE:METHOD:NAME, ours' first method named `cloud
 }
 score() { /usr/bin/python3 "$root/bench/score_registration.py" "$1" "${runs[@]}" --detail; }
 
-mapfile -t fine < <(entries cloudforge "${ours_fine[@]}"; entries pcl "${pcl_fine[@]}"
-  entries o3d "${o3d_fine[@]}")
+# FINE_PEERS="o3d" leaves PCL's fine methods out (they take 5-30 s a trial: ~50 min for 20 per
+# angle); the global table always has both peers.
+mapfile -t fine < <(entries cloudforge "${ours_fine[@]}"
+  for peer in ${FINE_PEERS:-pcl o3d}; do
+    case $peer in pcl) entries pcl "${pcl_fine[@]}" ;; o3d) entries o3d "${o3d_fine[@]}" ;; esac
+  done)
 run_all "$set_dir" "${fine[@]}"
 echo "== fine registration from the initial guess (cloudforge = ours' ${ours_fine[0]}) =="
 score "$set_dir"

@@ -1,6 +1,7 @@
 #include "registration_cli.hpp"
 
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 
@@ -83,6 +84,13 @@ void require_points(const PointCloud& cloud, const std::string& path) {
   }
 }
 
+namespace {
+// JSON has no NaN: a measure that does not apply is null.
+nlohmann::json finite_or_null(double x) {
+  return std::isfinite(x) ? nlohmann::json(x) : nullptr;
+}
+}  // namespace
+
 void print_pair_report(const PairRegistration& r, const std::string& source,
                        const std::string& target, bool json) {
   const Eigen::Matrix4d m = r.transform.matrix();
@@ -94,10 +102,14 @@ void print_pair_report(const PairRegistration& r, const std::string& source,
                      {"global", r.global_used},
                      {"fitness", r.fine.fitness},
                      {"inlier_rmse", r.fine.inlier_rmse},
+                     {"plane_rmse", finite_or_null(r.fine.plane_rmse)},
+                     {"surface_fitness", finite_or_null(r.fine.surface_fitness)},
                      {"iterations", r.fine.iterations},
                      {"converged", r.fine.converged},
                      {"voxel_size", r.voxel_size},
-                     {"normals_estimated", r.normals_estimated}};
+                     {"normals_estimated", r.normals_estimated},
+                     {"starts_searched", r.starts_searched},
+                     {"search_replaced", r.search_replaced}};
     for (int i = 0; i < 4; ++i) {
       for (int k = 0; k < 4; ++k) j["transform"].push_back(m(i, k));
     }
@@ -113,6 +125,14 @@ void print_pair_report(const PairRegistration& r, const std::string& source,
               r.global_used ? "global (FPFH + RANSAC), then " : "", r.levels.size(), r.voxel_size);
   std::printf("  fitness %.4f  inlier RMSE %.4g m  iterations %zu  converged %s\n", r.fine.fitness,
               r.fine.inlier_rmse, r.fine.iterations, r.fine.converged ? "yes" : "no");
+  if (std::isfinite(r.fine.plane_rmse)) {
+    std::printf("  surface fitness %.4f  plane RMSE %.4g m\n", r.fine.surface_fitness,
+                r.fine.plane_rmse);
+  }
+  if (r.starts_searched > 0) {
+    std::printf("  rotation search: %zu starts; %s\n", r.starts_searched,
+                r.search_replaced ? "the result is from the search" : "none was trusted");
+  }
   for (const std::string& why : r.trust.reasons) std::printf("  - %s\n", why.c_str());
   std::printf("transform (source -> target):\n");
   for (int i = 0; i < 4; ++i) {

@@ -143,6 +143,17 @@ void score(IcpResult& r, const IcpCloud& src, const IcpCloud& dst, double distan
     r.information = point_to_point_information(q);
   }
   if (!dst.normals.empty()) {
+    double plane_sum = 0;
+    std::size_t on_surface = 0;
+    for (std::size_t k = 0; k < pairs.size(); ++k) {
+      const Eigen::Vector3d q = dst.points[pairs.target[k]].cast<double>();
+      const double e = dst.normals[pairs.target[k]].cast<double>().dot(
+          r.transform.apply(src.points[pairs.source[k]].cast<double>()) - q);
+      plane_sum += e * e;
+      on_surface += std::abs(e) <= distance / 4;
+    }
+    r.plane_rmse = pairs.size() ? std::sqrt(plane_sum / static_cast<double>(pairs.size())) : 0;
+    r.surface_fitness = static_cast<double>(on_surface) / static_cast<double>(src.points.size());
     r.unconstrained = registration::detail::unconstrained_directions(
         src, dst, r.transform, pairs, std::max(0.5 * bounds(src).diagonal().norm(), 1e-9), 1e-3);
   }

@@ -32,7 +32,9 @@ double trimmed_limit(const std::vector<double>& d2, double kept_fraction) {
 Pairs correspond(const IcpCloud& source, const SimilarityTransform& t, const IcpCloud& target,
                  double max_distance, const IcpOptions& o) {
   const std::vector<Eigen::Vector3f> moved = moved_points(source, t);
-  const NeighborLists nearest = target.tree->search_all(moved, Neighborhood::knn(1));
+  // Bounded by the distance: a far source point (a coarse level's bad start) prunes at once.
+  const NeighborLists nearest =
+      target.tree->search_all(moved, Neighborhood::hybrid(1, static_cast<float>(max_distance)));
   std::vector<double> d2(moved.size());
   for (std::size_t i = 0; i < moved.size(); ++i) {
     const auto n = nearest.of(i);

@@ -44,6 +44,7 @@ MergedScans merge_scans(std::span<const PointCloud> given, const MergeScansOptio
     progress.check_cancelled();
     PairRegistrationOptions p = o.pair;
     p.voxel_size = out.voxel_size;
+    p.search_rotations = false;  // see MergeOptions::pair
     if (!o.global) p.initial = similarity_of(initial);
     PairRegistration r;
     try {

@@ -11,6 +11,7 @@
 #include "cloudforge/core/error.hpp"
 #include "cloudforge/registration/global.hpp"
 #include "registration/local_frame.hpp"
+#include "registration/rotation_search.hpp"
 
 namespace cloudforge {
 namespace {
@@ -67,6 +68,12 @@ Trust assess_registration(const IcpResult& r, double finest_distance, double rad
   if (r.inlier_rmse > t.max_rmse * finest_distance) {
     out.reasons.push_back("inlier RMSE " + number(r.inlier_rmse) + " m > " +
                           number(t.max_rmse * finest_distance) + " m");
+  }
+  if (std::isfinite(r.surface_fitness) && r.fitness > 0 &&
+      r.surface_fitness < t.min_surface_share * r.fitness) {
+    out.reasons.push_back("only " + number(r.surface_fitness / r.fitness) +
+                          " of the pairs lie on the target's surface (< " +
+                          number(t.min_surface_share) + "): the surfaces cross, not meet");
   }
   if (!r.unconstrained.empty()) {
     out.reasons.push_back(std::to_string(r.unconstrained.size()) +
@@ -154,13 +161,34 @@ static PairRegistration register_local(const PointCloud& source, const PointClou
     if (global.valid) start = global.transform;
   }
   out.levels = reaching_levels(out.voxel_size, diagonal);
-  IcpOptions icp{
-      .initial = start, .metric = o.metric, .kernel = o.kernel, .estimate_normals = true};
-  icp.pyramid = out.levels;
-  out.fine = estimate_icp(source, target, icp, progress.part(out.global_used ? 0.3 : 0, 1));
+  const double radius = finite_box(source).diagonal().norm() / 2;
+  const IcpOptions icp{.metric = o.metric, .kernel = o.kernel, .estimate_normals = true};
+  IcpOptions first = icp;
+  first.initial = start;
+  first.pyramid = out.levels;
+  const double fine_begin = out.global_used ? 0.3 : 0;
+  out.fine =
+      estimate_icp(source, target, first, progress.part(fine_begin, o.search_rotations ? 0.4 : 1));
+  out.trust =
+      assess_registration(out.fine, out.levels.back().max_correspondence_distance, radius, o.trust);
+  if (!out.trust.trusted && o.search_rotations) {
+    const registration::detail::RotationSearch search{
+        .turns = out.global_used ? search_rotation_set({90, 180}, 16)
+                                 : search_rotation_set({40, 80}, 12),
+        .levels = out.levels,
+        .icp = icp,
+        .radius = radius,
+        .trust = o.trust};
+    registration::detail::SearchOutcome found = registration::detail::search_rotations(
+        source, target, start, search, progress.part(0.4, 1));
+    out.starts_searched = found.starts;
+    if (found.best) {
+      out.fine = std::move(*found.best);
+      out.trust = std::move(found.trust);
+      out.search_replaced = true;
+    }
+  }
   out.transform = out.fine.transform;
-  out.trust = assess_registration(out.fine, out.levels.back().max_correspondence_distance,
-                                  finite_box(source).diagonal().norm() / 2, o.trust);
   return out;
 }
 

@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 #include <nanoflann.hpp>
 
@@ -51,7 +52,10 @@ struct KdTree::Impl {
     return {id, squared_distance(data.points[id], q)};
   }
 
-  void knn(const Eigen::Vector3f& q, std::size_t k, std::vector<Neighbor>& out) const {
+  // The k nearest; with a bound, only those nearer than it (the search prunes by it from the
+  // start, so a query far from every point costs little).
+  void knn(const Eigen::Vector3f& q, std::size_t k, std::vector<Neighbor>& out,
+           float squared_bound = std::numeric_limits<float>::max()) const {
     // One extra candidate reveals ties at the k-th distance, which are then resolved by index.
     const std::size_t want = std::min(k + 1, data.ids.size());
     // Scratch kept per thread: batch searches call this millions of times.
@@ -59,7 +63,11 @@ struct KdTree::Impl {
     thread_local std::vector<float> dists;
     ids.resize(want);
     dists.resize(want);
-    const std::size_t found = index.knnSearch(q.data(), want, ids.data(), dists.data());
+    nanoflann::KNNResultSet<float, std::uint32_t, std::size_t> result(want);
+    result.init(ids.data(), dists.data());
+    dists[want - 1] = squared_bound;  // the result set's worst distance: prunes the search
+    index.findNeighbors(result, q.data(), nanoflann::SearchParams());
+    const std::size_t found = result.size();
     for (std::size_t i = 0; i < found; ++i) out.push_back(exact(q, ids[i]));
     std::sort(out.begin(), out.end(), nearer);
     if (out.size() > k) {
@@ -118,7 +126,7 @@ void KdTree::search(const Eigen::Vector3f& query, const Neighborhood& hood,
     impl_->within(query, r2, out);
     return;
   }
-  impl_->knn(query, hood.k, out);
+  impl_->knn(query, hood.k, out, r2 * (1 + Impl::kSlack) + 1e-30f);
   while (!out.empty() && out.back().squared_distance > r2) out.pop_back();
 }
 

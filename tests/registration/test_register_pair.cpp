@@ -111,6 +111,53 @@ TEST(RegisterPair, PartialScansFromFarOffWhereOneFineLevelFails) {
   EXPECT_GT(worst, 5.0);
 }
 
+// From 100-140 degrees off, ICP from the guess alone ends in wrong basins that look good by
+// fitness; the surface check flags them and the rotation search finds the right one.
+TEST(RegisterPair, TheRotationSearchLeavesAWrongBasinTheSurfaceCheckFlags) {
+  CLOUDFORGE_REQUIRE_DATA(bunny, "meshes/stanford-bunny.obj");
+  const ScanPair p = bunny_scans(read_mesh(bunny), 90);
+  std::size_t wrong_alone = 0, replaced = 0;
+  for (const double deg : {100.0, 120.0, 140.0}) {
+    for (const Eigen::Vector3d& axis :
+         {Eigen::Vector3d(1, 0, 0), Eigen::Vector3d(0, 1, 1), Eigen::Vector3d(-1, 1, 0)}) {
+      const SimilarityTransform guess = off_by(p, deg, axis);
+      const PairRegistration alone =
+          register_pair(p.source, p.target, {.initial = guess, .search_rotations = false});
+      const bool wrong = angle_deg(alone.transform.rotation, p.truth.rotation) > 5;
+      wrong_alone += wrong;
+      // Never a wrong result called trusted.
+      EXPECT_FALSE(wrong && alone.trust.trusted) << deg << " " << axis.transpose();
+      EXPECT_EQ(alone.starts_searched, 0u);
+      const PairRegistration r = register_pair(p.source, p.target, {.initial = guess});
+      EXPECT_LT(angle_deg(r.transform.rotation, p.truth.rotation), 1.0) << deg;
+      EXPECT_LT((r.transform.translation - p.truth.translation).norm(), 0.01 * p.diagonal);
+      EXPECT_TRUE(r.trust.trusted) << testing::PrintToString(r.trust.reasons);
+      EXPECT_EQ(r.search_replaced, !alone.trust.trusted);
+      replaced += r.search_replaced;
+      if (r.search_replaced) {
+        EXPECT_EQ(r.starts_searched, 24u);
+      }
+    }
+  }
+  EXPECT_GT(wrong_alone, 0u);  // the search had something to do
+  EXPECT_GE(replaced, wrong_alone);
+}
+
+TEST(RegisterPair, ASurfaceThatCrossesInsteadOfMeetingIsNotTrusted) {
+  IcpResult r;
+  r.converged = true;
+  r.fitness = 0.65;
+  r.inlier_rmse = 0.002;
+  r.surface_fitness = 0.3;  // under half of the pairs on the surface
+  r.information = Matrix6d::Identity();
+  const Trust t = assess_registration(r, 0.005, 0.1);
+  EXPECT_FALSE(t.trusted);
+  ASSERT_EQ(t.reasons.size(), 1u);
+  EXPECT_NE(t.reasons[0].find("surface"), std::string::npos) << t.reasons[0];
+  r.surface_fitness = 0.6;
+  EXPECT_TRUE(assess_registration(r, 0.005, 0.1).trusted);
+}
+
 TEST(RegisterPair, GlobalRegistrationOfPartialScansInUnrelatedFrames) {
   CLOUDFORGE_REQUIRE_DATA(bunny, "meshes/stanford-bunny.obj");
   const ScanPair p = bunny_scans(read_mesh(bunny), 70);

@@ -22,8 +22,10 @@ TEST(KdTree, MatchesBruteForceForKnnRadiusAndHybrid) {
     const KdTree tree(pts);
     EXPECT_EQ(tree.size(), 2999u);
     const auto queries = random_points(200, 6, grid);
-    for (const Neighborhood hood : {Neighborhood::knn(1), Neighborhood::knn(10),
-                                    Neighborhood::within(0.2f), Neighborhood::hybrid(8, 0.3f)}) {
+    for (const Neighborhood hood :
+         {Neighborhood::knn(1), Neighborhood::knn(10), Neighborhood::within(0.2f),
+          Neighborhood::hybrid(8, 0.3f), Neighborhood::hybrid(1, 0.05f),
+          Neighborhood::hybrid(2, 1e-3f)}) {
       std::vector<Neighbor> got;
       for (const auto& q : queries) {
         tree.search(q, hood, got);

@@ -6,6 +6,7 @@
 // (Rusinkiewicz 2019), generalized / plane-to-plane (Segal et al. 2009) or coloured (Park et
 // al. 2017: point-to-plane plus a photometric term on the target's tangent planes).
 #include <cstddef>
+#include <limits>
 #include <vector>
 
 #include <Eigen/Core>
@@ -78,6 +79,13 @@ struct IcpResult {
   // Scored at the finest level (its clouds and correspondence distance):
   double fitness = 0;      // finite source points with a kept correspondence / finite source points
   double inlier_rmse = 0;  // metres, RMS distance of the kept pairs
+  // Where the target has normals (else NaN): metres, RMS distance of the kept pairs along the
+  // target's normal. Sampling offsets dominate inlier_rmse; this one sees how well the surfaces
+  // meet, so a sliding, wrong alignment shows here first.
+  double plane_rmse = std::numeric_limits<double>::quiet_NaN();
+  // Where the target has normals (else NaN): finite source points whose pair lies within a
+  // quarter of the distance of the target's tangent plane / finite source points.
+  double surface_fitness = std::numeric_limits<double>::quiet_NaN();
   std::size_t correspondences = 0;
   std::size_t iterations = 0;  // over all levels
   bool converged = false;      // false: an iteration budget ran out, or too few pairs were left

@@ -18,9 +18,12 @@ struct MergeScansOptions {
   // true: the scans' frames are unrelated, every pair is registered globally (no guess);
   // false: the scans are roughly in one frame already (a scanner's odometry) and ICP refines.
   bool global = true;
-  double voxel_size = 0;         // metres, the finest registration level; 0 = from the scans
-  double fuse_voxel_size = 0;    // metres, the fusion voxel; 0 = the registration voxel
-  PairRegistrationOptions pair;  // metric, kernel, seed, trust (initial is set per pair)
+  double voxel_size = 0;       // metres, the finest registration level; 0 = from the scans
+  double fuse_voxel_size = 0;  // metres, the fusion voxel; 0 = the registration voxel
+  // Metric, kernel, seed, trust. Set per pair: initial, and search_rotations = false (most
+  // candidate pairs do not overlap, and the multiway consensus drops wrong ones: 5x faster on
+  // the 8-scan bunny test, same poses).
+  PairRegistrationOptions pair;
 };
 
 struct MergedScans {

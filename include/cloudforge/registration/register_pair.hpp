@@ -2,6 +2,7 @@
 // Two scans to one frame with defaults that work on real scans: normals where missing, global
 // registration when there is no guess, multi-scale robust point-to-plane ICP, and a verdict on
 // whether the result can be trusted (what `cloudforge register` and registration.icp run).
+#include <cstddef>
 #include <optional>
 #include <string>
 #include <vector>
@@ -23,6 +24,12 @@ struct TrustThresholds {
   // Smallest / largest eigenvalue of the information matrix (rotations scaled by the source's
   // radius): below this a motion is barely constrained.
   double min_information_ratio = 1e-4;
+  // Of the paired source points, the share lying within a quarter of the finest distance of the
+  // target's tangent plane (surface_fitness / fitness; where the target has normals). Surfaces
+  // that cross instead of meeting, a wrong alignment sliding on the other scan with a high
+  // fitness, fall below it: on the bunny trials right results gave 0.93-0.96 and bun0 -> bun4
+  // 0.90, wrong ones 0.39-0.64.
+  double min_surface_share = 0.75;
 };
 
 struct Trust {
@@ -46,18 +53,31 @@ struct PairRegistrationOptions {
   GlobalMethod global_method = GlobalMethod::Ransac;  // when there is no guess
   std::uint64_t seed = 1;                             // global registration's draws
   TrustThresholds trust;
+  // When the first result fails the trust checks, search more starts: its start turned about the
+  // source's centroid by a fixed set of rotations (with a guess, 40 and 80 degrees about 12 axes;
+  // after global registration, 60, 120 and 180 degrees about 20 axes), each screened on the two
+  // coarsest levels; the three best by surface fitness run the whole pyramid, and the trusted
+  // result with the highest surface fitness replaces the first. Deterministic.
+  bool search_rotations = true;
 };
 
 struct PairRegistration {
   SimilarityTransform transform;  // source -> target
   IcpResult fine;
-  bool global_used = false;        // no guess was given, global registration made one
-  double global_fitness = 0;       // of the global step on its downsampled clouds
-  double voxel_size = 0;           // metres, the finest level used
-  std::vector<IcpLevel> levels;    // the pyramid used
-  bool normals_estimated = false;  // a cloud had none: estimated per level (PCA, k = 20)
+  bool global_used = false;         // no guess was given, global registration made one
+  double global_fitness = 0;        // of the global step on its downsampled clouds
+  double voxel_size = 0;            // metres, the finest level used
+  std::vector<IcpLevel> levels;     // the pyramid used
+  bool normals_estimated = false;   // a cloud had none: estimated per level (PCA, k = 20)
+  std::size_t starts_searched = 0;  // rotated starts screened (0: the first result was trusted)
+  bool search_replaced = false;     // the result is one of them, not the first start's
   Trust trust;
 };
+
+// The starts' rotations of the search (search_rotations), identity excluded: `angles_deg` about
+// each of `axes` directions spread evenly over the sphere (a Fibonacci lattice). Fixed order.
+std::vector<Eigen::Matrix3d> search_rotation_set(const std::vector<double>& angles_deg,
+                                                 std::size_t axes);
 
 // The finest voxel size for registering `a` and `b`: the larger of their point spacings
 // (estimated from the voxels their surfaces occupy) and 1/100 of the larger bounding-box
