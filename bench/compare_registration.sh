@@ -10,8 +10,8 @@
 # error < 1 degree and translation error < 1% of the source's bbox diagonal. Fine methods start
 # from the guess; global ones (ransac, fgr) ignore it. Last, the real scans bun0.pcd -> bun4.pcd
 # registered globally (no guess) by each global method: their transforms side by side.
-# Usage: [FINE_PEERS="pcl o3d"] [GLOBAL_TRIALS=3] bench/compare_registration.sh [TRIALS] (default
-# 20). Needs `scripts/setup.sh --bench` (libpcl-dev, python3-open3d) and $CLOUDFORGE_DATA
+# Usage: [FINE_PEERS="pcl o3d"] [GLOBAL_TRIALS=N] [PCL_GLOBAL_TRIALS=1]
+#   bench/compare_registration.sh [TRIALS] (default 20). Needs `scripts/setup.sh --bench` (libpcl-dev, python3-open3d) and $CLOUDFORGE_DATA
 # (default ../shared/data). Builds into build/ unless CLOUDFORGE_BUILD_DIR names another build
 # folder.
 set -euo pipefail
@@ -82,17 +82,28 @@ run_all "$set_dir" "${fine[@]}"
 echo "== fine registration from the initial guess (cloudforge = ours' ${ours_fine[0]}) =="
 score "$set_dir"
 
-# PCL's SampleConsensusPrerejective always runs all its iterations (~1 ms each here), so the
-# global methods share the first GLOBAL_TRIALS trials of each group (default 3).
-global_dir="$work/global_trials"
-mkdir -p "$global_dir"
-awk -v k="${GLOBAL_TRIALS:-3}" '++n[$4] <= k' "$set_dir/trials.txt" >"$global_dir/trials.txt"
-while read -r _ src tgt _; do ln -s "$set_dir/$src" "$set_dir/$tgt" "$global_dir/"; done <"$global_dir/trials.txt"
-mapfile -t global < <(entries cloudforge "${ours_global[@]}"; entries pcl "${pcl_global[@]}"
-  entries o3d "${o3d_global[@]}")
+# Global methods ignore the guess: the trials of a group are just more pairs. Ours and Open3D run
+# the first GLOBAL_TRIALS of each group (default: all); PCL's SampleConsensusPrerejective always
+# runs all its 100000 iterations (~2 min a trial here), so it gets its own table on the first
+# PCL_GLOBAL_TRIALS (default 1) of each group, side by side with ours on the same trials.
+subset() {  # NAME K: a trial set of the first K trials of each group, sharing the clouds
+  local dir="$work/$1"
+  mkdir -p "$dir"
+  awk -v k="$2" '++n[$4] <= k' "$set_dir/trials.txt" >"$dir/trials.txt"
+  while read -r _ src tgt _; do ln -s "$set_dir/$src" "$set_dir/$tgt" "$dir/"; done <"$dir/trials.txt"
+  echo "$dir"
+}
+global_dir=$(subset global_trials "${GLOBAL_TRIALS:-$trials}")
+mapfile -t global < <(entries cloudforge "${ours_global[@]}"; entries o3d "${o3d_global[@]}")
 run_all "$global_dir" "${global[@]}"
 echo "== global + fine registration, guess ignored (cloudforge = ours' ${ours_global[0]}) =="
 score "$global_dir"
+pcl_dir=$(subset pcl_global_trials "${PCL_GLOBAL_TRIALS:-1}")  # 0: no PCL global table
+mapfile -t pcl_global_runs < <(entries cloudforge "${ours_global[0]}"; entries pcl "${pcl_global[@]}")
+run_all "$pcl_dir" "${pcl_global_runs[@]}"
+echo "== the same with PCL, on the first ${PCL_GLOBAL_TRIALS:-1} trial(s) of each group =="
+score "$pcl_dir"
+global+=("${pcl_global_runs[@]:1}")  # the bun0 -> bun4 table below has every global method
 
 echo "== real scans: bun0.pcd -> bun4.pcd (transform, row-major) =="
 echo "global + fine, no guess; then fine from a hand-made guess: 34 degrees about -y, t (0.04 0 0.04)"

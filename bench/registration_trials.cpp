@@ -170,7 +170,8 @@ SimilarityTransform register_one(const std::string& method, const PointCloud& s,
   IcpOptions icp{.initial = guess,
                  .max_correspondence_distance = p.max_corr * diagonal,
                  .max_iterations = p.iterations,
-                 .min_step = p.rel_eps * diagonal};
+                 .min_step = p.rel_eps * diagonal,
+                 .relative_rmse_change = p.rel_eps};  // the peers' test, same threshold
   if (method == "icp") return estimate_icp(s, t, icp).transform;
   if (method == "icp_plane") {
     icp.metric = IcpMetric::PointToPlane;

@@ -17,7 +17,7 @@ namespace {
 
 struct RegisterOptions {
   std::string source, target, init, output, transform_out, events;
-  bool accept_weak = false, json = false;
+  bool accept_weak = false, json = false, no_rotation_search = false;
   double voxel_size = 0;
   std::string metric = "symmetric", kernel = "tukey";
   std::uint64_t seed = 1;
@@ -55,6 +55,8 @@ Runner add_register_command(CLI::App& app, const GlobalOptions& global) {
   sub->add_option("--seed", o->seed, "Seed of global registration")->capture_default_str();
   sub->add_flag("--accept-weak", o->accept_weak,
                 "Keep a result that fails the trust checks (exit 0, outputs written)");
+  sub->add_flag("--no-rotation-search", o->no_rotation_search,
+                "Do not search turned starts when the first result fails the trust checks");
   sub->add_flag("--json", o->json, "Print the report as JSON");
   sub->add_option("--events", o->events, "Write progress events (JSON lines) to this file");
   add_write_flags(sub, o->write);
@@ -70,6 +72,7 @@ Runner add_register_command(CLI::App& app, const GlobalOptions& global) {
     options.metric = value_named<IcpMetric>(kIcpMetricNames, o->metric).value();
     options.kernel = value_named<RobustKernel>(kRobustKernelNames, o->kernel).value();
     options.seed = o->seed;
+    options.search_rotations = !o->no_rotation_search;
     const PointCloud source = read_point_cloud(o->source);
     const PointCloud target = read_point_cloud(o->target);
     require_points(source, o->source);

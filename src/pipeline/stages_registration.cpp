@@ -18,6 +18,7 @@ struct PairStageOptions {
   IcpMetric metric = IcpMetric::Symmetric;
   RobustKernel kernel = RobustKernel::Tukey;
   bool accept_weak = false;
+  bool rotation_search = true;
   std::string transform_out;  // a 4x4 text file for the source -> target transform; "" = none
 };
 struct IcpStageOptions : PairStageOptions {
@@ -39,6 +40,9 @@ void add_pair_params(StageParams<Options>& p) {
         "Robust kernel; its scale follows the residuals");
   p.add("accept_weak", &PairStageOptions::accept_weak, "",
         "Keep a result that fails the trust checks (a warning instead of a failure)");
+  p.add("rotation_search", &PairStageOptions::rotation_search, "",
+        "When the first result fails the trust checks, search turned starts for a better basin "
+        "(about 1 s more on 20k-point scans)");
   p.add("transform_out", &PairStageOptions::transform_out, "",
         "Write the source -> target 4x4 to this text file (empty = do not)");
 }
@@ -51,7 +55,8 @@ Data run_pair(const std::vector<Data>& in, const PairStageOptions& o,
                                   .voxel_size = o.voxel_size,
                                   .metric = o.metric,
                                   .kernel = o.kernel,
-                                  .seed = seed};
+                                  .seed = seed,
+                                  .search_rotations = o.rotation_search};
   const PointCloud& source = *in.at(0).cloud;
   const PairRegistration r = register_pair(source, *in.at(1).cloud, options, ctx.progress);
   std::string why;

@@ -26,6 +26,9 @@ void check_options(const IcpOptions& o) {
   if (!(o.kept_fraction > 0 && o.kept_fraction <= 1)) {
     throw InvalidArgument("kept_fraction", "must be in (0, 1]");
   }
+  if (!(o.relative_rmse_change >= 0 && o.relative_rmse_change < 1)) {
+    throw InvalidArgument("relative_rmse_change", "must be in [0, 1)");
+  }
   if (!(o.min_step >= 0) || !std::isfinite(o.min_step)) {
     throw InvalidArgument("min_step", "must be a finite distance >= 0 metres");
   }
@@ -80,6 +83,23 @@ Eigen::AlignedBox3d bounds(const IcpCloud& c) {
   return box;
 }
 
+// The pairs' fitness and RMSE, for relative_rmse_change.
+struct Fit {
+  double fitness = 0, rmse = 0;
+};
+
+Fit fit_of(const Pairs& pairs, std::size_t n) {
+  double sum = 0;
+  for (double d : pairs.distance) sum += d * d;
+  return {static_cast<double>(pairs.size()) / static_cast<double>(n),
+          std::sqrt(sum / static_cast<double>(pairs.size()))};
+}
+
+bool settled(const Fit& now, const Fit& before, double change) {
+  return change > 0 && std::abs(now.fitness - before.fitness) < change &&
+         std::abs(now.rmse - before.rmse) < change * before.rmse;
+}
+
 struct LevelOutcome {
   std::size_t iterations = 0;
   bool converged = false;
@@ -93,11 +113,18 @@ LevelOutcome run_level(const IcpCloud& src, const IcpCloud& dst, const IcpLevel&
   const double scale_floor = 1e-3 * level.max_correspondence_distance;
   LevelOutcome out;
   SimilarityTransform before = t;
+  Fit last_fit;
   for (std::size_t it = 0; it < level.max_iterations; ++it) {
     progress.check_cancelled();
     const Pairs pairs =
         registration::detail::correspond(src, t, dst, level.max_correspondence_distance, o);
     if (pairs.size() < 3) break;  // flagged: not converged
+    const Fit fit = fit_of(pairs, src.points.size());
+    if (it > 0 && settled(fit, last_fit, o.relative_rmse_change)) {
+      out.converged = true;
+      break;
+    }
+    last_fit = fit;
     double k = o.kernel_scale;
     if (o.kernel != RobustKernel::None && k == 0) {
       k = adaptive_kernel_scale(

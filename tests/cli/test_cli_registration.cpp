@@ -60,8 +60,15 @@ TEST(CliRegister, AnUntrustedResultWritesNothingUnlessAcceptWeak) {
   EXPECT_EQ(refused.code, 1);
   EXPECT_NE(refused.err.find("unconstrained"), std::string::npos) << refused.err;
   EXPECT_FALSE(std::filesystem::exists(dir.file("out.pcd")));
-  EXPECT_EQ(run_cli(args + " --accept-weak").code, 0);
+  const auto kept = run_cli(args + " --accept-weak");
+  EXPECT_EQ(kept.code, 0);
   EXPECT_TRUE(std::filesystem::exists(dir.file("out.pcd")));
+  // The untrusted first result started a rotation search, which found nothing better.
+  EXPECT_NE(kept.out.find("rotation search: 24 starts; none was trusted"), std::string::npos)
+      << kept.out;
+  const auto plain = run_cli(args + " --accept-weak --no-rotation-search");
+  EXPECT_EQ(plain.code, 0);
+  EXPECT_EQ(plain.out.find("rotation search"), std::string::npos) << plain.out;
 }
 
 TEST(CliRegister, AnOutputThatWouldReplaceAnInputIsRefusedFirst) {

@@ -84,6 +84,23 @@ TEST(Icp, StoppingEarlyIsFlaggedNotHidden) {
   EXPECT_EQ(far.iterations, 0u);
 }
 
+TEST(Icp, TheRelativeRmseTestStopsWhenThePairsSettle) {
+  Case c = bumpy_case(10);
+  std::mt19937 rng(5);  // noise: the RMSE settles at its level instead of falling to 0
+  std::normal_distribution<float> noise(0, 0.002f);
+  for (auto& p : c.source.points) p += Eigen::Vector3f(noise(rng), noise(rng), noise(rng));
+  const IcpOptions step{
+      .max_correspondence_distance = 0.5, .max_iterations = 200, .min_step = 1e-12};
+  IcpOptions rmse = step;
+  rmse.relative_rmse_change = 1e-3;
+  const IcpResult by_step = estimate_icp(c.source, c.target, step);
+  const IcpResult by_rmse = estimate_icp(c.source, c.target, rmse);
+  EXPECT_TRUE(by_rmse.converged);
+  EXPECT_LT(by_rmse.iterations, by_step.iterations);
+  EXPECT_LT(rotation_error_deg(by_rmse.transform, c.truth), 0.05);
+  EXPECT_THROW(estimate_icp(c.source, c.target, {.relative_rmse_change = 1}), InvalidArgument);
+}
+
 TEST(Icp, BadInputIsOneClearError) {
   const Case c = bumpy_case(5);
   PointCloud empty;

@@ -59,6 +59,10 @@ struct IcpOptions {
   // Converged when a step moves the source by less than this (metres, the largest motion of its
   // bounding-box corners).
   double min_step = 1e-6;
+  // [0, 1): also converged when, between two iterations, the pairs' RMSE changes by less than
+  // this fraction and the fitness by less than this (Open3D's and PCL's test). 0 = off, the
+  // default: on partial scans ICP can slide on slowly with a near-constant RMSE.
+  double relative_rmse_change = 0;
   // Coarse to fine; empty = one level on the clouds as given, with the distance and iterations
   // above. multiscale_levels() builds the usual three.
   std::vector<IcpLevel> pyramid;

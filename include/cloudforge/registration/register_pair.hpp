@@ -1,7 +1,8 @@
 #pragma once
 // Two scans to one frame with defaults that work on real scans: normals where missing, global
-// registration when there is no guess, multi-scale robust point-to-plane ICP, and a verdict on
-// whether the result can be trusted (what `cloudforge register` and registration.icp run).
+// registration when there is no guess, multi-scale robust symmetric ICP, a verdict on whether the
+// result can be trusted, and a search of turned starts when it cannot (what `cloudforge
+// register` and registration.icp run).
 #include <cstddef>
 #include <optional>
 #include <string>
@@ -55,19 +56,20 @@ struct PairRegistrationOptions {
   TrustThresholds trust;
   // When the first result fails the trust checks, search more starts: its start turned about the
   // source's centroid by a fixed set of rotations (with a guess, 40 and 80 degrees about 12 axes;
-  // after global registration, 60, 120 and 180 degrees about 20 axes), each screened on the two
-  // coarsest levels; the three best by surface fitness run the whole pyramid, and the trusted
-  // result with the highest surface fitness replaces the first. Deterministic.
+  // after global registration, 90 and 180 degrees about 16 axes), each screened on the two
+  // coarsest levels; the best start of each of the 5 best distinct basins runs the finer levels,
+  // and the trusted result with the highest surface fitness replaces the first. Deterministic.
   bool search_rotations = true;
 };
 
 struct PairRegistration {
   SimilarityTransform transform;  // source -> target
   IcpResult fine;
-  bool global_used = false;         // no guess was given, global registration made one
-  double global_fitness = 0;        // of the global step on its downsampled clouds
-  double voxel_size = 0;            // metres, the finest level used
-  std::vector<IcpLevel> levels;     // the pyramid used
+  bool global_used = false;   // no guess was given, global registration made one
+  double global_fitness = 0;  // of the global step on its downsampled clouds
+  double voxel_size = 0;      // metres, the finest level used
+  // The pyramid used: reaching_levels, less its first level after a valid global result.
+  std::vector<IcpLevel> levels;
   bool normals_estimated = false;   // a cloud had none: estimated per level (PCA, k = 20)
   std::size_t starts_searched = 0;  // rotated starts screened (0: the first result was trusted)
   bool search_replaced = false;     // the result is one of them, not the first start's
