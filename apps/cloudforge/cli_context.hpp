@@ -56,6 +56,7 @@ Runner add_serve_command(CLI::App& app, const GlobalOptions& global);
 Runner add_monitor_command(CLI::App& app, const GlobalOptions& global);
 Runner add_register_command(CLI::App& app, const GlobalOptions& global);
 Runner add_merge_command(CLI::App& app, const GlobalOptions& global);
+Runner add_compare_command(CLI::App& app, const GlobalOptions& global);
 
 // Prints a note to stderr unless --quiet.
 void note(const GlobalOptions& global, const std::string& message);

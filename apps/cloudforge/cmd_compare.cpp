@@ -1,0 +1,158 @@
+// `cloudforge compare A B`: how close two clouds or meshes are (distances both ways, Chamfer,
+// Hausdorff, F-score, normal consistency), and A coloured by its distance to B on request.
+#include <cmath>
+#include <cstdio>
+#include <optional>
+
+#include <nlohmann/json.hpp>
+
+#include "cli_context.hpp"
+#include "cloudforge/core/error.hpp"
+#include "cloudforge/io/io.hpp"
+#include "cloudforge/stats/compare.hpp"
+#include "registration_cli.hpp"
+#include "write_flags.hpp"
+
+namespace cloudforge::cli {
+namespace {
+
+struct CompareCliOptions {
+  std::string a, b, distance_out;
+  CompareOptions compare;
+  bool json = false;
+  WriteFlags write;
+};
+
+// A file as a mesh when it holds faces, else as a cloud.
+struct Shape {
+  std::optional<TriangleMesh> mesh;
+  PointCloud cloud;
+  ShapeRef ref() const { return mesh ? ShapeRef{.mesh = &*mesh} : ShapeRef{.cloud = &cloud}; }
+  std::string what() const {
+    return mesh ? "mesh, " + std::to_string(mesh->triangles.size()) + " triangles"
+                : "cloud, " + std::to_string(cloud.size()) + " points";
+  }
+};
+
+Shape read_shape(const std::string& path) {
+  Shape s;
+  if (holds_mesh(path)) {
+    TriangleMesh m = read_mesh(path);
+    if (!m.triangles.empty()) {
+      s.mesh = std::move(m);
+      return s;
+    }
+    s.cloud = std::move(m).to_point_cloud();
+  } else {
+    s.cloud = read_point_cloud(path);
+  }
+  require_points(s.cloud, path);
+  return s;
+}
+
+nlohmann::json finite_or_null(double x) {
+  return std::isfinite(x) ? nlohmann::json(x) : nullptr;
+}
+
+nlohmann::json directed_json(const DirectedDistance& d) {
+  return {{"points", d.summary.count},
+          {"sampled", d.sampled},
+          {"mean", d.summary.mean},
+          {"rms", d.summary.rms},
+          {"median", d.summary.median},
+          {"p95", d.summary.p95},
+          {"max", d.summary.max},
+          {"within_threshold", d.within_threshold},
+          {"normal_consistency", finite_or_null(d.normal_consistency)}};
+}
+
+void print_directed(const char* name, const DirectedDistance& d) {
+  std::printf("  %s: %zu %s  mean %.6g  rms %.6g  median %.6g  p95 %.6g  max %.6g m\n", name,
+              d.summary.count, d.sampled ? "samples" : "points", d.summary.mean, d.summary.rms,
+              d.summary.median, d.summary.p95, d.summary.max);
+}
+
+void print_report(const Comparison& c, const CompareCliOptions& o, const Shape& a, const Shape& b) {
+  if (o.json) {
+    const nlohmann::json j{{"a", o.a},
+                           {"b", o.b},
+                           {"a_to_b", directed_json(c.a_to_b)},
+                           {"b_to_a", directed_json(c.b_to_a)},
+                           {"chamfer", c.chamfer},
+                           {"hausdorff", c.hausdorff},
+                           {"threshold", c.threshold},
+                           {"precision", c.precision},
+                           {"recall", c.recall},
+                           {"fscore", c.fscore},
+                           {"normal_consistency", finite_or_null(c.normal_consistency)}};
+    std::printf("%s\n", j.dump(2).c_str());
+    return;
+  }
+  std::printf("compare: %s (%s) with %s (%s)\n", o.a.c_str(), a.what().c_str(), o.b.c_str(),
+              b.what().c_str());
+  print_directed("A to B", c.a_to_b);
+  print_directed("B to A", c.b_to_a);
+  std::printf("  chamfer %.6g m  hausdorff %.6g m\n", c.chamfer, c.hausdorff);
+  std::printf("  F-score at %.6g m: %.4f (precision %.4f, recall %.4f)\n", c.threshold, c.fscore,
+              c.precision, c.recall);
+  if (std::isfinite(c.normal_consistency)) {
+    std::printf("  normal consistency %.4f\n", c.normal_consistency);
+  }
+}
+
+// A with a float `distance` per point (a mesh: per vertex) to B, for the viewer to colour by.
+void write_distances(const std::string& path, const WriteOptions& w, const Shape& a, const Shape& b,
+                     const Comparison& c) {
+  const auto fill = [](AttributeMap& extra, const std::vector<double>& d) {
+    Attribute& field = extra.add("distance", ScalarType::Float32, 1, d.size());
+    for (std::size_t i = 0; i < d.size(); ++i) field.set(i, 0, d[i]);
+  };
+  if (a.mesh) {
+    TriangleMesh m = *a.mesh;
+    fill(m.vertex_extra, distances_to_shape(m.to_point_cloud(), b.ref()));
+    write_mesh(path, m, w);
+  } else {
+    PointCloud cloud = a.cloud;
+    fill(cloud.extra, c.a_to_b.distances);
+    write_point_cloud(path, cloud, w);
+  }
+}
+
+}  // namespace
+
+Runner add_compare_command(CLI::App& app, const GlobalOptions& global) {
+  auto o = std::make_shared<CompareCliOptions>();
+  CLI::App* sub =
+      app.add_subcommand("compare",
+                         "How close A is to B (clouds or meshes): distances both ways, Chamfer, "
+                         "Hausdorff, F-score, normal consistency");
+  sub->add_option("a", o->a, "Cloud or mesh measured (a file with faces is a mesh)")->required();
+  sub->add_option("b", o->b, "Cloud or mesh it is measured against")->required();
+  sub->add_option("--samples", o->compare.mesh_samples,
+                  "Points drawn uniformly over each mesh side's surface")
+      ->capture_default_str()
+      ->check(CLI::Range(std::size_t{1}, std::size_t{100000000}));
+  sub->add_option("--seed", o->compare.seed, "Seed of those samples")->capture_default_str();
+  sub->add_option("--threshold", o->compare.threshold,
+                  "Metres, the F-score's distance (0 = 0.5% of the larger bounding-box diagonal)")
+      ->capture_default_str()
+      ->check(CLI::Range(0.0, 1e9));
+  sub->add_option("--distance-out", o->distance_out,
+                  "Write A with a float `distance` field (per point, or per vertex of a mesh) "
+                  "to B here");
+  sub->add_flag("--json", o->json, "Print the report as JSON");
+  add_write_flags(sub, o->write);
+  return [o, &global]() {
+    check_outputs({o->a, o->b}, {{"--distance-out", o->distance_out}});
+    // Encoding problems are found before any work.
+    const WriteOptions w =
+        o->distance_out.empty() ? WriteOptions{} : write_options(o->write, o->distance_out, global);
+    const Shape a = read_shape(o->a), b = read_shape(o->b);
+    const Comparison c = compare_shapes(a.ref(), b.ref(), o->compare);
+    if (!o->distance_out.empty()) write_distances(o->distance_out, w, a, b, c);
+    print_report(c, *o, a, b);
+    return 0;
+  };
+}
+
+}  // namespace cloudforge::cli
