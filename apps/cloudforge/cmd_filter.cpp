@@ -1,7 +1,8 @@
-// `cloudforge filter NAME IN OUT [--PARAM VALUE ...]` and `cloudforge features NAME IN OUT ...`:
-// one stage on one file. The subcommands and their options are generated from the stage
-// registry, so every filters.* / features.* stage is here with the parameters, units and
-// defaults it declares; `cloudforge normals IN OUT` is features.normals.
+// `cloudforge filter NAME IN OUT [--PARAM VALUE ...]`, `cloudforge features NAME IN OUT ...` and
+// `cloudforge mesh METHOD IN OUT ...`: one stage on one file. The subcommands and their options
+// are generated from the stage registry, so every filters.* / features.* / surface.* / mesh.*
+// stage is here with the parameters, units and defaults it declares; `cloudforge normals IN OUT`
+// is features.normals.
 #include <algorithm>
 #include <cctype>
 #include <cstdio>
@@ -163,15 +164,19 @@ int run_call(FilterCall& c, const GlobalOptions& global) {
 }
 
 Runner add_family(CLI::App& app, const GlobalOptions& global, const std::string& command,
-                  const std::string& prefix, const std::string& description) {
+                  const std::vector<std::string>& prefixes, const std::string& description) {
   CLI::App* sub = app.add_subcommand(command, description);
   sub->require_subcommand(1);
   auto calls = std::make_shared<std::vector<FilterCall>>();
-  for (const StageDefinition* s : StageRegistry::builtin().all()) {
-    if (is_single_input(*s, prefix)) calls->push_back({s});
+  std::vector<std::size_t> prefix_sizes;
+  for (const std::string& prefix : prefixes) {
+    for (const StageDefinition* s : StageRegistry::builtin().all()) {
+      if (is_single_input(*s, prefix)) calls->push_back({s}), prefix_sizes.push_back(prefix.size());
+    }
   }
-  for (FilterCall& c : *calls) {
-    const std::string name = c.stage->name.substr(prefix.size());
+  for (std::size_t i = 0; i < calls->size(); ++i) {
+    FilterCall& c = (*calls)[i];
+    const std::string name = c.stage->name.substr(prefix_sizes[i]);
     c.app = sub->add_subcommand(name, c.stage->description);
     if (dashed(name) != name) c.app->alias(dashed(name));  // options take dashes; so do names
     add_stage_options(c);
@@ -187,13 +192,19 @@ Runner add_family(CLI::App& app, const GlobalOptions& global, const std::string&
 }  // namespace
 
 Runner add_filter_command(CLI::App& app, const GlobalOptions& global) {
-  return add_family(app, global, "filter", "filters.",
+  return add_family(app, global, "filter", {"filters."},
                     "Run one filter on a file: filter NAME IN OUT [--PARAM VALUE]");
 }
 
 Runner add_features_command(CLI::App& app, const GlobalOptions& global) {
-  return add_family(app, global, "features", "features.",
+  return add_family(app, global, "features", {"features."},
                     "Compute per-point features into a file: features NAME IN OUT [--PARAM VALUE]");
+}
+
+Runner add_mesh_command(CLI::App& app, const GlobalOptions& global) {
+  return add_family(app, global, "mesh", {"surface.", "mesh."},
+                    "Make or process a mesh: mesh METHOD IN OUT [--PARAM VALUE] (surface.* and "
+                    "mesh.* stages)");
 }
 
 Runner add_normals_command(CLI::App& app, const GlobalOptions& global) {

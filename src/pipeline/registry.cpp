@@ -86,6 +86,7 @@ const StageRegistry& StageRegistry::builtin() {
     register_filter_stages(r);
     register_feature_stages(r);
     register_registration_stages(r);
+    register_surface_stages(r);
     return r;
   }();
   return registry;

@@ -56,6 +56,22 @@ StageDefinition cloud_filter(std::string name, std::string description, StagePar
   return s;
 }
 
+// A stage from a point cloud to a mesh (surface reconstruction): `build(cloud, options, context)`.
+template <class Options, class Build>
+StageDefinition cloud_to_mesh(std::string name, std::string description,
+                              StageParams<Options> params, Build build,
+                              std::type_identity_t<OptionsCheck<Options>> check = {}) {
+  StageDefinition s = bound_stage(
+      std::move(name), std::move(description), std::move(params),
+      [build = std::move(build)](const std::vector<Data>& in, const Options& o, StageContext& ctx) {
+        return Data::of(build(*in.at(0).cloud, o, ctx));
+      },
+      std::move(check));
+  s.inputs = {{"in", kPointCloud, false}};
+  s.output = kMesh;
+  return s;
+}
+
 // A stage that adds per-point fields (`adds`) to a copy of its input cloud:
 // `feature(cloud, options, context)` stores them (an add_* library call).
 template <class Options, class Feature>

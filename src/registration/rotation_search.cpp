@@ -120,8 +120,9 @@ SearchOutcome search_rotations(const PointCloud& source, const PointCloud& targe
   // The best start of each basin, best basins first.
   const double finest = search.levels.back().max_correspondence_distance;
   std::vector<SimilarityTransform> basins;
-  for (const auto& [score, t] : screened) {
+  for (const auto& entry : screened) {
     if (basins.size() == search.refined) break;
+    const SimilarityTransform& t = entry.second;
     const bool seen = std::any_of(basins.begin(), basins.end(), [&](const SimilarityTransform& b) {
       return same_basin(b, t, pivot, finest);
     });

@@ -31,6 +31,7 @@
 #include "cloudforge/pipeline/registry.hpp"
 #include "cloudforge/registration/merge_scans.hpp"
 #include "cloudforge/registration/register_pair.hpp"
+#include "cloudforge/surface/ball_pivoting.hpp"
 #include "cloudforge/synth/range_scanner.hpp"
 #include "support/test_support.hpp"
 
@@ -247,6 +248,19 @@ void add_registration_checks(std::map<std::string, StageCheck>& m) {
     expect_same(
         run_stage("registration.apply", {{"poses", file}, {"scan", "b"}}, {Data::of(in.cloud)}),
         want, "registration.apply");
+  };
+}
+
+// The surface stages: a mesh from the cloud with normals, the same triangles as the direct call.
+void add_surface_checks(std::map<std::string, StageCheck>& m) {
+  m["surface.ball_pivoting"] = [](Inputs& in) {
+    const Data got =
+        run_stage("surface.ball_pivoting", {{"balls", 2}}, {Data::of(in.with_normals)});
+    ASSERT_TRUE(got.mesh);
+    const TriangleMesh want = ball_pivoting(in.with_normals, {.auto_balls = 2}).mesh;
+    EXPECT_FALSE(want.triangles.empty());
+    EXPECT_EQ(got.mesh->triangles, want.triangles);
+    EXPECT_EQ(got.mesh->vertices, want.vertices);
   };
 }
 
@@ -469,6 +483,7 @@ std::map<std::string, StageCheck> stage_checks() {
     };
   }
   add_registration_checks(m);
+  add_surface_checks(m);
   return m;
 }
 

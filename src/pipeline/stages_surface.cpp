@@ -1,0 +1,53 @@
+// Surface reconstruction stages: a cloud in, a mesh out.
+#include <string>
+
+#include "cloudforge/pipeline/registry.hpp"
+#include "cloudforge/surface/ball_pivoting.hpp"
+#include "pipeline/stage_helpers.hpp"
+
+namespace cloudforge::pipeline {
+namespace {
+
+struct BallPivotingStageOptions {
+  double radius = 0;      // metres, the smallest ball; 0 = the cloud's mean spacing
+  std::size_t balls = 3;  // radius, 2 radius, 4 radius, ...
+  double min_normal_cos = 0;
+};
+
+StageDefinition ball_pivoting_stage() {
+  StageParams<BallPivotingStageOptions> p;
+  p.add("radius", &BallPivotingStageOptions::radius, "m",
+        "Radius of the smallest ball (0 = the cloud's mean nearest-neighbour spacing)")
+      .at_least(0);
+  p.add("balls", &BallPivotingStageOptions::balls, "",
+        "Balls rolled, each twice the radius of the one before")
+      .at_least(1)
+      .at_most(12);
+  p.add("min_normal_cos", &BallPivotingStageOptions::min_normal_cos, "",
+        "A triangle's normal must agree with its corners' normals by more than this cosine")
+      .at_least(-1)
+      .below(1);
+  return detail::cloud_to_mesh(
+      "surface.ball_pivoting",
+      "Ball pivoting: balls of growing radius roll over the oriented points and every three "
+      "they rest on become a triangle (needs normals)",
+      std::move(p), [](const PointCloud& c, const BallPivotingStageOptions& o, StageContext& ctx) {
+        BallPivotingOptions options{.auto_balls = o.balls, .min_normal_cos = o.min_normal_cos};
+        for (std::size_t i = 0; o.radius > 0 && i < o.balls; ++i) {
+          options.radii.push_back(o.radius * static_cast<double>(1u << i));
+        }
+        BallPivotingResult r = ball_pivoting(c, options, ctx.progress);
+        ctx.progress.update(1, std::to_string(r.mesh.triangles.size()) + " triangles, " +
+                                   std::to_string(r.boundary) + " border edges, " +
+                                   std::to_string(r.unused) + " points unused");
+        return std::move(r.mesh);
+      });
+}
+
+}  // namespace
+
+void register_surface_stages(StageRegistry& r) {
+  r.add(ball_pivoting_stage());
+}
+
+}  // namespace cloudforge::pipeline

@@ -1,0 +1,271 @@
+#include "cloudforge/surface/ball_pivoting.hpp"
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <cstdint>
+#include <deque>
+#include <optional>
+#include <string>
+#include <unordered_map>
+
+#include "cloudforge/core/error.hpp"
+#include "cloudforge/search/kdtree.hpp"
+
+namespace cloudforge {
+namespace {
+
+using Vec = Eigen::Vector3d;
+
+std::uint64_t key(std::uint32_t a, std::uint32_t b) {
+  return static_cast<std::uint64_t>(a) << 32 | b;
+}
+
+// Centre of the radius-r ball through a, b, c on the side of the unit normal n, if the
+// triangle's circumcircle is small enough for it.
+std::optional<Vec> ball_center(const Vec& a, const Vec& b, const Vec& c, const Vec& n, double r) {
+  const Vec ab = b - a, ac = c - a, axb = ab.cross(ac);
+  const double d = 2 * axb.squaredNorm();
+  if (!(d > 1e-30)) return std::nullopt;
+  const Vec o = a + (ac.squaredNorm() * axb.cross(ab) + ab.squaredNorm() * ac.cross(axb)) / d;
+  const double rho2 = (o - a).squaredNorm();
+  if (rho2 > r * r) return std::nullopt;
+  return o + std::sqrt(r * r - rho2) * n;
+}
+
+double mean_spacing(const PointCloud& c, const KdTree& tree) {
+  const std::size_t step = std::max<std::size_t>(1, c.size() / 10000);
+  std::vector<Neighbor> hood;
+  double sum = 0;
+  std::size_t n = 0;
+  for (std::size_t i = 0; i < c.size(); i += step) {
+    if (!is_finite(c.points[i])) continue;
+    tree.knn(c.points[i], 2, hood);
+    if (hood.size() < 2) continue;
+    sum += std::sqrt(static_cast<double>(hood[1].squared_distance));
+    ++n;
+  }
+  return n ? sum / static_cast<double>(n) : 0;
+}
+
+struct Face {
+  std::array<std::uint32_t, 3> v;
+  Vec normal;  // unit, from the winding
+};
+
+// The mesh as it grows: faces, who owns each directed edge, and the front of open edges.
+class Pivoter {
+ public:
+  Pivoter(const PointCloud& cloud, const BallPivotingOptions& o, const KdTree& tree)
+      : cloud_(cloud), tree_(tree), min_cos_(o.min_normal_cos) {
+    const std::size_t n = cloud.size();
+    p_.resize(n);
+    n_.resize(n);
+    usable_.assign(n, 0);
+    used_.assign(n, 0);
+    open_.assign(n, 0);
+    for (std::size_t i = 0; i < n; ++i) {
+      p_[i] = cloud.points[i].cast<double>();
+      n_[i] = cloud.normals[i].cast<double>();
+      usable_[i] = is_finite(cloud.points[i]) && is_finite(cloud.normals[i]) && n_[i].norm() > 0;
+      if (usable_[i]) n_[i].normalize();
+    }
+  }
+
+  // One radius: the open edges left by smaller balls pivot again, then new seeds grow patches.
+  void run(double r, const Progress& progress) {
+    r_ = r;
+    for (std::uint32_t f = 0; f < faces_.size(); ++f) {
+      for (int e = 0; e < 3; ++e) {
+        const std::uint32_t a = faces_[f].v[e], b = faces_[f].v[(e + 1) % 3];
+        if (!edge_.contains(key(b, a))) front_.push_back(key(a, b));
+      }
+    }
+    grow();
+    for (std::uint32_t v = 0; v < p_.size(); ++v) {
+      if (!usable_[v] || used_[v]) continue;
+      if (v % 4096 == 0) progress.check_cancelled();
+      if (seed(v)) {
+        ++seeds_;
+        grow();
+      }
+    }
+  }
+
+  BallPivotingResult finish() && {
+    BallPivotingResult out;
+    out.mesh.vertices = cloud_.points;
+    if (cloud_.has_normals()) out.mesh.vertex_normals = cloud_.normals;
+    if (cloud_.has_colors()) out.mesh.vertex_colors = cloud_.colors;
+    out.mesh.vertex_extra = cloud_.extra;
+    out.mesh.triangles.reserve(faces_.size());
+    for (const Face& f : faces_) out.mesh.triangles.push_back(f.v);
+    out.seeds = seeds_;
+    for (std::size_t i = 0; i < p_.size(); ++i) out.unused += usable_[i] && !used_[i];
+    for (const auto& [k, f] : edge_) {
+      out.boundary += !edge_.contains(
+          key(static_cast<std::uint32_t>(k & 0xffffffffu), static_cast<std::uint32_t>(k >> 32)));
+    }
+    return out;
+  }
+
+ private:
+  bool agrees(const Vec& normal, std::uint32_t a, std::uint32_t b, std::uint32_t c) const {
+    return normal.dot(n_[a]) > min_cos_ && normal.dot(n_[b]) > min_cos_ &&
+           normal.dot(n_[c]) > min_cos_;
+  }
+  bool inner(std::uint32_t v) const { return used_[v] && open_[v] == 0; }
+
+  void add_face(std::uint32_t a, std::uint32_t b, std::uint32_t c, const Vec& normal) {
+    const auto f = static_cast<std::uint32_t>(faces_.size());
+    faces_.push_back({{a, b, c}, normal});
+    const std::array<std::uint32_t, 3> v{a, b, c};
+    for (int e = 0; e < 3; ++e) {
+      const std::uint32_t s = v[e], t = v[(e + 1) % 3];
+      edge_[key(s, t)] = f;
+      if (edge_.contains(key(t, s))) {
+        --open_[s], --open_[t];
+      } else {
+        ++open_[s], ++open_[t];
+        front_.push_back(key(s, t));
+      }
+      used_[s] = 1;
+    }
+  }
+
+  // Pivots the ball over every open edge of the front until none is left.
+  void grow() {
+    while (!front_.empty()) {
+      const std::uint64_t k = front_.front();
+      front_.pop_front();
+      const auto a = static_cast<std::uint32_t>(k >> 32), b = static_cast<std::uint32_t>(k);
+      if (edge_.contains(key(b, a))) continue;  // closed since it was queued
+      pivot(a, b, edge_.at(k));
+    }
+  }
+
+  // The ball resting on face f rolls over its edge a -> b; the first point it touches makes the
+  // face (b, a, k), unless that would break the surface (an inner point, an edge used twice).
+  void pivot(std::uint32_t a, std::uint32_t b, std::uint32_t f) {
+    const Face& face = faces_[f];
+    const std::optional<Vec> c =
+        ball_center(p_[face.v[0]], p_[face.v[1]], p_[face.v[2]], face.normal, r_);
+    if (!c) return;
+    const Vec m = (p_[a] + p_[b]) / 2, axis = (p_[b] - p_[a]).normalized();
+    const Vec u = *c - m;
+    const std::uint32_t opposite = face.v[0] ^ face.v[1] ^ face.v[2] ^ a ^ b;
+    tree_.search(m.cast<float>(), Neighborhood::within(static_cast<float>(2 * r_)), hood_);
+    double best_angle = 10;
+    std::uint32_t best = 0;
+    Vec best_normal;
+    for (const Neighbor& nb : hood_) {
+      const auto k = static_cast<std::uint32_t>(nb.index);
+      if (k == a || k == b || k == opposite || !usable_[k] || inner(k)) continue;
+      const Vec normal = (p_[a] - p_[b]).cross(p_[k] - p_[b]).normalized();
+      if (!normal.allFinite() || !agrees(normal, a, b, k)) continue;
+      const std::optional<Vec> ck = ball_center(p_[b], p_[a], p_[k], normal, r_);
+      if (!ck) continue;
+      const Vec v = *ck - m;
+      double angle = std::atan2(u.cross(v).dot(axis), u.dot(v));
+      if (angle < 0) angle += 2 * M_PI;
+      if (angle < best_angle || (angle == best_angle && k < best)) {
+        best_angle = angle, best = k, best_normal = normal;
+      }
+    }
+    if (best_angle > 2 * M_PI) return;  // nothing to roll onto: a border, for this radius
+    if (edge_.contains(key(a, best)) || edge_.contains(key(best, b))) return;  // edge used
+    add_face(b, a, best, best_normal);
+  }
+
+  // A first triangle on unused points around v whose ball holds no other point.
+  bool seed(std::uint32_t v) {
+    tree_.search(cloud_.points[v], Neighborhood::within(static_cast<float>(2 * r_)), hood_);
+    std::vector<std::uint32_t> near;
+    for (const Neighbor& nb : hood_) {
+      const auto k = static_cast<std::uint32_t>(nb.index);
+      if (k != v && usable_[k] && !used_[k]) near.push_back(k);
+    }
+    std::vector<Neighbor> inside;
+    for (std::size_t i = 0; i < near.size(); ++i) {
+      for (std::size_t j = i + 1; j < near.size(); ++j) {
+        std::uint32_t q = near[i], s = near[j];
+        Vec normal = (p_[q] - p_[v]).cross(p_[s] - p_[v]);
+        if (normal.dot(n_[v]) < 0) std::swap(q, s), normal = -normal;
+        normal.normalize();
+        if (!normal.allFinite() || !agrees(normal, v, q, s)) continue;
+        const std::optional<Vec> c = ball_center(p_[v], p_[q], p_[s], normal, r_);
+        if (!c) continue;
+        // Empty: nothing strictly inside (points on the sphere, as on a grid, are allowed).
+        tree_.search(c->cast<float>(), Neighborhood::within(static_cast<float>(r_ * 0.999)),
+                     inside);
+        const bool empty = std::all_of(inside.begin(), inside.end(), [&](const Neighbor& n) {
+          return n.index == v || n.index == q || n.index == s;
+        });
+        if (!empty) continue;
+        add_face(v, q, s, normal);
+        return true;
+      }
+    }
+    return false;
+  }
+
+  const PointCloud& cloud_;
+  const KdTree& tree_;
+  double min_cos_;
+  double r_ = 0;
+  std::vector<Vec> p_, n_;
+  std::vector<char> usable_, used_;
+  std::vector<std::uint32_t> open_;  // per vertex: its edges with one face
+  std::vector<Face> faces_;
+  std::unordered_map<std::uint64_t, std::uint32_t> edge_;  // directed edge -> its face
+  std::deque<std::uint64_t> front_;
+  std::vector<Neighbor> hood_;
+  std::size_t seeds_ = 0;
+};
+
+}  // namespace
+
+BallPivotingResult ball_pivoting(const PointCloud& cloud, const BallPivotingOptions& o,
+                                 const Progress& progress) {
+  if (!cloud.has_normals()) {
+    throw InvalidArgument("cloud",
+                          "has no normals, which ball pivoting rolls on: compute them "
+                          "first (features.normals, `cloudforge normals`)");
+  }
+  if (!(o.min_normal_cos >= -1 && o.min_normal_cos < 1)) {
+    throw InvalidArgument("min_normal_cos", "must be in [-1, 1)");
+  }
+  std::size_t finite = 0;
+  for (const auto& p : cloud.points) finite += is_finite(p);
+  if (finite < 3) {
+    throw InvalidArgument("cloud", "has " + std::to_string(finite) +
+                                       " finite points; ball pivoting needs at least 3");
+  }
+  const KdTree tree(cloud.points);
+  std::vector<double> radii = o.radii;
+  if (radii.empty()) {
+    if (o.auto_balls < 1 || o.auto_balls > 12) {
+      throw InvalidArgument("auto_balls", "must be in [1, 12]");
+    }
+    const double s = mean_spacing(cloud, tree);
+    for (std::size_t i = 0; i < o.auto_balls; ++i) {
+      radii.push_back(s * static_cast<double>(1u << i));
+    }
+  }
+  for (std::size_t i = 0; i < radii.size(); ++i) {
+    if (!(radii[i] > 0) || !std::isfinite(radii[i]) || (i > 0 && !(radii[i] > radii[i - 1]))) {
+      throw InvalidArgument("radii", "must be finite, > 0 metres and increasing");
+    }
+  }
+  Pivoter pivoter(cloud, o, tree);
+  for (std::size_t i = 0; i < radii.size(); ++i) {
+    pivoter.run(radii[i],
+                progress.part(static_cast<double>(i) / static_cast<double>(radii.size()),
+                              static_cast<double>(i + 1) / static_cast<double>(radii.size())));
+  }
+  BallPivotingResult out = std::move(pivoter).finish();
+  out.radii = radii;
+  return out;
+}
+
+}  // namespace cloudforge
