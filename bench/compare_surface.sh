@@ -18,7 +18,8 @@ accuracy() {  # OUT TRUTH: "mean max fscore" of OUT against TRUTH
   "$cf" -q compare "$1" "$2" --json | /usr/bin/python3 -c '
 import json, sys
 j = json.load(sys.stdin)
-print(f"{j[\"a_to_b\"][\"mean\"]:.3g} {j[\"a_to_b\"][\"max\"]:.3g} {j[\"fscore\"]:.4f}")'
+d = j["a_to_b"]
+print("%.3g %.3g %.4f" % (d["mean"], d["max"], j["fscore"]))'
 }
 printf '%-24s %9s %9s %7s %7s %10s %10s %8s %8s %6s %6s\n' cloud tris_ours tris_o3d s_ours s_o3d \
   mean_ours mean_o3d max_ours max_o3d F_ours F_o3d

@@ -53,6 +53,10 @@ struct Face {
   Vec normal;  // unit, from the winding
 };
 
+// Seeds try pairs of this many nearest unused neighbours: enough on any surface, and noisy
+// points that seed nothing stay cheap.
+constexpr std::size_t kSeedNeighbors = 16;
+
 // The mesh as it grows: faces, who owns each directed edge, and the front of open edges.
 class Pivoter {
  public:
@@ -157,7 +161,7 @@ class Pivoter {
     tree_.search(m.cast<float>(), Neighborhood::within(static_cast<float>(2 * r_)), hood_);
     double best_angle = 10;
     std::uint32_t best = 0;
-    Vec best_normal;
+    Vec best_normal = Vec::Zero(), best_center = Vec::Zero();
     for (const Neighbor& nb : hood_) {
       const auto k = static_cast<std::uint32_t>(nb.index);
       if (k == a || k == b || k == opposite || !usable_[k] || inner(k)) continue;
@@ -169,23 +173,43 @@ class Pivoter {
       double angle = std::atan2(u.cross(v).dot(axis), u.dot(v));
       if (angle < 0) angle += 2 * M_PI;
       if (angle < best_angle || (angle == best_angle && k < best)) {
-        best_angle = angle, best = k, best_normal = normal;
+        best_angle = angle, best = k, best_normal = normal, best_center = *ck;
       }
     }
     if (best_angle > 2 * M_PI) return;  // nothing to roll onto: a border, for this radius
     if (edge_.contains(key(a, best)) || edge_.contains(key(best, b))) return;  // edge used
+    // The ball's last position must hold no other point (on noisy data it can pass through some
+    // it could not rest on); every point within r of it is among the candidates.
+    const double inside = r_ * r_ * (1 - 1e-6);
+    for (const Neighbor& nb : hood_) {
+      const auto k = static_cast<std::uint32_t>(nb.index);
+      if (k != a && k != b && k != best && (p_[k] - best_center).squaredNorm() < inside) return;
+    }
     add_face(b, a, best, best_normal);
   }
 
-  // A first triangle on unused points around v whose ball holds no other point.
+  // A first triangle on unused points around v whose ball holds no other point: pairs of its
+  // kSeedNeighbors nearest unused neighbours, nearest first.
   bool seed(std::uint32_t v) {
     tree_.search(cloud_.points[v], Neighborhood::within(static_cast<float>(2 * r_)), hood_);
     std::vector<std::uint32_t> near;
+    const double r2 = r_ * r_;
     for (const Neighbor& nb : hood_) {
       const auto k = static_cast<std::uint32_t>(nb.index);
-      if (k != v && usable_[k] && !used_[k]) near.push_back(k);
+      // Next to the surface already made: a point the pivoting left out (noise off the sheet, or
+      // a hole's rim the larger balls re-pivot), not a new patch.
+      if (used_[k] && nb.squared_distance < r2) return false;
+      if (k != v && usable_[k] && !used_[k] && near.size() < kSeedNeighbors) near.push_back(k);
     }
-    std::vector<Neighbor> inside;
+    // Empty: nothing strictly inside (points on the sphere, as on a grid, are allowed). Every
+    // point within r of a centre within r of v is in hood_.
+    const double inside = r_ * r_ * (1 - 1e-6);
+    const auto empty = [&](const Vec& c, std::uint32_t q, std::uint32_t s) {
+      return std::none_of(hood_.begin(), hood_.end(), [&](const Neighbor& n) {
+        return n.index != v && n.index != q && n.index != s &&
+               (p_[n.index] - c).squaredNorm() < inside;
+      });
+    };
     for (std::size_t i = 0; i < near.size(); ++i) {
       for (std::size_t j = i + 1; j < near.size(); ++j) {
         std::uint32_t q = near[i], s = near[j];
@@ -194,14 +218,7 @@ class Pivoter {
         normal.normalize();
         if (!normal.allFinite() || !agrees(normal, v, q, s)) continue;
         const std::optional<Vec> c = ball_center(p_[v], p_[q], p_[s], normal, r_);
-        if (!c) continue;
-        // Empty: nothing strictly inside (points on the sphere, as on a grid, are allowed).
-        tree_.search(c->cast<float>(), Neighborhood::within(static_cast<float>(r_ * 0.999)),
-                     inside);
-        const bool empty = std::all_of(inside.begin(), inside.end(), [&](const Neighbor& n) {
-          return n.index == v || n.index == q || n.index == s;
-        });
-        if (!empty) continue;
+        if (!c || !empty(*c, q, s)) continue;
         add_face(v, q, s, normal);
         return true;
       }
