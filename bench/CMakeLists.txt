@@ -18,3 +18,8 @@ target_compile_options(filter_timer PRIVATE ${CLOUDFORGE_WARNINGS})
 add_executable(registration_trials registration_trials.cpp)
 target_link_libraries(registration_trials PRIVATE cloudforge::cloudforge)
 target_compile_options(registration_trials PRIVATE ${CLOUDFORGE_WARNINGS})
+
+# Our side and the scorer of bench/compare_simplify.sh.
+add_executable(simplify_timer simplify_timer.cpp)
+target_link_libraries(simplify_timer PRIVATE cloudforge::cloudforge)
+target_compile_options(simplify_timer PRIVATE ${CLOUDFORGE_WARNINGS})
