@@ -50,7 +50,8 @@ TEST(SimplifyQuadric, SphereStaysOnTheSphereAndClosed) {
 TEST(SimplifyQuadric, CubeKeepsItsCornersExactly) {
   const TriangleMesh cube = test::cube_grid(8);  // 768 faces
   const QuadricSimplifyResult r = simplify_quadric(cube, {.target_faces = 12});
-  EXPECT_LE(r.mesh.triangles.size(), 24u);
+  EXPECT_TRUE(r.target_reached);
+  EXPECT_EQ(r.mesh.triangles.size(), 12u);  // two per side
   EXPECT_TRUE(test::closed_and_oriented(r.mesh));
   for (int i = 0; i < 8; ++i) {
     const Eigen::Vector3f corner((i & 1) ? 1 : -1, (i & 2) ? 1 : -1, (i & 4) ? 1 : -1);

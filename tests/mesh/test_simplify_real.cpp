@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cstdio>
 #include <string>
+#include <vector>
 
 #include <gtest/gtest.h>
 
@@ -18,10 +19,16 @@ using namespace cloudforge;
 
 namespace {
 
-// The vertices of `from` plus 20000 samples on it, measured against `to`.
+// The vertices `from`'s faces use plus 20000 samples on it, measured against `to`.
 DistanceSummary one_way(const TriangleMesh& from, const TriangleMesh& to) {
   PointCloud points = sample_mesh_surface(from, 20000, 7);
-  points.points.insert(points.points.end(), from.vertices.begin(), from.vertices.end());
+  std::vector<bool> used(from.vertices.size(), false);  // loose vertices are no surface
+  for (const Triangle& t : from.triangles) {
+    for (std::uint32_t v : t) used[v] = true;
+  }
+  for (std::size_t v = 0; v < used.size(); ++v) {
+    if (used[v]) points.points.push_back(from.vertices[v]);
+  }
   points.normals.clear();
   points.extra.clear();
   points.set_unorganized();
@@ -58,10 +65,10 @@ void check_simplified(const std::string& path, double max_fraction, double mean_
 
 TEST(SimplifyQuadricReal, BunnyAtTenPercent) {
   CLOUDFORGE_REQUIRE_DATA(path, "meshes/stanford-bunny.obj");
-  check_simplified(path, 0.01, 0.0005);
+  check_simplified(path, 0.005, 0.0004);  // Open3D 0.16: 0.0126 and 0.00032
 }
 
 TEST(SimplifyQuadricReal, FandiskAtTenPercent) {
   CLOUDFORGE_REQUIRE_DATA(path, "meshes/fandisk.obj");
-  check_simplified(path, 0.01, 0.0005);
+  check_simplified(path, 0.002, 0.0001);  // Open3D 0.16: 0.0585 and 0.00035
 }
