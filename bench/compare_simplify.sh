@@ -16,7 +16,7 @@ runs=${2:-5}
 source "$(dirname "$0")/compare_common.sh" simplify_timer
 timer="$build/bench/simplify_timer"
 
-printf '%-8s %-10s %7s %9s %7s %12s %12s %10s %10s\n' mesh side faces seconds o3d/ours \
+printf '%-8s %-10s %7s %9s %7s %12s %12s %10s %10s\n' mesh side faces seconds t/ours \
   hausdorff mean "h/diag" "mean/diag"
 for name in stanford-bunny fandisk; do
   mesh="$data/meshes/$name.obj"

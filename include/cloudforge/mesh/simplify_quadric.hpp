@@ -29,9 +29,11 @@ struct QuadricSimplifyResult {
   bool target_reached = false;  // false: no acceptable collapse was left before the target
 };
 
-// Collapses edges, cheapest first (ties by vertex index), each to the minimiser of its two
-// vertices' summed quadrics, or the best of the endpoints and the midpoint where that is not
-// unique (planar and cylindrical regions) or lies farther than the edge's length from it.
+// Collapses edges, cheapest first (costs compared as floats, ties by queue order: the result
+// depends only on the input), each to the minimiser of its two vertices' summed quadrics, or the
+// best of the endpoints and the midpoint where that is not unique (planar and cylindrical
+// regions) or lies farther than the edge's length from it; an endpoint wins unless the other
+// place is clearly cheaper, so corners stay exactly where they were.
 // Collapses are refused when they break the link condition (the mesh stays manifold: no edge
 // shared by more than two faces), join two boundaries through the inside, flip or nearly
 // degenerate a face (the options above), or would leave a closed part with fewer than 4 faces.
