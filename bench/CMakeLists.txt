@@ -18,3 +18,8 @@ target_compile_options(filter_timer PRIVATE ${CLOUDFORGE_WARNINGS})
 add_executable(registration_trials registration_trials.cpp)
 target_link_libraries(registration_trials PRIVATE cloudforge::cloudforge)
 target_compile_options(registration_trials PRIVATE ${CLOUDFORGE_WARNINGS})
+
+# Our side of bench/compare_organized_mesh.sh.
+add_executable(organized_mesh_timer organized_mesh_timer.cpp)
+target_link_libraries(organized_mesh_timer PRIVATE cloudforge::cloudforge)
+target_compile_options(organized_mesh_timer PRIVATE ${CLOUDFORGE_WARNINGS})
