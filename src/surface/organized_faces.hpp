@@ -29,9 +29,14 @@ class FaceTests {
  private:
   static constexpr unsigned kTooLong = 1, kGrazing = 2;
   // kTooLong / kGrazing for the edge a -> b (the viewing ray through a, as PCL).
+  template <bool kLength, bool kAngle>
   unsigned edge_flags(std::size_t a, std::size_t b) const;
+  template <bool kLength, bool kAngle>
   void offer(std::size_t a, std::size_t b, std::size_t c, FaceRow& out) const;
+  template <bool kLength, bool kAngle>
   void offer_quad(std::size_t i, std::size_t r, std::size_t d, std::size_t dr, FaceRow& out) const;
+  template <bool kLength, bool kAngle>
+  void row(std::size_t y, FaceRow& out) const;
   bool valid(std::size_t i) const { return !std::isnan(depth_[i]); }
 
   const Eigen::Vector3f* points_;
@@ -40,8 +45,8 @@ class FaceTests {
   OrganizedTriangulation triangulation_;
   Eigen::Vector3f origin_;  // the sensor's position in the cloud's frame
   bool length_limit_, angle_limit_, store_shadowed_;
-  float a_, b_, c_;  // edge length limit a + b d + c d^2
-  float cos2_;       // squared cosine of the shadow angle
+  float a_, b_, c_;   // edge length limit a + b d + c d^2
+  float cos_, cos2_;  // cosine of the shadow angle (rounded as PCL does) and its square
 };
 
 }  // namespace cloudforge::surface::detail

@@ -53,20 +53,26 @@ void check_cloud(const PointCloud& cloud) {
   }
 }
 
-// Row r's part of the output, placed after rows 0..r-1 whatever thread made it; returns where
-// each row starts (and, last, the total).
-std::vector<std::size_t> concatenate(const std::vector<surface::detail::FaceRow>& rows,
-                                     std::vector<Triangle> surface::detail::FaceRow::*part,
-                                     std::vector<Triangle>& out) {
+using surface::detail::FaceRow;
+
+// Each row's part of the output after rows 0..r-1 whatever thread made it, its vertex indices
+// mapped through `index` (none: pixel indices kept).
+void concatenate(const std::vector<FaceRow>& rows, std::vector<Triangle> FaceRow::*part,
+                 const std::vector<std::uint32_t>* index, std::vector<Triangle>& out) {
   std::vector<std::size_t> start(rows.size() + 1, 0);
   for (std::size_t r = 0; r < rows.size(); ++r) start[r + 1] = start[r] + (rows[r].*part).size();
   out.resize(start.back());
-  parallel_for(rows.size(), 16, [&](std::size_t b, std::size_t e) {
+  parallel_for(rows.size(), 8, [&](std::size_t b, std::size_t e) {
     for (std::size_t r = b; r < e; ++r) {
-      std::copy((rows[r].*part).begin(), (rows[r].*part).end(), out.begin() + start[r]);
+      Triangle* to = out.data() + start[r];
+      if (index == nullptr) {
+        std::copy((rows[r].*part).begin(), (rows[r].*part).end(), to);
+        continue;
+      }
+      for (const Triangle& f : rows[r].*part)
+        *to++ = {(*index)[f[0]], (*index)[f[1]], (*index)[f[2]]};
     }
   });
-  return start;
 }
 
 template <typename T>
@@ -79,44 +85,33 @@ std::vector<T> gather(const std::vector<T>& from, const std::vector<std::uint32_
   return out;
 }
 
-// Compacts the vertices to the pixels some face uses, in pixel order, renumbering the faces.
-void compact(std::size_t pixels, const std::vector<std::size_t>& face_rows,
-             const std::vector<std::size_t>& shadowed_rows, OrganizedMeshResult& result) {
-  std::vector<std::uint32_t> index(pixels, 0);
+// The new index of each pixel some face (kept or stored shadowed) uses, in pixel order; the used
+// pixels go to `pixels`.
+std::vector<std::uint32_t> compact_index(std::size_t n, const std::vector<FaceRow>& rows,
+                                         std::vector<std::uint32_t>& pixels) {
+  std::vector<std::uint32_t> index(n, 0);
   // Quad row r touches pixel rows r*step and (r+1)*step only: even rows, then odd rows, mark
-  // disjoint pixels in parallel (row_start[r]: where row r's faces begin).
-  const auto mark = [&](const std::vector<Triangle>& faces,
-                        const std::vector<std::size_t>& row_start) {
-    const std::size_t quad_rows = row_start.size() - 1;
-    for (std::size_t parity = 0; parity < 2; ++parity) {
-      parallel_for((quad_rows + 1 - parity) / 2, 4, [&](std::size_t b, std::size_t e) {
-        for (std::size_t k = b; k < e; ++k) {
-          const std::size_t r = 2 * k + parity;
-          for (std::size_t f = row_start[r]; f < row_start[r + 1]; ++f) {
-            for (std::uint32_t v : faces[f]) index[v] = 1;
-          }
+  // disjoint pixels in parallel.
+  for (std::size_t parity = 0; parity < 2; ++parity) {
+    parallel_for((rows.size() + 1 - parity) / 2, 4, [&](std::size_t b, std::size_t e) {
+      for (std::size_t k = b; k < e; ++k) {
+        const FaceRow& row = rows[2 * k + parity];
+        for (const auto* faces : {&row.faces, &row.shadowed}) {
+          for (const Triangle& f : *faces) index[f[0]] = index[f[1]] = index[f[2]] = 1;
         }
-      });
-    }
-  };
-  mark(result.mesh.triangles, face_rows);
-  mark(result.shadowed, shadowed_rows);
-  std::uint32_t next = 0;
-  for (std::size_t i = 0; i < pixels; ++i) {
-    if (index[i] != 0) {
-      index[i] = next++;
-      result.vertex_pixels.push_back(static_cast<std::uint32_t>(i));
-    }
-  }
-  const auto renumber = [&](std::vector<Triangle>& faces) {
-    parallel_for(faces.size(), 1 << 14, [&](std::size_t b, std::size_t e) {
-      for (std::size_t f = b; f < e; ++f) {
-        for (std::uint32_t& v : faces[f]) v = index[v];
       }
     });
-  };
-  renumber(result.mesh.triangles);
-  renumber(result.shadowed);
+  }
+  std::uint32_t next = 0;
+  for (std::size_t i = 0; i < n; ++i) next += index[i];
+  pixels.resize(next);
+  next = 0;
+  for (std::size_t i = 0; i < n; ++i) {
+    if (index[i] == 0) continue;
+    pixels[next] = static_cast<std::uint32_t>(i);
+    index[i] = next++;
+  }
+  return index;
 }
 
 }  // namespace
@@ -129,7 +124,7 @@ OrganizedMeshResult organized_fast_mesh(const PointCloud& organized,
   const std::size_t quad_rows = h > step ? (h - 1) / step : 0;
 
   const surface::detail::FaceTests tests(organized, options);
-  std::vector<surface::detail::FaceRow> rows(quad_rows);
+  std::vector<FaceRow> rows(quad_rows);
   parallel_for(quad_rows, 4, [&](std::size_t b, std::size_t e) {
     for (std::size_t r = b; r < e; ++r) tests.triangulate_row(r * step, rows[r]);
   });
@@ -140,13 +135,11 @@ OrganizedMeshResult organized_fast_mesh(const PointCloud& organized,
     result.too_long += row.too_long;
     result.at_grazing_angle += row.at_grazing_angle;
   }
-  const auto face_rows = concatenate(rows, &surface::detail::FaceRow::faces, result.mesh.triangles);
-  const auto shadowed_rows =
-      concatenate(rows, &surface::detail::FaceRow::shadowed, result.shadowed);
-  rows.clear();
-
   TriangleMesh& mesh = result.mesh;
   if (options.pixel_indices) {
+    concatenate(rows, &FaceRow::faces, nullptr, mesh.triangles);
+    concatenate(rows, &FaceRow::shadowed, nullptr, result.shadowed);
+    rows.clear();
     result.vertex_pixels.resize(organized.size());
     for (std::size_t i = 0; i < organized.size(); ++i) {
       result.vertex_pixels[i] = static_cast<std::uint32_t>(i);
@@ -157,7 +150,11 @@ OrganizedMeshResult organized_fast_mesh(const PointCloud& organized,
     mesh.vertex_extra = organized.extra;
     return result;
   }
-  compact(organized.size(), face_rows, shadowed_rows, result);
+  const std::vector<std::uint32_t> index =
+      compact_index(organized.size(), rows, result.vertex_pixels);
+  concatenate(rows, &FaceRow::faces, &index, mesh.triangles);
+  concatenate(rows, &FaceRow::shadowed, &index, result.shadowed);
+  rows.clear();
   mesh.vertices = gather(organized.points, result.vertex_pixels);
   mesh.vertex_normals = gather(organized.normals, result.vertex_pixels);
   mesh.vertex_colors = gather(organized.colors, result.vertex_pixels);

@@ -260,6 +260,18 @@ TEST(OrganizedMesh, SensorPoseMovesTheViewpointWithTheCloud) {
   }
 }
 
+TEST(OrganizedMesh, IgnoresAPoseThatPutsThePointsBehindTheSensor) {
+  // PCL's RGB-D and stereo files carry VIEWPOINT 0 0 0 0 1 0 0 (a half turn about x) with points
+  // in the camera frame: taken at its word, every depth would be negative.
+  PointCloud cloud = box_in_front_of_wall();
+  const OrganizedMeshOptions o{.max_edge_length_per_depth = 0.003, .shadow_angle_deg = 0};
+  const auto plain = organized_fast_mesh(cloud, o);
+  cloud.sensor_pose = Eigen::Isometry3f(Eigen::AngleAxisf(float(M_PI), Eigen::Vector3f::UnitX()));
+  const auto turned = organized_fast_mesh(cloud, o);
+  EXPECT_EQ(turned.mesh.triangles, plain.mesh.triangles);
+  EXPECT_EQ(plain.mesh.triangles.size(), 2 * kQuads - 2 * (2 * 149 + 2 * 199) - 4);
+}
+
 TEST(OrganizedMesh, SameFacesWhateverTheThreadCount) {
   const Eigen::Vector3d c(0, 0, 1.5);
   const PointCloud cloud =

@@ -70,10 +70,12 @@ struct OrganizedMeshResult {
 };
 
 // Triangulates `organized` (height > 1, width * height points; NaN marks pixels without depth).
-// The sensor origin and depth axis come from organized.sensor_pose (identity for most depth
-// camera clouds). Throws InvalidArgument for an unorganized or inconsistent cloud (naming what
-// makes an organized one), options out of range, or a grid whose faces would not fit 32-bit
-// indices. O(pixels), parallel over rows; the same faces whatever the thread count.
+// The sensor origin and depth axis come from organized.sensor_pose, unless that pose puts most
+// points behind the sensor while their raw z is in front (PCL's files with a VIEWPOINT half turn
+// about x): then from identity, as the organized depth filters. Throws InvalidArgument for an
+// unorganized or inconsistent cloud (naming what makes an organized one), options out of range, or
+// a grid whose faces would not fit 32-bit indices. O(pixels), parallel over rows; the same faces
+// whatever the thread count.
 OrganizedMeshResult organized_fast_mesh(const PointCloud& organized,
                                         const OrganizedMeshOptions& options = {});
 
