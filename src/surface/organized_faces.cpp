@@ -58,10 +58,13 @@ FaceTests::FaceTests(const PointCloud& cloud, const OrganizedMeshOptions& option
   origin_ = frame.translation();
   const Eigen::Vector3f axis = frame.linear().col(2);
   depth_.resize(cloud.size());
+  if (angle_limit_) ray2_.resize(cloud.size());
   parallel_for(cloud.size(), 1 << 14, [&](std::size_t b, std::size_t e) {
     for (std::size_t i = b; i < e; ++i) {
       const Eigen::Vector3f& p = points_[i];
-      depth_[i] = p.allFinite() ? (p - origin_).dot(axis) : std::numeric_limits<float>::quiet_NaN();
+      const bool ok = p.allFinite();
+      depth_[i] = ok ? (p - origin_).dot(axis) : std::numeric_limits<float>::quiet_NaN();
+      if (angle_limit_) ray2_[i] = ok ? cos2_ * (origin_ - p).squaredNorm() : 0.0f;
     }
   });
 }
@@ -85,12 +88,12 @@ inline unsigned FaceTests::edge_flags(std::size_t a, std::size_t b) const {
   if constexpr (kAngle) {
     // |cos(ray, e)| >= cos(angle); a zero-length edge counts as grazing.
     const Eigen::Vector3f ray = origin_ - points_[a];
-    const float dot = ray.dot(e), r2 = ray.squaredNorm();
-    const float lhs = dot * dot, rhs = cos2_ * r2 * e2;
+    const float dot = ray.dot(e);
+    const float lhs = dot * dot, rhs = ray2_[a] * e2;
     if (lhs > rhs * kHigh) {
       flags |= kGrazing;
     } else if (lhs >= rhs * kLow) {
-      const float cosine = dot / (std::sqrt(r2) * std::sqrt(e2));
+      const float cosine = dot / (std::sqrt(ray.squaredNorm()) * std::sqrt(e2));
       if (std::isnan(cosine) || std::abs(cosine) >= cos_) flags |= kGrazing;
     }
   }

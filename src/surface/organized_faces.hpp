@@ -41,6 +41,7 @@ class FaceTests {
 
   const Eigen::Vector3f* points_;
   std::vector<float> depth_;  // z in the sensor frame, NaN for invalid pixels
+  std::vector<float> ray2_;   // with the shadow test: cos^2(angle) |sensor - point|^2
   std::size_t width_, step_, quad_columns_;
   OrganizedTriangulation triangulation_;
   Eigen::Vector3f origin_;  // the sensor's position in the cloud's frame
