@@ -42,4 +42,11 @@ inline double sphere_depth(double u, double v, const Eigen::Vector3d& c, double 
   return (b - std::sqrt(disc)) / d.squaredNorm();
 }
 
+// A 640 x 480 image: a box face at z = 1 (pixels 200..399 x 150..299) before a wall at z = 2.
+inline PointCloud box_in_front_of_wall() {
+  return depth_image(640, 480, [](double u, double v) {
+    return u >= 200 && u < 400 && v >= 150 && v < 300 ? 1.0 : 2.0;
+  });
+}
+
 }  // namespace cloudforge::test
