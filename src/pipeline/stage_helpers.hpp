@@ -72,6 +72,23 @@ StageDefinition cloud_to_mesh(std::string name, std::string description,
   return s;
 }
 
+// A stage from one mesh to another (mesh processing): `process(mesh, options, context)`.
+template <class Options, class Process>
+StageDefinition mesh_filter(std::string name, std::string description, StageParams<Options> params,
+                            Process process,
+                            std::type_identity_t<OptionsCheck<Options>> check = {}) {
+  StageDefinition s = bound_stage(
+      std::move(name), std::move(description), std::move(params),
+      [process = std::move(process)](const std::vector<Data>& in, const Options& o,
+                                     StageContext& ctx) {
+        return Data::of(process(*in.at(0).mesh, o, ctx));
+      },
+      std::move(check));
+  s.inputs = {{"in", kMesh, false}};
+  s.output = kMesh;
+  return s;
+}
+
 // A stage that adds per-point fields (`adds`) to a copy of its input cloud:
 // `feature(cloud, options, context)` stores them (an add_* library call).
 template <class Options, class Feature>

@@ -3,6 +3,7 @@
 
 #include "cloudforge/pipeline/registry.hpp"
 #include "cloudforge/surface/ball_pivoting.hpp"
+#include "cloudforge/surface/organized_mesh.hpp"
 #include "pipeline/stage_helpers.hpp"
 
 namespace cloudforge::pipeline {
@@ -44,10 +45,46 @@ StageDefinition ball_pivoting_stage() {
       });
 }
 
+StageDefinition organized_mesh_stage() {
+  StageParams<OrganizedMeshOptions> p;
+  p.add("triangulation", &OrganizedMeshOptions::triangulation, kOrganizedTriangulationNames,
+        "adaptive_cut: the diagonal whose corners differ less in depth; left_cut, right_cut: "
+        "always that diagonal; quads: two triangles per quad");
+  p.add("pixel_step", &OrganizedMeshOptions::pixel_step, "px", "Grid step between vertices")
+      .at_least(1);
+  p.add("max_edge_length", &OrganizedMeshOptions::max_edge_length, "m",
+        "Edge limit a + b d + c d^2: a (all three 0 = no limit)")
+      .at_least(0);
+  p.add("max_edge_length_per_depth", &OrganizedMeshOptions::max_edge_length_per_depth, "m/m",
+        "Edge limit: b, per metre of depth")
+      .at_least(0);
+  p.add("max_edge_length_per_depth2", &OrganizedMeshOptions::max_edge_length_per_depth2, "m/m^2",
+        "Edge limit: c, per square metre of depth")
+      .at_least(0);
+  p.add("shadow_angle_deg", &OrganizedMeshOptions::shadow_angle_deg, "deg",
+        "Faces with an edge within this angle of the viewing ray are dropped (0 = off)")
+      .at_least(0)
+      .below(90);
+  p.add("pixel_indices", &OrganizedMeshOptions::pixel_indices, "",
+        "Keep one vertex per pixel (invalid ones NaN) instead of compacting");
+  return detail::cloud_to_mesh(
+      "surface.organized_fast_mesh",
+      "Organized fast mesh (PCL's OrganizedFastMesh): triangles across valid neighbours of an "
+      "organized cloud, with edge-length and viewing-angle limits",
+      std::move(p), [](const PointCloud& c, const OrganizedMeshOptions& o, StageContext& ctx) {
+        OrganizedMeshResult r = organized_fast_mesh(c, o);
+        ctx.progress.update(1, std::to_string(r.mesh.triangles.size()) + " triangles, " +
+                                   std::to_string(r.too_long) + " too long, " +
+                                   std::to_string(r.at_grazing_angle) + " at a grazing angle");
+        return std::move(r.mesh);
+      });
+}
+
 }  // namespace
 
 void register_surface_stages(StageRegistry& r) {
   r.add(ball_pivoting_stage());
+  r.add(organized_mesh_stage());
 }
 
 }  // namespace cloudforge::pipeline

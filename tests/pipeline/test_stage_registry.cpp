@@ -28,10 +28,16 @@
 #include "cloudforge/filters/voxel_grid.hpp"
 #include "cloudforge/io/io.hpp"
 #include "cloudforge/io/poses.hpp"
+#include "cloudforge/mesh/clean.hpp"
+#include "cloudforge/mesh/components.hpp"
+#include "cloudforge/mesh/simplify_clustering.hpp"
+#include "cloudforge/mesh/simplify_quadric.hpp"
+#include "cloudforge/mesh/smooth.hpp"
 #include "cloudforge/pipeline/registry.hpp"
 #include "cloudforge/registration/merge_scans.hpp"
 #include "cloudforge/registration/register_pair.hpp"
 #include "cloudforge/surface/ball_pivoting.hpp"
+#include "cloudforge/surface/organized_mesh.hpp"
 #include "cloudforge/synth/range_scanner.hpp"
 #include "support/test_support.hpp"
 
@@ -251,8 +257,48 @@ void add_registration_checks(std::map<std::string, StageCheck>& m) {
   };
 }
 
+void expect_same_mesh(const Data& got, const TriangleMesh& want, const std::string& name) {
+  ASSERT_TRUE(got.mesh) << name;
+  EXPECT_FALSE(want.triangles.empty()) << name;
+  EXPECT_EQ(got.mesh->triangles, want.triangles) << name;
+  EXPECT_EQ(got.mesh->vertices, want.vertices) << name;
+}
+
+// The mesh stages on the real mesh: the same mesh as the direct call with the same options.
+void add_mesh_checks(std::map<std::string, StageCheck>& m) {
+  m["mesh.simplify_quadric"] = [](Inputs& in) {
+    expect_same_mesh(
+        run_stage("mesh.simplify_quadric", {{"target_ratio", 0.3}}, {Data::of(in.mesh)}),
+        simplify_quadric(in.mesh, {.target_ratio = 0.3}).mesh, "mesh.simplify_quadric");
+  };
+  m["mesh.clean"] = [](Inputs& in) {
+    expect_same_mesh(run_stage("mesh.clean", {{"merge_distance", 1e-4}}, {Data::of(in.mesh)}),
+                     clean_mesh(in.mesh, {.merge_distance = 1e-4}).mesh, "mesh.clean");
+  };
+  m["mesh.remove_small_components"] = [](Inputs& in) {
+    expect_same_mesh(
+        run_stage("mesh.remove_small_components", {{"min_faces", 2}}, {Data::of(in.mesh)}),
+        remove_small_components(in.mesh, {.min_faces = 2}).mesh, "mesh.remove_small_components");
+  };
+  m["mesh.smooth_taubin"] = [](Inputs& in) {
+    expect_same_mesh(run_stage("mesh.smooth_taubin", {{"iterations", 3}}, {Data::of(in.mesh)}),
+                     smooth_taubin(in.mesh, {.iterations = 3}), "mesh.smooth_taubin");
+  };
+  m["mesh.simplify_clustering"] = [](Inputs& in) {
+    expect_same_mesh(
+        run_stage("mesh.simplify_clustering", {{"voxel_size", 0.01}}, {Data::of(in.mesh)}),
+        simplify_vertex_clustering(in.mesh, {.voxel_size = 0.01}).mesh, "mesh.simplify_clustering");
+  };
+}
+
 // The surface stages: a mesh from the cloud with normals, the same triangles as the direct call.
 void add_surface_checks(std::map<std::string, StageCheck>& m) {
+  m["surface.organized_fast_mesh"] = [](Inputs& in) {
+    expect_same_mesh(run_stage("surface.organized_fast_mesh", {{"max_edge_length", 0.05}},
+                               {Data::of(in.organized)}),
+                     organized_fast_mesh(in.organized, {.max_edge_length = 0.05}).mesh,
+                     "surface.organized_fast_mesh");
+  };
   m["surface.ball_pivoting"] = [](Inputs& in) {
     const Data got =
         run_stage("surface.ball_pivoting", {{"balls", 2}}, {Data::of(in.with_normals)});
@@ -484,6 +530,7 @@ std::map<std::string, StageCheck> stage_checks() {
   }
   add_registration_checks(m);
   add_surface_checks(m);
+  add_mesh_checks(m);
   return m;
 }
 
