@@ -80,7 +80,8 @@ struct KdTree::Impl {
     }
   }
 
-  void within(const Eigen::Vector3f& q, float squared_radius, std::vector<Neighbor>& out) const {
+  void within(const Eigen::Vector3f& q, float squared_radius, std::vector<Neighbor>& out,
+              bool sorted = true) const {
     thread_local std::vector<std::pair<std::uint32_t, float>> matches;
     matches.clear();
     nanoflann::SearchParams params;
@@ -91,7 +92,7 @@ struct KdTree::Impl {
       const Neighbor n = exact(q, m.first);
       if (n.squared_distance <= squared_radius) out.push_back(n);
     }
-    std::sort(out.begin(), out.end(), nearer);
+    if (sorted) std::sort(out.begin(), out.end(), nearer);
   }
 
   static constexpr float kSlack = 1e-5f;  // relative; far above float rounding of a distance
@@ -128,6 +129,16 @@ void KdTree::search(const Eigen::Vector3f& query, const Neighborhood& hood,
   }
   impl_->knn(query, hood.k, out, r2 * (1 + Impl::kSlack) + 1e-30f);
   while (!out.empty() && out.back().squared_distance > r2) out.pop_back();
+}
+
+void KdTree::within_unsorted(const Eigen::Vector3f& query, float radius,
+                             std::vector<Neighbor>& out) const {
+  out.clear();
+  if (!(radius > 0) || !std::isfinite(radius)) {
+    throw InvalidArgument("radius", "must be finite and > 0");
+  }
+  if (size() == 0 || !query.allFinite()) return;
+  impl_->within(query, radius * radius, out, false);
 }
 
 NeighborLists KdTree::search_all(std::span<const Eigen::Vector3f> queries,

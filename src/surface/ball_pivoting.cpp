@@ -7,7 +7,7 @@
 #include <deque>
 #include <optional>
 #include <string>
-#include <unordered_map>
+#include <utility>
 
 #include "cloudforge/core/error.hpp"
 #include "cloudforge/search/kdtree.hpp"
@@ -68,6 +68,7 @@ class Pivoter {
     usable_.assign(n, 0);
     used_.assign(n, 0);
     open_.assign(n, 0);
+    out_edges_.resize(n);
     for (std::size_t i = 0; i < n; ++i) {
       p_[i] = cloud.points[i].cast<double>();
       n_[i] = cloud.normals[i].cast<double>();
@@ -82,7 +83,7 @@ class Pivoter {
     for (std::uint32_t f = 0; f < faces_.size(); ++f) {
       for (int e = 0; e < 3; ++e) {
         const std::uint32_t a = faces_[f].v[e], b = faces_[f].v[(e + 1) % 3];
-        if (!edge_.contains(key(b, a))) front_.push_back(key(a, b));
+        if (!has_edge(b, a)) front_.push_back(key(a, b));
       }
     }
     grow();
@@ -106,9 +107,8 @@ class Pivoter {
     for (const Face& f : faces_) out.mesh.triangles.push_back(f.v);
     out.seeds = seeds_;
     for (std::size_t i = 0; i < p_.size(); ++i) out.unused += usable_[i] && !used_[i];
-    for (const auto& [k, f] : edge_) {
-      out.boundary += !edge_.contains(
-          key(static_cast<std::uint32_t>(k & 0xffffffffu), static_cast<std::uint32_t>(k >> 32)));
+    for (std::uint32_t a = 0; a < out_edges_.size(); ++a) {
+      for (const auto& edge : out_edges_[a]) out.boundary += !has_edge(edge.first, a);
     }
     return out;
   }
@@ -119,6 +119,14 @@ class Pivoter {
            normal.dot(n_[c]) > min_cos_;
   }
   bool inner(std::uint32_t v) const { return used_[v] && open_[v] == 0; }
+  // The face that owns the directed edge a -> b, if any (a vertex has a handful of edges).
+  std::optional<std::uint32_t> face_of(std::uint32_t a, std::uint32_t b) const {
+    for (const auto& [to, f] : out_edges_[a]) {
+      if (to == b) return f;
+    }
+    return std::nullopt;
+  }
+  bool has_edge(std::uint32_t a, std::uint32_t b) const { return face_of(a, b).has_value(); }
 
   void add_face(std::uint32_t a, std::uint32_t b, std::uint32_t c, const Vec& normal) {
     const auto f = static_cast<std::uint32_t>(faces_.size());
@@ -126,8 +134,8 @@ class Pivoter {
     const std::array<std::uint32_t, 3> v{a, b, c};
     for (int e = 0; e < 3; ++e) {
       const std::uint32_t s = v[e], t = v[(e + 1) % 3];
-      edge_[key(s, t)] = f;
-      if (edge_.contains(key(t, s))) {
+      out_edges_[s].emplace_back(t, f);
+      if (has_edge(t, s)) {
         --open_[s], --open_[t];
       } else {
         ++open_[s], ++open_[t];
@@ -143,8 +151,8 @@ class Pivoter {
       const std::uint64_t k = front_.front();
       front_.pop_front();
       const auto a = static_cast<std::uint32_t>(k >> 32), b = static_cast<std::uint32_t>(k);
-      if (edge_.contains(key(b, a))) continue;  // closed since it was queued
-      pivot(a, b, edge_.at(k));
+      if (has_edge(b, a)) continue;  // closed since it was queued
+      pivot(a, b, *face_of(a, b));
     }
   }
 
@@ -158,7 +166,7 @@ class Pivoter {
     const Vec m = (p_[a] + p_[b]) / 2, axis = (p_[b] - p_[a]).normalized();
     const Vec u = *c - m;
     const std::uint32_t opposite = face.v[0] ^ face.v[1] ^ face.v[2] ^ a ^ b;
-    tree_.search(m.cast<float>(), Neighborhood::within(static_cast<float>(2 * r_)), hood_);
+    tree_.within_unsorted(m.cast<float>(), static_cast<float>(2 * r_), hood_);
     double best_angle = 10;
     std::uint32_t best = 0;
     Vec best_normal = Vec::Zero(), best_center = Vec::Zero();
@@ -177,7 +185,7 @@ class Pivoter {
       }
     }
     if (best_angle > 2 * M_PI) return;  // nothing to roll onto: a border, for this radius
-    if (edge_.contains(key(a, best)) || edge_.contains(key(best, b))) return;  // edge used
+    if (has_edge(a, best) || has_edge(best, b)) return;  // an edge already used that way
     // The ball's last position must hold no other point (on noisy data it can pass through some
     // it could not rest on); every point within r of it is among the candidates.
     const double inside = r_ * r_ * (1 - 1e-6);
@@ -234,7 +242,8 @@ class Pivoter {
   std::vector<char> usable_, used_;
   std::vector<std::uint32_t> open_;  // per vertex: its edges with one face
   std::vector<Face> faces_;
-  std::unordered_map<std::uint64_t, std::uint32_t> edge_;  // directed edge -> its face
+  // Per vertex a, its directed edges a -> b and the face owning each.
+  std::vector<std::vector<std::pair<std::uint32_t, std::uint32_t>>> out_edges_;
   std::deque<std::uint64_t> front_;
   std::vector<Neighbor> hood_;
   std::size_t seeds_ = 0;

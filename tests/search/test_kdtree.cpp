@@ -35,6 +35,22 @@ TEST(KdTree, MatchesBruteForceForKnnRadiusAndHybrid) {
   }
 }
 
+TEST(KdTree, UnsortedRadiusSearchHoldsTheSameNeighbours) {
+  const auto pts = random_points(3000, 5, false);
+  const KdTree tree(pts);
+  std::vector<Neighbor> sorted, unsorted;
+  for (const auto& q : random_points(100, 8, false)) {
+    tree.search(q, Neighborhood::within(0.3f), sorted);
+    tree.within_unsorted(q, 0.3f, unsorted);
+    std::sort(unsorted.begin(), unsorted.end(), [](const Neighbor& a, const Neighbor& b) {
+      return a.squared_distance < b.squared_distance ||
+             (a.squared_distance == b.squared_distance && a.index < b.index);
+    });
+    ASSERT_EQ(unsorted, sorted);
+  }
+  EXPECT_THROW(tree.within_unsorted(pts[0], 0, unsorted), InvalidArgument);
+}
+
 TEST(KdTree, BatchSearchIsDeterministicAndMatchesSingleQueries) {
   const auto pts = random_points(20000, 9, false);
   const KdTree tree(pts);

@@ -28,6 +28,10 @@ class KdTree {
   void knn(const Eigen::Vector3f& query, std::size_t k, std::vector<Neighbor>& out) const {
     search(query, Neighborhood::knn(k), out);
   }
+  // The points within `radius` of `query` in no particular order (the same order for the same
+  // tree and query): for callers that scan them all, saving search()'s sort.
+  void within_unsorted(const Eigen::Vector3f& query, float radius,
+                       std::vector<Neighbor>& out) const;
   // Every query in parallel; non-finite queries get empty lists. Deterministic.
   NeighborLists search_all(std::span<const Eigen::Vector3f> queries,
                            const Neighborhood& hood) const;
