@@ -8,25 +8,11 @@ a Python loop over KDTreeFlann.search_knn_vector_3d pays interpreter overhead pe
 compute_nearest_neighbor_distance is fixed at k = 2.
 """
 import sys
-import time
 
 import numpy as np
 import open3d as o3d
 
-
-def median_seconds(runs, f):
-    """Median of `runs` timed calls; a first call under a second only warms up (every side)."""
-    def once():
-        start = time.perf_counter()
-        f()
-        return time.perf_counter() - start
-
-    first = once()
-    times = [first] if first >= 1.0 else []
-    while len(times) < max(runs, 1):
-        times.append(once())
-    times.sort()
-    return times[len(times) // 2]
+from timing import median_seconds
 
 
 def main():

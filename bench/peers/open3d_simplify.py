@@ -6,24 +6,10 @@ triangles (its defaults: no error bound, boundary_weight 1.0), median time of RU
 excluded; writes OUT (PLY); prints "SECONDS FACES".
 """
 import sys
-import time
 
 import open3d as o3d
 
-
-def median_seconds(runs, f):
-    """Median of `runs` timed calls; a first call under a second only warms up (every side)."""
-    def once():
-        start = time.perf_counter()
-        f()
-        return time.perf_counter() - start
-
-    first = once()
-    times = [first] if first >= 1.0 else []
-    while len(times) < max(runs, 1):
-        times.append(once())
-    times.sort()
-    return times[len(times) // 2]
+from timing import median_seconds
 
 
 def main():
