@@ -3,6 +3,7 @@
 
 #include "cloudforge/mesh/clean.hpp"
 #include "cloudforge/mesh/components.hpp"
+#include "cloudforge/mesh/fill_holes.hpp"
 #include "cloudforge/mesh/simplify_clustering.hpp"
 #include "cloudforge/mesh/simplify_quadric.hpp"
 #include "cloudforge/mesh/smooth.hpp"
@@ -129,9 +130,27 @@ StageDefinition clustering_stage() {
       });
 }
 
+StageDefinition fill_holes_stage() {
+  StageParams<FillHolesOptions> p;
+  p.add("max_edges", &FillHolesOptions::max_edges, "edges",
+        "Border loops of at most this many edges are closed; longer ones stay open")
+      .at_least(3);
+  return detail::mesh_filter(
+      "mesh.fill_holes",
+      "Close small holes (border loops up to max_edges) with triangles, no new vertices",
+      std::move(p), [](const TriangleMesh& m, const FillHolesOptions& o, StageContext& ctx) {
+        FillHolesResult r = fill_small_holes(m, o);
+        report(ctx, r.mesh,
+               ", " + std::to_string(r.filled) + " holes filled, " + std::to_string(r.left_open) +
+                   " left open");
+        return std::move(r.mesh);
+      });
+}
+
 }  // namespace
 
 void register_mesh_stages(StageRegistry& r) {
+  r.add(fill_holes_stage());
   r.add(simplify_quadric_stage());
   r.add(clean_stage());
   r.add(components_stage());

@@ -30,6 +30,7 @@
 #include "cloudforge/io/poses.hpp"
 #include "cloudforge/mesh/clean.hpp"
 #include "cloudforge/mesh/components.hpp"
+#include "cloudforge/mesh/fill_holes.hpp"
 #include "cloudforge/mesh/simplify_clustering.hpp"
 #include "cloudforge/mesh/simplify_quadric.hpp"
 #include "cloudforge/mesh/smooth.hpp"
@@ -270,6 +271,12 @@ void add_mesh_checks(std::map<std::string, StageCheck>& m) {
     expect_same_mesh(
         run_stage("mesh.simplify_quadric", {{"target_ratio", 0.3}}, {Data::of(in.mesh)}),
         simplify_quadric(in.mesh, {.target_ratio = 0.3}).mesh, "mesh.simplify_quadric");
+  };
+  m["mesh.fill_holes"] = [](Inputs& in) {
+    TriangleMesh holed = in.mesh;
+    holed.triangles.erase(holed.triangles.begin());
+    expect_same_mesh(run_stage("mesh.fill_holes", {{"max_edges", 5}}, {Data::of(holed)}),
+                     fill_small_holes(holed, {.max_edges = 5}).mesh, "mesh.fill_holes");
   };
   m["mesh.clean"] = [](Inputs& in) {
     expect_same_mesh(run_stage("mesh.clean", {{"merge_distance", 1e-4}}, {Data::of(in.mesh)}),
