@@ -1,7 +1,9 @@
 // `cloudforge compare A B`: how close two clouds or meshes are (distances both ways, Chamfer,
 // Hausdorff, F-score, normal consistency), and A coloured by its distance to B on request.
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
 #include <optional>
 
 #include <nlohmann/json.hpp>
@@ -34,11 +36,20 @@ struct Shape {
   }
 };
 
+bool has_area(const TriangleMesh& m) {
+  return std::any_of(m.triangles.begin(), m.triangles.end(), [&](const Triangle& t) {
+    const Eigen::Vector3f a = m.vertices[t[0]];
+    const float area = (m.vertices[t[1]] - a).cross(m.vertices[t[2]] - a).norm();
+    return std::isfinite(area) && area > 0;
+  });
+}
+
 Shape read_shape(const std::string& path) {
   Shape s;
   if (holds_mesh(path)) {
     TriangleMesh m = read_mesh(path);
     if (!m.triangles.empty()) {
+      if (!has_area(m)) throw IoError(path, "no face of this mesh has an area to measure against");
       s.mesh = std::move(m);
       return s;
     }
@@ -46,7 +57,10 @@ Shape read_shape(const std::string& path) {
   } else {
     s.cloud = read_point_cloud(path);
   }
-  require_points(s.cloud, path);
+  if (std::none_of(s.cloud.points.begin(), s.cloud.points.end(),
+                   [](const Eigen::Vector3f& p) { return is_finite(p); })) {
+    throw IoError(path, "has no finite point to measure");
+  }
   return s;
 }
 
@@ -131,7 +145,7 @@ Runner add_compare_command(CLI::App& app, const GlobalOptions& global) {
   sub->add_option("--samples", o->compare.mesh_samples,
                   "Points drawn uniformly over each mesh side's surface")
       ->capture_default_str()
-      ->check(CLI::Range(std::size_t{1}, std::size_t{100000000}));
+      ->check(CLI::Range(std::size_t{1}, std::size_t{10000000}));  // 10M: ~0.9 GB
   sub->add_option("--seed", o->compare.seed, "Seed of those samples")->capture_default_str();
   sub->add_option("--threshold", o->compare.threshold,
                   "Metres, the F-score's distance (0 = 0.5% of the larger bounding-box diagonal)")
@@ -144,10 +158,19 @@ Runner add_compare_command(CLI::App& app, const GlobalOptions& global) {
   add_write_flags(sub, o->write);
   return [o, &global]() {
     check_outputs({o->a, o->b}, {{"--distance-out", o->distance_out}});
+    const std::string ext = std::filesystem::path(o->distance_out).extension().string();
+    if (!o->distance_out.empty() && ext != ".ply" && ext != ".pcd") {
+      throw UsageError("--distance-out " + o->distance_out +
+                       ": the distance field needs a format with per-point fields (.ply, or .pcd "
+                       "for a cloud)");
+    }
     // Encoding problems are found before any work.
     const WriteOptions w =
         o->distance_out.empty() ? WriteOptions{} : write_options(o->write, o->distance_out, global);
     const Shape a = read_shape(o->a), b = read_shape(o->b);
+    if (a.mesh && ext == ".pcd") {
+      throw UsageError("--distance-out " + o->distance_out + ": A is a mesh; write it as .ply");
+    }
     const Comparison c = compare_shapes(a.ref(), b.ref(), o->compare);
     if (!o->distance_out.empty()) write_distances(o->distance_out, w, a, b, c);
     print_report(c, *o, a, b);

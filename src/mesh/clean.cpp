@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <numeric>
 
 #include "cloudforge/core/error.hpp"
@@ -17,6 +18,13 @@ std::vector<std::uint32_t> merge_targets(const TriangleMesh& mesh, double distan
   const std::size_t n = mesh.vertices.size();
   std::vector<std::uint32_t> rep(n);
   std::iota(rep.begin(), rep.end(), 0u);
+  // Below the float spacing of the coordinates a distance only merges equal positions (and a
+  // voxel grid that fine would have cell indices float cannot step through).
+  float extent = 0;
+  for (const auto& p : mesh.vertices) {
+    if (p.allFinite()) extent = std::max(extent, p.cwiseAbs().maxCoeff());
+  }
+  if (distance <= 4 * std::numeric_limits<float>::epsilon() * extent) distance = 0;
   if (distance == 0) {
     std::vector<std::uint32_t> order;
     for (std::uint32_t v = 0; v < n; ++v) {

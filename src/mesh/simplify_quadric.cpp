@@ -31,6 +31,14 @@ QuadricSimplifyResult simplify_quadric(const TriangleMesh& mesh,
                                        const QuadricSimplifyOptions& options) {
   check_options(options);
   mesh::detail::check_mesh(mesh, "mesh", true);
+  const bool any_face =
+      std::any_of(mesh.triangles.begin(), mesh.triangles.end(),
+                  [](const Triangle& t) { return t[0] != t[1] && t[1] != t[2] && t[0] != t[2]; });
+  if (!any_face) {
+    throw InvalidArgument("mesh",
+                          "has no face with three different corners: nothing to simplify "
+                          "(mesh.clean removes degenerate faces)");
+  }
   const std::size_t faces = mesh.triangles.size();
   const std::size_t target =
       options.target_faces > 0

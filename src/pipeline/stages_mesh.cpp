@@ -14,6 +14,7 @@ namespace cloudforge::pipeline {
 namespace {
 
 void report(StageContext& ctx, const TriangleMesh& m, const std::string& more = "") {
+  if (m.triangles.empty()) detail::warn(ctx, "the result has no faces");
   ctx.progress.update(1, std::to_string(m.triangles.size()) + " triangles, " +
                              std::to_string(m.vertices.size()) + " vertices" + more);
 }

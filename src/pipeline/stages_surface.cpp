@@ -38,6 +38,11 @@ StageDefinition ball_pivoting_stage() {
           options.radii.push_back(o.radius * static_cast<double>(1u << i));
         }
         BallPivotingResult r = ball_pivoting(c, options, ctx.progress);
+        if (r.mesh.triangles.empty()) {
+          detail::warn(ctx,
+                       "no triangle: no ball rested on three points (check the radius and "
+                       "that the normals are unit vectors)");
+        }
         ctx.progress.update(1, std::to_string(r.mesh.triangles.size()) + " triangles, " +
                                    std::to_string(r.boundary) + " border edges, " +
                                    std::to_string(r.unused) + " points unused");
@@ -73,6 +78,9 @@ StageDefinition organized_mesh_stage() {
       "organized cloud, with edge-length and viewing-angle limits",
       std::move(p), [](const PointCloud& c, const OrganizedMeshOptions& o, StageContext& ctx) {
         OrganizedMeshResult r = organized_fast_mesh(c, o);
+        if (r.mesh.triangles.empty()) {
+          detail::warn(ctx, "no triangle: no quad of valid pixels passed the limits");
+        }
         ctx.progress.update(1, std::to_string(r.mesh.triangles.size()) + " triangles, " +
                                    std::to_string(r.too_long) + " too long, " +
                                    std::to_string(r.at_grazing_angle) + " at a grazing angle");
