@@ -586,7 +586,12 @@ class Parser {
               "use mesh.to_points to drop the faces"};
     }
     if (from.output == kPointCloud && takes == kMesh) {
-      return {def.name + " takes a mesh; got a point cloud from " + clipped(from.tag), ""};
+      // A reader decides by peeking at its file: say which file had no faces (or none to read).
+      const std::string file = from.params.has("filename") ? from.params.text("filename") : "";
+      return {
+          def.name + " takes a mesh; got a point cloud from " + clipped(from.tag) +
+              (file.empty() ? "" : " ('" + clipped(file) + "' holds no faces or cannot be read)"),
+          ""};
     }
     return {def.name + " input '" + port.name + "' takes " + port_types_name(takes) + " but " +
                 clipped(from.tag) + " gives " + port_types_name(from.output),
