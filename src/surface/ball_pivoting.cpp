@@ -48,6 +48,25 @@ double mean_spacing(const PointCloud& c, const KdTree& tree) {
   return n ? sum / static_cast<double>(n) : 0;
 }
 
+// The share of sampled neighbour pairs (a point and its 6 nearest, from up to 2000 points)
+// whose normals point more than 90 degrees apart: near 0 on an oriented surface, ~0.5 when the
+// signs are random, so the ball would roll on both sides at once.
+double flipped_share(const PointCloud& c, const KdTree& tree) {
+  const std::size_t step = std::max<std::size_t>(1, c.size() / 2000);
+  std::vector<Neighbor> hood;
+  std::size_t pairs = 0, flipped = 0;
+  for (std::size_t i = 0; i < c.size(); i += step) {
+    if (!is_finite(c.points[i]) || !is_finite(c.normals[i])) continue;
+    tree.knn(c.points[i], 7, hood);
+    for (const Neighbor& nb : hood) {
+      if (nb.index == i || !is_finite(c.normals[nb.index])) continue;
+      ++pairs;
+      flipped += c.normals[i].dot(c.normals[nb.index]) < 0;
+    }
+  }
+  return pairs ? static_cast<double>(flipped) / static_cast<double>(pairs) : 0;
+}
+
 struct Face {
   std::array<std::uint32_t, 3> v;
   Vec normal;  // unit, from the winding
@@ -291,6 +310,7 @@ BallPivotingResult ball_pivoting(const PointCloud& cloud, const BallPivotingOpti
   }
   BallPivotingResult out = std::move(pivoter).finish();
   out.radii = radii;
+  out.flipped_normals = flipped_share(cloud, tree);
   return out;
 }
 

@@ -139,6 +139,18 @@ TEST(BallPivoting, TheBunnyLandsOnItsMesh) {
   EXPECT_GT(c.precision, 0.99);
 }
 
+TEST(BallPivoting, InconsistentNormalsAreReported) {
+  PointCloud cloud = sphere_points(3000, {0, 0, 0}, 4);
+  EXPECT_LT(ball_pivoting(cloud).flipped_normals, 0.01);
+  std::mt19937 rng(9);
+  for (auto& n : cloud.normals) {
+    if (rng() % 2) n = -n;
+  }
+  const BallPivotingResult r = ball_pivoting(cloud);
+  EXPECT_GT(r.flipped_normals, kInconsistentNormals);
+  EXPECT_NEAR(r.flipped_normals, 0.5, 0.1);
+}
+
 TEST(BallPivoting, SameTrianglesWhateverTheThreadCount) {
   const PointCloud cloud = sphere_points(3000, {0, 0, 0}, 7);
   set_thread_limit(1);

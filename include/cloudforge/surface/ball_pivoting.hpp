@@ -22,12 +22,18 @@ struct BallPivotingOptions {
   double min_normal_cos = 0.0;
 };
 
+inline constexpr double kInconsistentNormals = 0.1;
+
 struct BallPivotingResult {
   TriangleMesh mesh;          // vertices = the cloud's points (non-finite ones unreferenced)
   std::vector<double> radii;  // the radii used, metres
   std::size_t seeds = 0;      // seed triangles found (one per connected patch and radius)
   std::size_t unused = 0;     // finite points no triangle touches
   std::size_t boundary = 0;   // edges with one triangle at the end (holes, borders)
+  // Share of sampled neighbour pairs whose normals point more than 90 degrees apart: near 0 when
+  // the normals are consistently oriented; above kInconsistentNormals they are not (orient them
+  // first: features.normals with an orientation), and the mesh has holes and flipped patches.
+  double flipped_normals = 0;
 };
 
 // Triangulates `cloud`, which needs unit normals (features.normals, `cloudforge normals`; the
