@@ -106,7 +106,7 @@ StageDefinition taubin_stage() {
   p.add("mu", &TaubinOptions::mu, "", "Inflating step, |mu| > lambda (0 = Laplacian only)")
       .at_least(-1)
       .at_most(0);
-  p.add("iterations", &TaubinOptions::iterations, "", "Pairs of steps");
+  p.add("iterations", &TaubinOptions::iterations, "", "Pairs of steps").at_most(100000);
   p.add("pin_boundary", &TaubinOptions::pin_boundary, "", "Vertices on open borders stay put");
   return detail::mesh_filter(
       "mesh.smooth_taubin", "Taubin smoothing: removes noise without shrinking the surface",
