@@ -64,10 +64,6 @@ Shape read_shape(const std::string& path) {
   return s;
 }
 
-nlohmann::json finite_or_null(double x) {
-  return std::isfinite(x) ? nlohmann::json(x) : nullptr;
-}
-
 nlohmann::json directed_json(const DirectedDistance& d) {
   return {{"points", d.summary.count},
           {"sampled", d.sampled},

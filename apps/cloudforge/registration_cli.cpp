@@ -84,12 +84,9 @@ void require_points(const PointCloud& cloud, const std::string& path) {
   }
 }
 
-namespace {
-// JSON has no NaN: a measure that does not apply is null.
 nlohmann::json finite_or_null(double x) {
   return std::isfinite(x) ? nlohmann::json(x) : nullptr;
 }
-}  // namespace
 
 void print_pair_report(const PairRegistration& r, const std::string& source,
                        const std::string& target, bool json) {

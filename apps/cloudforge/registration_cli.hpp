@@ -8,6 +8,7 @@
 #include <vector>
 
 #include <CLI/CLI.hpp>
+#include <nlohmann/json.hpp>
 
 #include "cloudforge/core/error.hpp"
 #include "cloudforge/core/named_values.hpp"
@@ -42,6 +43,9 @@ class EventFile {
   struct State;
   std::shared_ptr<State> state_;
 };
+
+// JSON has no NaN: a measure that does not apply (plane RMSE without normals, ...) is null.
+nlohmann::json finite_or_null(double x);
 
 // Before any work: an output (flag, path; empty paths skipped) that would replace an input or
 // another output, or whose folder does not exist, is a usage error naming the flag.

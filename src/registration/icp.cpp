@@ -96,7 +96,7 @@ Fit fit_of(const Pairs& pairs, std::size_t n) {
 }
 
 bool settled(const Fit& now, const Fit& before, double change) {
-  return change > 0 && std::abs(now.fitness - before.fitness) < change &&
+  return std::abs(now.fitness - before.fitness) < change &&
          std::abs(now.rmse - before.rmse) < change * before.rmse;
 }
 
@@ -118,13 +118,15 @@ LevelOutcome run_level(const IcpCloud& src, const IcpCloud& dst, const IcpLevel&
     progress.check_cancelled();
     const Pairs pairs =
         registration::detail::correspond(src, t, dst, level.max_correspondence_distance, o);
-    if (pairs.size() < 3) break;  // flagged: not converged
-    const Fit fit = fit_of(pairs, src.points.size());
-    if (it > 0 && settled(fit, last_fit, o.relative_rmse_change)) {
-      out.converged = true;
-      break;
+    if (pairs.size() < 3) break;       // flagged: not converged
+    if (o.relative_rmse_change > 0) {  // off by default: no pass over the pairs then
+      const Fit fit = fit_of(pairs, src.points.size());
+      if (it > 0 && settled(fit, last_fit, o.relative_rmse_change)) {
+        out.converged = true;
+        break;
+      }
+      last_fit = fit;
     }
-    last_fit = fit;
     double k = o.kernel_scale;
     if (o.kernel != RobustKernel::None && k == 0) {
       k = adaptive_kernel_scale(

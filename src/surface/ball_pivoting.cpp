@@ -219,7 +219,8 @@ class Pivoter {
   // kSeedNeighbors nearest unused neighbours, nearest first.
   bool seed(std::uint32_t v) {
     tree_.search(cloud_.points[v], Neighborhood::within(static_cast<float>(2 * r_)), hood_);
-    std::vector<std::uint32_t> near;
+    std::vector<std::uint32_t>& near = near_;  // reused: seeds are tried at every unused point
+    near.clear();
     const double r2 = r_ * r_;
     for (const Neighbor& nb : hood_) {
       const auto k = static_cast<std::uint32_t>(nb.index);
@@ -265,6 +266,7 @@ class Pivoter {
   std::vector<std::vector<std::pair<std::uint32_t, std::uint32_t>>> out_edges_;
   std::deque<std::uint64_t> front_;
   std::vector<Neighbor> hood_;
+  std::vector<std::uint32_t> near_;
   std::size_t seeds_ = 0;
 };
 

@@ -55,7 +55,9 @@ TEST(CompareShapes, AMeshAgainstItselfIsZeroApartAndComplete) {
   EXPECT_LT(c.hausdorff, 1e-6);
   EXPECT_DOUBLE_EQ(c.fscore, 1.0);
   EXPECT_NEAR(c.normal_consistency, 1.0, 1e-6);
-  EXPECT_NEAR(c.threshold, 0.005 * 2 * std::sqrt(3.0), 0.01);  // 0.5% of the box diagonal
+  Eigen::AlignedBox3d box;
+  for (const auto& v : sphere.vertices) box.extend(v.cast<double>());
+  EXPECT_NEAR(c.threshold, 0.005 * box.diagonal().norm(), 1e-9);  // 0.5% of the box diagonal
 }
 
 TEST(CompareShapes, AShiftedGridIsThatFarFromItself) {
