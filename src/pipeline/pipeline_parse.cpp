@@ -588,6 +588,10 @@ class Parser {
     if (from.output == kPointCloud && takes == kMesh) {
       // A reader decides by peeking at its file: say which file had no faces (or none to read).
       const std::string file = from.params.has("filename") ? from.params.text("filename") : "";
+      std::error_code ec;
+      if (!file.empty() && !std::filesystem::exists(file, ec)) {
+        return {clipped(from.tag) + ": " + clipped(file) + ": no such file", ""};
+      }
       return {
           def.name + " takes a mesh; got a point cloud from " + clipped(from.tag) +
               (file.empty() ? "" : " ('" + clipped(file) + "' holds no faces or cannot be read)"),

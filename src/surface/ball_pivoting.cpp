@@ -10,6 +10,7 @@
 #include <utility>
 
 #include "cloudforge/core/error.hpp"
+#include "cloudforge/core/parallel.hpp"
 #include "cloudforge/search/kdtree.hpp"
 
 namespace cloudforge {
@@ -75,6 +76,17 @@ struct Face {
 // Seeds try pairs of this many nearest unused neighbours: enough on any surface, and noisy
 // points that seed nothing stay cheap.
 constexpr std::size_t kSeedNeighbors = 16;
+// Front edges planned together: enough to keep every core busy, few enough to stay in cache.
+constexpr std::size_t kPivotBatch = 2048;
+
+struct Candidate {
+  double angle;  // radians the ball turns about the edge to reach k, in [0, 2 pi)
+  std::uint32_t k;
+};
+struct PivotPlan {
+  std::vector<Candidate> candidates;
+  std::vector<std::uint32_t> hood;  // every point within reach of the edge
+};
 
 // The mesh as it grows: faces, who owns each directed edge, and the front of open edges.
 class Pivoter {
@@ -164,34 +176,51 @@ class Pivoter {
     }
   }
 
-  // Pivots the ball over every open edge of the front until none is left.
+  // Pivots the ball over every open edge of the front until none is left. Batches of the front
+  // are planned in parallel (geometry only), then applied in front order against the mesh as it
+  // is then: the same faces as pivoting one edge at a time.
   void grow() {
     while (!front_.empty()) {
-      const std::uint64_t k = front_.front();
-      front_.pop_front();
-      const auto a = static_cast<std::uint32_t>(k >> 32), b = static_cast<std::uint32_t>(k);
-      if (has_edge(b, a)) continue;  // closed since it was queued
-      pivot(a, b, *face_of(a, b));
+      batch_.clear();
+      while (!front_.empty() && batch_.size() < kPivotBatch) {
+        const std::uint64_t k = front_.front();
+        front_.pop_front();
+        if (!has_edge(static_cast<std::uint32_t>(k), static_cast<std::uint32_t>(k >> 32))) {
+          batch_.push_back(k);
+        }
+      }
+      if (plans_.size() < batch_.size()) plans_.resize(batch_.size());
+      parallel_for(batch_.size(), 8, [&](std::size_t lo, std::size_t hi) {
+        std::vector<Neighbor> hood;
+        for (std::size_t i = lo; i < hi; ++i) plan(batch_[i], hood, plans_[i]);
+      });
+      for (std::size_t i = 0; i < batch_.size(); ++i) apply(batch_[i], plans_[i]);
     }
   }
 
-  // The ball resting on face f rolls over its edge a -> b; the first point it touches makes the
-  // face (b, a, k), unless that would break the surface (an inner point, an edge used twice).
-  void pivot(std::uint32_t a, std::uint32_t b, std::uint32_t f) {
-    const Face& face = faces_[f];
+  // The ball resting on the face of edge a -> b rolls over the edge: every point it could rest
+  // on (geometry alone, at the angle it turns to reach it) and every point near enough to sit
+  // inside one of those balls.
+  void plan(std::uint64_t edge, std::vector<Neighbor>& hood, PivotPlan& out) const {
+    out.candidates.clear();
+    out.hood.clear();
+    const auto a = static_cast<std::uint32_t>(edge >> 32), b = static_cast<std::uint32_t>(edge);
+    const Face& face = faces_[*face_of(a, b)];
     const std::optional<Vec> c =
         ball_center(p_[face.v[0]], p_[face.v[1]], p_[face.v[2]], face.normal, r_);
     if (!c) return;
     const Vec m = (p_[a] + p_[b]) / 2, axis = (p_[b] - p_[a]).normalized();
     const Vec u = *c - m;
     const std::uint32_t opposite = face.v[0] ^ face.v[1] ^ face.v[2] ^ a ^ b;
-    tree_.within_unsorted(m.cast<float>(), static_cast<float>(2 * r_), hood_);
-    double best_angle = 10;
-    std::uint32_t best = 0;
-    Vec best_normal = Vec::Zero(), best_center = Vec::Zero();
-    for (const Neighbor& nb : hood_) {
+    // A ball through a and b has its centre sqrt(r^2 - |ab|^2 / 4) from m, so every point on or
+    // in it is within r of that (plus a rounding margin) from m.
+    const double reach =
+        (r_ + std::sqrt(std::max(0.0, r_ * r_ - (p_[b] - p_[a]).squaredNorm() / 4))) * (1 + 1e-6);
+    tree_.within_unsorted(m.cast<float>(), static_cast<float>(reach), hood);
+    for (const Neighbor& nb : hood) {
       const auto k = static_cast<std::uint32_t>(nb.index);
-      if (k == a || k == b || k == opposite || !usable_[k] || inner(k)) continue;
+      out.hood.push_back(k);
+      if (k == a || k == b || k == opposite || !usable_[k]) continue;
       const Vec normal = (p_[a] - p_[b]).cross(p_[k] - p_[b]).normalized();
       if (!normal.allFinite() || !agrees(normal, a, b, k)) continue;
       const std::optional<Vec> ck = ball_center(p_[b], p_[a], p_[k], normal, r_);
@@ -199,20 +228,34 @@ class Pivoter {
       const Vec v = *ck - m;
       double angle = std::atan2(u.cross(v).dot(axis), u.dot(v));
       if (angle < 0) angle += 2 * M_PI;
-      if (angle < best_angle || (angle == best_angle && k < best)) {
-        best_angle = angle, best = k, best_normal = normal, best_center = *ck;
+      out.candidates.push_back({angle, k});
+    }
+  }
+
+  // The first point the ball touches that is not inside the surface makes the face (b, a, k),
+  // unless that would break the surface (an edge used twice, a point inside the last ball).
+  void apply(std::uint64_t edge, const PivotPlan& plan) {
+    const auto a = static_cast<std::uint32_t>(edge >> 32), b = static_cast<std::uint32_t>(edge);
+    if (has_edge(b, a)) return;  // closed since it was queued
+    double best_angle = 10;
+    std::uint32_t best = 0;
+    for (const Candidate& cand : plan.candidates) {
+      if (inner(cand.k)) continue;
+      if (cand.angle < best_angle || (cand.angle == best_angle && cand.k < best)) {
+        best_angle = cand.angle, best = cand.k;
       }
     }
     if (best_angle > 2 * M_PI) return;  // nothing to roll onto: a border, for this radius
     if (has_edge(a, best) || has_edge(best, b)) return;  // an edge already used that way
+    const Vec normal = (p_[a] - p_[b]).cross(p_[best] - p_[b]).normalized();
+    const Vec center = *ball_center(p_[b], p_[a], p_[best], normal, r_);
     // The ball's last position must hold no other point (on noisy data it can pass through some
-    // it could not rest on); every point within r of it is among the candidates.
+    // it could not rest on); every point within r of it is in the plan's hood.
     const double inside = r_ * r_ * (1 - 1e-6);
-    for (const Neighbor& nb : hood_) {
-      const auto k = static_cast<std::uint32_t>(nb.index);
-      if (k != a && k != b && k != best && (p_[k] - best_center).squaredNorm() < inside) return;
+    for (const std::uint32_t k : plan.hood) {
+      if (k != a && k != b && k != best && (p_[k] - center).squaredNorm() < inside) return;
     }
-    add_face(b, a, best, best_normal);
+    add_face(b, a, best, normal);
   }
 
   // A first triangle on unused points around v whose ball holds no other point: pairs of its
@@ -265,6 +308,8 @@ class Pivoter {
   // Per vertex a, its directed edges a -> b and the face owning each.
   std::vector<std::vector<std::pair<std::uint32_t, std::uint32_t>>> out_edges_;
   std::deque<std::uint64_t> front_;
+  std::vector<std::uint64_t> batch_;
+  std::vector<PivotPlan> plans_;
   std::vector<Neighbor> hood_;
   std::vector<std::uint32_t> near_;
   std::size_t seeds_ = 0;

@@ -1,5 +1,6 @@
 // `cloudforge mesh METHOD IN OUT` as a user runs it: ball pivoting from a PLY with normals to a
-// mesh file, and a cloud without normals refused with the stage that computes them.
+// mesh file, a cloud without normals refused with the stage that computes them, a missing file
+// named as missing.
 #include <gtest/gtest.h>
 
 #include "cli/cli_runner.hpp"
@@ -30,6 +31,15 @@ TEST(CliMesh, BallPivotingMakesAMeshFileFromOrientedPoints) {
   const auto bare = run_cli("mesh ball-pivoting " + dir.file("bare.ply") + " " + dir.file("b.ply"));
   EXPECT_EQ(bare.code, 1);
   EXPECT_NE(bare.err.find("features.normals"), std::string::npos) << bare.err;
+}
+
+TEST(CliMesh, AMissingInputIsNamedAsMissingNotAsACloudWithoutFaces) {
+  test::TempDir dir;
+  const auto r =
+      run_cli("mesh simplify_quadric " + dir.file("absent.ply") + " " + dir.file("o.ply"));
+  EXPECT_EQ(r.code, 1);
+  EXPECT_NE(r.err.find("absent.ply: no such file"), std::string::npos) << r.err;
+  EXPECT_EQ(r.err.find("holds no faces"), std::string::npos) << r.err;
 }
 
 }  // namespace
