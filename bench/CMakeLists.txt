@@ -28,3 +28,8 @@ target_compile_options(simplify_timer PRIVATE ${CLOUDFORGE_WARNINGS})
 add_executable(organized_mesh_timer organized_mesh_timer.cpp)
 target_link_libraries(organized_mesh_timer PRIVATE cloudforge::cloudforge)
 target_compile_options(organized_mesh_timer PRIVATE ${CLOUDFORGE_WARNINGS})
+
+# Our side of bench/compare_greedy_projection.sh.
+add_executable(greedy_projection_timer greedy_projection_timer.cpp)
+target_link_libraries(greedy_projection_timer PRIVATE cloudforge::cloudforge)
+target_compile_options(greedy_projection_timer PRIVATE ${CLOUDFORGE_WARNINGS})
