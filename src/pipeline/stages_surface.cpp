@@ -3,6 +3,7 @@
 
 #include "cloudforge/pipeline/registry.hpp"
 #include "cloudforge/surface/ball_pivoting.hpp"
+#include "cloudforge/surface/greedy_projection.hpp"
 #include "cloudforge/surface/organized_mesh.hpp"
 #include "pipeline/stage_helpers.hpp"
 
@@ -88,10 +89,58 @@ StageDefinition organized_mesh_stage() {
       });
 }
 
+StageDefinition greedy_projection_stage() {
+  StageParams<GreedyProjectionOptions> p;
+  p.add("mu", &GreedyProjectionOptions::mu, "",
+        "A point's new edges are at most mu times its nearest-neighbour distance")
+      .above(0)
+      .at_most(1000);
+  p.add("search_radius", &GreedyProjectionOptions::search_radius, "m",
+        "Longest edge of any triangle (0 = 3 x the cloud's mean nearest-neighbour spacing)")
+      .at_least(0);
+  p.add("max_neighbors", &GreedyProjectionOptions::maximum_nearest_neighbors, "",
+        "Nearest neighbours considered per point")
+      .at_least(3)
+      .at_most(1000);
+  p.add("max_surface_angle_deg", &GreedyProjectionOptions::maximum_surface_angle_deg, "deg",
+        "Neighbours whose normals deviate more are never connected")
+      .above(0)
+      .at_most(180);
+  p.add("min_angle_deg", &GreedyProjectionOptions::minimum_angle_deg, "deg",
+        "Smallest corner angle of a triangle")
+      .at_least(0)
+      .below(60);
+  p.add("max_angle_deg", &GreedyProjectionOptions::maximum_angle_deg, "deg",
+        "Largest corner angle of a triangle")
+      .above(60)
+      .below(180);
+  p.add("normal_consistency", &GreedyProjectionOptions::normal_consistency, "",
+        "The normals are consistently oriented (false: only their lines count)");
+  p.add("consistent_vertex_ordering", &GreedyProjectionOptions::consistent_vertex_ordering, "",
+        "Wind every triangle counter-clockwise about its corners' normals");
+  return detail::cloud_to_mesh(
+      "surface.greedy_projection",
+      "Greedy projection triangulation (PCL's GP3): the mesh grows along its fringe, each point "
+      "fanning triangles to its neighbours projected on its tangent plane (needs normals)",
+      std::move(p), [](const PointCloud& c, const GreedyProjectionOptions& o, StageContext& ctx) {
+        GreedyProjectionResult r = greedy_projection(c, o, ctx.progress);
+        if (r.mesh.triangles.empty()) {
+          detail::warn(ctx,
+                       "no triangle: no point had two neighbours within the limits (check "
+                       "search_radius and mu)");
+        }
+        ctx.progress.update(1, std::to_string(r.mesh.triangles.size()) + " triangles, " +
+                                   std::to_string(r.boundary_edges) + " border edges, " +
+                                   std::to_string(r.free) + " points unused");
+        return std::move(r.mesh);
+      });
+}
+
 }  // namespace
 
 void register_surface_stages(StageRegistry& r) {
   r.add(ball_pivoting_stage());
+  r.add(greedy_projection_stage());
   r.add(organized_mesh_stage());
 }
 

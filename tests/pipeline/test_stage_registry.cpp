@@ -38,6 +38,7 @@
 #include "cloudforge/registration/merge_scans.hpp"
 #include "cloudforge/registration/register_pair.hpp"
 #include "cloudforge/surface/ball_pivoting.hpp"
+#include "cloudforge/surface/greedy_projection.hpp"
 #include "cloudforge/surface/organized_mesh.hpp"
 #include "cloudforge/synth/range_scanner.hpp"
 #include "support/test_support.hpp"
@@ -314,6 +315,14 @@ void add_surface_checks(std::map<std::string, StageCheck>& m) {
     EXPECT_FALSE(want.triangles.empty());
     EXPECT_EQ(got.mesh->triangles, want.triangles);
     EXPECT_EQ(got.mesh->vertices, want.vertices);
+  };
+  m["surface.greedy_projection"] = [](Inputs& in) {
+    const Data got =
+        run_stage("surface.greedy_projection", {{"mu", 3.0}}, {Data::of(in.with_normals)});
+    ASSERT_TRUE(got.mesh);
+    const TriangleMesh want = greedy_projection(in.with_normals, {.mu = 3.0}).mesh;
+    EXPECT_FALSE(want.triangles.empty());
+    EXPECT_EQ(got.mesh->triangles, want.triangles);
   };
 }
 
