@@ -30,8 +30,10 @@ printf '%-10s %10s %9s %9s %10s %11s %10s\n' side time inliers "vs_pcl%" "angle_
 row() {  # NAME "SECONDS INLIERS NX NY NZ D ITERATIONS"
   awk -v name="$1" -v s="$2" -v p="$p" 'BEGIN {
     split(s, S, " "); split(p, P, " ")
-    dot = S[3] * P[3] + S[4] * P[4] + S[5] * P[5]; if (dot < 0) dot = -dot; if (dot > 1) dot = 1
-    angle = atan2(sqrt(1 - dot * dot), dot) * 180 / 3.14159265358979
+    # atan2(|a x b|, |a . b|): exact for normals of any sign and any rounding of their length
+    dot = S[3] * P[3] + S[4] * P[4] + S[5] * P[5]; if (dot < 0) dot = -dot
+    cx = S[4] * P[5] - S[5] * P[4]; cy = S[5] * P[3] - S[3] * P[5]; cz = S[3] * P[4] - S[4] * P[3]
+    angle = atan2(sqrt(cx * cx + cy * cy + cz * cz), dot) * 180 / 3.14159265358979
     printf "%-10s %8.2fms %9d %+8.3f%% %10.4f %10.2fx %10d\n", name, S[1] * 1e3, S[2],
       (S[2] - P[2]) * 100 / P[2], angle, P[1] / S[1], S[7]
   }'

@@ -26,7 +26,6 @@ int main(int argc, char** argv) {
   pcl::removeNaNFromPointCloud(*raw, *cloud, kept);
   pcl::ModelCoefficients coefficients;
   pcl::PointIndices inliers;
-  int iterations = 0;
   const double seconds = median_seconds(std::atoi(argv[2]), [&] {
     pcl::SACSegmentation<pcl::PointXYZ> seg;
     seg.setOptimizeCoefficients(true);
@@ -37,11 +36,11 @@ int main(int argc, char** argv) {
     seg.setProbability(0.99);
     seg.setInputCloud(cloud);
     seg.segment(inliers, coefficients);
-    iterations = seg.getMethod() ? seg.getMethod()->getIterations() : 0;
   });
   if (coefficients.values.size() != 4) return 1;
-  std::printf("%.6f %zu %.9f %.9f %.9f %.9f %d\n", seconds, inliers.indices.size(),
+  // SACSegmentation does not expose its iteration count: printed as 0.
+  std::printf("%.6f %zu %.9f %.9f %.9f %.9f 0\n", seconds, inliers.indices.size(),
               coefficients.values[0], coefficients.values[1], coefficients.values[2],
-              coefficients.values[3], iterations);
+              coefficients.values[3]);
   return 0;
 }

@@ -50,7 +50,10 @@ void check_options(const SacOptions& o) {
   if (!(o.max_half_angle_deg > o.min_half_angle_deg && o.max_half_angle_deg <= 90)) {
     throw InvalidArgument("max_half_angle_deg", "must be in (min_half_angle_deg, 90] degrees");
   }
-  if (o.lo_iterations == 0) throw InvalidArgument("lo_iterations", "must be > 0");
+  // Each local optimisation scores every inner draw on all points: a bound keeps it a step.
+  if (o.lo_iterations == 0 || o.lo_iterations > 10000) {
+    throw InvalidArgument("lo_iterations", "must be in [1, 10000]");
+  }
 }
 
 sd::ModelSpec spec_of(const SacOptions& o, bool with_normals) {

@@ -15,6 +15,7 @@ namespace {
 constexpr std::size_t kBatch = 8;
 // LO-RANSAC's non-minimal samples: this many times the minimal sample (Chum et al. use 7 to 14).
 constexpr std::size_t kLocalSampleFactor = 7;
+constexpr std::size_t kMaxFailures = 1000000;
 
 // Draws needed to pick an all-inlier sample of `sample` points with probability `confidence`
 // when a fraction `ratio` are inliers (at most `cap`).
@@ -96,7 +97,10 @@ class Search {
   EngineResult run(const Progress& progress) {
     EngineResult result;
     const std::size_t n = points_.size(), m = sample_size(spec_.type);
-    const std::size_t max_failures = std::max<std::size_t>(1000, 100 * options_.max_iterations);
+    // Degenerate draws allowed before giving up: 100 per hypothesis, at least 1000, at most
+    // kMaxFailures (about a second of draws), so a hopeless search always ends.
+    const std::size_t max_failures = std::clamp<std::size_t>(
+        100 * std::min(options_.max_iterations, kMaxFailures), 1000, kMaxFailures);
     SplitMix random(options_.seed);
     Candidate best;
     std::size_t limit = options_.max_iterations, failures = 0;

@@ -44,6 +44,7 @@ TEST(SacBadInput, TolerancesZeroNanOrNegative) {
   EXPECT_EQ(rejected(c, {.min_half_angle_deg = 30, .max_half_angle_deg = 20}),
             "max_half_angle_deg");
   EXPECT_EQ(rejected(c, {.lo_iterations = 0}), "lo_iterations");
+  EXPECT_EQ(rejected(c, {.lo_iterations = 1000000000}), "lo_iterations");
 }
 
 TEST(SacBadInput, EmptyCloudAndTooFewPoints) {
@@ -98,6 +99,21 @@ TEST(SacBadInput, AllPointsCoincidentIsANoteNotACrash) {
     EXPECT_EQ(r.inlier_count, 0u);
     EXPECT_FALSE(r.note.empty());
   }
+}
+
+TEST(SacBadInput, HugeMaxIterationsIsACapNotAnAllocation) {
+  // The plane is found and the confidence stops the search long before the cap.
+  const SacResult r = estimate_sample_consensus(
+      small_plane(), {.max_iterations = std::numeric_limits<std::size_t>::max()});
+  EXPECT_TRUE(r.converged);
+  EXPECT_LT(r.iterations, 100u);
+  PointCloud same;
+  same.points.assign(10, Eigen::Vector3f(1, 2, 3));
+  // Every draw degenerate: the saturated failure budget still ends the search.
+  const SacResult none = estimate_sample_consensus(
+      same,
+      {.model = SacModel::Line, .max_iterations = std::numeric_limits<std::size_t>::max() / 64});
+  EXPECT_EQ(none.inlier_count, 0u);
 }
 
 TEST(SacBadInput, MultiModelOptions) {

@@ -70,7 +70,7 @@ struct SacOptions {
   double max_radius = std::numeric_limits<double>::infinity();  // metres, > min_radius
   double min_half_angle_deg = 0;   // degrees; cones outside [min, max] are rejected
   double max_half_angle_deg = 90;  // degrees, (min_half_angle_deg, 90]
-  std::size_t lo_iterations = 10;  // LoRansac: inner RANSAC draws per local optimisation (> 0)
+  std::size_t lo_iterations = 10;  // LoRansac: inner draws per local optimisation, [1, 10000]
   bool refine = true;              // least-squares refit on the inliers, then a last inlier recount
 };
 
