@@ -1,5 +1,7 @@
 // The sample consensus engine on a known plane with noise and 30% outliers: every method finds
 // it, the refit is accurate, the iteration count adapts, and the thread count changes nothing.
+#include <algorithm>
+
 #include <gtest/gtest.h>
 
 #include "cloudforge/core/parallel.hpp"
@@ -71,6 +73,31 @@ TEST(SampleConsensus, RefineImprovesOnTheBestSample) {
   };
   EXPECT_LE(angle(fit), angle(raw) + 1e-9);
   EXPECT_LT(angle(fit), 0.1);
+}
+
+TEST(SampleConsensus, LocalOptimisationNeverEndsBelowPlainRansac) {
+  const PointCloud cloud = plane_scene(1, 21);
+  const SacResult plain = estimate_sample_consensus(cloud, {.seed = 3, .refine = false});
+  const SacResult lo =
+      estimate_sample_consensus(cloud, {.method = SacMethod::LoRansac, .seed = 3, .refine = false});
+  EXPECT_GE(lo.inlier_count, plain.inlier_count);
+  EXPECT_GT(recall(lo, kOnPlane), 0.99);
+}
+
+TEST(SampleConsensus, NormalWeightedPlaneRejectsPointsWhoseNormalsDisagree) {
+  // The outliers' normals are random: blended with weight 0.1, the ~1% of them inside the
+  // plane's slab no longer pass.
+  const PointCloud cloud = plane_scene();
+  const auto outliers = [](const SacResult& r) {
+    return std::count_if(r.inliers.begin(), r.inliers.end(),
+                         [](std::size_t i) { return i >= kOnPlane; });
+  };
+  const SacResult plain = estimate_sample_consensus(cloud, {});
+  const SacResult blended =
+      estimate_sample_consensus(cloud, {.use_normals = true, .normal_distance_weight = 0.1});
+  EXPECT_GT(outliers(plain), 10);
+  EXPECT_LT(outliers(blended), outliers(plain) / 5);
+  EXPECT_GT(recall(blended, kOnPlane), 0.97);
 }
 
 TEST(SampleConsensus, SameModelBitForBitOnEveryThreadCount) {
