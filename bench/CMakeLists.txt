@@ -33,6 +33,7 @@ target_compile_options(organized_mesh_timer PRIVATE ${CLOUDFORGE_WARNINGS})
 add_executable(greedy_projection_timer greedy_projection_timer.cpp)
 target_link_libraries(greedy_projection_timer PRIVATE cloudforge::cloudforge)
 target_compile_options(greedy_projection_timer PRIVATE ${CLOUDFORGE_WARNINGS})
+
 # Our side of bench/compare_segmentation.sh.
 add_executable(sac_timer sac_timer.cpp)
 target_link_libraries(sac_timer PRIVATE cloudforge::cloudforge)
