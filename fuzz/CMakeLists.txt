@@ -28,7 +28,7 @@ file(GLOB CLOUDFORGE_FUZZ_ALGORITHM_SOURCES CONFIGURE_DEPENDS
 add_library(cloudforge_fuzz_algorithms STATIC ${CLOUDFORGE_FUZZ_ALGORITHM_SOURCES})
 target_include_directories(cloudforge_fuzz_algorithms PRIVATE ${PROJECT_SOURCE_DIR}/src)
 target_link_libraries(cloudforge_fuzz_algorithms PUBLIC cloudforge_fuzz_io
-                      PRIVATE TBB::tbb nanoflann::nanoflann Ceres::ceres)
+                      PRIVATE TBB::tbb nanoflann::nanoflann Ceres::ceres Qhull::qhull_r)
 target_compile_options(cloudforge_fuzz_algorithms PRIVATE -O0 -g0 -fno-sanitize=all)
 
 # The pipeline front end: JSON, overrides and validation against the real stage registry.
