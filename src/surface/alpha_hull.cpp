@@ -16,15 +16,10 @@ namespace {
 
 using surface::detail::FinitePoints;
 using surface::detail::Tri;
+using surface::detail::triangle_circumradius;
 using Vec = Eigen::Vector3d;
 using Tet = std::array<std::uint32_t, 4>;
 constexpr double kInfinity = std::numeric_limits<double>::infinity();
-
-double triangle_circumradius(const Vec& a, const Vec& b, const Vec& c) {
-  const double twice_area = (b - a).cross(c - a).norm();
-  if (!(twice_area > 0)) return kInfinity;
-  return (b - a).norm() * (c - b).norm() * (a - c).norm() / (2 * twice_area);
-}
 
 // The circumradius; a flat tetrahedron (cospherical points Qhull triangulated) takes its largest
 // face's, the limit of the tetrahedra about to flatten onto that circle.
@@ -43,25 +38,28 @@ double tetrahedron_circumradius(const FinitePoints& p, const Tet& t) {
                    triangle_circumradius(a, b, d), triangle_circumradius(a, b, c)});
 }
 
-HullResult alpha_hull_3d(std::span<const Eigen::Vector3f> points, double alpha) {
+HullResult alpha_hull_3d(std::span<const Eigen::Vector3f> points, const AlphaHullOptions& o) {
   const auto finite = surface::detail::finite_points(points, 4, "a 3D alpha hull");
   const std::vector<std::uint32_t> simplices =
       surface::detail::qhull_delaunay(surface::detail::flatten(finite), 3, "points");
-  std::vector<Tet> kept;
+  std::vector<Tet> tetrahedra;
+  std::vector<char> kept;
   double volume = 0;
   for (std::size_t s = 0; s + 4 <= simplices.size(); s += 4) {
-    const Tet t{simplices[s], simplices[s + 1], simplices[s + 2], simplices[s + 3]};
-    if (!(tetrahedron_circumradius(finite, t) <= alpha)) continue;
-    kept.push_back(t);
+    const Tet& t = tetrahedra.emplace_back(
+        Tet{simplices[s], simplices[s + 1], simplices[s + 2], simplices[s + 3]});
+    kept.push_back(tetrahedron_circumradius(finite, t) <= o.alpha);
+    if (!kept.back()) continue;
     const Vec& a = finite.xyz[t[0]];
     volume +=
         std::abs((finite.xyz[t[1]] - a).cross(finite.xyz[t[2]] - a).dot(finite.xyz[t[3]] - a)) / 6;
   }
-  HullResult out = surface::detail::compact_hull(points, finite,
-                                                 surface::detail::boundary_faces(kept, finite), {});
+  HullResult out = surface::detail::compact_hull(
+      points, finite,
+      surface::detail::boundary_faces(tetrahedra, kept, finite, o.include_sheets, o.alpha), {});
   out.volume = volume;
   out.delaunay_simplices = simplices.size() / 4;
-  out.kept_simplices = kept.size();
+  out.kept_simplices = static_cast<std::size_t>(std::count(kept.begin(), kept.end(), 1));
   return out;
 }
 
@@ -103,7 +101,7 @@ HullResult alpha_hull(std::span<const Eigen::Vector3f> points, const AlphaHullOp
     throw InvalidArgument(
         "alpha", "must be > 0 metres (kAlphaInfinity for the convex hull), got " + got.str());
   }
-  if (options.dimension == 3) return alpha_hull_3d(points, options.alpha);
+  if (options.dimension == 3) return alpha_hull_3d(points, options);
   if (options.dimension == 2) return alpha_hull_2d(points, options);
   throw InvalidArgument("dimension", "must be 2 or 3, got " + std::to_string(options.dimension));
 }

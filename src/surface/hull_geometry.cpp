@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <climits>
 #include <cmath>
+#include <limits>
 #include <numbers>
 #include <utility>
 
@@ -139,8 +140,16 @@ std::vector<std::vector<std::uint32_t>> boundary_loops(const std::vector<Tri>& t
   return loops;
 }
 
+double triangle_circumradius(const Eigen::Vector3d& a, const Eigen::Vector3d& b,
+                             const Eigen::Vector3d& c) {
+  const double twice_area = (b - a).cross(c - a).norm();
+  if (!(twice_area > 0)) return std::numeric_limits<double>::infinity();
+  return (b - a).norm() * (c - b).norm() * (a - c).norm() / (2 * twice_area);
+}
+
 std::vector<Tri> boundary_faces(const std::vector<std::array<std::uint32_t, 4>>& tetrahedra,
-                                const FinitePoints& points) {
+                                const std::vector<char>& kept, const FinitePoints& points,
+                                bool sheets, double sheet_alpha) {
   std::vector<Tri> faces;
   faces.reserve(4 * tetrahedra.size());
   for (std::array<std::uint32_t, 4> t : tetrahedra) {
@@ -157,22 +166,36 @@ std::vector<Tri> boundary_faces(const std::vector<std::array<std::uint32_t, 4>>&
   std::vector<std::pair<Tri, std::uint32_t>> keyed;
   keyed.reserve(faces.size());
   for (std::size_t i = 0; i < faces.size(); ++i) {
+    if (!sheets && !kept[i / 4]) continue;
     Tri key = faces[i];
     std::sort(key.begin(), key.end());
     keyed.emplace_back(key, static_cast<std::uint32_t>(i));
   }
   std::sort(keyed.begin(), keyed.end());
-  std::vector<std::uint32_t> single;
+  std::vector<std::uint32_t> chosen;
   for (std::size_t i = 0; i < keyed.size();) {
-    std::size_t j = i + 1;
-    while (j < keyed.size() && keyed[j].first == keyed[i].first) ++j;
-    if (j == i + 1) single.push_back(keyed[i].second);
+    std::size_t j = i, kept_count = 0, kept_face = 0;
+    for (; j < keyed.size() && keyed[j].first == keyed[i].first; ++j) {
+      if (kept[keyed[j].second / 4]) {
+        ++kept_count;
+        kept_face = keyed[j].second;
+      }
+    }
+    if (kept_count == 1) {
+      chosen.push_back(static_cast<std::uint32_t>(kept_face));
+    } else if (kept_count == 0 && sheets) {
+      const Tri& f = keyed[i].first;
+      if (triangle_circumradius(points.xyz[f[0]], points.xyz[f[1]], points.xyz[f[2]]) <=
+          sheet_alpha) {
+        chosen.push_back(keyed[i].second);  // the lowest index: the first tetrahedron's winding
+      }
+    }
     i = j;
   }
-  std::sort(single.begin(), single.end());  // the tetrahedra's order, not the keys'
+  std::sort(chosen.begin(), chosen.end());  // the tetrahedra's order, not the keys'
   std::vector<Tri> out;
-  out.reserve(single.size());
-  for (const std::uint32_t i : single) out.push_back(faces[i]);
+  out.reserve(chosen.size());
+  for (const std::uint32_t i : chosen) out.push_back(faces[i]);
   return out;
 }
 

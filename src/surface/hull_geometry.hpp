@@ -46,9 +46,16 @@ std::vector<double> project(const FinitePoints& points, const PlaneFrame& frame)
 std::vector<std::vector<std::uint32_t>> boundary_loops(const std::vector<Tri>& triangles,
                                                        const std::vector<double>& uv);
 
-// The faces of `tetrahedra` (4 indices each) that only one of them has, wound away from it.
+// The faces of the `kept` ones of `tetrahedra` that no other kept one has, wound away from it;
+// with `sheets`, also the faces no kept tetrahedron has whose circumradius is <= sheet_alpha,
+// wound as in the first tetrahedron that has them.
 std::vector<Tri> boundary_faces(const std::vector<std::array<std::uint32_t, 4>>& tetrahedra,
-                                const FinitePoints& points);
+                                const std::vector<char>& kept, const FinitePoints& points,
+                                bool sheets, double sheet_alpha);
+
+// The radius of the circle through a, b, c; infinity when they are collinear.
+double triangle_circumradius(const Eigen::Vector3d& a, const Eigen::Vector3d& b,
+                             const Eigen::Vector3d& c);
 
 // A hull over the points `triangles` and `polygons` use (indices into `points`): renumbered to
 // the used points in input order, with the mesh's area (3D) and its volume about the centre.

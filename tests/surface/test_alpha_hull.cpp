@@ -101,6 +101,35 @@ TEST(AlphaHull, HollowsATorus) {
   EXPECT_GT(outward, 0.99 * static_cast<double>(hull.mesh.triangles.size()));
 }
 
+TEST(AlphaHull, SheetsKeepAOneLayerSurface) {
+  // Points on a sphere: every tetrahedron has radius 1, so alpha 0.2 keeps none; the sheets are
+  // the Delaunay triangles of radius <= 0.2: the surface (and, as PCL's, whatever small faces
+  // Qhull's triangulation of the near-cospherical points puts inside).
+  const auto points = test::sphere_surface(4000, 1, {0, 0, 0}, 9);
+  const HullResult bare = alpha_hull(points, {.alpha = 0.2});
+  EXPECT_EQ(bare.kept_simplices, 0u);
+  EXPECT_TRUE(bare.mesh.triangles.empty());
+  const HullResult sheets = alpha_hull(points, {.alpha = 0.2, .include_sheets = true});
+  EXPECT_EQ(sheets.volume, 0);
+  EXPECT_GT(sheets.area, 0.98 * 4 * std::numbers::pi);
+  EXPECT_EQ(sheets.mesh.vertices.size(), points.size());
+  for (const Triangle& t : sheets.mesh.triangles) {
+    const Eigen::Vector3d a = sheets.mesh.vertices[t[0]].cast<double>(),
+                          b = sheets.mesh.vertices[t[1]].cast<double>(),
+                          c = sheets.mesh.vertices[t[2]].cast<double>();
+    const double radius =
+        (b - a).norm() * (c - b).norm() * (a - c).norm() / (2 * (b - a).cross(c - a).norm());
+    ASSERT_LE(radius, 0.2 * (1 + 1e-6));
+  }
+  // Sheets only add faces: the torus's tube keeps its closed boundary among them.
+  const auto ring = torus(3000, 2, 0.5, 4);
+  const HullResult closed = alpha_hull(ring, {.alpha = 0.8});
+  const HullResult more = alpha_hull(ring, {.alpha = 0.8, .include_sheets = true});
+  EXPECT_GE(more.mesh.triangles.size(), closed.mesh.triangles.size());
+  EXPECT_GE(more.area, closed.area);
+  EXPECT_EQ(more.volume, closed.volume);
+}
+
 // Whether (x, y) is inside the polygon `loop` of mesh vertices (even-odd rule on their x, y).
 bool inside(const HullResult& h, const std::vector<std::uint32_t>& loop, double x, double y) {
   bool in = false;

@@ -28,6 +28,10 @@ struct AlphaHullOptions {
   // a larger circumradius are dropped, as PCL ConcaveHull's alpha; infinity = the convex hull.
   double alpha = 0;
   int dimension = 3;  // 3 or 2, as ConvexHullOptions::dimension
+  // 3D: also the Delaunay triangles of circumradius <= alpha that bound no kept tetrahedron (the
+  // alpha complex's sheets, which PCL ConcaveHull outputs too): a one-layer scan has few small
+  // tetrahedra but many small triangles. The mesh is then no longer closed.
+  bool include_sheets = false;
   // Dimension 2: the plane's normal (any length > 0); zero = the points' least-squares plane.
   Eigen::Vector3d plane_normal = Eigen::Vector3d::Zero();
 };
@@ -58,7 +62,8 @@ HullResult convex_hull(const PointCloud& cloud, const ConvexHullOptions& options
 
 // The alpha shape of the finite points: the Delaunay simplices whose circumradius is at most
 // alpha; 3D returns the boundary triangles of the kept tetrahedra (faces of one kept tetrahedron
-// only), 2D the kept triangles and their boundary loops. Points no kept simplex touches are not
+// only; with include_sheets also the small triangles of no kept one), 2D the kept triangles and
+// their boundary loops. Points no kept simplex touches are not
 // vertices. A flat tetrahedron (exactly cospherical points) counts with its largest face's
 // circumradius. Errors as convex_hull, plus InvalidArgument("alpha") unless alpha > 0.
 HullResult alpha_hull(std::span<const Eigen::Vector3f> points, const AlphaHullOptions& options);
