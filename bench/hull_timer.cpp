@@ -1,7 +1,8 @@
 // cloudforge's side of bench/compare_hulls.sh: convex_hull or alpha_hull of FILE's finite points
 // (x y z only, read and filtered before timing) and prints "MEDIAN_SECONDS FACES VERTICES AREA
 // VOLUME CHECKSUM" over RUNS runs:
-//   hull_timer FILE RUNS convex|concave DIMENSION [ALPHA]
+//   hull_timer FILE RUNS convex|concave DIMENSION [ALPHA [SHEETS]]
+// SHEETS: 1 = AlphaHullOptions::include_sheets (PCL ConcaveHull's 3D output), the default.
 // FACES: triangles (3D) or boundary-loop vertices (2D); CHECKSUM: an order-free sum over the
 // faces of a hash of their sorted input indices (bench/face_checksum.hpp), 3D only.
 #include <algorithm>
@@ -17,7 +18,7 @@
 
 int main(int argc, char** argv) {
   if (argc < 5) {
-    std::fprintf(stderr, "usage: hull_timer FILE RUNS convex|concave DIMENSION [ALPHA]\n");
+    std::fprintf(stderr, "usage: hull_timer FILE RUNS convex|concave DIMENSION [ALPHA [SHEETS]]\n");
     return 2;
   }
   const cloudforge::PointCloud file = cloudforge::read_point_cloud(argv[1]);
@@ -28,10 +29,12 @@ int main(int argc, char** argv) {
   const bool convex = std::string(argv[3]) == "convex";
   const int dimension = std::atoi(argv[4]);
   const double alpha = argc > 5 ? std::atof(argv[5]) : 0;
+  const bool sheets = argc > 6 ? std::atoi(argv[6]) != 0 : true;
   cloudforge::HullResult hull;
   const double seconds = median_seconds(std::atoi(argv[2]), [&] {
     hull = convex ? cloudforge::convex_hull(points, {.dimension = dimension})
-                  : cloudforge::alpha_hull(points, {.alpha = alpha, .dimension = dimension});
+                  : cloudforge::alpha_hull(
+                        points, {.alpha = alpha, .dimension = dimension, .include_sheets = sheets});
   });
   std::uint64_t sum = 0;
   std::size_t faces = hull.mesh.triangles.size();
@@ -46,7 +49,7 @@ int main(int argc, char** argv) {
     faces = 0;
     for (const auto& loop : hull.polygons) faces += loop.size();
   }
-  std::printf("%.6f %zu %zu %.9g %.9g %llu\n", seconds, faces, hull.mesh.vertices.size(),
-              hull.area, hull.volume, static_cast<unsigned long long>(sum));
+  std::printf("%.6f %zu %zu %.9g %.9g %llu\n", seconds, faces, hull.mesh.vertices.size(), hull.area,
+              hull.volume, static_cast<unsigned long long>(sum));
   return 0;
 }

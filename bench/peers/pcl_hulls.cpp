@@ -66,9 +66,10 @@ int main(int argc, char** argv) {
       for (int k = 0; k < 3; ++k) v[k] = std::uint32_t(hull_indices.indices[p.vertices[k]]);
       std::sort(v, v + 3);
       sum += face_hash(v[0], v[1], v[2]);
-      if (!convex) area += 0.5 * (at(p.vertices[1]) - at(p.vertices[0]))
-                                     .cross(at(p.vertices[2]) - at(p.vertices[0]))
-                                     .norm();
+      if (!convex)
+        area += 0.5 * (at(p.vertices[1]) - at(p.vertices[0]))
+                          .cross(at(p.vertices[2]) - at(p.vertices[0]))
+                          .norm();
     }
   } else {
     faces = 0;

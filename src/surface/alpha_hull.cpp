@@ -41,7 +41,7 @@ double tetrahedron_circumradius(const FinitePoints& p, const Tet& t) {
 HullResult alpha_hull_3d(std::span<const Eigen::Vector3f> points, const AlphaHullOptions& o) {
   const auto finite = surface::detail::finite_points(points, 4, "a 3D alpha hull");
   const std::vector<std::uint32_t> simplices =
-      surface::detail::qhull_delaunay(surface::detail::flatten(finite), 3, "points");
+      surface::detail::qhull_delaunay(surface::detail::flat(finite), 3, "points");
   std::vector<Tet> tetrahedra;
   std::vector<char> kept;
   double volume = 0;

@@ -16,7 +16,7 @@ HullResult convex_hull(std::span<const Eigen::Vector3f> points, const ConvexHull
   if (options.dimension == 3) {
     const auto finite = surface::detail::finite_points(points, 4, "a 3D convex hull");
     const auto triangles =
-        surface::detail::qhull_convex_hull_3d(surface::detail::flatten(finite), "points");
+        surface::detail::qhull_convex_hull_3d(surface::detail::flat(finite), "points");
     return surface::detail::compact_hull(points, finite, triangles, {});
   }
   const auto finite = surface::detail::finite_points(points, 3, "a 2D convex hull");

@@ -31,6 +31,7 @@ FinitePoints finite_points(std::span<const Eigen::Vector3f> points, std::size_t 
     throw InvalidArgument("points", "holds more points than Qhull's 32-bit indices address");
   }
   FinitePoints out;
+  out.input.reserve(points.size());
   for (std::size_t i = 0; i < points.size(); ++i) {
     if (!is_finite(points[i])) {
       ++out.skipped;
@@ -49,11 +50,9 @@ FinitePoints finite_points(std::span<const Eigen::Vector3f> points, std::size_t 
   return out;
 }
 
-std::vector<double> flatten(const FinitePoints& points) {
-  std::vector<double> xyz;
-  xyz.reserve(3 * points.xyz.size());
-  for (const auto& p : points.xyz) xyz.insert(xyz.end(), p.data(), p.data() + 3);
-  return xyz;
+std::span<const double> flat(const FinitePoints& points) {
+  static_assert(sizeof(Eigen::Vector3d) == 3 * sizeof(double), "Vector3d is packed");
+  return {points.xyz.empty() ? nullptr : points.xyz.front().data(), 3 * points.xyz.size()};
 }
 
 PlaneFrame plane_frame(const FinitePoints& points, const Eigen::Vector3d& normal,

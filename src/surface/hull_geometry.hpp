@@ -26,8 +26,8 @@ struct FinitePoints {
 FinitePoints finite_points(std::span<const Eigen::Vector3f> points, std::size_t needed,
                            const std::string& what);
 
-// x, y, z of every point, flattened (Qhull's input).
-std::vector<double> flatten(const FinitePoints& points);
+// x, y, z of every point, flattened (Qhull's input): a view of `points.xyz`, no copy.
+std::span<const double> flat(const FinitePoints& points);
 
 // A right-handed frame (u, v, normal) of the projection plane.
 struct PlaneFrame {

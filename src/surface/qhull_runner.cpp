@@ -53,14 +53,16 @@ class MessageSink {
 // One Qhull run; its memory is freed when this goes out of scope, thrown out of or not.
 class QhullRun {
  public:
-  QhullRun(std::vector<double> coords, int dim, const char* command, const std::string& option,
+  QhullRun(std::span<const double> coords, int dim, const char* command, const std::string& option,
            const char* needs)
-      : coords_(std::move(coords)), qh_(std::make_unique<qhT>()) {
+      : coords_(coords), qh_(std::make_unique<qhT>()) {
     qh_zero(qh_.get(), sink_.file());
     std::string cmd = command;
     const int points = static_cast<int>(coords_.size() / static_cast<std::size_t>(dim));
-    const int code = qh_new_qhull(qh_.get(), dim, points, coords_.data(), False, cmd.data(),
-                                  nullptr, sink_.file());
+    // Read only (ismalloc False, no scaling or joggling option), whatever the signature says.
+    auto* data = const_cast<coordT*>(coords_.data());
+    const int code =
+        qh_new_qhull(qh_.get(), dim, points, data, False, cmd.data(), nullptr, sink_.file());
     started_ = true;
     if (code == qh_ERRnone) return;
     const std::string detail = sink_.first_error();
@@ -83,7 +85,7 @@ class QhullRun {
   const double* point(std::uint32_t i, int dim) const { return coords_.data() + i * dim; }
 
  private:
-  std::vector<double> coords_;
+  std::span<const double> coords_;
   MessageSink sink_;
   std::unique_ptr<qhT> qh_;
   bool started_ = false;
@@ -103,7 +105,7 @@ bool facet_points(qhT* qh, facetT* facet, std::array<std::uint32_t, N>& out) {
 
 }  // namespace
 
-std::vector<std::array<std::uint32_t, 3>> qhull_convex_hull_3d(const std::vector<double>& xyz,
+std::vector<std::array<std::uint32_t, 3>> qhull_convex_hull_3d(std::span<const double> xyz,
                                                                const std::string& option) {
   QhullRun run(xyz, 3, "qhull Qt", option, "volume");
   qhT* qh = run.qh();
@@ -126,7 +128,7 @@ std::vector<std::array<std::uint32_t, 3>> qhull_convex_hull_3d(const std::vector
   return out;
 }
 
-std::vector<std::uint32_t> qhull_convex_hull_2d(const std::vector<double>& xy,
+std::vector<std::uint32_t> qhull_convex_hull_2d(std::span<const double> xy,
                                                 const std::string& option) {
   QhullRun run(xy, 2, "qhull", option, "area");
   qhT* qh = run.qh();
@@ -152,7 +154,7 @@ std::vector<std::uint32_t> qhull_convex_hull_2d(const std::vector<double>& xy,
   return ids;
 }
 
-std::vector<std::uint32_t> qhull_delaunay(const std::vector<double>& coords, int dim,
+std::vector<std::uint32_t> qhull_delaunay(std::span<const double> coords, int dim,
                                           const std::string& option) {
   QhullRun run(coords, dim, "qhull d Qt Qbb Qc Qz", option, dim == 2 ? "area" : "volume");
   qhT* qh = run.qh();
