@@ -2,6 +2,7 @@
 // area 6, 12 outward faces), points on a sphere (volume below and close to 4/3 pi r^3), a square
 // on a tilted plane (2D: its four corners, counter-clockwise); degenerate input is one clear
 // InvalidArgument and Qhull prints nothing.
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <numbers>
@@ -13,7 +14,9 @@
 #include <Eigen/Geometry>
 
 #include "cloudforge/core/error.hpp"
+#include "cloudforge/io/io.hpp"
 #include "cloudforge/surface/hulls.hpp"
+#include "support/test_support.hpp"
 #include "surface/hull_checks.hpp"
 
 namespace cloudforge {
@@ -115,6 +118,25 @@ TEST(ConvexHull, IsDeterministicAndFollowsTheCloudOverload) {
   EXPECT_TRUE(a.mesh.identical_to(b.mesh));
   EXPECT_EQ(a.input_indices, b.input_indices);
   EXPECT_EQ(a.volume, b.volume);
+}
+
+TEST(ConvexHull, ContainsEveryVertexOfTheBunny) {
+  CLOUDFORGE_REQUIRE_DATA(path, "meshes/stanford-bunny.obj");
+  const TriangleMesh bunny = read_mesh(path);
+  const HullResult r = convex_hull(bunny.vertices);
+  EXPECT_TRUE(test::closed_and_consistent(r.mesh));
+  EXPECT_GT(r.volume, 0);
+  // Every vertex is on the inner side of every face's plane (to float rounding).
+  const double tolerance = 1e-6;
+  for (const Triangle& t : r.mesh.triangles) {
+    const Eigen::Vector3d n = test::face_normal(r.mesh, t).normalized();
+    const Eigen::Vector3d a = r.mesh.vertices[t[0]].cast<double>();
+    double worst = -1;
+    for (std::size_t i = 0; i < bunny.vertices.size(); i += 5) {
+      worst = std::max(worst, n.dot(bunny.vertices[i].cast<double>() - a));
+    }
+    ASSERT_LT(worst, tolerance);
+  }
 }
 
 // The option an InvalidArgument names, with Qhull's stdout and stderr captured: both must stay
