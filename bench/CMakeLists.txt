@@ -38,3 +38,8 @@ target_compile_options(greedy_projection_timer PRIVATE ${CLOUDFORGE_WARNINGS})
 add_executable(sac_timer sac_timer.cpp)
 target_link_libraries(sac_timer PRIVATE cloudforge::cloudforge)
 target_compile_options(sac_timer PRIVATE ${CLOUDFORGE_WARNINGS})
+
+# Our side of bench/compare_hulls.sh.
+add_executable(hull_timer hull_timer.cpp)
+target_link_libraries(hull_timer PRIVATE cloudforge::cloudforge)
+target_compile_options(hull_timer PRIVATE ${CLOUDFORGE_WARNINGS})
