@@ -87,6 +87,7 @@ const StageRegistry& StageRegistry::builtin() {
     register_feature_stages(r);
     register_registration_stages(r);
     register_surface_stages(r);
+    register_hull_stages(r);
     register_mesh_stages(r);
     return r;
   }();

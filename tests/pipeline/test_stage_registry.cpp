@@ -38,7 +38,9 @@
 #include "cloudforge/registration/merge_scans.hpp"
 #include "cloudforge/registration/register_pair.hpp"
 #include "cloudforge/surface/ball_pivoting.hpp"
+#include "cloudforge/surface/delaunay_2d5.hpp"
 #include "cloudforge/surface/greedy_projection.hpp"
+#include "cloudforge/surface/hulls.hpp"
 #include "cloudforge/surface/organized_mesh.hpp"
 #include "cloudforge/synth/range_scanner.hpp"
 #include "support/test_support.hpp"
@@ -61,6 +63,7 @@ const StageRegistry& registry() {
 // A value each required parameter can take, so a stage's defaults can be filled in.
 json required_value(const ParamSpec& p) {
   if (p.type == ParamType::Points3) return json::parse("[[0,0,0],[1,0,0],[0,1,0]]");
+  if (p.type == ParamType::Number) return p.min.value_or(0) + 1;
   return "some.pcd";  // paths
 }
 
@@ -326,6 +329,27 @@ void add_surface_checks(std::map<std::string, StageCheck>& m) {
   };
 }
 
+// The hull stages: Qhull's meshes of the sample cloud, the same as the direct calls.
+void add_hull_checks(std::map<std::string, StageCheck>& m) {
+  m["surface.convex_hull"] = [](Inputs& in) {
+    expect_same_mesh(run_stage("surface.convex_hull", {}, {Data::of(in.cloud)}),
+                     convex_hull(in.cloud).mesh, "surface.convex_hull");
+  };
+  m["surface.alpha_hull"] = [](Inputs& in) {
+    expect_same_mesh(run_stage("surface.alpha_hull", {{"alpha", 0.05}, {"include_sheets", true}},
+                               {Data::of(in.cloud)}),
+                     alpha_hull(in.cloud, {.alpha = 0.05, .include_sheets = true}).mesh,
+                     "surface.alpha_hull");
+  };
+  m["surface.delaunay_2d5"] = [](Inputs& in) {
+    expect_same_mesh(
+        run_stage("surface.delaunay_2d5", {{"up", "y"}, {"max_edge_length", 0.02}},
+                  {Data::of(in.cloud)}),
+        delaunay_2d5(in.cloud, {.up = Eigen::Vector3d::UnitY(), .max_edge_length = 0.02}).mesh,
+        "surface.delaunay_2d5");
+  };
+}
+
 std::map<std::string, StageCheck> stage_checks() {
   std::map<std::string, StageCheck> m;
   auto filter = [&m](const std::string& name, json given,
@@ -546,6 +570,7 @@ std::map<std::string, StageCheck> stage_checks() {
   }
   add_registration_checks(m);
   add_surface_checks(m);
+  add_hull_checks(m);
   add_mesh_checks(m);
   return m;
 }

@@ -39,6 +39,12 @@ struct ParamSpec {
   ParamSpec& below(double v) { return set_max(v, true); }
   ParamSpec& at_most(double v) { return set_max(v, false); }
   ParamSpec& in(double lo, double hi) { return set_min(lo, false).set_max(hi, false); }
+  // No default: a pipeline must give it (a scale no default suits, like an alpha radius).
+  ParamSpec& no_default() {
+    required = true;
+    default_value = nullptr;
+    return *this;
+  }
   ParamSpec& set_min(double v, bool exclusive) {
     min = v, min_exclusive = exclusive;
     return *this;
