@@ -4,6 +4,7 @@
 #include <limits>
 
 #include "cloudforge/core/error.hpp"
+#include "cloudforge/core/parallel.hpp"
 #include "cloudforge/search/kdtree.hpp"
 #include "segmentation/radius_pass.hpp"
 #include "segmentation/union_find.hpp"
@@ -32,13 +33,19 @@ Clusters estimate_dbscan(const PointCloud& cloud, const DbscanOptions& options,
   const KdTree tree(cloud.points);
   progress.update(0.05, "kd-tree built");
 
-  // Pass 1: which points are core (a count, never a stored neighbourhood).
+  // Pass 1: which points are core. The min_points nearest within eps decide it, a far cheaper
+  // search than the whole neighbourhood on dense clouds (and nothing is stored).
   std::vector<std::uint8_t> core(n, 0);
-  for_each_neighborhood(
-      tree, cloud.points, eps, progress, [](std::size_t) { return true; },
-      [&](std::size_t i, std::span<const Neighbor> found) {
-        core[i] = found.size() >= options.min_points ? 1 : 0;
-      });
+  const Neighborhood enough = Neighborhood::hybrid(options.min_points, eps);
+  parallel_for(n, 256, [&](std::size_t begin, std::size_t end) {
+    progress.check_cancelled();
+    thread_local std::vector<Neighbor> found;
+    for (std::size_t i = begin; i < end; ++i) {
+      if (!cloud.points[i].allFinite()) continue;
+      tree.search(cloud.points[i], enough, found);
+      core[i] = found.size() >= options.min_points ? 1 : 0;
+    }
+  });
   progress.update(0.35, "core points counted");
 
   // Pass 2: core points within eps of each other share a set (each pair once, from its

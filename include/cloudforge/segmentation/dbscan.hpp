@@ -21,8 +21,9 @@ struct DbscanOptions {
 // core point index: this is exactly Open3D's cluster_dbscan numbering and border rule (its
 // expansion reaches a border point first from the earliest cluster), so labels match Open3D's
 // except for pairs exactly eps apart (a neighbour here, not in Open3D's strict search). Three
-// parallel passes of radius searches (count, unite core points, attach border points); the same
-// labels whatever the thread count. Memory O(n): about 30 bytes per point plus the kd-tree.
+// parallel passes: the min_points nearest within eps (core or not), then one radius search per
+// point (core points unite with core neighbours, border points pick a cluster); the same labels
+// whatever the thread count. Memory O(n): about 30 bytes per point plus the kd-tree.
 // Throws InvalidArgument for bad options or an empty cloud, Cancelled on progress.cancel.
 Clusters estimate_dbscan(const PointCloud& cloud, const DbscanOptions& options = {},
                          const Progress& progress = {});
