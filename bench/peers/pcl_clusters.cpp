@@ -1,19 +1,21 @@
 // PCL 1.13 side of bench/compare_clustering.sh; built by the script against Debian's libpcl-dev,
 // not part of the cloudforge build.
-//   pcl_clusters table IN OUT THRESHOLD   the table removed: SACSegmentation (RANSAC plane,
-//       1000 iterations, coefficients refined) on IN's finite points; its outliers go to OUT
-//       (binary PCD, x y z), the plane and the counts to stdout
+//   pcl_clusters plane IN THRESHOLD   SACSegmentation (RANSAC plane, 1000 iterations,
+//       coefficients refined) on IN's finite points: prints "a b c d inliers"
+//   pcl_clusters table IN OUT A B C D T   the table removed by a fixed plane: IN's finite points
+//       with |a x + b y + c z + d| > T (in double, as tests/segmentation does) go to OUT (binary
+//       PCD, x y z, in file order); prints their count
 //   pcl_clusters euclidean IN RUNS TOL MIN MAX OUT   EuclideanClusterExtraction (kd-tree build
 //       included) timed; prints "MEDIAN_SECONDS CLUSTERS", writes one line of sorted indices per
 //       cluster to OUT
 // PCL's Euclidean clustering is single-threaded.
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <string>
 #include <vector>
 
 #include <pcl/ModelCoefficients.h>
-#include <pcl/filters/extract_indices.h>
 #include <pcl/filters/filter.h>
 #include <pcl/io/pcd_io.h>
 #include <pcl/point_types.h>
@@ -34,7 +36,7 @@ static Cloud::Ptr read_finite(const char* path) {
   return cloud;
 }
 
-static int remove_table(const char* in, const char* out, double threshold) {
+static int fit_plane(const char* in, double threshold) {
   const Cloud::Ptr cloud = read_finite(in);
   pcl::SACSegmentation<pcl::PointXYZ> seg;
   seg.setOptimizeCoefficients(true);
@@ -43,26 +45,32 @@ static int remove_table(const char* in, const char* out, double threshold) {
   seg.setMaxIterations(1000);
   seg.setDistanceThreshold(threshold);
   seg.setInputCloud(cloud);
-  pcl::PointIndices::Ptr inliers(new pcl::PointIndices);
+  pcl::PointIndices inliers;
   pcl::ModelCoefficients plane;
-  seg.segment(*inliers, plane);
-  pcl::ExtractIndices<pcl::PointXYZ> extract;
-  extract.setInputCloud(cloud);
-  extract.setIndices(inliers);
-  extract.setNegative(true);
+  seg.segment(inliers, plane);
+  std::printf("%.6f %.6f %.6f %.6f %zu\n", plane.values[0], plane.values[1], plane.values[2],
+              plane.values[3], inliers.indices.size());
+  return 0;
+}
+
+static int remove_table(char** argv) {
+  const Cloud::Ptr cloud = read_finite(argv[2]);
+  const double a = std::atof(argv[4]), b = std::atof(argv[5]), c = std::atof(argv[6]),
+               d = std::atof(argv[7]), t = std::atof(argv[8]);
   Cloud rest;
-  extract.filter(rest);
-  pcl::io::savePCDFileBinary(out, rest);
-  std::printf("plane %.6f %.6f %.6f %.6f finite %zu table %zu kept %zu\n", plane.values[0],
-              plane.values[1], plane.values[2], plane.values[3], cloud->size(),
-              inliers->indices.size(), rest.size());
+  for (const auto& p : *cloud) {
+    if (std::abs(a * p.x + b * p.y + c * p.z + d) > t) rest.push_back(p);
+  }
+  pcl::io::savePCDFileBinary(argv[3], rest);
+  std::printf("%zu\n", rest.size());
   return 0;
 }
 
 int main(int argc, char** argv) {
-  if (argc < 5) return 2;
+  if (argc < 4) return 2;
   const std::string mode = argv[1];
-  if (mode == "table") return remove_table(argv[2], argv[3], std::atof(argv[4]));
+  if (mode == "plane") return fit_plane(argv[2], std::atof(argv[3]));
+  if (mode == "table" && argc == 9) return remove_table(argv);
   if (mode != "euclidean" || argc < 8) return 2;
   const Cloud::Ptr cloud = read_finite(argv[2]);
   std::vector<pcl::PointIndices> clusters;
