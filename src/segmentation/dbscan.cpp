@@ -7,6 +7,7 @@
 #include "cloudforge/core/parallel.hpp"
 #include "cloudforge/search/kdtree.hpp"
 #include "segmentation/radius_pass.hpp"
+#include "segmentation/spatial_order.hpp"
 #include "segmentation/union_find.hpp"
 
 namespace cloudforge {
@@ -30,74 +31,79 @@ Clusters estimate_dbscan(const PointCloud& cloud, const DbscanOptions& options,
   validate(cloud, options);
   const float eps = segmentation::detail::checked_radius(options.eps, "eps");
   const std::size_t n = cloud.size();
-  const KdTree tree(cloud.points);
+  const segmentation::detail::SpatialCloud local =
+      segmentation::detail::spatially_sorted(cloud.points);
+  const std::size_t m = local.points.size();
+  const KdTree tree(local.points);
   progress.update(0.05, "kd-tree built");
 
   // Pass 1: which points are core. The min_points nearest within eps decide it, a far cheaper
   // search than the whole neighbourhood on dense clouds (and nothing is stored).
-  std::vector<std::uint8_t> core(n, 0);
+  std::vector<std::uint8_t> core(m, 0);
   const Neighborhood enough = Neighborhood::hybrid(options.min_points, eps);
-  parallel_for(n, 256, [&](std::size_t begin, std::size_t end) {
+  parallel_for(m, 256, [&](std::size_t begin, std::size_t end) {
     progress.check_cancelled();
     thread_local std::vector<Neighbor> found;
-    for (std::size_t i = begin; i < end; ++i) {
-      if (!cloud.points[i].allFinite()) continue;
-      tree.search(cloud.points[i], enough, found);
-      core[i] = found.size() >= options.min_points ? 1 : 0;
+    for (std::size_t k = begin; k < end; ++k) {
+      tree.search(local.points[k], enough, found);
+      core[k] = found.size() >= options.min_points ? 1 : 0;
     }
   });
   progress.update(0.35, "core points counted");
 
   // Pass 2: core points within eps of each other share a set (each pair once, from its
   // smaller index).
-  ConcurrentUnionFind sets(n);
+  ConcurrentUnionFind sets(m);
   for_each_neighborhood(
-      tree, cloud.points, eps, progress, [&](std::size_t i) { return core[i] != 0; },
-      [&](std::size_t i, std::span<const Neighbor> found) {
-        const auto self = static_cast<std::uint32_t>(i);
+      tree, local.points, eps, progress, [&](std::size_t k) { return core[k] != 0; },
+      [&](std::size_t k, std::span<const Neighbor> found) {
+        const auto self = static_cast<std::uint32_t>(k);
         for (const Neighbor& nb : found) {
           if (nb.index > self && core[nb.index]) sets.unite(self, nb.index);
         }
       });
   progress.update(0.7, "core points joined");
 
-  // Roots are the smallest core index of each set: numbering clusters by root is Open3D's order.
-  std::vector<std::uint32_t> owner(n, kNone);  // a core point's root, a border point's chosen one
-  std::vector<std::int32_t> label_of_root(n, -1);
-  std::int32_t clusters = 0;
-  for (std::size_t i = 0; i < n; ++i) {
-    if (!core[i]) continue;
-    owner[i] = sets.find(static_cast<std::uint32_t>(i));
-    if (owner[i] == i) label_of_root[i] = clusters++;
+  // Clusters numbered by their smallest core point index in the input: Open3D's order.
+  std::vector<std::uint32_t> root(m, kNone);
+  std::vector<std::uint32_t> first(m, kNone);
+  for (std::size_t k = 0; k < m; ++k) {
+    if (!core[k]) continue;
+    root[k] = sets.find(static_cast<std::uint32_t>(k));
+    first[root[k]] = std::min(first[root[k]], local.original[k]);
+  }
+  std::vector<std::uint32_t> roots;
+  for (std::size_t k = 0; k < m; ++k) {
+    if (core[k] && root[k] == k) roots.push_back(static_cast<std::uint32_t>(k));
+  }
+  std::sort(roots.begin(), roots.end(),
+            [&](std::uint32_t a, std::uint32_t b) { return first[a] < first[b]; });
+  std::vector<std::int32_t> label_of_root(m, -1);
+  for (std::size_t c = 0; c < roots.size(); ++c) {
+    label_of_root[roots[c]] = static_cast<std::int32_t>(c);
+  }
+  std::vector<std::int32_t> label(m, -1);
+  for (std::size_t k = 0; k < m; ++k) {
+    if (core[k]) label[k] = label_of_root[root[k]];
   }
 
-  // Pass 3: a border point joins its core neighbours' smallest root, the cluster that Open3D's
-  // expansion, running cluster by cluster in root order, reaches first.
+  // Pass 3: a border point joins the lowest-numbered cluster among its core neighbours', the
+  // one Open3D's expansion, running cluster by cluster in that order, reaches first.
   for_each_neighborhood(
-      tree, cloud.points, eps, progress, [&](std::size_t i) { return core[i] == 0; },
-      [&](std::size_t i, std::span<const Neighbor> found) {
-        std::uint32_t best = kNone;
+      tree, local.points, eps, progress, [&](std::size_t k) { return core[k] == 0; },
+      [&](std::size_t k, std::span<const Neighbor> found) {
+        std::int32_t best = std::numeric_limits<std::int32_t>::max();
         for (const Neighbor& nb : found) {
-          if (core[nb.index]) best = std::min(best, owner[nb.index]);
+          if (core[nb.index]) best = std::min(best, label[nb.index]);
         }
-        owner[i] = best;
+        if (best != std::numeric_limits<std::int32_t>::max()) label[k] = best;
       });
   progress.update(0.95, "border points attached");
 
   Clusters result;
   result.labels.assign(n, -1);
-  std::vector<std::size_t> counts(static_cast<std::size_t>(clusters), 0);
-  for (std::size_t i = 0; i < n; ++i) {
-    if (owner[i] == kNone) continue;
-    result.labels[i] = label_of_root[owner[i]];
-    ++counts[static_cast<std::size_t>(result.labels[i])];
-  }
-  result.indices.resize(counts.size());
-  for (std::size_t c = 0; c < counts.size(); ++c) result.indices[c].reserve(counts[c]);
-  for (std::size_t i = 0; i < n; ++i) {
-    if (result.labels[i] >= 0)
-      result.indices[static_cast<std::size_t>(result.labels[i])].push_back(i);
-  }
+  for (std::size_t k = 0; k < m; ++k) result.labels[local.original[k]] = label[k];
+  result.indices = cluster_indices_from_labels(result.labels);
   progress.update(1.0, "clusters labelled");
   return result;
 }

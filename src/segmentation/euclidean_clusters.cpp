@@ -1,11 +1,12 @@
 #include "cloudforge/segmentation/euclidean_clusters.hpp"
 
 #include <algorithm>
-#include <numeric>
+#include <limits>
 
 #include "cloudforge/core/error.hpp"
 #include "cloudforge/search/kdtree.hpp"
 #include "segmentation/radius_pass.hpp"
+#include "segmentation/spatial_order.hpp"
 #include "segmentation/union_find.hpp"
 
 namespace cloudforge {
@@ -30,12 +31,15 @@ Clusters estimate_euclidean_clusters(const PointCloud& cloud,
   validate(cloud, options);
   const float radius = segmentation::detail::checked_radius(options.tolerance, "tolerance");
   const std::size_t n = cloud.size();
-  const KdTree tree(cloud.points);
+  const segmentation::detail::SpatialCloud local =
+      segmentation::detail::spatially_sorted(cloud.points);
+  const std::size_t m = local.points.size();
+  const KdTree tree(local.points);
   progress.update(0.1, "kd-tree built");
-  ConcurrentUnionFind sets(n);
+  ConcurrentUnionFind sets(m);
   // Each pair is united once, from its smaller index: the larger one's search sees it too.
   segmentation::detail::for_each_neighborhood(
-      tree, cloud.points, radius, progress, [](std::size_t) { return true; },
+      tree, local.points, radius, progress, [](std::size_t) { return true; },
       [&](std::size_t i, std::span<const Neighbor> found) {
         const auto self = static_cast<std::uint32_t>(i);
         for (const Neighbor& nb : found) {
@@ -44,38 +48,35 @@ Clusters estimate_euclidean_clusters(const PointCloud& cloud,
       });
   progress.update(0.8, "components joined");
 
-  // Roots are each set's smallest index, so "size descending, then smallest index" is a sort of
-  // the roots.
-  std::vector<std::uint32_t> root(n);
-  std::vector<std::size_t> count(n, 0);
-  for (std::size_t i = 0; i < n; ++i) {
-    root[i] = sets.find(static_cast<std::uint32_t>(i));
-    if (cloud.points[i].allFinite()) ++count[root[i]];
+  // Per set (at its root): its size and its smallest index in the input, the sort keys.
+  std::vector<std::uint32_t> root(m);
+  std::vector<std::size_t> count(m, 0);
+  std::vector<std::uint32_t> first(m, std::numeric_limits<std::uint32_t>::max());
+  for (std::size_t k = 0; k < m; ++k) {
+    root[k] = sets.find(static_cast<std::uint32_t>(k));
+    ++count[root[k]];
+    first[root[k]] = std::min(first[root[k]], local.original[k]);
   }
   std::vector<std::uint32_t> kept;
   Clusters result;
-  for (std::size_t i = 0; i < n; ++i) {
-    if (root[i] != i || count[i] == 0) continue;
-    if (count[i] < options.min_cluster_size || count[i] > options.max_cluster_size) {
+  for (std::size_t k = 0; k < m; ++k) {
+    if (root[k] != k) continue;
+    if (count[k] < options.min_cluster_size || count[k] > options.max_cluster_size) {
       ++result.dropped;
     } else {
-      kept.push_back(static_cast<std::uint32_t>(i));
+      kept.push_back(static_cast<std::uint32_t>(k));
     }
   }
-  std::stable_sort(kept.begin(), kept.end(),
-                   [&](std::uint32_t a, std::uint32_t b) { return count[a] > count[b]; });
-  std::vector<std::int32_t> label_of_root(n, -1);
-  for (std::size_t c = 0; c < kept.size(); ++c)
+  std::sort(kept.begin(), kept.end(), [&](std::uint32_t a, std::uint32_t b) {
+    return count[a] != count[b] ? count[a] > count[b] : first[a] < first[b];
+  });
+  std::vector<std::int32_t> label_of_root(m, -1);
+  for (std::size_t c = 0; c < kept.size(); ++c) {
     label_of_root[kept[c]] = static_cast<std::int32_t>(c);
-  result.labels.assign(n, -1);
-  result.indices.resize(kept.size());
-  for (std::size_t c = 0; c < kept.size(); ++c) result.indices[c].reserve(count[kept[c]]);
-  for (std::size_t i = 0; i < n; ++i) {
-    if (!cloud.points[i].allFinite()) continue;
-    const std::int32_t l = label_of_root[root[i]];
-    result.labels[i] = l;
-    if (l >= 0) result.indices[static_cast<std::size_t>(l)].push_back(i);
   }
+  result.labels.assign(n, -1);
+  for (std::size_t k = 0; k < m; ++k) result.labels[local.original[k]] = label_of_root[root[k]];
+  result.indices = cluster_indices_from_labels(result.labels);
   progress.update(1.0, "clusters labelled");
   return result;
 }

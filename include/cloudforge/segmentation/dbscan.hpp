@@ -23,7 +23,9 @@ struct DbscanOptions {
 // except for pairs exactly eps apart (a neighbour here, not in Open3D's strict search). Three
 // parallel passes: the min_points nearest within eps (core or not), then one radius search per
 // point (core points unite with core neighbours, border points pick a cluster); the same labels
-// whatever the thread count. Memory O(n): about 30 bytes per point plus the kd-tree.
+// whatever the thread count. The searches run over a Morton-ordered copy of the points (cache
+// locality: 7x faster on shuffled mesh samples). Memory O(n), about 60 bytes per point with the
+// kd-tree (5M points: 380 MB peak, sampling included).
 // Throws InvalidArgument for bad options or an empty cloud, Cancelled on progress.cancel.
 Clusters estimate_dbscan(const PointCloud& cloud, const DbscanOptions& options = {},
                          const Progress& progress = {});

@@ -21,7 +21,8 @@ struct EuclideanClusterOptions {
 // descending, then by their smallest index: cluster 0 is the largest. The same clusters as PCL's
 // EuclideanClusterExtraction except that a pair exactly `tolerance` apart joins here (PCL's
 // radius search is strict). One parallel radius search per point into a lock-free union-find;
-// the same labels whatever the thread count. Memory O(n). Throws InvalidArgument for bad
+// the same labels whatever the thread count. Memory O(n) (a Morton-ordered copy of the
+// points, the tree, the sets). Throws InvalidArgument for bad
 // options or an empty cloud, Cancelled when progress.cancel is raised.
 Clusters estimate_euclidean_clusters(const PointCloud& cloud,
                                      const EuclideanClusterOptions& options = {},
