@@ -43,3 +43,8 @@ target_compile_options(sac_timer PRIVATE ${CLOUDFORGE_WARNINGS})
 add_executable(hull_timer hull_timer.cpp)
 target_link_libraries(hull_timer PRIVATE cloudforge::cloudforge)
 target_compile_options(hull_timer PRIVATE ${CLOUDFORGE_WARNINGS})
+
+# Our side of bench/compare_clustering.sh (Euclidean clusters, DBSCAN).
+add_executable(cluster_timer cluster_timer.cpp)
+target_link_libraries(cluster_timer PRIVATE cloudforge::cloudforge)
+target_compile_options(cluster_timer PRIVATE ${CLOUDFORGE_WARNINGS})
