@@ -29,6 +29,8 @@ find_package(CLI11 REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
 # Pose graphs (registration/) now, bundle adjustment later (docs/DECISIONS.md); Debian's 2.1.
 find_package(Ceres 2.1 REQUIRED)
+# glTF/GLB meshes (io/gltf/): Debian's shared build of tinygltf 2.7 (libtinygltf-dev).
+find_package(TinyGLTF REQUIRED)
 
 # Option structs are filled with designated initializers that leave defaulted members out.
 set(CLOUDFORGE_WARNINGS -Wall -Wextra -Wpedantic -Wshadow -Wconversion -Wno-sign-conversion
@@ -51,7 +53,7 @@ target_include_directories(cloudforge
   PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
          $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>
   PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
-target_link_libraries(cloudforge PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json PRIVATE TBB::tbb nanoflann::nanoflann liblzf::liblzf Ceres::ceres)
+target_link_libraries(cloudforge PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json PRIVATE TBB::tbb nanoflann::nanoflann liblzf::liblzf Ceres::ceres TinyGLTF::TinyGLTF)
 target_compile_options(cloudforge PRIVATE ${CLOUDFORGE_WARNINGS})
 # No FMA contraction, here or in the code that includes our inline distance functions: results
 # must not depend on which instruction set a kernel (or a consumer) was built for.

@@ -22,6 +22,8 @@ std::string_view format_name(FileFormat format) {
       return "obj";
     case FileFormat::Xyz:
       return "xyz";
+    case FileFormat::Gltf:
+      return "gltf";
   }
   return "?";
 }
@@ -36,13 +38,15 @@ FileFormat format_from_extension(const std::string& path) {
   if (ext == ".pcd") return FileFormat::Pcd;
   if (ext == ".ply") return FileFormat::Ply;
   if (ext == ".obj") return FileFormat::Obj;
+  if (ext == ".gltf" || ext == ".glb") return FileFormat::Gltf;
   if (ext == ".xyz" || ext == ".xyzn" || ext == ".xyzrgb" || ext == ".txt" || ext == ".csv" ||
       ext == ".pts") {
     return FileFormat::Xyz;
   }
-  throw IoError(path,
-                "unknown file extension '" + ext +
-                    "' (expected .pcd, .ply, .obj, .xyz, .xyzn, .xyzrgb, .txt, .csv or .pts)");
+  throw IoError(
+      path,
+      "unknown file extension '" + ext +
+          "' (expected .pcd, .ply, .obj, .gltf, .glb, .xyz, .xyzn, .xyzrgb, .txt, .csv or .pts)");
 }
 
 void check_regular_file(const std::string& path) {
@@ -67,6 +71,17 @@ FileFormat detect_format(const std::string& path) {
     throw IoError(
         path, PositionKind::Line, 1,
         "the file is PLY but its extension says " + std::string(format_name(by_extension)));
+  }
+  const bool looks_glb = text.starts_with("glTF");
+  const bool glb =
+      io::detail::lowercase(std::filesystem::path(path).extension().string()) == ".glb";
+  if (glb && !text.empty() && !looks_glb) {
+    throw IoError(path, PositionKind::Byte, 0, "not a GLB file: expected the magic 'glTF'");
+  }
+  if (by_extension != FileFormat::Gltf && looks_glb) {
+    throw IoError(path, PositionKind::Byte, 0,
+                  "the file is GLB (binary glTF) but its extension says " +
+                      std::string(format_name(by_extension)));
   }
   return by_extension;
 }

@@ -3,6 +3,7 @@
 #include <cmath>
 
 #include "cloudforge/core/error.hpp"
+#include "cloudforge/io/gltf/gltf.hpp"
 #include "cloudforge/io/obj/obj.hpp"
 #include "cloudforge/io/pcd/pcd.hpp"
 #include "cloudforge/io/ply/ply.hpp"
@@ -62,6 +63,14 @@ TriangleMesh obj_points(const std::string& path, const PointCloud& cloud,
   return mesh;
 }
 
+// The extension picks .gltf (JSON) or .glb (binary) unless an encoding is given.
+GltfWriteOptions gltf_options(const WriteOptions& options) {
+  return {.encoding = options.encoding,
+          .progress = options.progress,
+          .force = options.force,
+          .notes = options.notes};
+}
+
 }  // namespace
 
 PointCloud read_point_cloud(const std::string& path, FileDescription* description,
@@ -75,6 +84,8 @@ PointCloud read_point_cloud(const std::string& path, FileDescription* descriptio
       return read_obj(path, description, options).to_point_cloud();
     case FileFormat::Xyz:
       return read_xyz(path, description, options);
+    case FileFormat::Gltf:
+      return read_gltf_cloud(path, description, options);
   }
   throw IoError(path, "unsupported format");
 }
@@ -86,17 +97,20 @@ TriangleMesh read_mesh(const std::string& path, FileDescription* description,
       return read_ply_mesh(path, description, options);
     case FileFormat::Obj:
       return read_obj(path, description, options);
+    case FileFormat::Gltf:
+      return read_gltf(path, description, options).mesh;
     case FileFormat::Pcd:
     case FileFormat::Xyz:
       break;
   }
-  throw IoError(path, "this format holds points only; a mesh needs .ply or .obj");
+  throw IoError(path, "this format holds points only; a mesh needs .ply, .obj, .gltf or .glb");
 }
 
 bool holds_mesh(const std::string& path) {
   try {
     const FileFormat format = format_from_extension(path);
-    return format == FileFormat::Obj || (format == FileFormat::Ply && ply_declares_faces(path));
+    return format == FileFormat::Obj || format == FileFormat::Gltf ||
+           (format == FileFormat::Ply && ply_declares_faces(path));
   } catch (const Error&) {
     return false;  // not a format of ours: nothing to read as a mesh
   }
@@ -117,6 +131,13 @@ Encoding check_encoding(FileFormat format, std::optional<Encoding> encoding) {
         throw InvalidArgument("encoding",
                               "binary_compressed is not available for PLY "
                               "(ascii, binary or binary_big_endian)");
+      }
+      return encoding.value_or(Encoding::Binary);
+    case FileFormat::Gltf:
+      if (encoding && *encoding != Encoding::Ascii && *encoding != Encoding::Binary) {
+        throw InvalidArgument("encoding",
+                              std::string(encoding_name(*encoding)) +
+                                  " is not available for glTF (ascii: JSON, binary: GLB)");
       }
       return encoding.value_or(Encoding::Binary);
     case FileFormat::Obj:
@@ -154,6 +175,8 @@ void write_point_cloud(const std::string& path, const PointCloud& cloud,
       return write_obj(
           path, obj_points(path, cloud, options),
           {.progress = options.progress, .force = options.force, .origin = cloud.origin});
+    case FileFormat::Gltf:
+      return write_gltf(path, cloud, gltf_options(options));
   }
 }
 
@@ -172,6 +195,8 @@ void write_mesh(const std::string& path, const TriangleMesh& mesh, const WriteOp
       return write_obj(
           path, mesh,
           {.progress = options.progress, .force = options.force, .notes = options.notes});
+    case FileFormat::Gltf:
+      return write_gltf(path, mesh, gltf_options(options));
     case FileFormat::Pcd:
     case FileFormat::Xyz:
       if (!mesh.triangles.empty()) {

@@ -13,10 +13,11 @@
 
 namespace cloudforge {
 
-enum class FileFormat : std::uint8_t { Pcd, Ply, Obj, Xyz };
+enum class FileFormat : std::uint8_t { Pcd, Ply, Obj, Xyz, Gltf };
 
 // How the data section is stored. Not every format has every encoding: PCD has Ascii, Binary,
-// Compressed; PLY has Ascii, Binary (little endian), BinaryBigEndian; OBJ and XYZ are Ascii.
+// Compressed; PLY has Ascii, Binary (little endian), BinaryBigEndian; OBJ and XYZ are Ascii;
+// glTF has Ascii (.gltf, JSON) and Binary (.glb).
 enum class Encoding : std::uint8_t { Ascii, Binary, BinaryBigEndian, Compressed };
 inline constexpr NamedValue<Encoding> kEncodingNames[] = {
     {Encoding::Ascii, "ascii"},
@@ -24,7 +25,7 @@ inline constexpr NamedValue<Encoding> kEncodingNames[] = {
     {Encoding::BinaryBigEndian, "binary_big_endian"},
     {Encoding::Compressed, "binary_compressed"}};
 
-std::string_view format_name(FileFormat format);    // "pcd", "ply", "obj", "xyz"
+std::string_view format_name(FileFormat format);    // "pcd", "ply", "obj", "xyz", "gltf"
 std::string_view encoding_name(Encoding encoding);  // "ascii", "binary", ...
 
 // One field (PCD) or property (PLY) as stored in the file.
@@ -63,11 +64,12 @@ using WriteNotes = std::function<void(const std::string&)>;
 void check_regular_file(const std::string& path);
 
 // The format implied by a path's extension (case-insensitive: .pcd .ply .obj .xyz .xyzn .xyzrgb
-// .txt .csv .pts); throws IoError naming the file for an unknown extension.
+// .txt .csv .pts .gltf .glb); throws IoError naming the file for an unknown extension.
 FileFormat format_from_extension(const std::string& path);
 
 // The format from the file's first bytes, or from the extension for formats without magic
-// (OBJ, XYZ); throws IoError when the bytes contradict the extension.
+// (OBJ, XYZ, glTF JSON); throws IoError when the bytes contradict the extension (a .glb must
+// start with "glTF", a GLB or PLY file must not have another format's extension).
 FileFormat detect_format(const std::string& path);
 
 }  // namespace cloudforge

@@ -14,12 +14,13 @@ namespace cloudforge {
 // Any supported file as a cloud (a mesh gives its vertices).
 PointCloud read_point_cloud(const std::string& path, FileDescription* description = nullptr,
                             const ReadOptions& options = {});
-// A PLY or OBJ file as a mesh (a PLY without faces gives a mesh without triangles); throws IoError
-// for formats that cannot hold a mesh.
+// A PLY, OBJ or glTF file as a mesh (a PLY without faces gives a mesh without triangles); throws
+// IoError for formats that cannot hold a mesh.
 TriangleMesh read_mesh(const std::string& path, FileDescription* description = nullptr,
                        const ReadOptions& options = {});
-// True for the files read_mesh should read so no face is lost: an .obj, or a .ply whose header
-// declares faces (by extension; a PLY without faces is a cloud and keeps its global shift).
+// True for the files read_mesh should read so no face is lost: an .obj, .gltf, .glb, or a .ply
+// whose header declares faces (by extension; a PLY without faces is a cloud and keeps its global
+// shift).
 bool holds_mesh(const std::string& path);
 
 struct WriteOptions {
@@ -43,8 +44,8 @@ Encoding check_encoding(FileFormat format, std::optional<Encoding> encoding);
 // is left out and told to `notes`. Throws IoError / InvalidArgument.
 void write_point_cloud(const std::string& path, const PointCloud& cloud,
                        const WriteOptions& options = {});
-// PLY or OBJ; for a PCD or XYZ target the vertices are written as a cloud (the triangles are
-// told to `notes`).
+// PLY, OBJ or glTF (.gltf JSON or .glb binary, untextured: write_gltf takes a texture); for a PCD
+// or XYZ target the vertices are written as a cloud (the triangles are told to `notes`).
 void write_mesh(const std::string& path, const TriangleMesh& mesh,
                 const WriteOptions& options = {});
 
