@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 
 #include "cloudforge/core/error.hpp"
+#include "cloudforge/io/gltf/gltf.hpp"
 #include "cloudforge/io/obj/obj.hpp"
 #include "cloudforge/io/pcd/pcd.hpp"
 #include "cloudforge/io/ply/ply.hpp"
@@ -43,6 +44,12 @@ TEST(FuzzRegressions, PlyInputs) {
 }
 TEST(FuzzRegressions, ObjInputs) {
   replay("obj", [](auto b) { parse_obj(b, "regression.obj"); });
+}
+TEST(FuzzRegressions, GltfInputs) {
+  replay("gltf", [](auto b) {
+    parse_gltf(b, "regression.glb");
+    parse_gltf_cloud(b, "regression.gltf");
+  });
 }
 TEST(FuzzRegressions, XyzInputs) {
   replay("xyz", [](auto b) { parse_xyz(b, "regression.xyz"); });
