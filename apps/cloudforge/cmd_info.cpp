@@ -51,7 +51,7 @@ FileReport inspect(const std::string& path, const InfoOptions& o, const GlobalOp
   ProgressBar bar("reading " + path, g.quiet);
   PointCloud cloud;
   const FileFormat format = detect_format(path);
-  if (format == FileFormat::Ply || format == FileFormat::Obj) {
+  if (format == FileFormat::Ply || format == FileFormat::Obj || format == FileFormat::Gltf) {
     TriangleMesh mesh = read_mesh(path, &r.description, {.progress = bar.progress()});
     r.triangles = mesh.triangles.size();
     r.is_mesh = r.triangles > 0;
@@ -167,7 +167,8 @@ nlohmann::json to_json(const FileReport& r) {
                       {"width", r.width},       {"height", r.height},
                       {"fields", fields},       {"attributes", r.arrays},
                       {"comments", d.comments}};
-  if (r.is_mesh || d.format == FileFormat::Obj || d.format == FileFormat::Ply) {
+  if (r.is_mesh || d.format == FileFormat::Obj || d.format == FileFormat::Ply ||
+      d.format == FileFormat::Gltf) {
     j["vertices"] = s.points;
     j["triangles"] = r.triangles;
     j["faces"] = d.faces;

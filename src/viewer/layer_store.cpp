@@ -70,7 +70,7 @@ LodOptions lod_options_for(std::size_t point_budget) {
 
 bool is_mesh_file(const fs::path& path) {
   const FileFormat format = format_from_extension(path.string());
-  return format == FileFormat::Obj || format == FileFormat::Ply;
+  return format == FileFormat::Obj || format == FileFormat::Ply || format == FileFormat::Gltf;
 }
 
 }  // namespace
