@@ -40,8 +40,9 @@ void copy_file(const char* path, std::vector<char>& buffer) {
 
 int main(int argc, char** argv) {
   if (argc < 4) {
-    std::fprintf(stderr,
-                 "usage: read_timer ours|copy|warmcopy FILE RUNS | read_timer make POINTS DIR\n");
+    std::fprintf(
+        stderr,
+        "usage: read_timer ours|mesh|copy|warmcopy FILE RUNS | read_timer make POINTS DIR\n");
     return 2;
   }
   const std::string mode = argv[1];
@@ -71,6 +72,8 @@ int main(int argc, char** argv) {
     } else if (mode == "warmcopy") {
       static std::vector<char> warm;
       copy_file(file, warm);
+    } else if (mode == "mesh") {
+      points = cloudforge::read_mesh(file).triangles.size();
     } else {
       points = cloudforge::read_point_cloud(file).size();
     }

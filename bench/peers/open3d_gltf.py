@@ -1,0 +1,32 @@
+"""Open3D 0.16 side of bench/check_gltf.sh: reads a GLB with o3d.io.read_triangle_mesh, checks
+its vertex and triangle counts against the file's own POSITION and index accessors, and prints
+the median read time of N runs: "SECONDS VERTICES TRIANGLES OK|MISMATCH"."""
+import json
+import struct
+import sys
+import time
+
+import open3d as o3d
+
+path, runs = sys.argv[1], int(sys.argv[2])
+with open(path, "rb") as f:
+    data = f.read()
+magic, _, _ = struct.unpack_from("<4sII", data, 0)
+assert magic == b"glTF", "not a GLB file"
+(json_length,) = struct.unpack_from("<I", data, 12)
+doc = json.loads(data[20:20 + json_length])
+vertices = triangles = 0
+for mesh in doc.get("meshes", []):
+    for prim in mesh["primitives"]:
+        vertices += doc["accessors"][prim["attributes"]["POSITION"]]["count"]
+        if "indices" in prim:
+            triangles += doc["accessors"][prim["indices"]]["count"] // 3
+times = []
+for _ in range(runs):
+    start = time.perf_counter()
+    mesh = o3d.io.read_triangle_mesh(path)
+    times.append(time.perf_counter() - start)
+times.sort()
+ok = len(mesh.vertices) == vertices and len(mesh.triangles) == triangles
+print(f"{times[len(times) // 2]:.6f} {len(mesh.vertices)} {len(mesh.triangles)} "
+      f"{'OK' if ok else 'MISMATCH'} (file: {vertices} {triangles})")
