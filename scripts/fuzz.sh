@@ -12,7 +12,7 @@ sanitize="-fsanitize=address,undefined -fno-sanitize-recover=undefined -fsanitiz
 cmake -S "$root" -B "$build" -G Ninja -DCMAKE_BUILD_TYPE=Fuzz -DCMAKE_CXX_FLAGS_FUZZ="-O1 -gline-tables-only" \
   -DCMAKE_CXX_COMPILER=clang++ -DCMAKE_CXX_FLAGS="$sanitize" \
   -DCLOUDFORGE_BUILD_FUZZ=ON -DCLOUDFORGE_BUILD_TESTS=OFF -DCLOUDFORGE_BUILD_BENCH=OFF >/dev/null
-ninja -C "$build" fuzz_pcd fuzz_ply fuzz_obj fuzz_xyz fuzz_poses fuzz_pipeline fuzz_http >/dev/null
+ninja -C "$build" fuzz_pcd fuzz_ply fuzz_obj fuzz_xyz fuzz_poses fuzz_gltf fuzz_pipeline fuzz_http >/dev/null
 # Seed files come from the regular build's CLI (built here if the tests have not built it).
 [[ -x "$root/build/cloudforge" ]] || "$root/scripts/build.sh" cloudforge >/dev/null
 cf="$root/build/cloudforge"
@@ -20,7 +20,7 @@ cf="$root/build/cloudforge"
 # Seed corpora: small files of every encoding from our own writers, plus the regressions.
 seeds="$build/seeds"
 rm -rf "$seeds"
-mkdir -p "$seeds"/{pcd,ply,obj,xyz,poses,pipeline,http}
+mkdir -p "$seeds"/{pcd,ply,obj,xyz,poses,gltf,pipeline,http}
 "$cf" -q sample "$seeds/scan" --scans 1 --width 6 --height 4 >/dev/null
 for enc in ascii binary compressed; do
   "$cf" -q convert "$seeds/scan/scan_00.pcd" "$seeds/pcd/$enc.pcd" --$enc
@@ -33,6 +33,11 @@ printf 'v 0 0 0\nv 1 0 0\nv 0 1 0\nv 1 1 0\nvt 0 0\nvn 0 0 1\nf 1/1/1 2/1/1 3/1/
 printf 'ply\nformat ascii 1.0\nelement vertex 4\nproperty float x\nproperty float y\nproperty float z\nelement tristrips 1\nproperty list int int vertex_indices\nend_header\n0 0 0\n1 0 0\n0 1 0\n1 1 0\n6 0 1 2 -1 1 3\n' \
   >"$seeds/ply/strips.ply"
 "$cf" -q convert "$seeds/scan/scan_00.pcd" "$seeds/xyz/scan.xyz"
+# glTF: a cloud in both encodings, a textured-looking mesh from the fixtures, if any.
+"$cf" -q convert "$seeds/scan/scan_00.pcd" "$seeds/gltf/scan.glb"
+"$cf" -q convert "$seeds/scan/scan_00.pcd" "$seeds/gltf/scan.gltf"
+"$cf" -q convert "$seeds/obj/quad.obj" "$seeds/gltf/quad.glb"
+cp "$root"/tests/fixtures/gltf_seeds/* "$seeds/gltf/" 2>/dev/null || true
 printf 'X,Y,Z,R,G,B\n1,2,3,4,5,6\n' >"$seeds/xyz/header.csv"
 # Poses: both forms, with a header, a comment and a blank line.
 printf '{"frame": "scan_to_world", "poses": [{"scan": "a.pcd", "matrix": [1,0,0,0, 0,1,0,0, 0,0,1,0, 0,0,0,1]}]}\n' \
@@ -55,7 +60,7 @@ printf "POST /api/open?path=sub/scan.xyz HTTP/1.1\r\n${host}Transfer-Encoding: c
 printf "GET /api/files?path=sub HTTP/1.1\r\n${host}\r\nGET /api/events HTTP/1.1\r\n${host}\r\n" >"$seeds/http/files"
 printf "GET /../app.js?x=%%2e%%2e HTTP/1.0\r\n\r\n" >"$seeds/http/traversal"
 status=0
-for name in pcd ply obj xyz poses pipeline http; do
+for name in pcd ply obj xyz poses gltf pipeline http; do
   regress="$root/tests/fixtures/fuzz_regressions/$name"
   [[ -d "$regress" ]] && cp "$regress"/* "$seeds/$name/" 2>/dev/null || true
   corpus="$build/corpus-$name"
