@@ -13,16 +13,17 @@ source "$(dirname "$0")/compare_common.sh" read_timer
 "$root/scripts/build.sh" cloudforge >/dev/null
 [[ -d "$data/meshes" ]] || { echo "skip: no $data/meshes"; exit 0; }
 status=0
-printf '%-22s %9s %9s %10s %10s %9s  %s\n' mesh vertices triangles cloudforge open3d o3d/ours check
+printf '%-22s %9s %9s %10s %10s %9s  %s\n' mesh o3d-verts triangles cloudforge open3d o3d/ours check
 for mesh in "$data"/meshes/*.obj "$data"/meshes/*.ply; do
   [[ -f "$mesh" ]] || continue
   glb="$work/$(basename "${mesh%.*}").glb"
   "$build/cloudforge" -q convert "$mesh" "$glb"
   read -r ours triangles < <("$build/bench/read_timer" mesh "$glb" "$runs")
-  read -r o3d vertices o3d_triangles check rest < <(/usr/bin/python3 "$root/bench/peers/open3d_gltf.py" "$glb" "$runs")
+  ours_vertices=$("$build/cloudforge" info --json "$glb" | python3 -c 'import json, sys; print(json.load(sys.stdin)[0]["vertices"])')
+  read -r o3d vertices o3d_triangles check rest < <(/usr/bin/python3 "$root/bench/peers/open3d_gltf.py" "$glb" "$runs" "$ours_vertices")
   [[ "$check" == OK && "$o3d_triangles" == "$triangles" ]] || status=1
   awk -v m="$(basename "$mesh")" -v v="$vertices" -v t="$triangles" -v a="$ours" -v o="$o3d" -v c="$check $rest" 'BEGIN {
     printf "%-22s %9d %9d %9.4fs %9.4fs %8.2fx  %s\n", m, v, t, a, o, o/a, c }'
 done
-echo "(vertices: the GLB's, UV seams split; median of $runs runs, $(nproc) cores, $(date -u +%F))"
+echo "(o3d-verts: Open3D's; file: the GLB's POSITION count, UV seams split; median of $runs runs, $(nproc) cores, $(date -u +%F))"
 exit $status
