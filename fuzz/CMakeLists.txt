@@ -27,7 +27,8 @@ file(GLOB CLOUDFORGE_FUZZ_ALGORITHM_SOURCES CONFIGURE_DEPENDS
      ${PROJECT_SOURCE_DIR}/src/search/*.cpp ${PROJECT_SOURCE_DIR}/src/filters/*.cpp
      ${PROJECT_SOURCE_DIR}/src/features/*.cpp ${PROJECT_SOURCE_DIR}/src/synth/*.cpp
      ${PROJECT_SOURCE_DIR}/src/stats/*.cpp ${PROJECT_SOURCE_DIR}/src/registration/*.cpp
-     ${PROJECT_SOURCE_DIR}/src/surface/*.cpp ${PROJECT_SOURCE_DIR}/src/mesh/*.cpp)
+     ${PROJECT_SOURCE_DIR}/src/surface/*.cpp ${PROJECT_SOURCE_DIR}/src/mesh/*.cpp
+     ${PROJECT_SOURCE_DIR}/src/segmentation/*.cpp)
 add_library(cloudforge_fuzz_algorithms STATIC ${CLOUDFORGE_FUZZ_ALGORITHM_SOURCES})
 target_include_directories(cloudforge_fuzz_algorithms PRIVATE ${PROJECT_SOURCE_DIR}/src)
 target_link_libraries(cloudforge_fuzz_algorithms PUBLIC cloudforge_fuzz_io
