@@ -28,3 +28,8 @@ target_compile_options(simplify_timer PRIVATE ${CLOUDFORGE_WARNINGS})
 add_executable(organized_mesh_timer organized_mesh_timer.cpp)
 target_link_libraries(organized_mesh_timer PRIVATE cloudforge::cloudforge)
 target_compile_options(organized_mesh_timer PRIVATE ${CLOUDFORGE_WARNINGS})
+
+# Our side of bench/compare_poisson.sh.
+add_executable(poisson_timer poisson_timer.cpp)
+target_link_libraries(poisson_timer PRIVATE cloudforge::cloudforge)
+target_compile_options(poisson_timer PRIVATE ${CLOUDFORGE_WARNINGS})

@@ -1,0 +1,213 @@
+// The octree levels: Morton codes sorted by radix (linear, and the same order whatever the
+// thread count), cells grown around the samples axis by axis (three passes of 2 band + 1
+// candidates rather than one of (2 band + 1)^3), corners as the sorted union of cell corners.
+#include "surface/poisson_octree.hpp"
+
+#include <algorithm>
+
+#include "cloudforge/core/parallel.hpp"
+
+namespace cloudforge::surface::detail {
+namespace {
+
+std::uint64_t spread(std::uint32_t v) {
+  std::uint64_t x = v & 0x1FFFFFU;
+  x = (x | x << 32) & 0x1F00000000FFFFULL;
+  x = (x | x << 16) & 0x1F0000FF0000FFULL;
+  x = (x | x << 8) & 0x100F00F00F00F00FULL;
+  x = (x | x << 4) & 0x10C30C30C30C30C3ULL;
+  x = (x | x << 2) & 0x1249249249249249ULL;
+  return x;
+}
+
+std::uint32_t compact(std::uint64_t x) {
+  x &= 0x1249249249249249ULL;
+  x = (x ^ (x >> 2)) & 0x10C30C30C30C30C3ULL;
+  x = (x ^ (x >> 4)) & 0x100F00F00F00F00FULL;
+  x = (x ^ (x >> 8)) & 0x1F0000FF0000FFULL;
+  x = (x ^ (x >> 16)) & 0x1F00000000FFFFULL;
+  x = (x ^ (x >> 32)) & 0x1FFFFFULL;
+  return static_cast<std::uint32_t>(x);
+}
+
+std::uint64_t mix(std::uint64_t x) {
+  x ^= x >> 33;
+  x *= 0xFF51AFD7ED558CCDULL;
+  x ^= x >> 33;
+  return x;
+}
+
+// The cells within `band` steps of `cells` along `axis`, inside [0, 2^depth).
+std::vector<std::uint64_t> grow_along(const std::vector<std::uint64_t>& cells, int axis, int band,
+                                      int depth) {
+  const auto n = static_cast<std::int64_t>(1) << depth;
+  std::vector<std::uint64_t> out;
+  out.reserve(cells.size() * static_cast<std::size_t>(2 * band + 1));
+  for (std::uint64_t code : cells) {
+    std::array<std::uint32_t, 3> c = morton_decode(code);
+    const std::int64_t at = c[axis];
+    for (std::int64_t v = std::max<std::int64_t>(0, at - band);
+         v <= std::min<std::int64_t>(n - 1, at + band); ++v) {
+      c[axis] = static_cast<std::uint32_t>(v);
+      out.push_back(morton_encode(c[0], c[1], c[2]));
+    }
+  }
+  sort_unique(out, 3 * depth);
+  return out;
+}
+
+void index_samples(const Samples& samples, int last, Level& level) {
+  const int shift = 3 * (last - level.depth);
+  std::vector<std::uint64_t> codes;
+  for (std::size_t i = 0; i < samples.code.size(); ++i) {
+    const std::uint64_t c = samples.code[i] >> shift;
+    if (codes.empty() || codes.back() != c) {
+      codes.push_back(c);
+      level.sample_begin.push_back(static_cast<std::uint32_t>(i));
+    }
+  }
+  level.sample_begin.push_back(static_cast<std::uint32_t>(samples.code.size()));
+  level.sample_cells.resize(codes.size());
+  for (std::size_t i = 0; i < codes.size(); ++i) {
+    level.sample_cells[i] = level.cell_index.find(codes[i]);
+    level.samples_by_parity[codes[i] & 7].push_back(static_cast<std::uint32_t>(i));
+  }
+}
+
+std::vector<std::uint64_t> sample_codes(const Samples& samples, int last, int depth) {
+  const int shift = 3 * (last - depth);
+  std::vector<std::uint64_t> codes;
+  for (std::uint64_t code : samples.code) {
+    if (codes.empty() || codes.back() != code >> shift) codes.push_back(code >> shift);
+  }
+  return codes;
+}
+
+void add_corners(Level& level) {
+  std::vector<std::uint64_t> corners(level.cells.size() * 8);
+  parallel_for(level.cells.size(), 4096, [&](std::size_t b, std::size_t e) {
+    for (std::size_t i = b; i < e; ++i) {
+      const auto c = morton_decode(level.cells[i]);
+      for (std::uint32_t k = 0; k < 8; ++k) {
+        corners[8 * i + k] = morton_encode(c[0] + (k & 1), c[1] + (k >> 1 & 1), c[2] + (k >> 2));
+      }
+    }
+  });
+  sort_unique(corners, 3 * (level.depth + 1));
+  level.corners = std::move(corners);
+  level.corner_index.build(level.corners);
+  level.cell_corners.resize(level.cells.size());
+  parallel_for(level.cells.size(), 4096, [&](std::size_t b, std::size_t e) {
+    for (std::size_t i = b; i < e; ++i) {
+      const auto c = morton_decode(level.cells[i]);
+      for (std::uint32_t k = 0; k < 8; ++k) {
+        level.cell_corners[i][k] = level.corner_index.find(
+            morton_encode(c[0] + (k & 1), c[1] + (k >> 1 & 1), c[2] + (k >> 2)));
+      }
+    }
+  });
+  level.fixed.assign(level.corners.size(), 0);
+  if (!level.full) {
+    // A corner is solved for only where all eight cells around it are kept.
+    std::vector<std::uint8_t> around(level.corners.size(), 0);
+    for (const auto& cc : level.cell_corners) {
+      for (std::uint32_t k : cc) ++around[k];
+    }
+    for (std::size_t i = 0; i < around.size(); ++i) level.fixed[i] = around[i] < 8;
+  }
+}
+
+}  // namespace
+
+std::uint64_t morton_encode(std::uint32_t x, std::uint32_t y, std::uint32_t z) {
+  return spread(x) | spread(y) << 1 | spread(z) << 2;
+}
+
+std::array<std::uint32_t, 3> morton_decode(std::uint64_t code) {
+  return {compact(code), compact(code >> 1), compact(code >> 2)};
+}
+
+void radix_sort(std::vector<std::uint64_t>& keys, int bits, std::vector<std::uint32_t>* values) {
+  std::vector<std::uint64_t> kbuf(keys.size());
+  std::vector<std::uint32_t> vbuf(values ? values->size() : 0);
+  for (int shift = 0; shift < bits; shift += 8) {
+    std::array<std::size_t, 257> count{};
+    for (std::uint64_t k : keys) ++count[((k >> shift) & 0xFF) + 1];
+    if (std::any_of(count.begin() + 1, count.end(),
+                    [&](std::size_t c) { return c == keys.size(); })) {
+      continue;  // every key has the same digit here
+    }
+    for (std::size_t i = 1; i < count.size(); ++i) count[i] += count[i - 1];
+    for (std::size_t i = 0; i < keys.size(); ++i) {
+      const std::size_t to = count[(keys[i] >> shift) & 0xFF]++;
+      kbuf[to] = keys[i];
+      if (values) vbuf[to] = (*values)[i];
+    }
+    keys.swap(kbuf);
+    if (values) values->swap(vbuf);
+  }
+}
+
+void sort_unique(std::vector<std::uint64_t>& keys, int bits) {
+  radix_sort(keys, bits);
+  keys.erase(std::unique(keys.begin(), keys.end()), keys.end());
+}
+
+void CodeMap::build(const std::vector<std::uint64_t>& codes) {
+  std::size_t capacity = 16;
+  while (capacity < 2 * codes.size()) capacity *= 2;
+  keys_.assign(capacity, ~0ULL);
+  values_.assign(capacity, kMissing);
+  mask_ = capacity - 1;
+  for (std::size_t i = 0; i < codes.size(); ++i) {
+    std::uint64_t slot = mix(codes[i]) & mask_;
+    while (keys_[slot] != ~0ULL) slot = (slot + 1) & mask_;
+    keys_[slot] = codes[i];
+    values_[slot] = static_cast<std::uint32_t>(i);
+  }
+}
+
+std::uint32_t CodeMap::find(std::uint64_t code) const {
+  if (keys_.empty()) return kMissing;
+  std::uint64_t slot = mix(code) & mask_;
+  while (true) {
+    const std::uint64_t k = keys_[slot];
+    if (k == code) return values_[slot];
+    if (k == ~0ULL) return kMissing;
+    slot = (slot + 1) & mask_;
+  }
+}
+
+std::vector<Level> build_levels(const Samples& samples, int first, int last, int band) {
+  std::vector<Level> levels;
+  for (int d = first; d <= last; ++d) {
+    Level level;
+    level.depth = d;
+    level.full = d == first;
+    if (level.full) {
+      level.cells.resize(std::size_t{1} << (3 * d));
+      for (std::size_t i = 0; i < level.cells.size(); ++i) level.cells[i] = i;
+    } else {
+      std::vector<std::uint64_t> grown = sample_codes(samples, last, d);
+      for (int axis = 0; axis < 3; ++axis) grown = grow_along(grown, axis, band, d);
+      const CodeMap& parents = levels.back().cell_index;
+      std::erase_if(grown,
+                    [&](std::uint64_t c) { return parents.find(c >> 3) == CodeMap::kMissing; });
+      level.cells = std::move(grown);
+    }
+    level.cell_index.build(level.cells);
+    add_corners(level);
+    for (std::size_t i = 0; i < level.cells.size(); ++i) {
+      level.by_parity[level.cells[i] & 7].push_back(static_cast<std::uint32_t>(i));
+    }
+    index_samples(samples, last, level);
+    level.sample_of_cell.assign(level.cells.size(), -1);
+    for (std::size_t i = 0; i < level.sample_cells.size(); ++i) {
+      level.sample_of_cell[level.sample_cells[i]] = static_cast<std::int32_t>(i);
+    }
+    levels.push_back(std::move(level));
+  }
+  return levels;
+}
+
+}  // namespace cloudforge::surface::detail
