@@ -7,6 +7,8 @@
   open3d_surface.py spacing IN.ply              mean distance to the nearest neighbour
   open3d_surface.py bpa IN.ply OUT.ply R...     create_from_point_cloud_ball_pivoting with the
                                                 radii; prints the seconds it took
+  open3d_surface.py poisson IN.ply OUT.ply DEPTH create_from_point_cloud_poisson at DEPTH
+                                                (nothing trimmed); prints "SECONDS TRIANGLES"
 """
 import sys
 import time
@@ -38,6 +40,14 @@ def main():
         radii = o3d.utility.DoubleVector([float(r) for r in sys.argv[4:]])
         start = time.perf_counter()
         mesh = o3d.geometry.TriangleMesh.create_from_point_cloud_ball_pivoting(pcd, radii)
+        seconds = time.perf_counter() - start
+        o3d.io.write_triangle_mesh(sys.argv[3], mesh)
+        print(f"{seconds:.4f} {len(mesh.triangles)}")
+    elif cmd == "poisson":
+        pcd = o3d.io.read_point_cloud(sys.argv[2])
+        start = time.perf_counter()
+        mesh, _ = o3d.geometry.TriangleMesh.create_from_point_cloud_poisson(
+            pcd, depth=int(sys.argv[4]))
         seconds = time.perf_counter() - start
         o3d.io.write_triangle_mesh(sys.argv[3], mesh)
         print(f"{seconds:.4f} {len(mesh.triangles)}")

@@ -4,6 +4,7 @@
 #include "surface/poisson_octree.hpp"
 
 #include <algorithm>
+#include <memory>
 
 #include "cloudforge/core/parallel.hpp"
 
@@ -83,38 +84,52 @@ std::vector<std::uint64_t> sample_codes(const Samples& samples, int last, int de
   return codes;
 }
 
+// Corners as the sorted union of the cells' corners: sorting (code, 8 cell + k) pairs numbers
+// every corner and fills cell_corners without a table lookup; a group of 8 is an inner corner.
 void add_corners(Level& level) {
-  std::vector<std::uint64_t> corners(level.cells.size() * 8);
-  parallel_for(level.cells.size(), 4096, [&](std::size_t b, std::size_t e) {
+  const std::size_t n = level.cells.size();
+  std::vector<std::uint64_t> keys(n * 8);
+  std::vector<std::uint32_t> slots(n * 8);
+  parallel_for(n, 4096, [&](std::size_t b, std::size_t e) {
     for (std::size_t i = b; i < e; ++i) {
       const auto c = morton_decode(level.cells[i]);
       for (std::uint32_t k = 0; k < 8; ++k) {
-        corners[8 * i + k] = morton_encode(c[0] + (k & 1), c[1] + (k >> 1 & 1), c[2] + (k >> 2));
+        keys[8 * i + k] = morton_encode(c[0] + (k & 1), c[1] + (k >> 1 & 1), c[2] + (k >> 2));
+        slots[8 * i + k] = static_cast<std::uint32_t>(8 * i + k);
       }
     }
   });
-  sort_unique(corners, 3 * (level.depth + 1));
-  level.corners = std::move(corners);
-  level.corner_index.build(level.corners);
-  level.cell_corners.resize(level.cells.size());
-  parallel_for(level.cells.size(), 4096, [&](std::size_t b, std::size_t e) {
-    for (std::size_t i = b; i < e; ++i) {
-      const auto c = morton_decode(level.cells[i]);
-      for (std::uint32_t k = 0; k < 8; ++k) {
-        level.cell_corners[i][k] = level.corner_index.find(
-            morton_encode(c[0] + (k & 1), c[1] + (k >> 1 & 1), c[2] + (k >> 2)));
-      }
+  radix_sort(keys, 3 * (level.depth + 1), &slots);
+  level.cell_corners.resize(n);
+  std::size_t group = 0;
+  for (std::size_t i = 0; i < keys.size(); ++i) {
+    if (i == 0 || keys[i] != keys[i - 1]) {
+      if (i > 0) level.fixed.push_back(!level.full && group < 8);
+      level.corners.push_back(keys[i]);
+      level.corner_owner.push_back(slots[i]);
+      group = 0;
     }
-  });
-  level.fixed.assign(level.corners.size(), 0);
-  if (!level.full) {
-    // A corner is solved for only where all eight cells around it are kept.
-    std::vector<std::uint8_t> around(level.corners.size(), 0);
-    for (const auto& cc : level.cell_corners) {
-      for (std::uint32_t k : cc) ++around[k];
-    }
-    for (std::size_t i = 0; i < around.size(); ++i) level.fixed[i] = around[i] < 8;
+    ++group;
+    level.cell_corners[slots[i] / 8][slots[i] % 8] =
+        static_cast<std::uint32_t>(level.corners.size() - 1);
   }
+  level.fixed.push_back(!level.full && group < 8);
+  level.corner_index.build(level.corners);
+}
+
+// Keeps the cells whose parent the coarser level keeps, recording it (both lists ascending, and
+// a cell's parent code is its code >> 3, so one merge pass).
+void keep_children(std::vector<std::uint64_t>& cells, const Level& coarser,
+                   std::vector<std::uint32_t>& parent) {
+  std::size_t kept = 0, j = 0;
+  for (std::uint64_t code : cells) {
+    while (j < coarser.cells.size() && coarser.cells[j] < code >> 3) ++j;
+    if (j == coarser.cells.size()) break;
+    if (coarser.cells[j] != code >> 3) continue;
+    cells[kept++] = code;
+    parent.push_back(static_cast<std::uint32_t>(j));
+  }
+  cells.resize(kept);
 }
 
 }  // namespace
@@ -128,23 +143,35 @@ std::array<std::uint32_t, 3> morton_decode(std::uint64_t code) {
 }
 
 void radix_sort(std::vector<std::uint64_t>& keys, int bits, std::vector<std::uint32_t>* values) {
-  std::vector<std::uint64_t> kbuf(keys.size());
-  std::vector<std::uint32_t> vbuf(values ? values->size() : 0);
-  for (int shift = 0; shift < bits; shift += 8) {
-    std::array<std::size_t, 257> count{};
-    for (std::uint64_t k : keys) ++count[((k >> shift) & 0xFF) + 1];
-    if (std::any_of(count.begin() + 1, count.end(),
-                    [&](std::size_t c) { return c == keys.size(); })) {
+  const std::size_t n = keys.size();
+  // Uninitialised buffers: the sort writes every element before reading it.
+  std::unique_ptr<std::uint64_t[]> kbuf(new std::uint64_t[n]);
+  std::unique_ptr<std::uint32_t[]> vbuf(values ? new std::uint32_t[n] : nullptr);
+  std::uint64_t* from = keys.data();
+  std::uint64_t* to = kbuf.get();
+  std::uint32_t* vfrom = values ? values->data() : nullptr;
+  std::uint32_t* vto = vbuf.get();
+  constexpr int kDigit = 11;  // 2048 buckets: the histogram stays in L1
+  constexpr std::uint64_t kMask = (1U << kDigit) - 1;
+  std::vector<std::size_t> count(kMask + 2);
+  for (int shift = 0; shift < bits; shift += kDigit) {
+    std::fill(count.begin(), count.end(), 0);
+    for (std::size_t i = 0; i < n; ++i) ++count[((from[i] >> shift) & kMask) + 1];
+    if (std::any_of(count.begin() + 1, count.end(), [&](std::size_t c) { return c == n; })) {
       continue;  // every key has the same digit here
     }
     for (std::size_t i = 1; i < count.size(); ++i) count[i] += count[i - 1];
-    for (std::size_t i = 0; i < keys.size(); ++i) {
-      const std::size_t to = count[(keys[i] >> shift) & 0xFF]++;
-      kbuf[to] = keys[i];
-      if (values) vbuf[to] = (*values)[i];
+    for (std::size_t i = 0; i < n; ++i) {
+      const std::size_t at = count[(from[i] >> shift) & kMask]++;
+      to[at] = from[i];
+      if (vfrom) vto[at] = vfrom[i];
     }
-    keys.swap(kbuf);
-    if (values) values->swap(vbuf);
+    std::swap(from, to);
+    std::swap(vfrom, vto);
+  }
+  if (from != keys.data()) {
+    std::copy(from, from + n, keys.data());
+    if (values) std::copy(vfrom, vfrom + n, values->data());
   }
 }
 
@@ -190,9 +217,7 @@ std::vector<Level> build_levels(const Samples& samples, int first, int last, int
     } else {
       std::vector<std::uint64_t> grown = sample_codes(samples, last, d);
       for (int axis = 0; axis < 3; ++axis) grown = grow_along(grown, axis, band, d);
-      const CodeMap& parents = levels.back().cell_index;
-      std::erase_if(grown,
-                    [&](std::uint64_t c) { return parents.find(c >> 3) == CodeMap::kMissing; });
+      keep_children(grown, levels.back(), level.parent);
       level.cells = std::move(grown);
     }
     level.cell_index.build(level.cells);

@@ -51,7 +51,9 @@ struct Level {
   std::vector<std::array<std::uint32_t, 8>> cell_corners;  // corner c at offset (c&1, c>>1&1, ..)
   std::vector<std::uint64_t> corners;                      // ascending Morton codes
   CodeMap cell_index, corner_index;
-  std::vector<std::uint8_t> fixed;  // per corner: 1 = boundary value from the coarser depth
+  std::vector<std::uint8_t> fixed;          // per corner: 1 = boundary value from the coarser depth
+  std::vector<std::uint32_t> corner_owner;  // per corner: 8 cell + k of its first cell
+  std::vector<std::uint32_t> parent;        // per cell: index in the coarser level's cells
   std::array<std::vector<std::uint32_t>, 8> by_parity;  // cell indices per parity class
   // Cells holding samples: their index in `cells`, and their samples [begin[i], begin[i + 1]).
   std::vector<std::uint32_t> sample_cells;

@@ -100,26 +100,25 @@ struct System {
   }
 };
 
+// The coarser function at each corner, from its first cell's parent: per axis the corner sits
+// at 0, 1/2 or 1 of the parent (child offset + corner offset, in half cells).
 void prolong(Level& level, const Level& coarser) {
   parallel_for(level.corners.size(), kGrain, [&](std::size_t b, std::size_t e) {
     for (std::size_t i = b; i < e; ++i) {
-      const auto q = morton_decode(level.corners[i]);
-      // The coarse corners around q / 2: one per axis where q is even, two where it is odd.
-      float sum = 0;
-      int count = 0;
+      const std::uint32_t cell = level.corner_owner[i] / 8, k = level.corner_owner[i] % 8;
+      const auto child = static_cast<std::uint32_t>(level.cells[cell] & 7);
+      const auto& parent = coarser.cell_corners[level.parent[cell]];
+      float v = 0;
       for (std::uint32_t m = 0; m < 8; ++m) {
-        std::array<std::uint32_t, 3> c{};
-        bool used = true;
+        float w = 1;
         for (int axis = 0; axis < 3; ++axis) {
+          const std::uint32_t half = ((child >> axis) & 1) + ((k >> axis) & 1);  // 0, 1 or 2
           const std::uint32_t up = (m >> axis) & 1;
-          if (up && (q[axis] & 1) == 0) used = false;
-          c[axis] = (q[axis] >> 1) + up;
+          w *= half == 1 ? 0.5f : (half == 2) == (up == 1) ? 1.0f : 0.0f;
         }
-        if (!used) continue;
-        sum += coarser.solution[coarser.corner_index.find(morton_encode(c[0], c[1], c[2]))];
-        ++count;
+        if (w != 0) v += w * coarser.solution[parent[m]];
       }
-      level.solution[i] = sum / static_cast<float>(count);
+      level.solution[i] = v;
     }
   });
 }
