@@ -21,10 +21,7 @@ int main(int argc, char** argv) {
   cloud.points = file.points;
   cloud.normals = file.normals;
   if (argc > 6) cloudforge::set_thread_limit(std::strtoull(argv[6], nullptr, 10));
-  cloudforge::PoissonOptions options{.depth = std::atoi(argv[3]), .trim = std::atof(argv[4])};
-  if (std::getenv("PS")) options.screening = std::atof(std::getenv("PS"));
-  if (std::getenv("PB")) options.band = std::atoi(std::getenv("PB"));
-  if (std::getenv("PT")) options.tolerance = std::atof(std::getenv("PT"));
+  const cloudforge::PoissonOptions options{.depth = std::atoi(argv[3]), .trim = std::atof(argv[4])};
   cloudforge::PoissonResult result;
   const double seconds = median_seconds(
       std::atoi(argv[2]), [&] { result = cloudforge::poisson_reconstruction(cloud, options); });

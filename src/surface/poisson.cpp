@@ -21,7 +21,7 @@ using surface::detail::Level;
 using surface::detail::Samples;
 
 // Surface cells of the finest depth per 4^depth in the model of estimate_poisson_memory.
-constexpr double kSurfaceCellsPerArea = 4.0;
+constexpr double kSurfaceCellsPerArea = 6.0;
 
 void validate(const PoissonOptions& o) {
   if (o.depth < 1 || o.depth > 16) throw InvalidArgument("depth", "must be in [1, 16]");
@@ -36,6 +36,9 @@ void validate(const PoissonOptions& o) {
   if (o.max_iterations < 1) throw InvalidArgument("max_iterations", "must be >= 1");
   if (!(o.tolerance > 0 && o.tolerance < 1))
     throw InvalidArgument("tolerance", "must be in (0, 1)");
+  if (!(o.min_samples_to_refine >= 0 && o.min_samples_to_refine <= 64)) {
+    throw InvalidArgument("min_samples_to_refine", "must be in [0, 64]");
+  }
   if (!(o.trim >= 0 && o.trim < 1)) throw InvalidArgument("trim", "must be in [0, 1)");
 }
 
@@ -103,28 +106,19 @@ Samples prepare_samples(const PointCloud& cloud, const PoissonOptions& o, Frame&
   return s;
 }
 
-// Mean chi at the samples (finest level, trilinear).
-double mean_at_samples(const Level& fine, const Samples& samples) {
-  const auto scale = static_cast<float>(std::ldexp(1.0, fine.depth));
+// Mean chi at the samples, each from the deepest level holding it.
+double mean_at_samples(const std::vector<Level>& levels, const Samples& samples) {
   const double sum = parallel_reduce(
-      fine.sample_cells.size(), 1024, 0.0,
+      samples.position.size(), 4096, 0.0,
       [&](std::size_t lo, std::size_t hi) {
         double acc = 0;
-        for (std::size_t s = lo; s < hi; ++s) {
-          const std::uint32_t cell = fine.sample_cells[s];
-          const auto c = surface::detail::morton_decode(fine.cells[cell]);
-          const Eigen::Vector3f origin(static_cast<float>(c[0]), static_cast<float>(c[1]),
-                                       static_cast<float>(c[2]));
-          for (std::uint32_t i = fine.sample_begin[s]; i < fine.sample_begin[s + 1]; ++i) {
-            const auto w = surface::detail::trilinear_weights(
-                (samples.position[i] * scale - origin).cwiseMax(0.0f).cwiseMin(1.0f));
-            for (int k = 0; k < 8; ++k) acc += w[k] * fine.solution[fine.cell_corners[cell][k]];
-          }
+        for (std::size_t i = lo; i < hi; ++i) {
+          acc += surface::detail::evaluate_point(levels, samples.position[i]);
         }
         return acc;
       },
       [](double a, double b) { return a + b; });
-  return sum / static_cast<double>(samples.code.size());
+  return sum / static_cast<double>(samples.position.size());
 }
 
 // Drops faces with a vertex below `threshold` density, then unused vertices.
@@ -157,15 +151,17 @@ std::size_t trim_and_compact(TriangleMesh& mesh, std::vector<float>& density, fl
 std::uint64_t estimate_poisson_memory(std::size_t cloud_size, const PoissonOptions& o) {
   validate(o);
   const double n = static_cast<double>(cloud_size);
-  // The surface crosses about kSurfaceCellsPerArea 4^depth finest cells; the band around it
-  // (2 band + 1 cells thick) or, for sparse samples, (2 band + 1)^3 cells per sample.
+  // The surface crosses about kSurfaceCellsPerArea 4^depth finest cells (the bunny: 4.5); the
+  // finest depth keeps a band about (2 band + 1) / 2 times that (measured 2.6 for band 2) or,
+  // for sparse samples, (2 band + 1)^3 cells per sample.
   const double surface = kSurfaceCellsPerArea * std::ldexp(1.0, 2 * o.depth);
   const double thick = 2.0 * o.band + 1;
-  const double band = std::min(n * thick * thick * thick, surface * thick * 1.5);
+  const double band = std::min(n * thick * thick * thick, surface * thick / 2);
   const double full = std::ldexp(1.0, 3 * o.full_depth);
-  // Bytes: per point (samples, sort buffers), per kept cell of all depths (cells, corners,
-  // tables, solver vectors), per surface cell (followed cubes, vertices, faces, output mesh).
-  const double bytes = 80 * n + 250 * (band * 4 / 3 + full) + 300 * surface;
+  // Bytes (peak RSS measured on the bunny, 100k to 5M points, with a margin): per point
+  // (samples, sort buffers), per kept finest cell (cells, corners, tables, solver vectors and
+  // the coarser depths), per surface cell (followed cubes, vertices, faces, the output mesh).
+  const double bytes = 80 * n + 350 * band + 300 * full + 200 * surface;
   return bytes >= 1.8e19 ? ~0ULL : static_cast<std::uint64_t>(bytes) + (16ULL << 20);
 }
 
@@ -192,7 +188,8 @@ PoissonResult poisson_reconstruction(const PointCloud& cloud, const PoissonOptio
   const Samples samples = prepare_samples(cloud, o, frame, out.skipped);
   out.samples = samples.code.size();
   const int first = std::min(o.full_depth, o.depth);
-  std::vector<Level> levels = surface::detail::build_levels(samples, first, o.depth, o.band);
+  std::vector<Level> levels =
+      surface::detail::build_levels(samples, first, o.depth, o.band, o.min_samples_to_refine);
   out.nodes_per_depth.assign(std::size_t(o.depth) + 1, 0);
   for (const Level& l : levels) out.nodes_per_depth[std::size_t(l.depth)] = l.cells.size();
   out.seconds.octree = seconds_since(clock);
@@ -201,7 +198,8 @@ PoissonResult poisson_reconstruction(const PointCloud& cloud, const PoissonOptio
 
   clock = std::chrono::steady_clock::now();
   // Area per sample: sample cells two depths up (well filled), 1.5 cells per unit of area.
-  const Level& area_level = levels[std::size_t(std::max(first, o.depth - 2) - first)];
+  const Level& area_level =
+      levels[std::min(levels.size() - 1, std::size_t(std::max(first, o.depth - 2) - first))];
   const double h = std::ldexp(1.0, -area_level.depth);
   surface::detail::SolveSettings settings{o.screening,
                                           static_cast<double>(area_level.sample_cells.size()) * h *
@@ -220,9 +218,15 @@ PoissonResult poisson_reconstruction(const PointCloud& cloud, const PoissonOptio
   out.seconds.solve = seconds_since(clock);
 
   clock = std::chrono::steady_clock::now();
-  out.iso_value = mean_at_samples(levels.back(), samples);
+  out.iso_value = mean_at_samples(levels, samples);
+  std::vector<std::uint64_t> sample_cells;
+  const int finest = levels.back().depth;
+  for (std::uint64_t code : samples.code) {
+    const std::uint64_t c = code >> (3 * (o.depth - finest));
+    if (sample_cells.empty() || sample_cells.back() != c) sample_cells.push_back(c);
+  }
   surface::detail::IsoSurface iso =
-      surface::detail::extract_iso_surface(levels, static_cast<float>(out.iso_value));
+      surface::detail::extract_iso_surface(levels, sample_cells, static_cast<float>(out.iso_value));
   // Density: the samples' trilinear kernel two depths up, per square metre of that depth's cell.
   const std::vector<float> counts = surface::detail::splat_counts(area_level, samples);
   const double cell_metres = frame.size * h;

@@ -49,7 +49,8 @@ void for_crossed_faces(const std::array<std::uint32_t, 3>& c, unsigned below, st
   }
 }
 
-std::vector<Cube> follow_surface(const std::vector<Level>& levels, float iso) {
+std::vector<Cube> follow_surface(const std::vector<Level>& levels,
+                                 const std::vector<std::uint64_t>& sample_cells, float iso) {
   const Level& fine = levels.back();
   const std::uint32_t n = 1U << fine.depth;
   std::vector<Cube> all(fine.cells.size());
@@ -74,6 +75,18 @@ std::vector<Cube> follow_surface(const std::vector<Level>& levels, float iso) {
     if (!crossed[i]) continue;
     cubes.push_back(all[i]);
     for_crossed_faces(morton_decode(all[i].code), below_mask(all[i], iso), n, visit);
+  }
+  // Where the finest depth was not refined, the samples' own cells seed the surface.
+  for (std::uint64_t code : sample_cells) {
+    const auto c = morton_decode(code);
+    for (int axis = 0; axis < 3; ++axis) {
+      for (int side = -1; side <= 1; side += 2) {
+        std::array<std::uint32_t, 3> next = c;
+        next[axis] = static_cast<std::uint32_t>(static_cast<int>(c[axis]) + side);
+        if (next[axis] < n) visit(next);
+      }
+    }
+    visit(c);
   }
   std::unordered_map<std::uint64_t, float> cache;
   const auto value = [&](const std::array<std::uint32_t, 3>& q) {
@@ -129,8 +142,9 @@ float edge_root(const std::array<float, 8>& value, const Eigen::Vector3f& step, 
 
 }  // namespace
 
-IsoSurface extract_iso_surface(const std::vector<Level>& levels, float iso) {
-  const std::vector<Cube> cubes = follow_surface(levels, iso);
+IsoSurface extract_iso_surface(const std::vector<Level>& levels,
+                               const std::vector<std::uint64_t>& sample_cells, float iso) {
+  const std::vector<Cube> cubes = follow_surface(levels, sample_cells, iso);
   const float n = static_cast<float>(1U << levels.back().depth);
   std::vector<std::uint64_t> codes(cubes.size());
   for (std::size_t i = 0; i < cubes.size(); ++i) codes[i] = cubes[i].code;

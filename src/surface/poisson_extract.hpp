@@ -17,7 +17,9 @@ struct IsoSurface {
 
 // The surface chi == iso through the finest level's cells and, where it leaves them (over holes
 // in the samples), through finest-lattice cells evaluated from coarser depths, followed cell by
-// cell so every component that touches the samples is closed.
-IsoSurface extract_iso_surface(const std::vector<Level>& levels, float iso);
+// cell so every component that touches the samples is closed. `sample_cells`: the samples'
+// cells at the finest depth (ascending), which also seed the surface where that depth keeps none.
+IsoSurface extract_iso_surface(const std::vector<Level>& levels,
+                               const std::vector<std::uint64_t>& sample_cells, float iso);
 
 }  // namespace cloudforge::surface::detail

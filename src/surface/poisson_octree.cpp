@@ -57,29 +57,43 @@ std::vector<std::uint64_t> grow_along(const std::vector<std::uint64_t>& cells, i
   return out;
 }
 
+// The level's cells holding samples (sample cells outside the level are left to coarser ones).
 void index_samples(const Samples& samples, int last, Level& level) {
   const int shift = 3 * (last - level.depth);
-  std::vector<std::uint64_t> codes;
-  for (std::size_t i = 0; i < samples.code.size(); ++i) {
+  for (std::size_t i = 0; i < samples.code.size();) {
     const std::uint64_t c = samples.code[i] >> shift;
-    if (codes.empty() || codes.back() != c) {
-      codes.push_back(c);
+    std::size_t end = i + 1;
+    while (end < samples.code.size() && samples.code[end] >> shift == c) ++end;
+    const std::uint32_t cell = level.cell_index.find(c);
+    if (cell != CodeMap::kMissing) {
+      level.samples_by_parity[c & 7].push_back(
+          static_cast<std::uint32_t>(level.sample_cells.size()));
+      level.sample_cells.push_back(cell);
       level.sample_begin.push_back(static_cast<std::uint32_t>(i));
+      level.sample_end.push_back(static_cast<std::uint32_t>(end));
     }
-  }
-  level.sample_begin.push_back(static_cast<std::uint32_t>(samples.code.size()));
-  level.sample_cells.resize(codes.size());
-  for (std::size_t i = 0; i < codes.size(); ++i) {
-    level.sample_cells[i] = level.cell_index.find(codes[i]);
-    level.samples_by_parity[codes[i] & 7].push_back(static_cast<std::uint32_t>(i));
+    i = end;
   }
 }
 
-std::vector<std::uint64_t> sample_codes(const Samples& samples, int last, int depth) {
+// The cells of `depth` holding samples whose parent holds at least `min_parent` samples: where
+// the samples are too sparse for a depth, it is not refined (its coarser solution stays).
+std::vector<std::uint64_t> sample_codes(const Samples& samples, int last, int depth,
+                                        double min_parent) {
   const int shift = 3 * (last - depth);
   std::vector<std::uint64_t> codes;
-  for (std::uint64_t code : samples.code) {
-    if (codes.empty() || codes.back() != code >> shift) codes.push_back(code >> shift);
+  for (std::size_t i = 0; i < samples.code.size();) {
+    const std::uint64_t parent = samples.code[i] >> (shift + 3);
+    std::size_t end = i;
+    while (end < samples.code.size() && samples.code[end] >> (shift + 3) == parent) ++end;
+    if (static_cast<double>(end - i) >= min_parent) {
+      for (std::size_t k = i; k < end; ++k) {
+        if (codes.empty() || codes.back() != samples.code[k] >> shift) {
+          codes.push_back(samples.code[k] >> shift);
+        }
+      }
+    }
+    i = end;
   }
   return codes;
 }
@@ -205,7 +219,8 @@ std::uint32_t CodeMap::find(std::uint64_t code) const {
   }
 }
 
-std::vector<Level> build_levels(const Samples& samples, int first, int last, int band) {
+std::vector<Level> build_levels(const Samples& samples, int first, int last, int band,
+                                double min_parent) {
   std::vector<Level> levels;
   for (int d = first; d <= last; ++d) {
     Level level;
@@ -215,9 +230,10 @@ std::vector<Level> build_levels(const Samples& samples, int first, int last, int
       level.cells.resize(std::size_t{1} << (3 * d));
       for (std::size_t i = 0; i < level.cells.size(); ++i) level.cells[i] = i;
     } else {
-      std::vector<std::uint64_t> grown = sample_codes(samples, last, d);
+      std::vector<std::uint64_t> grown = sample_codes(samples, last, d, min_parent);
       for (int axis = 0; axis < 3; ++axis) grown = grow_along(grown, axis, band, d);
       keep_children(grown, levels.back(), level.parent);
+      if (grown.empty()) break;  // too few samples for this depth: the coarser one is the finest
       level.cells = std::move(grown);
     }
     level.cell_index.build(level.cells);

@@ -55,17 +55,18 @@ struct Level {
   std::vector<std::uint32_t> corner_owner;  // per corner: 8 cell + k of its first cell
   std::vector<std::uint32_t> parent;        // per cell: index in the coarser level's cells
   std::array<std::vector<std::uint32_t>, 8> by_parity;  // cell indices per parity class
-  // Cells holding samples: their index in `cells`, and their samples [begin[i], begin[i + 1]).
+  // Cells holding samples: their index in `cells`, and their samples [begin[i], end[i]).
   std::vector<std::uint32_t> sample_cells;
-  std::vector<std::uint32_t> sample_begin;
+  std::vector<std::uint32_t> sample_begin, sample_end;
   std::array<std::vector<std::uint32_t>, 8> samples_by_parity;  // indices into sample_cells
   std::vector<std::int32_t> sample_of_cell;  // per cell: index into sample_cells or -1
   std::vector<float> solution;               // per corner: chi
 };
 
-// Depths first..last (first complete, the others the sample cells grown by `band` cells and
-// kept inside the coarser depth's cells).
-std::vector<Level> build_levels(const Samples& samples, int first, int last, int band);
+// Depths first..last (first complete, the others the sample cells whose parent holds at least
+// min_parent samples, grown by `band` cells and kept inside the coarser depth's cells).
+std::vector<Level> build_levels(const Samples& samples, int first, int last, int band,
+                                double min_parent);
 
 // Weights of the 8 corners of a cell at local position t in [0, 1]^3.
 inline std::array<float, 8> trilinear_weights(const Eigen::Vector3f& t) {

@@ -143,14 +143,14 @@ std::vector<float> right_hand_side(System& sys, const Samples& samples, double a
         std::array<Eigen::Vector3f, 8> local{};
         for (auto& v : local) v.setZero();
         Eigen::Vector3f tsum = Eigen::Vector3f::Zero();
-        for (std::uint32_t i = level.sample_begin[s]; i < level.sample_begin[s + 1]; ++i) {
+        for (std::uint32_t i = level.sample_begin[s]; i < level.sample_end[s]; ++i) {
           const Eigen::Vector3f t =
               (samples.position[i] * scale - origin).cwiseMax(0.0f).cwiseMin(1.0f);
           const auto w = trilinear_weights(t);
           for (int k = 0; k < 8; ++k) local[k] += w[k] * samples.normal[i];
           tsum += t;
         }
-        const auto n = static_cast<float>(level.sample_begin[s + 1] - level.sample_begin[s]);
+        const auto n = static_cast<float>(level.sample_end[s] - level.sample_begin[s]);
         for (int k = 0; k < 8; ++k) field[level.cell_corners[cell][k]] += coefficient * local[k];
         sys.screen_t[s] = tsum / n;
         sys.screen_w[s] = n;
@@ -255,6 +255,13 @@ float evaluate_corner(const std::vector<Level>& levels, int finest,
   return 0;  // unreachable: the first level keeps every cell
 }
 
+float evaluate_point(const std::vector<Level>& levels, const Eigen::Vector3f& p) {
+  for (auto it = levels.rbegin(); it != levels.rend(); ++it) {
+    if (level_has(*it, p)) return interpolate(*it, it->solution, p);
+  }
+  return 0;  // unreachable: the first level keeps every cell
+}
+
 std::vector<float> splat_counts(const Level& level, const Samples& samples) {
   std::vector<float> counts(level.corners.size(), 0.0f);
   const auto scale = static_cast<float>(std::ldexp(1.0, level.depth));
@@ -263,7 +270,7 @@ std::vector<float> splat_counts(const Level& level, const Samples& samples) {
     const auto c = morton_decode(level.cells[cell]);
     const Eigen::Vector3f origin(static_cast<float>(c[0]), static_cast<float>(c[1]),
                                  static_cast<float>(c[2]));
-    for (std::uint32_t i = level.sample_begin[s]; i < level.sample_begin[s + 1]; ++i) {
+    for (std::uint32_t i = level.sample_begin[s]; i < level.sample_end[s]; ++i) {
       const auto w =
           trilinear_weights((samples.position[i] * scale - origin).cwiseMax(0.0f).cwiseMin(1.0f));
       for (int k = 0; k < 8; ++k) counts[level.cell_corners[cell][k]] += w[k];
@@ -272,16 +279,30 @@ std::vector<float> splat_counts(const Level& level, const Samples& samples) {
   return counts;
 }
 
-float interpolate(const Level& level, const std::vector<float>& values, const Eigen::Vector3f& p) {
+namespace {
+
+// The level's cell holding p and p's position in it.
+std::uint32_t locate(const Level& level, const Eigen::Vector3f& p, Eigen::Vector3f& t) {
   const auto n = static_cast<float>(1U << level.depth);
   std::array<std::uint32_t, 3> cell{};
-  Eigen::Vector3f t;
   for (int a = 0; a < 3; ++a) {
     const float u = std::clamp(p[a] * n, 0.0f, n - 0.5f);
     cell[a] = static_cast<std::uint32_t>(u);
     t[a] = std::clamp(p[a] * n - static_cast<float>(cell[a]), 0.0f, 1.0f);
   }
-  const std::uint32_t c = level.cell_index.find(morton_encode(cell[0], cell[1], cell[2]));
+  return level.cell_index.find(morton_encode(cell[0], cell[1], cell[2]));
+}
+
+}  // namespace
+
+bool level_has(const Level& level, const Eigen::Vector3f& p) {
+  Eigen::Vector3f t;
+  return locate(level, p, t) != CodeMap::kMissing;
+}
+
+float interpolate(const Level& level, const std::vector<float>& values, const Eigen::Vector3f& p) {
+  Eigen::Vector3f t;
+  const std::uint32_t c = locate(level, p, t);
   if (c == CodeMap::kMissing) return 0;
   const auto w = trilinear_weights(t);
   float v = 0;

@@ -33,8 +33,14 @@ SolveReport solve_level(Level& level, const Level* coarser, const Samples& sampl
 float evaluate_corner(const std::vector<Level>& levels, int finest,
                       const std::array<std::uint32_t, 3>& corner);
 
+// chi at unit-cube position p, from the deepest level whose kept cells contain it.
+float evaluate_point(const std::vector<Level>& levels, const Eigen::Vector3f& p);
+
 // Per corner of `level`: the samples' trilinear weights summed (the sampling density kernel).
 std::vector<float> splat_counts(const Level& level, const Samples& samples);
+
+// Whether the level keeps the cell holding unit-cube position p.
+bool level_has(const Level& level, const Eigen::Vector3f& p);
 
 // The trilinear interpolation of per-corner `values` of `level` at unit-cube position p; 0 where
 // the level keeps no cell.

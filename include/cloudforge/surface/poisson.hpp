@@ -21,7 +21,10 @@ struct PoissonOptions {
   int full_depth = 5;    // depths up to this are complete grids (no adaptivity), in [1, depth]
   double screening = 4;  // alpha, >= 0: weight pulling chi to the iso value at the samples
   double scale = 1.1;    // the octree's cube / the samples' largest extent, in [1, 4]
-  int band = 2;          // cells kept around the sample cells at each adaptive depth, [1, 4]
+  // [0, 64]: an adaptive depth refines a cell only where its parent holds at least this many
+  // samples; sparser regions keep the coarser depth's smoother solution (noise is not fitted).
+  double min_samples_to_refine = 3;
+  int band = 2;  // cells kept around the sample cells at each adaptive depth, [1, 4]
   std::size_t max_iterations = 60;  // conjugate-gradient iterations per depth (>= 1)
   double tolerance = 1e-4;          // per depth: stop once |residual| <= tolerance |rhs|, in (0, 1)
   // [0, 1): vertices whose density is below trim * the median vertex density are dropped with
@@ -59,9 +62,10 @@ struct PoissonResult {
 std::uint64_t estimate_poisson_memory(std::size_t cloud_size, const PoissonOptions& options = {});
 
 // The surface of `cloud`, which needs outward normals (features.normals, `cloudforge normals`:
-// any length, zero = skipped). Points or normals that are not finite are skipped. Parallel, the
-// same mesh whatever the thread count. InvalidArgument for missing normals, fewer than 3 usable
-// points, an option out of range, or an estimate above max_memory_bytes (saying both).
+// any length, normalised; zero = skipped). Points or normals that are not finite are skipped.
+// Parallel, the same mesh whatever the thread count. InvalidArgument for missing normals, fewer
+// than 3 usable points, an option out of range, or an estimate above max_memory_bytes (saying
+// both).
 PoissonResult poisson_reconstruction(const PointCloud& cloud, const PoissonOptions& options = {},
                                      const Progress& progress = {});
 
