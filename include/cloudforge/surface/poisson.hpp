@@ -17,9 +17,9 @@
 namespace cloudforge {
 
 struct PoissonOptions {
-  int depth = 8;         // finest octree depth: a cube of 2^depth cells per side, in [1, 16]
-  int full_depth = 5;    // depths up to this are complete grids (no adaptivity), in [1, depth]
-  double screening = 4;  // alpha, >= 0: weight pulling chi to the iso value at the samples
+  int depth = 8;       // finest octree depth: a cube of 2^depth cells per side, in [1, 16]
+  int full_depth = 5;  // the coarsest depth solved, a complete grid (deeper: adaptive), [1, depth]
+  double screening = 4;  // alpha, >= 0: weight pulling chi to 0 at the samples (x 2^depth)
   double scale = 1.1;    // the octree's cube / the samples' largest extent, in [1, 4]
   // [0, 64]: an adaptive depth refines a cell only where its parent holds at least this many
   // samples; sparser regions keep the coarser depth's smoother solution (noise is not fitted).
