@@ -48,3 +48,8 @@ target_compile_options(hull_timer PRIVATE ${CLOUDFORGE_WARNINGS})
 add_executable(cluster_timer cluster_timer.cpp)
 target_link_libraries(cluster_timer PRIVATE cloudforge::cloudforge)
 target_compile_options(cluster_timer PRIVATE ${CLOUDFORGE_WARNINGS})
+
+# Our side of bench/compare_poisson.sh.
+add_executable(poisson_timer poisson_timer.cpp)
+target_link_libraries(poisson_timer PRIVATE cloudforge::cloudforge)
+target_compile_options(poisson_timer PRIVATE ${CLOUDFORGE_WARNINGS})
