@@ -1,10 +1,14 @@
 // Surface reconstruction stages: a cloud in, a mesh out.
+#include <cmath>
+#include <cstdint>
 #include <string>
+#include <vector>
 
 #include "cloudforge/pipeline/registry.hpp"
 #include "cloudforge/surface/ball_pivoting.hpp"
 #include "cloudforge/surface/greedy_projection.hpp"
 #include "cloudforge/surface/organized_mesh.hpp"
+#include "cloudforge/surface/poisson.hpp"
 #include "pipeline/stage_helpers.hpp"
 
 namespace cloudforge::pipeline {
@@ -48,6 +52,76 @@ StageDefinition ball_pivoting_stage() {
                                    std::to_string(r.boundary) + " border edges, " +
                                    std::to_string(r.unused) + " points unused");
         return std::move(r.mesh);
+      });
+}
+
+// Memory in GiB for the pipeline (the library counts bytes).
+struct PoissonStageOptions : PoissonOptions {
+  double max_memory_gib = 8;
+};
+
+StageDefinition poisson_stage() {
+  StageParams<PoissonStageOptions> p;
+  p.add("depth", &PoissonStageOptions::depth, "",
+        "Finest octree depth: 2^depth cells across the cloud's largest extent")
+      .at_least(1)
+      .at_most(16);
+  p.add("full_depth", &PoissonStageOptions::full_depth, "",
+        "Coarsest depth solved, as a complete grid (deeper depths are adaptive)")
+      .at_least(1)
+      .at_most(16);
+  p.add("screening", &PoissonStageOptions::screening, "",
+        "Weight pulling the surface through the samples (0 = unscreened Poisson)")
+      .at_least(0);
+  p.add("scale", &PoissonStageOptions::scale, "",
+        "The octree's cube over the samples' largest extent")
+      .at_least(1)
+      .at_most(4);
+  p.add("min_samples_to_refine", &PoissonStageOptions::min_samples_to_refine, "points",
+        "A depth refines a cell only where its parent holds this many samples (noise stays "
+        "smooth)")
+      .at_least(0)
+      .at_most(64);
+  p.add("band", &PoissonStageOptions::band, "cells",
+        "Cells kept around the sample cells at each adaptive depth")
+      .at_least(1)
+      .at_most(4);
+  p.add("max_iterations", &PoissonStageOptions::max_iterations, "",
+        "Conjugate-gradient iterations per depth")
+      .at_least(1);
+  p.add("tolerance", &PoissonStageOptions::tolerance, "",
+        "Per depth: stop once the residual is this share of the right-hand side")
+      .above(0)
+      .below(1);
+  p.add("trim", &PoissonStageOptions::trim, "",
+        "Drop the surface where the sample density is below trim x the median (no skin over "
+        "holes; 0 = closed)")
+      .at_least(0)
+      .below(1);
+  p.add("max_memory_gib", &PoissonStageOptions::max_memory_gib, "GiB",
+        "Refuse, with the estimate, a reconstruction expected to need more")
+      .above(0)
+      .at_most(1 << 20);
+  return detail::cloud_to_mesh(
+      "surface.poisson",
+      "Screened Poisson reconstruction (Kazhdan & Hoppe 2013) on an adaptive octree: a closed "
+      "surface through oriented points, density per vertex, optional trimming (needs normals)",
+      std::move(p),
+      [](const PointCloud& c, const PoissonStageOptions& o, StageContext& ctx) {
+        PoissonOptions options = o;
+        options.max_memory_bytes = static_cast<std::uint64_t>(std::ldexp(o.max_memory_gib, 30));
+        PoissonResult r = poisson_reconstruction(c, options, ctx.progress);
+        if (r.mesh.triangles.empty())
+          detail::warn(ctx, "no surface: the function never crossed the iso value");
+        ctx.progress.update(1, std::to_string(r.mesh.triangles.size()) + " triangles, " +
+                                   std::to_string(r.samples) + " samples, " +
+                                   std::to_string(r.trimmed_faces) + " faces trimmed");
+        return std::move(r.mesh);
+      },
+      [](const PoissonStageOptions& o) {
+        std::vector<ParamProblem> out;
+        if (o.full_depth > o.depth) out.push_back({"full_depth", "must be <= depth", {"depth"}});
+        return out;
       });
 }
 
@@ -141,6 +215,7 @@ StageDefinition greedy_projection_stage() {
 void register_surface_stages(StageRegistry& r) {
   r.add(ball_pivoting_stage());
   r.add(greedy_projection_stage());
+  r.add(poisson_stage());
   r.add(organized_mesh_stage());
 }
 

@@ -42,6 +42,7 @@
 #include "cloudforge/surface/greedy_projection.hpp"
 #include "cloudforge/surface/hulls.hpp"
 #include "cloudforge/surface/organized_mesh.hpp"
+#include "cloudforge/surface/poisson.hpp"
 #include "cloudforge/synth/range_scanner.hpp"
 #include "support/test_support.hpp"
 
@@ -318,6 +319,11 @@ void add_surface_checks(std::map<std::string, StageCheck>& m) {
     EXPECT_FALSE(want.triangles.empty());
     EXPECT_EQ(got.mesh->triangles, want.triangles);
     EXPECT_EQ(got.mesh->vertices, want.vertices);
+  };
+  m["surface.poisson"] = [](Inputs& in) {
+    expect_same_mesh(
+        run_stage("surface.poisson", {{"depth", 6}, {"trim", 0.1}}, {Data::of(in.with_normals)}),
+        poisson_reconstruction(in.with_normals, {.depth = 6, .trim = 0.1}).mesh, "surface.poisson");
   };
   m["surface.greedy_projection"] = [](Inputs& in) {
     const Data got =
