@@ -347,7 +347,7 @@ class Parser {
         if (writer && by_extension == nullptr) {
           problems_.add(where, "cannot tell the format of '" + clipped(name) +
                                    "' from its extension (" +
-                                   "one of .pcd .ply .obj .xyz .txt .csv .pts)");
+                                   "one of .pcd .ply .obj .xyz .txt .csv .pts .gltf .glb)");
         }
         continue;
       }

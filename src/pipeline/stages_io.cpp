@@ -124,6 +124,8 @@ void register_io_stages(StageRegistry& r) {
   r.add(reader("readers.obj", "a Wavefront OBJ mesh (or its vertices)", {".obj"}, true));
   r.add(reader("readers.xyz", "a text point file (.xyz .txt .csv .pts)",
                {".xyz", ".xyzn", ".xyzrgb", ".txt", ".csv", ".pts"}, false));
+  r.add(reader("readers.gltf", "a glTF 2.0 file (.gltf JSON or .glb binary) as a mesh or a cloud",
+               {".gltf", ".glb"}, true));
   r.add(reader("readers.auto", "any supported file, the format chosen by extension and magic", {},
                true));
   r.add(writer("writers.pcd", "a PCD file", {".pcd"}, {Ascii, Binary, Compressed}, false,
@@ -133,6 +135,8 @@ void register_io_stages(StageRegistry& r) {
   r.add(writer("writers.obj", "a Wavefront OBJ mesh", {".obj"}, {}, false, kPointCloud | kMesh));
   r.add(writer("writers.xyz", "a text point file",
                {".xyz", ".xyzn", ".xyzrgb", ".txt", ".csv", ".pts"}, {}, false, kPointCloud));
+  r.add(writer("writers.gltf", "a glTF 2.0 file: .glb binary or .gltf JSON with the buffer inside",
+               {".glb", ".gltf"}, {}, false, kPointCloud | kMesh));
   r.add(writer("writers.auto", "any supported file, the format chosen by extension", {},
                {Ascii, Binary, Compressed, BinaryBigEndian}, true, kPointCloud | kMesh));
 }

@@ -556,11 +556,19 @@ std::map<std::string, StageCheck> stage_checks() {
     const Data got = run_stage("readers.obj", {{"filename", file}, {"as", "point_cloud"}}, {});
     expect_same(got, read_point_cloud(file), file);
   };
+  m["readers.gltf"] = [](Inputs& in) {
+    const std::string file = in.dir.file("r.glb");
+    write_mesh(file, in.mesh);
+    const Data got = run_stage("readers.gltf", {{"filename", file}}, {});
+    ASSERT_TRUE(got.mesh);
+    EXPECT_TRUE(got.mesh->identical_to(read_mesh(file)));
+  };
   const std::map<std::string, std::pair<std::string, std::optional<Encoding>>> writers = {
       {"writers.pcd", {"pcd", Encoding::Compressed}},
       {"writers.ply", {"ply", Encoding::BinaryBigEndian}},
       {"writers.xyz", {"xyz", std::nullopt}},
       {"writers.obj", {"obj", std::nullopt}},
+      {"writers.gltf", {"glb", std::nullopt}},
       {"writers.auto", {"pcd", Encoding::Ascii}}};
   for (const auto& [name, how] : writers) {
     m[name] = [name, how](Inputs& in) {
