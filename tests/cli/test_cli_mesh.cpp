@@ -42,5 +42,29 @@ TEST(CliMesh, AMissingInputIsNamedAsMissingNotAsACloudWithoutFaces) {
   EXPECT_EQ(r.err.find("holds no faces"), std::string::npos) << r.err;
 }
 
+// The shipped adaptive meshing pipeline on a 5 cm sphere (its cell sizes suit scans of a few
+// decimetres): a closed-looking surface of the sphere's area, at most 200k faces.
+TEST(CliMesh, TheAdaptiveMeshPipelineMeshesASphere) {
+  test::TempDir dir;
+  TriangleMesh sphere = test::icosphere(6, 0.05f);
+  PointCloud c = sample_mesh_surface(sphere, 200000, 3);
+  for (std::size_t i = 0; i < c.size(); ++i) c.normals[i] = c.points[i].normalized();
+  c.extra.clear();
+  write_point_cloud(dir.file("in.ply"), c);
+  const auto r = run_cli("run pipelines/adaptive_mesh.json --input " + dir.file("in.ply") +
+                         " --output " + dir.file("out.ply") + " -q");
+  ASSERT_EQ(r.code, 0) << r.err;
+  const TriangleMesh m = read_mesh(dir.file("out.ply"));
+  EXPECT_LE(m.triangles.size(), 200000u);
+  EXPECT_LT(m.vertices.size(), c.size() / 2);  // the octree kept fewer points than the scan
+  double area = 0;
+  for (const Triangle& t : m.triangles) {
+    const Eigen::Vector3d a = m.vertices[t[0]].cast<double>(), b = m.vertices[t[1]].cast<double>(),
+                          d = m.vertices[t[2]].cast<double>();
+    area += (b - a).cross(d - a).norm() / 2;
+  }
+  EXPECT_NEAR(area, 4 * M_PI * 0.05 * 0.05, 0.03 * 4 * M_PI * 0.05 * 0.05);
+}
+
 }  // namespace
 }  // namespace cloudforge
