@@ -7,6 +7,7 @@
 
 #include "cloudforge/core/error.hpp"
 #include "cloudforge/core/parallel.hpp"
+#include "cloudforge/core/split_mix.hpp"
 #include "cloudforge/search/kdtree.hpp"
 #include "cloudforge/search/voxel_hash.hpp"
 #include "geometric_selection.hpp"
@@ -14,29 +15,6 @@
 
 namespace cloudforge {
 namespace {
-
-// SplitMix64 (Steele, Lea, Flood 2014): tiny, fast, identical on every platform.
-class SplitMix64 {
- public:
-  explicit SplitMix64(std::uint64_t seed) : state_(seed) {}
-  std::uint64_t next() {
-    std::uint64_t z = (state_ += 0x9e3779b97f4a7c15ULL);
-    z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ULL;
-    z = (z ^ (z >> 27)) * 0x94d049bb133111ebULL;
-    return z ^ (z >> 31);
-  }
-  // Uniform in [0, bound), bound > 0, without modulo bias (rejection of the short last block).
-  std::uint64_t below(std::uint64_t bound) {
-    const std::uint64_t threshold = (0 - bound) % bound;  // 2^64 mod bound
-    for (;;) {
-      const std::uint64_t r = next();
-      if (r >= threshold) return r % bound;
-    }
-  }
-
- private:
-  std::uint64_t state_;
-};
 
 std::vector<std::size_t> finite_indices(const PointCloud& cloud) {
   return filters::detail::indices_where(cloud.size(),

@@ -12,6 +12,7 @@
 
 #include "cloudforge/core/parallel.hpp"
 #include "cloudforge/core/progress.hpp"
+#include "cloudforge/core/split_mix.hpp"
 #include "cloudforge/core/transform.hpp"
 
 namespace cloudforge::registration::detail {
@@ -37,30 +38,13 @@ inline bool better(const Hypothesis& a, const Hypothesis& b) {
   return a.iteration < b.iteration;
 }
 
-// SplitMix64 (Steele, Lea, Flood 2014): a small generator whose stream is fixed by the standard
-// arithmetic, seeded per iteration so draws never depend on which thread runs them.
-class IterationRandom {
+// SplitMix64 seeded per iteration, so draws never depend on which thread runs them.
+class IterationRandom : public SplitMix64 {
  public:
   IterationRandom(std::uint64_t seed, std::uint64_t iteration)
-      : state_(seed * 0x9E3779B97F4A7C15ull ^ (iteration + 1) * 0xD1B54A32D192ED03ull) {
+      : SplitMix64(seed * 0x9E3779B97F4A7C15ull ^ (iteration + 1) * 0xD1B54A32D192ED03ull) {
     next();
   }
-  std::uint64_t next() {
-    std::uint64_t z = (state_ += 0x9E3779B97F4A7C15ull);
-    z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
-    z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
-    return z ^ (z >> 31);
-  }
-  // Uniform in [0, n), n > 0 (rejection keeps it unbiased).
-  std::size_t below(std::size_t n) {
-    const std::uint64_t limit = ~std::uint64_t{0} - (~std::uint64_t{0} % n);
-    std::uint64_t x = next();
-    while (x >= limit) x = next();
-    return static_cast<std::size_t>(x % n);
-  }
-
- private:
-  std::uint64_t state_;
 };
 
 // Draws needed to pick `sample` inliers at once with probability `confidence` when a fraction

@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "cloudforge/core/progress.hpp"
+#include "cloudforge/core/split_mix.hpp"
 #include "cloudforge/segmentation/sample_consensus.hpp"
 #include "segmentation/sac_models.hpp"
 
@@ -25,28 +26,11 @@ struct EngineResult {
 EngineResult run_sample_consensus(const SacPoints& points, const ModelSpec& spec,
                                   const SacOptions& options, const Progress& progress);
 
-// SplitMix64 (Steele, Lea, Flood 2014): a small generator whose stream is fixed by the standard
-// arithmetic, so the draws are the same on every platform and thread count.
-class SplitMix {
+// The engine's generator: SplitMix64 from a mixed seed (the same draws on every thread count).
+class SplitMix : public SplitMix64 {
  public:
   explicit SplitMix(std::uint64_t seed)
-      : state_(seed * 0x9E3779B97F4A7C15ull + 0x632BE59BD9B4E019ull) {}
-  std::uint64_t next() {
-    std::uint64_t z = (state_ += 0x9E3779B97F4A7C15ull);
-    z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
-    z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
-    return z ^ (z >> 31);
-  }
-  // Uniform in [0, n), n > 0 (rejection keeps it unbiased).
-  std::size_t below(std::size_t n) {
-    const std::uint64_t limit = ~std::uint64_t{0} - (~std::uint64_t{0} % n);
-    std::uint64_t x = next();
-    while (x >= limit) x = next();
-    return static_cast<std::size_t>(x % n);
-  }
-
- private:
-  std::uint64_t state_;
+      : SplitMix64(seed * 0x9E3779B97F4A7C15ull + 0x632BE59BD9B4E019ull) {}
 };
 
 }  // namespace cloudforge::segmentation::detail
