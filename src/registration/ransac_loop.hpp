@@ -10,6 +10,7 @@
 #include <cstdint>
 #include <vector>
 
+#include "cloudforge/core/consensus_iterations.hpp"
 #include "cloudforge/core/parallel.hpp"
 #include "cloudforge/core/progress.hpp"
 #include "cloudforge/core/split_mix.hpp"
@@ -46,18 +47,6 @@ class IterationRandom : public SplitMix64 {
     next();
   }
 };
-
-// Draws needed to pick `sample` inliers at once with probability `confidence` when a fraction
-// `ratio` of the population are inliers (at most `cap`).
-inline std::size_t needed_iterations(double ratio, std::size_t sample, double confidence,
-                                     std::size_t cap) {
-  if (!(ratio > 0)) return cap;
-  if (ratio >= 1) return 1;
-  const double all_inliers = std::pow(ratio, static_cast<double>(sample));
-  const double k = std::log1p(-confidence) / std::log1p(-all_inliers);
-  if (!std::isfinite(k) || k >= static_cast<double>(cap)) return cap;
-  return std::max<std::size_t>(1, static_cast<std::size_t>(std::ceil(k)));
-}
 
 struct LoopResult {
   Hypothesis best;

@@ -9,6 +9,7 @@
 #include "bulk_allocator.hpp"
 #include "cloudforge/core/error.hpp"
 #include "cloudforge/core/parallel.hpp"
+#include "cloudforge/search/morton.hpp"
 #include "finite_bounds.hpp"
 #include "radix_sort.hpp"
 
@@ -16,17 +17,6 @@ namespace cloudforge {
 namespace {
 
 constexpr std::size_t kMaxDepth = 21;  // 3 * 21 = 63 bits of Morton code
-
-// Spreads the low 21 bits of v so that bit k lands on bit 3k.
-std::uint64_t spread3(std::uint64_t v) {
-  v &= 0x1fffff;
-  v = (v | v << 32) & 0x1f00000000ffffULL;
-  v = (v | v << 16) & 0x1f0000ff0000ffULL;
-  v = (v | v << 8) & 0x100f00f00f00f00fULL;
-  v = (v | v << 4) & 0x10c30c30c30c30c3ULL;
-  v = (v | v << 2) & 0x1249249249249249ULL;
-  return v;
-}
 
 void validate(const OctreeOptions& o) {
   if (o.max_depth > kMaxDepth) {
@@ -75,7 +65,7 @@ void Octree::build(const OctreeOptions& options, const SplitTest& should_split) 
     for (int a = 0; a < 3; ++a) {
       const double t = std::floor((static_cast<double>(p[a]) - lo[a]) * scale);
       const std::uint64_t c = t <= 0 ? 0 : std::min(top, static_cast<std::uint64_t>(t));
-      code |= spread3(c) << a;
+      code |= morton_spread(c) << a;
     }
     return code;
   };

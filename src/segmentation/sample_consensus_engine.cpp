@@ -1,5 +1,7 @@
 #include "segmentation/sample_consensus_engine.hpp"
 
+#include "cloudforge/core/consensus_iterations.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -16,18 +18,6 @@ constexpr std::size_t kBatch = 8;
 // LO-RANSAC's non-minimal samples: this many times the minimal sample (Chum et al. use 7 to 14).
 constexpr std::size_t kLocalSampleFactor = 7;
 constexpr std::size_t kMaxFailures = 1000000;
-
-// Draws needed to pick an all-inlier sample of `sample` points with probability `confidence`
-// when a fraction `ratio` are inliers (at most `cap`).
-std::size_t needed_iterations(double ratio, std::size_t sample, double confidence,
-                              std::size_t cap) {
-  if (!(ratio > 0)) return cap;
-  if (ratio >= 1) return 1;
-  const double all_inliers = std::pow(ratio, static_cast<double>(sample));
-  const double k = std::log1p(-confidence) / std::log1p(-all_inliers);
-  if (!std::isfinite(k) || k >= static_cast<double>(cap)) return cap;
-  return std::max<std::size_t>(1, static_cast<std::size_t>(std::ceil(k)));
-}
 
 // `count` distinct indices drawn from `pool` (or from [0, pool_size) when pool is empty).
 void draw_distinct(SplitMix& random, std::size_t pool_size, std::span<const std::size_t> pool,

@@ -5,22 +5,9 @@
 #include <utility>
 
 #include "cloudforge/core/parallel.hpp"
+#include "cloudforge/search/morton.hpp"
 
 namespace cloudforge::segmentation::detail {
-namespace {
-
-// The low 21 bits of v spread to every third bit.
-std::uint64_t spread(std::uint64_t v) {
-  v &= 0x1fffff;
-  v = (v | v << 32) & 0x1f00000000ffffULL;
-  v = (v | v << 16) & 0x1f0000ff0000ffULL;
-  v = (v | v << 8) & 0x100f00f00f00f00fULL;
-  v = (v | v << 4) & 0x10c30c30c30c30c3ULL;
-  v = (v | v << 2) & 0x1249249249249249ULL;
-  return v;
-}
-
-}  // namespace
 
 SpatialCloud spatially_sorted(std::span<const Eigen::Vector3f> points) {
   Eigen::Vector3f lo = Eigen::Vector3f::Constant(std::numeric_limits<float>::max());
@@ -42,7 +29,7 @@ SpatialCloud spatially_sorted(std::span<const Eigen::Vector3f> points) {
     for (std::size_t k = b; k < e; ++k) {
       const Eigen::Vector3d q = (points[finite[k]].cast<double>() - origin) * scale;
       const auto cell = [&](int axis) { return static_cast<std::uint64_t>(q[axis]); };
-      keyed[k] = {spread(cell(0)) | spread(cell(1)) << 1 | spread(cell(2)) << 2, finite[k]};
+      keyed[k] = {morton_encode(cell(0), cell(1), cell(2)), finite[k]};
     }
   });
   std::vector<std::uint32_t>().swap(finite);

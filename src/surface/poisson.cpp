@@ -87,7 +87,7 @@ Samples prepare_samples(const PointCloud& cloud, const PoissonOptions& o, Frame&
       for (int a = 0; a < 3; ++a) {
         c[a] = std::min(last, static_cast<std::uint32_t>(std::max(0.0, u[a] * cells)));
       }
-      codes[i] = surface::detail::morton_encode(c[0], c[1], c[2]);
+      codes[i] = morton_encode(c[0], c[1], c[2]);
       unit[i] = u.cast<float>();
     }
   });

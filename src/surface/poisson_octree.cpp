@@ -11,26 +11,6 @@
 namespace cloudforge::surface::detail {
 namespace {
 
-std::uint64_t spread(std::uint32_t v) {
-  std::uint64_t x = v & 0x1FFFFFU;
-  x = (x | x << 32) & 0x1F00000000FFFFULL;
-  x = (x | x << 16) & 0x1F0000FF0000FFULL;
-  x = (x | x << 8) & 0x100F00F00F00F00FULL;
-  x = (x | x << 4) & 0x10C30C30C30C30C3ULL;
-  x = (x | x << 2) & 0x1249249249249249ULL;
-  return x;
-}
-
-std::uint32_t compact(std::uint64_t x) {
-  x &= 0x1249249249249249ULL;
-  x = (x ^ (x >> 2)) & 0x10C30C30C30C30C3ULL;
-  x = (x ^ (x >> 4)) & 0x100F00F00F00F00FULL;
-  x = (x ^ (x >> 8)) & 0x1F0000FF0000FFULL;
-  x = (x ^ (x >> 16)) & 0x1F00000000FFFFULL;
-  x = (x ^ (x >> 32)) & 0x1FFFFFULL;
-  return static_cast<std::uint32_t>(x);
-}
-
 std::uint64_t mix(std::uint64_t x) {
   x ^= x >> 33;
   x *= 0xFF51AFD7ED558CCDULL;
@@ -147,14 +127,6 @@ void keep_children(std::vector<std::uint64_t>& cells, const Level& coarser,
 }
 
 }  // namespace
-
-std::uint64_t morton_encode(std::uint32_t x, std::uint32_t y, std::uint32_t z) {
-  return spread(x) | spread(y) << 1 | spread(z) << 2;
-}
-
-std::array<std::uint32_t, 3> morton_decode(std::uint64_t code) {
-  return {compact(code), compact(code >> 1), compact(code >> 2)};
-}
 
 void radix_sort(std::vector<std::uint64_t>& keys, int bits, std::vector<std::uint32_t>* values) {
   const std::size_t n = keys.size();

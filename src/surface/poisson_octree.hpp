@@ -9,12 +9,12 @@
 
 #include <Eigen/Core>
 
+#include "cloudforge/search/morton.hpp"
+
 namespace cloudforge::surface::detail {
 
-// 21 bits per axis, x in the lowest bit of each triple: cells of one parent are contiguous and
+// Cells are keyed by morton_encode (search/morton.hpp): cells of one parent are contiguous and
 // code & 7 is the cell's parity class (x & 1, y & 1, z & 1).
-std::uint64_t morton_encode(std::uint32_t x, std::uint32_t y, std::uint32_t z);
-std::array<std::uint32_t, 3> morton_decode(std::uint64_t code);
 
 // Ascending LSD radix sort of keys below 2^bits; `values` (when not null) are permuted alongside.
 void radix_sort(std::vector<std::uint64_t>& keys, int bits,
