@@ -52,7 +52,8 @@ TEST(CliMesh, TheAdaptiveMeshPipelineMeshesASphere) {
   c.extra.clear();
   write_point_cloud(dir.file("in.ply"), c);
   const auto r = run_cli("run pipelines/adaptive_mesh.json --input " + dir.file("in.ply") +
-                         " --output " + dir.file("out.ply") + " -q");
+                             " --output " + dir.file("out.ply") + " -q",
+                         "cd " + std::string(CLOUDFORGE_FIXTURES_DIR) + "/../.. && ");
   ASSERT_EQ(r.code, 0) << r.err;
   const TriangleMesh m = read_mesh(dir.file("out.ply"));
   EXPECT_LE(m.triangles.size(), 200000u);
