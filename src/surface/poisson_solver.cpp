@@ -57,8 +57,10 @@ struct GradientTable {
 struct System {
   const Level& level;
   float h = 0;
-  std::vector<Eigen::Vector3f> screen_t;  // per sample cell: mean local position
-  std::vector<float> screen_w;            // per sample cell: screening weight
+  // Per sample: its position in its cell (screening sums each sample's own weights, not the
+  // cell's mean position: exact for cells holding several samples).
+  std::vector<Eigen::Vector3f> sample_t;
+  float screen_w = 0;  // screening weight per sample
 
   // y = A x on every corner (fixed ones zeroed).
   void apply(const std::vector<float>& x, std::vector<float>& y) const {
@@ -74,10 +76,12 @@ struct System {
       }
       const std::int32_t s = level.sample_of_cell[c];
       if (s >= 0) {
-        const auto w = trilinear_weights(screen_t[s]);
-        float v = 0;
-        for (int a = 0; a < 8; ++a) v += w[a] * xl[a];
-        for (int a = 0; a < 8; ++a) yl[a] += screen_w[s] * w[a] * v;
+        for (std::uint32_t i = level.sample_begin[s]; i < level.sample_end[s]; ++i) {
+          const auto w = trilinear_weights(sample_t[i]);
+          float v = 0;
+          for (int a = 0; a < 8; ++a) v += w[a] * xl[a];
+          for (int a = 0; a < 8; ++a) yl[a] += screen_w * w[a] * v;
+        }
       }
       for (int a = 0; a < 8; ++a) y[k[a]] += yl[a];
     });
@@ -91,9 +95,11 @@ struct System {
     for_cells_by_parity(level.by_parity, [&](std::uint32_t c) {
       const auto& k = level.cell_corners[c];
       const std::int32_t s = level.sample_of_cell[c];
-      const auto w = s >= 0 ? trilinear_weights(screen_t[s]) : std::array<float, 8>{};
-      for (int a = 0; a < 8; ++a) {
-        d[k[a]] += h / 3 + (s >= 0 ? screen_w[s] * w[a] * w[a] : 0.0f);
+      for (int a = 0; a < 8; ++a) d[k[a]] += h / 3;
+      if (s < 0) return;
+      for (std::uint32_t i = level.sample_begin[s]; i < level.sample_end[s]; ++i) {
+        const auto w = trilinear_weights(sample_t[i]);
+        for (int a = 0; a < 8; ++a) d[k[a]] += screen_w * w[a] * w[a];
       }
     });
     return d;
@@ -129,8 +135,7 @@ std::vector<float> right_hand_side(System& sys, const Samples& samples, double a
   const Level& level = sys.level;
   const auto scale = static_cast<float>(std::ldexp(1.0, level.depth));
   std::vector<Eigen::Vector3f> field(level.corners.size(), Eigen::Vector3f::Zero());
-  sys.screen_t.assign(level.sample_cells.size(), Eigen::Vector3f::Zero());
-  sys.screen_w.assign(level.sample_cells.size(), 0.0f);
+  sys.sample_t.assign(samples.position.size(), Eigen::Vector3f::Zero());
   const auto coefficient = static_cast<float>(area / std::pow(double(sys.h), 3));
   for (const auto& group : level.samples_by_parity) {
     parallel_for(group.size(), 256, [&](std::size_t b, std::size_t e) {
@@ -142,18 +147,14 @@ std::vector<float> right_hand_side(System& sys, const Samples& samples, double a
                                      static_cast<float>(c[2]));
         std::array<Eigen::Vector3f, 8> local{};
         for (auto& v : local) v.setZero();
-        Eigen::Vector3f tsum = Eigen::Vector3f::Zero();
         for (std::uint32_t i = level.sample_begin[s]; i < level.sample_end[s]; ++i) {
           const Eigen::Vector3f t =
               (samples.position[i] * scale - origin).cwiseMax(0.0f).cwiseMin(1.0f);
           const auto w = trilinear_weights(t);
           for (int k = 0; k < 8; ++k) local[k] += w[k] * samples.normal[i];
-          tsum += t;
+          sys.sample_t[i] = t;
         }
-        const auto n = static_cast<float>(level.sample_end[s] - level.sample_begin[s]);
         for (int k = 0; k < 8; ++k) field[level.cell_corners[cell][k]] += coefficient * local[k];
-        sys.screen_t[s] = tsum / n;
-        sys.screen_w[s] = n;
       }
     });
   }
@@ -180,14 +181,13 @@ std::vector<float> right_hand_side(System& sys, const Samples& samples, double a
 
 SolveReport solve_level(Level& level, const Level* coarser, const Samples& samples,
                         const SolveSettings& settings) {
-  System sys{level, static_cast<float>(std::ldexp(1.0, -level.depth)), {}, {}};
+  System sys{level, static_cast<float>(std::ldexp(1.0, -level.depth)), {}, 0};
   level.solution.assign(level.corners.size(), 0.0f);
   if (coarser) prolong(level, *coarser);
   std::vector<float> b = right_hand_side(sys, samples, settings.sample_area);
   // Screening alpha 2^d area per sample: the same share of the stiffness at every depth.
-  const auto per_sample =
+  sys.screen_w =
       static_cast<float>(settings.screening * std::ldexp(1.0, level.depth) * settings.sample_area);
-  for (float& w : sys.screen_w) w *= per_sample;
 
   const std::size_t n = level.corners.size();
   std::vector<float> r(n), z(n), p(n), q(n);
