@@ -204,3 +204,26 @@ TEST(GltfBadInput, ExternalBuffersOnlyFromTheFilesFolder) {
   const std::string text = test::read_bytes(with_uri("tri.bin"));
   EXPECT_NE(error_of(text).find("not a valid glTF file"), std::string::npos);
 }
+
+// tinygltf converts `extras` recursively: 100000 nested arrays would overflow the stack, so the
+// reader refuses JSON nested deeper than 256 levels before parsing, in a .gltf and in a GLB.
+TEST(GltfBadInput, DeeplyNestedJsonIsRefusedBeforeParsing) {
+  const std::string deep = std::string(100000, '[') + std::string(100000, ']');
+  std::string text = triangle().gltf();
+  text.insert(text.find('{') + 1, "\"extras\": " + deep + ", ");
+  EXPECT_NE(error_of(text).find("nested deeper than 256 levels"), std::string::npos);
+  std::string glb = "glTF";
+  const auto u32 = [&glb](std::uint32_t v) {
+    for (int i = 0; i < 4; ++i) glb.push_back(static_cast<char>(v >> (8 * i) & 0xFF));
+  };
+  while (text.size() % 4) text.push_back(' ');
+  u32(2);
+  u32(static_cast<std::uint32_t>(20 + text.size()));
+  u32(static_cast<std::uint32_t>(text.size()));
+  glb += "JSON" + text;
+  EXPECT_NE(error_of(glb).find("nested deeper than 256 levels"), std::string::npos);
+  // Brackets inside strings do not count.
+  std::string quoted = triangle().gltf();
+  quoted.insert(quoted.find('{') + 1, "\"extras\": \"" + std::string(1000, '[') + "\", ");
+  EXPECT_EQ(error_of(quoted), "");
+}
