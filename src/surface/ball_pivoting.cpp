@@ -5,6 +5,7 @@
 #include <cmath>
 #include <cstdint>
 #include <deque>
+#include <limits>
 #include <optional>
 #include <string>
 #include <utility>
@@ -12,60 +13,20 @@
 #include "cloudforge/core/error.hpp"
 #include "cloudforge/core/parallel.hpp"
 #include "cloudforge/search/kdtree.hpp"
+#include "surface/cloud_checks.hpp"
 
 namespace cloudforge {
 namespace {
+
+using surface::detail::ball_center;
+using surface::detail::finite_diagonal;
+using surface::detail::flipped_share;
+using surface::detail::mean_spacing;
 
 using Vec = Eigen::Vector3d;
 
 std::uint64_t key(std::uint32_t a, std::uint32_t b) {
   return static_cast<std::uint64_t>(a) << 32 | b;
-}
-
-// Centre of the radius-r ball through a, b, c on the side of the unit normal n, if the
-// triangle's circumcircle is small enough for it.
-std::optional<Vec> ball_center(const Vec& a, const Vec& b, const Vec& c, const Vec& n, double r) {
-  const Vec ab = b - a, ac = c - a, axb = ab.cross(ac);
-  const double d = 2 * axb.squaredNorm();
-  if (!(d > 1e-30)) return std::nullopt;
-  const Vec o = a + (ac.squaredNorm() * axb.cross(ab) + ab.squaredNorm() * ac.cross(axb)) / d;
-  const double rho2 = (o - a).squaredNorm();
-  if (rho2 > r * r) return std::nullopt;
-  return o + std::sqrt(r * r - rho2) * n;
-}
-
-double mean_spacing(const PointCloud& c, const KdTree& tree) {
-  const std::size_t step = std::max<std::size_t>(1, c.size() / 10000);
-  std::vector<Neighbor> hood;
-  double sum = 0;
-  std::size_t n = 0;
-  for (std::size_t i = 0; i < c.size(); i += step) {
-    if (!is_finite(c.points[i])) continue;
-    tree.knn(c.points[i], 2, hood);
-    if (hood.size() < 2) continue;
-    sum += std::sqrt(static_cast<double>(hood[1].squared_distance));
-    ++n;
-  }
-  return n ? sum / static_cast<double>(n) : 0;
-}
-
-// The share of sampled neighbour pairs (a point and its 6 nearest, from up to 2000 points)
-// whose normals point more than 90 degrees apart: near 0 on an oriented surface, ~0.5 when the
-// signs are random, so the ball would roll on both sides at once.
-double flipped_share(const PointCloud& c, const KdTree& tree) {
-  const std::size_t step = std::max<std::size_t>(1, c.size() / 2000);
-  std::vector<Neighbor> hood;
-  std::size_t pairs = 0, flipped = 0;
-  for (std::size_t i = 0; i < c.size(); i += step) {
-    if (!is_finite(c.points[i]) || !is_finite(c.normals[i])) continue;
-    tree.knn(c.points[i], 7, hood);
-    for (const Neighbor& nb : hood) {
-      if (nb.index == i || !is_finite(c.normals[nb.index])) continue;
-      ++pairs;
-      flipped += c.normals[i].dot(c.normals[nb.index]) < 0;
-    }
-  }
-  return pairs ? static_cast<double>(flipped) / static_cast<double>(pairs) : 0;
 }
 
 struct Face {
@@ -340,13 +301,30 @@ BallPivotingResult ball_pivoting(const PointCloud& cloud, const BallPivotingOpti
       throw InvalidArgument("auto_balls", "must be in [1, 12]");
     }
     const double s = mean_spacing(cloud, tree);
+    if (!(s > 0)) {
+      throw InvalidArgument("cloud",
+                            "has a mean nearest-neighbour spacing of 0 (duplicate points): merge "
+                            "them first (filters.voxel) or give the radii");
+    }
     for (std::size_t i = 0; i < o.auto_balls; ++i) {
       radii.push_back(s * static_cast<double>(1u << i));
     }
   }
+  const double diagonal = finite_diagonal(cloud);
   for (std::size_t i = 0; i < radii.size(); ++i) {
     if (!(radii[i] > 0) || !std::isfinite(radii[i]) || (i > 0 && !(radii[i] > radii[i - 1]))) {
       throw InvalidArgument("radii", "must be finite, > 0 metres and increasing");
+    }
+    // A ball wider than the cloud touches every point: the cost grows with the radius squared.
+    if (radii[i] > diagonal) {
+      throw InvalidArgument("radii", std::to_string(radii[i]) +
+                                         " m is larger than the cloud's bounding-box diagonal (" +
+                                         std::to_string(diagonal) + " m)");
+    }
+    if (radii[i] < 1e-6 * diagonal) {
+      throw InvalidArgument("radii", std::to_string(radii[i]) +
+                                         " m is below a millionth of the cloud's diagonal (" +
+                                         std::to_string(diagonal) + " m)");
     }
   }
   Pivoter pivoter(cloud, o, tree);

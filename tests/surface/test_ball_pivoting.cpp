@@ -178,5 +178,28 @@ TEST(BallPivoting, BadInputIsOneClearError) {
   EXPECT_THROW(ball_pivoting(two), InvalidArgument);
 }
 
+// The hostile review's cases: a ball wider than the cloud (its cost grows with the radius
+// squared), one that underflows, and duplicates that make the automatic spacing 0.
+TEST(BallPivoting, RadiiOutsideTheCloudsScaleAreRefused) {
+  const PointCloud ok = sphere_points(100, {0, 0, 0}, 1);  // diagonal 2 sqrt(3)
+  const auto message = [&](const PointCloud& c, std::vector<double> radii) -> std::string {
+    try {
+      ball_pivoting(c, {.radii = std::move(radii)});
+    } catch (const InvalidArgument& e) {
+      return e.what();
+    }
+    return "";
+  };
+  EXPECT_NE(message(ok, {3.0, 4.0}).find("larger than the cloud's bounding-box diagonal"),
+            std::string::npos);
+  EXPECT_NE(message(ok, {1e-300}).find("below a millionth"), std::string::npos);
+  PointCloud dups = ok;
+  dups.points.insert(dups.points.end(), ok.points.begin(), ok.points.end());
+  dups.normals.insert(dups.normals.end(), ok.normals.begin(), ok.normals.end());
+  dups.set_unorganized();
+  EXPECT_NE(message(dups, {}).find("duplicate points"), std::string::npos);
+  EXPECT_FALSE(ball_pivoting(dups, {.radii = {0.5}}).mesh.triangles.empty());
+}
+
 }  // namespace
 }  // namespace cloudforge
