@@ -72,7 +72,8 @@ StageDefinition poisson_stage() {
       .at_most(16);
   p.add("screening", &PoissonStageOptions::screening, "",
         "Weight pulling the surface through the samples (0 = unscreened Poisson)")
-      .at_least(0);
+      .at_least(0)
+      .at_most(1e6);
   p.add("scale", &PoissonStageOptions::scale, "",
         "The octree's cube over the samples' largest extent")
       .at_least(1)
@@ -111,6 +112,15 @@ StageDefinition poisson_stage() {
         PoissonOptions options = o;
         options.max_memory_bytes = static_cast<std::uint64_t>(std::ldexp(o.max_memory_gib, 30));
         PoissonResult r = poisson_reconstruction(c, options, ctx.progress);
+        if (r.flipped_normals > kInconsistentNormals) {
+          detail::warn(ctx, std::to_string(static_cast<int>(100 * r.flipped_normals)) +
+                                "% of neighbouring normals point apart: orient them first "
+                                "(features.normals with an orientation), or the surface folds");
+        }
+        if (r.skipped > 0) {
+          detail::warn(
+              ctx, std::to_string(r.skipped) + " points skipped (not finite, or no usable normal)");
+        }
         if (r.mesh.triangles.empty())
           detail::warn(ctx, "no surface: the function never crossed the iso value");
         ctx.progress.update(1, std::to_string(r.mesh.triangles.size()) + " triangles, " +
@@ -120,7 +130,12 @@ StageDefinition poisson_stage() {
       },
       [](const PoissonStageOptions& o) {
         std::vector<ParamProblem> out;
-        if (o.full_depth > o.depth) out.push_back({"full_depth", "must be <= depth", {"depth"}});
+        if (o.full_depth > o.depth) {
+          out.push_back({"full_depth",
+                         "full_depth (" + std::to_string(o.full_depth) + ") must be <= depth (" +
+                             std::to_string(o.depth) + "): lower full_depth too",
+                         {"depth"}});
+        }
         return out;
       });
 }

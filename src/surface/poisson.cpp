@@ -10,6 +10,8 @@
 
 #include "cloudforge/core/error.hpp"
 #include "cloudforge/core/parallel.hpp"
+#include "cloudforge/search/kdtree.hpp"
+#include "surface/cloud_checks.hpp"
 #include "surface/poisson_extract.hpp"
 #include "surface/poisson_octree.hpp"
 #include "surface/poisson_solver.hpp"
@@ -28,8 +30,9 @@ void validate(const PoissonOptions& o) {
   if (o.full_depth < 1 || o.full_depth > o.depth) {
     throw InvalidArgument("full_depth", "must be in [1, depth]");
   }
-  if (!(o.screening >= 0) || !std::isfinite(o.screening)) {
-    throw InvalidArgument("screening", "must be finite and >= 0");
+  // Above 1e6 the screening term swamps the gradient term in float arithmetic (empty result).
+  if (!(o.screening >= 0 && o.screening <= 1e6)) {
+    throw InvalidArgument("screening", "must be in [0, 1e6]");
   }
   if (!(o.scale >= 1 && o.scale <= 4)) throw InvalidArgument("scale", "must be in [1, 4]");
   if (o.band < 1 || o.band > 4) throw InvalidArgument("band", "must be in [1, 4]");
@@ -59,7 +62,8 @@ Samples prepare_samples(const PointCloud& cloud, const PoissonOptions& o, Frame&
   for (std::size_t i = 0; i < cloud.points.size(); ++i) {
     const Eigen::Vector3f& p = cloud.points[i];
     const Eigen::Vector3f& n = cloud.normals[i];
-    if (!p.allFinite() || !n.allFinite() || !(n.squaredNorm() > 0)) continue;
+    // In double: a float normal of length 1e20 would overflow its squared norm.
+    if (!p.allFinite() || !n.allFinite() || !(n.cast<double>().squaredNorm() > 0)) continue;
     keep.push_back(static_cast<std::uint32_t>(i));
     lo = lo.cwiseMin(p.cast<double>());
     hi = hi.cwiseMax(p.cast<double>());
@@ -100,10 +104,25 @@ Samples prepare_samples(const PointCloud& cloud, const PoissonOptions& o, Frame&
   parallel_for(n, 8192, [&](std::size_t b, std::size_t e) {
     for (std::size_t i = b; i < e; ++i) {
       s.position[i] = unit[order[i]];
-      s.normal[i] = cloud.normals[keep[order[i]]].normalized();
+      s.normal[i] = cloud.normals[keep[order[i]]].cast<double>().normalized().cast<float>();
     }
   });
   return s;
+}
+
+// flipped_share on a subsample of at most 100000 usable points (a kd-tree of every point would
+// cost more than the check is worth).
+double sampled_flipped_share(const PointCloud& cloud) {
+  const std::size_t step = std::max<std::size_t>(1, cloud.size() / 100000);
+  PointCloud sample;
+  for (std::size_t i = 0; i < cloud.size(); i += step) {
+    if (!cloud.points[i].allFinite() || !cloud.normals[i].allFinite()) continue;
+    sample.points.push_back(cloud.points[i]);
+    sample.normals.push_back(cloud.normals[i]);
+  }
+  sample.set_unorganized();
+  if (sample.size() < 8) return 0;
+  return surface::detail::flipped_share(sample, KdTree(sample.points));
 }
 
 // Mean chi at the samples, each from the deepest level holding it.
@@ -180,9 +199,11 @@ PoissonResult poisson_reconstruction(const PointCloud& cloud, const PoissonOptio
                               std::to_string(need) + " bytes (" +
                               std::to_string(static_cast<double>(need) / double(1ULL << 30)) +
                               " GiB), above the limit of " + std::to_string(o.max_memory_bytes) +
-                              " bytes: lower depth or raise max_memory_bytes");
+                              " bytes: lower depth or raise max_memory_bytes (the stage's "
+                              "max_memory_gib)");
   }
   PoissonResult out;
+  out.flipped_normals = sampled_flipped_share(cloud);
   auto clock = std::chrono::steady_clock::now();
   Frame frame;
   const Samples samples = prepare_samples(cloud, o, frame, out.skipped);

@@ -14,6 +14,7 @@
 #include "cloudforge/core/parallel.hpp"
 #include "cloudforge/io/io.hpp"
 #include "cloudforge/stats/mesh_distance.hpp"
+#include "cloudforge/surface/ball_pivoting.hpp"
 #include "cloudforge/surface/poisson.hpp"
 #include "cloudforge/synth/mesh_sampling.hpp"
 #include "support/meshes.hpp"
@@ -226,6 +227,23 @@ TEST(Poisson, BadInputIsRefusedOrSkipped) {
         PoissonOptions{.trim = 1}}) {
     EXPECT_THROW(poisson_reconstruction(cloud, o), InvalidArgument);
   }
+}
+
+// The hostile review's cases: normals of length 1e20 (their float squared norm overflows) are
+// used, and normals flipped at random are reported.
+TEST(Poisson, LongNormalsAreUsedAndFlippedOnesReported) {
+  PointCloud c = sphere_cloud(4000);
+  const PoissonResult ok = poisson_reconstruction(c, {.depth = 5, .full_depth = 4});
+  EXPECT_LT(ok.flipped_normals, kInconsistentNormals);
+  PointCloud longer = c;
+  for (auto& n : longer.normals) n *= 1e20f;
+  const PoissonResult r = poisson_reconstruction(longer, {.depth = 5, .full_depth = 4});
+  EXPECT_EQ(r.samples, c.size());
+  EXPECT_EQ(r.mesh.triangles, ok.mesh.triangles);
+  PointCloud flipped = c;
+  for (std::size_t i = 0; i < flipped.size(); i += 2) flipped.normals[i] = -flipped.normals[i];
+  EXPECT_GT(poisson_reconstruction(flipped, {.depth = 5, .full_depth = 4}).flipped_normals,
+            kInconsistentNormals);
 }
 
 TEST(Poisson, BunnyFromDataIsClosedAndNearTheTrueSurface) {

@@ -52,6 +52,10 @@ struct PoissonResult {
   std::size_t samples = 0;                   // points used (finite, with a finite non-zero normal)
   std::size_t skipped = 0;        // points skipped (non-finite point or normal, zero normal)
   std::size_t trimmed_faces = 0;  // faces removed by trim
+  // Share of sampled neighbour pairs whose normals point more than 90 degrees apart (as
+  // BallPivotingResult::flipped_normals): above kInconsistentNormals the normals are not
+  // consistently oriented, and the surface has sheets and bubbles (orient them first).
+  double flipped_normals = 0;
   PoissonSeconds seconds;
 };
 
