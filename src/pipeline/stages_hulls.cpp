@@ -104,6 +104,7 @@ StageDefinition delaunay_2d5_stage() {
             c, {.up = axes[static_cast<int>(o.up)], .max_edge_length = o.max_edge_length});
         ctx.progress.update(1, std::to_string(r.mesh.triangles.size()) + " triangles, " +
                                    std::to_string(r.long_triangles) + " too long, " +
+                                   std::to_string(r.degenerate_triangles) + " degenerate, " +
                                    std::to_string(r.unused) + " points unused");
         return std::move(r.mesh);
       });

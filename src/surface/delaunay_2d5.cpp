@@ -30,13 +30,16 @@ Delaunay2d5Result delaunay_2d5(std::span<const Eigen::Vector3f> points,
   const auto frame = surface::detail::plane_frame(finite, options.up, "up");
   const std::vector<double> uv = surface::detail::project(finite, frame);
   const std::vector<std::uint32_t> simplices = surface::detail::qhull_delaunay(uv, 2, "points");
-  const double max_squared = options.max_edge_length * options.max_edge_length;
-  // Heights below a few float roundings of the coordinates are noise: the slivers a Delaunay
-  // triangulation lays along a straight border that float storage made slightly wavy.
-  float largest = 0;
-  for (const std::uint32_t i : finite.input)
-    largest = std::max(largest, points[i].cwiseAbs().maxCoeff());
-  const double min_height = 4 * std::numeric_limits<float>::epsilon() * largest;
+  // Heights below a few float roundings of a triangle's own coordinates are noise: the slivers a
+  // Delaunay triangulation lays along a straight border that float storage made slightly wavy.
+  // (Per triangle: one far outlier must not make every triangle look flat.)
+  const auto min_height = [&](const std::array<std::uint32_t, 3>& t) {
+    float largest = 0;
+    for (const std::uint32_t v : t) {
+      largest = std::max(largest, points[finite.input[v]].cwiseAbs().maxCoeff());
+    }
+    return 4 * static_cast<double>(std::numeric_limits<float>::epsilon()) * largest;
+  };
 
   Delaunay2d5Result out;
   out.up = frame.normal;
@@ -53,11 +56,12 @@ Delaunay2d5Result delaunay_2d5(std::span<const Eigen::Vector3f> points,
     const double longest = std::max(
         {squared_edge(uv, t[0], t[1]), squared_edge(uv, t[1], t[2]), squared_edge(uv, t[2], t[0])});
     // twice / base = the height over the longest edge.
-    if (!(twice > std::max(1e-12 * longest, min_height * std::sqrt(longest)))) {
+    if (!(twice > std::max(1e-12 * longest, min_height(t) * std::sqrt(longest)))) {
       ++out.degenerate_triangles;
       continue;
     }
-    if (max_squared > 0 && longest > max_squared) {
+    // Lengths, not squares: a tiny limit must not underflow to "no limit".
+    if (options.max_edge_length > 0 && std::sqrt(longest) > options.max_edge_length) {
       ++out.long_triangles;
       continue;
     }

@@ -56,6 +56,11 @@ class QhullRun {
   QhullRun(std::span<const double> coords, int dim, const char* command, const std::string& option,
            const char* needs)
       : coords_(coords), qh_(std::make_unique<qhT>()) {
+    // Qhull reports identical points as an internal error; say what it is.
+    if (std::all_of(coords_.begin(), coords_.end(), [&](double c) { return c == coords_[0]; })) {
+      throw InvalidArgument(option,
+                            std::string("spans no ") + needs + ": all the points are at one place");
+    }
     qh_zero(qh_.get(), sink_.file());
     std::string cmd = command;
     const int points = static_cast<int>(coords_.size() / static_cast<std::size_t>(dim));

@@ -86,6 +86,21 @@ TEST(Delaunay2d5, ARegularGridIsTriangulatedWithoutSlivers) {
   EXPECT_EQ(r.unused, 0u);
 }
 
+// The hostile review's cases: one far outlier must not make the rest look flat (the sliver test
+// is per triangle), and a tiny edge limit drops everything rather than underflowing to none.
+TEST(Delaunay2d5, AFarOutlierLeavesTheOtherTrianglesAndATinyLimitDropsAll) {
+  std::vector<Eigen::Vector3f> points;
+  for (int i = 0; i <= 30; ++i) {
+    for (int j = 0; j <= 20; ++j) points.emplace_back(0.1f * float(i), 0.1f * float(j), 0.0f);
+  }
+  points.emplace_back(1.55f, 1.05f, 1e4f);  // inside one grid square, far up
+  const Delaunay2d5Result r = delaunay_2d5(points);
+  EXPECT_EQ(r.degenerate_triangles, 0u);
+  EXPECT_EQ(r.mesh.triangles.size(), 2u * 30 * 20 + 2);  // the square split in 4, not 2
+  const Delaunay2d5Result none = delaunay_2d5(points, {.max_edge_length = 1e-300});
+  EXPECT_TRUE(none.mesh.triangles.empty());
+}
+
 TEST(Delaunay2d5, MaxEdgeLengthOpensAHole) {
   std::vector<Eigen::Vector3f> points;
   for (int i = 0; i <= 50; ++i) {
