@@ -181,6 +181,27 @@ TEST(Gltf, BadOptionsAndMeshesThrowInvalidArgument) {
   EXPECT_THROW(write_gltf(dir.file("x.glb"), mesh), InvalidArgument);
 }
 
+// A reconstruction keeps a cloud's NaN points as unused vertices: they are left out with a note,
+// the faces renumbered onto the same positions.
+TEST(Gltf, UnusedNonFiniteVerticesAreLeftOutWithANote) {
+  TempDir dir;
+  const TriangleMesh box = test::box_mesh({0, 0, 0}, {1, 1, 1});
+  TriangleMesh mesh = box;
+  mesh.vertices.insert(mesh.vertices.begin(), Eigen::Vector3f(NAN, 0, 0));
+  for (Triangle& t : mesh.triangles) {
+    for (std::uint32_t& v : t) ++v;
+  }
+  std::vector<std::string> notes;
+  GltfWriteOptions o;
+  o.notes = [&](const std::string& n) { notes.push_back(n); };
+  write_gltf(dir.file("m.glb"), mesh, o);
+  ASSERT_EQ(notes.size(), 1u);
+  EXPECT_NE(notes[0].find("1 unused vertices with non-finite coordinates"), std::string::npos);
+  const TriangleMesh back = read_gltf(dir.file("m.glb")).mesh;
+  EXPECT_EQ(back.vertices, box.vertices);
+  EXPECT_EQ(back.triangles, box.triangles);
+}
+
 TEST(Gltf, UntexturedMeshDropsTheTextureWithANote) {
   TempDir dir;
   std::string told;

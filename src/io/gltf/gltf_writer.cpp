@@ -318,14 +318,44 @@ void write_model(const std::string& path, const TriangleMesh& mesh, const Eigen:
 void write_gltf(const std::string& path, const TriangleMesh& mesh,
                 const GltfWriteOptions& options) {
   mesh.validate();
+  std::vector<char> referenced(mesh.vertices.size(), 0);
+  for (const Triangle& t : mesh.triangles) {
+    for (const std::uint32_t v : t) referenced[v] = 1;
+  }
+  std::vector<std::size_t> finite;
   for (std::size_t i = 0; i < mesh.vertices.size(); ++i) {
-    if (!mesh.vertices[i].allFinite()) {
+    if (mesh.vertices[i].allFinite()) {
+      finite.push_back(i);
+    } else if (referenced[i]) {
       throw InvalidArgument(
           "vertices", "vertex " + std::to_string(i) +
                           " is not finite; glTF positions must be (their min/max bound them)");
     }
   }
-  write_model(path, mesh, Eigen::Vector3d::Zero(), options);
+  if (finite.size() == mesh.vertices.size()) {
+    write_model(path, mesh, Eigen::Vector3d::Zero(), options);
+    return;
+  }
+  // Unreferenced non-finite vertices (a reconstruction keeps the cloud's NaN points as vertices)
+  // are left out, the faces renumbered.
+  note(options, path + ": " + std::to_string(mesh.vertices.size() - finite.size()) +
+                    " unused vertices with non-finite coordinates are not written (glTF has none)");
+  PointCloud kept = mesh.to_point_cloud().select(finite);
+  std::vector<std::uint32_t> renumbered(mesh.vertices.size(), 0);
+  for (std::size_t k = 0; k < finite.size(); ++k) {
+    renumbered[finite[k]] = static_cast<std::uint32_t>(k);
+  }
+  TriangleMesh compact;
+  compact.vertices = std::move(kept.points);
+  compact.vertex_normals = std::move(kept.normals);
+  compact.vertex_colors = std::move(kept.colors);
+  compact.vertex_extra = std::move(kept.extra);
+  compact.triangle_uvs = mesh.triangle_uvs;
+  compact.triangles.reserve(mesh.triangles.size());
+  for (const Triangle& t : mesh.triangles) {
+    compact.triangles.push_back({renumbered[t[0]], renumbered[t[1]], renumbered[t[2]]});
+  }
+  write_model(path, compact, Eigen::Vector3d::Zero(), options);
 }
 
 void write_gltf(const std::string& path, const PointCloud& cloud, const GltfWriteOptions& options) {
