@@ -311,7 +311,7 @@ GltfMesh parse(std::span<const std::byte> bytes, std::string_view name, const st
   const tinygltf::Model model = io::detail::load_gltf_model(bytes, name, base_dir);
   std::size_t buffered = bytes.size();
   for (const tinygltf::Buffer& b : model.buffers) buffered += b.data.size();
-  SceneReader reader(model, name, 16 * buffered + (std::size_t{1} << 20), options.progress);
+  SceneReader reader(model, name, 4 * buffered + (std::size_t{1} << 20), options.progress);
   GltfMesh out = reader.read(origin);
   if (description != nullptr) io::detail::describe_gltf(model, bytes, out.mesh, *description);
   return out;
