@@ -251,7 +251,7 @@ void AccessorReader::charge(std::size_t elements, const std::string& what) {
   if (elements > budget_) {
     gltf_fail(file_, what +
                          ": the file asks for more elements than it could hold (more than "
-                         "16 per byte of the file, counting every instance)");
+                         "4 per byte of the file, counting every instance)");
   }
   budget_ -= elements;
 }
