@@ -1,5 +1,6 @@
 #include "pipeline/json_text.hpp"
 
+#include "cloudforge/core/json_depth.hpp"
 #include "cloudforge/pipeline/pipeline.hpp"
 
 namespace cloudforge::pipeline::detail {
@@ -39,24 +40,7 @@ std::string bare_message(const std::string& what) {
 }  // namespace
 
 std::optional<std::size_t> too_deep_at(const std::string& text) {
-  std::size_t depth = 0;
-  bool in_string = false;
-  for (std::size_t i = 0; i < text.size(); ++i) {
-    const char c = text[i];
-    if (in_string) {
-      if (c == '\\')
-        ++i;
-      else if (c == '"')
-        in_string = false;
-    } else if (c == '"') {
-      in_string = true;
-    } else if (c == '[' || c == '{') {
-      if (++depth > kMaxJsonDepth) return i;
-    } else if ((c == ']' || c == '}') && depth > 0) {
-      --depth;
-    }
-  }
-  return std::nullopt;
+  return json_too_deep_at(text, kMaxJsonDepth);
 }
 
 std::string line_column(const std::string& text, std::size_t byte) {

@@ -6,9 +6,9 @@
 #include <filesystem>
 #include <fstream>
 #include <limits>
-#include <optional>
 
 #include "cloudforge/core/error.hpp"
+#include "cloudforge/core/json_depth.hpp"
 
 namespace cloudforge::io::detail {
 namespace {
@@ -119,30 +119,6 @@ bool fits(std::size_t offset, std::size_t count, std::size_t stride, std::size_t
 // overflow the stack.
 constexpr std::size_t kMaxJsonDepth = 256;
 
-// The byte offset where the JSON text's brackets nest deeper than kMaxJsonDepth, if they do
-// (brackets inside strings do not count).
-std::optional<std::size_t> too_deep(std::string_view json) {
-  std::size_t depth = 0;
-  bool in_string = false;
-  for (std::size_t i = 0; i < json.size(); ++i) {
-    const char c = json[i];
-    if (in_string) {
-      if (c == '\\') {
-        ++i;
-      } else if (c == '"') {
-        in_string = false;
-      }
-    } else if (c == '"') {
-      in_string = true;
-    } else if (c == '[' || c == '{') {
-      if (++depth > kMaxJsonDepth) return i;
-    } else if ((c == ']' || c == '}') && depth > 0) {
-      --depth;
-    }
-  }
-  return std::nullopt;
-}
-
 // The JSON text of a .gltf file, or of a GLB's first chunk (clipped to the file).
 std::string_view json_text(std::span<const std::byte> bytes, bool binary) {
   const auto* chars = reinterpret_cast<const char*>(bytes.data());
@@ -171,7 +147,7 @@ tinygltf::Model load_gltf_model(std::span<const std::byte> bytes, std::string_vi
   const auto* data = reinterpret_cast<const unsigned char*>(bytes.data());
   const auto size = static_cast<unsigned int>(bytes.size());
   const bool binary = bytes.size() >= 4 && std::memcmp(data, "glTF", 4) == 0;
-  if (const auto at = too_deep(json_text(bytes, binary))) {
+  if (const auto at = json_too_deep_at(json_text(bytes, binary), kMaxJsonDepth)) {
     gltf_fail(file, "JSON byte " + std::to_string(*at + (binary ? 20 : 0)) +
                         ": nested deeper than " + std::to_string(kMaxJsonDepth) + " levels");
   }
