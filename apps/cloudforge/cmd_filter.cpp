@@ -207,6 +207,12 @@ Runner add_mesh_command(CLI::App& app, const GlobalOptions& global) {
                     "mesh.* stages)");
 }
 
+Runner add_segment_command(CLI::App& app, const GlobalOptions& global) {
+  return add_family(app, global, "segment", {"segmentation."},
+                    "Segment a cloud: segment METHOD IN OUT [--PARAM VALUE] (labels as the fields "
+                    "segment_id or cluster_id)");
+}
+
 Runner add_normals_command(CLI::App& app, const GlobalOptions& global) {
   const StageDefinition* stage = StageRegistry::builtin().find("features.normals");
   auto call = std::make_shared<FilterCall>();

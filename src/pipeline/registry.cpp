@@ -88,6 +88,7 @@ const StageRegistry& StageRegistry::builtin() {
     register_registration_stages(r);
     register_surface_stages(r);
     register_hull_stages(r);
+    register_segmentation_stages(r);
     register_mesh_stages(r);
     return r;
   }();

@@ -2,6 +2,7 @@
 // every choice name round-trips through the bound field, and every stage run on a small real
 // cloud gives what the direct library call with the same options gives.
 #include <cmath>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <functional>
@@ -37,6 +38,10 @@
 #include "cloudforge/pipeline/registry.hpp"
 #include "cloudforge/registration/merge_scans.hpp"
 #include "cloudforge/registration/register_pair.hpp"
+#include "cloudforge/segmentation/dbscan.hpp"
+#include "cloudforge/segmentation/euclidean_clusters.hpp"
+#include "cloudforge/segmentation/region_growing.hpp"
+#include "cloudforge/segmentation/sample_consensus.hpp"
 #include "cloudforge/surface/ball_pivoting.hpp"
 #include "cloudforge/surface/delaunay_2d5.hpp"
 #include "cloudforge/surface/greedy_projection.hpp"
@@ -356,6 +361,59 @@ void add_hull_checks(std::map<std::string, StageCheck>& m) {
   };
 }
 
+// The segmentation stages: the library's labels as the field, or its inliers kept.
+void add_segmentation_checks(std::map<std::string, StageCheck>& m) {
+  const auto field = [](const Data& d, const std::string& name) {
+    const Attribute* a = d.cloud ? d.cloud->extra.find(name) : nullptr;
+    std::vector<std::int32_t> v;
+    if (a == nullptr) return v;
+    v.resize(a->bytes.size() / sizeof(std::int32_t));
+    std::memcpy(v.data(), a->bytes.data(), a->bytes.size());
+    return v;
+  };
+  m["segmentation.sac"] = [field](Inputs& in) {
+    const SacResult want = estimate_sample_consensus(in.cloud, {.distance_threshold = 0.005});
+    const std::vector<std::int32_t> labels =
+        field(run_stage("segmentation.sac", {{"distance_threshold", 0.005}}, {Data::of(in.cloud)}),
+              "segment_id");
+    ASSERT_EQ(labels.size(), in.cloud.size());
+    std::vector<std::size_t> got;
+    for (std::size_t i = 0; i < labels.size(); ++i) {
+      if (labels[i] == 0) got.push_back(i);
+    }
+    EXPECT_FALSE(want.inliers.empty());
+    EXPECT_EQ(got, want.inliers);
+    const Data kept =
+        run_stage("segmentation.sac", {{"distance_threshold", 0.005}, {"output", "inliers"}},
+                  {Data::of(in.cloud)});
+    EXPECT_EQ(kept.cloud->size(), want.inliers.size());
+  };
+  m["segmentation.euclidean_clusters"] = [field](Inputs& in) {
+    const Clusters want = estimate_euclidean_clusters(in.cloud, {.tolerance = 0.005});
+    EXPECT_GT(want.size(), 0u);
+    EXPECT_EQ(field(run_stage("segmentation.euclidean_clusters", {{"tolerance", 0.005}},
+                              {Data::of(in.cloud)}),
+                    "cluster_id"),
+              want.labels);
+  };
+  m["segmentation.dbscan"] = [field](Inputs& in) {
+    const Clusters want = estimate_dbscan(in.cloud, {.eps = 0.005, .min_points = 5});
+    EXPECT_GT(want.size(), 0u);
+    EXPECT_EQ(field(run_stage("segmentation.dbscan", {{"eps", 0.005}, {"min_points", 5}},
+                              {Data::of(in.cloud)}),
+                    "cluster_id"),
+              want.labels);
+  };
+  m["segmentation.region_growing"] = [field](Inputs& in) {
+    const Clusters want = estimate_region_growing(in.with_normals, {.k = 15});
+    EXPECT_GT(want.size(), 0u);
+    EXPECT_EQ(
+        field(run_stage("segmentation.region_growing", {{"k", 15}}, {Data::of(in.with_normals)}),
+              "segment_id"),
+        want.labels);
+  };
+}
+
 std::map<std::string, StageCheck> stage_checks() {
   std::map<std::string, StageCheck> m;
   auto filter = [&m](const std::string& name, json given,
@@ -585,6 +643,7 @@ std::map<std::string, StageCheck> stage_checks() {
   add_registration_checks(m);
   add_surface_checks(m);
   add_hull_checks(m);
+  add_segmentation_checks(m);
   add_mesh_checks(m);
   return m;
 }

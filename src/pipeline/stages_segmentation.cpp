@@ -1,0 +1,248 @@
+// Segmentation stages: labels as per-point fields (`segment_id` for fitted models and regions,
+// `cluster_id` for clusters), or the points of a model kept or removed.
+#include <cstdint>
+#include <cstdio>
+#include <limits>
+#include <string>
+#include <vector>
+
+#include "cloudforge/core/named_values.hpp"
+#include "cloudforge/pipeline/registry.hpp"
+#include "cloudforge/segmentation/cluster_labels.hpp"
+#include "cloudforge/segmentation/dbscan.hpp"
+#include "cloudforge/segmentation/euclidean_clusters.hpp"
+#include "cloudforge/segmentation/region_growing.hpp"
+#include "cloudforge/segmentation/sample_consensus.hpp"
+#include "pipeline/stage_helpers.hpp"
+
+namespace cloudforge::pipeline {
+namespace {
+
+// What a model-fitting stage gives: the cloud labelled, or only the models' points, or the rest.
+enum class SacOutput { Label, Inliers, Outliers };
+inline constexpr NamedValue<SacOutput> kSacOutputNames[] = {{SacOutput::Label, "label"},
+                                                            {SacOutput::Inliers, "inliers"},
+                                                            {SacOutput::Outliers, "outliers"}};
+
+// 0 stands for "no limit" where the library's default is infinite (JSON has no infinity).
+std::size_t or_no_limit(std::size_t v) {
+  return v == 0 ? std::numeric_limits<std::size_t>::max() : v;
+}
+
+struct SacStageOptions : SacOptions {
+  SacOutput output = SacOutput::Label;
+  std::size_t max_models = 1;  // models extracted one after another
+  std::size_t min_inliers = 100;
+  double radius_limit = 0;  // metres; 0 = no upper limit
+};
+
+std::string coefficients_text(const SacResult& r) {
+  std::string s;
+  for (double c : r.coefficients) {
+    char buf[32];
+    std::snprintf(buf, sizeof(buf), "%s%.6g", s.empty() ? "" : " ", c);
+    s += buf;
+  }
+  return s;
+}
+
+StageDefinition sac_stage() {
+  StageParams<SacStageOptions> p;
+  p.add("model", &SacStageOptions::model, kSacModelNames, "The shape fitted");
+  p.add("method", &SacStageOptions::method, kSacMethodNames,
+        "ransac, msac (truncated distances), mlesac (likelihood), lo_ransac (local optimisation)");
+  p.add("distance_threshold", &SacStageOptions::distance_threshold, "m",
+        "Points this close to the model are its inliers")
+      .above(0);
+  p.add("max_iterations", &SacStageOptions::max_iterations, "", "Hypotheses scored at most")
+      .at_least(1);
+  p.add("confidence", &SacStageOptions::confidence, "",
+        "Stop once an all-inlier sample was drawn this likely")
+      .above(0)
+      .below(1);
+  p.add("seed", &SacStageOptions::seed, "", "The same seed, the same model on any thread count");
+  p.add("axis", &SacStageOptions::axis, "", "perpendicular_plane, parallel_plane: the axis");
+  p.add("max_axis_angle_deg", &SacStageOptions::max_axis_angle_deg, "deg",
+        "perpendicular_plane, parallel_plane: tolerance to the axis")
+      .above(0)
+      .at_most(90);
+  p.add("use_normals", &SacStageOptions::use_normals, "",
+        "Blend the normals' angle into the distance (PCL's SACMODEL_NORMAL_*)");
+  p.add("normal_distance_weight", &SacStageOptions::normal_distance_weight, "",
+        "Weight of the normals' angle in the blended distance")
+      .at_least(0)
+      .at_most(1);
+  p.add("min_radius", &SacStageOptions::min_radius, "m",
+        "circle, sphere, cylinder: smaller ones are rejected")
+      .at_least(0);
+  p.add("max_radius", &SacStageOptions::radius_limit, "m",
+        "circle, sphere, cylinder: larger ones are rejected (0 = no limit)")
+      .at_least(0);
+  p.add("lo_iterations", &SacStageOptions::lo_iterations, "",
+        "lo_ransac: inner draws per local optimisation")
+      .at_least(1)
+      .at_most(10000);
+  p.add("refine", &SacStageOptions::refine, "", "Least-squares refit on the inliers");
+  p.add("max_models", &SacStageOptions::max_models, "",
+        "Models extracted one after another (segment_id 0, 1, ...)")
+      .at_least(1)
+      .at_most(1000);
+  p.add("min_inliers", &SacStageOptions::min_inliers, "points",
+        "With max_models > 1: stop when a model would have fewer inliers")
+      .at_least(1);
+  p.add("output", &SacStageOptions::output, kSacOutputNames,
+        "label: every point, with segment_id (-1 = no model); inliers: the models' points; "
+        "outliers: the rest (e.g. the scene without its table)");
+  return detail::cloud_filter(
+      "segmentation.sac",
+      "Sample consensus model fitting (RANSAC family): planes, lines, circles, spheres, "
+      "cylinders, cones; one model or several in turn",
+      std::move(p),
+      [](const PointCloud& c, const SacStageOptions& o, StageContext& ctx) {
+        SacOptions sac = o;
+        if (o.radius_limit > 0) sac.max_radius = o.radius_limit;
+        std::vector<SacResult> models;
+        if (o.max_models == 1) {
+          models.push_back(estimate_sample_consensus(c, sac, ctx.progress));
+        } else {
+          MultiModelResult m = extract_models(
+              c, {.sac = sac, .min_inliers = o.min_inliers, .max_models = o.max_models},
+              ctx.progress);
+          models = std::move(m.models);
+        }
+        std::vector<std::int32_t> labels(c.size(), -1);
+        std::size_t labelled = 0;
+        for (std::size_t m = 0; m < models.size(); ++m) {
+          for (std::size_t i : models[m].inliers) labels[i] = static_cast<std::int32_t>(m);
+          labelled += models[m].inliers.size();
+          if (!models[m].note.empty()) detail::warn(ctx, models[m].note);
+          if (models[m].inlier_count > 0 && !models[m].converged) {
+            detail::warn(ctx, "model " + std::to_string(m) +
+                                  ": max_iterations ran out before the confidence was reached");
+          }
+        }
+        if (labelled == 0) detail::warn(ctx, "no model found: every point is left unlabelled");
+        ctx.progress.update(
+            1, std::to_string(models.size()) + " models, " + std::to_string(labelled) + " inliers" +
+                   (models.empty() ? "" : ", first " + coefficients_text(models[0])));
+        if (o.output == SacOutput::Label) {
+          PointCloud out = c;
+          add_cluster_labels(out, labels, "segment_id");
+          return out;
+        }
+        std::vector<std::size_t> keep;
+        for (std::size_t i = 0; i < c.size(); ++i) {
+          // NaN points are never inliers, and are no "rest" worth keeping either.
+          if ((labels[i] >= 0) == (o.output == SacOutput::Inliers) && is_finite(c.points[i])) {
+            keep.push_back(i);
+          }
+        }
+        return c.select(keep);
+      },
+      [](const SacStageOptions& o) {
+        std::vector<ParamProblem> out;
+        if (o.radius_limit > 0 && !(o.radius_limit > o.min_radius)) {
+          out.push_back({"max_radius", "must be > min_radius (or 0: no limit)", {"min_radius"}});
+        }
+        return out;
+      });
+}
+
+// Clusters outside [min_cluster_size, max_cluster_size] are dropped; max 0 = no limit.
+std::vector<ParamProblem> size_range(std::size_t min, std::size_t max) {
+  if (max == 0 || min <= max) return {};
+  return {{"min_cluster_size", "must be <= max_cluster_size (0: no limit)", {"max_cluster_size"}}};
+}
+
+void report(StageContext& ctx, const Clusters& c, const std::string& what) {
+  if (c.size() == 0) detail::warn(ctx, "no " + what + " found");
+  ctx.progress.update(1, std::to_string(c.size()) + " " + what + ", " + std::to_string(c.dropped) +
+                             " dropped by size");
+}
+
+struct EuclideanStageOptions : EuclideanClusterOptions {
+  std::size_t size_limit = 0;  // points; 0 = no limit
+};
+
+StageDefinition euclidean_stage() {
+  StageParams<EuclideanStageOptions> p;
+  p.add("tolerance", &EuclideanStageOptions::tolerance, "m",
+        "Points at most this far apart join one cluster")
+      .above(0);
+  p.add("min_cluster_size", &EuclideanStageOptions::min_cluster_size, "points",
+        "Smaller clusters are dropped (cluster_id -1)")
+      .at_least(1);
+  p.add("max_cluster_size", &EuclideanStageOptions::size_limit, "points",
+        "Larger clusters are dropped, not split (0 = no limit)");
+  return detail::cloud_feature(
+      "segmentation.euclidean_clusters",
+      "Euclidean cluster extraction (PCL's): connected parts of the radius graph, as the field "
+      "cluster_id, largest first",
+      std::move(p), {"cluster_id"},
+      [](PointCloud& c, const EuclideanStageOptions& o, StageContext& ctx) {
+        EuclideanClusterOptions e = o;
+        e.max_cluster_size = or_no_limit(o.size_limit);
+        report(ctx, add_euclidean_clusters(c, e, ctx.progress), "clusters");
+      },
+      [](const EuclideanStageOptions& o) { return size_range(o.min_cluster_size, o.size_limit); });
+}
+
+StageDefinition dbscan_stage() {
+  StageParams<DbscanOptions> p;
+  p.add("eps", &DbscanOptions::eps, "m", "Neighbourhood radius").above(0);
+  p.add("min_points", &DbscanOptions::min_points, "points",
+        "Neighbours within eps (itself included) that make a core point")
+      .at_least(1);
+  return detail::cloud_feature(
+      "segmentation.dbscan",
+      "DBSCAN density clustering (Open3D's labels), as the field cluster_id (-1 = noise); bounded "
+      "memory",
+      std::move(p), {"cluster_id"}, [](PointCloud& c, const DbscanOptions& o, StageContext& ctx) {
+        report(ctx, add_dbscan(c, o, ctx.progress), "clusters");
+      });
+}
+
+struct RegionStageOptions : RegionGrowingOptions {
+  std::size_t size_limit = 0;  // points; 0 = no limit
+};
+
+StageDefinition region_growing_stage() {
+  StageParams<RegionStageOptions> p;
+  p.add("k", &RegionStageOptions::k, "", "Nearest neighbours examined per point").at_least(2);
+  p.add("smoothness_deg", &RegionStageOptions::smoothness_deg, "deg",
+        "A neighbour joins when its normal is within this angle")
+      .above(0)
+      .at_most(90);
+  p.add("curvature_threshold", &RegionStageOptions::curvature_threshold, "",
+        "A point more curved joins but grows no further")
+      .at_least(0);
+  p.add("min_cluster_size", &RegionStageOptions::min_cluster_size, "points",
+        "Smaller regions are dropped (segment_id -1)")
+      .at_least(1);
+  p.add("max_cluster_size", &RegionStageOptions::size_limit, "points",
+        "Larger regions are dropped (0 = no limit)");
+  return detail::cloud_feature(
+      "segmentation.region_growing",
+      "Region growing by normal angle and curvature (PCL's RegionGrowing), as the field "
+      "segment_id (needs normals and curvature: features.normals)",
+      std::move(p), {"segment_id"},
+      [](PointCloud& c, const RegionStageOptions& o, StageContext& ctx) {
+        RegionGrowingOptions r = o;
+        r.max_cluster_size = or_no_limit(o.size_limit);
+        const Clusters regions = estimate_region_growing(c, r, ctx.progress);
+        add_cluster_labels(c, regions.labels, "segment_id");
+        report(ctx, regions, "regions");
+      },
+      [](const RegionStageOptions& o) { return size_range(o.min_cluster_size, o.size_limit); });
+}
+
+}  // namespace
+
+void register_segmentation_stages(StageRegistry& r) {
+  r.add(sac_stage());
+  r.add(euclidean_stage());
+  r.add(dbscan_stage());
+  r.add(region_growing_stage());
+}
+
+}  // namespace cloudforge::pipeline

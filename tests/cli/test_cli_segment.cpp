@@ -1,0 +1,52 @@
+// `cloudforge segment METHOD IN OUT` as a user runs it: a table plane removed by sample
+// consensus, then the object on it as one Euclidean cluster.
+#include <cstring>
+
+#include <gtest/gtest.h>
+
+#include "cli/cli_runner.hpp"
+#include "cloudforge/io/io.hpp"
+#include "support/test_support.hpp"
+
+namespace cloudforge {
+namespace {
+
+using test::run_cli;
+
+TEST(CliSegment, ThePlaneGoesAndTheObjectIsOneCluster) {
+  test::TempDir dir;
+  PointCloud c;
+  for (int i = 0; i < 60; ++i) {
+    for (int j = 0; j < 60; ++j) c.points.emplace_back(0.02f * float(i), 0.02f * float(j), 0.0f);
+  }
+  for (int i = 0; i < 8; ++i) {  // a 8 x 8 x 8 block of points 0.3 m above the table
+    for (int j = 0; j < 8; ++j) {
+      for (int k = 0; k < 8; ++k) {
+        c.points.emplace_back(0.5f + 0.01f * float(i), 0.5f + 0.01f * float(j),
+                              0.3f + 0.01f * float(k));
+      }
+    }
+  }
+  c.set_unorganized();
+  write_point_cloud(dir.file("scene.ply"), c);
+  auto r = run_cli("segment sac " + dir.file("scene.ply") + " " + dir.file("objects.ply") +
+                   " --distance-threshold 0.005 --output outliers");
+  ASSERT_EQ(r.code, 0) << r.err;
+  const PointCloud objects = read_point_cloud(dir.file("objects.ply"));
+  EXPECT_EQ(objects.size(), 512u);
+  r = run_cli("segment euclidean_clusters " + dir.file("objects.ply") + " " +
+              dir.file("clusters.ply") + " --tolerance 0.015");
+  ASSERT_EQ(r.code, 0) << r.err;
+  const PointCloud clusters = read_point_cloud(dir.file("clusters.ply"));
+  const Attribute* id = clusters.extra.find("cluster_id");
+  ASSERT_NE(id, nullptr);
+  std::vector<std::int32_t> labels(clusters.size());
+  std::memcpy(labels.data(), id->bytes.data(), id->bytes.size());
+  for (std::int32_t l : labels) EXPECT_EQ(l, 0);
+  r = run_cli("segment dbscan " + dir.file("objects.ply") + " " + dir.file("d.ply") + " --eps 0");
+  EXPECT_EQ(r.code, 2);  // out of range: a usage error naming the option
+  EXPECT_NE(r.err.find("--eps"), std::string::npos) << r.err;
+}
+
+}  // namespace
+}  // namespace cloudforge
