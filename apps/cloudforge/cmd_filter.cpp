@@ -1,8 +1,8 @@
-// `cloudforge filter NAME IN OUT [--PARAM VALUE ...]`, `cloudforge features NAME IN OUT ...` and
-// `cloudforge mesh METHOD IN OUT ...`: one stage on one file. The subcommands and their options
-// are generated from the stage registry, so every filters.* / features.* / surface.* / mesh.*
-// stage is here with the parameters, units and defaults it declares; `cloudforge normals IN OUT`
-// is features.normals.
+// `cloudforge filter NAME IN OUT [--PARAM VALUE ...]`, `features NAME IN OUT ...`, `mesh METHOD
+// IN OUT ...` and `segment METHOD IN OUT ... [--split DIR]`: one stage on one file. The
+// subcommands and their options are generated from the stage registry, so every filters.* /
+// features.* / surface.* / mesh.* / segmentation.* stage is here with the parameters, units and
+// defaults it declares; `cloudforge normals IN OUT` is features.normals.
 #include <algorithm>
 #include <cctype>
 #include <cstdio>
@@ -14,6 +14,7 @@
 #include "cloudforge/core/printable.hpp"
 #include "cloudforge/pipeline/events.hpp"
 #include "cloudforge/pipeline/executor.hpp"
+#include "segment_split.hpp"
 #include "write_flags.hpp"
 
 namespace cloudforge::cli {
@@ -28,6 +29,7 @@ struct FilterCall {
   std::map<std::string, std::string> values;  // parameter -> text given on the command line
   std::map<std::string, std::string> flags;   // bool parameter -> "true"/"false", "" when not given
   WriteFlags write;                           // --ascii/--binary/--compressed/--big-endian, --force
+  std::string split_dir;                      // segment --split: one file per label there
 };
 
 bool is_single_input(const StageDefinition& s, const std::string& prefix) {
@@ -115,7 +117,7 @@ int run_call(FilterCall& c, const GlobalOptions& global) {
       // On this command there is no pipeline to add mesh.to_points to: say what to do instead.
       if (!problem.hint.empty()) {
         problem.hint = problem.stage_index == 2
-                           ? "give the output a mesh format (.ply or .obj)"
+                           ? "give the output a mesh format (.ply, .obj, .glb or .gltf)"
                            : "`cloudforge convert` " + c.input + " to .pcd first to drop the faces";
       }
       problems.push_back(in_command_terms(std::move(problem)));
@@ -137,6 +139,7 @@ int run_call(FilterCall& c, const GlobalOptions& global) {
     }
     throw PipelineError(problems);
   }
+  if (!c.split_dir.empty()) check_split_folder(c.split_dir);
   ProgressBar bar(c.stage->name, global.quiet);
   RunOptions run;
   Progress progress = bar.progress();
@@ -160,11 +163,16 @@ int run_call(FilterCall& c, const GlobalOptions& global) {
     std::printf("%s: %s -> %s: %s -> %s (%.3f s)\n", c.stage->name.c_str(), c.input.c_str(),
                 c.output.c_str(), size(in).c_str(), size(out).c_str(), r.stages[1].wall_seconds);
   }
+  if (!c.split_dir.empty()) {
+    const std::size_t files = write_segments(c.output, c.split_dir);
+    if (!global.quiet) std::printf("--split: %zu files in %s\n", files, c.split_dir.c_str());
+  }
   return 0;
 }
 
 Runner add_family(CLI::App& app, const GlobalOptions& global, const std::string& command,
-                  const std::vector<std::string>& prefixes, const std::string& description) {
+                  const std::vector<std::string>& prefixes, const std::string& description,
+                  bool split = false) {
   CLI::App* sub = app.add_subcommand(command, description);
   sub->require_subcommand(1);
   auto calls = std::make_shared<std::vector<FilterCall>>();
@@ -180,6 +188,11 @@ Runner add_family(CLI::App& app, const GlobalOptions& global, const std::string&
     c.app = sub->add_subcommand(name, c.stage->description);
     if (dashed(name) != name) c.app->alias(dashed(name));  // options take dashes; so do names
     add_stage_options(c);
+    if (split) {
+      c.app->add_option("--split", c.split_dir,
+                        "Also write each segment to its own file in this folder "
+                        "(OUT's name with _LABEL)");
+    }
   }
   return [calls, &global]() {
     for (FilterCall& c : *calls) {
@@ -210,7 +223,8 @@ Runner add_mesh_command(CLI::App& app, const GlobalOptions& global) {
 Runner add_segment_command(CLI::App& app, const GlobalOptions& global) {
   return add_family(app, global, "segment", {"segmentation."},
                     "Segment a cloud: segment METHOD IN OUT [--PARAM VALUE] (labels as the fields "
-                    "segment_id or cluster_id)");
+                    "segment_id or cluster_id; --split DIR: a file per segment)",
+                    true);
 }
 
 Runner add_normals_command(CLI::App& app, const GlobalOptions& global) {

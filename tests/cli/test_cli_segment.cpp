@@ -1,6 +1,7 @@
 // `cloudforge segment METHOD IN OUT` as a user runs it: a table plane removed by sample
-// consensus, then the object on it as one Euclidean cluster.
+// consensus, then the object on it as one Euclidean cluster; --split writes a file per segment.
 #include <cstring>
+#include <filesystem>
 
 #include <gtest/gtest.h>
 
@@ -43,6 +44,21 @@ TEST(CliSegment, ThePlaneGoesAndTheObjectIsOneCluster) {
   std::vector<std::int32_t> labels(clusters.size());
   std::memcpy(labels.data(), id->bytes.data(), id->bytes.size());
   for (std::int32_t l : labels) EXPECT_EQ(l, 0);
+  // --split: the plane (segment 0) to its own file; a missing folder is refused before the run.
+  r = run_cli("segment sac " + dir.file("scene.ply") + " " + dir.file("l.ply") +
+              " --distance-threshold 0.005 --split " + dir.file("nowhere"));
+  EXPECT_EQ(r.code, 1);
+  EXPECT_NE(r.err.find("no such folder"), std::string::npos) << r.err;
+  EXPECT_FALSE(std::filesystem::exists(dir.file("l.ply")));
+  std::filesystem::create_directory(dir.file("parts"));
+  r = run_cli("segment sac " + dir.file("scene.ply") + " " + dir.file("l.ply") +
+              " --distance-threshold 0.005 --max-models 2 --min-inliers 50 --split " +
+              dir.file("parts"));
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_EQ(read_point_cloud(dir.file("parts/l_0.ply")).size(), 3600u);           // the table
+  const std::size_t second = read_point_cloud(dir.file("parts/l_1.ply")).size();  // in the block
+  EXPECT_GE(second, 64u);
+  EXPECT_LE(second, 512u);
   r = run_cli("segment dbscan " + dir.file("objects.ply") + " " + dir.file("d.ply") + " --eps 0");
   EXPECT_EQ(r.code, 2);  // out of range: a usage error naming the option
   EXPECT_NE(r.err.find("--eps"), std::string::npos) << r.err;
