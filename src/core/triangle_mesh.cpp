@@ -84,4 +84,33 @@ std::vector<Eigen::Vector3f> estimate_vertex_normals(const TriangleMesh& mesh) {
   return normals;
 }
 
+std::vector<std::uint32_t> drop_unused_vertices(TriangleMesh& mesh) {
+  constexpr std::uint32_t kDropped = std::numeric_limits<std::uint32_t>::max();
+  std::vector<std::uint32_t> index(mesh.vertices.size(), kDropped);
+  for (const Triangle& f : mesh.triangles) {
+    for (std::uint32_t v : f) index[v] = 0;
+  }
+  std::vector<std::size_t> kept;
+  kept.reserve(index.size());
+  for (std::size_t i = 0; i < index.size(); ++i) {
+    if (index[i] == kDropped) continue;
+    index[i] = static_cast<std::uint32_t>(kept.size());
+    kept.push_back(i);
+  }
+  if (kept.size() == index.size()) return index;  // nothing unused: index is the identity
+  const auto compact = [&](auto& values) {
+    if (values.empty()) return;
+    for (std::size_t k = 0; k < kept.size(); ++k) values[k] = values[kept[k]];
+    values.resize(kept.size());
+  };
+  compact(mesh.vertices);
+  compact(mesh.vertex_normals);
+  compact(mesh.vertex_colors);
+  mesh.vertex_extra.select(kept);
+  for (Triangle& f : mesh.triangles) {
+    for (std::uint32_t& v : f) v = index[v];
+  }
+  return index;
+}
+
 }  // namespace cloudforge

@@ -157,24 +157,6 @@ bool cube_slice(const ScalarGrid& grid, const Lattice& l, double iso, const Edge
   return skipped;
 }
 
-// Drops the vertices no face uses (crossed edges whose every tetrahedron had an unknown sample).
-void drop_unused_vertices(TriangleMesh& mesh) {
-  std::vector<std::uint32_t> index(mesh.vertices.size(), 0);
-  for (const Triangle& f : mesh.triangles) {
-    for (std::uint32_t v : f) index[v] = 1;
-  }
-  std::uint32_t next = 0;
-  for (std::size_t i = 0; i < index.size(); ++i) {
-    if (index[i] == 0) continue;
-    mesh.vertices[next] = mesh.vertices[i];
-    index[i] = next++;
-  }
-  mesh.vertices.resize(next);
-  for (Triangle& f : mesh.triangles) {
-    for (std::uint32_t& v : f) v = index[v];
-  }
-}
-
 }  // namespace
 
 TriangleMesh marching_cubes(const ScalarGrid& grid, double iso) {
@@ -198,7 +180,7 @@ TriangleMesh marching_cubes(const ScalarGrid& grid, double iso) {
   for (const auto& s : slices) mesh.triangles.insert(mesh.triangles.end(), s.begin(), s.end());
   for (std::uint8_t s : skipped) {
     if (s != 0) {
-      drop_unused_vertices(mesh);
+      drop_unused_vertices(mesh);  // crossed edges whose every tetrahedron had an unknown sample
       break;
     }
   }

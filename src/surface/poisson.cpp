@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <limits>
 #include <string>
 
 #include "cloudforge/core/error.hpp"
@@ -146,22 +147,11 @@ std::size_t trim_and_compact(TriangleMesh& mesh, std::vector<float>& density, fl
   std::erase_if(mesh.triangles, [&](const Triangle& f) {
     return density[f[0]] < threshold || density[f[1]] < threshold || density[f[2]] < threshold;
   });
-  std::vector<std::uint32_t> index(mesh.vertices.size(), 0);
-  for (const Triangle& f : mesh.triangles) {
-    for (std::uint32_t v : f) index[v] = 1;
-  }
-  std::uint32_t next = 0;
+  const std::vector<std::uint32_t> index = drop_unused_vertices(mesh);
   for (std::size_t i = 0; i < index.size(); ++i) {
-    if (index[i] == 0) continue;
-    mesh.vertices[next] = mesh.vertices[i];
-    density[next] = density[i];
-    index[i] = next++;
+    if (index[i] != std::numeric_limits<std::uint32_t>::max()) density[index[i]] = density[i];
   }
-  mesh.vertices.resize(next);
-  density.resize(next);
-  for (Triangle& f : mesh.triangles) {
-    for (std::uint32_t& v : f) v = index[v];
-  }
+  density.resize(mesh.vertices.size());
   return before - mesh.triangles.size();
 }
 

@@ -32,6 +32,11 @@ struct TriangleMesh {
   bool identical_to(const TriangleMesh& other) const;
 };
 
+// Removes the vertices no triangle uses, with their normals, colours and extra fields, and
+// renumbers the triangles (order kept). Returns, per old vertex, its new index or UINT32_MAX
+// when it was dropped, so a caller can compact arrays of its own. O(vertices + triangles).
+std::vector<std::uint32_t> drop_unused_vertices(TriangleMesh& mesh);
+
 // Per-vertex normals as the area-weighted mean of incident face normals (NaN for isolated
 // vertices).
 std::vector<Eigen::Vector3f> estimate_vertex_normals(const TriangleMesh& mesh);
