@@ -3,6 +3,7 @@
 
 #include "cloudforge/core/error.hpp"
 #include "cloudforge/io/io.hpp"
+#include "cloudforge/io/split_write.hpp"
 #include "cloudforge/pipeline/registry.hpp"
 #include "pipeline/stage_helpers.hpp"
 
@@ -67,13 +68,20 @@ struct WriterStageOptions {
   std::string filename;
   std::optional<Encoding> encoding;  // nullopt: the format's default
   bool force = false;
+  std::string split_field;  // non-empty: one file per label of this field, nothing at filename
 };
 
 void write_data(const Data& d, const WriterStageOptions& o, StageContext& ctx) {
   WriteOptions w{o.encoding, ctx.progress};
   w.force = o.force;
   w.notes = ctx.warn;  // what the format cannot store is a stage warning, never dropped silently
-  if (d.mesh)
+  if (!o.split_field.empty()) {
+    if (d.mesh) throw InvalidArgument("split_field", "splits point clouds, not meshes");
+    const SplitWriteResult r = write_point_cloud_split(o.filename, *d.cloud, o.split_field, w);
+    ctx.progress.update(1, std::to_string(r.files.size()) + " files, " +
+                               (r.files.empty() ? "no label >= 0" : r.files.front() + " first"));
+    if (r.files.empty()) detail::warn(ctx, "split_field " + o.split_field + ": no label >= 0");
+  } else if (d.mesh)
     write_mesh(o.filename, *d.mesh, w);
   else
     write_point_cloud(o.filename, *d.cloud, w);
@@ -94,6 +102,11 @@ StageDefinition writer(std::string name, std::string what, std::vector<std::stri
           "How the data section is stored");
   }
   p.add("force", &WriterStageOptions::force, "", "Replace a read-only target file");
+  if (takes & kPointCloud) {
+    p.add("split_field", &WriterStageOptions::split_field, "",
+          "An integer field (cluster_id): one file per label >= 0, named like filename with "
+          "_LABEL before the extension, instead of filename itself");
+  }
   StageDefinition s = detail::bound_stage(
       std::move(name),
       "Write " + what + " (atomically: a failed write never leaves a partial file)", p,

@@ -40,8 +40,10 @@
 #include "cloudforge/registration/register_pair.hpp"
 #include "cloudforge/segmentation/dbscan.hpp"
 #include "cloudforge/segmentation/euclidean_clusters.hpp"
+#include "cloudforge/segmentation/polygonal_prism.hpp"
 #include "cloudforge/segmentation/region_growing.hpp"
 #include "cloudforge/segmentation/sample_consensus.hpp"
+#include "cloudforge/segmentation/segment_differences.hpp"
 #include "cloudforge/surface/ball_pivoting.hpp"
 #include "cloudforge/surface/delaunay_2d5.hpp"
 #include "cloudforge/surface/greedy_projection.hpp"
@@ -361,6 +363,56 @@ void add_hull_checks(std::map<std::string, StageCheck>& m) {
   };
 }
 
+// The two-cloud segmentation stages: the bunny over a square base below it (the prism), and the
+// bunny against its own half (the differences); the kept points are the library's indices.
+void add_two_cloud_segmentation_checks(std::map<std::string, StageCheck>& m) {
+  m["segmentation.polygonal_prism"] = [](Inputs& in) {
+    Eigen::Vector3f lo = in.cloud.points[0], hi = lo;
+    for (const auto& q : in.cloud.points) {
+      lo = lo.cwiseMin(q);
+      hi = hi.cwiseMax(q);
+    }
+    PointCloud base;
+    for (const auto& [x, y] : {std::pair{lo.x(), lo.y()},
+                               {hi.x(), lo.y()},
+                               {hi.x(), hi.y()},
+                               {lo.x(), hi.y()},
+                               {0.5f * (lo.x() + hi.x()), lo.y()}}) {
+      base.points.push_back({x, y, lo.z() - 0.01f});
+    }
+    PolygonalPrismOptions o{.convex_hull = true, .height_min = 0.02, .height_max = 0.04};
+    o.polygon = base.points;
+    const PolygonalPrismResult want = estimate_polygonal_prism(in.cloud, o);
+    EXPECT_FALSE(want.indices.empty());
+    EXPECT_LT(want.indices.size(), in.cloud.size());
+    const json given = {{"height_min", 0.02}, {"height_max", 0.04}};
+    expect_same(
+        run_stage("segmentation.polygonal_prism", given, {Data::of(in.cloud), Data::of(base)}),
+        in.cloud.select(want.indices), "inside");
+    json outside = given;
+    outside["output"] = "outside";
+    EXPECT_EQ(
+        run_stage("segmentation.polygonal_prism", outside, {Data::of(in.cloud), Data::of(base)})
+            .cloud->size(),
+        in.cloud.size() - want.indices.size());
+  };
+  m["segmentation.segment_differences"] = [](Inputs& in) {
+    std::vector<std::size_t> left;
+    float mid = 0;
+    for (const auto& q : in.cloud.points) mid += q.x() / static_cast<float>(in.cloud.size());
+    for (std::size_t i = 0; i < in.cloud.size(); ++i) {
+      if (in.cloud.points[i].x() < mid) left.push_back(i);
+    }
+    const PointCloud reference = in.cloud.select(left);
+    const SegmentDifferencesResult want =
+        estimate_segment_differences(in.cloud, reference, {.distance = 0.002});
+    EXPECT_GT(want.indices.size(), in.cloud.size() / 4);
+    expect_same(run_stage("segmentation.segment_differences", {{"distance", 0.002}},
+                          {Data::of(in.cloud), Data::of(reference)}),
+                in.cloud.select(want.indices), "different");
+  };
+}
+
 // The segmentation stages: the library's labels as the field, or its inliers kept.
 void add_segmentation_checks(std::map<std::string, StageCheck>& m) {
   const auto field = [](const Data& d, const std::string& name) {
@@ -412,6 +464,7 @@ void add_segmentation_checks(std::map<std::string, StageCheck>& m) {
               "segment_id"),
         want.labels);
   };
+  add_two_cloud_segmentation_checks(m);
 }
 
 std::map<std::string, StageCheck> stage_checks() {
