@@ -53,3 +53,7 @@ target_compile_options(cluster_timer PRIVATE ${CLOUDFORGE_WARNINGS})
 add_executable(poisson_timer poisson_timer.cpp)
 target_link_libraries(poisson_timer PRIVATE cloudforge::cloudforge)
 target_compile_options(poisson_timer PRIVATE ${CLOUDFORGE_WARNINGS})
+
+add_executable(tabletop_timer tabletop_timer.cpp)
+target_link_libraries(tabletop_timer PRIVATE cloudforge::cloudforge)
+target_compile_options(tabletop_timer PRIVATE ${CLOUDFORGE_WARNINGS})

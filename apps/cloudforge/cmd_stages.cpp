@@ -1,4 +1,5 @@
 // `cloudforge stages [NAME] [--json]`: the stage registry and each stage's parameter schema.
+#include <algorithm>
 #include <cstdio>
 #include <iostream>
 
@@ -56,8 +57,10 @@ Runner add_stages_command(CLI::App& app, const GlobalOptions&) {
         for (const auto* s : r.all()) all.push_back(s->to_json());
         std::cout << all.dump(2) << "\n";
       } else {
+        int width = 0;  // the longest name, so every description starts in one column
+        for (const auto* s : r.all()) width = std::max(width, static_cast<int>(s->name.size()));
         for (const auto* s : r.all())
-          std::printf("%-22s %s\n", s->name.c_str(), s->description.c_str());
+          std::printf("%-*s %s\n", width, s->name.c_str(), s->description.c_str());
       }
       return 0;
     }
