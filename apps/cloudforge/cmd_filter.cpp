@@ -30,11 +30,15 @@ struct FilterCall {
   std::map<std::string, std::string> flags;   // bool parameter -> "true"/"false", "" when not given
   WriteFlags write;                           // --ascii/--binary/--compressed/--big-endian, --force
   std::string split_dir;                      // segment --split: one file per label there
+  std::vector<std::string> more_inputs;       // files for the stage's ports after the first
 };
 
-bool is_single_input(const StageDefinition& s, const std::string& prefix) {
-  return s.kind == StageKind::Filter && s.name.rfind(prefix, 0) == 0 && s.inputs.size() == 1 &&
-         !s.inputs[0].variadic;
+// A stage of the family with a fixed list of inputs: the first is IN, the others are options
+// named after their ports (segment polygonal_prism IN OUT --base table.pcd).
+bool is_fixed_input(const StageDefinition& s, const std::string& prefix) {
+  return s.kind == StageKind::Filter && s.name.rfind(prefix, 0) == 0 && !s.inputs.empty() &&
+         std::none_of(s.inputs.begin(), s.inputs.end(),
+                      [](const PortSpec& p) { return p.variadic; });
 }
 
 std::string option_help(const ParamSpec& p) {
@@ -50,19 +54,28 @@ std::string dashed(std::string name) {
   return name;
 }
 
-// The generated pipeline (reader, stage, writer) in this command's words: "--voxel-size abc" for
-// an option the user typed, "input" / "output" for the files, never "pipeline[2].filename" on a
-// command line that never mentioned a pipeline.
-Problem in_command_terms(Problem p) {
-  if (p.stage_index == 1 && !p.param.empty()) {
+// The generated pipeline (a reader per input, the stage, a writer) in this command's words:
+// "--voxel-size abc" for an option the user typed, "input", "--base" or "output" for the files,
+// never "pipeline[2].filename" on a command line that never mentioned a pipeline.
+Problem in_command_terms(Problem p, const StageDefinition& stage) {
+  const std::size_t readers = stage.inputs.size(), at = readers, writer = readers + 1;
+  const auto file_word = [&](std::size_t i) {
+    return i == 0        ? std::string("input")
+           : i == writer ? std::string("output")
+                         : "--" + dashed(stage.inputs[i].name);
+  };
+  if (p.stage_index == at && !p.param.empty()) {
     p.where = "--" + dashed(p.param) + (p.value.empty() ? "" : " " + p.value);
-  } else if (p.stage_index == 0 || p.stage_index == 2) {
-    p.where = p.stage_index == 0 ? "input" : "output";
-    // There is one reader here: no need to name it.
-    if (p.related_stage_index == 0) {
-      p.message = "'" + p.value + "' is also the input: writing it would destroy the input";
+  } else if (p.stage_index < readers || p.stage_index == writer) {
+    p.where = file_word(p.stage_index);
+    if (p.stage_index == writer && p.related_stage_index < readers) {
+      p.message =
+          "'" + p.value + "' is also " +
+          (p.related_stage_index == 0 ? "the input"
+                                      : "the " + file_word(p.related_stage_index) + " file") +
+          ": writing it would destroy the input";
     }
-  } else if (p.stage_index == 1) {
+  } else if (p.stage_index == at) {
     p.where.clear();
   }
   return p;
@@ -72,6 +85,14 @@ void add_stage_options(FilterCall& c) {
   c.app->add_option("input", c.input, "File to read")->required();
   c.app->add_option("output", c.output, "File to write (format from the extension)")->required();
   add_write_flags(c.app, c.write);
+  c.more_inputs.resize(c.stage->inputs.size() - 1);
+  for (std::size_t i = 1; i < c.stage->inputs.size(); ++i) {
+    const PortSpec& port = c.stage->inputs[i];
+    c.app
+        ->add_option("--" + dashed(port.name), c.more_inputs[i - 1],
+                     "File read as the stage's " + port.name + " input")
+        ->required();
+  }
   for (const ParamSpec& p : c.stage->params) {
     std::string names = "--" + p.name;
     const std::string dash = dashed(p.name);
@@ -105,9 +126,16 @@ int run_call(FilterCall& c, const GlobalOptions& global) {
   nlohmann::json writer{
       {"type", "writers.auto"}, {"tag", "output"}, {"filename", c.output}, {"force", w.force}};
   if (w.encoding) writer["encoding"] = std::string(encoding_name(*w.encoding));
-  const nlohmann::json text = nlohmann::json::array(
-      {nlohmann::json{{"type", "readers.auto"}, {"tag", "input"}, {"filename", c.input}},
-       nlohmann::json{{"type", c.stage->name}}, writer});
+  nlohmann::json text = nlohmann::json::array(
+      {nlohmann::json{{"type", "readers.auto"}, {"tag", "input"}, {"filename", c.input}}});
+  nlohmann::json inputs = nlohmann::json::array({"input"});
+  for (std::size_t i = 0; i < c.more_inputs.size(); ++i) {
+    const std::string tag = c.stage->inputs[i + 1].name;
+    text.push_back({{"type", "readers.auto"}, {"tag", tag}, {"filename", c.more_inputs[i]}});
+    inputs.push_back(tag);
+  }
+  text.push_back({{"type", c.stage->name}, {"inputs", inputs}});
+  text.push_back(writer);
   Pipeline p;
   try {
     p = parse_pipeline(text.dump(), c.stage->name, StageRegistry::builtin(), o);
@@ -116,17 +144,17 @@ int run_call(FilterCall& c, const GlobalOptions& global) {
     for (Problem problem : e.problems()) {
       // On this command there is no pipeline to add mesh.to_points to: say what to do instead.
       if (!problem.hint.empty()) {
-        problem.hint = problem.stage_index == 2
+        problem.hint = problem.stage_index == c.stage->inputs.size() + 1
                            ? "give the output a mesh format (.ply, .obj, .glb or .gltf)"
                            : "`cloudforge convert` " + c.input + " to .pcd first to drop the faces";
       }
-      problems.push_back(in_command_terms(std::move(problem)));
+      problems.push_back(in_command_terms(std::move(problem), *c.stage));
     }
     throw PipelineError(problems, e.usage());
   }
   // Values the stage ignores (a viewpoint while the sensor pose is used), in this command's words.
   for (const Problem& ignored : p.warnings) {
-    note(global, "note: " + printable(in_command_terms(ignored).text()));
+    note(global, "note: " + printable(in_command_terms(ignored, *c.stage).text()));
   }
   p.warnings.clear();  // said here; the run would repeat them in the pipeline's words
   try {
@@ -135,7 +163,7 @@ int run_call(FilterCall& c, const GlobalOptions& global) {
     std::vector<Problem> problems;
     for (Problem problem : e.problems()) {
       if (!problem.hint.empty()) problem.hint = "create it first";  // this command has no --mkdir
-      problems.push_back(in_command_terms(std::move(problem)));
+      problems.push_back(in_command_terms(std::move(problem), *c.stage));
     }
     throw PipelineError(problems);
   }
@@ -151,8 +179,9 @@ int run_call(FilterCall& c, const GlobalOptions& global) {
   const RunReport r = run_pipeline(p, run);
   if (!r.ok) throw Error(r.error);
   if (!global.quiet) {
+    const std::size_t at = c.stage->inputs.size();
     const auto& in = r.stages[0].summary;
-    const auto& out = r.stages[1].summary;
+    const auto& out = r.stages[at].summary;
     auto size = [](const nlohmann::json& s) {
       if (s.value("type", "") == "mesh") {
         return std::to_string(s.value("vertices", std::size_t{0})) + " vertices, " +
@@ -161,7 +190,7 @@ int run_call(FilterCall& c, const GlobalOptions& global) {
       return std::to_string(s.value("points", std::size_t{0})) + " points";
     };
     std::printf("%s: %s -> %s: %s -> %s (%.3f s)\n", c.stage->name.c_str(), c.input.c_str(),
-                c.output.c_str(), size(in).c_str(), size(out).c_str(), r.stages[1].wall_seconds);
+                c.output.c_str(), size(in).c_str(), size(out).c_str(), r.stages[at].wall_seconds);
   }
   if (!c.split_dir.empty()) {
     const std::size_t files = write_segments(c.output, c.split_dir);
@@ -179,7 +208,7 @@ Runner add_family(CLI::App& app, const GlobalOptions& global, const std::string&
   std::vector<std::size_t> prefix_sizes;
   for (const std::string& prefix : prefixes) {
     for (const StageDefinition* s : StageRegistry::builtin().all()) {
-      if (is_single_input(*s, prefix)) calls->push_back({s}), prefix_sizes.push_back(prefix.size());
+      if (is_fixed_input(*s, prefix)) calls->push_back({s}), prefix_sizes.push_back(prefix.size());
     }
   }
   for (std::size_t i = 0; i < calls->size(); ++i) {

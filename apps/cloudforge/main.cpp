@@ -93,8 +93,11 @@ int main(int argc, char** argv) {
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
-    const int code = app.exit(e);
-    return code == 0 ? 0 : 2;
+    if (e.get_exit_code() == 0) return app.exit(e);  // --help, --version
+    // One line in the tool's own error format, then where the options are explained.
+    cli::print_error(e.what());
+    std::fprintf(stderr, "run with --help for the options\n");
+    return 2;
   }
   set_thread_limit(global.threads);
   cli::install_signal_cleanup();  // no command leaves a temporary file behind on Ctrl-C

@@ -11,6 +11,7 @@
 #include "cloudforge/segmentation/cluster_labels.hpp"
 #include "cloudforge/segmentation/dbscan.hpp"
 #include "cloudforge/segmentation/euclidean_clusters.hpp"
+#include "cloudforge/segmentation/organized_planes.hpp"
 #include "cloudforge/segmentation/region_growing.hpp"
 #include "cloudforge/segmentation/sample_consensus.hpp"
 #include "pipeline/stage_helpers.hpp"
@@ -35,6 +36,25 @@ struct SacStageOptions : SacOptions {
   std::size_t min_inliers = 100;
   double radius_limit = 0;  // metres; 0 = no upper limit
 };
+
+// The cloud with `labels` as segment_id, or only its labelled (inliers) or unlabelled finite
+// (outliers) points.
+PointCloud labelled_output(const PointCloud& c, const std::vector<std::int32_t>& labels,
+                           SacOutput output) {
+  if (output == SacOutput::Label) {
+    PointCloud out = c;
+    add_cluster_labels(out, labels, "segment_id");
+    return out;
+  }
+  std::vector<std::size_t> keep;
+  for (std::size_t i = 0; i < c.size(); ++i) {
+    // NaN points are never inliers, and are no "rest" worth keeping either.
+    if ((labels[i] >= 0) == (output == SacOutput::Inliers) && is_finite(c.points[i])) {
+      keep.push_back(i);
+    }
+  }
+  return c.select(keep);
+}
 
 std::string coefficients_text(const SacResult& r) {
   std::string s;
@@ -125,19 +145,7 @@ StageDefinition sac_stage() {
         ctx.progress.update(
             1, std::to_string(models.size()) + " models, " + std::to_string(labelled) + " inliers" +
                    (models.empty() ? "" : ", first " + coefficients_text(models[0])));
-        if (o.output == SacOutput::Label) {
-          PointCloud out = c;
-          add_cluster_labels(out, labels, "segment_id");
-          return out;
-        }
-        std::vector<std::size_t> keep;
-        for (std::size_t i = 0; i < c.size(); ++i) {
-          // NaN points are never inliers, and are no "rest" worth keeping either.
-          if ((labels[i] >= 0) == (o.output == SacOutput::Inliers) && is_finite(c.points[i])) {
-            keep.push_back(i);
-          }
-        }
-        return c.select(keep);
+        return labelled_output(c, labels, o.output);
       },
       [](const SacStageOptions& o) {
         std::vector<ParamProblem> out;
@@ -202,6 +210,50 @@ StageDefinition dbscan_stage() {
       });
 }
 
+struct OrganizedPlanesStageOptions : OrganizedPlaneOptions {
+  SacOutput output = SacOutput::Label;
+};
+
+StageDefinition organized_planes_stage() {
+  StageParams<OrganizedPlanesStageOptions> p;
+  p.add("min_inliers", &OrganizedPlanesStageOptions::min_inliers, "pixels",
+        "Smaller planar regions are not planes")
+      .at_least(1);
+  p.add("angular_threshold_deg", &OrganizedPlanesStageOptions::angular_threshold_deg, "deg",
+        "Neighbours whose normals differ more are not joined")
+      .above(0)
+      .at_most(90);
+  p.add("distance_threshold", &OrganizedPlanesStageOptions::distance_threshold, "m",
+        "Neighbours whose plane offsets differ more are not joined")
+      .above(0);
+  p.add("max_curvature", &OrganizedPlanesStageOptions::max_curvature, "",
+        "Regions more curved (surface variation) are not planes")
+      .above(0)
+      .at_most(1.0 / 3);
+  p.add("output", &OrganizedPlanesStageOptions::output, kSacOutputNames,
+        "label: every pixel, with segment_id (the plane, largest first; -1 = none), the layout "
+        "kept; inliers: the planes' points; outliers: the rest");
+  return detail::cloud_filter(
+      "segmentation.organized_planes",
+      "Planar regions of an organized cloud (PCL's OrganizedMultiPlaneSegmentation): connected "
+      "pixels whose normals and offsets agree, each with its least-squares plane",
+      std::move(p),
+      [](const PointCloud& c, const OrganizedPlanesStageOptions& o, StageContext& ctx) {
+        const OrganizedPlanesResult r = segment_organized_planes(c, o, ctx.progress);
+        if (r.planes.empty()) detail::warn(ctx, "no planar region found: every pixel unlabelled");
+        std::string first;
+        if (!r.planes.empty()) {
+          char buf[96];
+          const auto& k = r.planes[0].coefficients;
+          std::snprintf(buf, sizeof(buf), ", largest %zu pixels, %.4g %.4g %.4g %.4g",
+                        r.planes[0].inliers.size(), k[0], k[1], k[2], k[3]);
+          first = buf;
+        }
+        ctx.progress.update(1, std::to_string(r.planes.size()) + " planes" + first);
+        return labelled_output(c, r.labels, o.output);
+      });
+}
+
 struct RegionStageOptions : RegionGrowingOptions {
   std::size_t size_limit = 0;  // points; 0 = no limit
 };
@@ -243,6 +295,7 @@ void register_segmentation_stages(StageRegistry& r) {
   r.add(euclidean_stage());
   r.add(dbscan_stage());
   r.add(region_growing_stage());
+  r.add(organized_planes_stage());
 }
 
 }  // namespace cloudforge::pipeline

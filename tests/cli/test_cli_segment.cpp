@@ -59,6 +59,25 @@ TEST(CliSegment, ThePlaneGoesAndTheObjectIsOneCluster) {
   const std::size_t second = read_point_cloud(dir.file("parts/l_1.ply")).size();  // in the block
   EXPECT_GE(second, 64u);
   EXPECT_LE(second, 512u);
+  // Two-input stages take their second cloud as an option named after its port.
+  r = run_cli("segment sac " + dir.file("scene.ply") + " " + dir.file("table.ply") +
+              " --distance-threshold 0.005 --output inliers");
+  ASSERT_EQ(r.code, 0) << r.err;
+  r = run_cli("segment polygonal_prism " + dir.file("scene.ply") + " " + dir.file("above.ply") +
+              " --base " + dir.file("table.ply") + " --height-min 0.01");
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_EQ(read_point_cloud(dir.file("above.ply")).size(), 512u);  // the block, not the table
+  r = run_cli("segment segment-differences " + dir.file("scene.ply") + " " + dir.file("new.ply") +
+              " --reference " + dir.file("table.ply") + " --distance 0.01");
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_EQ(read_point_cloud(dir.file("new.ply")).size(), 512u);
+  r = run_cli("segment polygonal_prism " + dir.file("scene.ply") + " " + dir.file("x.ply"));
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.err.find("cloudforge: error: --base is required"), std::string::npos) << r.err;
+  r = run_cli("segment segment_differences " + dir.file("scene.ply") + " " + dir.file("table.ply") +
+              " --reference " + dir.file("table.ply"));
+  EXPECT_EQ(r.code, 1);
+  EXPECT_NE(r.err.find("is also the --reference file"), std::string::npos) << r.err;
   r = run_cli("segment dbscan " + dir.file("objects.ply") + " " + dir.file("d.ply") + " --eps 0");
   EXPECT_EQ(r.code, 2);  // out of range: a usage error naming the option
   EXPECT_NE(r.err.find("--eps"), std::string::npos) << r.err;

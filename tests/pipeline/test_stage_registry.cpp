@@ -40,6 +40,7 @@
 #include "cloudforge/registration/register_pair.hpp"
 #include "cloudforge/segmentation/dbscan.hpp"
 #include "cloudforge/segmentation/euclidean_clusters.hpp"
+#include "cloudforge/segmentation/organized_planes.hpp"
 #include "cloudforge/segmentation/polygonal_prism.hpp"
 #include "cloudforge/segmentation/region_growing.hpp"
 #include "cloudforge/segmentation/sample_consensus.hpp"
@@ -463,6 +464,14 @@ void add_segmentation_checks(std::map<std::string, StageCheck>& m) {
         field(run_stage("segmentation.region_growing", {{"k", 15}}, {Data::of(in.with_normals)}),
               "segment_id"),
         want.labels);
+  };
+  m["segmentation.organized_planes"] = [field](Inputs& in) {
+    const OrganizedPlanesResult want = segment_organized_planes(in.organized, {.min_inliers = 300});
+    EXPECT_FALSE(want.planes.empty());
+    const Data got = run_stage("segmentation.organized_planes", {{"min_inliers", 300}},
+                               {Data::of(in.organized)});
+    EXPECT_EQ(got.cloud->width, in.organized.width);
+    EXPECT_EQ(field(got, "segment_id"), want.labels);
   };
   add_two_cloud_segmentation_checks(m);
 }
