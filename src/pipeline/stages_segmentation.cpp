@@ -1,5 +1,5 @@
-// Segmentation stages: labels as per-point fields (`segment_id` for fitted models and regions,
-// `cluster_id` for clusters), or the points of a model kept or removed.
+// Model-fitting segmentation stages: sample consensus and the planes of organized clouds, as the
+// field `segment_id` or the models' points kept or removed.
 #include <cstdint>
 #include <cstdio>
 #include <limits>
@@ -9,10 +9,7 @@
 #include "cloudforge/core/named_values.hpp"
 #include "cloudforge/pipeline/registry.hpp"
 #include "cloudforge/segmentation/cluster_labels.hpp"
-#include "cloudforge/segmentation/dbscan.hpp"
-#include "cloudforge/segmentation/euclidean_clusters.hpp"
 #include "cloudforge/segmentation/organized_planes.hpp"
-#include "cloudforge/segmentation/region_growing.hpp"
 #include "cloudforge/segmentation/sample_consensus.hpp"
 #include "pipeline/stage_helpers.hpp"
 
@@ -24,11 +21,6 @@ enum class SacOutput { Label, Inliers, Outliers };
 inline constexpr NamedValue<SacOutput> kSacOutputNames[] = {{SacOutput::Label, "label"},
                                                             {SacOutput::Inliers, "inliers"},
                                                             {SacOutput::Outliers, "outliers"}};
-
-// 0 stands for "no limit" where the library's default is infinite (JSON has no infinity).
-std::size_t or_no_limit(std::size_t v) {
-  return v == 0 ? std::numeric_limits<std::size_t>::max() : v;
-}
 
 struct SacStageOptions : SacOptions {
   SacOutput output = SacOutput::Label;
@@ -156,60 +148,6 @@ StageDefinition sac_stage() {
       });
 }
 
-// Clusters outside [min_cluster_size, max_cluster_size] are dropped; max 0 = no limit.
-std::vector<ParamProblem> size_range(std::size_t min, std::size_t max) {
-  if (max == 0 || min <= max) return {};
-  return {{"min_cluster_size", "must be <= max_cluster_size (0: no limit)", {"max_cluster_size"}}};
-}
-
-void report(StageContext& ctx, const Clusters& c, const std::string& what) {
-  if (c.size() == 0) detail::warn(ctx, "no " + what + " found");
-  ctx.progress.update(1, std::to_string(c.size()) + " " + what + ", " + std::to_string(c.dropped) +
-                             " dropped by size");
-}
-
-struct EuclideanStageOptions : EuclideanClusterOptions {
-  std::size_t size_limit = 0;  // points; 0 = no limit
-};
-
-StageDefinition euclidean_stage() {
-  StageParams<EuclideanStageOptions> p;
-  p.add("tolerance", &EuclideanStageOptions::tolerance, "m",
-        "Points at most this far apart join one cluster")
-      .above(0);
-  p.add("min_cluster_size", &EuclideanStageOptions::min_cluster_size, "points",
-        "Smaller clusters are dropped (cluster_id -1)")
-      .at_least(1);
-  p.add("max_cluster_size", &EuclideanStageOptions::size_limit, "points",
-        "Larger clusters are dropped, not split (0 = no limit)");
-  return detail::cloud_feature(
-      "segmentation.euclidean_clusters",
-      "Euclidean cluster extraction (PCL's): connected parts of the radius graph, as the field "
-      "cluster_id, largest first",
-      std::move(p), {"cluster_id"},
-      [](PointCloud& c, const EuclideanStageOptions& o, StageContext& ctx) {
-        EuclideanClusterOptions e = o;
-        e.max_cluster_size = or_no_limit(o.size_limit);
-        report(ctx, add_euclidean_clusters(c, e, ctx.progress), "clusters");
-      },
-      [](const EuclideanStageOptions& o) { return size_range(o.min_cluster_size, o.size_limit); });
-}
-
-StageDefinition dbscan_stage() {
-  StageParams<DbscanOptions> p;
-  p.add("eps", &DbscanOptions::eps, "m", "Neighbourhood radius").above(0);
-  p.add("min_points", &DbscanOptions::min_points, "points",
-        "Neighbours within eps (itself included) that make a core point")
-      .at_least(1);
-  return detail::cloud_feature(
-      "segmentation.dbscan",
-      "DBSCAN density clustering (Open3D's labels), as the field cluster_id (-1 = noise); bounded "
-      "memory",
-      std::move(p), {"cluster_id"}, [](PointCloud& c, const DbscanOptions& o, StageContext& ctx) {
-        report(ctx, add_dbscan(c, o, ctx.progress), "clusters");
-      });
-}
-
 struct OrganizedPlanesStageOptions : OrganizedPlaneOptions {
   SacOutput output = SacOutput::Label;
 };
@@ -254,47 +192,10 @@ StageDefinition organized_planes_stage() {
       });
 }
 
-struct RegionStageOptions : RegionGrowingOptions {
-  std::size_t size_limit = 0;  // points; 0 = no limit
-};
-
-StageDefinition region_growing_stage() {
-  StageParams<RegionStageOptions> p;
-  p.add("k", &RegionStageOptions::k, "", "Nearest neighbours examined per point").at_least(2);
-  p.add("smoothness_deg", &RegionStageOptions::smoothness_deg, "deg",
-        "A neighbour joins when its normal is within this angle")
-      .above(0)
-      .at_most(90);
-  p.add("curvature_threshold", &RegionStageOptions::curvature_threshold, "",
-        "A point more curved joins but grows no further")
-      .at_least(0);
-  p.add("min_cluster_size", &RegionStageOptions::min_cluster_size, "points",
-        "Smaller regions are dropped (segment_id -1)")
-      .at_least(1);
-  p.add("max_cluster_size", &RegionStageOptions::size_limit, "points",
-        "Larger regions are dropped (0 = no limit)");
-  return detail::cloud_feature(
-      "segmentation.region_growing",
-      "Region growing by normal angle and curvature (PCL's RegionGrowing), as the field "
-      "segment_id (needs normals and curvature: features.normals)",
-      std::move(p), {"segment_id"},
-      [](PointCloud& c, const RegionStageOptions& o, StageContext& ctx) {
-        RegionGrowingOptions r = o;
-        r.max_cluster_size = or_no_limit(o.size_limit);
-        const Clusters regions = estimate_region_growing(c, r, ctx.progress);
-        add_cluster_labels(c, regions.labels, "segment_id");
-        report(ctx, regions, "regions");
-      },
-      [](const RegionStageOptions& o) { return size_range(o.min_cluster_size, o.size_limit); });
-}
-
 }  // namespace
 
 void register_segmentation_stages(StageRegistry& r) {
   r.add(sac_stage());
-  r.add(euclidean_stage());
-  r.add(dbscan_stage());
-  r.add(region_growing_stage());
   r.add(organized_planes_stage());
 }
 

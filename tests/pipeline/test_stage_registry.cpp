@@ -465,6 +465,14 @@ void add_segmentation_checks(std::map<std::string, StageCheck>& m) {
               "segment_id"),
         want.labels);
   };
+  m["segmentation.color_region_growing"] = [field](Inputs& in) {
+    const Clusters want = estimate_color_region_growing(in.organized, {.min_cluster_size = 50});
+    EXPECT_GT(want.size(), 1u);
+    EXPECT_EQ(field(run_stage("segmentation.color_region_growing", {{"min_cluster_size", 50}},
+                              {Data::of(in.organized)}),
+                    "segment_id"),
+              want.labels);
+  };
   m["segmentation.organized_planes"] = [field](Inputs& in) {
     const OrganizedPlanesResult want = segment_organized_planes(in.organized, {.min_inliers = 300});
     EXPECT_FALSE(want.planes.empty());

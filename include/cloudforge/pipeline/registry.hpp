@@ -35,6 +35,7 @@ void register_surface_stages(StageRegistry& registry);
 void register_hull_stages(StageRegistry& registry);
 void register_segmentation_stages(StageRegistry& registry);
 void register_segmentation_pair_stages(StageRegistry& registry);
+void register_cluster_stages(StageRegistry& registry);
 void register_mesh_stages(StageRegistry& registry);
 
 // Edit distance used for "did you mean" suggestions.
