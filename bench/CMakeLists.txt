@@ -53,3 +53,8 @@ target_compile_options(cluster_timer PRIVATE ${CLOUDFORGE_WARNINGS})
 add_executable(poisson_timer poisson_timer.cpp)
 target_link_libraries(poisson_timer PRIVATE cloudforge::cloudforge)
 target_compile_options(poisson_timer PRIVATE ${CLOUDFORGE_WARNINGS})
+
+# Our side of bench/compare_supervoxels.sh.
+add_executable(supervoxel_timer supervoxel_timer.cpp)
+target_link_libraries(supervoxel_timer PRIVATE cloudforge::cloudforge)
+target_compile_options(supervoxel_timer PRIVATE ${CLOUDFORGE_WARNINGS})
