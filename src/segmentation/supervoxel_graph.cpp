@@ -141,7 +141,7 @@ VoxelGraph build_voxel_graph(const PointCloud& cloud, float voxel_size,
   average_points(cloud, g, estimate);
   progress.check_cancelled();
   link_neighbours(g);
-  progress.update(0.15, "voxels linked");
+  progress.update(0.5, "voxels linked");
   progress.check_cancelled();
   parallel_for(g.size(), 64, [&](std::size_t begin, std::size_t end) {
     std::vector<std::uint32_t> near;
@@ -149,7 +149,7 @@ VoxelGraph build_voxel_graph(const PointCloud& cloud, float voxel_size,
       if (estimate[v]) g.voxels[v].normal = estimated_normal(g, v, viewpoint, near);
     }
   });
-  progress.update(0.3, "voxel normals");
+  progress.update(1.0, "voxel normals");
   progress.check_cancelled();
   return g;
 }

@@ -58,9 +58,11 @@ bool is_wall(const PointCloud& cloud, std::size_t i) {
   return cloud.colors[i] == kBlue;
 }
 
-TEST(Supervoxels, NoSupervoxelStraddlesTheCrease) {
+class SupervoxelCrease : public ::testing::TestWithParam<std::size_t> {};
+
+TEST_P(SupervoxelCrease, NoSupervoxelStraddlesIt) {
   const PointCloud cloud = crease();
-  const Supervoxels sv = estimate_supervoxels(cloud);
+  const Supervoxels sv = estimate_supervoxels(cloud, {.refinement_iterations = GetParam()});
   ASSERT_GT(sv.size(), 40u);  // 2 x 0.36 m^2 / 0.1^2 = 72 seed cells
   // The voxels along the crease (x and z below 8 mm) hold points of both planes; the others
   // each lie on one plane, and their supervoxels must not cross.
@@ -90,14 +92,22 @@ TEST(Supervoxels, NoSupervoxelStraddlesTheCrease) {
   EXPECT_LE(minority_total, counted / 500);  // 0 when measured
 }
 
+INSTANTIATE_TEST_SUITE_P(Supervoxels, SupervoxelCrease, ::testing::Values(0u, 2u));
+
 TEST(Supervoxels, FlatPlaneGivesAboutAreaOverSeedSquared) {
-  // 3 m x 3 m at voxel 0.02, seed 0.2: 225 cells' worth; the plane starts 3 cm into a cell,
-  // so 16 x 16 = 256 cells are occupied (thin slivers at two edges): expect 225 .. 256 + 5%.
+  // 3 m x 3 m at voxel 0.02, seed 0.2: 225 cells' worth. On the seed grid exactly 225; started
+  // 3 cm into a cell, 16 x 16 = 256 cells are occupied (slivers along two edges, each seeded as
+  // in PCL): expect 225 .. 256 + 5%.
+  const SupervoxelOptions options{.voxel_resolution = 0.02, .seed_resolution = 0.2};
+  PointCloud aligned;
+  add_floor(aligned, 0, 0, 3, 3, 0.05f, 0.01f, kRed, 3);
+  aligned.set_unorganized();
+  EXPECT_EQ(estimate_supervoxels(aligned, options).size(), 225u);
+
   PointCloud cloud;
   add_floor(cloud, 0.03f, 0.03f, 3, 3, 0.05f, 0.01f, kRed, 3);
   cloud.set_unorganized();
-  const Supervoxels sv =
-      estimate_supervoxels(cloud, {.voxel_resolution = 0.02, .seed_resolution = 0.2});
+  const Supervoxels sv = estimate_supervoxels(cloud, options);
   EXPECT_GE(sv.size(), 225u);
   EXPECT_LE(sv.size(), 269u);
   EXPECT_EQ(sv.unseeded_supervoxels, 0u);

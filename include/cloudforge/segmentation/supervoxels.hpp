@@ -55,11 +55,11 @@ struct Supervoxels {
 // rounds: each supervoxel in turn takes the neighbours of its voxels that are nearer to it than
 // to their owner by D = sqrt(wc Dc^2 / 255^2 + ws Ds^2 / (3 seed^2) + wn (1 - |n1.n2|)^2)
 // (Dc: RGB distance over 0..255 channels; Ds: metres), then every centre is recomputed.
-// Supervoxels are numbered in seed order (seed cells by ascending key). No camera transform
-// (PCL's single-camera option is not applied). Voxelisation, normals and seeding run in
-// parallel, growing sequentially: the same result whatever the thread count. Memory ~150
-// bytes per voxel plus 8 per point. Throws InvalidArgument for bad options or an empty cloud,
-// Cancelled on progress.cancel.
+// Supervoxels are numbered in seed order (seed cells by ascending key), the unseeded ones
+// after. No camera transform (PCL's single-camera option is not applied). Voxelisation,
+// normals and seeding run in parallel, growing sequentially: the same result whatever the
+// thread count. Memory about 300 bytes per voxel plus 30 per point at the peak. Throws
+// InvalidArgument for bad options or an empty cloud, Cancelled on progress.cancel.
 Supervoxels estimate_supervoxels(const PointCloud& cloud, const SupervoxelOptions& options = {},
                                  const Progress& progress = {});
 
