@@ -1,9 +1,13 @@
 // Binary typed arrays for the browser (see geometry_encoding.hpp for the layout).
 #include "cloudforge/viewer/geometry_encoding.hpp"
 
+#include <algorithm>
+#include <array>
+#include <cctype>
 #include <cmath>
 #include <cstring>
 #include <limits>
+#include <set>
 
 #include "cloudforge/core/error.hpp"
 
@@ -43,24 +47,61 @@ std::int8_t to_snorm8(float v) {
   return static_cast<std::int8_t>(scaled);
 }
 
+// A label field's distinct values: the smallest kMaxListedLabels listed, at most
+// kMaxCountedLabels + 1 counted (a per-point id such as point_id would hold a set entry per point).
+void collect_labels(const FieldSource& value, std::span<const std::uint32_t> indices,
+                    ScalarField& field) {
+  std::set<std::int64_t> seen;
+  bool have_previous = false;
+  std::int64_t previous = 0;
+  for (std::uint32_t i : indices) {
+    const double v = value(i);
+    if (!std::isfinite(v)) continue;
+    const auto label = static_cast<std::int64_t>(std::clamp(v, -9.2e18, 9.2e18));
+    if (have_previous && label == previous) continue;  // neighbours mostly share their label
+    have_previous = true;
+    previous = label;
+    seen.insert(label);
+    if (seen.size() > kMaxCountedLabels) break;  // more than we count: the count says "more"
+  }
+  field.label_count = seen.size();
+  for (std::int64_t label : seen) {
+    if (field.labels.size() == kMaxListedLabels) break;
+    field.labels.push_back(label);
+  }
+}
+
 }  // namespace
+
+bool is_label_field(std::string_view name, ScalarType type, std::size_t count) {
+  if (count != 1 || is_floating(type)) return false;
+  std::string lower(name);
+  std::transform(lower.begin(), lower.end(), lower.begin(),
+                 [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
+  static constexpr std::array<std::string_view, 5> kNames = {"cluster_id", "segment_id",
+                                                             "classification", "class", "label"};
+  if (std::find(kNames.begin(), kNames.end(), lower) != kNames.end()) return true;
+  return lower.size() > 3 && lower.ends_with("_id");
+}
 
 PointLayout layout_of(const PointCloud& cloud, std::span<const std::uint32_t> indices) {
   PointLayout layout;
   layout.colors = cloud.has_colors();
   layout.normals = cloud.has_normals();
-  std::vector<std::string> names;
-  if (cloud.has_intensity()) names.push_back("intensity");
+  std::vector<std::pair<std::string, bool>> names;  // name, is a label field
+  if (cloud.has_intensity()) names.emplace_back("intensity", false);
   for (const auto& entry : cloud.extra) {
     // An extra named "intensity" (PLY, mesh vertices) is the field itself unless the cloud also
     // has the dedicated channel, which then wins (FieldSource reads it first).
     if (entry.attribute.count != 1) continue;
     if (entry.name == "intensity" && cloud.has_intensity()) continue;
-    names.push_back(entry.name);
+    names.emplace_back(entry.name,
+                       is_label_field(entry.name, entry.attribute.type, entry.attribute.count));
   }
-  for (const std::string& name : names) {
+  for (const auto& [name, label] : names) {
     ScalarField field{name, std::numeric_limits<double>::infinity(),
                       -std::numeric_limits<double>::infinity()};
+    field.label = label;
     const FieldSource value(cloud, name);
     for (std::uint32_t i : indices) {
       const double v = value(i);
@@ -69,6 +110,7 @@ PointLayout layout_of(const PointCloud& cloud, std::span<const std::uint32_t> in
       field.max = std::fmax(field.max, v);
     }
     if (field.min > field.max) field.min = field.max = 0;  // no finite value at all
+    if (field.label) collect_labels(value, indices, field);
     layout.fields.push_back(field);
   }
   return layout;

@@ -30,7 +30,15 @@ json bbox_json(const PointCloud& cloud, const std::vector<std::uint32_t>& indice
 json info_json(const LoadedLayer& layer, const FileDescription& description) {
   json fields = json::array();
   for (const ScalarField& f : layer.layout.fields) {
-    fields.push_back({{"name", f.name}, {"min", f.min}, {"max", f.max}});
+    json field = {{"name", f.name}, {"min", f.min}, {"max", f.max}};
+    if (f.label) {
+      // What the legend lists; label_count_capped: more distinct values than were counted.
+      field["label"] = true;
+      field["labels"] = f.labels;
+      field["label_count"] = f.label_count;
+      field["label_count_capped"] = f.label_count > kMaxCountedLabels;
+    }
+    fields.push_back(field);
   }
   json file_fields = json::array();
   for (const FieldInfo& f : description.fields) {

@@ -360,7 +360,8 @@ struct ViewerServer::Impl {
       send_json(res, {{"mode", options.mode},
                       {"browse", !options.browse_root.empty()},
                       {"monitor", events != nullptr},
-                      {"point_budget", layers->point_budget()}});
+                      {"point_budget", layers->point_budget()},
+                      {"color_mode", options.color_mode.empty() ? "auto" : options.color_mode}});
     });
     get("/api/layers", [this](const httplib::Request&, httplib::Response& res) {
       send_json(res, layers->list());
@@ -513,6 +514,10 @@ int ViewerServer::start() {
   if (s.options.host.empty()) {
     throw InvalidArgument("host", "empty: give an address such as 127.0.0.1 or 0.0.0.0");
   }
+  if (!is_color_mode(s.options.color_mode)) {
+    throw InvalidArgument("color_mode", "'" + s.options.color_mode +
+                                            "': give rgb, height, normal, solid or field:NAME");
+  }
   s.routes();
   const std::string where = s.options.host + ":" + std::to_string(s.options.port);
   if (s.options.port == 0) {
@@ -584,6 +589,14 @@ bool is_loopback_host(std::string_view host) {
     return IN6_IS_ADDR_LOOPBACK(&v6) || (IN6_IS_ADDR_V4MAPPED(&v6) && v6.s6_addr[12] == 127);
   }
   return is_loopback_v4(host);
+}
+
+bool is_color_mode(std::string_view mode) {
+  if (mode.empty() || mode == "auto") return true;
+  for (std::string_view builtin : kBuiltInColorModes) {
+    if (mode == builtin) return true;
+  }
+  return mode.starts_with("field:") && mode.size() > 6;
 }
 
 }  // namespace cloudforge::viewer

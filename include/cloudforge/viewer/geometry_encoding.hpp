@@ -5,6 +5,7 @@
 #include <cstdint>
 #include <span>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "cloudforge/core/point_cloud.hpp"
@@ -12,11 +13,23 @@
 
 namespace cloudforge::viewer {
 
+constexpr std::size_t kMaxListedLabels = 256;     // label values listed in the layer info
+constexpr std::size_t kMaxCountedLabels = 65536;  // distinct labels counted exactly
+
 // A scalar field the viewer can colour by: intensity or a one-value-per-point extra attribute.
 struct ScalarField {
   std::string name;
   double min = 0, max = 0;  // over finite values of the points sent
+  bool label = false;       // categories (is_label_field): a palette colour per value, no ramp
+  std::vector<std::int64_t> labels;  // a label field's distinct values, ascending, at most
+                                     // kMaxListedLabels (the smallest counted, -1 first)
+  std::size_t label_count = 0;       // distinct values; kMaxCountedLabels + 1 means more
 };
+
+// True for a field of categories rather than a quantity: one integer value per point and the
+// name (any case) cluster_id, segment_id, classification, class, label or ending in _id. Both
+// are needed: an integer "ring" or "return_number" is a quantity, a float "label" may be a score.
+bool is_label_field(std::string_view name, ScalarType type, std::size_t count);
 
 // What a point blob holds, in order after the 16-byte header ("CFPT", version, count, flags):
 // positions float32 x 3n; colours uint8 x 3n (flag 1); normals int8 x 3n scaled by 127, NaN as 0

@@ -20,6 +20,9 @@ struct ServerOptions {
   std::filesystem::path web_dir;      // the built front end (index.html, app.js)
   std::filesystem::path browse_root;  // `serve --root`: files under it may be listed and opened
   std::string mode = "view";          // "view", "serve" or "monitor": what the page opens with
+  // The page's first colour mode: "" (auto), rgb, height, normal, solid or field:NAME (a layer
+  // without it falls back as the viewer's menu does).
+  std::string color_mode;
   // Limits against hostile or broken clients (the defaults are far above what a browser needs).
   std::size_t max_connections = 256;         // connections served at once; more wait for a worker
   std::size_t max_event_streams = 32;        // open /api/events streams; more get 503
@@ -41,7 +44,8 @@ class ViewerServer {
   // Binds (SO_REUSEADDR only: a port in use is refused, never shared) and serves on a background
   // thread; returns the port. On a loopback host, requests whose Host header is not a loopback
   // name get 421 (DNS rebinding). Throws IoError when the address cannot be bound and
-  // InvalidArgument when the host is empty or web_dir holds no index.html. Every request needs
+  // InvalidArgument when the host is empty, web_dir holds no index.html or color_mode is none of
+  // the forms above. Every request needs
   // exactly one Host header (400); a POST from another site's page (Origin) gets 403; binary
   // and static bodies honour a single byte range (206, 416 past the end; several: whole body).
   int start();
@@ -63,5 +67,12 @@ std::filesystem::path find_web_dir();
 // True for "localhost" and addresses (inet_pton) in 127.0.0.0/8 or ::1 (also v4-mapped);
 // false for names such as "127.0.0.1.nip.io" and for "".
 bool is_loopback_host(std::string_view host);
+
+// The colour modes every layer offers the page (one may fall back when it lacks the data).
+inline constexpr std::string_view kBuiltInColorModes[] = {"rgb", "height", "normal", "solid"};
+
+// True for a ServerOptions::color_mode: "", "auto", a built-in mode or field:NAME (NAME not
+// empty).
+bool is_color_mode(std::string_view mode);
 
 }  // namespace cloudforge::viewer
