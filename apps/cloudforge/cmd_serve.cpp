@@ -20,6 +20,7 @@ Runner add_serve_command(CLI::App& app, const GlobalOptions&) {
       "serve", "Serve a folder of results to the browser viewer (only files under --root)");
   sub->add_option("--root", o->root, "Folder whose files may be listed and viewed")->required();
   add_serve_options(sub, o->serve);
+  add_color_option(sub, o->serve);
   return [o]() {
     if (!fs::is_directory(o->root)) throw IoError(o->root, "not a folder");
     viewer::ServerOptions options = server_options(o->serve, "serve");

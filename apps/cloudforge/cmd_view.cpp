@@ -18,15 +18,19 @@ Runner add_view_command(CLI::App& app, const GlobalOptions&) {
       "view", "Show clouds and meshes in the browser (one layer per file); prints the URL");
   sub->add_option("files", o->files, "Files to show (PCD, PLY, OBJ, XYZ)")->required();
   add_serve_options(sub, o->serve);
+  add_color_option(sub, o->serve);
   return [o]() {
     auto layers = std::make_shared<viewer::LayerStore>(o->serve.point_budget);
     // Every file is read (and big ones get their LOD tree) before the URL is printed, so a bad
-    // file is one error line and exit 1, never a broken page.
+    // file or --color field is one error line and exit 1, never a broken page.
+    std::vector<std::shared_ptr<const viewer::LoadedLayer>> loaded;
     for (const std::string& f : o->files) {
       detect_format(f);
-      layers->get(layers->add(f));
+      loaded.push_back(layers->get(layers->add(f)));
     }
-    viewer::ViewerServer server(server_options(o->serve, "view"), layers);
+    viewer::ServerOptions options = server_options(o->serve, "view");
+    options.color_mode = color_mode_from_flag(o->serve.color, &loaded);
+    viewer::ViewerServer server(options, layers);
     return serve_until_interrupted(server, "viewer");
   };
 }

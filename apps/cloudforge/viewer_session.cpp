@@ -33,6 +33,36 @@ void add_serve_options(CLI::App* sub, ServeCliOptions& o) {
       ->check(CLI::Range(std::size_t{1000}, std::size_t{1} << 31));
 }
 
+void add_color_option(CLI::App* sub, ServeCliOptions& o) {
+  sub->add_option("--color", o.color,
+                  "First colour mode: rgb, height, normal, solid or a field name such as "
+                  "cluster_id (label fields get one colour per value)");
+}
+
+std::string color_mode_from_flag(
+    const std::string& word,
+    const std::vector<std::shared_ptr<const viewer::LoadedLayer>>* layers) {
+  if (word.empty() || word == "auto") return "";
+  for (std::string_view builtin : viewer::kBuiltInColorModes) {
+    if (word == builtin) return word;
+  }
+  const std::string name = word.starts_with("field:") ? word.substr(6) : word;
+  if (name.empty()) throw InvalidArgument("--color", "'field:' needs a field name");
+  if (!layers) return "field:" + name;
+  std::string listing;
+  for (const auto& layer : *layers) {
+    std::string fields;
+    for (const viewer::ScalarField& f : layer->layout.fields) {
+      if (f.name == name) return "field:" + name;
+      fields += (fields.empty() ? "" : ", ") + f.name;
+    }
+    listing += (listing.empty() ? "" : "; ") + layer->name + ": " +
+               (fields.empty() ? std::string("no fields") : fields);
+  }
+  throw InvalidArgument("--color", "no field '" + name + "' (" + listing +
+                                       "); give rgb, height, normal, solid or a field name");
+}
+
 viewer::ServerOptions server_options(const ServeCliOptions& o, const std::string& mode) {
   if (o.host.empty()) {
     throw InvalidArgument("--host", "empty: give an address such as 127.0.0.1 or 0.0.0.0");
@@ -41,6 +71,7 @@ viewer::ServerOptions server_options(const ServeCliOptions& o, const std::string
   options.host = o.host;
   options.port = o.port;
   options.mode = mode;
+  options.color_mode = color_mode_from_flag(o.color, nullptr);  // view checks the fields too
   options.web_dir = viewer::find_web_dir();
   if (!viewer::is_loopback_host(o.host)) {
     std::fprintf(stderr,

@@ -2,7 +2,9 @@
 // What `view`, `serve`, `monitor` and `run --monitor` share: host/port options, the loopback
 // warning, the printed URL and serving until Ctrl-C.
 #include <atomic>
+#include <memory>
 #include <string>
+#include <vector>
 
 #include <CLI/CLI.hpp>
 
@@ -15,9 +17,19 @@ struct ServeCliOptions {
   std::string host = "127.0.0.1";
   int port = 0;
   std::size_t point_budget = viewer::kDefaultPointBudget;
+  std::string color;  // --color: the page's first colour mode ("" = auto)
 };
 
 void add_serve_options(CLI::App* sub, ServeCliOptions& o);
+// --color MODE (view and serve: the pages that show layers).
+void add_color_option(CLI::App* sub, ServeCliOptions& o);
+
+// The page's colour mode for `--color WORD`: "" (auto), a built-in mode as is, or field:NAME for
+// a field name (field:NAME is also taken, for a field named like a built-in mode). With
+// `layers`, NAME must be a field of one of them, else InvalidArgument listing their fields;
+// without (serve: files are opened later), any name.
+std::string color_mode_from_flag(
+    const std::string& word, const std::vector<std::shared_ptr<const viewer::LoadedLayer>>* layers);
 
 // Server options for `o` (finding the built front end); warns on stderr when the host is not
 // loopback.

@@ -1,9 +1,11 @@
-// `cloudforge view` as a process: Ctrl-C ends it even while a client keeps a connection busy.
+// `cloudforge view` as a process: Ctrl-C ends it even while a client keeps a connection busy;
+// a --color field no layer has is one error line before any URL.
 #include <fcntl.h>
 #include <signal.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <cstdio>
@@ -13,6 +15,8 @@
 
 #include <gtest/gtest.h>
 
+#include "cli/cli_runner.hpp"
+#include "cloudforge/io/io.hpp"
 #include "support/test_support.hpp"
 #include "viewer/server_fixture.hpp"
 
@@ -85,6 +89,32 @@ TEST(CliView, InterruptEndsTheViewerWhileAClientDripsHeaders) {
   }
   EXPECT_TRUE(WIFEXITED(status));
   EXPECT_EQ(WEXITSTATUS(status), 0);
+}
+
+// Two clouds, one labelled: a name neither has is refused, listing each layer's fields; the
+// server never starts (no URL), so the test cannot hang on it.
+TEST(CliView, AnUnknownColorFieldIsOneErrorListingTheFields) {
+  test::TempDir dir;
+  PointCloud labelled;
+  labelled.points = {{0, 0, 0}, {1, 0, 0}, {0, 1, 0}};
+  labelled.set_unorganized();
+  labelled.extra.add("cluster_id", ScalarType::Int32, 1, 3);
+  write_point_cloud(dir.file("labelled.pcd"), labelled);
+  PointCloud plain = labelled;
+  plain.extra.clear();
+  write_point_cloud(dir.file("plain.pcd"), plain);
+  const std::string files = dir.file("labelled.pcd") + " " + dir.file("plain.pcd");
+  auto r = test::run_cli("view " + files + " --color cluster_idd");
+  EXPECT_EQ(r.code, 1) << r.err;
+  EXPECT_EQ(r.out.find("http://"), std::string::npos) << r.out;
+  EXPECT_NE(r.err.find("--color"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("no field 'cluster_idd'"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("labelled.pcd: cluster_id"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("plain.pcd: no fields"), std::string::npos) << r.err;
+  EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+  r = test::run_cli("view " + files + " --color field:");
+  EXPECT_EQ(r.code, 1) << r.err;
+  EXPECT_NE(r.err.find("needs a field name"), std::string::npos) << r.err;
 }
 
 }  // namespace
