@@ -1,5 +1,7 @@
-// Per-point colours for every colour mode (RGB, normal, height, scalar field, solid).
+// Per-point colours for every colour mode (RGB, normal, height, scalar field, label field,
+// solid).
 import { mapColor } from './colormap.js';
+import { labelColor } from './palette.js';
 
 const SRGB_TO_LINEAR = new Float32Array(256);
 for (let i = 0; i < 256; ++i) {
@@ -37,15 +39,47 @@ export function modeLabel(mode) {
   return mode === 'height' ? 'height (z)' : mode.replace('field:', '');
 }
 
-// One layer's value range for a mode (keyed by the mode), or null for modes without one.
+// The field a mode colours by when the server marked it a label field (categories), else null.
+export function labelFieldOf(info, mode) {
+  if (!mode.startsWith('field:')) return null;
+  const f = info.fields.find((x) => x.name === mode.slice(6));
+  return f && f.label ? f : null;
+}
+
+// One layer's value range for a mode (keyed by the mode), or null for modes without one (label
+// fields too: their colours do not depend on a range).
 export function rangeOf(info, mode) {
   if (mode === 'height')
     return { mode, name: 'height (z)', min: info.bbox.min[2], max: info.bbox.max[2] };
   if (mode.startsWith('field:')) {
     const f = info.fields.find((x) => x.name === mode.slice(6));
-    return f ? { mode, name: f.name, min: f.min, max: f.max } : null;
+    return f && !f.label ? { mode, name: f.name, min: f.min, max: f.max } : null;
   }
   return null;
+}
+
+// What the legend lists for a label mode over the visible layers: {mode, name, values (the
+// non-negative labels listed, ascending), count (of non-negative labels), atLeast (a layer
+// listed or counted only part of them), noise (some value is negative)}, or null.
+export function sharedLabels(layers, wanted) {
+  let out = null;
+  const values = new Set();
+  for (const layer of layers) {
+    if (!layer.visible) continue;
+    const mode = effectiveMode(layer.info, wanted);
+    const f = labelFieldOf(layer.info, mode);
+    if (!f || (out && out.mode !== mode)) continue;
+    out ||= { mode, name: f.name, count: 0, atLeast: false, noise: false };
+    const negatives = f.labels.filter((v) => v < 0).length;
+    for (const v of f.labels) if (v >= 0) values.add(v);
+    out.noise ||= negatives > 0;
+    out.count = Math.max(out.count, f.label_count - negatives);
+    out.atLeast ||= f.label_count_capped || f.labels.length < f.label_count;
+  }
+  if (!out) return null;
+  out.values = [...values].sort((a, b) => a - b);
+  out.count = Math.max(out.count, out.values.length);
+  return out;
 }
 
 // The union of the visible layers' ranges, per mode: the same value gets the same colour in
@@ -72,7 +106,8 @@ export function colorRange(info, mode, ranges) {
 export function colorKey(info, settings) {
   const mode = effectiveMode(info, settings.colorMode);
   const r = colorRange(info, mode, settings.ranges);
-  return r ? `${mode}|${settings.colorMap}|${r.min}|${r.max}` : mode;
+  if (r) return `${mode}|${settings.colorMap}|${r.min}|${r.max}`;
+  return labelFieldOf(info, mode) ? `${mode}|labels` : mode;
 }
 
 // Fills and returns a Float32Array of 3 * count linear RGB values (`ranges`: sharedRanges()).
@@ -85,6 +120,21 @@ export function computeColors(data, info, mode, mapName, ranges) {
   }
   if (mode === 'normal' && data.normals) {
     for (let i = 0; i < 3 * n; ++i) out[i] = linear(data.normals[i] / 254 + 0.5);
+    return out;
+  }
+  const labels = labelFieldOf(info, mode);
+  if (labels) {
+    const values = data.fields[labels.name];
+    const cache = new Map(); // label -> linear colour: a few distinct values over many points
+    for (let i = 0; i < n; ++i) {
+      const v = Number.isFinite(values[i]) ? Math.max(-1, Math.round(values[i])) : -1;
+      let rgb = cache.get(v);
+      if (!rgb) {
+        rgb = labelColor(v, [0, 0, 0]).map(linear);
+        cache.set(v, rgb);
+      }
+      out.set(rgb, 3 * i);
+    }
     return out;
   }
   const range = colorRange(info, mode, ranges);

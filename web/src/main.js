@@ -80,6 +80,10 @@ async function main() {
   const config = await fetchJson('/api/config');
   panel.pointBudget = config.point_budget;
   state.config = config;
+  // `--color MODE`: the first colour mode, before any layer is coloured.
+  if (config.color_mode && config.color_mode !== 'auto') {
+    settings.colorMode = settings.requestedColorMode = config.color_mode;
+  }
   if (config.mode === 'monitor') {
     state.monitor = new Monitor(viewer, panel);
     state.monitor.start();

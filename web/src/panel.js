@@ -1,6 +1,16 @@
 // The side panel: layer list, display controls, information, picked point and distance.
-import { colorModesOf, colorRange, effectiveMode, modeLabel } from './colors.js';
+import {
+  colorModesOf,
+  colorRange,
+  effectiveMode,
+  labelFieldOf,
+  modeLabel,
+  sharedLabels,
+} from './colors.js';
 import { drawLegend, formatNumber } from './colormap.js';
+import { labelCss } from './palette.js';
+
+const LEGEND_SWATCHES = 12; // label colours listed; the count says how many there are
 
 const $ = (id) => document.getElementById(id);
 
@@ -161,6 +171,8 @@ export class Panel {
     for (const layer of this.viewer.layers) for (const m of colorModesOf(layer.info)) modes.add(m);
     const select = $('color-mode');
     select.replaceChildren(...[...modes].map((m) => el('option', { value: m }, modeLabel(m))));
+    // `--color` on a page with no layer yet (serve): kept for the files opened later.
+    if (this.viewer.settings.requestedColorMode) modes.add(this.viewer.settings.requestedColorMode);
     if (!modes.has(this.viewer.settings.colorMode)) this.viewer.settings.colorMode = 'auto';
     select.value = this.viewer.settings.colorMode;
     const info = $('info');
@@ -191,19 +203,43 @@ export class Panel {
     this.updateStatus();
   }
 
-  // The first visible layer's mode, over the range all visible layers share for it.
+  // The first visible layer's mode, over the range all visible layers share for it; for a label
+  // field its colours (the first few) and how many labels there are.
   updateLegend() {
     const s = this.viewer.settings;
     const layer = this.viewer.layers.find((l) => l.visible);
-    const range = layer
-      ? colorRange(layer.info, effectiveMode(layer.info, s.colorMode), s.ranges)
-      : null;
-    $('legend').hidden = !range;
+    const mode = layer ? effectiveMode(layer.info, s.colorMode) : null;
+    const labels =
+      layer && labelFieldOf(layer.info, mode)
+        ? sharedLabels(this.viewer.layers, s.colorMode)
+        : null;
+    const range = layer && !labels ? colorRange(layer.info, mode, s.ranges) : null;
+    $('legend').hidden = !range && !labels;
+    $('legend-ramp').hidden = !range;
+    $('legend-labels').hidden = !labels;
+    if (labels) this.showLabelLegend(labels);
     if (!range) return;
     drawLegend($('legend-bar'), s.colorMap);
     $('legend-min').textContent = formatNumber(range.min);
     $('legend-max').textContent = formatNumber(range.max);
     $('legend-name').textContent = range.name;
+  }
+
+  showLabelLegend({ name, values, count, atLeast, noise }) {
+    const box = $('legend-labels');
+    const swatch = (value, text) =>
+      el(
+        'li',
+        { 'data-label': String(value) },
+        el('span', { class: 'swatch', style: `background: ${labelCss(value)}` }),
+        text,
+      );
+    const items = values.slice(0, LEGEND_SWATCHES).map((v) => swatch(v, String(v)));
+    if (values.length > LEGEND_SWATCHES) items.push(el('li', {}, '…'));
+    if (noise) items.push(swatch(-1, 'unlabelled'));
+    const title = `${name}: ${count}${atLeast ? '+' : ''} label${count === 1 ? '' : 's'}`;
+    box.replaceChildren(el('div', { class: 'legend-title' }, title), el('ul', {}, ...items));
+    box.dataset.count = String(count);
   }
 
   // Shows an error (a failed open, a layer that did not load) in the status line.

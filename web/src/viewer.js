@@ -227,6 +227,18 @@ export class Viewer {
     return this.renderer.domElement.toDataURL('image/png');
   }
 
+  // The drawn sRGB colour [r, g, b] (0..255) at a client position (tests check label colours).
+  pixelAt(clientX, clientY) {
+    this.render();
+    const rect = this.renderer.domElement.getBoundingClientRect();
+    const gl = this.renderer.getContext();
+    const x = Math.floor(((clientX - rect.left) / rect.width) * gl.drawingBufferWidth);
+    const y = Math.floor((1 - (clientY - rect.top) / rect.height) * gl.drawingBufferHeight);
+    const px = new Uint8Array(4);
+    gl.readPixels(x, y, 1, 1, gl.RGBA, gl.UNSIGNED_BYTE, px);
+    return [px[0], px[1], px[2]];
+  }
+
   // Pixels of the canvas that differ from the background (tests check the view is not blank).
   nonBackgroundPixels() {
     this.render();
