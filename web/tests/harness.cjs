@@ -84,9 +84,9 @@ async function launchBrowser() {
   });
 }
 
-async function openPage(browser, url) {
+async function openPage(browser, url, viewport = { width: 1000, height: 640 }) {
   const page = await browser.newPage({
-    viewport: { width: 1000, height: 640 },
+    viewport,
     acceptDownloads: true,
   });
   const log = [];
@@ -144,4 +144,14 @@ async function main(name, body) {
   process.exit(code);
 }
 
-module.exports = { main, check, openPage, run, tempDir };
+module.exports = {
+  main,
+  check,
+  openPage,
+  run,
+  tempDir,
+  chromiumPath,
+  launchBrowser,
+  startServer,
+  stopServer,
+};
