@@ -169,11 +169,15 @@ export class Panel {
     }
     const modes = new Set(['auto']);
     for (const layer of this.viewer.layers) for (const m of colorModesOf(layer.info)) modes.add(m);
+    // `--color` on a page with no layer yet (serve): kept for the files opened later.
+    const requested = this.viewer.settings.requestedColorMode;
+    if (requested && this.viewer.layers.length === 0) modes.add(requested);
     const select = $('color-mode');
     select.replaceChildren(...[...modes].map((m) => el('option', { value: m }, modeLabel(m))));
-    // `--color` on a page with no layer yet (serve): kept for the files opened later.
-    if (this.viewer.settings.requestedColorMode) modes.add(this.viewer.settings.requestedColorMode);
-    if (!modes.has(this.viewer.settings.colorMode)) this.viewer.settings.colorMode = 'auto';
+    if (!modes.has(this.viewer.settings.colorMode)) {
+      this.viewer.settings.colorMode = 'auto';
+      this.viewer.applySettings(); // the layers showed a fallback of the mode asked for
+    }
     select.value = this.viewer.settings.colorMode;
     const info = $('info');
     info.replaceChildren();

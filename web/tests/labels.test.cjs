@@ -1,7 +1,8 @@
 // Browser test of label colouring: `cloudforge view FILE --color cluster_id` on a segmented
 // cloud starts in that mode, the legend lists the labels instead of a ramp, the pixels drawn for
 // each cluster are its palette colour (different for every cluster), and the docs screenshot
-// tool (web/tools/screenshot.cjs) writes a PNG of it.
+// tool (web/tools/screenshot.cjs) writes a PNG of it; `serve --color` keeps the mode until a
+// file is opened.
 const fs = require('fs');
 const path = require('path');
 const { pathToFileURL } = require('url');
@@ -107,10 +108,34 @@ async function testLabels(t, dir) {
   );
 }
 
+// `serve --root DIR --color cluster_id`: no layer yet, the menu already holds the mode; the
+// file opened from the browser list is coloured by its labels.
+async function testServe(t, dir) {
+  const server = await t.start(['serve', '--root', dir, '--color', 'cluster_id']);
+  const page = await openPage(await t.browser(), server.url);
+  t.pages.push(page);
+  check(
+    (await page.locator('#color-mode').inputValue()) === 'field:cluster_id',
+    'serve: the menu holds --color before any file is open',
+  );
+  await page.click('#file-list li.file');
+  await page.waitForFunction(() => window.cloudforge.viewer.layers.some((l) => l.loaded));
+  await settle(page);
+  check(
+    (await page.locator('#legend-labels').isVisible()) &&
+      (await page.locator('#color-mode').inputValue()) === 'field:cluster_id',
+    'serve: the opened file is coloured by cluster_id',
+  );
+  await page.close();
+  t.pages.pop();
+  await t.stop(server);
+}
+
 main('browser.labels', async (t) => {
   const dir = tempDir('labels');
   try {
     await testLabels(t, dir);
+    await testServe(t, dir);
   } finally {
     fs.rmSync(dir, { recursive: true, force: true });
   }
