@@ -45,9 +45,9 @@ class ViewerServer {
   // thread; returns the port. On a loopback host, requests whose Host header is not a loopback
   // name get 421 (DNS rebinding). Throws IoError when the address cannot be bound and
   // InvalidArgument when the host is empty, web_dir holds no index.html or color_mode is none of
-  // the forms above. Every request needs
-  // exactly one Host header (400); a POST from another site's page (Origin) gets 403; binary
-  // and static bodies honour a single byte range (206, 416 past the end; several: whole body).
+  // the forms above. Every request needs exactly one Host header (400); a POST from another
+  // site's page (Origin) gets 403; binary and static bodies honour a single byte range (206, 416
+  // past the end; several: whole body).
   int start();
   // Blocks until stop() (from another thread or a signal handler's watcher).
   void wait();
