@@ -57,6 +57,7 @@ target_compile_options(poisson_timer PRIVATE ${CLOUDFORGE_WARNINGS})
 add_executable(tabletop_timer tabletop_timer.cpp)
 target_link_libraries(tabletop_timer PRIVATE cloudforge::cloudforge)
 target_compile_options(tabletop_timer PRIVATE ${CLOUDFORGE_WARNINGS})
+
 # Our side of bench/compare_supervoxels.sh.
 add_executable(supervoxel_timer supervoxel_timer.cpp)
 target_link_libraries(supervoxel_timer PRIVATE cloudforge::cloudforge)

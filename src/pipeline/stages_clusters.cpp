@@ -9,6 +9,7 @@
 #include "cloudforge/segmentation/dbscan.hpp"
 #include "cloudforge/segmentation/euclidean_clusters.hpp"
 #include "cloudforge/segmentation/region_growing.hpp"
+#include "cloudforge/segmentation/supervoxels.hpp"
 #include "pipeline/stage_helpers.hpp"
 
 namespace cloudforge::pipeline {
@@ -153,6 +154,52 @@ StageDefinition color_region_growing_stage() {
       });
 }
 
+StageDefinition supervoxels_stage() {
+  StageParams<SupervoxelOptions> p;
+  p.add("voxel_resolution", &SupervoxelOptions::voxel_resolution, "m",
+        "Edge of the voxels that are grown")
+      .above(0);
+  p.add("seed_resolution", &SupervoxelOptions::seed_resolution, "m",
+        "Seed grid spacing, about the supervoxels' size (>= voxel_resolution)")
+      .above(0);
+  p.add("color_importance", &SupervoxelOptions::color_importance, "",
+        "Weight of the colour distance")
+      .at_least(0);
+  p.add("spatial_importance", &SupervoxelOptions::spatial_importance, "",
+        "Weight of the distance to the supervoxel's centre")
+      .at_least(0);
+  p.add("normal_importance", &SupervoxelOptions::normal_importance, "",
+        "Weight of the normals' angle")
+      .at_least(0);
+  p.add("refinement_iterations", &SupervoxelOptions::refinement_iterations, "",
+        "Rounds regrown from each supervoxel's centroid (PCL's refineSupervoxels)")
+      .at_most(100);
+  p.add("label_every_voxel", &SupervoxelOptions::label_every_voxel, "",
+        "Voxels no seed reached join a neighbour or form their own supervoxel (false: -1, as "
+        "PCL)");
+  return detail::cloud_feature(
+      "segmentation.supervoxels",
+      "Supervoxels (VCCS, PCL's SupervoxelClustering): compact patches of similar colour and "
+      "orientation grown from a seed grid, as the field supervoxel_id",
+      std::move(p), {"supervoxel_id"},
+      [](PointCloud& c, const SupervoxelOptions& o, StageContext& ctx) {
+        const Supervoxels s = add_supervoxels(c, o, ctx.progress);
+        report(ctx, s.clusters, "supervoxels");
+      },
+      [](const SupervoxelOptions& o) {
+        std::vector<ParamProblem> out;
+        if (o.seed_resolution < o.voxel_resolution) {
+          out.push_back({"seed_resolution", "must be >= voxel_resolution", {"voxel_resolution"}});
+        }
+        if (o.color_importance == 0 && o.spatial_importance == 0 && o.normal_importance == 0) {
+          out.push_back({"spatial_importance",
+                         "one of the three importances must be > 0",
+                         {"color_importance", "normal_importance"}});
+        }
+        return out;
+      });
+}
+
 }  // namespace
 
 void register_cluster_stages(StageRegistry& r) {
@@ -160,6 +207,7 @@ void register_cluster_stages(StageRegistry& r) {
   r.add(dbscan_stage());
   r.add(region_growing_stage());
   r.add(color_region_growing_stage());
+  r.add(supervoxels_stage());
 }
 
 }  // namespace cloudforge::pipeline

@@ -45,6 +45,7 @@
 #include "cloudforge/segmentation/region_growing.hpp"
 #include "cloudforge/segmentation/sample_consensus.hpp"
 #include "cloudforge/segmentation/segment_differences.hpp"
+#include "cloudforge/segmentation/supervoxels.hpp"
 #include "cloudforge/surface/ball_pivoting.hpp"
 #include "cloudforge/surface/delaunay_2d5.hpp"
 #include "cloudforge/surface/greedy_projection.hpp"
@@ -472,6 +473,16 @@ void add_segmentation_checks(std::map<std::string, StageCheck>& m) {
                               {Data::of(in.organized)}),
                     "segment_id"),
               want.labels);
+  };
+  m["segmentation.supervoxels"] = [field](Inputs& in) {
+    const SupervoxelOptions o{.voxel_resolution = 0.002, .seed_resolution = 0.02};
+    const Supervoxels want = estimate_supervoxels(in.cloud, o);
+    EXPECT_GT(want.size(), 5u);
+    EXPECT_EQ(field(run_stage("segmentation.supervoxels",
+                              {{"voxel_resolution", 0.002}, {"seed_resolution", 0.02}},
+                              {Data::of(in.cloud)}),
+                    "supervoxel_id"),
+              want.clusters.labels);
   };
   m["segmentation.organized_planes"] = [field](Inputs& in) {
     const OrganizedPlanesResult want = segment_organized_planes(in.organized, {.min_inliers = 300});
