@@ -5,7 +5,7 @@
 #include <numeric>
 
 #include "cloudforge/core/error.hpp"
-#include "cloudforge/search/kdtree.hpp"
+#include "cloudforge/search/all_points_knn.hpp"
 #include "segmentation/radius_pass.hpp"
 #include "segmentation/region_labels.hpp"
 
@@ -56,11 +56,12 @@ Clusters estimate_region_growing(const PointCloud& cloud, const RegionGrowingOpt
         cloud.points[i].allFinite() && cloud.normals[i].allFinite() && std::isfinite(curvature[i]);
     if (usable[i]) seeds.push_back(static_cast<std::uint32_t>(i));
   }
-  // Flattest first; the sort's tie-break by index is PCL's pair order too.
+  // Flattest first, ties by index (PCL sorts by curvature alone, unstably: its order of tied
+  // seeds is std::sort's).
   std::stable_sort(seeds.begin(), seeds.end(),
                    [&](std::uint32_t a, std::uint32_t b) { return curvature[a] < curvature[b]; });
-  const KdTree tree(cloud.points);
-  const NeighborLists lists = tree.search_all(cloud.points, Neighborhood::knn(options.k));
+  // The kNN graph's search (KdTree::knn's lists, ties by index, several times faster).
+  const NeighborLists lists = knn_all(cloud.points, options.k, progress.part(0, 0.6));
   progress.update(0.6, "neighbours found");
   progress.check_cancelled();
 

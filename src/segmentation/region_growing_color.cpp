@@ -5,7 +5,7 @@
 #include <utility>
 
 #include "cloudforge/core/error.hpp"
-#include "cloudforge/search/kdtree.hpp"
+#include "cloudforge/search/all_points_knn.hpp"
 #include "cloudforge/segmentation/region_growing.hpp"
 #include "segmentation/radius_pass.hpp"
 #include "segmentation/region_labels.hpp"
@@ -111,9 +111,9 @@ Clusters estimate_color_region_growing(const PointCloud& cloud,
                                        const Progress& progress) {
   validate(cloud, options);
   const std::size_t n = cloud.size();
-  const KdTree tree(cloud.points);
+  // The kNN graph's search (KdTree::knn's lists, ties by index, several times faster).
   const NeighborLists lists =
-      tree.search_all(cloud.points, Neighborhood::knn(options.region_neighbors));
+      knn_all(cloud.points, options.region_neighbors, progress.part(0, 0.5));
   progress.update(0.5, "neighbours found");
   progress.check_cancelled();
 
