@@ -73,8 +73,12 @@ OrganizedPlanesResult segment_organized_planes(const PointCloud& cloud,
   }
   progress.check_cancelled();
   const Eigen::Vector3f sensor = cloud.sensor_pose.translation();
-  // Per pixel: the normal toward the sensor and the offset -n.p; invalid pixels get NaN offsets.
+  // Per pixel: the normal toward the sensor, the offset -n.p and the offset limit (scaled by
+  // depth^2 when asked); invalid pixels get NaN offsets.
   std::vector<float> offset(n, std::numeric_limits<float>::quiet_NaN());
+  std::vector<float> limit(n);
+  const auto dist_limit = static_cast<float>(options.distance_threshold);
+  const Eigen::Isometry3f to_sensor = cloud.sensor_pose.inverse();
   parallel_for(n, 4096, [&](std::size_t b, std::size_t e) {
     for (std::size_t i = b; i < e; ++i) {
       const Eigen::Vector3f& p = cloud.points[i];
@@ -83,13 +87,16 @@ OrganizedPlanesResult segment_organized_planes(const PointCloud& cloud,
       q.normalize();
       if (q.dot(sensor - p) < 0) q = -q;
       offset[i] = -q.dot(p);
+      const float depth = (to_sensor * p).z();
+      limit[i] = options.depth_scaled_distance ? dist_limit * depth * depth : dist_limit;
     }
   });
   const auto cos_limit = static_cast<float>(std::cos(options.angular_threshold_deg * M_PI / 180));
-  const auto dist_limit = static_cast<float>(options.distance_threshold);
+  // PCL's comparator takes the limit of the pair's later pixel in raster order (the right or
+  // lower one): max(a, b) keeps the relation symmetric and PCL's.
   const auto joined = [&](std::size_t a, std::size_t b) {
     return std::isfinite(offset[b]) && normals[a].dot(normals[b]) > cos_limit &&
-           std::abs(offset[a] - offset[b]) < dist_limit;
+           std::abs(offset[a] - offset[b]) < limit[std::max(a, b)];
   };
 
   std::vector<std::int32_t> region(n, -1);
