@@ -53,3 +53,8 @@ target_compile_options(cluster_timer PRIVATE ${CLOUDFORGE_WARNINGS})
 add_executable(poisson_timer poisson_timer.cpp)
 target_link_libraries(poisson_timer PRIVATE cloudforge::cloudforge)
 target_compile_options(poisson_timer PRIVATE ${CLOUDFORGE_WARNINGS})
+
+# Our side of bench/compare_region_growing.sh (region growing, colour, organized planes).
+add_executable(region_growing_timer region_growing_timer.cpp)
+target_link_libraries(region_growing_timer PRIVATE cloudforge::cloudforge)
+target_compile_options(region_growing_timer PRIVATE ${CLOUDFORGE_WARNINGS})

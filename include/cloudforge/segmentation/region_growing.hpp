@@ -28,7 +28,9 @@ struct RegionGrowingOptions {
 // cloud.normals and the float32 field "curvature" (features.normals stores both). Memory
 // 8 * k bytes per point (the neighbour lists, found in parallel); growing is sequential and
 // deterministic. Throws InvalidArgument for bad options, an empty cloud or missing normals or
-// curvature, Cancelled on progress.cancel.
+// curvature, Cancelled on progress.cancel. On the same normals the regions are PCL's where no
+// two points tie in curvature and no neighbour ties with the k-th nearest (PCL orders those ties
+// as std::sort and FLANN happen to; bench/compare_region_growing.sh).
 Clusters estimate_region_growing(const PointCloud& cloud, const RegionGrowingOptions& options = {},
                                  const Progress& progress = {});
 
@@ -55,7 +57,9 @@ struct ColorRegionGrowingOptions {
 // means rounded down) merged in region order, then small regions merged into their nearest
 // neighbour. Points with non-finite coordinates get -1. Needs cloud.colors. Memory 8 *
 // region_neighbors bytes per point. Deterministic. Throws InvalidArgument for bad options, an
-// empty cloud or a cloud without colours, Cancelled on progress.cancel.
+// empty cloud or a cloud without colours, Cancelled on progress.cancel. The regions are PCL's
+// where no neighbour ties with the k-th or region_neighbors-th nearest, nor two regions in
+// distance (bench/compare_region_growing.sh).
 Clusters estimate_color_region_growing(const PointCloud& cloud,
                                        const ColorRegionGrowingOptions& options = {},
                                        const Progress& progress = {});
