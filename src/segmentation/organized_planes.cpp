@@ -32,14 +32,10 @@ void check_options(const PointCloud& cloud, const OrganizedPlaneOptions& o) {
   }
 }
 
-struct Region {
-  std::vector<std::size_t> pixels;  // in growth order until sorted
-};
-
+// `pixels`: ascending.
 OrganizedPlane plane_of(const PointCloud& cloud, std::vector<std::size_t> pixels,
                         const Eigen::Vector3d& sensor) {
   OrganizedPlane p;
-  std::sort(pixels.begin(), pixels.end());
   for (std::size_t i : pixels) p.centroid += cloud.points[i].cast<double>();
   p.centroid /= static_cast<double>(pixels.size());
   Eigen::Matrix3d c = Eigen::Matrix3d::Zero();
@@ -100,19 +96,19 @@ OrganizedPlanesResult segment_organized_planes(const PointCloud& cloud,
   };
 
   std::vector<std::int32_t> region(n, -1);
-  std::vector<Region> regions;
+  std::vector<std::size_t> region_size;
   std::vector<std::size_t> stack;
   for (std::size_t seed = 0; seed < n; ++seed) {
     if (region[seed] >= 0 || !std::isfinite(offset[seed])) continue;
     if (seed % (16 * w) == 0) progress.check_cancelled();
-    const auto id = static_cast<std::int32_t>(regions.size());
-    Region r;
+    const auto id = static_cast<std::int32_t>(region_size.size());
+    std::size_t size = 0;
     region[seed] = id;
     stack.assign(1, seed);
     while (!stack.empty()) {
       const std::size_t i = stack.back();
       stack.pop_back();
-      r.pixels.push_back(i);
+      ++size;
       const std::size_t u = i % w, v = i / w;
       const std::size_t next[4] = {u > 0 ? i - 1 : n, u + 1 < w ? i + 1 : n, v > 0 ? i - w : n,
                                    v + 1 < h ? i + w : n};
@@ -122,15 +118,26 @@ OrganizedPlanesResult segment_organized_planes(const PointCloud& cloud,
         stack.push_back(j);
       }
     }
-    regions.push_back(std::move(r));
+    region_size.push_back(size);
   }
   progress.update(0.8, "organized planes: regions");
 
   OrganizedPlanesResult out;
   std::vector<std::int32_t> region_of_plane;
-  for (std::size_t k = 0; k < regions.size(); ++k) {
-    if (regions[k].pixels.size() < options.min_inliers) continue;
-    OrganizedPlane p = plane_of(cloud, std::move(regions[k].pixels), sensor.cast<double>());
+  // The pixels of the regions large enough, gathered in one raster pass: ascending, no sort.
+  std::vector<std::vector<std::size_t>> pixels(region_size.size());
+  for (std::size_t k = 0; k < region_size.size(); ++k) {
+    if (region_size[k] >= options.min_inliers) pixels[k].reserve(region_size[k]);
+  }
+  for (std::size_t i = 0; i < n; ++i) {
+    const std::int32_t k = region[i];
+    if (k >= 0 && region_size[static_cast<std::size_t>(k)] >= options.min_inliers) {
+      pixels[static_cast<std::size_t>(k)].push_back(i);
+    }
+  }
+  for (std::size_t k = 0; k < region_size.size(); ++k) {
+    if (region_size[k] < options.min_inliers) continue;
+    OrganizedPlane p = plane_of(cloud, std::move(pixels[k]), sensor.cast<double>());
     if (p.curvature > options.max_curvature) continue;
     out.planes.push_back(std::move(p));
     region_of_plane.push_back(static_cast<std::int32_t>(k));
