@@ -62,3 +62,8 @@ target_compile_options(tabletop_timer PRIVATE ${CLOUDFORGE_WARNINGS})
 add_executable(supervoxel_timer supervoxel_timer.cpp)
 target_link_libraries(supervoxel_timer PRIVATE cloudforge::cloudforge)
 target_compile_options(supervoxel_timer PRIVATE ${CLOUDFORGE_WARNINGS})
+
+# Our side of bench/compare_region_growing.sh (region growing, colour, organized planes).
+add_executable(region_growing_timer region_growing_timer.cpp)
+target_link_libraries(region_growing_timer PRIVATE cloudforge::cloudforge)
+target_compile_options(region_growing_timer PRIVATE ${CLOUDFORGE_WARNINGS})
