@@ -162,8 +162,11 @@ StageDefinition organized_planes_stage() {
       .above(0)
       .at_most(90);
   p.add("distance_threshold", &OrganizedPlanesStageOptions::distance_threshold, "m",
-        "Neighbours whose plane offsets differ more are not joined")
+        "Neighbours whose plane offsets differ more are not joined (times depth squared with "
+        "depth_scaled_distance)")
       .above(0);
+  p.add("depth_scaled_distance", &OrganizedPlanesStageOptions::depth_scaled_distance, "",
+        "Scale distance_threshold by the depth squared, as PCL (depth noise grows so)");
   p.add("max_curvature", &OrganizedPlanesStageOptions::max_curvature, "",
         "Regions more curved (surface variation) are not planes")
       .above(0)

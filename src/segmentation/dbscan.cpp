@@ -45,8 +45,12 @@ Clusters estimate_dbscan(const PointCloud& cloud, const DbscanOptions& options,
     progress.check_cancelled();
     thread_local std::vector<Neighbor> found;
     for (std::size_t k = begin; k < end; ++k) {
+      // The nearest min_points distinct points within eps, each counting its coincident copies:
+      // fewer than min_points found means every point within eps was counted.
       tree.search(local.points[k], enough, found);
-      core[k] = found.size() >= options.min_points ? 1 : 0;
+      std::size_t count = 0;
+      for (const Neighbor& nb : found) count += local.weight[nb.index];
+      core[k] = count >= options.min_points ? 1 : 0;
     }
   });
   progress.update(0.35, "core points counted");
@@ -102,7 +106,10 @@ Clusters estimate_dbscan(const PointCloud& cloud, const DbscanOptions& options,
 
   Clusters result;
   result.labels.assign(n, -1);
-  for (std::size_t k = 0; k < m; ++k) result.labels[local.original[k]] = label[k];
+  for (std::size_t i = 0; i < n; ++i) {
+    const std::uint32_t k = local.entry_of[i];
+    if (k != local.kNone) result.labels[i] = label[k];
+  }
   result.indices = cluster_indices_from_labels(result.labels);
   progress.update(1.0, "clusters labelled");
   return result;

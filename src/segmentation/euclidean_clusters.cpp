@@ -54,7 +54,7 @@ Clusters estimate_euclidean_clusters(const PointCloud& cloud,
   std::vector<std::uint32_t> first(m, std::numeric_limits<std::uint32_t>::max());
   for (std::size_t k = 0; k < m; ++k) {
     root[k] = sets.find(static_cast<std::uint32_t>(k));
-    ++count[root[k]];
+    count[root[k]] += local.weight[k];
     first[root[k]] = std::min(first[root[k]], local.original[k]);
   }
   std::vector<std::uint32_t> kept;
@@ -75,7 +75,10 @@ Clusters estimate_euclidean_clusters(const PointCloud& cloud,
     label_of_root[kept[c]] = static_cast<std::int32_t>(c);
   }
   result.labels.assign(n, -1);
-  for (std::size_t k = 0; k < m; ++k) result.labels[local.original[k]] = label_of_root[root[k]];
+  for (std::size_t i = 0; i < n; ++i) {
+    const std::uint32_t k = local.entry_of[i];
+    if (k != local.kNone) result.labels[i] = label_of_root[root[k]];
+  }
   result.indices = cluster_indices_from_labels(result.labels);
   progress.update(1.0, "clusters labelled");
   return result;

@@ -34,15 +34,34 @@ SpatialCloud spatially_sorted(std::span<const Eigen::Vector3f> points) {
   });
   std::vector<std::uint32_t>().swap(finite);
   std::sort(keyed.begin(), keyed.end());
+  const auto coordinates_less = [&](const auto& a, const auto& b) {
+    const Eigen::Vector3f &p = points[a.second], &q = points[b.second];
+    if (p.x() != q.x()) return p.x() < q.x();
+    if (p.y() != q.y()) return p.y() < q.y();
+    if (p.z() != q.z()) return p.z() < q.z();
+    return a.second < b.second;
+  };
   SpatialCloud out;
-  out.points.resize(keyed.size());
-  out.original.resize(keyed.size());
-  parallel_for(keyed.size(), 1 << 14, [&](std::size_t b, std::size_t e) {
-    for (std::size_t k = b; k < e; ++k) {
-      out.original[k] = keyed[k].second;
-      out.points[k] = points[keyed[k].second];
+  out.entry_of.assign(points.size(), SpatialCloud::kNone);
+  // Coincident points share a Morton code: only runs of one code need comparing.
+  for (std::size_t run = 0; run < keyed.size();) {
+    std::size_t end = run + 1;
+    while (end < keyed.size() && keyed[end].first == keyed[run].first) ++end;
+    if (end - run > 1) std::sort(keyed.begin() + run, keyed.begin() + end, coordinates_less);
+    for (std::size_t k = run; k < end; ++k) {
+      const std::uint32_t i = keyed[k].second;
+      if (k == run || points[i] != points[keyed[k - 1].second]) {
+        out.points.push_back(points[i]);
+        out.original.push_back(i);
+        out.weight.push_back(0);
+      } else {
+        out.original.back() = std::min(out.original.back(), i);
+      }
+      ++out.weight.back();
+      out.entry_of[i] = static_cast<std::uint32_t>(out.points.size() - 1);
     }
-  });
+    run = end;
+  }
   return out;
 }
 
