@@ -66,25 +66,45 @@ std::string follow_symlinks(const std::string& target) {
   throw IoError(target, "too many levels of symbolic links");
 }
 
+// Why replacing the resolved target would fail, or "" (its folder is checked by the caller).
+std::string target_problem(const std::string& resolved, bool force) {
+  struct stat existing {};
+  if (::stat(resolved.c_str(), &existing) != 0) return "";
+  if (S_ISDIR(existing.st_mode)) return "is a directory, cannot write a file there";
+  if (!S_ISREG(existing.st_mode)) {
+    return "is not a regular file (a FIFO or a device), refusing to replace it";
+  }
+  // No write bit at all means read-only even to root, whom access() lets write anything.
+  const bool read_only = (existing.st_mode & (S_IWUSR | S_IWGRP | S_IWOTH)) == 0 ||
+                         (::access(resolved.c_str(), W_OK) != 0 && errno == EACCES);
+  if (read_only && !force)
+    return "is read-only; refusing to replace it (use --force to replace it)";
+  return "";
+}
+
 }  // namespace
+
+std::string write_target_problem(const std::string& target, bool force) {
+  const std::string resolved = follow_symlinks(target);
+  if (std::string why = target_problem(resolved, force); !why.empty()) return why;
+  const fs::path path(resolved);
+  const fs::path dir = path.has_parent_path() ? path.parent_path() : fs::path(".");
+  std::error_code ec;
+  // A missing folder is the caller's question (refused, or created with --mkdir).
+  if (fs::is_directory(dir, ec) && ::access(dir.c_str(), W_OK | X_OK) != 0) {
+    return "cannot be written: the folder '" + dir.string() + "' is not writable";
+  }
+  return "";
+}
 
 AtomicFile::AtomicFile(const std::string& target, const AtomicFileOptions& options)
     : target_(target), resolved_(follow_symlinks(target)) {
   const fs::path target_path(resolved_);
+  if (std::string why = target_problem(resolved_, options.force); !why.empty()) {
+    throw IoError(target, why);
+  }
   struct stat existing {};
   const bool exists = ::stat(resolved_.c_str(), &existing) == 0;
-  if (exists && S_ISDIR(existing.st_mode)) {
-    throw IoError(target, "is a directory, cannot write a file there");
-  }
-  if (exists && !S_ISREG(existing.st_mode)) {
-    throw IoError(target, "is not a regular file (a FIFO or a device), refusing to replace it");
-  }
-  // No write bit at all means read-only even to root, whom access() lets write anything.
-  const bool read_only = exists && ((existing.st_mode & (S_IWUSR | S_IWGRP | S_IWOTH)) == 0 ||
-                                    (::access(resolved_.c_str(), W_OK) != 0 && errno == EACCES));
-  if (read_only && !options.force) {
-    throw IoError(target, "is read-only; refusing to replace it (use --force to replace it)");
-  }
   const fs::path dir = target_path.has_parent_path() ? target_path.parent_path() : fs::path(".");
   std::string pattern = (dir / ("." + target_path.filename().string() + ".tmp-XXXXXX")).string();
   // SIGINT/SIGTERM/SIGHUP wait while the file exists unregistered, so the cleanup never misses it.
@@ -156,6 +176,10 @@ void AtomicFile::commit() {
 }  // namespace cloudforge::io::detail
 
 namespace cloudforge {
+
+std::string write_problem(const std::string& path, bool force) {
+  return io::detail::write_target_problem(path, force);
+}
 
 void remove_temporary_files() noexcept {
   for (auto& slot : io::detail::g_slots) {

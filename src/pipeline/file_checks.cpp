@@ -6,6 +6,7 @@
 
 #include "cloudforge/core/error.hpp"
 #include "cloudforge/io/format.hpp"
+#include "cloudforge/io/io.hpp"
 #include "cloudforge/pipeline/pipeline.hpp"
 #include "pipeline/json_text.hpp"
 
@@ -102,7 +103,15 @@ void check_files(const Pipeline& p, const FileChecks& checks) {
     }
     const fs::path folder = fs::path(w.name).parent_path();
     std::error_code ec;
-    if (folder.empty() || fs::is_directory(folder, ec)) continue;
+    if (folder.empty() || fs::is_directory(folder, ec)) {
+      // A read-only target or folder fails now, not after the work before the writer.
+      const nlohmann::json& force = p.nodes[w.stage_index].params.json()["force"];
+      if (std::string why = write_problem(w.name, force.is_boolean() && force.get<bool>());
+          !why.empty()) {
+        add(w, why);
+      }
+      continue;
+    }
     if (fs::exists(folder, ec)) {
       add(w, "cannot be written: '" + detail::clipped(folder.string()) + "' is not a folder");
     } else if (checks.missing_folders == MissingFolders::Refuse) {

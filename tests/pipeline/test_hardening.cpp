@@ -316,6 +316,29 @@ TEST(PipelineHardening, FileChecksRefuseClobberingAndMissingFolders) {
   EXPECT_TRUE(std::filesystem::is_directory(dir.path() / "typo"));
 }
 
+TEST(PipelineHardening, FileChecksRefuseAReadOnlyTargetOrAFolderTargetBeforeTheWork) {
+  test::TempDir dir;
+  test::write_bytes(dir.file("a.pcd"), "");
+  test::write_bytes(dir.file("locked.ply"), "");
+  std::filesystem::permissions(dir.file("locked.ply"), std::filesystem::perms::owner_read);
+  std::filesystem::create_directory(dir.file("folder.ply"));
+  auto problems = [&](const std::string& text) {
+    try {
+      check_files(parse_pipeline(text, "p.json", StageRegistry::builtin(), dir_var(dir)), {});
+    } catch (const PipelineError& e) {
+      return std::string(e.what());
+    }
+    return std::string();
+  };
+  std::string p = problems(R"(["${d}/a.pcd", "${d}/locked.ply"])");
+  EXPECT_TRUE(has(p, "locked.ply' is read-only")) << p;
+  EXPECT_EQ(problems(R"(["${d}/a.pcd", {"type": "writers.ply", "filename": "${d}/locked.ply",
+                         "force": true}])"),
+            "");
+  p = problems(R"(["${d}/a.pcd", "${d}/folder.ply"])");
+  EXPECT_TRUE(has(p, "folder.ply' is a directory")) << p;
+}
+
 TEST(PipelineHardening, WritersNeverCreateFolders) {
   test::TempDir dir;
   const RunReport r =

@@ -38,6 +38,11 @@ struct WriteOptions {
 // PCD). Writers call it first; a CLI can call it before reading anything.
 Encoding check_encoding(FileFormat format, std::optional<Encoding> encoding);
 
+// Why writing `path` would fail, checked before any work: it is a folder or not a regular file,
+// it is read-only (and not `force`), or its existing folder is not writable. "" when none of
+// these; a missing folder is the caller's to refuse or create.
+std::string write_problem(const std::string& path, bool force = false);
+
 // Writes atomically (see docs/FORMATS.md: the target's mode is kept, a symlink's target is
 // written, a read-only target is refused unless `force`). What the format cannot store (OBJ:
 // intensity, extra fields, NaN points; PLY/XYZ/OBJ: the organized layout and the sensor pose)
