@@ -6,7 +6,9 @@
 #include <algorithm>
 #include <cctype>
 #include <cstdio>
+#include <filesystem>
 #include <map>
+#include <memory>
 #include <utility>
 
 #include "cli_context.hpp"
@@ -54,31 +56,38 @@ std::string dashed(std::string name) {
   return name;
 }
 
-// The generated pipeline (a reader per input, the stage, a writer) in this command's words:
-// "--voxel-size abc" for an option the user typed, "input", "--base" or "output" for the files,
-// never "pipeline[2].filename" on a command line that never mentioned a pipeline.
-Problem in_command_terms(Problem p, const StageDefinition& stage) {
-  const std::size_t readers = stage.inputs.size(), at = readers, writer = readers + 1;
-  const auto file_word = [&](std::size_t i) {
-    return i == 0        ? std::string("input")
-           : i == writer ? std::string("output")
-                         : "--" + dashed(stage.inputs[i].name);
-  };
-  if (p.stage_index == at && !p.param.empty()) {
-    p.where = "--" + dashed(p.param) + (p.value.empty() ? "" : " " + p.value);
-  } else if (p.stage_index < readers || p.stage_index == writer) {
-    p.where = file_word(p.stage_index);
-    if (p.stage_index == writer && p.related_stage_index < readers) {
-      p.message =
-          "'" + p.value + "' is also " +
-          (p.related_stage_index == 0 ? "the input"
-                                      : "the " + file_word(p.related_stage_index) + " file") +
-          ": writing it would destroy the input";
+// The generated pipeline (a reader per input, the stage, writers) in this command's words:
+// "--voxel-size abc" for an option the user typed, "input", "--base", "--split" or "output" for
+// the files (`words`, per node; the stage is node `at`), never "pipeline[2].filename" on a
+// command line that never mentioned a pipeline.
+Problem in_command_terms(Problem p, const std::vector<std::string>& words, std::size_t at) {
+  if (p.stage_index == at) {
+    p.where =
+        p.param.empty() ? "" : "--" + dashed(p.param) + (p.value.empty() ? "" : " " + p.value);
+  } else if (p.stage_index < words.size()) {
+    p.where = words[p.stage_index];
+    if (p.stage_index > at && p.related_stage_index < at) {
+      p.message = "'" + p.value + "' is also " +
+                  (p.related_stage_index == 0 ? "the input"
+                                              : "the " + words[p.related_stage_index] + " file") +
+                  ": writing it would destroy the input";
     }
-  } else if (p.stage_index == at) {
-    p.where.clear();
   }
   return p;
+}
+
+// The label field `--split` divides by: the one the stage adds, or segment_id where a fitting
+// stage labels (`output` label); "" when the stage outputs a selection of points instead.
+std::string split_field_of(const FilterCall& c) {
+  if (!c.stage->adds_attributes.empty()) return c.stage->adds_attributes.front();
+  for (const ParamSpec& p : c.stage->params) {
+    if (p.name != "output") continue;
+    const auto given = c.values.find("output");
+    const std::string value =
+        given != c.values.end() ? given->second : p.default_value.get<std::string>();
+    return value == "label" ? "segment_id" : "";
+  }
+  return "";
 }
 
 void add_stage_options(FilterCall& c) {
@@ -128,14 +137,37 @@ int run_call(FilterCall& c, const GlobalOptions& global) {
   if (w.encoding) writer["encoding"] = std::string(encoding_name(*w.encoding));
   nlohmann::json text = nlohmann::json::array(
       {nlohmann::json{{"type", "readers.auto"}, {"tag", "input"}, {"filename", c.input}}});
+  std::vector<std::string> words = {"input"}, files = {c.input};
   nlohmann::json inputs = nlohmann::json::array({"input"});
   for (std::size_t i = 0; i < c.more_inputs.size(); ++i) {
     const std::string tag = c.stage->inputs[i + 1].name;
     text.push_back({{"type", "readers.auto"}, {"tag", tag}, {"filename", c.more_inputs[i]}});
     inputs.push_back(tag);
+    words.push_back("--" + dashed(tag));
+    files.push_back(c.more_inputs[i]);
   }
+  const std::size_t at = words.size();
   text.push_back({{"type", c.stage->name}, {"inputs", inputs}});
+  words.push_back("");
+  if (!c.split_dir.empty()) {
+    check_split_folder(c.split_dir);
+    const std::string field = split_field_of(c);
+    if (field.empty()) {
+      throw UsageError("--split: " + c.stage->name +
+                       " labels no segments with these options (its output is a selection of "
+                       "points; --output label labels them)");
+    }
+    // Before OUT's writer: a split that fails leaves neither the parts nor OUT.
+    nlohmann::json split = writer;
+    split["tag"] = "split";
+    split["filename"] =
+        (std::filesystem::path(c.split_dir) / std::filesystem::path(c.output).filename()).string();
+    split["split_field"] = field;
+    text.push_back(split);
+    words.push_back("--split");
+  }
   text.push_back(writer);
+  words.push_back("output");
   Pipeline p;
   try {
     p = parse_pipeline(text.dump(), c.stage->name, StageRegistry::builtin(), o);
@@ -144,17 +176,19 @@ int run_call(FilterCall& c, const GlobalOptions& global) {
     for (Problem problem : e.problems()) {
       // On this command there is no pipeline to add mesh.to_points to: say what to do instead.
       if (!problem.hint.empty()) {
-        problem.hint = problem.stage_index == c.stage->inputs.size() + 1
+        problem.hint = problem.stage_index > at
                            ? "give the output a mesh format (.ply, .obj, .glb or .gltf)"
-                           : "`cloudforge convert` " + c.input + " to .pcd first to drop the faces";
+                           : "`cloudforge convert` " +
+                                 files.at(std::min(problem.stage_index, at - 1)) +
+                                 " to .pcd first to drop the faces";
       }
-      problems.push_back(in_command_terms(std::move(problem), *c.stage));
+      problems.push_back(in_command_terms(std::move(problem), words, at));
     }
     throw PipelineError(problems, e.usage());
   }
   // Values the stage ignores (a viewpoint while the sensor pose is used), in this command's words.
   for (const Problem& ignored : p.warnings) {
-    note(global, "note: " + printable(in_command_terms(ignored, *c.stage).text()));
+    note(global, "note: " + printable(in_command_terms(ignored, words, at).text()));
   }
   p.warnings.clear();  // said here; the run would repeat them in the pipeline's words
   try {
@@ -163,15 +197,18 @@ int run_call(FilterCall& c, const GlobalOptions& global) {
     std::vector<Problem> problems;
     for (Problem problem : e.problems()) {
       if (!problem.hint.empty()) problem.hint = "create it first";  // this command has no --mkdir
-      problems.push_back(in_command_terms(std::move(problem), *c.stage));
+      problems.push_back(in_command_terms(std::move(problem), words, at));
     }
     throw PipelineError(problems);
   }
-  if (!c.split_dir.empty()) check_split_folder(c.split_dir);
   ProgressBar bar(c.stage->name, global.quiet);
   RunOptions run;
   Progress progress = bar.progress();
-  run.sinks.push_back([progress, &global](const nlohmann::json& e) {
+  auto split_said = std::make_shared<std::string>();  // the split writer's last word: its files
+  run.sinks.push_back([progress, &global, split_said](const nlohmann::json& e) {
+    if (events::is(e, events::kProgress) && e.value(events::field::kStage, "") == "split") {
+      *split_said = e.value(events::field::kMessage, std::string());
+    }
     if (events::is(e, events::kProgress) && progress.report) progress.report(e["fraction"], "");
     // What the output format cannot store (the writer's notes), as convert prints it.
     if (events::is(e, events::kWarning)) note(global, "note: " + e.value("message", std::string()));
@@ -179,7 +216,6 @@ int run_call(FilterCall& c, const GlobalOptions& global) {
   const RunReport r = run_pipeline(p, run);
   if (!r.ok) throw Error(r.error);
   if (!global.quiet) {
-    const std::size_t at = c.stage->inputs.size();
     const auto& in = r.stages[0].summary;
     const auto& out = r.stages[at].summary;
     auto size = [](const nlohmann::json& s) {
@@ -192,10 +228,7 @@ int run_call(FilterCall& c, const GlobalOptions& global) {
     std::printf("%s: %s -> %s: %s -> %s (%.3f s)\n", c.stage->name.c_str(), c.input.c_str(),
                 c.output.c_str(), size(in).c_str(), size(out).c_str(), r.stages[at].wall_seconds);
   }
-  if (!c.split_dir.empty()) {
-    const std::size_t files = write_segments(c.output, c.split_dir);
-    if (!global.quiet) std::printf("--split: %zu files in %s\n", files, c.split_dir.c_str());
-  }
+  if (!c.split_dir.empty() && !global.quiet) std::printf("--split: %s\n", split_said->c_str());
   return 0;
 }
 

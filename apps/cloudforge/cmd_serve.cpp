@@ -22,7 +22,7 @@ Runner add_serve_command(CLI::App& app, const GlobalOptions&) {
   add_serve_options(sub, o->serve);
   add_color_option(sub, o->serve);
   return [o]() {
-    if (!fs::is_directory(o->root)) throw IoError(o->root, "not a folder");
+    if (!fs::is_directory(o->root)) throw Error("--root " + o->root + ": not a folder");
     viewer::ServerOptions options = server_options(o->serve, "serve");
     options.browse_root = fs::canonical(o->root);
     viewer::ViewerServer server(options,

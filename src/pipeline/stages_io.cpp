@@ -81,6 +81,12 @@ void write_data(const Data& d, const WriterStageOptions& o, StageContext& ctx) {
     ctx.progress.update(1, std::to_string(r.files.size()) + " files, " +
                                (r.files.empty() ? "no label >= 0" : r.files.front() + " first"));
     if (r.files.empty()) detail::warn(ctx, "split_field " + o.split_field + ": no label >= 0");
+    if (!r.stale.empty()) {
+      detail::warn(ctx, std::to_string(r.stale.size()) +
+                            " files from an earlier split remain beside them (not written now, "
+                            "not deleted): " +
+                            r.stale.front() + (r.stale.size() > 1 ? ", ..." : ""));
+    }
   } else if (d.mesh)
     write_mesh(o.filename, *d.mesh, w);
   else

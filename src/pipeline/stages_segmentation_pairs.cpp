@@ -3,6 +3,7 @@
 #include <string>
 #include <vector>
 
+#include "cloudforge/core/error.hpp"
 #include "cloudforge/core/named_values.hpp"
 #include "cloudforge/pipeline/registry.hpp"
 #include "cloudforge/segmentation/polygonal_prism.hpp"
@@ -67,12 +68,20 @@ StageDefinition prism_stage() {
         PolygonalPrismOptions prism{
             .convex_hull = o.convex_hull, .height_min = o.height_min, .height_max = o.height_max};
         for (std::size_t i : finite_indices(base)) prism.polygon.push_back(base.points[i]);
-        if (prism.polygon.size() < 3) {
-          // No table was found upstream: an empty selection, said, not a failed pipeline.
-          detail::warn(ctx, "the base has fewer than 3 finite points: no prism, nothing inside");
+        // No table found upstream (too few points, or all on one line): an empty selection,
+        // said, not a failed pipeline.
+        const auto no_prism = [&](const std::string& why) {
+          detail::warn(ctx, "the base " + why + ": no prism, nothing inside");
           return Data::of(pick(scene, {}, o.output));
+        };
+        if (prism.polygon.size() < 3) return no_prism("has fewer than 3 finite points");
+        PolygonalPrismResult r;
+        try {
+          r = estimate_polygonal_prism(scene, prism, ctx.progress);
+        } catch (const InvalidArgument& e) {
+          if (e.option() != "polygon") throw;
+          return no_prism(std::string(e.what()).substr(e.option().size() + 2));
         }
-        const PolygonalPrismResult r = estimate_polygonal_prism(scene, prism, ctx.progress);
         ctx.progress.update(1, std::to_string(r.indices.size()) + " points inside, base of " +
                                    std::to_string(r.base.size()) + " corners");
         return Data::of(pick(scene, r.indices, o.output));

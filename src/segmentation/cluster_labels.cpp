@@ -45,7 +45,8 @@ namespace segmentation::detail {
 float checked_radius(double radius, const char* name) {
   const auto r = static_cast<float>(radius);
   if (!std::isfinite(radius) || !(r > 0) || !std::isfinite(r)) {
-    throw InvalidArgument(name, "must be a finite distance > 0 metres");
+    // The searches run in float: 1e300 or 1e-300 are finite doubles but no float distance.
+    throw InvalidArgument(name, "must be a distance > 0 metres within float range (1e-38 .. 3e38)");
   }
   return r;
 }

@@ -14,8 +14,8 @@ namespace {
 
 using test::run_cli;
 
-TEST(CliSegment, ThePlaneGoesAndTheObjectIsOneCluster) {
-  test::TempDir dir;
+// A 1.2 m square table of 3600 points and an 8 x 8 x 8 block 0.3 m above it.
+PointCloud table_and_block() {
   PointCloud c;
   for (int i = 0; i < 60; ++i) {
     for (int j = 0; j < 60; ++j) c.points.emplace_back(0.02f * float(i), 0.02f * float(j), 0.0f);
@@ -29,6 +29,12 @@ TEST(CliSegment, ThePlaneGoesAndTheObjectIsOneCluster) {
     }
   }
   c.set_unorganized();
+  return c;
+}
+
+TEST(CliSegment, ThePlaneGoesAndTheObjectIsOneCluster) {
+  test::TempDir dir;
+  const PointCloud c = table_and_block();
   write_point_cloud(dir.file("scene.ply"), c);
   auto r = run_cli("segment sac " + dir.file("scene.ply") + " " + dir.file("objects.ply") +
                    " --distance-threshold 0.005 --output outliers");
@@ -81,6 +87,38 @@ TEST(CliSegment, ThePlaneGoesAndTheObjectIsOneCluster) {
   r = run_cli("segment dbscan " + dir.file("objects.ply") + " " + dir.file("d.ply") + " --eps 0");
   EXPECT_EQ(r.code, 2);  // out of range: a usage error naming the option
   EXPECT_NE(r.err.find("--eps"), std::string::npos) << r.err;
+}
+
+TEST(CliSegment, SplitWorksForAnyOutputFormatAndFailsBeforeTheWork) {
+  test::TempDir dir;
+  write_point_cloud(dir.file("scene.ply"), table_and_block());
+  std::filesystem::create_directory(dir.file("parts"));
+  // An XYZ output stores no int32 labels: the parts come from the labels in memory.
+  auto r = run_cli("segment euclidean_clusters " + dir.file("scene.ply") + " " + dir.file("l.xyz") +
+                   " --tolerance 0.025 --split " + dir.file("parts"));
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_EQ(read_point_cloud(dir.file("parts/l_0.xyz")).size(), 3600u);
+  EXPECT_EQ(read_point_cloud(dir.file("parts/l_1.xyz")).size(), 512u);
+  // Fewer clusters on a re-run: the earlier part is reported, not deleted.
+  r = run_cli("segment euclidean_clusters " + dir.file("scene.ply") + " " + dir.file("l.xyz") +
+              " --tolerance 0.025 --min-cluster-size 1000 --split " + dir.file("parts"));
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.err.find("1 files from an earlier split remain"), std::string::npos) << r.err;
+  EXPECT_TRUE(std::filesystem::exists(dir.file("parts/l_1.xyz")));
+  // A selection of points has no labels to split by: a usage error before anything is written.
+  r = run_cli("segment sac " + dir.file("scene.ply") + " " + dir.file("in.ply") +
+              " --distance-threshold 0.005 --output inliers --split " + dir.file("parts"));
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.err.find("--output label"), std::string::npos) << r.err;
+  EXPECT_FALSE(std::filesystem::exists(dir.file("in.ply")));
+  // A part that cannot be written fails the run before OUT is written.
+  std::filesystem::create_directory(dir.file("parts/m_1.ply"));
+  r = run_cli("segment euclidean_clusters " + dir.file("scene.ply") + " " + dir.file("m.ply") +
+              " --tolerance 0.025 --split " + dir.file("parts"));
+  EXPECT_EQ(r.code, 1);
+  EXPECT_NE(r.err.find("is a directory"), std::string::npos) << r.err;
+  EXPECT_FALSE(std::filesystem::exists(dir.file("m.ply")));
+  EXPECT_FALSE(std::filesystem::exists(dir.file("parts/m_0.ply")));
 }
 
 }  // namespace

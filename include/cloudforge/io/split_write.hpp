@@ -17,6 +17,9 @@ std::string split_file_name(const std::string& path, std::int64_t label);
 struct SplitWriteResult {
   std::vector<std::int64_t> labels;  // ascending
   std::vector<std::string> files;    // one per label, split_file_name(path, label)
+  // Files named like parts of this split (STEM_N.EXT beside `path`) whose label N was not
+  // written this time: left from an earlier run with more labels. Reported, never deleted.
+  std::vector<std::string> stale;
 };
 
 // Writes the points of each label >= 0 of `field` (an integer field of one component; negative
