@@ -33,6 +33,11 @@ find_package(Ceres 2.1 REQUIRED)
 find_package(Qhull CONFIG REQUIRED)
 # glTF/GLB meshes (io/gltf/): Debian's shared build of tinygltf 2.7 (libtinygltf-dev).
 find_package(TinyGLTF REQUIRED)
+# Depth and colour images (io/image/): Debian's libpng 1.6, libtiff 4.5, libjpeg-turbo 2.1
+# through CMake's own find modules (PNG::PNG, TIFF::TIFF, JPEG::JPEG).
+find_package(PNG REQUIRED)
+find_package(TIFF 4.5 REQUIRED)
+find_package(JPEG REQUIRED)
 
 # Option structs are filled with designated initializers that leave defaulted members out.
 set(CLOUDFORGE_WARNINGS -Wall -Wextra -Wpedantic -Wshadow -Wconversion -Wno-sign-conversion
@@ -55,7 +60,8 @@ target_include_directories(cloudforge
   PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
          $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>
   PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
-target_link_libraries(cloudforge PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json PRIVATE TBB::tbb nanoflann::nanoflann liblzf::liblzf Ceres::ceres Qhull::qhull_r TinyGLTF::TinyGLTF)
+target_link_libraries(cloudforge PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json PRIVATE TBB::tbb nanoflann::nanoflann liblzf::liblzf Ceres::ceres Qhull::qhull_r TinyGLTF::TinyGLTF
+                                 PNG::PNG TIFF::TIFF JPEG::JPEG)
 target_compile_options(cloudforge PRIVATE ${CLOUDFORGE_WARNINGS})
 # No FMA contraction, here or in the code that includes our inline distance functions: results
 # must not depend on which instruction set a kernel (or a consumer) was built for.

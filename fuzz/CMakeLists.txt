@@ -11,14 +11,17 @@ add_library(cloudforge_fuzz_io STATIC ${CLOUDFORGE_FUZZ_SOURCES} tinygltf_implem
 target_include_directories(cloudforge_fuzz_io PUBLIC ${PROJECT_SOURCE_DIR}/include
                                               PRIVATE ${PROJECT_SOURCE_DIR}/src)
 target_link_libraries(cloudforge_fuzz_io PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json
-                                         PRIVATE TBB::tbb liblzf::liblzf)
+                                         PRIVATE TBB::tbb liblzf::liblzf PNG::PNG TIFF::TIFF JPEG::JPEG)
 # Every translation unit sees the same TinyGLTF class (its members depend on these).
 target_compile_definitions(cloudforge_fuzz_io PUBLIC TINYGLTF_NO_STB_IMAGE TINYGLTF_NO_STB_IMAGE_WRITE)
-foreach(name pcd ply obj xyz poses gltf)
+foreach(name pcd ply obj xyz poses gltf image)
   add_executable(fuzz_${name} fuzz_${name}.cpp)
   target_link_libraries(fuzz_${name} PRIVATE cloudforge_fuzz_io)
   target_link_options(fuzz_${name} PRIVATE -fsanitize=fuzzer)
 endforeach()
+# The image fuzzer's seeds come from our own encoders (scripts/fuzz.sh runs it).
+add_executable(make_image_seeds make_image_seeds.cpp)
+target_link_libraries(make_image_seeds PRIVATE cloudforge_fuzz_io)
 
 # The algorithm modules the pipeline's run functions and the server's LOD tree reference: linked
 # but barely run while fuzzing, so built unoptimised and uninstrumented (a quick compile; the

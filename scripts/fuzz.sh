@@ -2,6 +2,7 @@
 # Builds the libFuzzer targets (clang, ASan + UBSan) and fuzzes each parser (the file formats, the
 # pipeline front end, the HTTP server) for SECONDS (default 60). A crash input is copied into
 # tests/fixtures/fuzz_regressions/<name>/, where the test suite replays it, and the script fails.
+# CLOUDFORGE_FUZZ_TARGETS="image pcd" builds and runs only those targets.
 set -euo pipefail
 seconds=${1:-60}
 root=$(cd "$(dirname "$0")/.." && pwd)
@@ -12,7 +13,8 @@ sanitize="-fsanitize=address,undefined -fno-sanitize-recover=undefined -fsanitiz
 cmake -S "$root" -B "$build" -G Ninja -DCMAKE_BUILD_TYPE=Fuzz -DCMAKE_CXX_FLAGS_FUZZ="-O1 -gline-tables-only" \
   -DCMAKE_CXX_COMPILER=clang++ -DCMAKE_CXX_FLAGS="$sanitize" \
   -DCLOUDFORGE_BUILD_FUZZ=ON -DCLOUDFORGE_BUILD_TESTS=OFF -DCLOUDFORGE_BUILD_BENCH=OFF >/dev/null
-ninja -C "$build" fuzz_pcd fuzz_ply fuzz_obj fuzz_xyz fuzz_poses fuzz_gltf fuzz_pipeline fuzz_http >/dev/null
+targets=(${CLOUDFORGE_FUZZ_TARGETS:-pcd ply obj xyz poses gltf image pipeline http})
+ninja -C "$build" "${targets[@]/#/fuzz_}" make_image_seeds >/dev/null
 # Seed files come from the regular build's CLI (built here if the tests have not built it).
 [[ -x "$root/build/cloudforge" ]] || "$root/scripts/build.sh" cloudforge >/dev/null
 cf="$root/build/cloudforge"
@@ -20,7 +22,7 @@ cf="$root/build/cloudforge"
 # Seed corpora: small files of every encoding from our own writers, plus the regressions.
 seeds="$build/seeds"
 rm -rf "$seeds"
-mkdir -p "$seeds"/{pcd,ply,obj,xyz,poses,gltf,pipeline,http}
+mkdir -p "$seeds"/{pcd,ply,obj,xyz,poses,gltf,image,pipeline,http}
 "$cf" -q sample "$seeds/scan" --scans 1 --width 6 --height 4 >/dev/null
 for enc in ascii binary compressed; do
   "$cf" -q convert "$seeds/scan/scan_00.pcd" "$seeds/pcd/$enc.pcd" --$enc
@@ -44,6 +46,8 @@ printf '{"frame": "scan_to_world", "poses": [{"scan": "a.pcd", "matrix": [1,0,0,
   >"$seeds/poses/poses.json"
 printf '# poses\nscan a.pcd\n1 0 0 0.5\n0 1 0 0\n0 0 1 0\n0 0 0 1\n\n0 -1 0 0\n1 0 0 0\n0 0 1 2\n0 0 0 1\n' \
   >"$seeds/poses/poses.txt"
+# Images: every format, type and layout our encoders write.
+"$build/fuzz/make_image_seeds" "$seeds/image"
 # Pipelines: the examples, and a few malformed ones (a --set / --var section after "#set").
 cp "$root"/pipelines/*.json "$seeds/pipeline/"
 printf '["a.pcd", {"type": "filters.delay", "seconds": 1e400}, "b.ply"]' >"$seeds/pipeline/overflow.json"
@@ -60,7 +64,7 @@ printf "POST /api/open?path=sub/scan.xyz HTTP/1.1\r\n${host}Transfer-Encoding: c
 printf "GET /api/files?path=sub HTTP/1.1\r\n${host}\r\nGET /api/events HTTP/1.1\r\n${host}\r\n" >"$seeds/http/files"
 printf "GET /../app.js?x=%%2e%%2e HTTP/1.0\r\n\r\n" >"$seeds/http/traversal"
 status=0
-for name in pcd ply obj xyz poses gltf pipeline http; do
+for name in "${targets[@]}"; do
   regress="$root/tests/fixtures/fuzz_regressions/$name"
   [[ -d "$regress" ]] && cp "$regress"/* "$seeds/$name/" 2>/dev/null || true
   corpus="$build/corpus-$name"

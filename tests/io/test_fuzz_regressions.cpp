@@ -7,6 +7,7 @@
 
 #include "cloudforge/core/error.hpp"
 #include "cloudforge/io/gltf/gltf.hpp"
+#include "cloudforge/io/image/image_io.hpp"
 #include "cloudforge/io/obj/obj.hpp"
 #include "cloudforge/io/pcd/pcd.hpp"
 #include "cloudforge/io/ply/ply.hpp"
@@ -50,6 +51,9 @@ TEST(FuzzRegressions, GltfInputs) {
     parse_gltf(b, "regression.glb");
     parse_gltf_cloud(b, "regression.gltf");
   });
+}
+TEST(FuzzRegressions, ImageInputs) {
+  replay("image", [](auto b) { parse_image(b, "regression.img"); });
 }
 TEST(FuzzRegressions, XyzInputs) {
   replay("xyz", [](auto b) { parse_xyz(b, "regression.xyz"); });
