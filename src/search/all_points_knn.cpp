@@ -17,6 +17,9 @@ using search::detail::KnnBox;
 // Below this depth splits are at the middle of the box; deeper, by count, which bounds the depth
 // (and the search's stack) whatever the points: search::detail::kKnnMaxDepth.
 constexpr std::size_t kMidpointDepth = search::detail::kKnnMidpointDepth;
+// align() cuts a leaf of copies of one point every kRun points (a leaf of distinct points holds
+// fewer), so that every batch of for_each_knn makes progress.
+constexpr std::size_t kRun = 256;
 
 struct Item {
   float p[3];
@@ -34,10 +37,16 @@ KnnBox bounds(const Item* b, const Item* e) {
   return box;
 }
 
-// Where items [b, e) (more than a leaf holds) split: at the middle of the box's longest side,
-// slid to the nearest point when one side would be empty, so that a stray point far from the
-// rest ends alone in a small leaf instead of widening a leaf of surface points (a count-median
-// split would). Deep nodes and boxes of one repeated point split by count, ties by id.
+bool same_position(const Item& x, const Item& y) {
+  return x.p[0] == y.p[0] && x.p[1] == y.p[1] && x.p[2] == y.p[2];
+}
+
+// Where items [b, e) (more than a leaf holds, not all at one position) split: at the middle of
+// the box's longest side, slid to the nearest point when one side would be empty, so that a
+// stray point far from the rest ends alone in a small leaf instead of widening a leaf of surface
+// points (a count-median split would). Deep nodes split by count (ties by the other coordinates,
+// then id), at the edge of the median's run of equal points, so that copies of a point stay in
+// one leaf; deeper still, by plain count, which bounds the depth: search::detail::kKnnMaxDepth.
 std::size_t split(Item* items, std::size_t b, std::size_t e, const KnnBox& box, std::size_t depth) {
   int dim = 0;
   for (int d = 1; d < 3; ++d) {
@@ -57,30 +66,53 @@ std::size_t split(Item* items, std::size_t b, std::size_t e, const KnnBox& box, 
     return mid;
   }
   const std::size_t mid = b + (e - b) / 2;
-  // Ties by id make the split, and so the search order, independent of the library's
-  // nth_element.
-  std::nth_element(items + b, items + mid, items + e, [dim](const Item& x, const Item& y) {
-    return x.p[dim] != y.p[dim] ? x.p[dim] < y.p[dim] : x.id < y.id;
+  const int d1 = (dim + 1) % 3, d2 = (dim + 2) % 3;
+  // A total order (ties by id) makes the split, and so the search order, independent of the
+  // library's nth_element.
+  std::nth_element(items + b, items + mid, items + e, [=](const Item& x, const Item& y) {
+    if (x.p[dim] != y.p[dim]) return x.p[dim] < y.p[dim];
+    if (x.p[d1] != y.p[d1]) return x.p[d1] < y.p[d1];
+    if (x.p[d2] != y.p[d2]) return x.p[d2] < y.p[d2];
+    return x.id < y.id;
   });
-  return mid;
+  if (depth >= kMidpointDepth + search::detail::kKnnGroupDepth) return mid;
+  // The median's copies: the end of [b, mid) and the start of [mid, e). Not every point is one
+  // of them (the box is not one point), so one edge of the run leaves both sides non-empty.
+  const Item pivot = items[mid];
+  const auto is_copy = [&pivot](const Item& it) { return same_position(it, pivot); };
+  const std::size_t run_begin = std::size_t(
+      std::partition(items + b, items + mid, [&](const Item& it) { return !is_copy(it); }) -
+      items);
+  const std::size_t run_end = std::size_t(std::partition(items + mid, items + e, is_copy) - items);
+  if (run_begin == b) return run_end;
+  if (run_end == e) return run_begin;
+  return mid - run_begin <= run_end - mid ? run_begin : run_end;
+}
+
+bool one_position(const KnnBox& box) {
+  return box.lo[0] == box.hi[0] && box.lo[1] == box.hi[1] && box.lo[2] == box.hi[2];
 }
 
 }  // namespace
 
 // A binary kd-tree in one array of nodes, children in adjacent pairs (left odd, right even),
 // built level by level so that the layout is the same for any thread count. Leaves hold at most
-// kKnnLeafMax points, stored leaf by leaf in depth-first order (a spatially coherent order).
+// kKnnLeafMax points, or copies of one point; each distinct position is stored once, leaf by
+// leaf in depth-first order (a spatially coherent order), with the ids of its copies.
 struct AllPointsKnn::Impl {
   template <typename T>
   using Array = search::detail::BulkVector<T, std::size_t{512} << 10>;
-  Array<float> xs, ys, zs;                // points leaf by leaf
-  Array<std::uint32_t> ids;               // their positions in the input
+  Array<float> xs, ys, zs;                // distinct positions leaf by leaf
+  Array<std::uint32_t> ids;               // the smallest id at each position
+  Array<std::uint32_t> copy_begin;        // position u's ids: point_ids[copy_begin[u], [u + 1])
+  Array<std::uint32_t> point_ids;         // every id (the search order): by position, ascending
   std::vector<KnnBox> boxes;              // tight bounds of every node's points
   std::vector<std::uint32_t> child;       // a node's left child (right = left + 1); 0: a leaf
   std::vector<std::uint32_t> parent;      // a node's parent (the root's: 0)
   std::vector<std::uint32_t> node_leaf;   // a leaf node's leaf number
   std::vector<std::uint32_t> leaf_node;   // leaf l's node
-  std::vector<std::uint32_t> leaf_begin;  // leaf l holds [leaf_begin[l], leaf_begin[l + 1])
+  std::vector<std::uint32_t> leaf_begin;  // leaf l holds positions [leaf_begin[l], [l + 1])
+  std::vector<std::uint32_t> leaf_point;  // and points [leaf_point[l], leaf_point[l + 1])
 
   explicit Impl(std::span<const Eigen::Vector3f> points) {
     // Ids are 32-bit and 0xFFFFFFFF marks an empty slot; nodes number at most 2 per point.
@@ -97,16 +129,51 @@ struct AllPointsKnn::Impl {
     const std::size_t n = items.size();
     if (n == 0) return;
     build(items);
-    xs.resize(n);
-    ys.resize(n);
-    zs.resize(n);
-    ids.resize(n);
-    parallel_for(n, 1 << 14, [&](std::size_t b, std::size_t e) {
-      for (std::size_t i = b; i < e; ++i) {
-        xs[i] = items[i].p[0];
-        ys[i] = items[i].p[1];
-        zs[i] = items[i].p[2];
-        ids[i] = items[i].id;
+    store_positions(items);
+  }
+
+  // Sorts each leaf's points (by coordinates, then id) so that copies of a point are adjacent,
+  // ids ascending, and stores each run once.
+  void store_positions(Array<Item>& items) {
+    const std::size_t leaves = leaf_point.size() - 1;
+    std::vector<std::uint32_t> runs(leaves + 1, 0);
+    parallel_for(leaves, 64, [&](std::size_t lb, std::size_t le) {
+      for (std::size_t l = lb; l < le; ++l) {
+        Item* b = items.data() + leaf_point[l];
+        Item* e = items.data() + leaf_point[l + 1];
+        std::sort(b, e, [](const Item& x, const Item& y) {
+          for (int d = 0; d < 3; ++d) {
+            if (x.p[d] != y.p[d]) return x.p[d] < y.p[d];
+          }
+          return x.id < y.id;
+        });
+        std::uint32_t count = 1;
+        for (const Item* it = b + 1; it < e; ++it) count += same_position(it[-1], *it) ? 0 : 1;
+        runs[l + 1] = count;
+      }
+    });
+    for (std::size_t l = 0; l < leaves; ++l) runs[l + 1] += runs[l];
+    const std::size_t m = runs.back();
+    leaf_begin.assign(runs.begin(), runs.end());
+    xs.resize(m);
+    ys.resize(m);
+    zs.resize(m);
+    ids.resize(m);
+    copy_begin.resize(m + 1);
+    point_ids.resize(items.size());
+    copy_begin[m] = static_cast<std::uint32_t>(items.size());
+    parallel_for(leaves, 64, [&](std::size_t lb, std::size_t le) {
+      for (std::size_t l = lb; l < le; ++l) {
+        std::size_t u = leaf_begin[l];
+        for (std::size_t j = leaf_point[l]; j < leaf_point[l + 1]; ++j) {
+          point_ids[j] = items[j].id;
+          if (j > leaf_point[l] && same_position(items[j - 1], items[j])) continue;
+          xs[u] = items[j].p[0];
+          ys[u] = items[j].p[1];
+          zs[u] = items[j].p[2];
+          ids[u] = items[j].id;
+          copy_begin[u++] = static_cast<std::uint32_t>(j);
+        }
       }
     });
   }
@@ -134,7 +201,8 @@ struct AllPointsKnn::Impl {
           Range& r = level[i];
           const KnnBox box = bounds(items.data() + r.b, items.data() + r.e);
           boxes[r.node] = box;
-          r.mid = r.e - r.b <= kKnnLeafMax
+          // A leaf: few points, or copies of one point (searched once however many).
+          r.mid = r.e - r.b <= kKnnLeafMax || one_position(box)
                       ? r.b
                       : static_cast<std::uint32_t>(split(items.data(), r.b, r.e, box, depth));
         }
@@ -158,13 +226,13 @@ struct AllPointsKnn::Impl {
     std::sort(leaves.begin(), leaves.end());
     node_leaf.assign(boxes.size(), 0);
     leaf_node.resize(leaves.size());
-    leaf_begin.resize(leaves.size() + 1);
+    leaf_point.resize(leaves.size() + 1);
     for (std::size_t l = 0; l < leaves.size(); ++l) {
-      leaf_begin[l] = leaves[l].first;
+      leaf_point[l] = leaves[l].first;
       leaf_node[l] = leaves[l].second;
       node_leaf[leaves[l].second] = static_cast<std::uint32_t>(l);
     }
-    leaf_begin.back() = static_cast<std::uint32_t>(items.size());
+    leaf_point.back() = static_cast<std::uint32_t>(items.size());
   }
 
   search::detail::KnnTreeView view() const {
@@ -172,6 +240,8 @@ struct AllPointsKnn::Impl {
             ys.data(),
             zs.data(),
             ids.data(),
+            copy_begin.data(),
+            point_ids.data(),
             boxes.data(),
             child.data(),
             parent.data(),
@@ -181,9 +251,10 @@ struct AllPointsKnn::Impl {
             leaf_begin.size() - 1};
   }
 
+  // The leaf holding point j of the search order.
   std::size_t leaf_of(std::size_t j) const {
-    return std::size_t(std::upper_bound(leaf_begin.begin(), leaf_begin.end(), j) -
-                       leaf_begin.begin()) -
+    return std::size_t(std::upper_bound(leaf_point.begin(), leaf_point.end(), j) -
+                       leaf_point.begin()) -
            1;
   }
 };
@@ -194,16 +265,18 @@ AllPointsKnn::AllPointsKnn(std::span<const Eigen::Vector3f> points)
 AllPointsKnn::~AllPointsKnn() = default;
 
 std::size_t AllPointsKnn::size() const {
-  return impl_->ids.size();
+  return impl_->point_ids.size();
 }
 
 std::uint32_t AllPointsKnn::point_of(std::size_t j) const {
-  return impl_->ids[j];
+  return impl_->point_ids[j];
 }
 
 std::size_t AllPointsKnn::align(std::size_t j) const {
   if (j >= size()) return size();
-  return impl_->leaf_begin[impl_->leaf_of(j)];
+  // A leaf of many copies is searched once per run of kRun points: batches still split it.
+  const std::size_t start = impl_->leaf_point[impl_->leaf_of(j)];
+  return start + (j - start) / kRun * kRun;
 }
 
 void AllPointsKnn::search(std::size_t begin, std::size_t end, std::size_t k, Neighbor* out) const {

@@ -1,6 +1,7 @@
 #include "cloudforge/search/kdtree.hpp"
 
 #include "search/batch_neighbors.hpp"
+#include "search/distinct_positions.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -14,13 +15,16 @@
 namespace cloudforge {
 namespace {
 
-// nanoflann's dataset interface over the finite points, addressed through an index table.
+// nanoflann's dataset interface over the distinct finite positions, each addressed by its
+// smallest id.
 struct FinitePoints {
   std::span<const Eigen::Vector3f> points;
-  std::vector<std::uint32_t> ids;  // position in `points` of each indexed point
+  search::detail::DistinctPositions positions;
 
-  std::size_t kdtree_get_point_count() const { return ids.size(); }
-  float kdtree_get_pt(std::size_t i, std::size_t dim) const { return points[ids[i]][dim]; }
+  std::size_t kdtree_get_point_count() const { return positions.size(); }
+  float kdtree_get_pt(std::size_t u, std::size_t dim) const {
+    return points[positions.first[u]][dim];
+  }
   template <class Box>
   bool kdtree_get_bbox(Box&) const {
     return false;
@@ -46,42 +50,69 @@ struct KdTree::Impl {
     index.buildIndex();
   }
 
-  // Our own distance for nanoflann's candidate i (nanoflann may round differently).
-  Neighbor exact(const Eigen::Vector3f& q, std::uint32_t i) const {
-    const std::uint32_t id = data.ids[i];
-    return {id, squared_distance(data.points[id], q)};
+  // Our own distance to nanoflann's position u (nanoflann may round differently); `index` is
+  // the position number until expanded.
+  Neighbor exact(const Eigen::Vector3f& q, std::uint32_t u) const {
+    return {u, squared_distance(data.points[data.positions.first[u]], q)};
+  }
+
+  // Appends up to `limit` smallest ids of each position in [b, e) with its distance.
+  void expand(const Neighbor* b, const Neighbor* e, std::size_t limit,
+              std::vector<Neighbor>& out) const {
+    const auto& pos = data.positions;
+    for (const Neighbor* c = b; c < e; ++c) {
+      const std::uint32_t from = pos.begin[c->index];
+      const std::size_t count = std::min<std::size_t>(pos.copies(c->index), limit);
+      for (std::size_t i = from; i < from + count; ++i) {
+        out.push_back({pos.ids[i], c->squared_distance});
+      }
+    }
   }
 
   // The k nearest; with a bound, only those nearer than it (the search prunes by it from the
-  // start, so a query far from every point costs little).
+  // start, so a query far from every point costs little). Searches positions: the nearest ones
+  // up to k points, with every position tied at the last one's distance; then only the k
+  // smallest ids of each can be among the k nearest points.
   void knn(const Eigen::Vector3f& q, std::size_t k, std::vector<Neighbor>& out,
            float squared_bound = std::numeric_limits<float>::max()) const {
     // One extra candidate reveals ties at the k-th distance, which are then resolved by index.
-    const std::size_t want = std::min(k + 1, data.ids.size());
+    const std::size_t want = std::min(k + 1, data.positions.size());
     // Scratch kept per thread: batch searches call this millions of times.
     thread_local std::vector<std::uint32_t> ids;
     thread_local std::vector<float> dists;
+    thread_local std::vector<Neighbor> found;
     ids.resize(want);
     dists.resize(want);
     nanoflann::KNNResultSet<float, std::uint32_t, std::size_t> result(want);
     result.init(ids.data(), dists.data());
     dists[want - 1] = squared_bound;  // the result set's worst distance: prunes the search
     index.findNeighbors(result, q.data(), nanoflann::SearchParams());
-    const std::size_t found = result.size();
-    for (std::size_t i = 0; i < found; ++i) out.push_back(exact(q, ids[i]));
-    std::sort(out.begin(), out.end(), nearer);
-    if (out.size() > k) {
-      const float last = out[k - 1].squared_distance;
-      if (out[k].squared_distance <= last * (1 + kSlack)) {
-        out.clear();
-        within(q, last, out);
-      }
-      out.resize(k);
+    found.clear();
+    for (std::size_t i = 0; i < result.size(); ++i) found.push_back(exact(q, ids[i]));
+    std::sort(found.begin(), found.end(), nearer);
+    // The first position at which the points so far number k.
+    std::size_t last = found.size(), points = 0;
+    for (std::size_t i = 0; i < found.size() && last == found.size(); ++i) {
+      points += data.positions.copies(found[i].index);
+      if (points >= k) last = i;
     }
+    if (last + 1 < found.size()) {
+      const float d = found[last].squared_distance;
+      if (found[last + 1].squared_distance <= d * (1 + kSlack)) {
+        found.clear();
+        within_positions(q, d, found);
+      } else {
+        found.resize(last + 1);
+      }
+    }
+    expand(found.data(), found.data() + found.size(), k, out);
+    if (data.positions.has_copies()) std::sort(out.begin(), out.end(), nearer);
+    if (out.size() > k) out.resize(k);
   }
 
-  void within(const Eigen::Vector3f& q, float squared_radius, std::vector<Neighbor>& out,
-              bool sorted = true) const {
+  // The positions within the radius (by our distance), sorted by distance then smallest id.
+  void within_positions(const Eigen::Vector3f& q, float squared_radius, std::vector<Neighbor>& out,
+                        bool sorted = true) const {
     thread_local std::vector<std::pair<std::uint32_t, float>> matches;
     matches.clear();
     nanoflann::SearchParams params;
@@ -95,22 +126,29 @@ struct KdTree::Impl {
     if (sorted) std::sort(out.begin(), out.end(), nearer);
   }
 
+  void within(const Eigen::Vector3f& q, float squared_radius, std::vector<Neighbor>& out,
+              bool sorted = true) const {
+    thread_local std::vector<Neighbor> found;
+    found.clear();
+    within_positions(q, squared_radius, found, sorted);
+    // Every id is part of the answer; the expansion is sorted unless positions tie.
+    expand(found.data(), found.data() + found.size(), std::numeric_limits<std::size_t>::max(),
+           out);
+    if (sorted && data.positions.has_copies()) std::sort(out.begin(), out.end(), nearer);
+  }
+
   static constexpr float kSlack = 1e-5f;  // relative; far above float rounding of a distance
 };
 
 KdTree::KdTree(std::span<const Eigen::Vector3f> points) {
-  FinitePoints data{points, {}};
-  data.ids.reserve(points.size());
-  for (std::size_t i = 0; i < points.size(); ++i) {
-    if (points[i].allFinite()) data.ids.push_back(static_cast<std::uint32_t>(i));
-  }
+  FinitePoints data{points, search::detail::group_positions(points)};
   impl_ = std::make_unique<Impl>(std::move(data));
 }
 
 KdTree::~KdTree() = default;
 
 std::size_t KdTree::size() const {
-  return impl_->data.ids.size();
+  return impl_->data.positions.ids.size();
 }
 
 void KdTree::search(const Eigen::Vector3f& query, const Neighborhood& hood,

@@ -13,14 +13,17 @@ namespace cloudforge::search::detail {
 
 #define CLOUDFORGE_KNN_INLINE [[gnu::always_inline]] inline
 
-// Leaves hold at most this many points: few enough to prune well and for a 32-bit candidate
-// mask, enough that a leaf's distances vectorise.
+// Leaves hold at most this many points (or copies of one point; each distinct position is
+// stored once): few enough to prune well and for a 32-bit candidate mask, enough that a leaf's
+// distances vectorise.
 constexpr std::size_t kKnnLeafMax = 32;
 static_assert(kKnnLeafMax <= 32, "candidate masks are 32-bit");
-// The deepest a leaf can lie (all_points_knn.cpp: 64 middle-of-box levels, then count splits of
-// at most 2^32 points into leaves of 32: 27 levels); the search's stack holds depth + 1 nodes.
+// The deepest a leaf can lie (all_points_knn.cpp: 64 middle-of-box levels, 64 levels of count
+// splits that keep copies together, then plain count splits of at most 2^32 points into leaves
+// of 32: 27 levels); the search's stack holds depth + 1 nodes.
 constexpr std::size_t kKnnMidpointDepth = 64;
-constexpr std::size_t kKnnMaxDepth = kKnnMidpointDepth + 27;
+constexpr std::size_t kKnnGroupDepth = 64;
+constexpr std::size_t kKnnMaxDepth = kKnnMidpointDepth + kKnnGroupDepth + 27;
 
 struct KnnBox {
   float lo[3], hi[3];
@@ -29,20 +32,22 @@ struct KnnBox {
 // The tree as the kernel reads it (built in all_points_knn.cpp): nodes in one array, children in
 // adjacent pairs (left odd, right even), leaves numbered in the order their points are stored.
 struct KnnTreeView {
-  const float *xs, *ys, *zs;        // points leaf by leaf
-  const std::uint32_t* ids;         // their positions in the input
+  const float *xs, *ys, *zs;        // distinct positions leaf by leaf
+  const std::uint32_t* ids;         // the smallest id (position in the input) at each
+  const std::uint32_t* copy_begin;  // position u's ids: point_ids[copy_begin[u], [u + 1])
+  const std::uint32_t* point_ids;   // every id by position, ascending within one
   const KnnBox* boxes;              // tight bounds of every node's points
   const std::uint32_t* child;       // a node's left child (right = left + 1); 0: a leaf
   const std::uint32_t* parent;      // a node's parent
   const std::uint32_t* node_leaf;   // a leaf node's leaf number
   const std::uint32_t* leaf_node;   // leaf l's node
-  const std::uint32_t* leaf_begin;  // leaf l holds [leaf_begin[l], leaf_begin[l + 1])
+  const std::uint32_t* leaf_begin;  // leaf l holds positions [leaf_begin[l], [l + 1])
   std::size_t leaves;               // number of leaves
 };
 
 // One call of a kernel variant: the k nearest (rows of `width`) of the search-ordered points
-// [begin, end), whose first leaf is `leaf`, written as in AllPointsKnn::search; `keys` is scratch
-// of kKnnLeafMax rows.
+// [begin, end) (indices into point_ids), whose first leaf is `leaf`, written as in
+// AllPointsKnn::search; `keys` is scratch of kKnnLeafMax rows.
 struct KnnSearchRequest {
   const KnnTreeView* tree;
   std::size_t leaf, begin, end, width;
@@ -93,7 +98,7 @@ template <bool kBranchFree>
 struct KnnLeafBatch {
   const KnnTreeView* tree = nullptr;
   std::size_t width = 0;
-  std::size_t count = 0;  // the queries: points [first, first + count) of the leaf
+  std::size_t count = 0;  // the queries: positions [first, first + count) of the leaf
   std::size_t first = 0;
   KnnBox box{};
   std::uint64_t* keys = nullptr;  // count rows of width keys, sorted, kKnnEmpty until filled
@@ -119,10 +124,22 @@ struct KnnLeafBatch {
     worst[q] = knn_key_distance(row[width - 1]);
   }
 
+  // The copies after the first at position u, ids ascending, until one is not among the k best.
+  CLOUDFORGE_KNN_INLINE void offer_copies(std::size_t q, float d, std::size_t u) {
+    const KnnTreeView& t = *tree;
+    const std::uint64_t* row = keys + q * width;
+    for (std::size_t c = t.copy_begin[u] + 1; c < t.copy_begin[u + 1]; ++c) {
+      const std::uint64_t key = knn_key(d, t.point_ids[c]);
+      if (key >= row[width - 1]) break;
+      offer(q, key);
+    }
+  }
+
   CLOUDFORGE_KNN_INLINE void scan_leaf(std::size_t leaf) {
     const KnnTreeView& t = *tree;
     const std::size_t b = t.leaf_begin[leaf], n = t.leaf_begin[leaf + 1] - b;
     const KnnBox& leaf_box = t.boxes[t.leaf_node[leaf]];
+    const bool copies = t.copy_begin[b + n] - t.copy_begin[b] != n;
     for (std::size_t q = 0; q < count; ++q) {
       const std::size_t j = first + q;
       const float qx = t.xs[j], qy = t.ys[j], qz = t.zs[j];
@@ -142,10 +159,14 @@ struct KnnLeafBatch {
         for (; mask != 0; mask &= mask - 1) {
           const std::size_t i = std::size_t(__builtin_ctz(mask));
           offer(q, knn_key(d[i], t.ids[b + i]));
+          if (copies) offer_copies(q, d[i], b + i);
         }
       } else {
         for (std::size_t i = 0; i < n; ++i) {
-          if (d[i] <= worst[q]) offer(q, knn_key(d[i], t.ids[b + i]));
+          if (d[i] <= worst[q]) {
+            offer(q, knn_key(d[i], t.ids[b + i]));
+            if (copies) offer_copies(q, d[i], b + i);
+          }
         }
       }
     }
@@ -218,15 +239,20 @@ CLOUDFORGE_KNN_INLINE void knn_search_range(const KnnSearchRequest& r) {
   batch.tree = &tree;
   batch.width = width;
   batch.keys = keys;
-  for (std::size_t leaf = r.leaf; leaf < tree.leaves && tree.leaf_begin[leaf] < end; ++leaf) {
+  for (std::size_t leaf = r.leaf;
+       leaf < tree.leaves && tree.copy_begin[tree.leaf_begin[leaf]] < end; ++leaf) {
     batch.search_leaf(leaf);
-    const std::size_t from = begin > batch.first ? begin : batch.first;
-    const std::size_t to = end < batch.first + batch.count ? end : batch.first + batch.count;
-    for (std::size_t j = from; j < to; ++j) {
-      const std::uint64_t* row = keys + (j - batch.first) * width;
-      Neighbor* dst = out + (j - begin) * width;
-      for (std::size_t i = 0; i < width; ++i) {
-        dst[i] = {static_cast<std::uint32_t>(row[i]), knn_key_distance(row[i])};
+    // Every copy of a position gets the position's list.
+    for (std::size_t q = 0; q < batch.count; ++q) {
+      const std::size_t u = batch.first + q;
+      const std::size_t from = begin > tree.copy_begin[u] ? begin : tree.copy_begin[u];
+      const std::size_t to = end < tree.copy_begin[u + 1] ? end : tree.copy_begin[u + 1];
+      const std::uint64_t* row = keys + q * width;
+      for (std::size_t j = from; j < to; ++j) {
+        Neighbor* dst = out + (j - begin) * width;
+        for (std::size_t i = 0; i < width; ++i) {
+          dst[i] = {static_cast<std::uint32_t>(row[i]), knn_key_distance(row[i])};
+        }
       }
     }
   }
