@@ -26,19 +26,30 @@ DistinctPositions group_positions(std::span<const Eigen::Vector3f> points) {
   for (const auto& p : points) finite += p.allFinite() ? 1 : 0;
   std::size_t slots = 16;
   while (slots < 2 * finite) slots *= 2;
-  // Open addressing: each slot holds a position number + 1 (0: empty).
-  std::vector<std::uint32_t> table(slots, 0);
+  // Open addressing: a slot holds a position's smallest id + 1 (0: empty) and its number.
+  struct Slot {
+    std::uint32_t first_plus_one = 0, position = 0;
+  };
+  std::vector<Slot> table(slots);
   std::vector<std::uint32_t> position_of(points.size(), 0);
   for (std::size_t i = 0; i < points.size(); ++i) {
     const Eigen::Vector3f& p = points[i];
     if (!p.allFinite()) continue;
     std::size_t s = position_hash(p) & (slots - 1);
-    while (table[s] != 0 && points[out.first[table[s] - 1]] != p) s = (s + 1) & (slots - 1);
-    if (table[s] == 0) {
-      out.first.push_back(static_cast<std::uint32_t>(i));
-      table[s] = static_cast<std::uint32_t>(out.first.size());
+    while (table[s].first_plus_one != 0 && points[table[s].first_plus_one - 1] != p) {
+      s = (s + 1) & (slots - 1);
     }
-    position_of[i] = table[s] - 1;
+    if (table[s].first_plus_one == 0) {
+      table[s] = {static_cast<std::uint32_t>(i + 1), static_cast<std::uint32_t>(out.first.size())};
+      out.first.push_back(static_cast<std::uint32_t>(i));
+    }
+    position_of[i] = table[s].position;
+  }
+  if (out.first.size() == finite) {  // no copies: position u is the point first[u]
+    out.ids = out.first;
+    out.begin.resize(finite + 1);
+    for (std::size_t u = 0; u <= finite; ++u) out.begin[u] = static_cast<std::uint32_t>(u);
+    return out;
   }
   // Counting sort by position; scanning ids upwards keeps each position's ids ascending.
   out.begin.assign(out.first.size() + 1, 0);

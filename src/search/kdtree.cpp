@@ -87,26 +87,38 @@ struct KdTree::Impl {
     result.init(ids.data(), dists.data());
     dists[want - 1] = squared_bound;  // the result set's worst distance: prunes the search
     index.findNeighbors(result, q.data(), nanoflann::SearchParams());
-    found.clear();
-    for (std::size_t i = 0; i < result.size(); ++i) found.push_back(exact(q, ids[i]));
-    std::sort(found.begin(), found.end(), nearer);
+    // Without copies a position is a point: the candidates go straight to `out`.
+    const bool copies = data.positions.has_copies();
+    std::vector<Neighbor>& cand = copies ? found : out;
+    cand.clear();
+    for (std::size_t i = 0; i < result.size(); ++i) cand.push_back(exact(q, ids[i]));
+    // Positions are numbered in order of their smallest id: (distance, number) order is
+    // (distance, smallest id) order.
+    std::sort(cand.begin(), cand.end(), nearer);
     // The first position at which the points so far number k.
-    std::size_t last = found.size(), points = 0;
-    for (std::size_t i = 0; i < found.size() && last == found.size(); ++i) {
-      points += data.positions.copies(found[i].index);
-      if (points >= k) last = i;
-    }
-    if (last + 1 < found.size()) {
-      const float d = found[last].squared_distance;
-      if (found[last + 1].squared_distance <= d * (1 + kSlack)) {
-        found.clear();
-        within_positions(q, d, found);
-      } else {
-        found.resize(last + 1);
+    std::size_t last = std::min(k - 1, cand.size());
+    if (copies) {
+      last = cand.size();
+      for (std::size_t i = 0, points = 0; i < cand.size() && last == cand.size(); ++i) {
+        points += data.positions.copies(cand[i].index);
+        if (points >= k) last = i;
       }
     }
-    expand(found.data(), found.data() + found.size(), k, out);
-    if (data.positions.has_copies()) std::sort(out.begin(), out.end(), nearer);
+    if (last + 1 < cand.size()) {
+      const float d = cand[last].squared_distance;
+      if (cand[last + 1].squared_distance <= d * (1 + kSlack)) {
+        cand.clear();
+        within_positions(q, d, cand);
+      } else {
+        cand.resize(last + 1);
+      }
+    }
+    if (copies) {
+      expand(cand.data(), cand.data() + cand.size(), k, out);
+      std::sort(out.begin(), out.end(), nearer);
+    } else {
+      for (Neighbor& n : out) n.index = data.positions.first[n.index];
+    }
     if (out.size() > k) out.resize(k);
   }
 
@@ -128,13 +140,18 @@ struct KdTree::Impl {
 
   void within(const Eigen::Vector3f& q, float squared_radius, std::vector<Neighbor>& out,
               bool sorted = true) const {
+    if (!data.positions.has_copies()) {
+      within_positions(q, squared_radius, out, sorted);
+      for (Neighbor& n : out) n.index = data.positions.first[n.index];
+      return;
+    }
     thread_local std::vector<Neighbor> found;
     found.clear();
     within_positions(q, squared_radius, found, sorted);
     // Every id is part of the answer; the expansion is sorted unless positions tie.
     expand(found.data(), found.data() + found.size(), std::numeric_limits<std::size_t>::max(),
            out);
-    if (sorted && data.positions.has_copies()) std::sort(out.begin(), out.end(), nearer);
+    if (sorted) std::sort(out.begin(), out.end(), nearer);
   }
 
   static constexpr float kSlack = 1e-5f;  // relative; far above float rounding of a distance
