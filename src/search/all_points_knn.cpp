@@ -81,8 +81,7 @@ std::size_t split(Item* items, std::size_t b, std::size_t e, const KnnBox& box, 
   const Item pivot = items[mid];
   const auto is_copy = [&pivot](const Item& it) { return same_position(it, pivot); };
   const std::size_t run_begin = std::size_t(
-      std::partition(items + b, items + mid, [&](const Item& it) { return !is_copy(it); }) -
-      items);
+      std::partition(items + b, items + mid, [&](const Item& it) { return !is_copy(it); }) - items);
   const std::size_t run_end = std::size_t(std::partition(items + mid, items + e, is_copy) - items);
   if (run_begin == b) return run_end;
   if (run_end == e) return run_begin;

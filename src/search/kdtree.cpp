@@ -149,8 +149,7 @@ struct KdTree::Impl {
     found.clear();
     within_positions(q, squared_radius, found, sorted);
     // Every id is part of the answer; the expansion is sorted unless positions tie.
-    expand(found.data(), found.data() + found.size(), std::numeric_limits<std::size_t>::max(),
-           out);
+    expand(found.data(), found.data() + found.size(), std::numeric_limits<std::size_t>::max(), out);
     if (sorted) std::sort(out.begin(), out.end(), nearer);
   }
 
