@@ -3,7 +3,8 @@
 // outlier removal, normals and orientation. Same results as KdTree::knn for each point (nearest
 // first, ties by index, exact to the last bit) but several times faster: the tree is built for
 // these queries (points stored leaf by leaf; the points of a leaf are searched together, in one
-// walk up from their leaf), with no per-query allocation.
+// walk up from their leaf), with no per-query allocation. Copies of a point are stored and
+// searched once (their lists are equal), so repeated points cost no more than one.
 #include <algorithm>
 #include <cstddef>
 #include <cstdint>

@@ -14,7 +14,9 @@ namespace cloudforge {
 
 class KdTree {
  public:
-  // Indexes the finite points of `points` (which must outlive the tree). O(n log n).
+  // Indexes the finite points of `points` (which must outlive the tree), each distinct position
+  // once with the ids of its copies, so that repeated points never make a query examine them
+  // all. O(n log n).
   explicit KdTree(std::span<const Eigen::Vector3f> points);
   ~KdTree();
   KdTree(const KdTree&) = delete;
@@ -22,7 +24,7 @@ class KdTree {
 
   // Neighbours of `query`, nearest first, ties broken by index so results never depend on the
   // build. A query point that is itself indexed is its own first neighbour (distance 0).
-  // O(log n + result) expected.
+  // O(log n + result) expected, however many copies of a point there are.
   void search(const Eigen::Vector3f& query, const Neighborhood& hood,
               std::vector<Neighbor>& out) const;
   void knn(const Eigen::Vector3f& query, std::size_t k, std::vector<Neighbor>& out) const {
