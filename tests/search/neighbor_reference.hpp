@@ -5,6 +5,9 @@
 #include <cmath>
 #include <vector>
 
+#include <gtest/gtest.h>
+
+#include "cloudforge/search/all_points_knn.hpp"
 #include "cloudforge/search/kdtree.hpp"
 #include "support/shapes.hpp"
 
@@ -25,6 +28,23 @@ inline std::vector<Neighbor> brute_force(const std::vector<Eigen::Vector3f>& pts
   });
   if (hood.k > 0 && all.size() > hood.k) all.resize(hood.k);
   return all;
+}
+
+// knn_all's lists equal brute force for every `step`-th point (non-finite points: empty lists).
+inline void expect_knn_all_is_brute_force(const std::vector<Eigen::Vector3f>& pts, std::size_t k,
+                                          std::size_t step = 1) {
+  const NeighborLists lists = knn_all(pts, k);
+  ASSERT_EQ(lists.size(), pts.size());
+  for (std::size_t i = 0; i < pts.size(); i += step) {
+    if (!pts[i].allFinite()) {
+      EXPECT_TRUE(lists.of(i).empty());
+      continue;
+    }
+    const auto want = brute_force(pts, pts[i], Neighborhood::knn(k));
+    const auto got = lists.of(i);
+    ASSERT_TRUE(std::equal(want.begin(), want.end(), got.begin(), got.end()))
+        << "point " << i << " k=" << k << " n=" << pts.size();
+  }
 }
 
 }  // namespace cloudforge::test

@@ -9,49 +9,30 @@
 
 using namespace cloudforge;
 
-namespace {
-
-void expect_brute_force(const std::vector<Eigen::Vector3f>& pts, std::size_t k) {
-  const NeighborLists lists = knn_all(pts, k);
-  ASSERT_EQ(lists.size(), pts.size());
-  for (std::size_t i = 0; i < pts.size(); ++i) {
-    if (!pts[i].allFinite()) {
-      EXPECT_TRUE(lists.of(i).empty());
-      continue;
-    }
-    const auto want = test::brute_force(pts, pts[i], Neighborhood::knn(k));
-    const auto got = lists.of(i);
-    ASSERT_TRUE(std::equal(want.begin(), want.end(), got.begin(), got.end()))
-        << "point " << i << " k=" << k << " n=" << pts.size();
-  }
-}
-
-}  // namespace
-
 TEST(AllPointsKnn, MatchesBruteForceOnRandomAndTiedClouds) {
   for (bool grid : {false, true}) {
     auto pts = test::random_points(3000, 11, grid);
     pts[5] = Eigen::Vector3f::Constant(std::nanf(""));
     pts[6] = pts[7];  // an exact duplicate: the lower index comes first for both
-    for (std::size_t k : {1, 2, 10, 31}) expect_brute_force(pts, k);
+    for (std::size_t k : {1, 2, 10, 31}) test::expect_knn_all_is_brute_force(pts, k);
   }
 }
 
 TEST(AllPointsKnn, SmallCloudsAndKAboveSize) {
   for (std::size_t n : {0, 1, 2, 7, 8, 17, 40}) {
     const auto pts = test::random_points(n, 3, false);
-    expect_brute_force(pts, 5);
-    expect_brute_force(pts, 50);  // every point gets all n points
+    test::expect_knn_all_is_brute_force(pts, 5);
+    test::expect_knn_all_is_brute_force(pts, 50);  // every point gets all n points
   }
 }
 
 TEST(AllPointsKnn, AllPointsEqualAndClusteredExtremes) {
   std::vector<Eigen::Vector3f> same(100, Eigen::Vector3f(1, 2, 3));
-  expect_brute_force(same, 12);
+  test::expect_knn_all_is_brute_force(same, 12);
   // Far-apart clusters: bounds must not overflow or lose points at large coordinates.
   auto pts = test::random_points(600, 4, false);
   for (std::size_t i = 0; i < pts.size(); i += 3) pts[i] += Eigen::Vector3f(1e6f, -1e6f, 0);
-  expect_brute_force(pts, 9);
+  test::expect_knn_all_is_brute_force(pts, 9);
 }
 
 TEST(AllPointsKnn, SameResultsAsKdTreeAndAnyThreadCount) {
@@ -80,7 +61,7 @@ TEST(AllPointsKnn, EveryKernelVariantMatchesBruteForce) {
   for (const search::detail::KnnKernel kernel : kernels) {
     SCOPED_TRACE(static_cast<int>(kernel));
     search::detail::force_knn_kernel(kernel);
-    for (std::size_t k : {1, 7, 16, 17, 51}) expect_brute_force(pts, k);
+    for (std::size_t k : {1, 7, 16, 17, 51}) test::expect_knn_all_is_brute_force(pts, k);
   }
   search::detail::force_knn_kernel(std::nullopt);
 }
@@ -92,13 +73,13 @@ TEST(AllPointsKnn, DeepLopsidedAndExtremeClouds) {
   std::vector<Eigen::Vector3f> geometric;
   for (int i = 0; i < 360; ++i)
     geometric.emplace_back(std::pow(2.5f, float(i % 90)), float(i / 90), 0);
-  expect_brute_force(geometric, 6);
+  test::expect_knn_all_is_brute_force(geometric, 6);
   auto extreme = test::random_points(300, 8, false);
   extreme[0] = Eigen::Vector3f(3e38f, 0, 0);
   extreme[1] = Eigen::Vector3f(-3e38f, 0, 0);
   extreme[2] = Eigen::Vector3f(0, -3e38f, 3e38f);
-  expect_brute_force(extreme, 4);
+  test::expect_knn_all_is_brute_force(extreme, 4);
   std::vector<Eigen::Vector3f> repeated(90, Eigen::Vector3f(0.5f, 0.5f, 0.5f));
   for (int i = 0; i < 10; ++i) repeated.emplace_back(float(i), 0, 0);
-  expect_brute_force(repeated, 40);
+  test::expect_knn_all_is_brute_force(repeated, 40);
 }

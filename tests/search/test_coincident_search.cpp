@@ -32,22 +32,6 @@ std::vector<Eigen::Vector3f> coincident_cloud(std::size_t positions, std::size_t
   return pts;
 }
 
-void expect_all_points_brute_force(const std::vector<Eigen::Vector3f>& pts, std::size_t k,
-                                   std::size_t step) {
-  const NeighborLists lists = knn_all(pts, k);
-  ASSERT_EQ(lists.size(), pts.size());
-  for (std::size_t i = 0; i < pts.size(); i += step) {
-    if (!pts[i].allFinite()) {
-      EXPECT_TRUE(lists.of(i).empty());
-      continue;
-    }
-    const auto want = test::brute_force(pts, pts[i], Neighborhood::knn(k));
-    const auto got = lists.of(i);
-    ASSERT_TRUE(std::equal(want.begin(), want.end(), got.begin(), got.end()))
-        << "point " << i << " k=" << k << " n=" << pts.size();
-  }
-}
-
 }  // namespace
 
 TEST(CoincidentSearch, KdTreeMatchesBruteForce) {
@@ -80,12 +64,12 @@ TEST(CoincidentSearch, AllPointsKnnMatchesBruteForceWithEveryKernel) {
     for (bool grid : {false, true}) {
       // k below, near and above the number of copies of one position.
       const auto small = coincident_cloud(5, 300, 200, grid);
-      for (std::size_t k : {1, 10, 299, 301, 700}) expect_all_points_brute_force(small, k, 7);
+      for (std::size_t k : {1, 10, 299, 301, 700}) test::expect_knn_all_is_brute_force(small, k, 7);
     }
   }
   search::detail::force_knn_kernel(std::nullopt);
   const auto pts = coincident_cloud(5, 3000, 1000, false);
-  expect_all_points_brute_force(pts, 16, 53);
+  test::expect_knn_all_is_brute_force(pts, 16, 53);
 }
 
 // Copies of two points 1e-30 apart beside one at 1e30: 64 middle-of-box splits cannot separate
@@ -97,7 +81,7 @@ TEST(CoincidentSearch, DeepCountSplitsKeepCopiesTogether) {
     if (i % 100 == 0) pts.emplace_back(1e-30f * float(i % 7 + 2), 0.0f, 0.0f);
   }
   pts.emplace_back(1e30f, 0.0f, 0.0f);
-  expect_all_points_brute_force(pts, 12, 3);
+  test::expect_knn_all_is_brute_force(pts, 12, 3);
 }
 
 // 200000 copies of one point: every search touches one position, not 200000 (a quadratic
