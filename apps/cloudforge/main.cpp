@@ -82,6 +82,7 @@ int main(int argc, char** argv) {
   add(cli::add_merge_command);
   add(cli::add_mesh_command);
   add(cli::add_segment_command);
+  add(cli::add_rgbd_command);
   add(cli::add_compare_command);
   add(cli::add_serve_command);
   add(cli::add_monitor_command);

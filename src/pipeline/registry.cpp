@@ -91,6 +91,7 @@ const StageRegistry& StageRegistry::builtin() {
     register_segmentation_stages(r);
     register_segmentation_pair_stages(r);
     register_cluster_stages(r);
+    register_rgbd_stages(r);
     register_mesh_stages(r);
     return r;
   }();

@@ -27,6 +27,7 @@
 #include "cloudforge/filters/pass_through.hpp"
 #include "cloudforge/filters/sampling.hpp"
 #include "cloudforge/filters/voxel_grid.hpp"
+#include "cloudforge/io/image/image_io.hpp"
 #include "cloudforge/io/io.hpp"
 #include "cloudforge/io/poses.hpp"
 #include "cloudforge/mesh/clean.hpp"
@@ -38,6 +39,8 @@
 #include "cloudforge/pipeline/registry.hpp"
 #include "cloudforge/registration/merge_scans.hpp"
 #include "cloudforge/registration/register_pair.hpp"
+#include "cloudforge/rgbd/intrinsics.hpp"
+#include "cloudforge/rgbd/rgbd_to_cloud.hpp"
 #include "cloudforge/segmentation/dbscan.hpp"
 #include "cloudforge/segmentation/euclidean_clusters.hpp"
 #include "cloudforge/segmentation/organized_planes.hpp"
@@ -495,6 +498,32 @@ void add_segmentation_checks(std::map<std::string, StageCheck>& m) {
   add_two_cloud_segmentation_checks(m);
 }
 
+// The RGB-D stages: a depth image of the organized frame's z with PCL's intrinsics file, read
+// back as the library reads it; the depth image writer against its library calls.
+void add_rgbd_checks(std::map<std::string, StageCheck>& m) {
+  m["readers.rgbd"] = [](Inputs& in) {
+    const Image depth = cloud_to_depth_image(in.organized);
+    write_image(in.dir.file("d.png"), depth);
+    test::write_bytes(in.dir.file("k.xml"),
+                      "<depth><focal_length_x>525</focal_length_x><focal_length_y>525"
+                      "</focal_length_y><principal_point_x>80</principal_point_x>"
+                      "<principal_point_y>60</principal_point_y></depth>");
+    const RgbdCalibration k = read_rgbd_calibration(in.dir.file("k.xml"), {160, 120});
+    const PointCloud want = rgbd_to_cloud(depth, nullptr, k.depth);
+    EXPECT_GT(want.size(), 0u);
+    expect_same(
+        run_stage("readers.rgbd",
+                  {{"filename", in.dir.file("d.png")}, {"intrinsics", in.dir.file("k.xml")}}, {}),
+        want, "readers.rgbd");
+  };
+  m["writers.depth_image"] = [](Inputs& in) {
+    run_stage("writers.depth_image", {{"filename", in.dir.file("w.png")}},
+              {Data::of(in.organized)});
+    write_image(in.dir.file("direct.png"), cloud_to_depth_image(in.organized));
+    EXPECT_EQ(bytes_of(in.dir.file("w.png")), bytes_of(in.dir.file("direct.png")));
+  };
+}
+
 std::map<std::string, StageCheck> stage_checks() {
   std::map<std::string, StageCheck> m;
   auto filter = [&m](const std::string& name, json given,
@@ -726,6 +755,7 @@ std::map<std::string, StageCheck> stage_checks() {
   add_hull_checks(m);
   add_segmentation_checks(m);
   add_mesh_checks(m);
+  add_rgbd_checks(m);
   return m;
 }
 
