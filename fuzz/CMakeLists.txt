@@ -5,7 +5,8 @@ if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
   message(FATAL_ERROR "CLOUDFORGE_BUILD_FUZZ needs clang (CMAKE_CXX_COMPILER=clang++)")
 endif()
 file(GLOB CLOUDFORGE_FUZZ_SOURCES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/src/core/*.cpp
-     ${PROJECT_SOURCE_DIR}/src/io/*.cpp ${PROJECT_SOURCE_DIR}/src/io/*/*.cpp)
+     ${PROJECT_SOURCE_DIR}/src/io/*.cpp ${PROJECT_SOURCE_DIR}/src/io/*/*.cpp
+     ${PROJECT_SOURCE_DIR}/src/rgbd/*.cpp)
 # tinygltf is compiled in, instrumented, instead of linking Debian's shared build.
 add_library(cloudforge_fuzz_io STATIC ${CLOUDFORGE_FUZZ_SOURCES} tinygltf_implementation.cpp)
 target_include_directories(cloudforge_fuzz_io PUBLIC ${PROJECT_SOURCE_DIR}/include
@@ -14,7 +15,7 @@ target_link_libraries(cloudforge_fuzz_io PUBLIC Eigen3::Eigen nlohmann_json::nlo
                                          PRIVATE TBB::tbb liblzf::liblzf PNG::PNG TIFF::TIFF JPEG::JPEG)
 # Every translation unit sees the same TinyGLTF class (its members depend on these).
 target_compile_definitions(cloudforge_fuzz_io PUBLIC TINYGLTF_NO_STB_IMAGE TINYGLTF_NO_STB_IMAGE_WRITE)
-foreach(name pcd ply obj xyz poses gltf image)
+foreach(name pcd ply obj xyz poses gltf image calibration)
   add_executable(fuzz_${name} fuzz_${name}.cpp)
   target_link_libraries(fuzz_${name} PRIVATE cloudforge_fuzz_io)
   target_link_options(fuzz_${name} PRIVATE -fsanitize=fuzzer)

@@ -13,7 +13,7 @@ sanitize="-fsanitize=address,undefined -fno-sanitize-recover=undefined -fsanitiz
 cmake -S "$root" -B "$build" -G Ninja -DCMAKE_BUILD_TYPE=Fuzz -DCMAKE_CXX_FLAGS_FUZZ="-O1 -gline-tables-only" \
   -DCMAKE_CXX_COMPILER=clang++ -DCMAKE_CXX_FLAGS="$sanitize" \
   -DCLOUDFORGE_BUILD_FUZZ=ON -DCLOUDFORGE_BUILD_TESTS=OFF -DCLOUDFORGE_BUILD_BENCH=OFF >/dev/null
-targets=(${CLOUDFORGE_FUZZ_TARGETS:-pcd ply obj xyz poses gltf image pipeline http})
+targets=(${CLOUDFORGE_FUZZ_TARGETS:-pcd ply obj xyz poses gltf image calibration pipeline http})
 ninja -C "$build" "${targets[@]/#/fuzz_}" make_image_seeds >/dev/null
 # Seed files come from the regular build's CLI (built here if the tests have not built it).
 [[ -x "$root/build/cloudforge" ]] || "$root/scripts/build.sh" cloudforge >/dev/null
@@ -22,7 +22,7 @@ cf="$root/build/cloudforge"
 # Seed corpora: small files of every encoding from our own writers, plus the regressions.
 seeds="$build/seeds"
 rm -rf "$seeds"
-mkdir -p "$seeds"/{pcd,ply,obj,xyz,poses,gltf,image,pipeline,http}
+mkdir -p "$seeds"/{pcd,ply,obj,xyz,poses,gltf,image,calibration,pipeline,http}
 "$cf" -q sample "$seeds/scan" --scans 1 --width 6 --height 4 >/dev/null
 for enc in ascii binary compressed; do
   "$cf" -q convert "$seeds/scan/scan_00.pcd" "$seeds/pcd/$enc.pcd" --$enc
@@ -48,6 +48,11 @@ printf '# poses\nscan a.pcd\n1 0 0 0.5\n0 1 0 0\n0 0 1 0\n0 0 0 1\n\n0 -1 0 0\n1
   >"$seeds/poses/poses.txt"
 # Images: every format, type and layout our encoders write.
 "$build/fuzz/make_image_seeds" "$seeds/image"
+# Calibration files: PCL's intrinsics XML and Open3D's camera JSON.
+printf '<?xml version="1.0"?>\n<rgb>\n<focal_length_x>525</focal_length_x><focal_length_y>525</focal_length_y>\n<principal_point_x>320</principal_point_x><principal_point_y>240</principal_point_y>\n</rgb>\n<depth><focal_length_x>525</focal_length_x><focal_length_y>525</focal_length_y><principal_point_x>320</principal_point_x><principal_point_y>240</principal_point_y><z_multiplication_factor>0.001</z_multiplication_factor></depth>\n' \
+  >"$seeds/calibration/intrinsics.xml"
+printf '{"width": 640, "height": 480, "intrinsic_matrix": [525, 0, 0, 0, 525, 0, 319.5, 239.5, 1]}' \
+  >"$seeds/calibration/open3d.json"
 # Pipelines: the examples, and a few malformed ones (a --set / --var section after "#set").
 cp "$root"/pipelines/*.json "$seeds/pipeline/"
 printf '["a.pcd", {"type": "filters.delay", "seconds": 1e400}, "b.ply"]' >"$seeds/pipeline/overflow.json"

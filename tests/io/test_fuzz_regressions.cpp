@@ -12,6 +12,7 @@
 #include "cloudforge/io/pcd/pcd.hpp"
 #include "cloudforge/io/ply/ply.hpp"
 #include "cloudforge/io/text/xyz.hpp"
+#include "cloudforge/rgbd/intrinsics.hpp"
 #include "support/test_support.hpp"
 
 using namespace cloudforge;
@@ -54,6 +55,12 @@ TEST(FuzzRegressions, GltfInputs) {
 }
 TEST(FuzzRegressions, ImageInputs) {
   replay("image", [](auto b) { parse_image(b, "regression.img"); });
+}
+TEST(FuzzRegressions, CalibrationInputs) {
+  replay("calibration", [](auto b) {
+    parse_rgbd_calibration(std::string_view(reinterpret_cast<const char*>(b.data()), b.size()),
+                           "regression.xml", {.width = 640, .height = 480});
+  });
 }
 TEST(FuzzRegressions, XyzInputs) {
   replay("xyz", [](auto b) { parse_xyz(b, "regression.xyz"); });
