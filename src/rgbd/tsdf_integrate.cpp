@@ -1,0 +1,217 @@
+// TSDF integration: block allocation along the rays of the valid pixels, then a projective
+// update of every voxel of the blocks in the frustum. Each voxel is written by one task only,
+// in a fixed order of arithmetic, so the volume is the same whatever the thread count.
+#include <algorithm>
+#include <cmath>
+#include <string>
+#include <vector>
+
+#include "cloudforge/core/error.hpp"
+#include "cloudforge/core/parallel.hpp"
+#include "cloudforge/rgbd/intrinsics.hpp"
+#include "cloudforge/rgbd/tsdf_volume.hpp"
+#include "rgbd/tsdf_store.hpp"
+
+namespace cloudforge {
+namespace {
+
+using rgbd::detail::Block;
+using rgbd::detail::BlockKey;
+using rgbd::detail::kSide;
+
+constexpr std::size_t kRowChunk = 8;  // rows per allocation task (fixed: output order)
+
+void check_frame(const Image& depth, const Image* colour, const PinholeIntrinsics& intrinsics,
+                 const Eigen::Isometry3d& camera_to_world) {
+  if (depth.empty() || depth.width == 0 || depth.height == 0) {
+    throw InvalidArgument("depth", "image is empty");
+  }
+  if (depth.channels != 1 || depth.type == PixelType::UInt8 ||
+      depth.data.size() != depth.row_bytes() * depth.height) {
+    throw InvalidArgument("depth", "must be one channel of uint16 or float32 of its size");
+  }
+  check_intrinsics(intrinsics, depth.width, depth.height, "intrinsics");
+  if (intrinsics.k1 != 0 || intrinsics.k2 != 0 || intrinsics.p1 != 0 || intrinsics.p2 != 0 ||
+      intrinsics.k3 != 0) {
+    throw InvalidArgument("intrinsics", "distortion is not applied to depth: undistort first");
+  }
+  const Eigen::Matrix3d r = camera_to_world.linear();
+  if (!camera_to_world.matrix().allFinite() ||
+      (r.transpose() * r - Eigen::Matrix3d::Identity()).norm() > 1e-6 || r.determinant() < 0) {
+    throw InvalidArgument("camera_to_world", "must be a finite rigid transform");
+  }
+  if (colour == nullptr) return;
+  if (colour->width != depth.width || colour->height != depth.height) {
+    throw InvalidArgument("colour", "image is " + std::to_string(colour->width) + " x " +
+                                        std::to_string(colour->height) + ", the depth image " +
+                                        std::to_string(depth.width) + " x " +
+                                        std::to_string(depth.height));
+  }
+  if (colour->type != PixelType::UInt8 || colour->channels == 2 ||
+      colour->data.size() != colour->row_bytes() * colour->height) {
+    throw InvalidArgument("colour", "must be 8-bit grey, RGB or RGBA of its size");
+  }
+}
+
+// Depth in metres per pixel, 0 where invalid.
+std::vector<float> depth_metres(const Image& depth, double scale, double max_depth) {
+  const std::size_t w = depth.width, h = depth.height;
+  std::vector<float> out(w * h, 0.0f);
+  const double limit = max_depth > 0 ? max_depth : INFINITY;
+  parallel_for(h, kRowChunk, [&](std::size_t b, std::size_t e) {
+    for (std::size_t v = b; v < e; ++v) {
+      for (std::size_t u = 0; u < w; ++u) {
+        const auto pu = static_cast<std::uint32_t>(u), pv = static_cast<std::uint32_t>(v);
+        const double raw = depth.type == PixelType::Float32
+                               ? static_cast<double>(depth.at<float>(pu, pv))
+                               : static_cast<double>(depth.at<std::uint16_t>(pu, pv));
+        const double z = raw * scale;
+        if (std::isfinite(z) && z > 0 && z <= limit) out[v * w + u] = static_cast<float>(z);
+      }
+    }
+  });
+  return out;
+}
+
+BlockKey block_of(const Eigen::Vector3d& p, double block_length) {
+  const Eigen::Vector3d b = (p / block_length).array().floor();
+  return {static_cast<std::int32_t>(b.x()), static_cast<std::int32_t>(b.y()),
+          static_cast<std::int32_t>(b.z())};
+}
+
+struct Frame {
+  const std::vector<float>& depth;
+  const Image* colour;
+  const PinholeIntrinsics& k;
+  Eigen::Isometry3d camera_to_world, world_to_camera;
+  std::size_t w, h;
+};
+
+// The sorted, distinct blocks the rays of the valid pixels cross within +-sdf_trunc.
+std::vector<BlockKey> touched_blocks(const Frame& f, const TsdfOptions& o) {
+  const double block_length = o.voxel_length * kSide;
+  const auto steps = static_cast<int>(std::ceil(2 * o.sdf_trunc / o.voxel_length));
+  const std::size_t chunks = (f.h + kRowChunk - 1) / kRowChunk;
+  std::vector<std::vector<BlockKey>> per_chunk(chunks);
+  parallel_for(chunks, 1, [&](std::size_t b, std::size_t e) {
+    for (std::size_t c = b; c < e; ++c) {
+      std::vector<BlockKey>& keys = per_chunk[c];
+      for (std::size_t v = c * kRowChunk; v < std::min(f.h, (c + 1) * kRowChunk); ++v) {
+        for (std::size_t u = 0; u < f.w; ++u) {
+          const double d = f.depth[v * f.w + u];
+          if (d <= 0) continue;
+          const Eigen::Vector3d p = f.k.unproject(double(u), double(v), d);
+          const Eigen::Vector3d dir = f.camera_to_world.linear() * p.normalized();
+          const Eigen::Vector3d surface = f.camera_to_world * p;
+          for (int s = 0; s <= steps; ++s) {
+            const double t = -o.sdf_trunc + 2 * o.sdf_trunc * s / steps;
+            const BlockKey key = block_of(surface + t * dir, block_length);
+            if (keys.empty() || !(keys.back() == key)) keys.push_back(key);
+          }
+        }
+      }
+      std::sort(keys.begin(), keys.end());
+      keys.erase(std::unique(keys.begin(), keys.end()), keys.end());
+    }
+  });
+  std::vector<BlockKey> all;
+  for (const auto& keys : per_chunk) all.insert(all.end(), keys.begin(), keys.end());
+  std::sort(all.begin(), all.end());
+  all.erase(std::unique(all.begin(), all.end()), all.end());
+  return all;
+}
+
+// False when the block's bounding sphere is behind the camera or projects beside the image.
+bool in_frustum(const BlockKey& key, const Frame& f, double voxel_length, double far) {
+  const double block_length = voxel_length * kSide;
+  const Eigen::Vector3d centre =
+      (Eigen::Vector3d(key.x, key.y, key.z) + Eigen::Vector3d::Constant(0.5)) * block_length;
+  const double r = 0.5 * std::sqrt(3.0) * block_length;
+  const Eigen::Vector3d q = f.world_to_camera * centre;
+  if (q.z() + r <= 0 || q.z() - r > far) return false;
+  if (q.z() - r <= 0) return true;  // straddles the camera plane: let the voxels decide
+  const double near = q.z() - r;
+  const double u_lo = f.k.cx + f.k.fx * std::min((q.x() - r) / near, (q.x() - r) / (q.z() + r));
+  const double u_hi = f.k.cx + f.k.fx * std::max((q.x() + r) / near, (q.x() + r) / (q.z() + r));
+  const double v_lo = f.k.cy + f.k.fy * std::min((q.y() - r) / near, (q.y() - r) / (q.z() + r));
+  const double v_hi = f.k.cy + f.k.fy * std::max((q.y() + r) / near, (q.y() + r) / (q.z() + r));
+  return u_hi >= -0.5 && v_hi >= -0.5 && u_lo <= double(f.w) - 0.5 && v_lo <= double(f.h) - 0.5;
+}
+
+Rgb8 colour_at(const Image& c, std::size_t pixel) {
+  const std::uint8_t* p = reinterpret_cast<const std::uint8_t*>(c.data.data()) + pixel * c.channels;
+  return c.channels == 1 ? Rgb8{p[0], p[0], p[0]} : Rgb8{p[0], p[1], p[2]};
+}
+
+std::uint8_t blend(std::uint8_t old, std::uint8_t seen, float w) {
+  return static_cast<std::uint8_t>(std::lround((float(old) * w + float(seen)) / (w + 1)));
+}
+
+void integrate_block(Block& block, const BlockKey& key, const Frame& f, const TsdfOptions& o) {
+  const double vl = o.voxel_length;
+  const auto trunc = static_cast<float>(o.sdf_trunc);
+  for (int z = 0; z < kSide; ++z) {
+    for (int y = 0; y < kSide; ++y) {
+      for (int x = 0; x < kSide; ++x) {
+        const Eigen::Vector3d centre(vl * (key.x * kSide + x + 0.5), vl * (key.y * kSide + y + 0.5),
+                                     vl * (key.z * kSide + z + 0.5));
+        const Eigen::Vector3d q = f.world_to_camera * centre;
+        if (!(q.z() > 0)) continue;
+        const double u = std::floor(f.k.fx * q.x() / q.z() + f.k.cx + 0.5);
+        const double v = std::floor(f.k.fy * q.y() / q.z() + f.k.cy + 0.5);
+        if (u < 0 || v < 0 || u >= double(f.w) || v >= double(f.h)) continue;
+        const std::size_t pixel = static_cast<std::size_t>(v) * f.w + static_cast<std::size_t>(u);
+        const float d = f.depth[pixel];
+        if (d <= 0) continue;
+        const float sdf = d - static_cast<float>(q.z());
+        if (sdf < -trunc) continue;
+        const float observed = std::min(1.0f, sdf / trunc);
+        const int i = rgbd::detail::voxel_index(x, y, z);
+        const float w = block.weight[i];
+        block.tsdf[i] = (block.tsdf[i] * w + observed) / (w + 1);
+        block.weight[i] = w + 1;
+        if (f.colour != nullptr && !block.colour.empty()) {
+          const Rgb8 seen = colour_at(*f.colour, pixel);
+          Rgb8& c = block.colour[i];
+          c = {blend(c.r, seen.r, w), blend(c.g, seen.g, w), blend(c.b, seen.b, w)};
+        }
+      }
+    }
+  }
+}
+
+}  // namespace
+
+void TsdfVolume::integrate(const Image& depth, const Image* colour,
+                           const PinholeIntrinsics& intrinsics,
+                           const Eigen::Isometry3d& camera_to_world) {
+  check_frame(depth, colour, intrinsics, camera_to_world);
+  if (options_.with_color && colour == nullptr) {
+    throw InvalidArgument("colour", "is missing while with_color is set");
+  }
+  const double scale =
+      options_.depth_scale.value_or(depth.type == PixelType::Float32 ? 1.0 : 0.001);
+  const std::vector<float> metres = depth_metres(depth, scale, options_.max_depth);
+  const Frame f{metres,          options_.with_color ? colour : nullptr,   intrinsics,
+                camera_to_world, camera_to_world.inverse(Eigen::Isometry), depth.width,
+                depth.height};
+  for (const BlockKey& key : touched_blocks(f, options_)) {
+    if (store_->index.contains(key)) continue;
+    store_->index.emplace(key, static_cast<std::uint32_t>(store_->blocks.size()));
+    store_->keys.push_back(key);
+    auto block = std::make_unique<Block>();
+    if (options_.with_color) block->colour.assign(rgbd::detail::kVoxels, Rgb8{});
+    store_->blocks.push_back(std::move(block));
+  }
+  const float deepest = *std::max_element(metres.begin(), metres.end());
+  const double far = deepest + options_.sdf_trunc;
+  parallel_for(store_->blocks.size(), 4, [&](std::size_t b, std::size_t e) {
+    for (std::size_t i = b; i < e; ++i) {
+      if (in_frustum(store_->keys[i], f, options_.voxel_length, far)) {
+        integrate_block(*store_->blocks[i], store_->keys[i], f, options_);
+      }
+    }
+  });
+}
+
+}  // namespace cloudforge
