@@ -67,3 +67,8 @@ target_compile_options(supervoxel_timer PRIVATE ${CLOUDFORGE_WARNINGS})
 add_executable(region_growing_timer region_growing_timer.cpp)
 target_link_libraries(region_growing_timer PRIVATE cloudforge::cloudforge)
 target_compile_options(region_growing_timer PRIVATE ${CLOUDFORGE_WARNINGS})
+
+# Our side of bench/compare_tsdf.sh.
+add_executable(tsdf_timer tsdf_timer.cpp)
+target_link_libraries(tsdf_timer PRIVATE cloudforge::cloudforge)
+target_compile_options(tsdf_timer PRIVATE ${CLOUDFORGE_WARNINGS})

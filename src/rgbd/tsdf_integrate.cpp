@@ -2,7 +2,10 @@
 // update of every voxel of the blocks in the frustum. Each voxel is written by one task only,
 // in a fixed order of arithmetic, so the volume is the same whatever the thread count.
 #include <algorithm>
+#include <array>
+#include <climits>
 #include <cmath>
+#include <cstdint>
 #include <string>
 #include <vector>
 
@@ -73,12 +76,6 @@ std::vector<float> depth_metres(const Image& depth, double scale, double max_dep
   return out;
 }
 
-BlockKey block_of(const Eigen::Vector3d& p, double block_length) {
-  const Eigen::Vector3d b = (p / block_length).array().floor();
-  return {static_cast<std::int32_t>(b.x()), static_cast<std::int32_t>(b.y()),
-          static_cast<std::int32_t>(b.z())};
-}
-
 struct Frame {
   const std::vector<float>& depth;
   const Image* colour;
@@ -87,31 +84,68 @@ struct Frame {
   std::size_t w, h;
 };
 
+// Appends the blocks a segment from `a` to `b` (in block units) crosses, in order: a 3D DDA
+// (Amanatides and Woo) stepping from cell to cell through the face it leaves by. A small
+// direct-mapped cache of recent keys drops most repeats, which neighbouring rays share.
+struct BlockCollector {
+  std::vector<BlockKey> keys;
+  std::array<BlockKey, 256> recent;
+  BlockCollector() { recent.fill({INT32_MIN, INT32_MIN, INT32_MIN}); }
+
+  void add(const BlockKey& key) {
+    BlockKey& slot = recent[rgbd::detail::BlockKeyHash{}(key)&255U];
+    if (slot == key) return;
+    slot = key;
+    keys.push_back(key);
+  }
+  void add_segment(const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
+    const Eigen::Vector3d d = b - a;
+    std::array<std::int32_t, 3> cell{}, step{};
+    std::array<double, 3> t_max{}, t_delta{};
+    int steps = 0;
+    for (int i = 0; i < 3; ++i) {
+      cell[i] = static_cast<std::int32_t>(std::floor(a[i]));
+      const auto last = static_cast<std::int32_t>(std::floor(b[i]));
+      steps += std::abs(last - cell[i]);
+      step[i] = d[i] > 0 ? 1 : (d[i] < 0 ? -1 : 0);
+      t_delta[i] = step[i] == 0 ? INFINITY : 1 / std::abs(d[i]);
+      t_max[i] = step[i] == 0 ? INFINITY
+                              : (step[i] > 0 ? cell[i] + 1 - a[i] : a[i] - cell[i]) * t_delta[i];
+    }
+    add({cell[0], cell[1], cell[2]});
+    for (int s = 0; s < steps; ++s) {
+      const int i =
+          t_max[0] <= t_max[1] ? (t_max[0] <= t_max[2] ? 0 : 2) : (t_max[1] <= t_max[2] ? 1 : 2);
+      cell[i] += step[i];
+      t_max[i] += t_delta[i];
+      add({cell[0], cell[1], cell[2]});
+    }
+  }
+};
+
 // The sorted, distinct blocks the rays of the valid pixels cross within +-sdf_trunc.
 std::vector<BlockKey> touched_blocks(const Frame& f, const TsdfOptions& o) {
   const double block_length = o.voxel_length * kSide;
-  const auto steps = static_cast<int>(std::ceil(2 * o.sdf_trunc / o.voxel_length));
   const std::size_t chunks = (f.h + kRowChunk - 1) / kRowChunk;
   std::vector<std::vector<BlockKey>> per_chunk(chunks);
   parallel_for(chunks, 1, [&](std::size_t b, std::size_t e) {
     for (std::size_t c = b; c < e; ++c) {
-      std::vector<BlockKey>& keys = per_chunk[c];
+      BlockCollector collector;
       for (std::size_t v = c * kRowChunk; v < std::min(f.h, (c + 1) * kRowChunk); ++v) {
         for (std::size_t u = 0; u < f.w; ++u) {
           const double d = f.depth[v * f.w + u];
           if (d <= 0) continue;
           const Eigen::Vector3d p = f.k.unproject(double(u), double(v), d);
-          const Eigen::Vector3d dir = f.camera_to_world.linear() * p.normalized();
-          const Eigen::Vector3d surface = f.camera_to_world * p;
-          for (int s = 0; s <= steps; ++s) {
-            const double t = -o.sdf_trunc + 2 * o.sdf_trunc * s / steps;
-            const BlockKey key = block_of(surface + t * dir, block_length);
-            if (keys.empty() || !(keys.back() == key)) keys.push_back(key);
-          }
+          const Eigen::Vector3d reach =
+              (o.sdf_trunc / block_length) * (f.camera_to_world.linear() * p.normalized());
+          const Eigen::Vector3d surface = (f.camera_to_world * p) / block_length;
+          collector.add_segment(surface - reach, surface + reach);
         }
       }
+      std::vector<BlockKey>& keys = collector.keys;
       std::sort(keys.begin(), keys.end());
       keys.erase(std::unique(keys.begin(), keys.end()), keys.end());
+      per_chunk[c] = std::move(keys);
     }
   });
   std::vector<BlockKey> all;

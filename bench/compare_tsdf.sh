@@ -1,0 +1,42 @@
+#!/usr/bin/env bash
+# Side-by-side TSDF fusion of cloudforge (TsdfVolume) and Open3D (ScalableTSDFVolume, RGB8
+# colour) in one run: the three grabber frames of rgbd/ (640 x 480 Kinect, identity poses, they
+# are nearly static) integrated REPEATS times each, at the same voxel length, truncation and
+# depth limit. Prints per side the time per integrated frame, the mesh extraction time, vertex
+# and triangle counts, and how close the two meshes are (`cloudforge compare` ours vs Open3D's:
+# Chamfer, Hausdorff, F-score). `ours` uses every core, `ours_1t` one thread; Open3D's legacy
+# volume runs OpenMP over every core (OMP_NUM_THREADS = nproc). Differences by design: our SDF
+# is the depth difference along z (d - z), Open3D's the distance along the ray.
+# Usage: bench/compare_tsdf.sh [REPEATS] [VOXEL] [TRUNC] (default 10 0.01 0.04). Needs
+# `scripts/setup.sh --bench` (python3-open3d) and $CLOUDFORGE_DATA (default ../shared/data).
+set -euo pipefail
+repeats=${1:-10}
+voxel=${2:-0.01}
+trunc=${3:-0.04}
+max_depth=3.0
+# shellcheck source-path=SCRIPTDIR source=compare_common.sh
+source "$(dirname "$0")/compare_common.sh" tsdf_timer
+"$root/scripts/build.sh" cloudforge >/dev/null
+[[ -f "$data/rgbd/intrinsics.xml" ]] || { echo "compare_tsdf: $data/rgbd not found" >&2; exit 1; }
+
+a=$("$build/bench/tsdf_timer" "$data/rgbd" "$repeats" "$voxel" "$trunc" "$max_depth" \
+  "$work/ours.ply" "$work")
+s=$("$build/bench/tsdf_timer" "$data/rgbd" "$repeats" "$voxel" "$trunc" "$max_depth" \
+  "$work/ours_1t.ply" "$work" 1)
+p=$(/usr/bin/python3 "$root/bench/peers/open3d_tsdf.py" "$work" "$repeats" "$voxel" "$trunc" \
+  "$max_depth" "$work/open3d.ply" 2>/dev/null)
+printf '%-8s %12s %12s %10s %10s\n' side ms/frame extract_ms vertices triangles
+for row in "ours $a" "ours_1t $s" "open3d $p"; do
+  read -r name frame extract vertices triangles _ <<<"$row"
+  awk -v n="$name" -v f="$frame" -v e="$extract" -v v="$vertices" -v t="$triangles" \
+    'BEGIN { printf "%-8s %11.2f %11.2f %10d %10d\n", n, f * 1e3, e * 1e3, v, t }'
+done
+read -r _ _ _ _ blocks bytes <<<"$a"
+echo "ours: $blocks blocks, $bytes bytes ($(awk -v b="$bytes" -v n="$blocks" \
+  'BEGIN { printf "%.1f", b / (n * 512) }') bytes per voxel with the map)"
+echo "open3d/ours integration: $(awk -v a="$a" -v p="$p" \
+  'BEGIN { split(a, A, " "); split(p, P, " "); printf "%.2fx", P[1] / A[1] }')"
+echo "ours vs open3d (cloudforge compare):"
+"$build/cloudforge" compare "$work/ours.ply" "$work/open3d.ply" --threshold "$voxel"
+echo "($repeats repeats of 3 frames, voxel $voxel m, sdf_trunc $trunc m, max depth $max_depth m;" \
+  "$(nproc) cores; load average at the end: $(cut -d' ' -f1-3 /proc/loadavg); $(date -u +%F))"
