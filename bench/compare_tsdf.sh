@@ -5,8 +5,11 @@
 # depth limit. Prints per side the time per integrated frame, the mesh extraction time, vertex
 # and triangle counts, and how close the two meshes are (`cloudforge compare` ours vs Open3D's:
 # Chamfer, Hausdorff, F-score). `ours` uses every core, `ours_1t` one thread; Open3D's legacy
-# volume runs OpenMP over every core (OMP_NUM_THREADS = nproc). Differences by design: our SDF
-# is the depth difference along z (d - z), Open3D's the distance along the ray.
+# volume runs OpenMP, `open3d` over every core (OMP_NUM_THREADS = nproc), `open3d_1t` one.
+# Open3D twice: its defaults (blocks of 16^3, allocation from every 4th pixel: `o3d_s4`) and
+# our work (blocks of 8^3, every pixel: `o3d_s1`). Differences by design: our SDF is the depth
+# difference along z (d - z), Open3D's the distance along the ray; our marching tetrahedra make
+# about three times the triangles of its marching cubes.
 # Usage: bench/compare_tsdf.sh [REPEATS] [VOXEL] [TRUNC] (default 10 0.01 0.04). Needs
 # `scripts/setup.sh --bench` (python3-open3d) and $CLOUDFORGE_DATA (default ../shared/data).
 set -euo pipefail
@@ -23,20 +26,27 @@ a=$("$build/bench/tsdf_timer" "$data/rgbd" "$repeats" "$voxel" "$trunc" "$max_de
   "$work/ours.ply" "$work")
 s=$("$build/bench/tsdf_timer" "$data/rgbd" "$repeats" "$voxel" "$trunc" "$max_depth" \
   "$work/ours_1t.ply" "$work" 1)
-p=$(/usr/bin/python3 "$root/bench/peers/open3d_tsdf.py" "$work" "$repeats" "$voxel" "$trunc" \
-  "$max_depth" "$work/open3d.ply" 2>/dev/null)
-printf '%-8s %12s %12s %10s %10s\n' side ms/frame extract_ms vertices triangles
-for row in "ours $a" "ours_1t $s" "open3d $p"; do
+peer() {  # OMP_NUM_THREADS STRIDE UNIT OUT
+  OMP_NUM_THREADS=$1 /usr/bin/python3 "$root/bench/peers/open3d_tsdf.py" "$work" "$repeats" \
+    "$voxel" "$trunc" "$max_depth" "$4" "$2" "$3" 2>/dev/null
+}
+p4=$(peer "$(nproc)" 4 16 "$work/open3d.ply")
+p4s=$(peer 1 4 16 "$work/open3d_s4_1t.ply")
+p1=$(peer "$(nproc)" 1 8 "$work/open3d_s1.ply")
+p1s=$(peer 1 1 8 "$work/open3d_s1_1t.ply")
+printf '%-12s %12s %12s %10s %10s\n' side ms/frame extract_ms vertices triangles
+for row in "ours $a" "ours_1t $s" "o3d_s4 $p4" "o3d_s4_1t $p4s" "o3d_s1 $p1" "o3d_s1_1t $p1s"; do
   read -r name frame extract vertices triangles _ <<<"$row"
   awk -v n="$name" -v f="$frame" -v e="$extract" -v v="$vertices" -v t="$triangles" \
-    'BEGIN { printf "%-8s %11.2f %11.2f %10d %10d\n", n, f * 1e3, e * 1e3, v, t }'
+    'BEGIN { printf "%-12s %11.2f %11.2f %10d %10d\n", n, f * 1e3, e * 1e3, v, t }'
 done
 read -r _ _ _ _ blocks bytes <<<"$a"
 echo "ours: $blocks blocks, $bytes bytes ($(awk -v b="$bytes" -v n="$blocks" \
   'BEGIN { printf "%.1f", b / (n * 512) }') bytes per voxel with the map)"
-echo "open3d/ours integration: $(awk -v a="$a" -v p="$p" \
-  'BEGIN { split(a, A, " "); split(p, P, " "); printf "%.2fx", P[1] / A[1] }')"
-echo "ours vs open3d (cloudforge compare):"
+ratio() { awk -v a="$1" -v p="$2" 'BEGIN { split(a, A, " "); split(p, P, " "); printf "%.2fx", P[1] / A[1] }'; }
+echo "integration, Open3D time / ours: defaults $(ratio "$a" "$p4") (1 thread each" \
+  "$(ratio "$s" "$p4s")), same work $(ratio "$a" "$p1") (1 thread each $(ratio "$s" "$p1s"))"
+echo "ours vs open3d with its defaults (cloudforge compare):"
 "$build/cloudforge" compare "$work/ours.ply" "$work/open3d.ply" --threshold "$voxel"
 echo "($repeats repeats of 3 frames, voxel $voxel m, sdf_trunc $trunc m, max depth $max_depth m;" \
   "$(nproc) cores; load average at the end: $(cut -d' ' -f1-3 /proc/loadavg); $(date -u +%F))"

@@ -1,7 +1,9 @@
 """Open3D's side of bench/compare_tsdf.sh: ScalableTSDFVolume (RGB8 colour) fusing the three
 grabber frames (PNG copies in PNG_DIR, identity poses) REPEATS times, the mesh written to OUT.ply.
+STRIDE: depth_sampling_stride, the pixel step of block allocation (Open3D's default 4; 1 = every
+pixel, as ours); UNIT: volume_unit_resolution, voxels per block edge (default 16; ours 8).
 Prints "SECONDS_PER_FRAME EXTRACT_SECONDS VERTICES TRIANGLES".
-Usage: open3d_tsdf.py PNG_DIR REPEATS VOXEL TRUNC MAX_DEPTH OUT.ply"""
+Usage: open3d_tsdf.py PNG_DIR REPEATS VOXEL TRUNC MAX_DEPTH OUT.ply [STRIDE UNIT]"""
 import sys
 import time
 
@@ -21,8 +23,10 @@ def main():
         colour = o3d.io.read_image(f"{png_dir}/frame_{stamp}_rgb.png")
         frames.append(o3d.geometry.RGBDImage.create_from_color_and_depth(
             colour, depth, depth_scale=1000.0, depth_trunc=max_depth, convert_rgb_to_intensity=False))
+    stride, unit = (int(sys.argv[7]), int(sys.argv[8])) if len(sys.argv) > 8 else (4, 16)
     volume = o3d.pipelines.integration.ScalableTSDFVolume(
-        voxel_length=voxel, sdf_trunc=trunc, color_type=o3d.pipelines.integration.TSDFVolumeColorType.RGB8)
+        voxel_length=voxel, sdf_trunc=trunc, color_type=o3d.pipelines.integration.TSDFVolumeColorType.RGB8,
+        volume_unit_resolution=unit, depth_sampling_stride=stride)
     start = time.perf_counter()
     for _ in range(repeats):
         for rgbd in frames:

@@ -243,3 +243,20 @@ TEST(TsdfVolume, BadOptionsAndFramesNameTheArgument) {
   distorted.k1 = 0.1;
   EXPECT_EQ(option_of([&] { volume.integrate(depth, &colour, distorted, pose); }), "intrinsics");
 }
+
+TEST(TsdfVolume, WithoutColourTheSameGeometryAndNoColours) {
+  TsdfOptions options = sphere_options();
+  options.with_color = false;
+  TsdfVolume grey(options);
+  const PinholeIntrinsics k = camera_intrinsics();
+  for (const Eigen::Isometry3d& pose : views_around()) {
+    grey.integrate(render_sphere(k, pose), nullptr, k, pose);
+  }
+  const TriangleMesh plain = grey.extract_mesh();
+  TriangleMesh coloured = fused_sphere(sphere_options()).extract_mesh();
+  EXPECT_TRUE(plain.vertex_colors.empty());
+  EXPECT_TRUE(grey.extract_points().colors.empty());
+  coloured.vertex_colors.clear();
+  EXPECT_TRUE(plain.identical_to(coloured));
+  EXPECT_LT(grey.memory_bytes(), fused_sphere(sphere_options()).memory_bytes());
+}
