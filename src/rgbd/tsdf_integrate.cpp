@@ -229,6 +229,13 @@ void TsdfVolume::integrate(const Image& depth, const Image* colour,
   const Frame f{metres,          options_.with_color ? colour : nullptr,   intrinsics,
                 camera_to_world, camera_to_world.inverse(Eigen::Isometry), depth.width,
                 depth.height};
+  const float deepest = *std::max_element(metres.begin(), metres.end());
+  // Block coordinates (and voxel indices, 8 per block) must stay well inside 32 bits.
+  const double reach = camera_to_world.translation().norm() + deepest + options_.sdf_trunc;
+  if (reach / (options_.voxel_length * rgbd::detail::kSide) > double(1 << 27)) {
+    throw InvalidArgument("camera_to_world",
+                          "puts the frame beyond the volume's range (2^27 blocks from the origin)");
+  }
   for (const BlockKey& key : touched_blocks(f, options_)) {
     if (store_->index.contains(key)) continue;
     store_->index.emplace(key, static_cast<std::uint32_t>(store_->blocks.size()));
@@ -237,7 +244,6 @@ void TsdfVolume::integrate(const Image& depth, const Image* colour,
     if (options_.with_color) block->colour.assign(rgbd::detail::kVoxels, Rgb8{});
     store_->blocks.push_back(std::move(block));
   }
-  const float deepest = *std::max_element(metres.begin(), metres.end());
   const double far = deepest + options_.sdf_trunc;
   parallel_for(store_->blocks.size(), 4, [&](std::size_t b, std::size_t e) {
     for (std::size_t i = b; i < e; ++i) {

@@ -239,6 +239,9 @@ TEST(TsdfVolume, BadOptionsAndFramesNameTheArgument) {
   Eigen::Isometry3d scaled = pose;
   scaled.linear() *= 2;
   EXPECT_EQ(option_of([&] { volume.integrate(depth, &colour, k, scaled); }), "camera_to_world");
+  Eigen::Isometry3d far_away = pose;
+  far_away.translation().x() = 1e9;
+  EXPECT_EQ(option_of([&] { volume.integrate(depth, &colour, k, far_away); }), "camera_to_world");
   PinholeIntrinsics distorted = k;
   distorted.k1 = 0.1;
   EXPECT_EQ(option_of([&] { volume.integrate(depth, &colour, distorted, pose); }), "intrinsics");
