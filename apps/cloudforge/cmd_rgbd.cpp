@@ -7,6 +7,7 @@
 
 #include "cli_context.hpp"
 #include "cloudforge/core/error.hpp"
+#include "cloudforge/pipeline/events.hpp"
 #include "cloudforge/pipeline/executor.hpp"
 #include "cloudforge/pipeline/pipeline.hpp"
 #include "cloudforge/pipeline/registry.hpp"
@@ -60,6 +61,12 @@ Runner add_rgbd_command(CLI::App& app, const GlobalOptions& global) {
     pipeline::check_files(p);
     ProgressBar bar("rgbd", global.quiet);
     pipeline::RunOptions run;
+    run.sinks.push_back([progress = bar.progress(), &global](const nlohmann::json& e) {
+      using namespace pipeline::events;
+      if (is(e, kProgress) && progress.report) progress.report(e["fraction"], "");
+      // What the output format cannot store (an .xyz drops the layout), as convert says it.
+      if (is(e, kWarning)) note(global, "note: " + e.value("message", std::string()));
+    });
     const pipeline::RunReport r = pipeline::run_pipeline(p, run);
     if (!r.ok) throw Error(r.error);
     if (!global.quiet) {

@@ -1,5 +1,6 @@
 // Segmentation stages over two clouds: the points of a scene inside a prism over another cloud's
 // plane (the objects on a table), and the points of one cloud another does not explain.
+#include <algorithm>
 #include <string>
 #include <vector>
 
@@ -119,10 +120,15 @@ StageDefinition segment_differences_stage() {
       [](const std::vector<Data>& in, const DifferenceStageOptions& o, StageContext& ctx) {
         const PointCloud& a = *in.at(0).cloud;
         const PointCloud& b = *in.at(1).cloud;
+        // A cloud's first finite point tells whether it has any (no index list built for it).
+        const auto has_finite = [](const PointCloud& c) {
+          return std::any_of(c.points.begin(), c.points.end(),
+                             [](const Eigen::Vector3f& q) { return is_finite(q); });
+        };
         std::vector<std::size_t> differ;
-        if (finite_indices(a).empty()) {
+        if (!has_finite(a)) {
           detail::warn(ctx, "the input has no finite point: nothing differs");
-        } else if (finite_indices(b).empty()) {
+        } else if (!has_finite(b)) {
           detail::warn(ctx, "the reference has no finite point: every input point differs");
           differ = finite_indices(a);
         } else {
