@@ -1,5 +1,7 @@
 // RGB-D stages: a depth image (+ colour image + calibration file) read as an organized coloured
 // cloud, and an organized cloud written back as a depth image.
+#include <algorithm>
+#include <cstdint>
 #include <filesystem>
 #include <optional>
 #include <string>
@@ -70,7 +72,12 @@ StageDefinition rgbd_reader() {
       "where the depth is missing",
       std::move(p), [](const std::vector<Data>&, const RgbdReaderOptions& o, StageContext& ctx) {
         PointCloud c = read_rgbd_frame(o);
-        ctx.progress.update(1, std::to_string(c.width) + " x " + std::to_string(c.height));
+        const auto valid = static_cast<std::size_t>(std::count_if(
+            c.points.begin(), c.points.end(), [](const auto& q) { return is_finite(q); }));
+        // A wrong depth scale or max_depth makes every pixel invalid: said, not silent.
+        if (valid == 0) detail::warn(ctx, o.filename + ": no pixel has a valid depth");
+        ctx.progress.update(1, std::to_string(c.width) + " x " + std::to_string(c.height) + ", " +
+                                   std::to_string(valid) + " valid");
         return Data::of(std::move(c));
       });
   s.kind = StageKind::Reader;
@@ -97,14 +104,31 @@ StageDefinition depth_image_writer() {
   StageDefinition s = detail::bound_stage(
       "writers.depth_image",
       "Write an organized cloud's depth (z in its sensor frame) as a depth image (atomically)",
-      std::move(p), [](const std::vector<Data>& in, const DepthWriterOptions& o, StageContext&) {
+      std::move(p),
+      [](const std::vector<Data>& in, const DepthWriterOptions& o, StageContext& ctx) {
         DepthImageOptions d;
         if (o.depth_scale == 0) {
           d.type = PixelType::Float32;
         } else {
           d.depth_scale = o.depth_scale;
         }
-        write_image(o.filename, cloud_to_depth_image(*in.at(0).cloud, d), {.force = o.force});
+        const PointCloud& c = *in.at(0).cloud;
+        const Image depth = cloud_to_depth_image(c, d);
+        if (d.type == PixelType::UInt16) {
+          // Depths beyond 65535 units are stored as 0 (missing): say how many were lost.
+          std::size_t kept = 0, valid = 0;
+          const auto* units = reinterpret_cast<const std::uint16_t*>(depth.data.data());
+          for (std::size_t i = 0; i < c.size(); ++i) {
+            kept += units[i] != 0;
+            valid += is_finite(c.points[i]);
+          }
+          if (kept < valid) {
+            detail::warn(ctx, std::to_string(valid - kept) +
+                                  " valid points are stored as missing (behind the sensor, or "
+                                  "deeper than 65535 units of depth_scale)");
+          }
+        }
+        write_image(o.filename, depth, {.force = o.force});
         return in.at(0);
       });
   s.kind = StageKind::Writer;

@@ -25,8 +25,14 @@ std::string intrinsics_problem(const PinholeIntrinsics& k, std::uint32_t w, std:
     s << v;
     return s.str();
   };
-  if (!std::isfinite(k.fx) || !(k.fx > 0)) return "fx must be finite and > 0, got " + num(k.fx);
-  if (!std::isfinite(k.fy) || !(k.fy > 0)) return "fy must be finite and > 0, got " + num(k.fy);
+  // Pixels; the points are computed in float, so 1e-308 gave infinite x and y, 1e308 zeros.
+  constexpr double kMinFocal = 1e-3, kMaxFocal = 1e8;
+  if (!(k.fx >= kMinFocal && k.fx <= kMaxFocal)) {
+    return "fx must be a focal length in [1e-3, 1e8] pixels, got " + num(k.fx);
+  }
+  if (!(k.fy >= kMinFocal && k.fy <= kMaxFocal)) {
+    return "fy must be a focal length in [1e-3, 1e8] pixels, got " + num(k.fy);
+  }
   if (!std::isfinite(k.cx) || k.cx < 0 || (w > 0 && !(k.cx < w))) {
     return "cx " + num(k.cx) + " is outside the image" + (w > 0 ? " [0, " + num(w) + ")" : "");
   }

@@ -48,6 +48,11 @@ TEST(CliRgbd, APlaneAtOneMetreComesOutOnItsPixelRays) {
               dir.file("k.xml") + " --depth-scale -1");
   EXPECT_EQ(r.code, 2);
   EXPECT_NE(r.err.find("--depth-scale"), std::string::npos) << r.err;
+  // A depth scale that makes every depth invalid is said, not silent.
+  r = run_cli("rgbd " + dir.file("d.png") + " " + dir.file("n.pcd") + " --intrinsics " +
+              dir.file("k.xml") + " --depth-scale 1e308");
+  EXPECT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.err.find("no pixel has a valid depth"), std::string::npos) << r.err;
   r = run_cli("rgbd " + dir.file("d.png") + " " + dir.file("x.pcd") + " --intrinsics " +
               dir.file("none.xml"));
   EXPECT_EQ(r.code, 1);

@@ -79,7 +79,12 @@ TEST(RgbdCalibration, XmlErrorsNameTheFieldAndLine) {
   message = error_of(replace(kXml, "<focal_length_x>525<", "<focal_length_x>52x<"));
   EXPECT_TRUE(contains(message, ":10: <focal_length_x> '52x' is not a finite number")) << message;
   message = error_of(replace(kXml, ">525<", ">-525<"));
-  EXPECT_TRUE(contains(message, "fx must be finite and > 0")) << message;
+  EXPECT_TRUE(contains(message, "fx must be a focal length in [1e-3, 1e8] pixels")) << message;
+  // Finite but no focal length: float points would be infinite (1e-308) or all zero (1e308).
+  for (const char* f : {">1e-308<", ">1e308<"}) {
+    message = error_of(replace(kXml, ">525<", f));
+    EXPECT_TRUE(contains(message, "fx must be a focal length")) << message;
+  }
   message = error_of(kXml, {.width = 300, .height = 480});
   EXPECT_TRUE(contains(message, ":9: <depth>: cx 320 is outside the image [0, 300)")) << message;
   message = error_of(replace(kXml, "0.001<", "0<"));
