@@ -148,7 +148,11 @@ export class Monitor {
         if (this.pinned && this.pinned !== stage) return;
         if (this.shown && this.shown.tag === stage.tag) return;
         const info = await fetchJson(`/api/layers/${stage.previewLayer}/info`);
+        if (this.pinned && this.pinned !== stage) return; // picked while the info loaded
+        // While the next preview loads, none is shown: the page must not name the old one.
+        delete document.body.dataset.preview;
         if (this.shown) this.viewer.removeLayer(this.shown.layer);
+        this.shown = null;
         const layer = await this.viewer.addLayer(
           stage.previewLayer,
           { ...info, name: `${stage.tag} (preview)` },
