@@ -123,23 +123,51 @@ struct BlockCollector {
   }
 };
 
+BlockKey block_of(const Eigen::Vector3d& p) {
+  return {static_cast<std::int32_t>(std::floor(p.x())),
+          static_cast<std::int32_t>(std::floor(p.y())),
+          static_cast<std::int32_t>(std::floor(p.z()))};
+}
+
 // The sorted, distinct blocks the rays of the valid pixels cross within +-sdf_trunc.
 std::vector<BlockKey> touched_blocks(const Frame& f, const TsdfOptions& o) {
   const double block_length = o.voxel_length * kSide;
   const std::size_t chunks = (f.h + kRowChunk - 1) / kRowChunk;
   std::vector<std::vector<BlockKey>> per_chunk(chunks);
+  // In block units: the camera centre, the truncation, and each column's ray slope x / z.
+  const double inv_block = 1 / block_length, reach_blocks = o.sdf_trunc / block_length;
+  const Eigen::Vector3d origin = f.camera_to_world.translation() * inv_block;
+  const Eigen::Matrix3d r = f.camera_to_world.linear();
+  std::vector<double> xs(f.w);
+  for (std::size_t u = 0; u < f.w; ++u) xs[u] = (double(u) - f.k.cx) / f.k.fx;
   parallel_for(chunks, 1, [&](std::size_t b, std::size_t e) {
     for (std::size_t c = b; c < e; ++c) {
       BlockCollector collector;
+      BlockKey last_a{INT32_MIN, INT32_MIN, INT32_MIN}, last_z = last_a;
       for (std::size_t v = c * kRowChunk; v < std::min(f.h, (c + 1) * kRowChunk); ++v) {
+        const double y = (double(v) - f.k.cy) / f.k.fy;
+        const Eigen::Vector3d row_ray = r.col(1) * y + r.col(2);
         for (std::size_t u = 0; u < f.w; ++u) {
           const double d = f.depth[v * f.w + u];
           if (d <= 0) continue;
-          const Eigen::Vector3d p = f.k.unproject(double(u), double(v), d);
-          const Eigen::Vector3d reach =
-              (o.sdf_trunc / block_length) * (f.camera_to_world.linear() * p.normalized());
-          const Eigen::Vector3d surface = (f.camera_to_world * p) / block_length;
-          collector.add_segment(surface - reach, surface + reach);
+          // The pixel's ray (z = 1) in world axes; the surface at depth d along it.
+          const Eigen::Vector3d ray = row_ray + r.col(0) * xs[u];
+          const double inv_length = 1 / std::sqrt(xs[u] * xs[u] + y * y + 1);
+          const Eigen::Vector3d surface = origin + ray * (d * inv_block);
+          const Eigen::Vector3d reach = ray * (reach_blocks * inv_length);
+          const Eigen::Vector3d from = surface - reach, to = surface + reach;
+          const BlockKey a = block_of(from), z = block_of(to);
+          // Most segments end in the block they start in or in its face neighbour: those two are
+          // all they cross, without walking (the walk is most of the allocation's time).
+          if (std::abs(a.x - z.x) + std::abs(a.y - z.y) + std::abs(a.z - z.z) <= 1) {
+            if (a == last_a && z == last_z) continue;  // the pixel before's blocks
+            last_a = a;
+            last_z = z;
+            collector.add(a);
+            collector.add(z);
+            continue;
+          }
+          collector.add_segment(from, to);
         }
       }
       std::vector<BlockKey>& keys = collector.keys;
@@ -184,15 +212,21 @@ std::uint8_t blend(std::uint8_t old, std::uint8_t seen, float w) {
 void integrate_block(Block& block, const BlockKey& key, const Frame& f, const TsdfOptions& o) {
   const double vl = o.voxel_length;
   const auto trunc = static_cast<float>(o.sdf_trunc);
+  // Voxel centres in the camera frame step by a fixed vector along each axis: one transform per
+  // block, additions per voxel.
+  const Eigen::Vector3d first =
+      f.world_to_camera * Eigen::Vector3d(vl * (key.x * kSide + 0.5), vl * (key.y * kSide + 0.5),
+                                          vl * (key.z * kSide + 0.5));
+  const Eigen::Matrix3d step = f.world_to_camera.linear() * vl;
   for (int z = 0; z < kSide; ++z) {
     for (int y = 0; y < kSide; ++y) {
+      const Eigen::Vector3d row = first + step.col(1) * y + step.col(2) * z;
       for (int x = 0; x < kSide; ++x) {
-        const Eigen::Vector3d centre(vl * (key.x * kSide + x + 0.5), vl * (key.y * kSide + y + 0.5),
-                                     vl * (key.z * kSide + z + 0.5));
-        const Eigen::Vector3d q = f.world_to_camera * centre;
+        const Eigen::Vector3d q = row + step.col(0) * x;
         if (!(q.z() > 0)) continue;
-        const double u = std::floor(f.k.fx * q.x() / q.z() + f.k.cx + 0.5);
-        const double v = std::floor(f.k.fy * q.y() / q.z() + f.k.cy + 0.5);
+        const double inv_z = 1 / q.z();
+        const double u = std::floor(f.k.fx * q.x() * inv_z + f.k.cx + 0.5);
+        const double v = std::floor(f.k.fy * q.y() * inv_z + f.k.cy + 0.5);
         if (u < 0 || v < 0 || u >= double(f.w) || v >= double(f.h)) continue;
         const std::size_t pixel = static_cast<std::size_t>(v) * f.w + static_cast<std::size_t>(u);
         const float d = f.depth[pixel];
