@@ -63,6 +63,20 @@ class TsdfVolume {
   // with_color: a cloud sampling the surface about once per voxel.
   PointCloud extract_points() const;
 
+  // What the volume shows a camera: per pixel the first zero crossing from in front (positive
+  // to negative) of the trilinearly interpolated TSDF along the pixel's ray between min_depth
+  // and max_depth (camera z, metres), found by stepping 0.8 truncation distances times the TSDF
+  // (at least a voxel) and refined linearly between the two samples around it. An organized
+  // cloud of the intrinsics' size in the camera's frame (sensor_pose identity): the point,
+  // its normal (the normalised TSDF gradient, facing the camera) and, when with_color, the
+  // trilinear colour; NaN where the ray meets no surface (or only back faces). This is the
+  // model a new frame is tracked against (frame-to-model). Throws InvalidArgument naming the
+  // argument for invalid or distorted intrinsics, a pose that is not rigid, or depths out of
+  // range (0 < min_depth < max_depth, finite). Parallel over rows, the same whatever the thread
+  // count.
+  PointCloud raycast(const PinholeIntrinsics& intrinsics, const Eigen::Isometry3d& camera_to_world,
+                     double min_depth, double max_depth) const;
+
   std::size_t block_count() const;
   // Bytes held by the blocks (voxel payload) and the hash map's entries and buckets.
   std::size_t memory_bytes() const;
