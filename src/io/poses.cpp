@@ -205,4 +205,9 @@ std::vector<ScanPose> parse_pose_json(std::span<const std::byte> bytes, const st
   return out;
 }
 
+std::vector<ScanPose> read_pose_file(const std::string& path) {
+  const bool json = path.size() >= 5 && path.compare(path.size() - 5, 5, ".json") == 0;
+  return json ? read_pose_json(path) : read_pose_text(path);
+}
+
 }  // namespace cloudforge

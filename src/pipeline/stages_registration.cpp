@@ -175,8 +175,7 @@ struct ApplyStageOptions {
 };
 
 ScanPose pick_pose(const ApplyStageOptions& o) {
-  const bool json = o.poses.size() >= 5 && o.poses.substr(o.poses.size() - 5) == ".json";
-  const std::vector<ScanPose> all = json ? read_pose_json(o.poses) : read_pose_text(o.poses);
+  const std::vector<ScanPose> all = read_pose_file(o.poses);
   if (!o.scan.empty()) {
     for (const ScanPose& p : all) {
       if (p.scan == o.scan) return p;

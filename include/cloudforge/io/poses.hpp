@@ -44,6 +44,9 @@ void write_pose_text(const std::string& path, std::span<const ScanPose> poses,
 // before its 4th row), a header without a name, a pose that is not rigid.
 std::vector<ScanPose> read_pose_text(const std::string& path);
 
+// read_pose_json for a .json file, read_pose_text for any other.
+std::vector<ScanPose> read_pose_file(const std::string& path);
+
 // The same two readers on bytes in memory; `path` names them in errors (the fuzz targets).
 std::vector<ScanPose> parse_pose_json(std::span<const std::byte> bytes, const std::string& path);
 std::vector<ScanPose> parse_pose_text(std::span<const std::byte> bytes, const std::string& path);
