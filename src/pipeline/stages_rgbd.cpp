@@ -194,7 +194,8 @@ StageDefinition fusion_stage() {
   StageParams<FusionStageOptions> p;
   p.add("depth", &FusionStageOptions::depth, "",
         "Depth images, a file pattern (frames/*_depth.png: * and ? in the file name), fused in "
-        "name order: 16-bit PNG/TIFF/PGM or 32-bit float TIFF");
+        "name order: 16-bit PNG/TIFF/PGM or 32-bit float TIFF")
+      .no_default();
   p.add("colour", &FusionStageOptions::colour, "",
         "Colour images, a pattern matching as many files, paired in name order (\"\" = none); "
         "each the size of its depth image");
@@ -231,6 +232,7 @@ StageDefinition fusion_stage() {
   };
   s.check = [](const ParamValues& v) {
     std::vector<ParamProblem> out;
+    if (v.text("depth").empty()) out.push_back({"depth", "must name the depth images", {}});
     if (v.number("sdf_trunc") < v.number("voxel_length")) {
       out.push_back({"sdf_trunc", "must be at least voxel_length", {"voxel_length"}});
     }

@@ -67,6 +67,12 @@ RgbdFusion fuse_rgbd_frames(std::span<const RgbdFrameFiles> frames,
                     "a depth image must be one channel of 16-bit units or 32-bit float "
                     "metres");
     }
+    const PinholeIntrinsics& k = calibration.depth;
+    if (k.width != 0 && (depth.width != k.width || depth.height != k.height)) {
+      throw IoError(f.depth, "is " + std::to_string(depth.width) + " x " +
+                                 std::to_string(depth.height) + ", the depth intrinsics' " +
+                                 std::to_string(k.width) + " x " + std::to_string(k.height));
+    }
     std::optional<Image> colour;
     if (options.with_color) {
       if (f.colour.empty()) throw IoError(f.depth, "this frame has no colour image, others do");

@@ -39,6 +39,7 @@
 #include "cloudforge/pipeline/registry.hpp"
 #include "cloudforge/registration/merge_scans.hpp"
 #include "cloudforge/registration/register_pair.hpp"
+#include "cloudforge/rgbd/fusion.hpp"
 #include "cloudforge/rgbd/intrinsics.hpp"
 #include "cloudforge/rgbd/rgbd_to_cloud.hpp"
 #include "cloudforge/segmentation/dbscan.hpp"
@@ -498,11 +499,30 @@ void add_segmentation_checks(std::map<std::string, StageCheck>& m) {
   add_two_cloud_segmentation_checks(m);
 }
 
+// The organized window with the grabber's viewpoint (a half turn about x) dropped: its z is then
+// the depth the sensor measured.
+PointCloud sensor_frame(const Inputs& in) {
+  PointCloud c = in.organized;
+  c.sensor_pose = Eigen::Isometry3f::Identity();
+  return c;
+}
+
+// The depth image of the sensor-frame window: every valid point kept.
+Image window_depth(const Inputs& in) {
+  const Image depth = cloud_to_depth_image(sensor_frame(in));
+  std::size_t valid = 0;
+  for (std::uint32_t v = 0; v < depth.height; ++v) {
+    for (std::uint32_t u = 0; u < depth.width; ++u) valid += depth.at<std::uint16_t>(u, v) > 0;
+  }
+  EXPECT_GT(valid, depth.width * depth.height / 2);
+  return depth;
+}
+
 // The RGB-D stages: a depth image of the organized frame's z with PCL's intrinsics file, read
 // back as the library reads it; the depth image writer against its library calls.
 void add_rgbd_checks(std::map<std::string, StageCheck>& m) {
   m["readers.rgbd"] = [](Inputs& in) {
-    const Image depth = cloud_to_depth_image(in.organized);
+    const Image depth = window_depth(in);
     write_image(in.dir.file("d.png"), depth);
     test::write_bytes(in.dir.file("k.xml"),
                       "<depth><focal_length_x>525</focal_length_x><focal_length_y>525"
@@ -516,10 +536,38 @@ void add_rgbd_checks(std::map<std::string, StageCheck>& m) {
                   {{"filename", in.dir.file("d.png")}, {"intrinsics", in.dir.file("k.xml")}}, {}),
         want, "readers.rgbd");
   };
+  m["rgbd.fuse"] = [](Inputs& in) {
+    const Image depth = window_depth(in);
+    for (const char* name : {"f1.png", "f2.png"}) write_image(in.dir.file(name), depth);
+    test::write_bytes(in.dir.file("k.xml"),
+                      "<depth><focal_length_x>525</focal_length_x><focal_length_y>525"
+                      "</focal_length_y><principal_point_x>80</principal_point_x>"
+                      "<principal_point_y>60</principal_point_y></depth>");
+    const std::vector<Eigen::Isometry3d> poses(2, Eigen::Isometry3d::Identity());
+    write_pose_text(in.dir.file("poses.txt"), std::vector<ScanPose>(2));
+    const RgbdCalibration k = read_rgbd_calibration(in.dir.file("k.xml"), {160, 120});
+    const std::vector<RgbdFrameFiles> frames{{in.dir.file("f1.png"), ""},
+                                             {in.dir.file("f2.png"), ""}};
+    const RgbdFusion dbg =
+        fuse_rgbd_frames(frames, k, poses, {.voxel_length = 0.005, .sdf_trunc = 0.02});
+    const TriangleMesh want =
+        fuse_rgbd_frames(frames, k, poses, {.voxel_length = 0.005, .sdf_trunc = 0.02})
+            .volume.extract_mesh();
+    EXPECT_GT(want.triangles.size(), 100u);
+    expect_same_mesh(run_stage("rgbd.fuse",
+                               {{"depth", in.dir.file("f?.png")},
+                                {"intrinsics", in.dir.file("k.xml")},
+                                {"poses", in.dir.file("poses.txt")},
+                                {"voxel_length", 0.005},
+                                {"sdf_trunc", 0.02},
+                                {"max_depth", 0}},
+                               {}),
+                     want, "rgbd.fuse");
+  };
   m["writers.depth_image"] = [](Inputs& in) {
     run_stage("writers.depth_image", {{"filename", in.dir.file("w.png")}},
-              {Data::of(in.organized)});
-    write_image(in.dir.file("direct.png"), cloud_to_depth_image(in.organized));
+              {Data::of(sensor_frame(in))});
+    write_image(in.dir.file("direct.png"), window_depth(in));
     EXPECT_EQ(bytes_of(in.dir.file("w.png")), bytes_of(in.dir.file("direct.png")));
   };
 }
