@@ -60,6 +60,7 @@ Runner add_compare_command(CLI::App& app, const GlobalOptions& global);
 Runner add_mesh_command(CLI::App& app, const GlobalOptions& global);
 Runner add_segment_command(CLI::App& app, const GlobalOptions& global);
 Runner add_rgbd_command(CLI::App& app, const GlobalOptions& global);
+Runner add_fuse_command(CLI::App& app, const GlobalOptions& global);
 
 // Prints a note to stderr unless --quiet.
 void note(const GlobalOptions& global, const std::string& message);

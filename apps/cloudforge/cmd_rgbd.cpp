@@ -7,10 +7,7 @@
 
 #include "cli_context.hpp"
 #include "cloudforge/core/error.hpp"
-#include "cloudforge/pipeline/events.hpp"
-#include "cloudforge/pipeline/executor.hpp"
-#include "cloudforge/pipeline/pipeline.hpp"
-#include "cloudforge/pipeline/registry.hpp"
+#include "generated_pipeline.hpp"
 #include "write_flags.hpp"
 
 namespace cloudforge::cli {
@@ -47,28 +44,14 @@ Runner add_rgbd_command(CLI::App& app, const GlobalOptions& global) {
       }
     }
     const WriteOptions w = write_options(o->write, o->output, global);
-    nlohmann::json writer{{"type", "writers.auto"}, {"filename", o->output}, {"force", w.force}};
-    if (w.encoding) writer["encoding"] = std::string(encoding_name(*w.encoding));
     const nlohmann::json text = nlohmann::json::array({{{"type", "readers.rgbd"},
                                                         {"filename", o->depth},
                                                         {"colour", o->colour},
                                                         {"intrinsics", o->intrinsics},
                                                         {"depth_scale", o->depth_scale},
                                                         {"max_depth", o->max_depth}},
-                                                       writer});
-    const pipeline::Pipeline p =
-        pipeline::parse_pipeline(text.dump(), "rgbd", pipeline::StageRegistry::builtin());
-    pipeline::check_files(p);
-    ProgressBar bar("rgbd", global.quiet);
-    pipeline::RunOptions run;
-    run.sinks.push_back([progress = bar.progress(), &global](const nlohmann::json& e) {
-      using namespace pipeline::events;
-      if (is(e, kProgress) && progress.report) progress.report(e["fraction"], "");
-      // What the output format cannot store (an .xyz drops the layout), as convert says it.
-      if (is(e, kWarning)) note(global, "note: " + e.value("message", std::string()));
-    });
-    const pipeline::RunReport r = pipeline::run_pipeline(p, run);
-    if (!r.ok) throw Error(r.error);
+                                                       auto_writer(o->output, w)});
+    const pipeline::RunReport r = run_generated_pipeline(text, "rgbd", global);
     if (!global.quiet) {
       const nlohmann::json& s = r.stages[0].summary;
       std::printf("rgbd: %s -> %s: %zu points (%.3f s)\n", o->depth.c_str(), o->output.c_str(),

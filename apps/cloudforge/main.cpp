@@ -83,6 +83,7 @@ int main(int argc, char** argv) {
   add(cli::add_mesh_command);
   add(cli::add_segment_command);
   add(cli::add_rgbd_command);
+  add(cli::add_fuse_command);
   add(cli::add_compare_command);
   add(cli::add_serve_command);
   add(cli::add_monitor_command);

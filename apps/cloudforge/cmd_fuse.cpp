@@ -1,0 +1,92 @@
+// `cloudforge fuse OUT --depth PATTERN --intrinsics FILE --poses FILE [--colour PATTERN]`: a
+// sequence of RGB-D frames fused into one mesh through the rgbd.fuse stage (so the files are
+// checked as a pipeline's are).
+#include <cmath>
+#include <cstdio>
+#include <utility>
+
+#include "cli_context.hpp"
+#include "cloudforge/core/error.hpp"
+#include "generated_pipeline.hpp"
+#include "write_flags.hpp"
+
+namespace cloudforge::cli {
+namespace {
+
+struct FuseCliOptions {
+  std::string output, depth, colour, intrinsics, poses;
+  double voxel = 0.01, trunc = 0, depth_scale = 0, max_depth = 3.0;
+  bool points = false;
+  WriteFlags write;
+};
+
+void check_metres(const char* flag, double value, bool zero_allowed) {
+  if (!std::isfinite(value) || value < 0 || (!zero_allowed && value == 0)) {
+    throw UsageError(std::string(flag) + ": must be finite metres " +
+                     (zero_allowed ? ">= 0 (0: the default)" : "> 0"));
+  }
+}
+
+}  // namespace
+
+Runner add_fuse_command(CLI::App& app, const GlobalOptions& global) {
+  auto o = std::make_shared<FuseCliOptions>();
+  CLI::App* sub = app.add_subcommand(
+      "fuse", "Fuse a sequence of depth (+ colour) frames at known poses into one mesh (TSDF)");
+  sub->add_option("output", o->output, "Mesh to write (.ply, .obj, .glb), or cloud with --points")
+      ->required();
+  sub->add_option("--depth", o->depth,
+                  "Depth images, a quoted pattern such as 'frames/*_depth.png' (name order)")
+      ->required();
+  sub->add_option("--colour,--color", o->colour,
+                  "Colour images, a pattern matching as many files (paired in name order)");
+  sub->add_option("--intrinsics", o->intrinsics,
+                  "Calibration: PCL's intrinsics XML or Open3D's camera intrinsic JSON")
+      ->required();
+  sub->add_option("--poses", o->poses,
+                  "Camera -> world pose per frame, in frame order: .json or 4x4 text blocks")
+      ->required();
+  sub->add_option("--voxel", o->voxel, "Voxel edge [m]")->capture_default_str();
+  sub->add_option("--trunc", o->trunc, "Truncation distance [m]; default 4 voxels");
+  sub->add_option("--depth-scale", o->depth_scale,
+                  "Metres per depth unit [m]; default: the calibration's, else 0.001 for 16-bit");
+  sub->add_option("--max-depth", o->max_depth, "Deeper pixels are ignored [m]; 0 = no limit")
+      ->capture_default_str();
+  sub->add_flag("--points", o->points, "Write the surface as points (one per voxel crossing)");
+  add_write_flags(sub, o->write);
+  return [o, &global]() {
+    check_metres("--voxel", o->voxel, false);
+    check_metres("--trunc", o->trunc, true);
+    check_metres("--depth-scale", o->depth_scale, true);
+    check_metres("--max-depth", o->max_depth, true);
+    const double trunc = o->trunc > 0 ? o->trunc : 4 * o->voxel;
+    if (trunc < o->voxel) throw UsageError("--trunc: must be at least --voxel");
+    const WriteOptions w = write_options(o->write, o->output, global);
+    const nlohmann::json text = nlohmann::json::array({{{"type", "rgbd.fuse"},
+                                                        {"depth", o->depth},
+                                                        {"colour", o->colour},
+                                                        {"intrinsics", o->intrinsics},
+                                                        {"poses", o->poses},
+                                                        {"voxel_length", o->voxel},
+                                                        {"sdf_trunc", trunc},
+                                                        {"depth_scale", o->depth_scale},
+                                                        {"max_depth", o->max_depth},
+                                                        {"output", o->points ? "points" : "mesh"}},
+                                                       auto_writer(o->output, w)});
+    const pipeline::RunReport r = run_generated_pipeline(text, "fuse", global);
+    if (!global.quiet) {
+      const nlohmann::json& s = r.stages[0].summary;
+      if (o->points) {
+        std::printf("fuse: %s -> %s: %zu points (%.3f s)\n", o->depth.c_str(), o->output.c_str(),
+                    s.value("points", std::size_t{0}), r.stages[0].wall_seconds);
+      } else {
+        std::printf("fuse: %s -> %s: %zu vertices, %zu triangles (%.3f s)\n", o->depth.c_str(),
+                    o->output.c_str(), s.value("vertices", std::size_t{0}),
+                    s.value("triangles", std::size_t{0}), r.stages[0].wall_seconds);
+      }
+    }
+    return 0;
+  };
+}
+
+}  // namespace cloudforge::cli
