@@ -72,3 +72,9 @@ target_compile_options(region_growing_timer PRIVATE ${CLOUDFORGE_WARNINGS})
 add_executable(tsdf_timer tsdf_timer.cpp)
 target_link_libraries(tsdf_timer PRIVATE cloudforge::cloudforge)
 target_compile_options(tsdf_timer PRIVATE ${CLOUDFORGE_WARNINGS})
+
+# Our side of bench/compare_odometry.sh; its synthetic pair is the tests' analytic scene.
+add_executable(odometry_timer odometry_timer.cpp ${PROJECT_SOURCE_DIR}/tests/rgbd/rgbd_scene.cpp)
+target_include_directories(odometry_timer PRIVATE ${PROJECT_SOURCE_DIR}/tests)
+target_link_libraries(odometry_timer PRIVATE cloudforge::cloudforge)
+target_compile_options(odometry_timer PRIVATE ${CLOUDFORGE_WARNINGS})

@@ -138,15 +138,18 @@ OdometryResult estimate_rgbd_odometry(const RgbdPyramid& source, const RgbdPyram
   const double depth_scale = detail::mean_depth(source.levels.front());
   Eigen::Isometry3d t = options.initial;
   bool finest_converged = false;
+  detail::NormalEquations finest;  // the finest level's last equations score the result
   for (std::size_t i = 0; i < levels; ++i) {
     const std::size_t l = levels - 1 - i;  // coarsest first
     for (std::size_t it = 0; it < options.iterations[i]; ++it) {
-      const detail::NormalEquations eq =
+      detail::NormalEquations eq =
           detail::accumulate(source.levels[l], target.levels[l], t, params);
       ++result.iterations;
-      if (eq.count < 6) break;
+      const bool usable = eq.count >= 6;
+      if (l == 0) finest = std::move(eq);
+      if (!usable) break;
       Vector6d step;
-      solve(eq, depth_scale, options.min_condition, step);
+      solve(l == 0 ? finest : eq, depth_scale, options.min_condition, step);
       if (!step.allFinite()) break;
       t = apply_step(step, t);
       if (step.head<3>().norm() + step.tail<3>().norm() < options.min_step) {
@@ -155,9 +158,9 @@ OdometryResult estimate_rgbd_odometry(const RgbdPyramid& source, const RgbdPyram
       }
     }
   }
-  // Scored once more at the result, on the finest level.
-  const detail::NormalEquations eq =
-      detail::accumulate(source.levels[0], target.levels[0], t, params);
+  // Scored from the last finest-level association, before its step (below min_step when
+  // converged): one pass less than scoring again.
+  const detail::NormalEquations& eq = finest;
   Vector6d unused;
   result.transform = t;
   result.converged = finest_converged;

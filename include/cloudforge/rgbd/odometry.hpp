@@ -103,9 +103,9 @@ enum class TrackingStatus {
 
 struct OdometryOptions {
   Eigen::Isometry3d initial = Eigen::Isometry3d::Identity();  // source -> target guess; rigid
-  // Gauss-Newton iterations per pyramid level, coarsest first (as Open3D's {20, 10, 5}); its
-  // size is the number of levels used, each >= 1.
-  std::vector<std::size_t> iterations = {10, 6, 4};
+  // Most Gauss-Newton iterations per pyramid level, coarsest first (as Open3D's {20, 10, 5});
+  // its size is the number of levels used, each >= 1. A level stops early below min_step.
+  std::vector<std::size_t> iterations = {10, 10, 8};
   double max_distance = 0.07;        // metres, > 0: farther pairs are rejected (at level 0;
                                      // doubled per coarser level)
   double max_normal_angle_deg = 30;  // degrees in (0, 180]; 180 = no normal test
@@ -113,8 +113,9 @@ struct OdometryOptions {
   OdometryKernel kernel = OdometryKernel::None;
   double geometric_kernel_scale = 0.01;   // metres, > 0 (Huber / Tukey)
   double photometric_kernel_scale = 0.1;  // intensity units, > 0 (Huber / Tukey)
-  // A level is done when a step moves by less than this (radians times 1 m plus metres).
-  double min_step = 1e-6;
+  // A level is done when a step moves by less than this (|rotation| radians times 1 m plus
+  // |translation| metres, >= 0): 20 um, well below a depth camera's noise.
+  double min_step = 2e-5;
   // Lost-track verdict:
   std::size_t min_correspondences = 1000;
   double min_fitness = 0.3;  // in [0, 1]
