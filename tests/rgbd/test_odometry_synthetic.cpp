@@ -111,6 +111,9 @@ TEST(RgbdOdometry, RobustKernelsIgnoreAMovingObject) {
   moved.spheres[0].centre += Eigen::Vector3d(0.15, 0, 0);
   const RgbdFrame source = frame_at(scene, Eigen::Isometry3d::Identity());
   const RgbdFrame target = frame_at(moved, kTargetPose);
+  // Plain least squares is pulled 3.4 mm off by the sphere.
+  const OdometryResult plain = estimate_rgbd_odometry(source, target);
+  EXPECT_GT(translation_error(plain.transform, kTruth), 1e-3);
   for (OdometryKernel kernel : {OdometryKernel::Huber, OdometryKernel::Tukey}) {
     const OdometryResult r =
         estimate_rgbd_odometry(source, target, {.kernel = kernel, .geometric_kernel_scale = 0.005});
