@@ -1,11 +1,15 @@
 // Wavefront OBJ writer: shortest round-trip floats, text built in large chunks, atomic replace.
 #include <algorithm>
+#include <cctype>
 #include <cmath>
 #include <cstdint>
+#include <filesystem>
+#include <memory>
 #include <limits>
 #include <string>
 
 #include "cloudforge/core/error.hpp"
+#include "cloudforge/io/image/image_io.hpp"
 #include "cloudforge/io/obj/obj.hpp"
 #include "io/atomic_file.hpp"
 #include "io/global_shift.hpp"
@@ -174,6 +178,46 @@ std::size_t drop_non_finite(const TriangleMesh& mesh, TriangleMesh& compact) {
   return bad;
 }
 
+// The material library and texture written beside the .obj, ready to be renamed into place.
+struct MaterialFiles {
+  std::string mtl_name, png_name;  // relative to the .obj's folder
+  std::unique_ptr<io::detail::AtomicFile> mtl, png;
+};
+
+MaterialFiles prepare_material(const std::string& path, const TriangleMesh& mesh,
+                               const ObjWriteOptions& options) {
+  if (mesh.triangle_uvs.empty() || mesh.triangles.empty()) {
+    throw InvalidArgument("texture", "needs a mesh with triangle_uvs");
+  }
+  const std::string name(options.material_name);
+  const bool name_ok = !name.empty() && std::all_of(name.begin(), name.end(), [](char c) {
+    return std::isalnum(static_cast<unsigned char>(c)) || c == '_' || c == '-' || c == '.';
+  });
+  if (!name_ok) {
+    throw InvalidArgument("material_name", "must be letters, digits, '_', '-' or '.', got '" +
+                                               name + "'");
+  }
+  const std::filesystem::path target(path);
+  const std::string stem = target.stem().string();
+  if (stem.empty() || stem.find_first_of(" \t") != std::string::npos) {
+    throw InvalidArgument("path", "a textured OBJ needs a file name without spaces (mtllib and "
+                                  "map_Kd cannot quote them), got '" + path + "'");
+  }
+  const std::vector<std::byte> png = encode_png(*options.texture);
+  MaterialFiles files;
+  files.mtl_name = stem + ".mtl", files.png_name = stem + ".png";
+  const std::filesystem::path folder = target.parent_path();
+  files.png = std::make_unique<io::detail::AtomicFile>((folder / files.png_name).string(),
+                                                       io::detail::AtomicFileOptions{options.force});
+  files.png->write(png.data(), png.size());
+  files.mtl = std::make_unique<io::detail::AtomicFile>((folder / files.mtl_name).string(),
+                                                       io::detail::AtomicFileOptions{options.force});
+  files.mtl->write("# cloudforge\nnewmtl " + name +
+                   "\nKa 1 1 1\nKd 1 1 1\nKs 0 0 0\nd 1\nillum 1\nmap_Kd " + files.png_name +
+                   "\n");
+  return files;
+}
+
 }  // namespace
 
 void write_obj(const std::string& path, const TriangleMesh& input, const ObjWriteOptions& options) {
@@ -195,6 +239,8 @@ void write_obj(const std::string& path, const TriangleMesh& input, const ObjWrit
     for (const auto& e : input.vertex_extra) names += (names.empty() ? "" : ", ") + e.name;
     note(path + ": OBJ cannot store the vertex fields " + names + "; they are not written");
   }
+  MaterialFiles material;
+  if (options.texture != nullptr) material = prepare_material(path, mesh, options);
   io::detail::AtomicFile file(path, {.force = options.force});
   const std::size_t total_lines = mesh.vertices.size() + mesh.vertex_normals.size() +
                                   mesh.triangle_uvs.size() + mesh.triangles.size() + 1;
@@ -202,11 +248,14 @@ void write_obj(const std::string& path, const TriangleMesh& input, const ObjWrit
   out.text() += "# cloudforge\n";
   out.text() += "# " + std::to_string(mesh.vertices.size()) + " vertices, " +
                 std::to_string(mesh.triangles.size()) + " triangles\n";
+  if (material.mtl) out.text() += "mtllib " + material.mtl_name + "\n";
   write_vertices(mesh, options.origin, out);
   write_normals(mesh, out);
   write_uvs(mesh, out);
+  if (material.mtl) out.text() += "usemtl " + std::string(options.material_name) + "\n";
   write_faces(mesh, out);
   out.flush();
+  if (material.mtl) material.png->commit(), material.mtl->commit();
   file.commit();
   progress.update(1.0, "writing OBJ");
 }

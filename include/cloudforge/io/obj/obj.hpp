@@ -5,6 +5,7 @@
 #include <string>
 #include <string_view>
 
+#include "cloudforge/core/image.hpp"
 #include "cloudforge/core/progress.hpp"
 #include "cloudforge/core/triangle_mesh.hpp"
 #include "cloudforge/io/format.hpp"
@@ -37,13 +38,21 @@ struct ObjWriteOptions {
   WriteNotes notes;    // told about vertices left out (NaN vertices no face uses)
   // Added to every vertex in double (a shifted cloud's origin, docs/FORMATS.md); metres.
   Eigen::Vector3d origin = Eigen::Vector3d::Zero();
+  // A diffuse texture (not owned; 8- or 16-bit grey, RGB or RGBA): also writes STEM.mtl and
+  // STEM.png beside the .obj (STEM: the .obj's file name without its extension), which names
+  // them by relative file name (`mtllib STEM.mtl`, `usemtl <material_name>`, `map_Kd STEM.png`).
+  // UVs follow triangle_uvs (origin bottom left, v up), which the mesh must have.
+  const Image* texture = nullptr;
+  std::string_view material_name = "textured";  // letters, digits, '_', '-', '.'
 };
 
 // Writes v (with colours when present, as c / 255 floats), vn per vertex, vt per corner and
 // f v/vt/vn, floats in shortest round-trip form, so read_obj gives back an identical mesh when
 // every vertex with a normal is used by a face. Validates the mesh first. Never writes a NaN
 // vertex: one a face uses throws InvalidArgument, others are left out (renumbered, told to
-// `notes`). Atomic.
+// `notes`). Atomic; with a texture the three files are complete before any is renamed into place,
+// the .obj last (a failure leaves none of them half-written). Throws InvalidArgument for a
+// texture without triangle_uvs ("texture") or a bad material_name.
 void write_obj(const std::string& path, const TriangleMesh& mesh,
                const ObjWriteOptions& options = {});
 
