@@ -46,7 +46,8 @@ void for_each_edge(const std::vector<EdgeFace>& edges, F f) {
 }
 
 std::uint32_t round_up(std::uint32_t n, bool power_of_two) {
-  return power_of_two ? std::bit_ceil(std::max<std::uint32_t>(n, 1)) : std::max<std::uint32_t>(n, 1);
+  return power_of_two ? std::bit_ceil(std::max<std::uint32_t>(n, 1))
+                      : std::max<std::uint32_t>(n, 1);
 }
 
 }  // namespace
@@ -124,7 +125,8 @@ std::vector<Eigen::Vector3f> solve_seam_gains(std::size_t charts,
     std::vector<Eigen::Triplet<double>> entries;
     entries.reserve(4 * samples.size() + charts);
     for (const SeamSample& s : samples) {
-      const double ci = s.colour_i[channel] + 1.0, cj = s.colour_j[channel] + 1.0;  // +1: no zero rows
+      const double ci = s.colour_i[channel] + 1.0,
+                   cj = s.colour_j[channel] + 1.0;  // +1: no zero rows
       entries.emplace_back(s.chart_i, s.chart_i, ci * ci);
       entries.emplace_back(s.chart_j, s.chart_j, cj * cj);
       entries.emplace_back(s.chart_i, s.chart_j, -ci * cj);
@@ -138,14 +140,16 @@ std::vector<Eigen::Vector3f> solve_seam_gains(std::size_t charts,
       entries.emplace_back(c, c, pull);
       rhs[static_cast<Eigen::Index>(c)] = pull;
     }
-    Eigen::SparseMatrix<double> a(static_cast<Eigen::Index>(charts), static_cast<Eigen::Index>(charts));
+    Eigen::SparseMatrix<double> a(static_cast<Eigen::Index>(charts),
+                                  static_cast<Eigen::Index>(charts));
     a.setFromTriplets(entries.begin(), entries.end());
     Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>> solver(a);
     if (solver.info() != Eigen::Success) continue;
     const Eigen::VectorXd g = solver.solve(rhs);
     for (std::size_t c = 0; c < charts; ++c) {
       const double value = g[static_cast<Eigen::Index>(c)];
-      gains[c][channel] = std::isfinite(value) ? static_cast<float>(std::clamp(value, 0.2, 5.0)) : 1.0f;
+      gains[c][channel] =
+          std::isfinite(value) ? static_cast<float>(std::clamp(value, 0.2, 5.0)) : 1.0f;
     }
   }
   return gains;

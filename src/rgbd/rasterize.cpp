@@ -17,6 +17,9 @@ namespace cloudforge {
 namespace {
 
 constexpr std::uint32_t kBandRows = 16;
+// Pixels: a centre this close outside an edge still counts as covered, so a vertex computed in
+// float (rgbd_to_cloud's points) still covers its own pixel, and shared edges leave no cracks.
+constexpr double kEdgeSlack = 1e-3;
 
 // A corner after clipping: screen position, 1/z and its weights on the original triangle.
 struct ScreenCorner {
@@ -53,9 +56,9 @@ class TriangleSetup {
     const int n = clip(in, poly);
     int pieces = 0;
     for (int i = 1; i + 1 < n; ++i) {
-      if (screen_piece({poly[0], poly[static_cast<std::size_t>(i)],
-                        poly[static_cast<std::size_t>(i + 1)]},
-                       out[static_cast<std::size_t>(pieces)])) {
+      if (screen_piece(
+              {poly[0], poly[static_cast<std::size_t>(i)], poly[static_cast<std::size_t>(i + 1)]},
+              out[static_cast<std::size_t>(pieces)])) {
         ++pieces;
       }
     }
@@ -93,14 +96,15 @@ class TriangleSetup {
       min_y = std::min(min_y, s.y), max_y = std::max(max_y, s.y);
     }
     const auto& s = out.corners;
-    const double area = (s[1].x - s[0].x) * (s[2].y - s[0].y) - (s[1].y - s[0].y) * (s[2].x - s[0].x);
+    const double area =
+        (s[1].x - s[0].x) * (s[2].y - s[0].y) - (s[1].y - s[0].y) * (s[2].x - s[0].x);
     if (!(area != 0) || !std::isfinite(area)) return false;
     if (options_.cull_back_faces && area > 0) return false;  // y down: front faces have area < 0
     const double w = k_.width - 1.0, h = k_.height - 1.0;
-    out.x0 = static_cast<std::int64_t>(std::ceil(std::clamp(min_x, -1.0, w + 1)));
-    out.x1 = static_cast<std::int64_t>(std::floor(std::clamp(max_x, -1.0, w + 1)));
-    out.y0 = static_cast<std::int64_t>(std::ceil(std::clamp(min_y, -1.0, h + 1)));
-    out.y1 = static_cast<std::int64_t>(std::floor(std::clamp(max_y, -1.0, h + 1)));
+    out.x0 = static_cast<std::int64_t>(std::ceil(std::clamp(min_x - kEdgeSlack, -1.0, w + 1)));
+    out.x1 = static_cast<std::int64_t>(std::floor(std::clamp(max_x + kEdgeSlack, -1.0, w + 1)));
+    out.y0 = static_cast<std::int64_t>(std::ceil(std::clamp(min_y - kEdgeSlack, -1.0, h + 1)));
+    out.y1 = static_cast<std::int64_t>(std::floor(std::clamp(max_y + kEdgeSlack, -1.0, h + 1)));
     out.x0 = std::max<std::int64_t>(out.x0, 0), out.y0 = std::max<std::int64_t>(out.y0, 0);
     out.x1 = std::min<std::int64_t>(out.x1, k_.width - 1);
     out.y1 = std::min<std::int64_t>(out.y1, k_.height - 1);
@@ -119,6 +123,11 @@ void draw_piece(const ScreenTriangle& piece, std::uint32_t t, std::int64_t row0,
   const auto& s = piece.corners;
   const double area = (s[1].x - s[0].x) * (s[2].y - s[0].y) - (s[1].y - s[0].y) * (s[2].x - s[0].x);
   const double inverse_area = 1.0 / area;
+  // l_i >= -slack_i <=> the centre is at most kEdgeSlack pixels outside the edge opposite i.
+  auto slack = [&](const ScreenCorner& a, const ScreenCorner& b) {
+    return -kEdgeSlack * std::hypot(b.x - a.x, b.y - a.y) / std::fabs(area);
+  };
+  const double slack0 = slack(s[1], s[2]), slack1 = slack(s[2], s[0]), slack2 = slack(s[0], s[1]);
   auto edge = [](const ScreenCorner& a, const ScreenCorner& b, double x, double y) {
     return (b.x - a.x) * (y - a.y) - (b.y - a.y) * (x - a.x);
   };
@@ -128,12 +137,13 @@ void draw_piece(const ScreenTriangle& piece, std::uint32_t t, std::int64_t row0,
       const double l0 = edge(s[1], s[2], px, py) * inverse_area;
       const double l1 = edge(s[2], s[0], px, py) * inverse_area;
       const double l2 = edge(s[0], s[1], px, py) * inverse_area;
-      if (l0 < 0 || l1 < 0 || l2 < 0) continue;
+      if (l0 < slack0 || l1 < slack1 || l2 < slack2) continue;
       const double inverse_z = l0 * s[0].inverse_z + l1 * s[1].inverse_z + l2 * s[2].inverse_z;
       if (!(inverse_z > 0)) continue;
       const double z = 1.0 / inverse_z;
       if (options.far_plane > 0 && z > options.far_plane) continue;
-      const std::size_t i = raster.index(static_cast<std::uint32_t>(x), static_cast<std::uint32_t>(y));
+      const std::size_t i =
+          raster.index(static_cast<std::uint32_t>(x), static_cast<std::uint32_t>(y));
       const float zf = static_cast<float>(z);
       if (!(zf < raster.depth[i])) continue;  // ties keep the lower triangle index
       raster.depth[i] = zf;
@@ -150,8 +160,8 @@ void draw_piece(const ScreenTriangle& piece, std::uint32_t t, std::int64_t row0,
 
 void check_raster_options(const RasterOptions& options) {
   if (!std::isfinite(options.near_plane) || !(options.near_plane > 0)) {
-    throw InvalidArgument("near_plane", "must be finite and > 0 metres, got " +
-                                            std::to_string(options.near_plane));
+    throw InvalidArgument(
+        "near_plane", "must be finite and > 0 metres, got " + std::to_string(options.near_plane));
   }
   if (!std::isfinite(options.far_plane) || options.far_plane < 0 ||
       (options.far_plane > 0 && options.far_plane <= options.near_plane)) {
@@ -207,7 +217,8 @@ MeshRaster rasterize_mesh(const TriangleMesh& mesh, const PinholeIntrinsics& int
   const Eigen::Isometry3d world_to_camera = camera_to_world.inverse(Eigen::Isometry);
   std::vector<Eigen::Vector3d> camera_points(mesh.vertices.size());
   parallel_for(camera_points.size(), 4096, [&](std::size_t b, std::size_t e) {
-    for (std::size_t i = b; i < e; ++i) camera_points[i] = world_to_camera * mesh.vertices[i].cast<double>();
+    for (std::size_t i = b; i < e; ++i)
+      camera_points[i] = world_to_camera * mesh.vertices[i].cast<double>();
   });
   const TriangleSetup setup(mesh, camera_points, intrinsics, options);
   // Rows each triangle spans (first and last band), then triangles per band in index order.
@@ -221,12 +232,14 @@ MeshRaster rasterize_mesh(const TriangleMesh& mesh, const PinholeIntrinsics& int
       if (n == 0) continue;
       std::int64_t y0 = pieces[0].y0, y1 = pieces[0].y1;
       if (n == 2) y0 = std::min(y0, pieces[1].y0), y1 = std::max(y1, pieces[1].y1);
-      span[t] = {static_cast<std::int32_t>(y0 / kBandRows), static_cast<std::int32_t>(y1 / kBandRows)};
+      span[t] = {static_cast<std::int32_t>(y0 / kBandRows),
+                 static_cast<std::int32_t>(y1 / kBandRows)};
     }
   });
   std::vector<std::size_t> band_start(bands + 1, 0);
   for (const auto& s : span) {
-    for (std::int32_t band = s[0]; s[0] >= 0 && band <= s[1]; ++band) ++band_start[static_cast<std::size_t>(band) + 1];
+    for (std::int32_t band = s[0]; s[0] >= 0 && band <= s[1]; ++band)
+      ++band_start[static_cast<std::size_t>(band) + 1];
   }
   for (std::uint32_t band = 0; band < bands; ++band) band_start[band + 1] += band_start[band];
   std::vector<std::uint32_t> band_triangles(band_start[bands]);
@@ -244,7 +257,8 @@ MeshRaster rasterize_mesh(const TriangleMesh& mesh, const PinholeIntrinsics& int
       for (std::size_t k = band_start[band]; k < band_start[band + 1]; ++k) {
         const std::uint32_t t = band_triangles[k];
         const int n = setup(t, pieces);
-        for (int p = 0; p < n; ++p) draw_piece(pieces[static_cast<std::size_t>(p)], t, row0, row1, options, raster);
+        for (int p = 0; p < n; ++p)
+          draw_piece(pieces[static_cast<std::size_t>(p)], t, row0, row1, options, raster);
       }
     }
   });

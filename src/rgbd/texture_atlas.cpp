@@ -30,17 +30,19 @@ void check_options(const TextureAtlasOptions& o) {
   range(o.gutter, 1, 64, "gutter", " pixels");
   range(o.max_size, 64, 16384, "max_size", " pixels");
   if (!(o.texels_per_pixel > 0 && o.texels_per_pixel <= 16)) {
-    throw InvalidArgument("texels_per_pixel", "must be in (0, 16], got " +
-                                                  std::to_string(o.texels_per_pixel));
+    throw InvalidArgument("texels_per_pixel",
+                          "must be in (0, 16], got " + std::to_string(o.texels_per_pixel));
   }
   if (!std::isfinite(o.gain_regularization) || o.gain_regularization < 0) {
     throw InvalidArgument("gain_regularization", "must be finite and >= 0");
   }
 }
 
-// Per face and view, the cosine at which the view sees it (-1: hidden or too grazing).
+// Per face and view, the cosine at which the view sees it (-1: hidden or too grazing); per view
+// the z-buffer's face of each pixel goes to `pixel_faces`.
 std::vector<float> face_view_cosines(const TriangleMesh& mesh, std::span<const Camera> cameras,
-                                     const TextureAtlasOptions& options) {
+                                     const TextureAtlasOptions& options,
+                                     std::vector<std::vector<std::int32_t>>& pixel_faces) {
   const std::size_t faces = mesh.triangles.size(), views = cameras.size();
   const std::vector<Eigen::Vector3f> normals = d::face_normals(mesh);
   std::vector<float> cosine(faces * views, -1.0f);
@@ -60,6 +62,7 @@ std::vector<float> face_view_cosines(const TriangleMesh& mesh, std::span<const C
         if (c >= options.min_cosine && c > 0) cosine[t * views + v] = c;
       }
     });
+    pixel_faces.push_back(view.raster.triangle);
   }
   return cosine;
 }
@@ -72,29 +75,29 @@ std::vector<std::int32_t> choose_views(std::span<const float> cosine, std::size_
   std::vector<float> best(faces, -1.0f);
   for (std::size_t t = 0; t < faces; ++t) {
     for (std::size_t v = 0; v < views; ++v) {
-      if (cosine[t * views + v] > best[t]) best[t] = cosine[t * views + v], label[t] = static_cast<std::int32_t>(v);
+      if (cosine[t * views + v] > best[t])
+        best[t] = cosine[t * views + v], label[t] = static_cast<std::int32_t>(v);
     }
   }
-  // Jacobi passes (read the previous labels, write new ones): parallel and deterministic.
+  // Gauss-Seidel passes in face order (serial, so deterministic; simultaneous updates would let
+  // two faces on a border swap labels and fragment the charts).
+  std::vector<std::uint32_t> votes(views);
   for (std::uint32_t pass = 0; pass < options.smoothing_passes; ++pass) {
-    std::vector<std::int32_t> next = label;
-    parallel_for(faces, 4096, [&](std::size_t b, std::size_t e) {
-      std::vector<std::uint32_t> votes(views);
-      for (std::size_t t = b; t < e; ++t) {
-        if (label[t] < 0) continue;
-        std::fill(votes.begin(), votes.end(), 0u);
-        std::uint32_t neighbours = 0;
-        for (std::size_t k = adjacency.offsets[t]; k < adjacency.offsets[t + 1]; ++k) {
-          const std::int32_t l = label[adjacency.faces[k]];
-          if (l >= 0) ++votes[static_cast<std::size_t>(l)], ++neighbours;
-        }
-        const auto top = static_cast<std::size_t>(std::max_element(votes.begin(), votes.end()) - votes.begin());
-        if (2 * votes[top] <= neighbours || static_cast<std::int32_t>(top) == label[t]) continue;
-        const float c = cosine[t * views + top];
-        if (c > 0 && c >= best[t] - options.smoothing_cosine) next[t] = static_cast<std::int32_t>(top);
+    for (std::size_t t = 0; t < faces; ++t) {
+      if (label[t] < 0) continue;
+      std::fill(votes.begin(), votes.end(), 0u);
+      std::uint32_t neighbours = 0;
+      for (std::size_t k = adjacency.offsets[t]; k < adjacency.offsets[t + 1]; ++k) {
+        const std::int32_t l = label[adjacency.faces[k]];
+        if (l >= 0) ++votes[static_cast<std::size_t>(l)], ++neighbours;
       }
-    });
-    label.swap(next);
+      const auto top =
+          static_cast<std::size_t>(std::max_element(votes.begin(), votes.end()) - votes.begin());
+      if (2 * votes[top] <= neighbours || static_cast<std::int32_t>(top) == label[t]) continue;
+      const float c = cosine[t * views + top];
+      if (c > 0 && c >= best[t] - options.smoothing_cosine)
+        label[t] = static_cast<std::int32_t>(top);
+    }
   }
   return label;
 }
@@ -139,6 +142,75 @@ Eigen::Vector2d project(const Camera& camera, const Eigen::Isometry3d& world_to_
   return {k.fx * p.x() / p.z() + k.cx, k.fy * p.y() / p.z() + k.cy};
 }
 
+struct ChartSource {
+  const Image& image;
+  const std::vector<std::int32_t>& pixel_faces;  // the view's z-buffer faces
+  const std::vector<std::uint32_t>& face_chart;
+  std::uint32_t chart;
+};
+
+// A chart's texels (row-major, width x height): texel (x, y) is image position origin + (x, y) /
+// scale, sampled bilinearly from the pixels whose visible face belongs to the chart (no occluder
+// or neighbouring surface bleeds in); texels with none such take the mean of filled 4-neighbours,
+// `passes` times (the gutter's dilation), and any left the plain bilinear sample.
+std::vector<Eigen::Vector3f> fill_chart(const ChartSource& source, const Eigen::Vector2d& origin,
+                                        double scale, std::uint32_t width, std::uint32_t height,
+                                        std::uint32_t passes) {
+  const Image& image = source.image;
+  std::vector<Eigen::Vector3f> texels(static_cast<std::size_t>(width) * height,
+                                      Eigen::Vector3f::Zero());
+  std::vector<std::uint8_t> filled(texels.size(), 0);
+  auto own = [&](std::int64_t px, std::int64_t py) {
+    if (px < 0 || py < 0 || px >= image.width || py >= image.height) return false;
+    const std::int32_t f =
+        source
+            .pixel_faces[static_cast<std::size_t>(py) * image.width + static_cast<std::size_t>(px)];
+    return f >= 0 && source.face_chart[static_cast<std::size_t>(f)] == source.chart;
+  };
+  for (std::uint32_t y = 0; y < height; ++y) {
+    for (std::uint32_t x = 0; x < width; ++x) {
+      const Eigen::Vector2d p = origin + Eigen::Vector2d(x, y) / scale;
+      const double fx = std::floor(p.x()), fy = std::floor(p.y());
+      d::VisiblePoint point{p, 0};
+      for (int bit = 0; bit < 4; ++bit) {
+        if (own(static_cast<std::int64_t>(fx) + (bit & 1),
+                static_cast<std::int64_t>(fy) + (bit >> 1))) {
+          point.mask = static_cast<std::uint8_t>(point.mask | (1 << bit));
+        }
+      }
+      if (point.mask == 0) continue;
+      const std::size_t i = static_cast<std::size_t>(y) * width + x;
+      texels[i] = d::sample_visible(image, point), filled[i] = 1;
+    }
+  }
+  for (std::uint32_t pass = 0; pass < passes; ++pass) {
+    std::vector<std::uint8_t> next = filled;
+    for (std::uint32_t y = 0; y < height; ++y) {
+      for (std::uint32_t x = 0; x < width; ++x) {
+        const std::size_t i = static_cast<std::size_t>(y) * width + x;
+        if (filled[i]) continue;
+        Eigen::Vector3f sum = Eigen::Vector3f::Zero();
+        int n = 0;
+        if (x > 0 && filled[i - 1]) sum += texels[i - 1], ++n;
+        if (x + 1 < width && filled[i + 1]) sum += texels[i + 1], ++n;
+        if (y > 0 && filled[i - width]) sum += texels[i - width], ++n;
+        if (y + 1 < height && filled[i + width]) sum += texels[i + width], ++n;
+        if (n > 0) texels[i] = sum / static_cast<float>(n), next[i] = 1;
+      }
+    }
+    filled.swap(next);
+  }
+  for (std::uint32_t y = 0; y < height; ++y) {
+    for (std::uint32_t x = 0; x < width; ++x) {
+      const std::size_t i = static_cast<std::size_t>(y) * width + x;
+      if (filled[i]) continue;
+      const Eigen::Vector2d p = origin + Eigen::Vector2d(x, y) / scale;
+      texels[i] = d::sample_rgb(image, p.x(), p.y());
+    }
+  }
+  return texels;
+}
+
 }  // namespace
 
 TextureAtlasResult estimate_texture_atlas(const TriangleMesh& mesh, std::span<const Image> images,
@@ -148,14 +220,17 @@ TextureAtlasResult estimate_texture_atlas(const TriangleMesh& mesh, std::span<co
   check_options(options);
   const std::size_t faces = mesh.triangles.size(), views = images.size();
   std::vector<Eigen::Isometry3d> world_to_camera;
-  for (const Camera& c : cameras) world_to_camera.push_back(c.camera_to_world.inverse(Eigen::Isometry));
+  for (const Camera& c : cameras)
+    world_to_camera.push_back(c.camera_to_world.inverse(Eigen::Isometry));
   const d::FaceAdjacency adjacency = d::face_adjacency(mesh);
   TextureAtlasResult result;
-  result.face_view = choose_views(face_view_cosines(mesh, cameras, options), views, adjacency, options);
+  std::vector<std::vector<std::int32_t>> pixel_faces;
+  result.face_view = choose_views(face_view_cosines(mesh, cameras, options, pixel_faces), views,
+                                  adjacency, options);
   const std::size_t charts = label_charts(result.face_view, adjacency, result.face_chart);
   result.chart_count = charts;
-  result.unseen_faces = static_cast<std::size_t>(
-      std::count(result.face_view.begin(), result.face_view.end(), -1));
+  result.unseen_faces =
+      static_cast<std::size_t>(std::count(result.face_view.begin(), result.face_view.end(), -1));
   std::vector<ChartBox> boxes(charts);
   for (std::size_t t = 0; t < faces; ++t) {
     if (result.face_view[t] < 0) continue;
@@ -188,7 +263,8 @@ TextureAtlasResult estimate_texture_atlas(const TriangleMesh& mesh, std::span<co
     scale *= std::min(0.9, static_cast<double>(options.max_size) / largest);
   }
   result.texels_per_pixel = scale;
-  const auto width = static_cast<std::uint32_t>(size.x()), height = static_cast<std::uint32_t>(size.y());
+  const auto width = static_cast<std::uint32_t>(size.x()),
+             height = static_cast<std::uint32_t>(size.y());
   // Where image position p of chart c lands in the atlas (texel coordinates, centres at integers).
   auto to_texel = [&](std::size_t c, const Eigen::Vector2d& p) -> Eigen::Vector2d {
     const Eigen::Vector2d origin = boxes[c].low - Eigen::Vector2d::Constant(gutter / scale);
@@ -200,8 +276,8 @@ TextureAtlasResult estimate_texture_atlas(const TriangleMesh& mesh, std::span<co
   };
   result.triangle_uvs.resize(3 * faces);
   const d::PackedRect& unseen = rects.back();
-  const Eigen::Vector2f unseen_uv = to_uv(Eigen::Vector2d(unseen.x + unseen.width / 2.0 - 0.5,
-                                                          unseen.y + unseen.height / 2.0 - 0.5));
+  const Eigen::Vector2f unseen_uv = to_uv(
+      Eigen::Vector2d(unseen.x + unseen.width / 2.0 - 0.5, unseen.y + unseen.height / 2.0 - 0.5));
   for (std::size_t t = 0; t < faces; ++t) {
     for (std::size_t k = 0; k < 3; ++k) {
       if (result.face_view[t] < 0) {
@@ -209,7 +285,8 @@ TextureAtlasResult estimate_texture_atlas(const TriangleMesh& mesh, std::span<co
         continue;
       }
       const auto v = static_cast<std::size_t>(result.face_view[t]);
-      const Eigen::Vector2d p = project(cameras[v], world_to_camera[v], mesh.vertices[mesh.triangles[t][k]]);
+      const Eigen::Vector2d p =
+          project(cameras[v], world_to_camera[v], mesh.vertices[mesh.triangles[t][k]]);
       result.triangle_uvs[3 * t + k] = to_uv(to_texel(result.face_chart[t], p));
     }
   }
@@ -219,7 +296,8 @@ TextureAtlasResult estimate_texture_atlas(const TriangleMesh& mesh, std::span<co
     for (const d::SeamEdge& edge : d::chart_borders(mesh, result.face_chart)) {
       const std::uint32_t ci = result.face_chart[edge.face0], cj = result.face_chart[edge.face1];
       if (ci >= charts || cj >= charts) continue;  // a border with unseen faces
-      const auto vi = static_cast<std::size_t>(boxes[ci].view), vj = static_cast<std::size_t>(boxes[cj].view);
+      const auto vi = static_cast<std::size_t>(boxes[ci].view),
+                 vj = static_cast<std::size_t>(boxes[cj].view);
       for (int s = 1; s <= 5; ++s) {
         const float w = static_cast<float>(s) / 6.0f;
         const Eigen::Vector3f p = (1 - w) * mesh.vertices[edge.a] + w * mesh.vertices[edge.b];
@@ -236,16 +314,28 @@ TextureAtlasResult estimate_texture_atlas(const TriangleMesh& mesh, std::span<co
   parallel_for(rects.size(), 1, [&](std::size_t b, std::size_t e) {
     for (std::size_t c = b; c < e; ++c) {
       const d::PackedRect& r = rects[c];
-      for (std::uint32_t y = r.y; y < r.y + r.height; ++y) {
-        for (std::uint32_t x = r.x; x < r.x + r.width; ++x) {
-          Eigen::Vector3f colour(options.unseen_color.r, options.unseen_color.g, options.unseen_color.b);
-          if (c < charts) {
-            const Eigen::Vector2d origin = boxes[c].low - Eigen::Vector2d::Constant(gutter / scale);
-            const Eigen::Vector2d p = origin + Eigen::Vector2d(x - r.x, y - r.y) / scale;
-            colour = d::sample_rgb(images[static_cast<std::size_t>(boxes[c].view)], p.x(), p.y())
-                         .cwiseProduct(result.chart_gain[c]);
+      if (c == charts) {
+        for (std::uint32_t y = r.y; y < r.y + r.height; ++y) {
+          for (std::uint32_t x = r.x; x < r.x + r.width; ++x) {
+            const Rgb8 u = options.unseen_color;
+            atlas.at<std::uint8_t>(x, y, 0) = u.r, atlas.at<std::uint8_t>(x, y, 1) = u.g;
+            atlas.at<std::uint8_t>(x, y, 2) = u.b;
           }
-          for (std::uint32_t k = 0; k < 3; ++k) atlas.at<std::uint8_t>(x, y, k) = d::to_byte(colour[k]);
+        }
+        continue;
+      }
+      const auto v = static_cast<std::size_t>(boxes[c].view);
+      const Eigen::Vector2d origin = boxes[c].low - Eigen::Vector2d::Constant(gutter / scale);
+      const ChartSource source{images[v], pixel_faces[v], result.face_chart,
+                               static_cast<std::uint32_t>(c)};
+      const std::vector<Eigen::Vector3f> texels =
+          fill_chart(source, origin, scale, r.width, r.height, options.gutter);
+      for (std::uint32_t y = 0; y < r.height; ++y) {
+        for (std::uint32_t x = 0; x < r.width; ++x) {
+          const Eigen::Vector3f colour =
+              texels[static_cast<std::size_t>(y) * r.width + x].cwiseProduct(result.chart_gain[c]);
+          for (std::uint32_t k = 0; k < 3; ++k)
+            atlas.at<std::uint8_t>(r.x + x, r.y + y, k) = d::to_byte(colour[k]);
         }
       }
     }

@@ -33,7 +33,8 @@ ViewDepth make_view_depth(const TriangleMesh& mesh, const Camera& camera,
                           const VisibilityOptions& options, const MeshRaster* raster);
 
 // The image position (pixel centres at integers) of a world point when it passes the depth test
-// against one of the four z-buffer pixels around it; nullopt when it is hidden, behind or outside the image.
+// against one of the four z-buffer pixels around it; nullopt when it is hidden, behind or outside
+// the image.
 struct VisiblePoint {
   Eigen::Vector2d uv;
   std::uint8_t mask = 0;  // bit k: pixel (floor(u) + (k & 1), floor(v) + (k >> 1)) passed

@@ -16,6 +16,7 @@ struct VertexState {
   float best_weight = -1;  // the chosen view's cosine (Best) or blend weight (Blend)
   std::int32_t best_view = -1;
   float best_cosine = -1;
+  std::int32_t best_cosine_view = -1;
   Eigen::Vector3f best_colour = Eigen::Vector3f::Zero();  // colour of the best-facing view
   double weight_sum = 0;
   Eigen::Vector3d colour_sum = Eigen::Vector3d::Zero();
@@ -24,7 +25,8 @@ struct VertexState {
 void check_options(const VertexColorOptions& options) {
   rgbd::detail::check_visibility_options(options.visibility);
   if (!(options.min_cosine >= 0 && options.min_cosine <= 1)) {
-    throw InvalidArgument("min_cosine", "must be in [0, 1], got " + std::to_string(options.min_cosine));
+    throw InvalidArgument("min_cosine",
+                          "must be in [0, 1], got " + std::to_string(options.min_cosine));
   }
   if (!std::isfinite(options.feather_pixels) || options.feather_pixels < 0) {
     throw InvalidArgument("feather_pixels", "must be finite and >= 0 pixels");
@@ -42,15 +44,19 @@ VertexColorResult estimate_vertex_colors(const TriangleMesh& mesh, std::span<con
       mesh.vertex_normals.empty() ? estimate_vertex_normals(mesh) : mesh.vertex_normals;
   const bool blend = options.selection == ViewSelection::Blend;
   std::vector<VertexState> state(mesh.vertices.size());
+  // A vertex no face uses is not on the surface the z-buffer holds: it stays unseen.
+  std::vector<std::uint8_t> used(mesh.vertices.size(), 0);
+  for (const Triangle& t : mesh.triangles) used[t[0]] = used[t[1]] = used[t[2]] = 1;
   for (std::size_t view_index = 0; view_index < images.size(); ++view_index) {
     const rgbd::detail::ViewDepth view =
         rgbd::detail::make_view_depth(mesh, cameras[view_index], options.visibility, nullptr);
-    const std::vector<float> distance =
-        blend && options.feather_pixels > 0 ? rgbd::detail::discontinuity_distance(view)
+    const std::vector<float> distance = blend && options.feather_pixels > 0
+                                            ? rgbd::detail::discontinuity_distance(view)
                                             : std::vector<float>{};
     const Image& image = images[view_index];
     parallel_for(mesh.vertices.size(), 2048, [&](std::size_t b, std::size_t e) {
       for (std::size_t i = b; i < e; ++i) {
+        if (!used[i]) continue;
         const Eigen::Vector3d p = mesh.vertices[i].cast<double>();
         const auto uv = rgbd::detail::visible_at(view, p);
         if (!uv) continue;
@@ -62,15 +68,21 @@ VertexColorResult estimate_vertex_colors(const TriangleMesh& mesh, std::span<con
         if (cosine < options.min_cosine) continue;
         const Eigen::Vector3f colour = rgbd::detail::sample_visible(image, *uv);
         VertexState& s = state[i];
-        if (cosine > s.best_cosine) s.best_cosine = cosine, s.best_colour = colour;
+        if (cosine > s.best_cosine) {
+          s.best_cosine = cosine, s.best_colour = colour;
+          s.best_cosine_view = static_cast<std::int32_t>(view_index);
+        }
         float weight = cosine;
         if (blend && options.feather_pixels > 0) {
-          const float d = distance[view.raster.index(
-              static_cast<std::uint32_t>(std::lround(std::clamp(uv->uv.x(), 0.0, view.raster.width - 1.0))),
-              static_cast<std::uint32_t>(std::lround(std::clamp(uv->uv.y(), 0.0, view.raster.height - 1.0))))];
+          const float d =
+              distance[view.raster.index(static_cast<std::uint32_t>(std::lround(
+                                             std::clamp(uv->uv.x(), 0.0, view.raster.width - 1.0))),
+                                         static_cast<std::uint32_t>(std::lround(std::clamp(
+                                             uv->uv.y(), 0.0, view.raster.height - 1.0))))];
           weight *= std::min(1.0f, d / static_cast<float>(options.feather_pixels));
         }
-        if (weight > s.best_weight) s.best_weight = weight, s.best_view = static_cast<std::int32_t>(view_index);
+        if (weight > s.best_weight)
+          s.best_weight = weight, s.best_view = static_cast<std::int32_t>(view_index);
         s.weight_sum += weight;
         s.colour_sum += static_cast<double>(weight) * colour.cast<double>();
       }
@@ -81,7 +93,7 @@ VertexColorResult estimate_vertex_colors(const TriangleMesh& mesh, std::span<con
   result.view.resize(mesh.vertices.size());
   for (std::size_t i = 0; i < state.size(); ++i) {
     const VertexState& s = state[i];
-    result.view[i] = s.best_view;
+    result.view[i] = blend && s.weight_sum > 0 ? s.best_view : s.best_cosine_view;
     if (s.best_view < 0) {
       ++result.unseen;
       result.colors[i] = options.unseen_color.value_or(
@@ -89,9 +101,8 @@ VertexColorResult estimate_vertex_colors(const TriangleMesh& mesh, std::span<con
       continue;
     }
     // Blend falls back to the best-facing view where every weight is 0 (all views at a border).
-    const Eigen::Vector3f c = blend && s.weight_sum > 0
-                                  ? (s.colour_sum / s.weight_sum).cast<float>()
-                                  : s.best_colour;
+    const Eigen::Vector3f c =
+        blend && s.weight_sum > 0 ? (s.colour_sum / s.weight_sum).cast<float>() : s.best_colour;
     result.colors[i] = {rgbd::detail::to_byte(c.x()), rgbd::detail::to_byte(c.y()),
                         rgbd::detail::to_byte(c.z())};
   }

@@ -96,8 +96,9 @@ std::optional<VisiblePoint> visible_at(const ViewDepth& view, const Eigen::Vecto
   for (int bit = 0; bit < 4; ++bit) {
     const double u = u0 + (bit & 1), v = v0 + (bit >> 1);
     if (!(u >= 0 && v >= 0 && u < k.width && v < k.height)) continue;
-    const float d = view.raster.depth[view.raster.index(static_cast<std::uint32_t>(u),
-                                                        static_cast<std::uint32_t>(v))];
+    const float d =
+        view.raster
+            .depth[view.raster.index(static_cast<std::uint32_t>(u), static_cast<std::uint32_t>(v))];
     if (std::isfinite(d) && std::fabs(p.z() - d) <= tolerance) {
       out.mask = static_cast<std::uint8_t>(out.mask | (1 << bit));
     }
@@ -114,12 +115,14 @@ Eigen::Vector3f sample_visible(const Image& image, const VisiblePoint& point) {
   for (int bit = 0; bit < 4; ++bit) {
     if ((point.mask & (1 << bit)) == 0) continue;
     const double w = ((bit & 1) ? ax : 1 - ax) * ((bit >> 1) ? ay : 1 - ay);
-    const auto x = static_cast<std::uint32_t>(u0 + (bit & 1)), y = static_cast<std::uint32_t>(v0 + (bit >> 1));
+    const auto x = static_cast<std::uint32_t>(u0 + (bit & 1)),
+               y = static_cast<std::uint32_t>(v0 + (bit >> 1));
     Eigen::Vector3d c;
     if (image.channels < 3) {
       c.setConstant(image.at<std::uint8_t>(x, y, 0));
     } else {
-      c = {static_cast<double>(image.at<std::uint8_t>(x, y, 0)), static_cast<double>(image.at<std::uint8_t>(x, y, 1)),
+      c = {static_cast<double>(image.at<std::uint8_t>(x, y, 0)),
+           static_cast<double>(image.at<std::uint8_t>(x, y, 1)),
            static_cast<double>(image.at<std::uint8_t>(x, y, 2))};
     }
     sum += w * c, total += w;
@@ -186,7 +189,8 @@ Eigen::Vector3f sample_rgb(const Image& image, double x, double y) {
   const double fy = std::clamp(y, 0.0, image.height - 1.0);
   const auto x0 = static_cast<std::uint32_t>(std::floor(fx));
   const auto y0 = static_cast<std::uint32_t>(std::floor(fy));
-  const std::uint32_t x1 = std::min(x0 + 1, image.width - 1), y1 = std::min(y0 + 1, image.height - 1);
+  const std::uint32_t x1 = std::min(x0 + 1, image.width - 1),
+                      y1 = std::min(y0 + 1, image.height - 1);
   const float ax = static_cast<float>(fx - x0), ay = static_cast<float>(fy - y0);
   auto pixel = [&](std::uint32_t px, std::uint32_t py) {
     if (image.channels < 3) {
@@ -210,7 +214,7 @@ std::vector<Eigen::Vector3f> face_normals(const TriangleMesh& mesh) {
                                     .cross(mesh.vertices[tri[2]].cast<double>() - a);
       const double length = n.norm();
       normals[t] = length > 0 && std::isfinite(length) ? Eigen::Vector3f((n / length).cast<float>())
-                                                        : Eigen::Vector3f::Zero();
+                                                       : Eigen::Vector3f::Zero();
     }
   });
   return normals;

@@ -67,7 +67,8 @@ TEST(Rasterize, TiltedPlaneDepthsAndBarycentricsMatchTheRay) {
       if (r.triangle[i] < 0) continue;
       ++covered;
       // The ray through (u, v) meets the plane z = 0 at camera depth z.
-      const Eigen::Vector3d d = pose.linear() * Eigen::Vector3d((u - k.cx) / k.fx, (v - k.cy) / k.fy, 1);
+      const Eigen::Vector3d d =
+          pose.linear() * Eigen::Vector3d((u - k.cx) / k.fx, (v - k.cy) / k.fy, 1);
       const double z = -pose.translation().z() / d.z();
       EXPECT_NEAR(r.depth[i], z, 2e-7 * z);
       const auto& tri = mesh.triangles[static_cast<std::size_t>(r.triangle[i])];
@@ -90,7 +91,8 @@ TEST(Rasterize, NearerSurfaceWinsAndBackFacesCullOnAClosedBox) {
   TriangleMesh both = back;
   const auto offset = static_cast<std::uint32_t>(both.vertices.size());
   both.vertices.insert(both.vertices.end(), front.vertices.begin(), front.vertices.end());
-  for (auto t : front.triangles) both.triangles.push_back({t[0] + offset, t[1] + offset, t[2] + offset});
+  for (auto t : front.triangles)
+    both.triangles.push_back({t[0] + offset, t[1] + offset, t[2] + offset});
   const PinholeIntrinsics k = test_intrinsics();
   const MeshRaster r = rasterize_mesh(both, k, Eigen::Isometry3d::Identity());
   const std::size_t centre = r.index(80, 60);
@@ -104,7 +106,8 @@ TEST(Rasterize, NearerSurfaceWinsAndBackFacesCullOnAClosedBox) {
   const MeshRaster culled = rasterize_mesh(box, k, pose, {.cull_back_faces = true});
   EXPECT_EQ(all.triangle, culled.triangle);
   // Seen from inside, every face is a back face.
-  const MeshRaster inside = rasterize_mesh(box, k, Eigen::Isometry3d::Identity(), {.cull_back_faces = true});
+  const MeshRaster inside =
+      rasterize_mesh(box, k, Eigen::Isometry3d::Identity(), {.cull_back_faces = true});
   EXPECT_EQ(std::count(inside.triangle.begin(), inside.triangle.end(), -1),
             static_cast<std::ptrdiff_t>(inside.triangle.size()));
 }
@@ -118,7 +121,8 @@ TEST(Rasterize, TrianglesCrossingTheNearPlaneAreClipped) {
   floor.triangles = {{0, 2, 1}, {0, 3, 2}};
   const PinholeIntrinsics k = test_intrinsics();
   const double near = 1.5;  // cuts rows below v = cy + 30
-  const MeshRaster r = rasterize_mesh(floor, k, Eigen::Isometry3d::Identity(), {.near_plane = near});
+  const MeshRaster r =
+      rasterize_mesh(floor, k, Eigen::Isometry3d::Identity(), {.near_plane = near});
   std::size_t covered = 0;
   for (std::uint32_t v = 0; v < r.height; ++v) {
     for (std::uint32_t u = 0; u < r.width; ++u) {
@@ -158,7 +162,8 @@ TEST(Rasterize, SameBitsWhateverTheThreadCount) {
   EXPECT_EQ(std::memcmp(one.barycentric.data(), many.barycentric.data(),
                         one.barycentric.size() * sizeof(Eigen::Vector3f)),
             0);
-  EXPECT_GT(std::count_if(one.triangle.begin(), one.triangle.end(), [](auto t) { return t >= 0; }), 20000);
+  EXPECT_GT(std::count_if(one.triangle.begin(), one.triangle.end(), [](auto t) { return t >= 0; }),
+            20000);
 }
 
 TEST(RenderRgbd, RgbdToCloudOfTheRenderLiesOnTheMesh) {
@@ -205,15 +210,19 @@ TEST(Rasterize, BadInputNamesTheArgument) {
   EXPECT_EQ(option_of([&] { rasterize_mesh(box, k, scaled); }), "camera_to_world");
   PinholeIntrinsics sizeless = k;
   sizeless.width = 0;
-  EXPECT_EQ(option_of([&] { rasterize_mesh(box, sizeless, Eigen::Isometry3d::Identity()); }), "intrinsics");
+  EXPECT_EQ(option_of([&] { rasterize_mesh(box, sizeless, Eigen::Isometry3d::Identity()); }),
+            "intrinsics");
   PinholeIntrinsics distorted = k;
   distorted.k1 = 0.1;
-  EXPECT_EQ(option_of([&] { rasterize_mesh(box, distorted, Eigen::Isometry3d::Identity()); }), "intrinsics");
-  EXPECT_EQ(option_of([&] { rasterize_mesh(box, k, Eigen::Isometry3d::Identity(), {.near_plane = 0}); }),
-            "near_plane");
+  EXPECT_EQ(option_of([&] { rasterize_mesh(box, distorted, Eigen::Isometry3d::Identity()); }),
+            "intrinsics");
+  EXPECT_EQ(
+      option_of([&] { rasterize_mesh(box, k, Eigen::Isometry3d::Identity(), {.near_plane = 0}); }),
+      "near_plane");
   TriangleMesh broken = box;
   broken.triangles.push_back({0, 1, 99});
-  EXPECT_NE(option_of([&] { rasterize_mesh(broken, k, Eigen::Isometry3d::Identity()); }), "no error");
+  EXPECT_NE(option_of([&] { rasterize_mesh(broken, k, Eigen::Isometry3d::Identity()); }),
+            "no error");
   EXPECT_EQ(option_of([&] {
               render_rgbd(box, Camera{k, Eigen::Isometry3d::Identity()}, {.depth_scale = -1.0});
             }),

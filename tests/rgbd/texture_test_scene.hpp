@@ -40,7 +40,9 @@ inline Eigen::Vector3f pattern_value(const Eigen::Vector3f& p) {
 
 inline Rgb8 pattern(const Eigen::Vector3f& p) {
   const Eigen::Vector3f c = pattern_value(p);
-  auto byte = [](float x) { return static_cast<std::uint8_t>(std::lround(std::clamp(x, 0.f, 255.f))); };
+  auto byte = [](float x) {
+    return static_cast<std::uint8_t>(std::lround(std::clamp(x, 0.f, 255.f)));
+  };
   return {byte(c.x()), byte(c.y()), byte(c.z())};
 }
 

@@ -32,8 +32,8 @@ struct RasterOptions {
 // Per pixel, row-major (index v * width + u).
 struct MeshRaster {
   std::uint32_t width = 0, height = 0;
-  std::vector<float> depth;             // camera z in metres; NaN where no triangle covers
-  std::vector<std::int32_t> triangle;   // the visible triangle's index, -1 where empty
+  std::vector<float> depth;            // camera z in metres; NaN where no triangle covers
+  std::vector<std::int32_t> triangle;  // the visible triangle's index, -1 where empty
   // When asked for: the perspective-correct weights of the visible triangle's three corners at
   // the pixel's centre (summing to 1; the surface point is sum w_i * vertex_i); NaN where empty.
   std::vector<Eigen::Vector3f> barycentric;
@@ -56,11 +56,11 @@ MeshRaster rasterize_mesh(const TriangleMesh& mesh, const PinholeIntrinsics& int
 
 // The colour of the surface at a pixel: the world point under the pixel centre, the triangle and
 // its barycentric weights.
-using SurfaceShader = std::function<Rgb8(const Eigen::Vector3f& world_point,
-                                         std::uint32_t triangle, const Eigen::Vector3f& weights)>;
+using SurfaceShader = std::function<Rgb8(const Eigen::Vector3f& world_point, std::uint32_t triangle,
+                                         const Eigen::Vector3f& weights)>;
 
 struct RenderOptions {
-  RasterOptions raster;                // barycentrics are computed whatever it says
+  RasterOptions raster;                      // barycentrics are computed whatever it says
   PixelType depth_type = PixelType::UInt16;  // UInt16 (units of depth_scale) or Float32
   // Metres per depth unit, finite and > 0; unset: 0.001 for UInt16 (millimetres), 1 for Float32.
   std::optional<double> depth_scale;

@@ -43,18 +43,18 @@ struct TextureAtlasOptions {
   // The atlas's larger side at most; charts are scaled down (texels_per_pixel reduced) until they
   // fit. In [64, 16384].
   std::uint32_t max_size = 8192;
-  bool power_of_two = true;  // atlas sides rounded up to powers of two
-  bool level_seams = true;   // solve and apply per-chart gains (step 4)
+  bool power_of_two = true;           // atlas sides rounded up to powers of two
+  bool level_seams = true;            // solve and apply per-chart gains (step 4)
   double gain_regularization = 0.05;  // weight of the pull of each gain towards 1, >= 0
   Rgb8 unseen_color{128, 128, 128};
 };
 
 struct TextureAtlasResult {
-  Image atlas;                              // 8-bit RGB
+  Image atlas;                                // 8-bit RGB
   std::vector<Eigen::Vector2f> triangle_uvs;  // 3 per triangle (corners in order)
-  std::vector<std::int32_t> face_view;      // per face: its view, -1 when no view sees it
-  std::vector<std::uint32_t> face_chart;    // per face: its chart (unseen faces: chart_count)
-  std::size_t chart_count = 0;              // charts of seen faces
+  std::vector<std::int32_t> face_view;        // per face: its view, -1 when no view sees it
+  std::vector<std::uint32_t> face_chart;      // per face: its chart (unseen faces: chart_count)
+  std::size_t chart_count = 0;                // charts of seen faces
   std::size_t unseen_faces = 0;
   double texels_per_pixel = 0;              // the scale used (smaller than asked when shrunk)
   std::vector<Eigen::Vector3f> chart_gain;  // per chart, RGB gains (all 1 without levelling)

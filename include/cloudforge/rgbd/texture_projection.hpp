@@ -69,7 +69,9 @@ struct VertexColorResult {
   std::size_t unseen = 0;          // vertices no view sees
 };
 
-// Colours sampled bilinearly at each vertex's projection. Normals: the mesh's vertex_normals, else
+// Colours sampled bilinearly at each vertex's projection from the pixels around it that pass the
+// depth test (weights renormalised: no occluder or background colour leaks in); vertices no face
+// uses are unseen. Normals: the mesh's vertex_normals, else
 // area-weighted face normals. Parallel over vertices (views in order), deterministic. Throws
 // InvalidArgument naming the argument: "mesh" (invalid, or no triangles), "images" / "cameras"
 // (different counts, none, an image not of its intrinsics' size or of an unsupported type),

@@ -4,8 +4,8 @@
 #include <cmath>
 #include <cstdint>
 #include <filesystem>
-#include <memory>
 #include <limits>
+#include <memory>
 #include <string>
 
 #include "cloudforge/core/error.hpp"
@@ -194,27 +194,28 @@ MaterialFiles prepare_material(const std::string& path, const TriangleMesh& mesh
     return std::isalnum(static_cast<unsigned char>(c)) || c == '_' || c == '-' || c == '.';
   });
   if (!name_ok) {
-    throw InvalidArgument("material_name", "must be letters, digits, '_', '-' or '.', got '" +
-                                               name + "'");
+    throw InvalidArgument("material_name",
+                          "must be letters, digits, '_', '-' or '.', got '" + name + "'");
   }
   const std::filesystem::path target(path);
   const std::string stem = target.stem().string();
   if (stem.empty() || stem.find_first_of(" \t") != std::string::npos) {
-    throw InvalidArgument("path", "a textured OBJ needs a file name without spaces (mtllib and "
-                                  "map_Kd cannot quote them), got '" + path + "'");
+    throw InvalidArgument("path",
+                          "a textured OBJ needs a file name without spaces (mtllib and "
+                          "map_Kd cannot quote them), got '" +
+                              path + "'");
   }
   const std::vector<std::byte> png = encode_png(*options.texture);
   MaterialFiles files;
   files.mtl_name = stem + ".mtl", files.png_name = stem + ".png";
   const std::filesystem::path folder = target.parent_path();
-  files.png = std::make_unique<io::detail::AtomicFile>((folder / files.png_name).string(),
-                                                       io::detail::AtomicFileOptions{options.force});
+  files.png = std::make_unique<io::detail::AtomicFile>(
+      (folder / files.png_name).string(), io::detail::AtomicFileOptions{options.force});
   files.png->write(png.data(), png.size());
-  files.mtl = std::make_unique<io::detail::AtomicFile>((folder / files.mtl_name).string(),
-                                                       io::detail::AtomicFileOptions{options.force});
+  files.mtl = std::make_unique<io::detail::AtomicFile>(
+      (folder / files.mtl_name).string(), io::detail::AtomicFileOptions{options.force});
   files.mtl->write("# cloudforge\nnewmtl " + name +
-                   "\nKa 1 1 1\nKd 1 1 1\nKs 0 0 0\nd 1\nillum 1\nmap_Kd " + files.png_name +
-                   "\n");
+                   "\nKa 1 1 1\nKd 1 1 1\nKs 0 0 0\nd 1\nillum 1\nmap_Kd " + files.png_name + "\n");
   return files;
 }
 
