@@ -6,6 +6,7 @@
 
 #include <Eigen/Core>
 
+#include "cloudforge/core/image.hpp"
 #include "cloudforge/core/triangle_mesh.hpp"
 
 namespace cloudforge::rgbd::detail {
@@ -44,5 +45,20 @@ struct SeamSample {
 std::vector<Eigen::Vector3f> solve_seam_gains(std::size_t charts,
                                               std::span<const SeamSample> samples,
                                               double regularization);
+
+struct ChartSource {
+  const Image& image;
+  const std::vector<std::int32_t>& pixel_faces;  // the view's z-buffer faces
+  const std::vector<std::uint32_t>& face_chart;
+  std::uint32_t chart;
+};
+
+// A chart's texels (row-major, width x height): texel (x, y) is image position origin + (x, y) /
+// scale, sampled bilinearly from the pixels whose visible face belongs to the chart (no occluder
+// or neighbouring surface bleeds in); texels with none such take the mean of filled 4-neighbours,
+// `passes` times (the gutter's dilation), and any left the plain bilinear sample.
+std::vector<Eigen::Vector3f> fill_chart(const ChartSource& source, const Eigen::Vector2d& origin,
+                                        double scale, std::uint32_t width, std::uint32_t height,
+                                        std::uint32_t passes);
 
 }  // namespace cloudforge::rgbd::detail
