@@ -92,6 +92,7 @@ const StageRegistry& StageRegistry::builtin() {
     register_segmentation_pair_stages(r);
     register_cluster_stages(r);
     register_rgbd_stages(r);
+    register_rgbd_fusion_stages(r);
     register_mesh_stages(r);
     return r;
   }();

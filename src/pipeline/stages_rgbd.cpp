@@ -1,6 +1,5 @@
 // RGB-D stages: a depth image (+ colour image + calibration file) read as an organized coloured
-// cloud, a sequence of frames fused into one mesh, and an organized cloud written back as a
-// depth image.
+// cloud, and an organized cloud written back as a depth image.
 #include <algorithm>
 #include <cstdint>
 #include <filesystem>
@@ -8,11 +7,8 @@
 #include <string>
 
 #include "cloudforge/core/error.hpp"
-#include "cloudforge/io/file_pattern.hpp"
 #include "cloudforge/io/image/image_io.hpp"
-#include "cloudforge/io/poses.hpp"
 #include "cloudforge/pipeline/registry.hpp"
-#include "cloudforge/rgbd/fusion.hpp"
 #include "cloudforge/rgbd/intrinsics.hpp"
 #include "cloudforge/rgbd/rgbd_to_cloud.hpp"
 #include "pipeline/stage_helpers.hpp"
@@ -142,110 +138,10 @@ StageDefinition depth_image_writer() {
   return s;
 }
 
-enum class FusionOutput { Mesh, Points };
-constexpr NamedValue<FusionOutput> kFusionOutputNames[] = {{FusionOutput::Mesh, "mesh"},
-                                                           {FusionOutput::Points, "points"}};
-
-struct FusionStageOptions {
-  std::string depth;       // a file pattern: frames/*_depth.png
-  std::string colour;      // a file pattern; "" = no colour
-  std::string intrinsics;  // intrinsics.xml or Open3D's camera JSON
-  std::string poses;       // one camera -> world pose per frame, in frame order
-  double voxel_length = 0.01;
-  double sdf_trunc = 0.04;
-  double depth_scale = 0;  // metres per unit; 0 = the calibration's, else the image type's
-  double max_depth = 3.0;  // metres; 0 = no limit
-  FusionOutput output = FusionOutput::Mesh;
-};
-
-Data fuse_frames(const FusionStageOptions& o, StageContext& ctx) {
-  const std::vector<RgbdFrameFiles> frames = pair_rgbd_frames(
-      match_files(o.depth), o.colour.empty() ? std::vector<std::string>{} : match_files(o.colour));
-  const Image first = read_image(frames[0].depth);
-  const RgbdCalibration calibration =
-      read_rgbd_calibration(o.intrinsics, {.width = first.width, .height = first.height});
-  std::vector<Eigen::Isometry3d> poses;
-  for (const ScanPose& p : read_pose_file(o.poses)) poses.push_back(p.pose);
-  if (poses.size() != frames.size()) {
-    throw IoError(o.poses, "holds " + std::to_string(poses.size()) + " poses for the " +
-                               std::to_string(frames.size()) + " frames " + o.depth +
-                               " matches: one per frame, in name order");
-  }
-  TsdfOptions t{.voxel_length = o.voxel_length, .sdf_trunc = o.sdf_trunc, .max_depth = o.max_depth};
-  if (o.depth_scale > 0) t.depth_scale = o.depth_scale;
-  const RgbdFusion fused =
-      fuse_rgbd_frames(frames, calibration, poses, t, ctx.progress.part(0, 0.9));
-  std::size_t valid = 0;
-  for (const RgbdFrameReport& f : fused.frames) {
-    if (f.valid_pixels == 0) detail::warn(ctx, f.depth + ": no pixel has a valid depth");
-    valid += f.valid_pixels;
-  }
-  ctx.progress.update(0.9, std::to_string(frames.size()) + " frames fused, " +
-                               std::to_string(fused.volume.block_count()) + " blocks");
-  if (o.output == FusionOutput::Points) return Data::of(fused.volume.extract_points());
-  TriangleMesh mesh = fused.volume.extract_mesh();
-  if (mesh.empty() && valid > 0) {
-    detail::warn(ctx, "the fused volume holds no surface (are the poses and depth scale right?)");
-  }
-  return Data::of(std::move(mesh));
-}
-
-StageDefinition fusion_stage() {
-  StageParams<FusionStageOptions> p;
-  p.add("depth", &FusionStageOptions::depth, "",
-        "Depth images, a file pattern (frames/*_depth.png: * and ? in the file name), fused in "
-        "name order: 16-bit PNG/TIFF/PGM or 32-bit float TIFF")
-      .no_default();
-  p.add("colour", &FusionStageOptions::colour, "",
-        "Colour images, a pattern matching as many files, paired in name order (\"\" = none); "
-        "each the size of its depth image");
-  p.add_path("intrinsics", &FusionStageOptions::intrinsics,
-             "Calibration: PCL's intrinsics XML or Open3D's camera intrinsic JSON");
-  p.add_path("poses", &FusionStageOptions::poses,
-             "Camera -> world pose of each frame, in frame order: .json (registration.multiway's) "
-             "or 4x4 text blocks (Open3D's trajectory log style)");
-  p.add("voxel_length", &FusionStageOptions::voxel_length, "m", "Edge of one TSDF voxel").above(0);
-  p.add("sdf_trunc", &FusionStageOptions::sdf_trunc, "m",
-        "Truncation distance of the signed distance (at least voxel_length)")
-      .above(0);
-  p.add("depth_scale", &FusionStageOptions::depth_scale, "m",
-        "Metres per depth unit (0 = the calibration's, else 0.001 for 16-bit, 1 for float)")
-      .at_least(0);
-  p.add("max_depth", &FusionStageOptions::max_depth, "m",
-        "Deeper pixels are ignored (0 = no limit)")
-      .at_least(0);
-  p.add("output", &FusionStageOptions::output, kFusionOutputNames,
-        "mesh: the zero level set with coloured vertices; points: one coloured point per voxel "
-        "crossing");
-  StageDefinition s = detail::bound_stage(
-      "rgbd.fuse",
-      "Fuse a sequence of depth (+ colour) frames at known poses into one TSDF volume (hashed "
-      "8^3 blocks) and mesh it",
-      p, [](const std::vector<Data>&, const FusionStageOptions& o, StageContext& ctx) {
-        return fuse_frames(o, ctx);
-      });
-  s.kind = StageKind::Reader;
-  s.output = kPointCloud | kMesh;
-  s.output_for = [p](const ParamValues& v) {
-    return p.fill(v.json()).output == FusionOutput::Mesh ? PortTypes{kMesh}
-                                                         : PortTypes{kPointCloud};
-  };
-  s.check = [](const ParamValues& v) {
-    std::vector<ParamProblem> out;
-    if (v.text("depth").empty()) out.push_back({"depth", "must name the depth images", {}});
-    if (v.number("sdf_trunc") < v.number("voxel_length")) {
-      out.push_back({"sdf_trunc", "must be at least voxel_length", {"voxel_length"}});
-    }
-    return out;
-  };
-  return s;
-}
-
 }  // namespace
 
 void register_rgbd_stages(StageRegistry& r) {
   r.add(rgbd_reader());
-  r.add(fusion_stage());
   r.add(depth_image_writer());
 }
 

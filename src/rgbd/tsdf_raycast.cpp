@@ -7,6 +7,7 @@
 #include <cmath>
 #include <cstdint>
 #include <limits>
+#include <utility>
 
 #include "cloudforge/core/error.hpp"
 #include "cloudforge/core/parallel.hpp"
@@ -52,6 +53,21 @@ class VoxelReader {
                                          static_cast<std::int64_t>(base.y()),
                                          static_cast<std::int64_t>(base.z())};
     out = {};
+    // All eight corners inside one block (most samples): one lookup.
+    if (((v0[0] & 7) < 7) && ((v0[1] & 7) < 7) && ((v0[2] & 7) < 7)) {
+      const Block* b =
+          block({static_cast<std::int32_t>(v0[0] >> 3), static_cast<std::int32_t>(v0[1] >> 3),
+                 static_cast<std::int32_t>(v0[2] >> 3)});
+      if (b == nullptr) return false;
+      const int i0 = voxel_index(static_cast<int>(v0[0] & 7), static_cast<int>(v0[1] & 7),
+                                 static_cast<int>(v0[2] & 7));
+      for (int c = 0; c < 8; ++c) {
+        const int i = i0 + (c & 1) + kSide * (c >> 1 & 1) + kSide * kSide * (c >> 2 & 1);
+        if (!(b->weight[i] > 0)) return false;
+        accumulate(*b, i, c, t, with_colour, out);
+      }
+      return true;
+    }
     for (int c = 0; c < 8; ++c) {
       const std::array<std::int64_t, 3> v{v0[0] + (c & 1), v0[1] + (c >> 1 & 1),
                                           v0[2] + (c >> 2 & 1)};
@@ -62,18 +78,24 @@ class VoxelReader {
       const int i = voxel_index(static_cast<int>(v[0] & 7), static_cast<int>(v[1] & 7),
                                 static_cast<int>(v[2] & 7));
       if (!(b->weight[i] > 0)) return false;
-      const double w = ((c & 1) ? t.x() : 1 - t.x()) * ((c >> 1 & 1) ? t.y() : 1 - t.y()) *
-                       ((c >> 2 & 1) ? t.z() : 1 - t.z());
-      out.tsdf += static_cast<float>(w) * b->tsdf[i];
-      if (with_colour) {
-        const Rgb8 rgb = b->colour[i];
-        out.colour += static_cast<float>(w) * Eigen::Vector3f(rgb.r, rgb.g, rgb.b);
-      }
+      accumulate(*b, i, c, t, with_colour, out);
     }
     return true;
   }
 
  private:
+  // Adds corner c (voxel i of b) with its trilinear weight at fractions t.
+  static void accumulate(const Block& b, int i, int c, const Eigen::Vector3d& t, bool with_colour,
+                         Sample& out) {
+    const double w = ((c & 1) ? t.x() : 1 - t.x()) * ((c >> 1 & 1) ? t.y() : 1 - t.y()) *
+                     ((c >> 2 & 1) ? t.z() : 1 - t.z());
+    out.tsdf += static_cast<float>(w) * b.tsdf[i];
+    if (with_colour) {
+      const Rgb8 rgb = b.colour[i];
+      out.colour += static_cast<float>(w) * Eigen::Vector3f(rgb.r, rgb.g, rgb.b);
+    }
+  }
+
   const TsdfVolume::Store& store_;
   BlockKey key_{INT32_MIN, INT32_MIN, INT32_MIN};
   const Block* block_ = nullptr;
@@ -110,6 +132,21 @@ double block_exit(const Eigen::Vector3d& origin, const Eigen::Vector3d& directio
   return std::max(exit, t) + 1e-9;
 }
 
+// Narrows [t, last] to the ray's stretch inside the box [lo, hi] (empty: t > last).
+void clip_to_box(const Eigen::Vector3d& origin, const Eigen::Vector3d& direction,
+                 const Eigen::Vector3d& lo, const Eigen::Vector3d& hi, double& t, double& last) {
+  for (int a = 0; a < 3; ++a) {
+    if (direction[a] == 0) {
+      if (origin[a] < lo[a] || origin[a] > hi[a]) t = INFINITY;
+      continue;
+    }
+    double enter = (lo[a] - origin[a]) / direction[a], leave = (hi[a] - origin[a]) / direction[a];
+    if (enter > leave) std::swap(enter, leave);
+    t = std::max(t, enter);
+    last = std::min(last, leave);
+  }
+}
+
 }  // namespace
 
 PointCloud TsdfVolume::raycast(const PinholeIntrinsics& k, const Eigen::Isometry3d& camera_to_world,
@@ -128,6 +165,13 @@ PointCloud TsdfVolume::raycast(const PinholeIntrinsics& k, const Eigen::Isometry
   // Grid coordinates: voxel centres at integers.
   const Eigen::Vector3d origin =
       camera_to_world.translation() / vl - Eigen::Vector3d::Constant(0.5);
+  // The allocated blocks' bounds in grid coordinates: rays start where they enter them.
+  Eigen::Vector3d lo = Eigen::Vector3d::Constant(INFINITY), hi = -lo;
+  for (const BlockKey& key : store_->keys) {
+    const Eigen::Vector3d corner(key.x, key.y, key.z);
+    lo = lo.cwiseMin(corner * kSide);
+    hi = hi.cwiseMax((corner + Eigen::Vector3d::Ones()) * kSide);
+  }
   parallel_for(h, 4, [&](std::size_t rb, std::size_t re) {
     VoxelReader reader(*store_);
     Sample s, probe;
@@ -136,10 +180,11 @@ PointCloud TsdfVolume::raycast(const PinholeIntrinsics& k, const Eigen::Isometry
         const Eigen::Vector3d ray((double(u) - k.cx) / k.fx, (double(v) - k.cy) / k.fy, 1.0);
         const Eigen::Vector3d direction = r * ray / vl;  // grid units per metre of camera z
         const double metres_per_z = ray.norm();
-        double t = min_depth, previous_t = 0;
+        double t = min_depth, previous_t = 0, last = max_depth;
+        clip_to_box(origin, direction, lo, hi, t, last);
         float previous = kNaN;
         double hit = -1;
-        while (t <= max_depth) {
+        while (t <= last) {
           const Eigen::Vector3d g = origin + direction * t;
           const BlockKey key{static_cast<std::int32_t>(std::floor(std::floor(g.x()) / kSide)),
                              static_cast<std::int32_t>(std::floor(std::floor(g.y()) / kSide)),

@@ -37,6 +37,7 @@ void register_segmentation_stages(StageRegistry& registry);
 void register_segmentation_pair_stages(StageRegistry& registry);
 void register_cluster_stages(StageRegistry& registry);
 void register_rgbd_stages(StageRegistry& registry);
+void register_rgbd_fusion_stages(StageRegistry& registry);
 void register_mesh_stages(StageRegistry& registry);
 
 // Edit distance used for "did you mean" suggestions.

@@ -1,0 +1,169 @@
+// rgbd.fuse: a sequence of depth (+ colour) frames fused into one TSDF mesh, at the poses of a
+// pose file or tracking the camera (frame-to-model or frame-to-frame odometry).
+#include <string>
+#include <vector>
+
+#include "cloudforge/core/error.hpp"
+#include "cloudforge/io/file_pattern.hpp"
+#include "cloudforge/io/image/image_io.hpp"
+#include "cloudforge/io/poses.hpp"
+#include "cloudforge/pipeline/registry.hpp"
+#include "cloudforge/rgbd/fusion.hpp"
+#include "pipeline/stage_helpers.hpp"
+
+namespace cloudforge::pipeline {
+namespace {
+
+enum class FusionOutput { Mesh, Points };
+constexpr NamedValue<FusionOutput> kFusionOutputNames[] = {{FusionOutput::Mesh, "mesh"},
+                                                           {FusionOutput::Points, "points"}};
+
+struct FusionStageOptions {
+  std::string depth;       // a file pattern: frames/*_depth.png
+  std::string colour;      // a file pattern; "" = no colour
+  std::string intrinsics;  // intrinsics.xml or Open3D's camera JSON
+  std::string poses;       // one camera -> world pose per frame; "" = track the camera
+  RgbdTracking tracking = RgbdTracking::FrameToModel;
+  double photometric_weight = 0;  // with colour images
+  std::string trajectory_out;        // the poses used, as 4x4 text blocks; "" = none
+  double voxel_length = 0.01;
+  double sdf_trunc = 0.04;
+  double depth_scale = 0;  // metres per unit; 0 = the calibration's, else the image type's
+  double max_depth = 3.0;  // metres; 0 = no limit
+  FusionOutput output = FusionOutput::Mesh;
+};
+
+std::vector<Eigen::Isometry3d> read_frame_poses(const std::string& file, std::size_t frames,
+                                                const std::string& pattern) {
+  std::vector<Eigen::Isometry3d> poses;
+  for (const ScanPose& p : read_pose_file(file)) poses.push_back(p.pose);
+  if (poses.size() != frames) {
+    throw IoError(file, "holds " + std::to_string(poses.size()) + " poses for the " +
+                            std::to_string(frames) + " frames " + pattern +
+                            " matches: one per frame, in name order");
+  }
+  return poses;
+}
+
+// Lost frames are left out and said, one warning each with the odometry's reason.
+void report_frames(const RgbdFusion& fused, StageContext& ctx) {
+  std::size_t valid = 0;
+  for (std::size_t i = 0; i < fused.frames.size(); ++i) {
+    const RgbdFrameReport& f = fused.frames[i];
+    if (f.valid_pixels == 0) detail::warn(ctx, f.depth + ": no pixel has a valid depth");
+    if (!f.fused) {
+      detail::warn(ctx, "frame " + std::to_string(i) + " (" + f.depth +
+                            ") lost track and was left out: " + f.reason);
+    }
+    valid += f.valid_pixels;
+  }
+  if (fused.frames.size() > 1 && fused.lost() + 1 == fused.frames.size()) {
+    throw Error(
+        "tracking lost every frame after the first: the model is that frame alone (give "
+        "poses, or check the depth scale and the frame order)");
+  }
+  if (valid > 0 && fused.volume.block_count() == 0) {
+    detail::warn(ctx, "the fused volume holds no surface (are the poses and depth scale right?)");
+  }
+}
+
+Data fuse_frames(const FusionStageOptions& o, StageContext& ctx) {
+  const std::vector<RgbdFrameFiles> frames = pair_rgbd_frames(
+      match_files(o.depth), o.colour.empty() ? std::vector<std::string>{} : match_files(o.colour));
+  const Image first = read_image(frames[0].depth);
+  const RgbdCalibration calibration =
+      read_rgbd_calibration(o.intrinsics, {.width = first.width, .height = first.height});
+  TsdfOptions t{.voxel_length = o.voxel_length, .sdf_trunc = o.sdf_trunc, .max_depth = o.max_depth};
+  if (o.depth_scale > 0) t.depth_scale = o.depth_scale;
+  const Progress fusing = ctx.progress.part(0, 0.9);
+  RgbdFusion fused = [&] {
+    if (!o.poses.empty()) {
+      return fuse_rgbd_frames(frames, calibration,
+                              read_frame_poses(o.poses, frames.size(), o.depth), t, fusing);
+    }
+    RgbdTrackingOptions tracking{.tsdf = t, .tracking = o.tracking};
+    tracking.odometry.photometric_weight = o.colour.empty() ? 0.0 : o.photometric_weight;
+    return track_and_fuse_rgbd_frames(frames, calibration, tracking, fusing);
+  }();
+  report_frames(fused, ctx);
+  if (!o.trajectory_out.empty()) {
+    std::vector<ScanPose> trajectory;
+    for (const RgbdFrameReport& f : fused.frames) {
+      if (f.fused) trajectory.push_back({f.depth, f.camera_to_world});
+    }
+    write_pose_text(o.trajectory_out, trajectory, {.force = true});
+  }
+  ctx.progress.update(0.9, std::to_string(frames.size() - fused.lost()) + " of " +
+                               std::to_string(frames.size()) + " frames fused, " +
+                               std::to_string(fused.volume.block_count()) + " blocks");
+  if (o.output == FusionOutput::Points) return Data::of(fused.volume.extract_points());
+  return Data::of(fused.volume.extract_mesh());
+}
+
+StageDefinition fusion_stage() {
+  StageParams<FusionStageOptions> p;
+  p.add("depth", &FusionStageOptions::depth, "",
+        "Depth images, a file pattern (frames/*_depth.png: * and ? in the file name), fused in "
+        "name order: 16-bit PNG/TIFF/PGM or 32-bit float TIFF")
+      .no_default();
+  p.add("colour", &FusionStageOptions::colour, "",
+        "Colour images, a pattern matching as many files, paired in name order (\"\" = none); "
+        "each the size of its depth image");
+  p.add_path("intrinsics", &FusionStageOptions::intrinsics,
+             "Calibration: PCL's intrinsics XML or Open3D's camera intrinsic JSON");
+  p.add("poses", &FusionStageOptions::poses, "",
+        "Camera -> world pose of each frame, in frame order: .json (registration.multiway's) "
+        "or 4x4 text blocks (\"\" = track the camera from the first frame)");
+  p.add("tracking", &FusionStageOptions::tracking, kRgbdTrackingNames,
+        "Without poses: each frame registered to the model ray-cast at the last pose "
+        "(frame_to_model) or to the last frame (frame_to_frame); lost frames are left out");
+  p.add("photometric_weight", &FusionStageOptions::photometric_weight, "",
+        "Weight of the colour term of the tracking's odometry when colour images are given (0 = "
+        "geometry only)")
+      .at_least(0);
+  p.add("trajectory_out", &FusionStageOptions::trajectory_out, "",
+        "Write each fused frame's camera -> world pose here, as 4x4 text blocks (\"\" = do not)");
+  p.add("voxel_length", &FusionStageOptions::voxel_length, "m", "Edge of one TSDF voxel").above(0);
+  p.add("sdf_trunc", &FusionStageOptions::sdf_trunc, "m",
+        "Truncation distance of the signed distance (at least voxel_length)")
+      .above(0);
+  p.add("depth_scale", &FusionStageOptions::depth_scale, "m",
+        "Metres per depth unit (0 = the calibration's, else 0.001 for 16-bit, 1 for float)")
+      .at_least(0);
+  p.add("max_depth", &FusionStageOptions::max_depth, "m",
+        "Deeper pixels are ignored (0 = no limit; tracking then sees up to 4 m)")
+      .at_least(0);
+  p.add("output", &FusionStageOptions::output, kFusionOutputNames,
+        "mesh: the zero level set with coloured vertices; points: one coloured point per voxel "
+        "crossing");
+  StageDefinition s = detail::bound_stage(
+      "rgbd.fuse",
+      "Fuse a sequence of depth (+ colour) frames into one TSDF volume (hashed 8^3 blocks), at "
+      "given poses or tracking the camera, and mesh it",
+      p, [](const std::vector<Data>&, const FusionStageOptions& o, StageContext& ctx) {
+        return fuse_frames(o, ctx);
+      });
+  s.kind = StageKind::Reader;
+  s.output = kPointCloud | kMesh;
+  s.output_for = [p](const ParamValues& v) {
+    return p.fill(v.json()).output == FusionOutput::Mesh ? PortTypes{kMesh}
+                                                         : PortTypes{kPointCloud};
+  };
+  s.check = [](const ParamValues& v) {
+    std::vector<ParamProblem> out;
+    if (v.text("depth").empty()) out.push_back({"depth", "must name the depth images", {}});
+    if (v.number("sdf_trunc") < v.number("voxel_length")) {
+      out.push_back({"sdf_trunc", "must be at least voxel_length", {"voxel_length"}});
+    }
+    return out;
+  };
+  return s;
+}
+
+}  // namespace
+
+void register_rgbd_fusion_stages(StageRegistry& r) {
+  r.add(fusion_stage());
+}
+
+}  // namespace cloudforge::pipeline
