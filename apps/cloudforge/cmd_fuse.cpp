@@ -1,6 +1,6 @@
-// `cloudforge fuse OUT --depth PATTERN --intrinsics FILE --poses FILE [--colour PATTERN]`: a
+// `cloudforge fuse OUT --depth PATTERN --intrinsics FILE [--colour PATTERN] [--poses FILE]`: a
 // sequence of RGB-D frames fused into one mesh through the rgbd.fuse stage (so the files are
-// checked as a pipeline's are).
+// checked as a pipeline's are), at the given poses or tracking the camera.
 #include <cmath>
 #include <cstdio>
 #include <utility>
@@ -14,8 +14,8 @@ namespace cloudforge::cli {
 namespace {
 
 struct FuseCliOptions {
-  std::string output, depth, colour, intrinsics, poses;
-  double voxel = 0.01, trunc = 0, depth_scale = 0, max_depth = 3.0;
+  std::string output, depth, colour, intrinsics, poses, tracking = "frame_to_model", trajectory;
+  double voxel = 0.01, trunc = 0, depth_scale = 0, max_depth = 3.0, photometric = 0;
   bool points = false;
   WriteFlags write;
 };
@@ -32,7 +32,9 @@ void check_metres(const char* flag, double value, bool zero_allowed) {
 Runner add_fuse_command(CLI::App& app, const GlobalOptions& global) {
   auto o = std::make_shared<FuseCliOptions>();
   CLI::App* sub = app.add_subcommand(
-      "fuse", "Fuse a sequence of depth (+ colour) frames at known poses into one mesh (TSDF)");
+      "fuse",
+      "Fuse a sequence of depth (+ colour) frames into one mesh (TSDF), tracking the camera "
+      "unless poses are given");
   sub->add_option("output", o->output, "Mesh to write (.ply, .obj, .glb), or cloud with --points")
       ->required();
   sub->add_option("--depth", o->depth,
@@ -44,8 +46,18 @@ Runner add_fuse_command(CLI::App& app, const GlobalOptions& global) {
                   "Calibration: PCL's intrinsics XML or Open3D's camera intrinsic JSON")
       ->required();
   sub->add_option("--poses", o->poses,
-                  "Camera -> world pose per frame, in frame order: .json or 4x4 text blocks")
-      ->required();
+                  "Camera -> world pose per frame, in frame order: .json or 4x4 text blocks "
+                  "(default: track the camera from the first frame)");
+  sub->add_option("--tracking", o->tracking,
+                  "Without --poses: register each frame to the model (frame_to_model) or to the "
+                  "last frame (frame_to_frame)")
+      ->check(CLI::IsMember({"frame_to_model", "frame_to_frame"}))
+      ->capture_default_str();
+  sub->add_option("--photometric-weight", o->photometric,
+                  "Weight of the colour term in tracking (needs --colour; 0 = geometry only)");
+  sub->add_option("--trajectory-out", o->trajectory,
+                  "Write each fused frame's camera -> world pose (4x4 text blocks)");
+  // A frame lost by tracking is left out and named in a note; the summary counts them.
   sub->add_option("--voxel", o->voxel, "Voxel edge [m]")->capture_default_str();
   sub->add_option("--trunc", o->trunc, "Truncation distance [m]; default 4 voxels");
   sub->add_option("--depth-scale", o->depth_scale,
@@ -59,6 +71,15 @@ Runner add_fuse_command(CLI::App& app, const GlobalOptions& global) {
     check_metres("--trunc", o->trunc, true);
     check_metres("--depth-scale", o->depth_scale, true);
     check_metres("--max-depth", o->max_depth, true);
+    if (!std::isfinite(o->photometric) || o->photometric < 0) {
+      throw UsageError("--photometric-weight: must be finite and >= 0");
+    }
+    if (o->photometric > 0 && o->colour.empty()) {
+      throw UsageError("--photometric-weight: needs --colour");
+    }
+    if (!o->poses.empty() && o->photometric > 0) {
+      throw UsageError("--photometric-weight: is for tracking, which --poses replaces");
+    }
     const double trunc = o->trunc > 0 ? o->trunc : 4 * o->voxel;
     if (trunc < o->voxel) throw UsageError("--trunc: must be at least --voxel");
     const WriteOptions w = write_options(o->write, o->output, global);
@@ -67,6 +88,9 @@ Runner add_fuse_command(CLI::App& app, const GlobalOptions& global) {
                                                         {"colour", o->colour},
                                                         {"intrinsics", o->intrinsics},
                                                         {"poses", o->poses},
+                                                        {"tracking", o->tracking},
+                                                        {"photometric_weight", o->photometric},
+                                                        {"trajectory_out", o->trajectory},
                                                         {"voxel_length", o->voxel},
                                                         {"sdf_trunc", trunc},
                                                         {"depth_scale", o->depth_scale},

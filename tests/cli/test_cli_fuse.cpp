@@ -1,0 +1,89 @@
+// `cloudforge fuse OUT --depth PATTERN --intrinsics FILE [--colour PATTERN] [--poses FILE]` as a
+// user runs it: the PCL grabber frames tracked and fused into one coloured mesh, the same frames
+// at given poses, and each kind of bad call refused with one clear error and no output.
+#include <filesystem>
+
+#include <gtest/gtest.h>
+
+#include "cli/cli_runner.hpp"
+#include "cloudforge/io/io.hpp"
+#include "cloudforge/io/poses.hpp"
+#include "support/test_support.hpp"
+
+namespace cloudforge {
+namespace {
+
+using test::run_cli;
+
+struct GrabberFiles {
+  std::string depth, colour, intrinsics;
+};
+
+std::string fuse_call(const GrabberFiles& g, const std::string& out) {
+  return "fuse " + out + " --depth '" + g.depth + "' --colour '" + g.colour + "' --intrinsics " +
+         g.intrinsics;
+}
+
+TEST(CliFuse, GrabberFramesTrackedIntoOneColouredMesh) {
+  CLOUDFORGE_REQUIRE_DATA(intrinsics, "rgbd/intrinsics.xml");
+  const std::string folder = std::filesystem::path(intrinsics).parent_path().string();
+  const GrabberFiles g{folder + "/*_depth.tiff", folder + "/*_rgb.tiff", intrinsics};
+  test::TempDir dir;
+  auto r = run_cli(fuse_call(g, dir.file("m.ply")) + " --trajectory-out " + dir.file("t.txt"));
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.out.find("triangles"), std::string::npos) << r.out;
+  const TriangleMesh mesh = read_mesh(dir.file("m.ply"));
+  EXPECT_GT(mesh.triangles.size(), 100000u);
+  EXPECT_EQ(mesh.vertex_colors.size(), mesh.vertices.size());
+  const std::vector<ScanPose> trajectory = read_pose_text(dir.file("t.txt"));
+  ASSERT_EQ(trajectory.size(), 3u);
+  EXPECT_TRUE(trajectory[0].pose.matrix().isIdentity(0));
+  // The hand-held camera moved about a centimetre over the three frames.
+  const double moved = trajectory[2].pose.translation().norm();
+  EXPECT_GT(moved, 0.002);
+  EXPECT_LT(moved, 0.05);
+  // The same frames at the poses tracked: the same mesh.
+  r = run_cli(fuse_call(g, dir.file("p.ply")) + " --poses " + dir.file("t.txt"));
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_TRUE(read_mesh(dir.file("p.ply")).identical_to(mesh));
+}
+
+TEST(CliFuse, BadCallsAreRefusedWithNoOutput) {
+  CLOUDFORGE_REQUIRE_DATA(intrinsics, "rgbd/intrinsics.xml");
+  const std::string folder = std::filesystem::path(intrinsics).parent_path().string();
+  const GrabberFiles g{folder + "/*_depth.tiff", folder + "/*_rgb.tiff", intrinsics};
+  test::TempDir dir;
+  const std::string out = dir.file("m.ply");
+  struct Case {
+    std::string call;
+    int code;
+    std::string says;
+  };
+  test::write_bytes(dir.file("two.txt"),
+                    "1 0 0 0\n0 1 0 0\n0 0 1 0\n0 0 0 1\n"
+                    "1 0 0 0\n0 1 0 0\n0 0 1 0\n0 0 0 1\n");
+  const std::vector<Case> cases{
+      {"fuse " + out + " --depth '" + folder + "/*_none.png' --intrinsics " + intrinsics, 1,
+       "no file matches"},
+      {"fuse " + out + " --depth '" + g.depth + "' --colour '" + folder + "/*.pcd' --intrinsics " +
+           intrinsics,
+       1, ".pcd"},
+      {fuse_call(g, out) + " --poses " + dir.file("two.txt"), 1, "2 poses for the 3 frames"},
+      {fuse_call(g, out) + " --voxel 0", 2, "--voxel"},
+      {fuse_call(g, out) + " --voxel 0.02 --trunc 0.01", 2, "--trunc"},
+      {fuse_call(g, out) + " --tracking sideways", 2, "--tracking"},
+      {"fuse " + out + " --depth '" + g.depth + "' --intrinsics " + intrinsics +
+           " --photometric-weight 0.1",
+       2, "needs --colour"},
+      {fuse_call({g.depth, g.colour, dir.file("none.xml")}, out), 1, "none.xml"},
+  };
+  for (const Case& c : cases) {
+    const auto r = run_cli(c.call);
+    EXPECT_EQ(r.code, c.code) << c.call << "\n" << r.err;
+    EXPECT_NE(r.err.find(c.says), std::string::npos) << c.call << "\n" << r.err;
+    EXPECT_FALSE(std::filesystem::exists(out)) << c.call;
+  }
+}
+
+}  // namespace
+}  // namespace cloudforge
