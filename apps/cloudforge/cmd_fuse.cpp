@@ -14,7 +14,8 @@ namespace cloudforge::cli {
 namespace {
 
 struct FuseCliOptions {
-  std::string output, depth, colour, intrinsics, poses, tracking = "frame_to_model", trajectory;
+  std::string output, depth, colour, intrinsics, poses, tracking = "frame_to_model", trajectory,
+                                                        texture = "none";
   double voxel = 0.01, trunc = 0, depth_scale = 0, max_depth = 3.0, photometric = 0;
   bool points = false;
   WriteFlags write;
@@ -65,6 +66,11 @@ Runner add_fuse_command(CLI::App& app, const GlobalOptions& global) {
   sub->add_option("--max-depth", o->max_depth, "Deeper pixels are ignored [m]; 0 = no limit")
       ->capture_default_str();
   sub->add_flag("--points", o->points, "Write the surface as points (one per voxel crossing)");
+  sub->add_option("--texture", o->texture,
+                  "Project the colour frames onto the mesh: vertex_colors, or atlas (a UV texture: "
+                  "write .obj (+ .mtl, .png) or .glb); none keeps the volume's colours")
+      ->check(CLI::IsMember({"none", "vertex_colors", "atlas"}))
+      ->capture_default_str();
   add_write_flags(sub, o->write);
   return [o, &global]() {
     check_metres("--voxel", o->voxel, false);
@@ -76,6 +82,10 @@ Runner add_fuse_command(CLI::App& app, const GlobalOptions& global) {
     }
     if (o->photometric > 0 && o->colour.empty()) {
       throw UsageError("--photometric-weight: needs --colour");
+    }
+    if (o->texture != "none" && (o->colour.empty() || o->points)) {
+      throw UsageError(std::string("--texture: ") +
+                       (o->points ? "is for a mesh, not --points" : "needs --colour"));
     }
     if (!o->poses.empty() && o->photometric > 0) {
       throw UsageError("--photometric-weight: is for tracking, which --poses replaces");
@@ -95,7 +105,8 @@ Runner add_fuse_command(CLI::App& app, const GlobalOptions& global) {
                                                         {"sdf_trunc", trunc},
                                                         {"depth_scale", o->depth_scale},
                                                         {"max_depth", o->max_depth},
-                                                        {"output", o->points ? "points" : "mesh"}},
+                                                        {"output", o->points ? "points" : "mesh"},
+                                                        {"texture", o->texture}},
                                                        auto_writer(o->output, w)});
     const pipeline::RunReport r = run_generated_pipeline(text, "fuse", global);
     if (!global.quiet) {

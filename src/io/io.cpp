@@ -4,6 +4,7 @@
 
 #include "cloudforge/core/error.hpp"
 #include "cloudforge/io/gltf/gltf.hpp"
+#include "cloudforge/io/image/image_io.hpp"
 #include "cloudforge/io/obj/obj.hpp"
 #include "cloudforge/io/pcd/pcd.hpp"
 #include "cloudforge/io/ply/ply.hpp"
@@ -184,6 +185,11 @@ void write_mesh(const std::string& path, const TriangleMesh& mesh, const WriteOp
   mesh.validate();
   const FileFormat format = format_from_extension(path);
   const Encoding encoding = check_encoding(format, options.encoding);
+  const Image* texture = options.texture;
+  if (texture != nullptr && format != FileFormat::Obj && format != FileFormat::Gltf) {
+    note(options, path + ": " + upper_name(format) + " cannot hold a texture image; it is not " +
+                      "written (write .obj or .glb to keep it)");
+  }
   switch (format) {
     case FileFormat::Ply:
       return write_ply(path, mesh,
@@ -192,11 +198,16 @@ void write_mesh(const std::string& path, const TriangleMesh& mesh, const WriteOp
                         .force = options.force,
                         .notes = options.notes});
     case FileFormat::Obj:
-      return write_obj(
-          path, mesh,
-          {.progress = options.progress, .force = options.force, .notes = options.notes});
-    case FileFormat::Gltf:
-      return write_gltf(path, mesh, gltf_options(options));
+      return write_obj(path, mesh,
+                       {.progress = options.progress,
+                        .force = options.force,
+                        .notes = options.notes,
+                        .texture = texture});
+    case FileFormat::Gltf: {
+      GltfWriteOptions g = gltf_options(options);
+      if (texture != nullptr) g.texture = GltfTexture{"image/png", encode_png(*texture)};
+      return write_gltf(path, mesh, g);
+    }
     case FileFormat::Pcd:
     case FileFormat::Xyz:
       if (!mesh.triangles.empty()) {

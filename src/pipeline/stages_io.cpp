@@ -87,9 +87,10 @@ void write_data(const Data& d, const WriterStageOptions& o, StageContext& ctx) {
                             "not deleted): " +
                             r.stale.front() + (r.stale.size() > 1 ? ", ..." : ""));
     }
-  } else if (d.mesh)
+  } else if (d.mesh) {
+    w.texture = d.texture.get();
     write_mesh(o.filename, *d.mesh, w);
-  else
+  } else
     write_point_cloud(o.filename, *d.cloud, w);
 }
 

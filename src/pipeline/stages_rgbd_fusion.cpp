@@ -1,5 +1,7 @@
 // rgbd.fuse: a sequence of depth (+ colour) frames fused into one TSDF mesh, at the poses of a
 // pose file or tracking the camera (frame-to-model or frame-to-frame odometry).
+#include <algorithm>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -8,6 +10,7 @@
 #include "cloudforge/io/image/image_io.hpp"
 #include "cloudforge/io/poses.hpp"
 #include "cloudforge/pipeline/registry.hpp"
+#include "cloudforge/rgbd/frame_texture.hpp"
 #include "cloudforge/rgbd/fusion.hpp"
 #include "pipeline/stage_helpers.hpp"
 
@@ -25,12 +28,14 @@ struct FusionStageOptions {
   std::string poses;       // one camera -> world pose per frame; "" = track the camera
   RgbdTracking tracking = RgbdTracking::FrameToModel;
   double photometric_weight = 0;  // with colour images
-  std::string trajectory_out;        // the poses used, as 4x4 text blocks; "" = none
+  std::string trajectory_out;     // the poses used, as 4x4 text blocks; "" = none
   double voxel_length = 0.01;
   double sdf_trunc = 0.04;
   double depth_scale = 0;  // metres per unit; 0 = the calibration's, else the image type's
   double max_depth = 3.0;  // metres; 0 = no limit
   FusionOutput output = FusionOutput::Mesh;
+  FrameTexture texture = FrameTexture::None;  // the frames' colour projected onto the mesh
+  std::size_t texture_views = 24;
 };
 
 std::vector<Eigen::Isometry3d> read_frame_poses(const std::string& file, std::size_t frames,
@@ -97,7 +102,15 @@ Data fuse_frames(const FusionStageOptions& o, StageContext& ctx) {
                                std::to_string(frames.size()) + " frames fused, " +
                                std::to_string(fused.volume.block_count()) + " blocks");
   if (o.output == FusionOutput::Points) return Data::of(fused.volume.extract_points());
-  return Data::of(fused.volume.extract_mesh());
+  TriangleMesh mesh = fused.volume.extract_mesh();
+  if (o.texture == FrameTexture::None || mesh.triangles.empty()) return Data::of(std::move(mesh));
+  ctx.progress.update(
+      0.95,
+      "texturing from " + std::to_string(std::min(o.texture_views, frames.size())) + " views");
+  std::optional<Image> atlas =
+      texture_from_frames(mesh, frames, fused.frames, calibration.depth,
+                          {.mode = o.texture, .max_views = o.texture_views});
+  return atlas ? Data::of(std::move(mesh), std::move(*atlas)) : Data::of(std::move(mesh));
 }
 
 StageDefinition fusion_stage() {
@@ -136,6 +149,13 @@ StageDefinition fusion_stage() {
   p.add("output", &FusionStageOptions::output, kFusionOutputNames,
         "mesh: the zero level set with coloured vertices; points: one coloured point per voxel "
         "crossing");
+  p.add("texture", &FusionStageOptions::texture, kFrameTextureNames,
+        "Project the colour frames onto the mesh: vertex_colors (sharper than the volume's), "
+        "atlas (a UV texture image, written by the OBJ and glTF writers), none (the volume's "
+        "colours)");
+  p.add("texture_views", &FusionStageOptions::texture_views, "",
+        "Frames used for texturing, at most, evenly spaced along the sequence")
+      .in(1, 1000);
   StageDefinition s = detail::bound_stage(
       "rgbd.fuse",
       "Fuse a sequence of depth (+ colour) frames into one TSDF volume (hashed 8^3 blocks), at "
@@ -152,6 +172,12 @@ StageDefinition fusion_stage() {
   s.check = [](const ParamValues& v) {
     std::vector<ParamProblem> out;
     if (v.text("depth").empty()) out.push_back({"depth", "must name the depth images", {}});
+    if (v.text("texture") != "none" && v.text("colour").empty()) {
+      out.push_back({"texture", "needs colour images", {"colour"}});
+    }
+    if (v.text("texture") != "none" && v.text("output") == "points") {
+      out.push_back({"texture", "is for a mesh output", {"output"}});
+    }
     if (v.number("sdf_trunc") < v.number("voxel_length")) {
       out.push_back({"sdf_trunc", "must be at least voxel_length", {"voxel_length"}});
     }

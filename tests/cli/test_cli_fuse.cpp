@@ -48,6 +48,32 @@ TEST(CliFuse, GrabberFramesTrackedIntoOneColouredMesh) {
   EXPECT_TRUE(read_mesh(dir.file("p.ply")).identical_to(mesh));
 }
 
+TEST(CliFuse, AtlasTextureWrittenBesideTheObjAndIntoTheGlb) {
+  CLOUDFORGE_REQUIRE_DATA(intrinsics, "rgbd/intrinsics.xml");
+  const std::string folder = std::filesystem::path(intrinsics).parent_path().string();
+  const GrabberFiles g{folder + "/*_depth.tiff", folder + "/*_rgb.tiff", intrinsics};
+  test::TempDir dir;
+  auto r = run_cli(fuse_call(g, dir.file("m.obj")) + " --texture atlas");
+  ASSERT_EQ(r.code, 0) << r.err;
+  const TriangleMesh obj = read_mesh(dir.file("m.obj"));
+  EXPECT_EQ(obj.triangle_uvs.size(), 3 * obj.triangles.size());
+  EXPECT_NE(test::read_bytes(dir.file("m.mtl")).find("map_Kd m.png"), std::string::npos);
+  EXPECT_TRUE(std::filesystem::exists(dir.file("m.png")));
+  r = run_cli(fuse_call(g, dir.file("m.glb")) + " --texture atlas");
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_GT(std::filesystem::file_size(dir.file("m.glb")),
+            std::filesystem::file_size(dir.file("m.png")));
+  // PLY has no place for the image: said, and the mesh still written with its UVs.
+  r = run_cli(fuse_call(g, dir.file("m.ply")) + " --texture atlas");
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.err.find("cannot hold a texture"), std::string::npos) << r.err;
+  // Vertex colours from the frames: every vertex coloured.
+  r = run_cli(fuse_call(g, dir.file("v.ply")) + " --texture vertex_colors");
+  ASSERT_EQ(r.code, 0) << r.err;
+  const TriangleMesh coloured = read_mesh(dir.file("v.ply"));
+  EXPECT_EQ(coloured.vertex_colors.size(), coloured.vertices.size());
+}
+
 TEST(CliFuse, BadCallsAreRefusedWithNoOutput) {
   CLOUDFORGE_REQUIRE_DATA(intrinsics, "rgbd/intrinsics.xml");
   const std::string folder = std::filesystem::path(intrinsics).parent_path().string();
@@ -76,6 +102,8 @@ TEST(CliFuse, BadCallsAreRefusedWithNoOutput) {
            " --photometric-weight 0.1",
        2, "needs --colour"},
       {fuse_call({g.depth, g.colour, dir.file("none.xml")}, out), 1, "none.xml"},
+      {"fuse " + out + " --depth '" + g.depth + "' --intrinsics " + intrinsics + " --texture atlas",
+       2, "--texture"},
   };
   for (const Case& c : cases) {
     const auto r = run_cli(c.call);

@@ -4,6 +4,7 @@
 #include <optional>
 #include <string>
 
+#include "cloudforge/core/image.hpp"
 #include "cloudforge/core/point_cloud.hpp"
 #include "cloudforge/core/progress.hpp"
 #include "cloudforge/core/triangle_mesh.hpp"
@@ -31,6 +32,10 @@ struct WriteOptions {
   Progress progress;
   bool force = false;  // replace a read-only target (its folder must be writable)
   WriteNotes notes;    // told what the target format cannot store (see write_point_cloud)
+  // write_mesh: the mesh's texture image (not owned; 8-bit RGB, with triangle_uvs). OBJ writes
+  // STEM.mtl and STEM.png beside the .obj; glTF embeds it as a PNG base colour; PLY, PCD and XYZ
+  // cannot hold it (told to notes). Ignored by write_point_cloud.
+  const Image* texture = nullptr;
 };
 
 // The encoding `format` stores for `encoding` (unset: its default); throws InvalidArgument
@@ -49,8 +54,9 @@ std::string write_problem(const std::string& path, bool force = false);
 // is left out and told to `notes`. Throws IoError / InvalidArgument.
 void write_point_cloud(const std::string& path, const PointCloud& cloud,
                        const WriteOptions& options = {});
-// PLY, OBJ or glTF (.gltf JSON or .glb binary, untextured: write_gltf takes a texture); for a PCD
-// or XYZ target the vertices are written as a cloud (the triangles are told to `notes`).
+// PLY, OBJ or glTF (.gltf JSON or .glb binary), textured when options.texture is set (OBJ and
+// glTF); for a PCD or XYZ target the vertices are written as a cloud (the triangles are told to
+// `notes`).
 void write_mesh(const std::string& path, const TriangleMesh& mesh,
                 const WriteOptions& options = {});
 
