@@ -78,3 +78,9 @@ add_executable(odometry_timer odometry_timer.cpp ${PROJECT_SOURCE_DIR}/tests/rgb
 target_include_directories(odometry_timer PRIVATE ${PROJECT_SOURCE_DIR}/tests)
 target_link_libraries(odometry_timer PRIVATE cloudforge::cloudforge)
 target_compile_options(odometry_timer PRIVATE ${CLOUDFORGE_WARNINGS})
+
+# The synthetic sequence (frames, intrinsics, true poses, meshes) of bench/compare_rgbd_trajectory.sh.
+add_executable(rgbd_sequence_writer rgbd_sequence_writer.cpp)
+target_include_directories(rgbd_sequence_writer PRIVATE ${PROJECT_SOURCE_DIR}/tests)
+target_link_libraries(rgbd_sequence_writer PRIVATE cloudforge::cloudforge)
+target_compile_options(rgbd_sequence_writer PRIVATE ${CLOUDFORGE_WARNINGS})
