@@ -19,7 +19,7 @@ trunc=${3:-0.04}
 max_depth=3.0
 # shellcheck source-path=SCRIPTDIR source=compare_common.sh
 source "$(dirname "$0")/compare_common.sh" tsdf_timer
-"$root/scripts/build.sh" cloudforge >/dev/null
+"$root/scripts/build.sh" cloudforge_cli >/dev/null  # the CLI, for `cloudforge compare` below
 [[ -f "$data/rgbd/intrinsics.xml" ]] || { echo "compare_tsdf: $data/rgbd not found" >&2; exit 1; }
 
 a=$("$build/bench/tsdf_timer" "$data/rgbd" "$repeats" "$voxel" "$trunc" "$max_depth" \

@@ -14,7 +14,7 @@ namespace cloudforge::cli {
 namespace {
 
 struct FuseCliOptions {
-  std::string output, depth, colour, intrinsics, poses, tracking = "frame_to_model", trajectory,
+  std::string output, depth, colour, intrinsics, poses, tracking = "frame_to_frame", trajectory,
                                                         texture = "none";
   double voxel = 0.01, trunc = 0, depth_scale = 0, max_depth = 3.0, photometric = 0;
   bool points = false;
@@ -50,9 +50,9 @@ Runner add_fuse_command(CLI::App& app, const GlobalOptions& global) {
                   "Camera -> world pose per frame, in frame order: .json or 4x4 text blocks "
                   "(default: track the camera from the first frame)");
   sub->add_option("--tracking", o->tracking,
-                  "Without --poses: register each frame to the model (frame_to_model) or to the "
-                  "last frame (frame_to_frame)")
-      ->check(CLI::IsMember({"frame_to_model", "frame_to_frame"}))
+                  "Without --poses: register each frame to the last frame (frame_to_frame) or to "
+                  "the model ray-cast at the last pose (frame_to_model)")
+      ->check(CLI::IsMember({"frame_to_frame", "frame_to_model"}))
       ->capture_default_str();
   sub->add_option("--photometric-weight", o->photometric,
                   "Weight of the colour term in tracking (needs --colour; 0 = geometry only)");

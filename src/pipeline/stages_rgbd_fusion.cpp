@@ -26,7 +26,7 @@ struct FusionStageOptions {
   std::string colour;      // a file pattern; "" = no colour
   std::string intrinsics;  // intrinsics.xml or Open3D's camera JSON
   std::string poses;       // one camera -> world pose per frame; "" = track the camera
-  RgbdTracking tracking = RgbdTracking::FrameToModel;
+  RgbdTracking tracking = RgbdTracking::FrameToFrame;
   double photometric_weight = 0;  // with colour images
   std::string trajectory_out;     // the poses used, as 4x4 text blocks; "" = none
   double voxel_length = 0.01;
@@ -128,8 +128,8 @@ StageDefinition fusion_stage() {
         "Camera -> world pose of each frame, in frame order: .json (registration.multiway's) "
         "or 4x4 text blocks (\"\" = track the camera from the first frame)");
   p.add("tracking", &FusionStageOptions::tracking, kRgbdTrackingNames,
-        "Without poses: each frame registered to the model ray-cast at the last pose "
-        "(frame_to_model) or to the last frame (frame_to_frame); lost frames are left out");
+        "Without poses: each frame registered to the last frame (frame_to_frame) or to the "
+        "model ray-cast at the last pose (frame_to_model, 5x the cost); lost frames are left out");
   p.add("photometric_weight", &FusionStageOptions::photometric_weight, "",
         "Weight of the colour term of the tracking's odometry when colour images are given (0 = "
         "geometry only)")

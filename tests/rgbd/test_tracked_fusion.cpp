@@ -80,11 +80,13 @@ double diagonal(const TriangleMesh& m) {
 
 }  // namespace
 
-TEST(TrackedFusion, BunnyOrbitWithinOnePercentOfTheDiagonal) {
+TEST(TrackedFusion, FrameToModelBunnyOrbitWithinOnePercentOfTheDiagonal) {
   CLOUDFORGE_REQUIRE_DATA(bunny, "meshes/stanford-bunny.obj");
   TempDir dir;
   const Scene s = bunny_orbit(bunny, dir, 60);
-  const RgbdFusion fused = track_and_fuse_rgbd_frames(s.frames, s.calibration, orbit_options(s));
+  RgbdTrackingOptions o = orbit_options(s);
+  o.tracking = RgbdTracking::FrameToModel;
+  const RgbdFusion fused = track_and_fuse_rgbd_frames(s.frames, s.calibration, o);
   EXPECT_EQ(fused.lost(), 0u);
   const double ate = trajectory_rmse(fused, s.poses);
   const TriangleMesh mesh = fused.volume.extract_mesh();
@@ -104,8 +106,7 @@ TEST(TrackedFusion, FrameToFrameTracksToo) {
   CLOUDFORGE_REQUIRE_DATA(bunny, "meshes/stanford-bunny.obj");
   TempDir dir;
   const Scene s = bunny_orbit(bunny, dir, 60);
-  RgbdTrackingOptions o = orbit_options(s);
-  o.tracking = RgbdTracking::FrameToFrame;
+  const RgbdTrackingOptions o = orbit_options(s);  // frame-to-frame, the default
   const RgbdFusion fused = track_and_fuse_rgbd_frames(s.frames, s.calibration, o);
   EXPECT_EQ(fused.lost(), 0u);
   std::printf("frame-to-frame trajectory RMSE %.2f mm\n", 1e3 * trajectory_rmse(fused, s.poses));

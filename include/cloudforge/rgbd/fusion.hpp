@@ -57,16 +57,19 @@ RgbdFusion fuse_rgbd_frames(std::span<const RgbdFrameFiles> frames,
                             std::span<const Eigen::Isometry3d> poses, TsdfOptions options,
                             const Progress& progress = {});
 
+// On the synthetic bunny orbit (tests, bench/compare_rgbd_trajectory.sh) frame-to-frame drifted
+// less (2.9 mm RMS against 4.7) at a fifth of the cost: it is the default; frame-to-model is
+// KinectFusion's choice, for sequences that come back to what the model already holds.
 enum class RgbdTracking {
-  FrameToModel,  // against the volume ray-cast from the last tracked pose (drifts least)
   FrameToFrame,  // against the last tracked frame's own depth
+  FrameToModel,  // against the volume ray-cast from the last tracked pose
 };
 inline constexpr NamedValue<RgbdTracking> kRgbdTrackingNames[] = {
-    {RgbdTracking::FrameToModel, "frame_to_model"}, {RgbdTracking::FrameToFrame, "frame_to_frame"}};
+    {RgbdTracking::FrameToFrame, "frame_to_frame"}, {RgbdTracking::FrameToModel, "frame_to_model"}};
 
 struct RgbdTrackingOptions {
   TsdfOptions tsdf;
-  RgbdTracking tracking = RgbdTracking::FrameToModel;
+  RgbdTracking tracking = RgbdTracking::FrameToFrame;
   // The solver's settings; `initial` is ignored (each frame is seeded by the motion of the one
   // before, a constant-velocity guess, then by no motion if that fails). photometric_weight > 0
   // needs colour images.
