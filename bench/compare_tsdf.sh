@@ -7,7 +7,8 @@
 # Chamfer, Hausdorff, F-score). `ours` uses every core, `ours_1t` one thread; Open3D's legacy
 # volume runs OpenMP, `open3d` over every core (OMP_NUM_THREADS = nproc), `open3d_1t` one.
 # Open3D twice: its defaults (blocks of 16^3, allocation from every 4th pixel: `o3d_s4`) and
-# our work (blocks of 8^3, every pixel: `o3d_s1`). Differences by design: our SDF is the depth
+# our work (blocks of 8^3, every pixel: `o3d_s1`); ours twice too: every pixel (`ours`) and every
+# 4th (`ours_s4`, allocation_stride 4 as Open3D's default). Differences by design: our SDF is the depth
 # difference along z (d - z), Open3D's the distance along the ray; our marching tetrahedra make
 # about three times the triangles of its marching cubes.
 # Usage: bench/compare_tsdf.sh [REPEATS] [VOXEL] [TRUNC] (default 10 0.01 0.04). Needs
@@ -22,10 +23,14 @@ source "$(dirname "$0")/compare_common.sh" tsdf_timer
 "$root/scripts/build.sh" cloudforge_cli >/dev/null  # the CLI, for `cloudforge compare` below
 [[ -f "$data/rgbd/intrinsics.xml" ]] || { echo "compare_tsdf: $data/rgbd not found" >&2; exit 1; }
 
-a=$("$build/bench/tsdf_timer" "$data/rgbd" "$repeats" "$voxel" "$trunc" "$max_depth" \
-  "$work/ours.ply" "$work")
-s=$("$build/bench/tsdf_timer" "$data/rgbd" "$repeats" "$voxel" "$trunc" "$max_depth" \
-  "$work/ours_1t.ply" "$work" 1)
+ours() {  # OUT THREADS STRIDE (THREADS 0 = every core)
+  "$build/bench/tsdf_timer" "$data/rgbd" "$repeats" "$voxel" "$trunc" "$max_depth" "$1" \
+    "$work" "$2" "$3"
+}
+a=$(ours "$work/ours.ply" 0 1)
+s=$(ours "$work/ours_1t.ply" 1 1)
+a4=$(ours "$work/ours_s4.ply" 0 4)
+s4=$(ours "$work/ours_s4_1t.ply" 1 4)
 peer() {  # OMP_NUM_THREADS STRIDE UNIT OUT
   OMP_NUM_THREADS=$1 /usr/bin/python3 "$root/bench/peers/open3d_tsdf.py" "$work" "$repeats" \
     "$voxel" "$trunc" "$max_depth" "$4" "$2" "$3" 2>/dev/null
@@ -35,7 +40,8 @@ p4s=$(peer 1 4 16 "$work/open3d_s4_1t.ply")
 p1=$(peer "$(nproc)" 1 8 "$work/open3d_s1.ply")
 p1s=$(peer 1 1 8 "$work/open3d_s1_1t.ply")
 printf '%-12s %12s %12s %10s %10s\n' side ms/frame extract_ms vertices triangles
-for row in "ours $a" "ours_1t $s" "o3d_s4 $p4" "o3d_s4_1t $p4s" "o3d_s1 $p1" "o3d_s1_1t $p1s"; do
+for row in "ours $a" "ours_1t $s" "ours_s4 $a4" "ours_s4_1t $s4" "o3d_s4 $p4" "o3d_s4_1t $p4s" \
+  "o3d_s1 $p1" "o3d_s1_1t $p1s"; do
   read -r name frame extract vertices triangles _ <<<"$row"
   awk -v n="$name" -v f="$frame" -v e="$extract" -v v="$vertices" -v t="$triangles" \
     'BEGIN { printf "%-12s %11.2f %11.2f %10d %10d\n", n, f * 1e3, e * 1e3, v, t }'
@@ -44,8 +50,10 @@ read -r _ _ _ _ blocks bytes <<<"$a"
 echo "ours: $blocks blocks, $bytes bytes ($(awk -v b="$bytes" -v n="$blocks" \
   'BEGIN { printf "%.1f", b / (n * 512) }') bytes per voxel with the map)"
 ratio() { awk -v a="$1" -v p="$2" 'BEGIN { split(a, A, " "); split(p, P, " "); printf "%.2fx", P[1] / A[1] }'; }
-echo "integration, Open3D time / ours: defaults $(ratio "$a" "$p4") (1 thread each" \
-  "$(ratio "$s" "$p4s")), same work $(ratio "$a" "$p1") (1 thread each $(ratio "$s" "$p1s"))"
+echo "integration, Open3D time / ours: Open3D's defaults (stride 4) against ours at stride 4" \
+  "$(ratio "$a4" "$p4") (1 thread each $(ratio "$s4" "$p4s")), against ours at stride 1" \
+  "$(ratio "$a" "$p4") (1 thread each $(ratio "$s" "$p4s")); both at stride 1" \
+  "$(ratio "$a" "$p1") (1 thread each $(ratio "$s" "$p1s"))"
 echo "ours vs open3d with its defaults (cloudforge compare):"
 "$build/cloudforge" compare "$work/ours.ply" "$work/open3d.ply" --threshold "$voxel"
 echo "($repeats repeats of 3 frames, voxel $voxel m, sdf_trunc $trunc m, max depth $max_depth m;" \

@@ -2,7 +2,7 @@
 // (identity poses) REPEATS times into one TsdfVolume, writes the mesh to OUT.ply and PNG copies
 // of the frames into PNG_DIR (for the peer, which reads no TIFF), and prints
 //   "SECONDS_PER_FRAME EXTRACT_SECONDS VERTICES TRIANGLES BLOCKS MEMORY_BYTES"
-//   tsdf_timer RGBD_DIR REPEATS VOXEL TRUNC MAX_DEPTH OUT.ply PNG_DIR [THREADS]
+//   tsdf_timer RGBD_DIR REPEATS VOXEL TRUNC MAX_DEPTH OUT.ply PNG_DIR [THREADS [STRIDE]]
 // The frames are read before timing; the time per frame is the whole loop's over 3 * REPEATS.
 #include <chrono>
 #include <cstdio>
@@ -21,7 +21,7 @@ int main(int argc, char** argv) {
   if (argc < 8) {
     std::fprintf(stderr,
                  "usage: tsdf_timer RGBD_DIR REPEATS VOXEL TRUNC MAX_DEPTH OUT.ply PNG_DIR "
-                 "[THREADS]\n");
+                 "[THREADS [STRIDE]]\n");
     return 2;
   }
   const std::string dir = argv[1];
@@ -39,10 +39,12 @@ int main(int argc, char** argv) {
     write_image(png + "_depth.png", depths.back());
     write_image(png + "_rgb.png", colours.back());
   }
-  TsdfVolume volume({.voxel_length = std::atof(argv[3]),
-                     .sdf_trunc = std::atof(argv[4]),
-                     .depth_scale = calibration.depth_scale,
-                     .max_depth = std::atof(argv[5])});
+  TsdfVolume volume(
+      {.voxel_length = std::atof(argv[3]),
+       .sdf_trunc = std::atof(argv[4]),
+       .depth_scale = calibration.depth_scale,
+       .max_depth = std::atof(argv[5]),
+       .allocation_stride = argc > 9 ? static_cast<std::uint32_t>(std::atoi(argv[9])) : 1U});
   using clock = std::chrono::steady_clock;
   const auto start = clock::now();
   for (int r = 0; r < repeats; ++r) {

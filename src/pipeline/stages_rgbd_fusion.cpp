@@ -1,6 +1,7 @@
 // rgbd.fuse: a sequence of depth (+ colour) frames fused into one TSDF mesh, at the poses of a
 // pose file or tracking the camera (frame-to-model or frame-to-frame odometry).
 #include <algorithm>
+#include <cstdint>
 #include <optional>
 #include <string>
 #include <vector>
@@ -33,6 +34,7 @@ struct FusionStageOptions {
   double sdf_trunc = 0.04;
   double depth_scale = 0;  // metres per unit; 0 = the calibration's, else the image type's
   double max_depth = 3.0;  // metres; 0 = no limit
+  std::uint32_t allocation_stride = 1;
   FusionOutput output = FusionOutput::Mesh;
   FrameTexture texture = FrameTexture::None;  // the frames' colour projected onto the mesh
   std::size_t texture_views = 24;
@@ -78,7 +80,10 @@ Data fuse_frames(const FusionStageOptions& o, StageContext& ctx) {
   const Image first = read_image(frames[0].depth);
   const RgbdCalibration calibration =
       read_rgbd_calibration(o.intrinsics, {.width = first.width, .height = first.height});
-  TsdfOptions t{.voxel_length = o.voxel_length, .sdf_trunc = o.sdf_trunc, .max_depth = o.max_depth};
+  TsdfOptions t{.voxel_length = o.voxel_length,
+                .sdf_trunc = o.sdf_trunc,
+                .max_depth = o.max_depth,
+                .allocation_stride = o.allocation_stride};
   if (o.depth_scale > 0) t.depth_scale = o.depth_scale;
   const Progress fusing = ctx.progress.part(0, 0.9);
   RgbdFusion fused = [&] {
@@ -146,6 +151,10 @@ StageDefinition fusion_stage() {
   p.add("max_depth", &FusionStageOptions::max_depth, "m",
         "Deeper pixels are ignored (0 = no limit; tracking then sees up to 4 m)")
       .at_least(0);
+  p.add("allocation_stride", &FusionStageOptions::allocation_stride, "px",
+        "Blocks allocated along every n-th pixel's ray (4: Open3D's default, a little faster, "
+        "may miss thin parts)")
+      .in(1, 64);
   p.add("output", &FusionStageOptions::output, kFusionOutputNames,
         "mesh: the zero level set with coloured vertices; points: one coloured point per voxel "
         "crossing");

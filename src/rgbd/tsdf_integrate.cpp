@@ -132,6 +132,7 @@ BlockKey block_of(const Eigen::Vector3d& p) {
 // The sorted, distinct blocks the rays of the valid pixels cross within +-sdf_trunc.
 std::vector<BlockKey> touched_blocks(const Frame& f, const TsdfOptions& o) {
   const double block_length = o.voxel_length * kSide;
+  const std::size_t stride = o.allocation_stride;
   const std::size_t chunks = (f.h + kRowChunk - 1) / kRowChunk;
   std::vector<std::vector<BlockKey>> per_chunk(chunks);
   // In block units: the camera centre, the truncation, and each column's ray slope x / z.
@@ -145,9 +146,10 @@ std::vector<BlockKey> touched_blocks(const Frame& f, const TsdfOptions& o) {
       BlockCollector collector;
       BlockKey last_a{INT32_MIN, INT32_MIN, INT32_MIN}, last_z = last_a;
       for (std::size_t v = c * kRowChunk; v < std::min(f.h, (c + 1) * kRowChunk); ++v) {
+        if (v % stride != 0) continue;
         const double y = (double(v) - f.k.cy) / f.k.fy;
         const Eigen::Vector3d row_ray = r.col(1) * y + r.col(2);
-        for (std::size_t u = 0; u < f.w; ++u) {
+        for (std::size_t u = 0; u < f.w; u += stride) {
           const double d = f.depth[v * f.w + u];
           if (d <= 0) continue;
           // The pixel's ray (z = 1) in world axes; the surface at depth d along it.

@@ -25,6 +25,9 @@ void check_options(const TsdfOptions& o) {
   if (!std::isfinite(o.max_depth) || o.max_depth < 0) {
     throw InvalidArgument("max_depth", "must be finite and >= 0 (metres; 0 = no limit)");
   }
+  if (o.allocation_stride < 1 || o.allocation_stride > 64) {
+    throw InvalidArgument("allocation_stride", "must be in [1, 64] pixels");
+  }
   // Block coordinates are 32-bit: keep voxel indices of any plausible scene in range.
   if (o.voxel_length < 1e-6) throw InvalidArgument("voxel_length", "must be >= 1e-6 metres");
 }

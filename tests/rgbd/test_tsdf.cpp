@@ -179,3 +179,16 @@ TEST(TsdfVolume, WithoutColourTheSameGeometryAndNoColours) {
   EXPECT_TRUE(plain.identical_to(coloured));
   EXPECT_LT(grey.memory_bytes(), fused_sphere(sphere_options()).memory_bytes());
 }
+
+TEST(TsdfVolume, AllocationFromEveryFourthPixelMissesAlmostNothing) {
+  TsdfOptions strided = sphere_options();
+  strided.allocation_stride = 4;
+  const TsdfVolume every = fused_sphere(sphere_options());
+  const TsdfVolume fourth = fused_sphere(strided);
+  EXPECT_LT(fourth.block_count(), every.block_count() + 1);
+  EXPECT_GT(double(fourth.block_count()), 0.95 * double(every.block_count()));
+  const TriangleMesh mesh = fourth.extract_mesh();
+  EXPECT_NEAR(area(mesh), area(every.extract_mesh()), 0.02 * area(every.extract_mesh()));
+  strided.allocation_stride = 0;
+  EXPECT_THROW(TsdfVolume{strided}, InvalidArgument);
+}

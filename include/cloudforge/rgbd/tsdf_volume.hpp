@@ -7,6 +7,7 @@
 // and a float weight (the number of observations), plus an 8-bit RGB colour when with_color:
 // 8 bytes per voxel without colour, 11 with it (colour in its own array).
 #include <cstddef>
+#include <cstdint>
 #include <memory>
 #include <optional>
 
@@ -26,14 +27,18 @@ struct TsdfOptions {
   std::optional<double> depth_scale;
   double max_depth = 0;    // metres, >= 0: deeper pixels are ignored; 0 = no limit
   bool with_color = true;  // keep an averaged colour per voxel (needs a colour image)
+  // Blocks are allocated along the rays of every allocation_stride-th pixel in both directions
+  // (>= 1; Open3D's depth_sampling_stride, 4 by default there): a block spans tens of pixels at
+  // Kinect range, so 4 misses almost none and allocates 16x fewer rays; 1 misses none.
+  std::uint32_t allocation_stride = 1;
 };
 
 class TsdfVolume {
  public:
   static constexpr int kBlockSide = 8;  // voxels along each edge of a block
 
-  // Throws InvalidArgument naming the option for voxel_length, sdf_trunc, depth_scale or
-  // max_depth out of range.
+  // Throws InvalidArgument naming the option for voxel_length, sdf_trunc, depth_scale,
+  // max_depth or allocation_stride out of range.
   explicit TsdfVolume(const TsdfOptions& options = {});
   ~TsdfVolume();
   TsdfVolume(TsdfVolume&&) noexcept;
@@ -41,15 +46,16 @@ class TsdfVolume {
   TsdfVolume(const TsdfVolume&) = delete;
   TsdfVolume& operator=(const TsdfVolume&) = delete;
 
-  // Fuses one frame: allocates the blocks along every valid pixel's ray within +-sdf_trunc of
-  // its depth, then updates every voxel of every block in the camera's frustum whose centre
-  // projects (nearest pixel) onto a valid depth d at camera depth z with d - z >= -sdf_trunc:
-  // tsdf = min(1, (d - z) / sdf_trunc) averaged with weight 1 per observation, colour averaged
-  // alike. Depth: one channel uint16 or float32, the intrinsics' size (width/height 0: taken
-  // from the image), no distortion. Colour (when with_color; ignored otherwise, may be null):
-  // 8-bit grey, RGB or RGBA of the depth image's size. Throws InvalidArgument naming the
-  // argument ("depth", "colour", "intrinsics", "camera_to_world") when any is invalid. Parallel
-  // over pixel rows and over blocks; the same volume whatever the thread count.
+  // Fuses one frame: allocates the blocks along every valid pixel's ray (every
+  // allocation_stride-th) within +-sdf_trunc of its depth, then updates every voxel of every block
+  // in the camera's frustum whose centre projects (nearest pixel) onto a valid depth d at camera
+  // depth z with d - z >= -sdf_trunc: tsdf = min(1, (d - z) / sdf_trunc) averaged with weight 1 per
+  // observation, colour averaged alike. Depth: one channel uint16 or float32, the intrinsics' size
+  // (width/height 0: taken from the image), no distortion. Colour (when with_color; ignored
+  // otherwise, may be null): 8-bit grey, RGB or RGBA of the depth image's size. Throws
+  // InvalidArgument naming the argument ("depth", "colour", "intrinsics", "camera_to_world") when
+  // any is invalid. Parallel over pixel rows and over blocks; the same volume whatever the thread
+  // count.
   void integrate(const Image& depth, const Image* colour, const PinholeIntrinsics& intrinsics,
                  const Eigen::Isometry3d& camera_to_world);
 
