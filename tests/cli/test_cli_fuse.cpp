@@ -74,6 +74,23 @@ TEST(CliFuse, AtlasTextureWrittenBesideTheObjAndIntoTheGlb) {
   EXPECT_EQ(coloured.vertex_colors.size(), coloured.vertices.size());
 }
 
+// The shipped pipeline on the grabber frames: a textured OBJ and GLB and the trajectory.
+TEST(CliFuse, ShippedPipelineFusesAndTexturesTheGrabberFrames) {
+  CLOUDFORGE_REQUIRE_DATA(intrinsics, "rgbd/intrinsics.xml");
+  const std::string data = std::filesystem::path(intrinsics).parent_path().parent_path().string();
+  test::TempDir dir;
+  const auto r = run_cli("run pipelines/rgbd_fusion.json --var data=" + data +
+                             " --var out=" + dir.path().string() + " -q",
+                         "cd " + std::string(CLOUDFORGE_FIXTURES_DIR) + "/../.. && ");
+  ASSERT_EQ(r.code, 0) << r.err;
+  const TriangleMesh obj = read_mesh(dir.file("room.obj"));
+  EXPECT_GT(obj.triangles.size(), 300000u);  // 5 mm voxels over a room corner
+  EXPECT_EQ(obj.triangle_uvs.size(), 3 * obj.triangles.size());
+  EXPECT_TRUE(std::filesystem::exists(dir.file("room.png")));
+  EXPECT_EQ(read_mesh(dir.file("room.glb")).triangles.size(), obj.triangles.size());
+  EXPECT_EQ(read_pose_text(dir.file("trajectory.txt")).size(), 3u);
+}
+
 TEST(CliFuse, BadCallsAreRefusedWithNoOutput) {
   CLOUDFORGE_REQUIRE_DATA(intrinsics, "rgbd/intrinsics.xml");
   const std::string folder = std::filesystem::path(intrinsics).parent_path().string();
