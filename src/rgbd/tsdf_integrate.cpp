@@ -208,7 +208,9 @@ Rgb8 colour_at(const Image& c, std::size_t pixel) {
 }
 
 std::uint8_t blend(std::uint8_t old, std::uint8_t seen, float w) {
-  return static_cast<std::uint8_t>(std::lround((float(old) * w + float(seen)) / (w + 1)));
+  // Non-negative, so adding a half and truncating rounds as lround does (halves up), without
+  // the library call.
+  return static_cast<std::uint8_t>((float(old) * w + float(seen)) / (w + 1) + 0.5f);
 }
 
 void integrate_block(Block& block, const BlockKey& key, const Frame& f, const TsdfOptions& o) {
