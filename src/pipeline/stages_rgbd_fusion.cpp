@@ -195,10 +195,79 @@ StageDefinition fusion_stage() {
   return s;
 }
 
+struct TextureStageOptions {
+  std::string colour;      // a file pattern, one image per pose, in name order
+  std::string intrinsics;  // the camera of the images
+  std::string poses;       // camera -> world per image (read when the stage runs)
+  FrameTexture texture = FrameTexture::Atlas;
+  std::size_t texture_views = 24;
+};
+
+// The images as frames at the file's poses (all "fused"), for texture_from_frames.
+Data texture_mesh(const TriangleMesh& in, const TextureStageOptions& o) {
+  const std::vector<std::string> colour = match_files(o.colour);
+  const Image first = read_image(colour[0]);
+  const RgbdCalibration calibration =
+      read_rgbd_calibration(o.intrinsics, {.width = first.width, .height = first.height});
+  // The colour camera when the file has both, else its only one.
+  const PinholeIntrinsics k = calibration.colour.value_or(calibration.depth);
+  const std::vector<Eigen::Isometry3d> poses = read_frame_poses(o.poses, colour.size(), o.colour);
+  std::vector<RgbdFrameFiles> files;
+  std::vector<RgbdFrameReport> frames;
+  for (std::size_t i = 0; i < colour.size(); ++i) {
+    files.push_back({"", colour[i]});
+    frames.push_back({.depth = colour[i], .camera_to_world = poses[i]});
+  }
+  TriangleMesh mesh = in;
+  std::optional<Image> atlas = texture_from_frames(
+      mesh, files, frames, k, {.mode = o.texture, .max_views = o.texture_views});
+  return atlas ? Data::of(std::move(mesh), std::move(*atlas)) : Data::of(std::move(mesh));
+}
+
+StageDefinition texture_stage() {
+  StageParams<TextureStageOptions> p;
+  p.add("colour", &TextureStageOptions::colour, "",
+        "Colour images, a file pattern (frames/*_rgb.png), in name order, one per pose")
+      .no_default();
+  p.add_path("intrinsics", &TextureStageOptions::intrinsics,
+             "Their camera: PCL's intrinsics XML (its <rgb> camera when given) or Open3D's JSON");
+  p.add("poses", &TextureStageOptions::poses, "",
+        "Camera -> world pose per image: .json or 4x4 text blocks (e.g. rgbd.fuse's "
+        "trajectory_out, written earlier in the same pipeline)")
+      .no_default();
+  p.add("texture", &TextureStageOptions::texture, kFrameTextureNames,
+        "atlas: a UV texture image (kept for the OBJ and glTF writers); vertex_colors: one colour "
+        "per vertex; none: the mesh unchanged");
+  p.add("texture_views", &TextureStageOptions::texture_views, "",
+        "Images used, at most, evenly spaced along the sequence")
+      .in(1, 1000);
+  StageDefinition s = detail::bound_stage(
+      "rgbd.texture",
+      "Project calibrated colour images onto a mesh: a UV texture atlas (best-facing visible "
+      "view per face, seams levelled) or per-vertex colours; occluded faces take no colour",
+      p, [](const std::vector<Data>& in, const TextureStageOptions& o, StageContext& ctx) {
+        Data out = texture_mesh(*in.at(0).mesh, o);
+        ctx.progress.update(1, out.texture ? "atlas " + std::to_string(out.texture->width) + " x " +
+                                                 std::to_string(out.texture->height)
+                                           : "vertex colours");
+        return out;
+      });
+  s.inputs = {{"in", kMesh, false}};
+  s.output = kMesh;
+  s.check = [](const ParamValues& v) {
+    std::vector<ParamProblem> out;
+    if (v.text("colour").empty()) out.push_back({"colour", "must name the colour images", {}});
+    if (v.text("poses").empty()) out.push_back({"poses", "must name the pose file", {}});
+    return out;
+  };
+  return s;
+}
+
 }  // namespace
 
 void register_rgbd_fusion_stages(StageRegistry& r) {
   r.add(fusion_stage());
+  r.add(texture_stage());
 }
 
 }  // namespace cloudforge::pipeline

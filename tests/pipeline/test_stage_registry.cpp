@@ -39,8 +39,10 @@
 #include "cloudforge/pipeline/registry.hpp"
 #include "cloudforge/registration/merge_scans.hpp"
 #include "cloudforge/registration/register_pair.hpp"
+#include "cloudforge/rgbd/frame_texture.hpp"
 #include "cloudforge/rgbd/fusion.hpp"
 #include "cloudforge/rgbd/intrinsics.hpp"
+#include "cloudforge/rgbd/rasterize.hpp"
 #include "cloudforge/rgbd/rgbd_to_cloud.hpp"
 #include "cloudforge/segmentation/dbscan.hpp"
 #include "cloudforge/segmentation/euclidean_clusters.hpp"
@@ -563,6 +565,48 @@ void add_rgbd_checks(std::map<std::string, StageCheck>& m) {
                                 {"max_depth", 0}},
                                {}),
                      want, "rgbd.fuse");
+  };
+  m["rgbd.texture"] = [](Inputs& in) {
+    // Two views of the cube, 3 units away, rendered with a colour pattern.
+    const PinholeIntrinsics k{
+        .width = 160, .height = 120, .fx = 150, .fy = 150, .cx = 79.5, .cy = 59.5};
+    std::vector<ScanPose> poses;
+    std::vector<RgbdFrameFiles> files;
+    std::vector<RgbdFrameReport> frames;
+    RenderOptions render;
+    render.shader = [](const Eigen::Vector3f& p, std::uint32_t, const Eigen::Vector3f&) {
+      return Rgb8{static_cast<std::uint8_t>(128 + 100 * std::sin(9 * p.x())),
+                  static_cast<std::uint8_t>(128 + 100 * std::sin(9 * p.y())), 90};
+    };
+    for (int i = 0; i < 2; ++i) {
+      Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();
+      pose.linear() = Eigen::AngleAxisd(0.5 * i, Eigen::Vector3d::UnitY()).matrix();
+      pose.translation() = pose.linear() * Eigen::Vector3d(0, 0, -3);
+      const std::string name = in.dir.file("view" + std::to_string(i) + ".png");
+      write_image(name, render_rgbd(in.mesh, Camera{k, pose}, render).colour);
+      poses.push_back({name, pose});
+      files.push_back({"", name});
+      frames.push_back({.depth = name, .camera_to_world = pose});
+    }
+    write_pose_text(in.dir.file("views.txt"), poses);
+    test::write_bytes(in.dir.file("cam.xml"),
+                      "<rgb><focal_length_x>150</focal_length_x><focal_length_y>150"
+                      "</focal_length_y><principal_point_x>79.5</principal_point_x>"
+                      "<principal_point_y>59.5</principal_point_y></rgb><depth>"
+                      "<focal_length_x>150</focal_length_x><focal_length_y>150</focal_length_y>"
+                      "<principal_point_x>79.5</principal_point_x><principal_point_y>59.5"
+                      "</principal_point_y></depth>");
+    TriangleMesh want = in.mesh;
+    const std::optional<Image> atlas = texture_from_frames(want, files, frames, k);
+    ASSERT_TRUE(atlas);
+    const Data got = run_stage("rgbd.texture",
+                               {{"colour", in.dir.file("view?.png")},
+                                {"intrinsics", in.dir.file("cam.xml")},
+                                {"poses", in.dir.file("views.txt")}},
+                               {Data::of(in.mesh)});
+    ASSERT_TRUE(got.mesh && got.texture);
+    EXPECT_TRUE(got.mesh->identical_to(want));
+    EXPECT_EQ(got.texture->data, atlas->data);
   };
   m["writers.depth_image"] = [](Inputs& in) {
     run_stage("writers.depth_image", {{"filename", in.dir.file("w.png")}},
