@@ -25,7 +25,7 @@ struct RgbdReaderOptions {
 };
 
 PointCloud read_rgbd_frame(const RgbdReaderOptions& o) {
-  const Image depth = read_image(o.filename);
+  const Image depth = read_image(o.filename, {.max_pixels = kMaxFramePixels});
   const RgbdCalibration calibration =
       read_rgbd_calibration(o.intrinsics, {.width = depth.width, .height = depth.height});
   RgbdOptions r{.max_depth = o.max_depth};
@@ -36,7 +36,7 @@ PointCloud read_rgbd_frame(const RgbdReaderOptions& o) {
   }
   std::optional<Image> colour;
   if (!o.colour.empty()) {
-    colour = read_image(o.colour);
+    colour = read_image(o.colour, {.max_pixels = kMaxFramePixels});
     // Same size: the colour of the depth pixel itself (PCL's grabber); else the colour camera.
     if ((colour->width != depth.width || colour->height != depth.height) && calibration.colour) {
       r.colour_intrinsics = *calibration.colour;

@@ -77,7 +77,7 @@ void report_frames(const RgbdFusion& fused, StageContext& ctx) {
 Data fuse_frames(const FusionStageOptions& o, StageContext& ctx) {
   const std::vector<RgbdFrameFiles> frames = pair_rgbd_frames(
       match_files(o.depth), o.colour.empty() ? std::vector<std::string>{} : match_files(o.colour));
-  const Image first = read_image(frames[0].depth);
+  const Image first = read_image(frames[0].depth, {.max_pixels = kMaxFramePixels});
   const RgbdCalibration calibration =
       read_rgbd_calibration(o.intrinsics, {.width = first.width, .height = first.height});
   TsdfOptions t{.voxel_length = o.voxel_length,

@@ -35,7 +35,7 @@ FrameReader::FrameReader(std::span<const RgbdFrameFiles> frames, const RgbdCalib
 }
 
 LoadedFrame FrameReader::read(const RgbdFrameFiles& f, bool first) {
-  LoadedFrame out{read_image(f.depth), std::nullopt, 0.001};
+  LoadedFrame out{read_image(f.depth, {.max_pixels = kMaxFramePixels}), std::nullopt, 0.001};
   const Image& depth = out.depth;
   if (depth.channels != 1 || depth.type == PixelType::UInt8) {
     throw IoError(f.depth,
@@ -49,7 +49,7 @@ LoadedFrame FrameReader::read(const RgbdFrameFiles& f, bool first) {
   }
   if (options_.with_color) {
     if (f.colour.empty()) throw IoError(f.depth, "this frame has no colour image, others do");
-    out.colour = read_image(f.colour);
+    out.colour = read_image(f.colour, {.max_pixels = kMaxFramePixels});
     if (out.colour->width != depth.width || out.colour->height != depth.height) {
       throw IoError(f.colour, "is " + std::to_string(out.colour->width) + " x " +
                                   std::to_string(out.colour->height) + ", its depth image " +

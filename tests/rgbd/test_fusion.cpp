@@ -8,6 +8,7 @@
 #include "cloudforge/core/error.hpp"
 #include "cloudforge/io/image/image_io.hpp"
 #include "cloudforge/rgbd/fusion.hpp"
+#include "io/image_test_files.hpp"
 #include "rgbd/sphere_scene.hpp"
 #include "support/test_support.hpp"
 
@@ -126,4 +127,15 @@ TEST(RgbdFusion, PosesMustBeOnePerFrameAndRigid) {
   } catch (const InvalidArgument& e) {
     EXPECT_EQ(e.option(), "poses");
   }
+}
+
+TEST(RgbdFusion, AFrameBeyondTheFrameLimitIsRefusedBeforeDecoding) {
+  SphereFrames s = write_sphere_frames();
+  // 8192 x 8192 = 2^26 pixels: an image io would read (as a texture), not an RGB-D frame.
+  write_bytes(s.dir.file("huge.png"), png_header_only(8192, 8192));
+  s.frames[1].depth = s.dir.file("huge.png");
+  const std::string e =
+      error_of([&] { fuse_rgbd_frames(s.frames, s.calibration, s.poses, sphere_options()); });
+  EXPECT_NE(e.find("huge.png"), std::string::npos) << e;
+  EXPECT_NE(e.find("exceeds the limit"), std::string::npos) << e;
 }

@@ -11,6 +11,11 @@
 
 namespace cloudforge {
 
+// The largest RGB-D frame (depth or colour) read: 2^25 pixels (8192 x 4096, four times an 8K
+// depth camera's). A frame is a cloud of that many points (~1 GB at the limit), and larger
+// "frames" are mistakes or attacks; io/image's general ceiling (2^28) is for textures.
+inline constexpr std::uint64_t kMaxFramePixels = std::uint64_t{1} << 25;
+
 struct RgbdCalibration {
   PinholeIntrinsics depth;                  // the depth camera (the only one in Open3D's JSON)
   std::optional<PinholeIntrinsics> colour;  // the colour camera, when the file has one
