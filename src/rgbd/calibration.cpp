@@ -2,6 +2,7 @@
 #include <charconv>
 #include <cmath>
 #include <fstream>
+#include <set>
 #include <sstream>
 
 #include <nlohmann/json.hpp>
@@ -47,7 +48,21 @@ std::string intrinsics_problem(const PinholeIntrinsics& k, std::uint32_t w, std:
   throw IoError(std::string(name), message);
 }
 
+// A calibration field given twice is a mistake (which one was meant?), never a silent pick.
+void refuse_repeats(const std::vector<XmlElement>& elements, std::string_view name) {
+  for (std::size_t i = 0; i < elements.size(); ++i) {
+    for (std::size_t j = 0; j < i; ++j) {
+      if (elements[i].name == elements[j].name) {
+        fail(name, elements[i].line,
+             "<" + elements[i].name + "> appears twice (also line " +
+                 std::to_string(elements[j].line) + ")");
+      }
+    }
+  }
+}
+
 double xml_number(const XmlElement& section, const char* field, std::string_view name) {
+  refuse_repeats(section.children, name);
   const XmlElement* e = section.child(field);
   if (e == nullptr) {
     fail(name, section.line, "<" + section.name + "> has no <" + field + ">");
@@ -79,7 +94,9 @@ RgbdCalibration parse_xml(std::string_view text, std::string_view name,
                           const CalibrationReadOptions& options) {
   const auto roots = rgbd::detail::parse_xml_elements(text, std::string(name));
   const XmlElement *depth = nullptr, *rgb = nullptr;
+  refuse_repeats(roots, name);
   for (const XmlElement& root : roots) {
+    refuse_repeats(root.children, name);
     // Either the sections are the roots (PCL) or they sit under one wrapping element.
     for (const XmlElement* e : {&root, root.child("depth"), root.child("rgb")}) {
       if (e != nullptr && e->name == "depth" && depth == nullptr) depth = e;
@@ -121,11 +138,21 @@ std::uint32_t json_size(const nlohmann::json& j, const char* field, std::uint32_
 RgbdCalibration parse_json(std::string_view text, std::string_view name,
                            const CalibrationReadOptions& options) {
   nlohmann::json j;
+  std::string repeated;  // a top-level key given twice (nlohmann keeps the last silently)
+  std::set<std::string> keys;
+  auto track = [&](int depth, nlohmann::json::parse_event_t event, nlohmann::json& parsed) {
+    if (depth == 1 && event == nlohmann::json::parse_event_t::key && repeated.empty() &&
+        !keys.insert(parsed.get<std::string>()).second) {
+      repeated = parsed.get<std::string>();
+    }
+    return true;
+  };
   try {
-    j = nlohmann::json::parse(text);
+    j = nlohmann::json::parse(text, track);
   } catch (const nlohmann::json::exception& e) {
     fail(name, 0, std::string("invalid JSON: ") + e.what());
   }
+  if (!repeated.empty()) fail(name, 0, "\"" + repeated + "\" appears twice");
   if (!j.is_object()) fail(name, 0, "not a JSON object");
   PinholeIntrinsics k;
   k.width = json_size(j, "width", options.width, name);

@@ -151,3 +151,17 @@ TEST(RgbdCalibration, ReadsTheSharedGrabberIntrinsics) {
   EXPECT_EQ(c.depth_scale.value_or(0), 0.001);
   EXPECT_THROW(read_rgbd_calibration(path + ".missing"), IoError);
 }
+
+TEST(RgbdCalibration, AFieldOrSectionGivenTwiceIsRefused) {
+  // XML: the repeat's line and the first's.
+  std::string message = error_of(replace(kXml, "  <focal_length_y>526</focal_length_y>\n",
+                                         "  <focal_length_y>526</focal_length_y>\n"
+                                         "  <focal_length_y>600</focal_length_y>\n"));
+  EXPECT_TRUE(contains(message, "<focal_length_y> appears twice (also line 11)")) << message;
+  EXPECT_TRUE(contains(message, "calib.txt:12:")) << message;
+  message = error_of(kXml + "<depth><focal_length_x>1</focal_length_x></depth>\n");
+  EXPECT_TRUE(contains(message, "<depth> appears twice")) << message;
+  // JSON: nlohmann would keep the last silently.
+  message = error_of(replace(kJson, "\"height\": 480", "\"height\": 480, \"width\": 320"));
+  EXPECT_TRUE(contains(message, "\"width\" appears twice")) << message;
+}
