@@ -2,9 +2,11 @@
 // another output or an event log, and writers never create folders unless asked (--mkdir).
 #include <unistd.h>
 
+#include <cctype>
 #include <filesystem>
 
 #include "cloudforge/core/error.hpp"
+#include "cloudforge/io/file_pattern.hpp"
 #include "cloudforge/io/format.hpp"
 #include "cloudforge/io/io.hpp"
 #include "cloudforge/pipeline/pipeline.hpp"
@@ -29,7 +31,20 @@ struct File {
   std::string owner;  // "reader a", "writer b", "the event log"
   std::string stage;  // the reader's or writer's type; empty for a log
   std::size_t stage_index = Problem::kNoStage;
+  std::string param = "filename";  // the stage's parameter naming it
+  bool honours_force = true;       // a writer's `force` applies to it
+  bool conflicts_only = false;     // a texture's sidecar: written only with a texture
 };
+
+// The sidecars an OBJ writer adds for a textured mesh: STEM.mtl and STEM.png beside it.
+std::vector<std::string> obj_sidecars(const std::string& file) {
+  const fs::path path(file);
+  std::string ext = path.extension().string();
+  for (char& c : ext) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  if (ext != ".obj") return {};
+  fs::path mtl = path, png = path;
+  return {mtl.replace_extension(".mtl").string(), png.replace_extension(".png").string()};
+}
 
 // One file under two names: the same canonical path, or (both existing) the same device and
 // inode, which also catches hard links.
@@ -69,23 +84,56 @@ void check_files(const Pipeline& p, const FileChecks& checks) {
     problem.where = f.where;
     problem.stage = f.stage;
     problem.stage_index = f.stage_index;
-    if (f.stage_index != Problem::kNoStage) problem.param = "filename";
+    if (f.stage_index != Problem::kNoStage) problem.param = f.param;
     problem.message = "'" + detail::clipped(f.name) + "' " + message;
     return problem;
   };
   std::vector<File> reads, writes;
   for (const StageNode& n : p.nodes) {
-    if (!n.params.has("filename") || !n.params.json()["filename"].is_string()) continue;
     const StageKind kind = n.definition->kind;
-    if (kind != StageKind::Reader && kind != StageKind::Writer) continue;
-    const std::string file = n.params.text("filename");
-    File f{file,
-           canonical_of(file),
-           n.json_path + ".filename",
-           std::string(kind == StageKind::Reader ? "reader " : "writer ") + n.tag,
-           n.definition->name,
-           static_cast<std::size_t>(&n - p.nodes.data())};
-    (kind == StageKind::Reader ? reads : writes).push_back(std::move(f));
+    const auto index = static_cast<std::size_t>(&n - p.nodes.data());
+    const std::string role = kind == StageKind::Writer ? "writer " : "stage ";
+    auto file_of = [&](const std::string& name, const std::string& param) {
+      return File{name,         canonical_of(name), n.json_path + "." + param,
+                  role + n.tag, n.definition->name, index,
+                  param};
+    };
+    const nlohmann::json& values = n.params.json();
+    for (const ParamSpec& spec : n.definition->params) {
+      const auto it = values.find(spec.name);
+      if (it == values.end() || !it->is_string() || it->get<std::string>().empty()) continue;
+      const std::string value = it->get<std::string>();
+      if (kind == StageKind::Writer && spec.name == "filename") {
+        writes.push_back(file_of(value, spec.name));
+        for (const std::string& sidecar : obj_sidecars(value)) {
+          File f = file_of(sidecar, spec.name);
+          f.owner += " (its texture's " + fs::path(sidecar).extension().string() + ")";
+          f.conflicts_only = true;
+          writes.push_back(std::move(f));
+        }
+      } else if (spec.type == ParamType::Path) {
+        reads.push_back(file_of(value, spec.name));
+        if (kind == StageKind::Reader) reads.back().owner = "reader " + n.tag;
+      }
+    }
+    for (const std::string& param : n.definition->input_patterns) {
+      const auto it = values.find(param);
+      if (it == values.end() || !it->is_string() || it->get<std::string>().empty()) continue;
+      try {
+        for (const std::string& f : match_files(it->get<std::string>())) {
+          reads.push_back(file_of(f, param));
+        }
+      } catch (const Error&) {
+        // Nothing matching is the stage's own error when it runs, with the pattern.
+      }
+    }
+    for (const std::string& param : n.definition->output_files) {
+      const auto it = values.find(param);
+      if (it == values.end() || !it->is_string() || it->get<std::string>().empty()) continue;
+      File f = file_of(it->get<std::string>(), param);
+      f.honours_force = false;
+      writes.push_back(std::move(f));
+    }
   }
   std::vector<File> logs;
   for (const auto& [flag, log] : checks.logs) {
@@ -95,19 +143,30 @@ void check_files(const Pipeline& p, const FileChecks& checks) {
   for (std::size_t i = 0; i < writes.size(); ++i) {
     const File& w = writes[i];
     for (const File& r : reads) {
-      if (same_file(r, w))
-        add(w, "is also the input of " + r.owner + ": writing it would destroy the input", &r);
+      if (same_file(r, w)) {
+        add(w,
+            (w.conflicts_only ? "would hold the OBJ's texture, but is also the input of "
+                              : "is also the input of ") +
+                r.owner + ": writing it would destroy the input",
+            &r);
+      }
     }
     for (std::size_t j = 0; j < i; ++j) {
       if (same_file(writes[j], w)) add(w, "is also written by " + writes[j].owner);
     }
+    if (w.conflicts_only) continue;
     const fs::path folder = fs::path(w.name).parent_path();
     std::error_code ec;
     if (folder.empty() || fs::is_directory(folder, ec)) {
       // A read-only target or folder fails now, not after the work before the writer.
       const nlohmann::json& force = p.nodes[w.stage_index].params.json()["force"];
-      if (std::string why = write_problem(w.name, force.is_boolean() && force.get<bool>());
+      if (std::string why =
+              write_problem(w.name, w.honours_force && force.is_boolean() && force.get<bool>());
           !why.empty()) {
+        // --force is a writer's; a stage's other outputs are never forced.
+        if (const auto hint = why.find(" (use --force"); !w.honours_force && hint != why.npos) {
+          why = why.substr(0, hint) + " (make it writable, or name another file)";
+        }
         add(w, why);
       }
       continue;

@@ -159,12 +159,13 @@ StageDefinition multiway_stage() {
           for (std::size_t i = 0; i < m.poses.size(); ++i) {
             poses.push_back({"scan " + std::to_string(i), m.poses[i]});
           }
-          write_pose_json(o.poses_out, poses, {.force = true});
+          write_pose_json(o.poses_out, poses);  // a read-only file is refused, as for OUT
         }
         return Data::of(std::move(m.model));
       });
   s.inputs = {{"in", kPointCloud, true}};
   s.adds_attributes = {"scan"};
+  s.output_files = {"poses_out"};
   return s;
 }
 

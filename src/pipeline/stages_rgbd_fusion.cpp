@@ -101,7 +101,7 @@ Data fuse_frames(const FusionStageOptions& o, StageContext& ctx) {
     for (const RgbdFrameReport& f : fused.frames) {
       if (f.fused) trajectory.push_back({f.depth, f.camera_to_world});
     }
-    write_pose_text(o.trajectory_out, trajectory, {.force = true});
+    write_pose_text(o.trajectory_out, trajectory);  // a read-only file is refused, as for OUT
   }
   ctx.progress.update(0.9, std::to_string(frames.size() - fused.lost()) + " of " +
                                std::to_string(frames.size()) + " frames fused, " +
@@ -173,6 +173,8 @@ StageDefinition fusion_stage() {
         return fuse_frames(o, ctx);
       });
   s.kind = StageKind::Reader;
+  s.input_patterns = {"depth", "colour"};
+  s.output_files = {"trajectory_out"};
   s.output = kPointCloud | kMesh;
   s.output_for = [p](const ParamValues& v) {
     return p.fill(v.json()).output == FusionOutput::Mesh ? PortTypes{kMesh}
@@ -254,6 +256,7 @@ StageDefinition texture_stage() {
       });
   s.inputs = {{"in", kMesh, false}};
   s.output = kMesh;
+  s.input_patterns = {"colour"};
   s.check = [](const ParamValues& v) {
     std::vector<ParamProblem> out;
     if (v.text("colour").empty()) out.push_back({"colour", "must name the colour images", {}});

@@ -91,6 +91,37 @@ TEST(CliFuse, ShippedPipelineFusesAndTexturesTheGrabberFrames) {
   EXPECT_EQ(read_pose_text(dir.file("trajectory.txt")).size(), 3u);
 }
 
+// Files the fusion writes besides OUT (the trajectory, an OBJ's texture sidecars) may not
+// replace its inputs or a read-only file.
+TEST(CliFuse, NoOutputReplacesAnInput) {
+  CLOUDFORGE_REQUIRE_DATA(intrinsics, "rgbd/intrinsics.xml");
+  const std::string folder = std::filesystem::path(intrinsics).parent_path().string();
+  test::TempDir dir;
+  const std::string depth = dir.file("a_depth.tiff");
+  std::filesystem::copy_file(folder + "/frame_20121214T142255.814212_depth.tiff", depth);
+  std::filesystem::copy_file(folder + "/frame_20121214T142255.814212_rgb.tiff", dir.file("a.png"));
+  const std::string before = test::read_bytes(depth);
+  const std::string call = "fuse " + dir.file("m.ply") + " --depth '" + dir.file("*_depth.tiff") +
+                           "' --intrinsics " + intrinsics;
+  auto r = run_cli(call + " --trajectory-out " + depth);
+  EXPECT_EQ(r.code, 1);
+  EXPECT_NE(r.err.find("is also the input"), std::string::npos) << r.err;
+  EXPECT_EQ(test::read_bytes(depth), before);
+  test::write_bytes(dir.file("ro.txt"), "keep");
+  std::filesystem::permissions(dir.file("ro.txt"), std::filesystem::perms::owner_read);
+  r = run_cli(call + " --trajectory-out " + dir.file("ro.txt"));
+  EXPECT_EQ(r.code, 1) << r.err;  // by its mode bits, so also as root
+  EXPECT_NE(r.err.find("read-only"), std::string::npos) << r.err;
+  EXPECT_EQ(test::read_bytes(dir.file("ro.txt")), "keep");
+  // a.obj's texture would be a.png, a colour input.
+  r = run_cli("fuse " + dir.file("a.obj") + " --depth '" + dir.file("*_depth.tiff") +
+              "' --colour '" + dir.file("*.png") + "' --intrinsics " + intrinsics +
+              " --texture atlas");
+  EXPECT_EQ(r.code, 1);
+  EXPECT_NE(r.err.find("would hold the OBJ's texture"), std::string::npos) << r.err;
+  EXPECT_FALSE(std::filesystem::exists(dir.file("a.obj")));
+}
+
 TEST(CliFuse, BadCallsAreRefusedWithNoOutput) {
   CLOUDFORGE_REQUIRE_DATA(intrinsics, "rgbd/intrinsics.xml");
   const std::string folder = std::filesystem::path(intrinsics).parent_path().string();

@@ -69,6 +69,10 @@ struct StageDefinition {
   std::vector<std::string> adds_attributes;  // per-point arrays or fields the stage creates
   // For readers and writers: the file extensions a bare filename maps to this stage.
   std::vector<std::string> extensions;
+  // String parameters holding file patterns the stage reads (frames/*_depth.png), and ones
+  // naming files it writes besides a writer's filename (a trajectory): validation checks them
+  // with the pipeline's other files (no output may replace an input, read-only targets refused).
+  std::vector<std::string> input_patterns, output_files;
   // For readers: the output type depends on the file (readers.auto); report it from params.
   std::function<PortTypes(const ParamValues&)> output_for;
   std::function<Data(const std::vector<Data>& inputs, const ParamValues&, StageContext&)> run;
