@@ -98,6 +98,19 @@ class Executor {
     return std::chrono::duration<double>(Clock::now() - start_).count();
   }
 
+  // A mesh stage that keeps the UVs (a transform, smoothing, cleaning) keeps their texture;
+  // one that does not (simplification) says the texture is gone.
+  static void carry_texture(const std::vector<Data>& inputs, Data& out, StageContext& ctx) {
+    if (inputs.empty() || !inputs[0].texture || !out.mesh || out.texture) return;
+    const TriangleMesh& m = *out.mesh;
+    if (!m.triangles.empty() && m.triangle_uvs.size() == 3 * m.triangles.size()) {
+      out.texture = inputs[0].texture;
+    } else if (ctx.warn) {
+      ctx.warn("the input's texture is dropped: this stage does not keep the mesh's UVs "
+               "(texture the mesh after it, e.g. with rgbd.texture)");
+    }
+  }
+
   void emit(json event) {
     std::lock_guard lock(event_mutex_);
     // Under the lock: stages on two threads keep times in order.
@@ -274,6 +287,7 @@ class Executor {
       } else {
         StageContext ctx = context(i);
         out = node.definition->run(inputs, node.params, ctx);
+        carry_texture(inputs, *out, ctx);
         if (store_) persist(i, *out);
       }
     } catch (const Cancelled&) {
