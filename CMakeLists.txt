@@ -38,6 +38,9 @@ find_package(TinyGLTF REQUIRED)
 find_package(PNG REQUIRED)
 find_package(TIFF 4.5 REQUIRED)
 find_package(JPEG REQUIRED)
+# Float depth from depth cameras and renderers (io/image/exr_codec.cpp): Debian's OpenEXR 3.1
+# (libopenexr-dev) through its own CMake package (OpenEXR::OpenEXR).
+find_package(OpenEXR 3.1 CONFIG REQUIRED)
 
 # Option structs are filled with designated initializers that leave defaulted members out.
 set(CLOUDFORGE_WARNINGS -Wall -Wextra -Wpedantic -Wshadow -Wconversion -Wno-sign-conversion
@@ -61,7 +64,7 @@ target_include_directories(cloudforge
          $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>
   PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_link_libraries(cloudforge PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json PRIVATE TBB::tbb nanoflann::nanoflann liblzf::liblzf Ceres::ceres Qhull::qhull_r TinyGLTF::TinyGLTF
-                                 PNG::PNG TIFF::TIFF JPEG::JPEG)
+                                 PNG::PNG TIFF::TIFF JPEG::JPEG OpenEXR::OpenEXR)
 target_compile_options(cloudforge PRIVATE ${CLOUDFORGE_WARNINGS})
 # No FMA contraction, here or in the code that includes our inline distance functions: results
 # must not depend on which instruction set a kernel (or a consumer) was built for.

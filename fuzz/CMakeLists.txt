@@ -12,7 +12,8 @@ add_library(cloudforge_fuzz_io STATIC ${CLOUDFORGE_FUZZ_SOURCES} tinygltf_implem
 target_include_directories(cloudforge_fuzz_io PUBLIC ${PROJECT_SOURCE_DIR}/include
                                               PRIVATE ${PROJECT_SOURCE_DIR}/src)
 target_link_libraries(cloudforge_fuzz_io PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json
-                                         PRIVATE TBB::tbb liblzf::liblzf PNG::PNG TIFF::TIFF JPEG::JPEG)
+                                         PRIVATE TBB::tbb liblzf::liblzf PNG::PNG TIFF::TIFF JPEG::JPEG
+                                                 OpenEXR::OpenEXR)
 # Every translation unit sees the same TinyGLTF class (its members depend on these).
 target_compile_definitions(cloudforge_fuzz_io PUBLIC TINYGLTF_NO_STB_IMAGE TINYGLTF_NO_STB_IMAGE_WRITE)
 foreach(name pcd ply obj xyz poses gltf image calibration)
@@ -22,7 +23,8 @@ foreach(name pcd ply obj xyz poses gltf image calibration)
 endforeach()
 # The image fuzzer's seeds come from our own encoders (scripts/fuzz.sh runs it).
 add_executable(make_image_seeds make_image_seeds.cpp)
-target_link_libraries(make_image_seeds PRIVATE cloudforge_fuzz_io)
+# It also writes the EXR layouts our encoder does not (HALF, tiled, other compressions).
+target_link_libraries(make_image_seeds PRIVATE cloudforge_fuzz_io OpenEXR::OpenEXR)
 
 # The algorithm modules the pipeline's run functions and the server's LOD tree reference: linked
 # but barely run while fuzzing, so built unoptimised and uninstrumented (a quick compile; the

@@ -21,7 +21,8 @@ target_include_directories(cloudforge_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}
 target_link_libraries(cloudforge_tests PRIVATE cloudforge_test_support cloudforge::cloudforge
                                                cloudforge::viewer
                                                GTest::gtest_main nlohmann_json::nlohmann_json
-                                               PkgConfig::HTTPLIB)
+                                               PkgConfig::HTTPLIB
+                                               OpenEXR::OpenEXR)  # EXR layouts we never write
 target_compile_options(cloudforge_tests PRIVATE ${CLOUDFORGE_WARNINGS})
 target_compile_definitions(cloudforge_tests PRIVATE
   CLOUDFORGE_FIXTURES_DIR="${CMAKE_CURRENT_SOURCE_DIR}/fixtures"

@@ -33,6 +33,7 @@ Image decode_tiff(std::span<const std::byte> bytes, std::string_view name,
 Image decode_jpeg(std::span<const std::byte> bytes, std::string_view name,
                   std::uint64_t max_pixels);
 Image decode_pnm(std::span<const std::byte> bytes, std::string_view name, std::uint64_t max_pixels);
+Image decode_exr(std::span<const std::byte> bytes, std::string_view name, std::uint64_t max_pixels);
 
 // A message buffer the C libraries' callbacks write into: fixed size, so filling it is safe on
 // a path that longjmps (no destructor may be skipped).

@@ -27,8 +27,9 @@ ImageFormat detect_image_format(std::span<const std::byte> bytes, std::string_vi
   }
   if (starts_with(bytes, "\xff\xd8\xff")) return ImageFormat::Jpeg;
   if (starts_with(bytes, "P5") || starts_with(bytes, "P6")) return ImageFormat::Pnm;
+  if (starts_with(bytes, "\x76\x2f\x31\x01")) return ImageFormat::Exr;
   if (bytes.empty()) throw IoError(std::string(name), "empty file");
-  throw IoError(std::string(name), "not a PNG, TIFF, JPEG or binary PGM/PPM image");
+  throw IoError(std::string(name), "not a PNG, TIFF, JPEG, binary PGM/PPM or OpenEXR image");
 }
 
 Image parse_image(std::span<const std::byte> bytes, std::string_view name,
@@ -43,6 +44,8 @@ Image parse_image(std::span<const std::byte> bytes, std::string_view name,
       return io::detail::decode_jpeg(bytes, name, options.max_pixels);
     case ImageFormat::Pnm:
       return io::detail::decode_pnm(bytes, name, options.max_pixels);
+    case ImageFormat::Exr:
+      return io::detail::decode_exr(bytes, name, options.max_pixels);
   }
   throw IoError(std::string(name), "unknown image format");
 }
@@ -68,9 +71,11 @@ void write_image(const std::string& path, const Image& image, const ImageWriteOp
                                          std::to_string(image.channels));
     }
     bytes = encode_pnm(image);
+  } else if (ext == ".exr") {
+    bytes = encode_exr(image);
   } else {
-    throw IoError(path,
-                  "unknown image extension '" + ext + "' (.png .tif .tiff .jpg .jpeg .pgm .ppm)");
+    throw IoError(
+        path, "unknown image extension '" + ext + "' (.png .tif .tiff .jpg .jpeg .pgm .ppm .exr)");
   }
   io::detail::AtomicFile out(path, {.force = options.force});
   out.write(bytes.data(), bytes.size());
