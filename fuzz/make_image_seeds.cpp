@@ -1,6 +1,13 @@
 // Writes the image fuzzer's seed corpus into the folder given: small images of every type,
 // encoding and layout our encoders produce (PNG 8/16-bit, 1-4 channels; TIFF strips and tiles,
-// none/LZW/deflate, uint8/uint16/float32; JPEG grey and RGB; PGM/PPM 8/16-bit).
+// none/LZW/deflate, uint8/uint16/float32; JPEG grey and RGB; PGM/PPM 8/16-bit; EXR from our
+// encoder and, through OpenEXR's API, HALF/UINT channels, tiles, mipmaps and every compression).
+#include <ImfChannelList.h>
+#include <ImfFrameBuffer.h>
+#include <ImfHeader.h>
+#include <ImfOutputFile.h>
+#include <ImfTiledOutputFile.h>
+
 #include <cstdio>
 #include <string>
 
@@ -30,6 +37,54 @@ void save(const std::string& folder, const std::string& name, const std::vector<
   std::fclose(f);
 }
 
+// A 13 x 9 EXR of channels Z (`type`) and, with `colour`, HALF R, G, B: scanline, or tiled with
+// 8 x 4 tiles and mipmaps. Written to a file, since OpenEXR's writers take a path.
+void save_exr(const std::string& folder, const std::string& name, Imf::Compression compression,
+              Imf::PixelType type, bool tiled, bool colour) {
+  const int w = 13, h = 9;
+  Imf::Header header(w, h);
+  header.compression() = compression;
+  std::vector<float> z(w * h);
+  std::vector<std::uint16_t> rgb(w * h * 3, 0x3c00);  // half 1.0
+  for (int i = 0; i < w * h; ++i) z[i] = 0.5f + 0.01f * float(i);
+  std::vector<std::uint32_t> ids(z.begin(), z.end());
+  Imf::FrameBuffer frame;
+  header.channels().insert("Z", Imf::Channel(type));
+  char* zbase =
+      type == Imf::UINT ? reinterpret_cast<char*>(ids.data()) : reinterpret_cast<char*>(z.data());
+  if (type == Imf::HALF) {  // 1.0 .. 2.0 in halves
+    for (int i = 0; i < w * h; ++i) rgb[i] = static_cast<std::uint16_t>(0x3c00 + i);
+    zbase = reinterpret_cast<char*>(rgb.data());
+  }
+  const std::size_t zsize = type == Imf::HALF ? 2 : 4;
+  frame.insert("Z", Imf::Slice(type, zbase, zsize, zsize * w));
+  if (colour) {
+    const char* names[] = {"R", "G", "B"};
+    for (int c = 0; c < 3; ++c) {
+      header.channels().insert(names[c], Imf::Channel(Imf::HALF));
+      frame.insert(names[c], Imf::Slice(Imf::HALF, reinterpret_cast<char*>(rgb.data() + c), 6,
+                                        6 * std::size_t{w}));
+    }
+  }
+  const std::string path = folder + "/" + name;
+  try {
+    if (!tiled) {
+      Imf::OutputFile file(path.c_str(), header);
+      file.setFrameBuffer(frame);
+      file.writePixels(h);
+      return;
+    }
+    header.setTileDescription(Imf::TileDescription(8, 4, Imf::MIPMAP_LEVELS));
+    Imf::TiledOutputFile file(path.c_str(), header);
+    file.setFrameBuffer(frame);
+    for (int level = 0; level < file.numLevels(); ++level) {
+      file.writeTiles(0, file.numXTiles(level) - 1, 0, file.numYTiles(level) - 1, level);
+    }
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "make_image_seeds: %s: %s\n", name.c_str(), e.what());
+  }
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -54,5 +109,17 @@ int main(int argc, char** argv) {
   save(dir, "rgb.jpg", encode_jpeg(pattern(17, 9, 3, PixelType::UInt8)));
   save(dir, "u16.pgm", encode_pnm(pattern(3, 2, 1, PixelType::UInt16)));
   save(dir, "u8.ppm", encode_pnm(pattern(3, 2, 3, PixelType::UInt8)));
+  save(dir, "depth.exr", encode_exr(pattern(6, 5, 1, PixelType::Float32)));
+  save(dir, "rgba.exr", encode_exr(pattern(3, 3, 4, PixelType::Float32)));
+  const Imf::Compression exr_codecs[] = {
+      Imf::NO_COMPRESSION,   Imf::RLE_COMPRESSION,   Imf::ZIPS_COMPRESSION, Imf::ZIP_COMPRESSION,
+      Imf::PIZ_COMPRESSION,  Imf::PXR24_COMPRESSION, Imf::B44_COMPRESSION,  Imf::B44A_COMPRESSION,
+      Imf::DWAA_COMPRESSION, Imf::DWAB_COMPRESSION};
+  for (const Imf::Compression c : exr_codecs) {
+    const std::string n = std::to_string(static_cast<int>(c));
+    save_exr(dir, "half_rgbz_c" + n + ".exr", c, Imf::HALF, false, true);
+    save_exr(dir, "float_tiled_c" + n + ".exr", c, Imf::FLOAT, true, false);
+  }
+  save_exr(dir, "uint.exr", Imf::ZIP_COMPRESSION, Imf::UINT, false, false);
   return 0;
 }
