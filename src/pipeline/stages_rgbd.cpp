@@ -53,7 +53,7 @@ StageDefinition rgbd_reader() {
   StageParams<RgbdReaderOptions> p;
   p.add_path("filename", &RgbdReaderOptions::filename,
              "Depth image: 16-bit PNG/TIFF/PGM (units of depth_scale, millimetres by default) or "
-             "32-bit float TIFF (metres)");
+             "32-bit float TIFF or OpenEXR (metres)");
   // A plain string, not a path parameter: "" (no colour) is a valid value.
   p.add("colour", &RgbdReaderOptions::colour, "",
         "Colour image (PNG, JPEG, TIFF; \"\" = none), the depth image's size or the "
@@ -81,7 +81,7 @@ StageDefinition rgbd_reader() {
         return Data::of(std::move(c));
       });
   s.kind = StageKind::Reader;
-  s.extensions = {".png", ".tif", ".tiff", ".pgm"};
+  s.extensions = {".png", ".tif", ".tiff", ".pgm", ".exr"};
   s.output = kPointCloud;
   return s;
 }
@@ -96,7 +96,7 @@ StageDefinition depth_image_writer() {
   StageParams<DepthWriterOptions> p;
   p.add_path("filename", &DepthWriterOptions::filename,
              "Depth image to write: .png or .tif 16-bit (units of depth_scale), .tif float when "
-             "depth_scale is 0 (metres)");
+             "depth_scale is 0 (metres), .exr always float metres");
   p.add("depth_scale", &DepthWriterOptions::depth_scale, "m",
         "Metres per unit of a 16-bit image (0: a float TIFF in metres)")
       .at_least(0);
@@ -107,7 +107,8 @@ StageDefinition depth_image_writer() {
       std::move(p),
       [](const std::vector<Data>& in, const DepthWriterOptions& o, StageContext& ctx) {
         DepthImageOptions d;
-        if (o.depth_scale == 0) {
+        const bool exr = std::filesystem::path(o.filename).extension() == ".exr";
+        if (o.depth_scale == 0 || exr) {  // EXR holds float samples only
           d.type = PixelType::Float32;
         } else {
           d.depth_scale = o.depth_scale;
@@ -132,7 +133,7 @@ StageDefinition depth_image_writer() {
         return in.at(0);
       });
   s.kind = StageKind::Writer;
-  s.extensions = {".png", ".tif", ".tiff"};
+  s.extensions = {".png", ".tif", ".tiff", ".exr"};
   s.inputs = {{"in", kPointCloud, false}};
   s.output = kPointCloud;
   return s;

@@ -84,5 +84,26 @@ TEST(CliRgbd, TheGrabberFramesComeOutAsTheirPcds) {
   }
 }
 
+// A frame written as float EXR depth (writers.depth_image) reads back as the same cloud.
+TEST(CliRgbd, ExrDepthRoundTrips) {
+  CLOUDFORGE_REQUIRE_DATA(xml, "rgbd/intrinsics.xml");
+  const std::string depth =
+      (std::filesystem::path(xml).parent_path() / "frame_20121214T142255.814212_depth.tiff")
+          .string();
+  test::TempDir dir;
+  test::write_bytes(dir.file("p.json"), R"({"pipeline": [{"type": "readers.rgbd", "filename": ")" +
+                                            depth + R"(", "intrinsics": ")" + xml +
+                                            R"("}, {"type": "writers.depth_image", "filename": ")" +
+                                            dir.file("d.exr") + R"("}]})");
+  auto r = run_cli("run " + dir.file("p.json") + " -q");
+  ASSERT_EQ(r.code, 0) << r.err;
+  r = run_cli("rgbd " + dir.file("d.exr") + " " + dir.file("e.pcd") + " --intrinsics " + xml);
+  ASSERT_EQ(r.code, 0) << r.err;
+  r = run_cli("rgbd " + depth + " " + dir.file("t.pcd") + " --intrinsics " + xml);
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_TRUE(
+      read_point_cloud(dir.file("e.pcd")).identical_to(read_point_cloud(dir.file("t.pcd"))));
+}
+
 }  // namespace
 }  // namespace cloudforge
