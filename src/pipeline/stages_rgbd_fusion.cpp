@@ -35,6 +35,7 @@ struct FusionStageOptions {
   double depth_scale = 0;  // metres per unit; 0 = the calibration's, else the image type's
   double max_depth = 3.0;  // metres; 0 = no limit
   std::uint32_t allocation_stride = 1;
+  double max_memory_gib = 4;
   FusionOutput output = FusionOutput::Mesh;
   FrameTexture texture = FrameTexture::None;  // the frames' colour projected onto the mesh
   std::size_t texture_views = 24;
@@ -80,10 +81,12 @@ Data fuse_frames(const FusionStageOptions& o, StageContext& ctx) {
   const Image first = read_image(frames[0].depth, {.max_pixels = kMaxFramePixels});
   const RgbdCalibration calibration =
       read_rgbd_calibration(o.intrinsics, {.width = first.width, .height = first.height});
-  TsdfOptions t{.voxel_length = o.voxel_length,
-                .sdf_trunc = o.sdf_trunc,
-                .max_depth = o.max_depth,
-                .allocation_stride = o.allocation_stride};
+  TsdfOptions t{
+      .voxel_length = o.voxel_length,
+      .sdf_trunc = o.sdf_trunc,
+      .max_depth = o.max_depth,
+      .allocation_stride = o.allocation_stride,
+      .max_memory_bytes = static_cast<std::uint64_t>(o.max_memory_gib * double(1ULL << 30))};
   if (o.depth_scale > 0) t.depth_scale = o.depth_scale;
   const Progress fusing = ctx.progress.part(0, 0.9);
   RgbdFusion fused = [&] {
@@ -155,6 +158,10 @@ StageDefinition fusion_stage() {
         "Blocks allocated along every n-th pixel's ray (4: Open3D's default, a little faster, "
         "may miss thin parts)")
       .in(1, 64);
+  p.add("max_memory_gib", &FusionStageOptions::max_memory_gib, "GiB",
+        "Refuse a frame that would take the volume beyond this (meshing needs as much again)")
+      .above(0)
+      .at_most(1 << 20);
   p.add("output", &FusionStageOptions::output, kFusionOutputNames,
         "mesh: the zero level set with coloured vertices; points: one coloured point per voxel "
         "crossing");

@@ -3,6 +3,7 @@
 // in a fixed order of arithmetic, so the volume is the same whatever the thread count.
 #include <algorithm>
 #include <array>
+#include <atomic>
 #include <climits>
 #include <cmath>
 #include <cstdint>
@@ -135,6 +136,10 @@ std::vector<BlockKey> touched_blocks(const Frame& f, const TsdfOptions& o) {
   const std::size_t stride = o.allocation_stride;
   const std::size_t chunks = (f.h + kRowChunk - 1) / kRowChunk;
   std::vector<std::vector<BlockKey>> per_chunk(chunks);
+  // Blocks the memory limit allows (without colour: the smallest a block can be).
+  const std::size_t max_blocks =
+      o.max_memory_bytes == 0 ? 0 : static_cast<std::size_t>(o.max_memory_bytes / sizeof(Block));
+  std::atomic<bool> too_many{false};
   // In block units: the camera centre, the truncation, and each column's ray slope x / z.
   const double inv_block = 1 / block_length, reach_blocks = o.sdf_trunc / block_length;
   const Eigen::Vector3d origin = f.camera_to_world.translation() * inv_block;
@@ -175,9 +180,17 @@ std::vector<BlockKey> touched_blocks(const Frame& f, const TsdfOptions& o) {
       std::vector<BlockKey>& keys = collector.keys;
       std::sort(keys.begin(), keys.end());
       keys.erase(std::unique(keys.begin(), keys.end()), keys.end());
+      // Eight rows alone reaching the limit: stop before the merge multiplies it.
+      if (max_blocks > 0 && keys.size() > max_blocks) too_many = true;
       per_chunk[c] = std::move(keys);
     }
   });
+  if (too_many) {
+    throw InvalidArgument("max_memory_bytes",
+                          "this frame alone would allocate more blocks than the limit allows: a "
+                          "larger voxel, a smaller truncation or max_depth, or check the depth "
+                          "scale");
+  }
   std::vector<BlockKey> all;
   for (const auto& keys : per_chunk) all.insert(all.end(), keys.begin(), keys.end());
   std::sort(all.begin(), all.end());
@@ -274,7 +287,31 @@ void TsdfVolume::integrate(const Image& depth, const Image* colour,
     throw InvalidArgument("camera_to_world",
                           "puts the frame beyond the volume's range (2^27 blocks from the origin)");
   }
-  for (const BlockKey& key : touched_blocks(f, options_)) {
+  const std::vector<BlockKey> touched = touched_blocks(f, options_);
+  if (options_.max_memory_bytes > 0) {
+    const std::size_t fresh = static_cast<std::size_t>(
+        std::count_if(touched.begin(), touched.end(),
+                      [&](const BlockKey& k) { return !store_->index.contains(k); }));
+    const double per_block =
+        double(memory_bytes()) / double(std::max<std::size_t>(1, block_count()));
+    const double estimate =
+        double(memory_bytes()) +
+        double(fresh) *
+            (block_count() > 0
+                 ? per_block
+                 : double(sizeof(Block) + (options_.with_color ? rgbd::detail::kVoxels * 3 : 0)));
+    if (estimate > double(options_.max_memory_bytes)) {
+      throw InvalidArgument(
+          "max_memory_bytes",
+          "this frame would take the volume to " +
+              std::to_string(estimate / double(1ULL << 30)).substr(0, 5) + " GiB (" +
+              std::to_string(block_count() + fresh) + " blocks of " +
+              std::to_string(rgbd::detail::kSide) + "^3 voxels), above the limit of " +
+              std::to_string(double(options_.max_memory_bytes) / double(1ULL << 30)).substr(0, 5) +
+              " GiB: a larger voxel, a smaller truncation or max_depth, or check the depth scale");
+    }
+  }
+  for (const BlockKey& key : touched) {
     if (store_->index.contains(key)) continue;
     store_->index.emplace(key, static_cast<std::uint32_t>(store_->blocks.size()));
     store_->keys.push_back(key);

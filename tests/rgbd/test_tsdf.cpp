@@ -192,3 +192,18 @@ TEST(TsdfVolume, AllocationFromEveryFourthPixelMissesAlmostNothing) {
   strided.allocation_stride = 0;
   EXPECT_THROW(TsdfVolume{strided}, InvalidArgument);
 }
+
+TEST(TsdfVolume, AFrameBeyondTheMemoryLimitIsRefusedBeforeAllocating) {
+  TsdfOptions o = sphere_options();
+  o.max_memory_bytes = 64 * 4096;  // 64 blocks without colour
+  TsdfVolume volume(o);
+  const PinholeIntrinsics k = camera_intrinsics();
+  const Image colour = flat_colour(k);
+  try {
+    volume.integrate(render_sphere(k, views_around()[0]), &colour, k, views_around()[0]);
+    ADD_FAILURE() << "not refused";
+  } catch (const InvalidArgument& e) {
+    EXPECT_EQ(e.option(), "max_memory_bytes");
+  }
+  EXPECT_EQ(volume.block_count(), 0u);
+}

@@ -31,6 +31,11 @@ struct TsdfOptions {
   // (>= 1; Open3D's depth_sampling_stride, 4 by default there): a block spans tens of pixels at
   // Kinect range, so 4 misses almost none and allocates 16x fewer rays; 1 misses none.
   std::uint32_t allocation_stride = 1;
+  // A frame whose new blocks would take the volume's blocks beyond this is refused before they
+  // are allocated (a voxel far too small, a truncation far too large, a wrong depth scale);
+  // meshing needs about as much again. 4 GiB: 750 000 blocks with colour, a 7 m cube at 1 cm
+  // fully allocated. 0 = no limit.
+  std::uint64_t max_memory_bytes = 4ULL << 30;
 };
 
 class TsdfVolume {
