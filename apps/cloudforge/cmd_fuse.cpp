@@ -21,10 +21,10 @@ struct FuseCliOptions {
   WriteFlags write;
 };
 
-void check_metres(const char* flag, double value, bool zero_allowed) {
+void check_metres(const char* flag, double value, bool zero_allowed, const char* zero = "") {
   if (!std::isfinite(value) || value < 0 || (!zero_allowed && value == 0)) {
     throw UsageError(std::string(flag) + ": must be finite metres " +
-                     (zero_allowed ? ">= 0 (0: the default)" : "> 0"));
+                     (zero_allowed ? std::string(">= 0 (0: ") + zero + ")" : "> 0"));
   }
 }
 
@@ -58,7 +58,7 @@ Runner add_fuse_command(CLI::App& app, const GlobalOptions& global) {
                   "Weight of the colour term in tracking (needs --colour; 0 = geometry only)");
   sub->add_option("--trajectory-out", o->trajectory,
                   "Write each fused frame's camera -> world pose (4x4 text blocks)");
-  // A frame lost by tracking is left out and named in a note; the summary counts them.
+  // A frame lost by tracking is left out and named in a note (hidden by --quiet).
   sub->add_option("--voxel", o->voxel, "Voxel edge [m]")->capture_default_str();
   sub->add_option("--trunc", o->trunc, "Truncation distance [m]; default 4 voxels");
   sub->add_option("--depth-scale", o->depth_scale,
@@ -74,9 +74,9 @@ Runner add_fuse_command(CLI::App& app, const GlobalOptions& global) {
   add_write_flags(sub, o->write);
   return [o, &global]() {
     check_metres("--voxel", o->voxel, false);
-    check_metres("--trunc", o->trunc, true);
-    check_metres("--depth-scale", o->depth_scale, true);
-    check_metres("--max-depth", o->max_depth, true);
+    check_metres("--trunc", o->trunc, true, "4 voxels");
+    check_metres("--depth-scale", o->depth_scale, true, "the calibration's");
+    check_metres("--max-depth", o->max_depth, true, "no limit");
     if (!std::isfinite(o->photometric) || o->photometric < 0) {
       throw UsageError("--photometric-weight: must be finite and >= 0");
     }

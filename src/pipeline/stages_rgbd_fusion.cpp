@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cstdint>
 #include <optional>
+#include <sstream>
 #include <string>
 #include <vector>
 
@@ -55,7 +56,6 @@ std::vector<Eigen::Isometry3d> read_frame_poses(const std::string& file, std::si
 
 // Lost frames are left out and said, one warning each with the odometry's reason.
 void report_frames(const RgbdFusion& fused, StageContext& ctx) {
-  std::size_t valid = 0;
   for (std::size_t i = 0; i < fused.frames.size(); ++i) {
     const RgbdFrameReport& f = fused.frames[i];
     if (f.valid_pixels == 0) detail::warn(ctx, f.depth + ": no pixel has a valid depth");
@@ -63,15 +63,11 @@ void report_frames(const RgbdFusion& fused, StageContext& ctx) {
       detail::warn(ctx, "frame " + std::to_string(i) + " (" + f.depth +
                             ") lost track and was left out: " + f.reason);
     }
-    valid += f.valid_pixels;
   }
   if (fused.frames.size() > 1 && fused.lost() + 1 == fused.frames.size()) {
     throw Error(
-        "tracking lost every frame after the first: the model is that frame alone (give "
-        "poses, or check the depth scale and the frame order)");
-  }
-  if (valid > 0 && fused.volume.block_count() == 0) {
-    detail::warn(ctx, "the fused volume holds no surface (are the poses and depth scale right?)");
+        "tracking lost every frame after the first, so no model is written (give poses, or check "
+        "the frame order, the depth scale and max_depth)");
   }
 }
 
@@ -109,8 +105,21 @@ Data fuse_frames(const FusionStageOptions& o, StageContext& ctx) {
   ctx.progress.update(0.9, std::to_string(frames.size() - fused.lost()) + " of " +
                                std::to_string(frames.size()) + " frames fused, " +
                                std::to_string(fused.volume.block_count()) + " blocks");
-  if (o.output == FusionOutput::Points) return Data::of(fused.volume.extract_points());
+  const auto said_empty = [&](std::size_t size) {
+    if (size == 0) {
+      std::ostringstream voxel;
+      voxel << o.voxel_length;
+      detail::warn(ctx, "the fused volume holds no surface: is the voxel (" + voxel.str() +
+                            " m) far larger than the scene, or the depth scale wrong?");
+    }
+  };
+  if (o.output == FusionOutput::Points) {
+    PointCloud points = fused.volume.extract_points();
+    said_empty(points.size());
+    return Data::of(std::move(points));
+  }
   TriangleMesh mesh = fused.volume.extract_mesh();
+  said_empty(mesh.triangles.size());
   if (o.texture == FrameTexture::None || mesh.triangles.empty()) return Data::of(std::move(mesh));
   ctx.progress.update(
       0.95,

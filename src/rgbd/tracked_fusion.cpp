@@ -67,6 +67,11 @@ RgbdFusion track_and_fuse_rgbd_frames(std::span<const RgbdFrameFiles> frames,
     progress.check_cancelled();
     const LoadedFrame frame = reader.read(frames[i], i == 0);
     RgbdFrameReport report{.depth = frames[i].depth, .valid_pixels = reader.valid(frame)};
+    if (i == 0 && report.valid_pixels == 0) {
+      throw IoError(frames[i].depth,
+                    "the first frame has no valid depth, and tracking starts the world at it: "
+                    "leave it out (or check the depth scale and max_depth)");
+    }
     if (i == 0) {
       out.volume = TsdfVolume(o.tsdf);  // with the sequence's depth scale
       report.camera_to_world = o.first_pose;
