@@ -1,7 +1,9 @@
 // rgbd.fuse: a sequence of depth (+ colour) frames fused into one TSDF mesh, at the poses of a
 // pose file or tracking the camera (frame-to-model or frame-to-frame odometry).
 #include <algorithm>
+#include <cmath>
 #include <cstdint>
+#include <filesystem>
 #include <optional>
 #include <sstream>
 #include <string>
@@ -42,16 +44,44 @@ struct FusionStageOptions {
   std::size_t texture_views = 24;
 };
 
-std::vector<Eigen::Isometry3d> read_frame_poses(const std::string& file, std::size_t frames,
+// One pose per frame: by name when every pose names one of the frames' files (as
+// trajectory_out writes them), else in order.
+std::vector<Eigen::Isometry3d> read_frame_poses(const std::string& file,
+                                                const std::vector<std::string>& frames,
                                                 const std::string& pattern) {
-  std::vector<Eigen::Isometry3d> poses;
-  for (const ScanPose& p : read_pose_file(file)) poses.push_back(p.pose);
-  if (poses.size() != frames) {
-    throw IoError(file, "holds " + std::to_string(poses.size()) + " poses for the " +
-                            std::to_string(frames) + " frames " + pattern +
+  const std::vector<ScanPose> all = read_pose_file(file);
+  if (all.size() != frames.size()) {
+    throw IoError(file, "holds " + std::to_string(all.size()) + " poses for the " +
+                            std::to_string(frames.size()) + " frames " + pattern +
                             " matches: one per frame, in name order");
   }
+  std::vector<Eigen::Isometry3d> poses;
+  for (const std::string& frame : frames) {
+    const auto named = std::find_if(all.begin(), all.end(), [&](const ScanPose& p) {
+      return p.scan == frame ||
+             std::filesystem::path(p.scan).filename() == std::filesystem::path(frame).filename();
+    });
+    if (named == all.end()) break;
+    poses.push_back(named->pose);
+  }
+  if (poses.size() == frames.size()) return poses;
+  poses.clear();
+  for (const ScanPose& p : all) poses.push_back(p.pose);
   return poses;
+}
+
+// Float vertices resolve a coordinate c to about c / 2^23: beyond a tenth of a voxel, say so.
+void warn_far_from_origin(const std::vector<Eigen::Isometry3d>& poses, double reach, double voxel,
+                          StageContext& ctx) {
+  double farthest = 0;
+  for (const Eigen::Isometry3d& p : poses) {
+    farthest = std::max(farthest, p.translation().cwiseAbs().maxCoeff() + reach);
+  }
+  if (farthest / double(1 << 23) > 0.1 * voxel) {
+    detail::warn(ctx, "the poses put the model " + std::to_string(std::lround(farthest)) +
+                          " m from the origin, where float coordinates step by more than a "
+                          "tenth of a voxel: move the poses near the origin first");
+  }
 }
 
 // Lost frames are left out and said, one warning each with the odometry's reason.
@@ -87,8 +117,11 @@ Data fuse_frames(const FusionStageOptions& o, StageContext& ctx) {
   const Progress fusing = ctx.progress.part(0, 0.9);
   RgbdFusion fused = [&] {
     if (!o.poses.empty()) {
-      return fuse_rgbd_frames(frames, calibration,
-                              read_frame_poses(o.poses, frames.size(), o.depth), t, fusing);
+      std::vector<std::string> depth_files;
+      for (const RgbdFrameFiles& f : frames) depth_files.push_back(f.depth);
+      const std::vector<Eigen::Isometry3d> poses = read_frame_poses(o.poses, depth_files, o.depth);
+      warn_far_from_origin(poses, o.max_depth > 0 ? o.max_depth : 10.0, o.voxel_length, ctx);
+      return fuse_rgbd_frames(frames, calibration, poses, t, fusing);
     }
     RgbdTrackingOptions tracking{.tsdf = t, .tracking = o.tracking};
     tracking.odometry.photometric_weight = o.colour.empty() ? 0.0 : o.photometric_weight;
@@ -229,7 +262,7 @@ Data texture_mesh(const TriangleMesh& in, const TextureStageOptions& o) {
       read_rgbd_calibration(o.intrinsics, {.width = first.width, .height = first.height});
   // The colour camera when the file has both, else its only one.
   const PinholeIntrinsics k = calibration.colour.value_or(calibration.depth);
-  const std::vector<Eigen::Isometry3d> poses = read_frame_poses(o.poses, colour.size(), o.colour);
+  const std::vector<Eigen::Isometry3d> poses = read_frame_poses(o.poses, colour, o.colour);
   std::vector<RgbdFrameFiles> files;
   std::vector<RgbdFrameReport> frames;
   for (std::size_t i = 0; i < colour.size(); ++i) {

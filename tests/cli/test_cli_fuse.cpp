@@ -42,10 +42,22 @@ TEST(CliFuse, GrabberFramesTrackedIntoOneColouredMesh) {
   const double moved = trajectory[2].pose.translation().norm();
   EXPECT_GT(moved, 0.002);
   EXPECT_LT(moved, 0.05);
-  // The same frames at the poses tracked: the same mesh.
+  // The same frames at the poses tracked: the same mesh, also with the named poses reversed.
   r = run_cli(fuse_call(g, dir.file("p.ply")) + " --poses " + dir.file("t.txt"));
   ASSERT_EQ(r.code, 0) << r.err;
   EXPECT_TRUE(read_mesh(dir.file("p.ply")).identical_to(mesh));
+  write_pose_text(dir.file("reversed.txt"),
+                  std::vector<ScanPose>(trajectory.rbegin(), trajectory.rend()));
+  r = run_cli(fuse_call(g, dir.file("r.ply")) + " --poses " + dir.file("reversed.txt"));
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_TRUE(read_mesh(dir.file("r.ply")).identical_to(mesh));
+  // Far from the origin float vertices lose precision: said.
+  std::vector<ScanPose> far = trajectory;
+  for (ScanPose& p : far) p.pose.translation().x() += 1e6;
+  write_pose_text(dir.file("far.txt"), far);
+  r = run_cli(fuse_call(g, dir.file("f.ply")) + " --poses " + dir.file("far.txt"));
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.err.find("from the origin"), std::string::npos) << r.err;
 }
 
 TEST(CliFuse, AtlasTextureWrittenBesideTheObjAndIntoTheGlb) {
