@@ -158,22 +158,11 @@ TEST(TextureAtlas, LookupsAtSurfacePointsGiveThePattern) {
 }
 
 TEST(TextureAtlas, OccludedFacesTakeNoColourFromTheOccluder) {
-  TriangleMesh mesh = test::square_grid_mesh(1.0f, 30);
-  TriangleMesh occluder = test::square_grid_mesh(0.3f, 2);
-  const std::size_t plane_faces = mesh.triangles.size();
-  const auto offset = static_cast<std::uint32_t>(mesh.vertices.size());
-  for (auto& p : occluder.vertices) mesh.vertices.push_back(p + Eigen::Vector3f(0.1f, 0, 0.8f));
-  for (auto t : occluder.triangles)
-    mesh.triangles.push_back({t[0] + offset, t[1] + offset, t[2] + offset});
-  const Camera camera{test_intrinsics(240, 240, 200),
-                      look_at({0, 0, 2.5}, {0, 0, 0}, Eigen::Vector3d::UnitY())};
-  RenderOptions options;
-  options.shader = [&](const Eigen::Vector3f& p, std::uint32_t t, const Eigen::Vector3f&) {
-    return t >= plane_faces ? Rgb8{255, 0, 0} : pattern(p);
-  };
-  const Image image = render_rgbd(mesh, camera, options).colour;
+  const test::OccludedPlane scene = test::occluded_plane();
+  const TriangleMesh& mesh = scene.mesh;
+  const std::size_t plane_faces = scene.plane_faces;
   const TextureAtlasResult r =
-      estimate_texture_atlas(mesh, std::span(&image, 1), std::span(&camera, 1));
+      estimate_texture_atlas(mesh, std::span(&scene.image, 1), std::span(&scene.camera, 1));
   std::size_t hidden = 0;
   for (std::size_t t = 0; t < plane_faces; ++t) {
     const auto [p, uv] = at_weights(mesh, r.triangle_uvs, t, Eigen::Vector3f(1, 1, 1) / 3);

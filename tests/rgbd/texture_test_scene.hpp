@@ -7,7 +7,11 @@
 #include <Eigen/Geometry>
 
 #include "cloudforge/core/camera.hpp"
+#include "cloudforge/core/image.hpp"
 #include "cloudforge/core/point_cloud.hpp"
+#include "cloudforge/core/triangle_mesh.hpp"
+#include "cloudforge/rgbd/rasterize.hpp"
+#include "support/meshes.hpp"
 
 namespace cloudforge::test {
 
@@ -44,6 +48,37 @@ inline Rgb8 pattern(const Eigen::Vector3f& p) {
     return static_cast<std::uint8_t>(std::lround(std::clamp(x, 0.f, 255.f)));
   };
   return {byte(c.x()), byte(c.y()), byte(c.z())};
+}
+
+// A patterned plane z = 0 seen from 2.5 m above, and a red 0.3 m square hovering at z = 0.8
+// between them: the occlusion scene of the texture tests. The plane's faces come first.
+struct OccludedPlane {
+  TriangleMesh mesh;
+  std::size_t plane_vertices = 0, plane_faces = 0;
+  Camera camera;
+  Image image;  // the camera's view: the plane's pattern, the square red
+};
+
+inline OccludedPlane occluded_plane() {
+  OccludedPlane s;
+  s.mesh = square_grid_mesh(1.0f, 30);
+  s.plane_vertices = s.mesh.vertices.size();
+  s.plane_faces = s.mesh.triangles.size();
+  const TriangleMesh occluder = square_grid_mesh(0.3f, 2);
+  const auto offset = static_cast<std::uint32_t>(s.mesh.vertices.size());
+  for (auto& p : occluder.vertices) s.mesh.vertices.push_back(p + Eigen::Vector3f(0.1f, 0, 0.8f));
+  for (auto t : occluder.triangles)
+    s.mesh.triangles.push_back({t[0] + offset, t[1] + offset, t[2] + offset});
+  s.camera = Camera{test_intrinsics(240, 240, 200),
+                    look_at({0, 0, 2.5}, {0, 0, 0}, Eigen::Vector3d::UnitY())};
+  RenderOptions options;
+  const std::size_t plane_faces = s.plane_faces;
+  options.shader = [plane_faces](const Eigen::Vector3f& p, std::uint32_t t,
+                                 const Eigen::Vector3f&) {
+    return t >= plane_faces ? Rgb8{255, 0, 0} : pattern(p);
+  };
+  s.image = render_rgbd(s.mesh, s.camera, options).colour;
+  return s;
 }
 
 }  // namespace cloudforge::test
