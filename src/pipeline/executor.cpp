@@ -106,8 +106,9 @@ class Executor {
     if (!m.triangles.empty() && m.triangle_uvs.size() == 3 * m.triangles.size()) {
       out.texture = inputs[0].texture;
     } else if (ctx.warn) {
-      ctx.warn("the input's texture is dropped: this stage does not keep the mesh's UVs "
-               "(texture the mesh after it, e.g. with rgbd.texture)");
+      ctx.warn(
+          "the input's texture is dropped: this stage does not keep the mesh's UVs "
+          "(texture the mesh after it, e.g. with rgbd.texture)");
     }
   }
 
