@@ -91,7 +91,7 @@ TEST(CliFuse, ShippedPipelineFusesAndTexturesTheGrabberFrames) {
   CLOUDFORGE_REQUIRE_DATA(intrinsics, "rgbd/intrinsics.xml");
   const std::string data = std::filesystem::path(intrinsics).parent_path().parent_path().string();
   test::TempDir dir;
-  const auto r = run_cli("run pipelines/rgbd_fusion.json --var data=" + data +
+  const auto r = run_cli("run pipelines/rgbd_to_mesh.json --var data=" + data +
                              " --var out=" + dir.path().string() + " -q",
                          "cd " + std::string(CLOUDFORGE_FIXTURES_DIR) + "/../.. && ");
   ASSERT_EQ(r.code, 0) << r.err;
