@@ -58,7 +58,8 @@ Runner add_fuse_command(CLI::App& app, const GlobalOptions& global) {
                   "Weight of the colour term in tracking (needs --colour; 0 = geometry only)");
   sub->add_option("--trajectory-out", o->trajectory,
                   "Write each fused frame's camera -> world pose (4x4 text blocks)");
-  // A frame lost by tracking is left out and named in a note (hidden by --quiet).
+  // A frame lost by tracking is left out and named in a note (hidden by --quiet); the summary
+  // line counts the frames fused.
   sub->add_option("--voxel", o->voxel, "Voxel edge [m]")->capture_default_str();
   sub->add_option("--trunc", o->trunc, "Truncation distance [m]; default 4 voxels");
   sub->add_option("--depth-scale", o->depth_scale,
@@ -108,15 +109,18 @@ Runner add_fuse_command(CLI::App& app, const GlobalOptions& global) {
                                                         {"output", o->points ? "points" : "mesh"},
                                                         {"texture", o->texture}},
                                                        auto_writer(o->output, w)});
-    const pipeline::RunReport r = run_generated_pipeline(text, "fuse", global);
+    std::string said;  // rgbd.fuse's last progress message: how many frames it fused
+    const pipeline::RunReport r = run_generated_pipeline(text, "fuse", global, &said);
+    const std::string frames = said.substr(0, said.find(','));
     if (!global.quiet) {
       const nlohmann::json& s = r.stages[0].summary;
       if (o->points) {
-        std::printf("fuse: %s -> %s: %zu points (%.3f s)\n", o->depth.c_str(), o->output.c_str(),
-                    s.value("points", std::size_t{0}), r.stages[0].wall_seconds);
+        std::printf("fuse: %s -> %s: %s, %zu points (%.3f s)\n", o->depth.c_str(),
+                    o->output.c_str(), frames.c_str(), s.value("points", std::size_t{0}),
+                    r.stages[0].wall_seconds);
       } else {
-        std::printf("fuse: %s -> %s: %zu vertices, %zu triangles (%.3f s)\n", o->depth.c_str(),
-                    o->output.c_str(), s.value("vertices", std::size_t{0}),
+        std::printf("fuse: %s -> %s: %s, %zu vertices, %zu triangles (%.3f s)\n", o->depth.c_str(),
+                    o->output.c_str(), frames.c_str(), s.value("vertices", std::size_t{0}),
                     s.value("triangles", std::size_t{0}), r.stages[0].wall_seconds);
       }
     }

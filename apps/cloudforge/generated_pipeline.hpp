@@ -13,8 +13,11 @@ namespace cloudforge::cli {
 
 // Parses `stages` (a JSON array), checks its files (an output may not replace an input), runs
 // it and throws Error with the run's error when it fails.
+// `last_message`, when given, receives the last progress message of the first stage (what it
+// said it did: "3 of 3 frames fused, ...").
 pipeline::RunReport run_generated_pipeline(const nlohmann::json& stages, const std::string& label,
-                                           const GlobalOptions& global);
+                                           const GlobalOptions& global,
+                                           std::string* last_message = nullptr);
 
 // The writers.auto stage for OUT with the shared write flags.
 nlohmann::json auto_writer(const std::string& output, const WriteOptions& write);

@@ -135,9 +135,11 @@ Data fuse_frames(const FusionStageOptions& o, StageContext& ctx) {
     }
     write_pose_text(o.trajectory_out, trajectory);  // a read-only file is refused, as for OUT
   }
-  ctx.progress.update(0.9, std::to_string(frames.size() - fused.lost()) + " of " +
-                               std::to_string(frames.size()) + " frames fused, " +
-                               std::to_string(fused.volume.block_count()) + " blocks");
+  // The last message says what was fused (cloudforge fuse prints it).
+  const std::string done = std::to_string(frames.size() - fused.lost()) + " of " +
+                           std::to_string(frames.size()) + " frames fused, " +
+                           std::to_string(fused.volume.block_count()) + " blocks";
+  ctx.progress.update(0.92, done);
   const auto said_empty = [&](std::size_t size) {
     if (size == 0) {
       std::ostringstream voxel;
@@ -149,17 +151,22 @@ Data fuse_frames(const FusionStageOptions& o, StageContext& ctx) {
   if (o.output == FusionOutput::Points) {
     PointCloud points = fused.volume.extract_points();
     said_empty(points.size());
+    ctx.progress.update(1, done);  // a final message is never throttled
     return Data::of(std::move(points));
   }
   TriangleMesh mesh = fused.volume.extract_mesh();
   said_empty(mesh.triangles.size());
-  if (o.texture == FrameTexture::None || mesh.triangles.empty()) return Data::of(std::move(mesh));
+  if (o.texture == FrameTexture::None || mesh.triangles.empty()) {
+    ctx.progress.update(1, done);
+    return Data::of(std::move(mesh));
+  }
   ctx.progress.update(
       0.95,
       "texturing from " + std::to_string(std::min(o.texture_views, frames.size())) + " views");
   std::optional<Image> atlas =
       texture_from_frames(mesh, frames, fused.frames, calibration.depth,
                           {.mode = o.texture, .max_views = o.texture_views});
+  ctx.progress.update(1, done + ", textured");
   return atlas ? Data::of(std::move(mesh), std::move(*atlas)) : Data::of(std::move(mesh));
 }
 

@@ -31,6 +31,7 @@ TEST(CliFuse, GrabberFramesTrackedIntoOneColouredMesh) {
   test::TempDir dir;
   auto r = run_cli(fuse_call(g, dir.file("m.ply")) + " --trajectory-out " + dir.file("t.txt"));
   ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.out.find("3 of 3 frames fused"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("triangles"), std::string::npos) << r.out;
   const TriangleMesh mesh = read_mesh(dir.file("m.ply"));
   EXPECT_GT(mesh.triangles.size(), 100000u);
