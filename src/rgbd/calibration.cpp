@@ -8,6 +8,7 @@
 #include <nlohmann/json.hpp>
 
 #include "cloudforge/core/error.hpp"
+#include "cloudforge/core/transform.hpp"
 #include "cloudforge/io/format.hpp"
 #include "cloudforge/rgbd/intrinsics.hpp"
 #include "rgbd/xml_elements.hpp"
@@ -220,6 +221,20 @@ void check_intrinsics(const PinholeIntrinsics& intrinsics, std::uint32_t width,
   const std::string problem = intrinsics_problem(intrinsics, width != 0 ? width : intrinsics.width,
                                                  height != 0 ? height : intrinsics.height);
   if (!problem.empty()) throw InvalidArgument(option, problem);
+}
+
+void check_undistorted(const PinholeIntrinsics& k, std::string_view what) {
+  if (k.k1 != 0 || k.k2 != 0 || k.p1 != 0 || k.p2 != 0 || k.k3 != 0) {
+    throw InvalidArgument(std::string(what),
+                          "distortion is not modelled: undistort the images first");
+  }
+}
+
+void check_rigid_pose(const Eigen::Isometry3d& pose, std::string_view what) {
+  if (!pose.matrix().allFinite()) throw InvalidArgument(std::string(what), "must be finite");
+  if (const auto why = not_rigid(pose.matrix())) {
+    throw InvalidArgument(std::string(what), "must be a rigid transform: " + *why);
+  }
 }
 
 }  // namespace cloudforge

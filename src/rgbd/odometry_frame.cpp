@@ -13,12 +13,6 @@ namespace {
 
 constexpr float kNaN = std::numeric_limits<float>::quiet_NaN();
 
-void check_no_distortion(const PinholeIntrinsics& k) {
-  if (k.k1 != 0 || k.k2 != 0 || k.p1 != 0 || k.p2 != 0 || k.k3 != 0) {
-    throw InvalidArgument("intrinsics", "distortion is not modelled: undistort first");
-  }
-}
-
 void check_image(const Image& image, const char* name) {
   if (image.empty() || image.width == 0 || image.height == 0) {
     throw InvalidArgument(name, "image is empty");
@@ -47,7 +41,7 @@ RgbdFrame make_rgbd_frame(const Image& depth, const Image* colour,
     throw InvalidArgument("depth", "must be one channel of uint16 (scaled units) or float32");
   }
   check_intrinsics(intrinsics, depth.width, depth.height, "intrinsics");
-  check_no_distortion(intrinsics);
+  check_undistorted(intrinsics, "intrinsics");
   const bool is_float = depth.type == PixelType::Float32;
   const double scale = options.depth_scale.value_or(is_float ? 1.0 : 0.001);
   if (!std::isfinite(scale) || !(scale > 0)) {
@@ -102,7 +96,7 @@ RgbdFrame rgbd_frame_from_cloud(const PointCloud& cloud, const PinholeIntrinsics
     throw InvalidArgument("cloud", "must be organized (height > 1)");
   }
   check_intrinsics(intrinsics, cloud.width, cloud.height, "intrinsics");
-  check_no_distortion(intrinsics);
+  check_undistorted(intrinsics, "intrinsics");
   RgbdFrame frame;
   frame.intrinsics = intrinsics;
   frame.intrinsics.width = cloud.width;

@@ -172,18 +172,6 @@ void check_raster_options(const RasterOptions& options) {
 
 }  // namespace
 
-void check_rigid_pose(const Eigen::Isometry3d& pose, const char* what) {
-  const Eigen::Matrix4d& m = pose.matrix();
-  const Eigen::Matrix3d r = m.topLeftCorner<3, 3>();
-  const bool rigid = m.allFinite() && m.row(3).isApprox(Eigen::RowVector4d(0, 0, 0, 1), 0) &&
-                     (r.transpose() * r - Eigen::Matrix3d::Identity()).norm() < 1e-6 &&
-                     r.determinant() > 0;
-  if (!rigid) {
-    throw InvalidArgument(what,
-                          "must be a rigid transform (rotation + translation, last row 0 0 0 1)");
-  }
-}
-
 namespace rgbd::detail {
 
 void check_raster_camera(const PinholeIntrinsics& intrinsics, const char* what) {
@@ -191,10 +179,7 @@ void check_raster_camera(const PinholeIntrinsics& intrinsics, const char* what) 
     throw InvalidArgument(what, "must give the image size (width and height > 0)");
   }
   check_intrinsics(intrinsics, 0, 0, what);
-  if (intrinsics.k1 != 0 || intrinsics.k2 != 0 || intrinsics.p1 != 0 || intrinsics.p2 != 0 ||
-      intrinsics.k3 != 0) {
-    throw InvalidArgument(what, "distortion is not supported: undistort the images first");
-  }
+  check_undistorted(intrinsics, what);
 }
 
 }  // namespace rgbd::detail

@@ -41,18 +41,6 @@ void check_colour_image(const Image& colour) {
   }
 }
 
-void check_rigid(const Eigen::Matrix4d& t) {
-  const Eigen::Matrix3d r = t.topLeftCorner<3, 3>();
-  const bool rigid = t.allFinite() && t.row(3).isApprox(Eigen::RowVector4d(0, 0, 0, 1), 0) &&
-                     (r.transpose() * r - Eigen::Matrix3d::Identity()).norm() < 1e-6 &&
-                     r.determinant() > 0;
-  if (!rigid) {
-    throw InvalidArgument("depth_to_colour",
-                          "must be a rigid transform (rotation + translation, "
-                          "last row 0 0 0 1)");
-  }
-}
-
 Rgb8 colour_at(const Image& c, std::uint32_t u, std::uint32_t v) {
   auto sample = [&](std::uint32_t ch) -> std::uint8_t {
     if (c.type == PixelType::UInt8) return c.at<std::uint8_t>(u, v, ch);
@@ -71,10 +59,7 @@ PointCloud rgbd_to_cloud(const Image& depth, const Image* colour,
                          const PinholeIntrinsics& intrinsics, const RgbdOptions& options) {
   check_depth_image(depth);
   check_intrinsics(intrinsics, depth.width, depth.height, "intrinsics");
-  if (intrinsics.k1 != 0 || intrinsics.k2 != 0 || intrinsics.p1 != 0 || intrinsics.p2 != 0 ||
-      intrinsics.k3 != 0) {
-    throw InvalidArgument("intrinsics", "distortion is not applied to depth: undistort first");
-  }
+  check_undistorted(intrinsics, "intrinsics");
   const bool is_float = depth.type == PixelType::Float32;
   const double scale = options.depth_scale.value_or(is_float ? 1.0 : 0.001);
   if (!std::isfinite(scale) || !(scale > 0)) {
@@ -93,7 +78,7 @@ PointCloud rgbd_to_cloud(const Image& depth, const Image* colour,
     if (project) {
       check_intrinsics(*options.colour_intrinsics, colour->width, colour->height,
                        "colour_intrinsics");
-      check_rigid(to_colour);
+      check_rigid_pose(Eigen::Isometry3d(to_colour), "depth_to_colour");
     } else if (colour->width != depth.width || colour->height != depth.height) {
       throw InvalidArgument("colour", "image is " + std::to_string(colour->width) + " x " +
                                           std::to_string(colour->height) + ", the depth image " +

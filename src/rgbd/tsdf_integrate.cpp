@@ -35,15 +35,8 @@ void check_frame(const Image& depth, const Image* colour, const PinholeIntrinsic
     throw InvalidArgument("depth", "must be one channel of uint16 or float32 of its size");
   }
   check_intrinsics(intrinsics, depth.width, depth.height, "intrinsics");
-  if (intrinsics.k1 != 0 || intrinsics.k2 != 0 || intrinsics.p1 != 0 || intrinsics.p2 != 0 ||
-      intrinsics.k3 != 0) {
-    throw InvalidArgument("intrinsics", "distortion is not applied to depth: undistort first");
-  }
-  const Eigen::Matrix3d r = camera_to_world.linear();
-  if (!camera_to_world.matrix().allFinite() ||
-      (r.transpose() * r - Eigen::Matrix3d::Identity()).norm() > 1e-6 || r.determinant() < 0) {
-    throw InvalidArgument("camera_to_world", "must be a finite rigid transform");
-  }
+  check_undistorted(intrinsics, "intrinsics");
+  check_rigid_pose(camera_to_world, "camera_to_world");
   if (colour == nullptr) return;
   if (colour->width != depth.width || colour->height != depth.height) {
     throw InvalidArgument("colour", "image is " + std::to_string(colour->width) + " x " +

@@ -105,14 +105,8 @@ void check_raycast(const PinholeIntrinsics& k, const Eigen::Isometry3d& camera_t
                    double min_depth, double max_depth) {
   check_intrinsics(k, k.width, k.height, "intrinsics");
   if (k.width == 0 || k.height == 0) throw InvalidArgument("intrinsics", "need the image size");
-  if (k.k1 != 0 || k.k2 != 0 || k.p1 != 0 || k.p2 != 0 || k.k3 != 0) {
-    throw InvalidArgument("intrinsics", "must have no distortion");
-  }
-  const Eigen::Matrix3d r = camera_to_world.linear();
-  if (!camera_to_world.matrix().allFinite() ||
-      (r.transpose() * r - Eigen::Matrix3d::Identity()).norm() > 1e-6 || r.determinant() < 0) {
-    throw InvalidArgument("camera_to_world", "must be a finite rigid transform");
-  }
+  check_undistorted(k, "intrinsics");
+  check_rigid_pose(camera_to_world, "camera_to_world");
   if (!(min_depth > 0) || !(max_depth > min_depth) || !std::isfinite(max_depth)) {
     throw InvalidArgument("min_depth", "need 0 < min_depth < max_depth, both finite");
   }

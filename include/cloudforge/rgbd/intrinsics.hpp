@@ -7,6 +7,8 @@
 #include <string>
 #include <string_view>
 
+#include <Eigen/Geometry>
+
 #include "cloudforge/core/camera.hpp"
 
 namespace cloudforge {
@@ -44,5 +46,13 @@ RgbdCalibration parse_rgbd_calibration(std::string_view text, std::string_view n
 // checks against the intrinsics' own size, and when both are known they must be equal.
 void check_intrinsics(const PinholeIntrinsics& intrinsics, std::uint32_t width,
                       std::uint32_t height, std::string_view what);
+
+// Throws InvalidArgument naming `what` when the intrinsics have distortion coefficients: depth
+// images, z-buffers and projections here are pinhole (undistort the images first).
+void check_undistorted(const PinholeIntrinsics& intrinsics, std::string_view what);
+
+// Throws InvalidArgument naming `what` unless `pose` is rigid as core/transform.hpp's not_rigid
+// defines it (the tolerance of every pose a user gives).
+void check_rigid_pose(const Eigen::Isometry3d& pose, std::string_view what);
 
 }  // namespace cloudforge

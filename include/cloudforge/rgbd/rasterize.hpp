@@ -17,6 +17,7 @@
 #include "cloudforge/core/camera.hpp"
 #include "cloudforge/core/image.hpp"
 #include "cloudforge/core/triangle_mesh.hpp"
+#include "cloudforge/rgbd/intrinsics.hpp"
 
 namespace cloudforge {
 
@@ -82,9 +83,5 @@ struct RenderedRgbd {
 // and InvalidArgument for a depth type or scale out of range. Parallel over rows, deterministic.
 RenderedRgbd render_rgbd(const TriangleMesh& mesh, const Camera& camera,
                          const RenderOptions& options = {});
-
-// Throws InvalidArgument naming `what` unless `pose` is finite and rigid (orthonormal rotation
-// with determinant +1, last row 0 0 0 1, within 1e-6).
-void check_rigid_pose(const Eigen::Isometry3d& pose, const char* what);
 
 }  // namespace cloudforge
