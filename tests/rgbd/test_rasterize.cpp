@@ -12,6 +12,7 @@
 #include "cloudforge/rgbd/rgbd_to_cloud.hpp"
 #include "rgbd/texture_test_scene.hpp"
 #include "support/meshes.hpp"
+#include "support/test_support.hpp"
 
 using namespace cloudforge;
 using cloudforge::test::look_at;
@@ -197,33 +198,28 @@ TEST(RenderRgbd, RgbdToCloudOfTheRenderLiesOnTheMesh) {
 TEST(Rasterize, BadInputNamesTheArgument) {
   const TriangleMesh box = test::box_mesh({0, 0, 2}, {1, 1, 3});
   const PinholeIntrinsics k = test_intrinsics();
-  auto option_of = [](auto&& f) {
-    try {
-      f();
-    } catch (const InvalidArgument& e) {
-      return e.option();
-    }
-    return std::string("no error");
-  };
   Eigen::Isometry3d scaled = Eigen::Isometry3d::Identity();
   scaled.linear() *= 2.0;
-  EXPECT_EQ(option_of([&] { rasterize_mesh(box, k, scaled); }), "camera_to_world");
+  EXPECT_EQ(test::invalid_option_of([&] { rasterize_mesh(box, k, scaled); }), "camera_to_world");
   PinholeIntrinsics sizeless = k;
   sizeless.width = 0;
-  EXPECT_EQ(option_of([&] { rasterize_mesh(box, sizeless, Eigen::Isometry3d::Identity()); }),
+  EXPECT_EQ(test::invalid_option_of(
+                [&] { rasterize_mesh(box, sizeless, Eigen::Isometry3d::Identity()); }),
             "intrinsics");
   PinholeIntrinsics distorted = k;
   distorted.k1 = 0.1;
-  EXPECT_EQ(option_of([&] { rasterize_mesh(box, distorted, Eigen::Isometry3d::Identity()); }),
+  EXPECT_EQ(test::invalid_option_of(
+                [&] { rasterize_mesh(box, distorted, Eigen::Isometry3d::Identity()); }),
             "intrinsics");
-  EXPECT_EQ(
-      option_of([&] { rasterize_mesh(box, k, Eigen::Isometry3d::Identity(), {.near_plane = 0}); }),
-      "near_plane");
+  EXPECT_EQ(test::invalid_option_of(
+                [&] { rasterize_mesh(box, k, Eigen::Isometry3d::Identity(), {.near_plane = 0}); }),
+            "near_plane");
   TriangleMesh broken = box;
   broken.triangles.push_back({0, 1, 99});
-  EXPECT_NE(option_of([&] { rasterize_mesh(broken, k, Eigen::Isometry3d::Identity()); }),
-            "no error");
-  EXPECT_EQ(option_of([&] {
+  EXPECT_NE(
+      test::invalid_option_of([&] { rasterize_mesh(broken, k, Eigen::Isometry3d::Identity()); }),
+      "no error");
+  EXPECT_EQ(test::invalid_option_of([&] {
               render_rgbd(box, Camera{k, Eigen::Isometry3d::Identity()}, {.depth_scale = -1.0});
             }),
             "depth_scale");

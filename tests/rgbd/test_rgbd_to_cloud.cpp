@@ -7,6 +7,7 @@
 #include "cloudforge/core/error.hpp"
 #include "cloudforge/core/parallel.hpp"
 #include "cloudforge/rgbd/rgbd_to_cloud.hpp"
+#include "support/test_support.hpp"
 
 using namespace cloudforge;
 
@@ -173,38 +174,34 @@ TEST(RgbdToCloud, DepthImageRoundTrip) {
 
 TEST(RgbdToCloud, BadInputIsOneInvalidArgument) {
   const Image depth = plane_depth(1000);
-  auto option_of = [](auto&& call) {
-    try {
-      call();
-    } catch (const InvalidArgument& e) {
-      return e.option();
-    }
-    return std::string("(no error)");
-  };
-  EXPECT_EQ(option_of([&] { rgbd_to_cloud(Image{}, nullptr, kCamera); }), "depth");
-  EXPECT_EQ(
-      option_of([&] { rgbd_to_cloud(Image::make(40, 30, 1, PixelType::UInt8), nullptr, kCamera); }),
-      "depth");
-  EXPECT_EQ(option_of([&] {
+  EXPECT_EQ(test::invalid_option_of([&] { rgbd_to_cloud(Image{}, nullptr, kCamera); }), "depth");
+  EXPECT_EQ(test::invalid_option_of(
+                [&] { rgbd_to_cloud(Image::make(40, 30, 1, PixelType::UInt8), nullptr, kCamera); }),
+            "depth");
+  EXPECT_EQ(test::invalid_option_of([&] {
               rgbd_to_cloud(Image::make(40, 30, 3, PixelType::UInt16), nullptr, kCamera);
             }),
             "depth");
   PinholeIntrinsics wrong_size = kCamera;
   wrong_size.width = 64;
-  EXPECT_EQ(option_of([&] { rgbd_to_cloud(depth, nullptr, wrong_size); }), "intrinsics");
+  EXPECT_EQ(test::invalid_option_of([&] { rgbd_to_cloud(depth, nullptr, wrong_size); }),
+            "intrinsics");
   PinholeIntrinsics outside = kCamera;
   outside.cy = 31;
-  EXPECT_EQ(option_of([&] { rgbd_to_cloud(depth, nullptr, outside); }), "intrinsics");
+  EXPECT_EQ(test::invalid_option_of([&] { rgbd_to_cloud(depth, nullptr, outside); }), "intrinsics");
   PinholeIntrinsics distorted = kCamera;
   distorted.k1 = 0.1;
-  EXPECT_EQ(option_of([&] { rgbd_to_cloud(depth, nullptr, distorted); }), "intrinsics");
-  EXPECT_EQ(option_of([&] { rgbd_to_cloud(depth, nullptr, kCamera, {.depth_scale = 0}); }),
-            "depth_scale");
-  EXPECT_EQ(option_of([&] { rgbd_to_cloud(depth, nullptr, kCamera, {.max_depth = -1}); }),
-            "max_depth");
+  EXPECT_EQ(test::invalid_option_of([&] { rgbd_to_cloud(depth, nullptr, distorted); }),
+            "intrinsics");
+  EXPECT_EQ(
+      test::invalid_option_of([&] { rgbd_to_cloud(depth, nullptr, kCamera, {.depth_scale = 0}); }),
+      "depth_scale");
+  EXPECT_EQ(
+      test::invalid_option_of([&] { rgbd_to_cloud(depth, nullptr, kCamera, {.max_depth = -1}); }),
+      "max_depth");
   const Image big_colour = coordinate_colour(80, 60);
-  EXPECT_EQ(option_of([&] { rgbd_to_cloud(depth, &big_colour, kCamera); }), "colour");
-  EXPECT_EQ(option_of([&] {
+  EXPECT_EQ(test::invalid_option_of([&] { rgbd_to_cloud(depth, &big_colour, kCamera); }), "colour");
+  EXPECT_EQ(test::invalid_option_of([&] {
               rgbd_to_cloud(depth, &big_colour, kCamera,
                             {.depth_to_colour = Eigen::Matrix4d::Identity()});
             }),
@@ -213,19 +210,19 @@ TEST(RgbdToCloud, BadInputIsOneInvalidArgument) {
   scaled(3, 3) = 1;
   const PinholeIntrinsics colour_k{
       .width = 80, .height = 60, .fx = 100, .fy = 100, .cx = 40, .cy = 30};
-  EXPECT_EQ(option_of([&] {
+  EXPECT_EQ(test::invalid_option_of([&] {
               rgbd_to_cloud(depth, &big_colour, kCamera,
                             {.colour_intrinsics = colour_k, .depth_to_colour = scaled});
             }),
             "depth_to_colour");
-  EXPECT_EQ(option_of([&] {
+  EXPECT_EQ(test::invalid_option_of([&] {
               rgbd_to_cloud(depth, &big_colour, kCamera, {.colour_intrinsics = kCamera});
             }),
             "colour_intrinsics");
   PointCloud flat = rgbd_to_cloud(depth, nullptr, kCamera);
   flat.set_unorganized();
-  EXPECT_EQ(option_of([&] { cloud_to_depth_image(flat); }), "cloud");
-  EXPECT_EQ(option_of([&] {
+  EXPECT_EQ(test::invalid_option_of([&] { cloud_to_depth_image(flat); }), "cloud");
+  EXPECT_EQ(test::invalid_option_of([&] {
               cloud_to_depth_image(rgbd_to_cloud(depth, nullptr, kCamera),
                                    {.type = PixelType::UInt8});
             }),

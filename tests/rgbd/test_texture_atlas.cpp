@@ -56,17 +56,6 @@ std::pair<Eigen::Vector3f, Eigen::Vector2f> at_weights(const TriangleMesh& mesh,
   return {p, uv};
 }
 
-Image render_pattern(const TriangleMesh& mesh, const Camera& camera, float exposure = 1.0f) {
-  RenderOptions options;
-  options.shader = [exposure](const Eigen::Vector3f& p, std::uint32_t, const Eigen::Vector3f&) {
-    const Eigen::Vector3f c = exposure * pattern_value(p);
-    return Rgb8{static_cast<std::uint8_t>(std::lround(c.x())),
-                static_cast<std::uint8_t>(std::lround(c.y())),
-                static_cast<std::uint8_t>(std::lround(c.z()))};
-  };
-  return render_rgbd(mesh, camera, options).colour;
-}
-
 struct Scene {
   TriangleMesh mesh;
   std::vector<Camera> cameras;
@@ -83,7 +72,7 @@ Scene sphere_scene() {
     const Eigen::Vector3d up =
         std::fabs(eye.z()) > 2 ? Eigen::Vector3d::UnitY() : Eigen::Vector3d::UnitZ();
     s.cameras.push_back({test_intrinsics(200, 200, 220), look_at(eye, {0, 0, 0}, up)});
-    s.images.push_back(render_pattern(s.mesh, s.cameras.back()));
+    s.images.push_back(test::render_pattern(s.mesh, s.cameras.back()));
   }
   return s;
 }
@@ -95,7 +84,8 @@ Scene two_view_plane(float right_exposure) {
   for (double x : {-1.2, 1.2}) {
     s.cameras.push_back({test_intrinsics(240, 200, 160),
                          look_at({x, 0, 2.0}, {0, 0, 0}, Eigen::Vector3d::UnitY())});
-    s.images.push_back(render_pattern(s.mesh, s.cameras.back(), x > 0 ? right_exposure : 1.0f));
+    s.images.push_back(
+        test::render_pattern(s.mesh, s.cameras.back(), x > 0 ? right_exposure : 1.0f));
   }
   return s;
 }

@@ -10,6 +10,7 @@
 #include "cloudforge/core/parallel.hpp"
 #include "rgbd/texture_test_scene.hpp"
 #include "support/meshes.hpp"
+#include "support/test_support.hpp"
 
 using namespace cloudforge;
 using cloudforge::test::look_at;
@@ -25,17 +26,6 @@ struct Scene {
   std::vector<Image> images;
 };
 
-Image render_pattern(const TriangleMesh& mesh, const Camera& camera, float exposure = 1.0f) {
-  RenderOptions options;
-  options.shader = [exposure](const Eigen::Vector3f& p, std::uint32_t, const Eigen::Vector3f&) {
-    const Eigen::Vector3f c = exposure * pattern_value(p);
-    return Rgb8{static_cast<std::uint8_t>(std::lround(c.x())),
-                static_cast<std::uint8_t>(std::lround(c.y())),
-                static_cast<std::uint8_t>(std::lround(c.z()))};
-  };
-  return render_rgbd(mesh, camera, options).colour;
-}
-
 Scene sphere_scene() {
   Scene s;
   s.mesh = test::icosphere(4, 1.0f);
@@ -45,7 +35,7 @@ Scene sphere_scene() {
     const Eigen::Vector3d up =
         std::fabs(eye.z()) > 2 ? Eigen::Vector3d::UnitY() : Eigen::Vector3d::UnitZ();
     s.cameras.push_back({test_intrinsics(200, 200, 220), look_at(eye, {0, 0, 0}, up)});
-    s.images.push_back(render_pattern(s.mesh, s.cameras.back()));
+    s.images.push_back(test::render_pattern(s.mesh, s.cameras.back()));
   }
   return s;
 }
@@ -91,8 +81,8 @@ TEST(VertexColors, BlendLiesBetweenTheViewsAndUnseenVerticesAreFlagged) {
   s.mesh = test::icosphere(3, 1.0f);
   s.cameras = {{test_intrinsics(200, 200, 220), look_at({3, 0, 0}, {0, 0, 0})},
                {test_intrinsics(200, 200, 220), look_at({2.1, 2.1, 0}, {0, 0, 0})}};
-  s.images = {render_pattern(s.mesh, s.cameras[0], 1.0f),
-              render_pattern(s.mesh, s.cameras[1], 0.5f)};
+  s.images = {test::render_pattern(s.mesh, s.cameras[0], 1.0f),
+              test::render_pattern(s.mesh, s.cameras[1], 0.5f)};
   VertexColorOptions options{
       .selection = ViewSelection::Blend, .min_cosine = 0, .unseen_color = Rgb8{1, 2, 3}};
   const VertexColorResult blend = estimate_vertex_colors(s.mesh, s.images, s.cameras, options);
@@ -164,28 +154,22 @@ TEST(VertexColors, SameBitsWhateverTheThreadCount) {
 
 TEST(VertexColors, BadInputNamesTheArgument) {
   const Scene s = sphere_scene();
-  auto option_of = [](auto&& f) {
-    try {
-      f();
-    } catch (const InvalidArgument& e) {
-      return e.option();
-    }
-    return std::string("no error");
-  };
   std::vector<Camera> scaled = s.cameras;
   scaled[2].camera_to_world.linear() *= 1.5;
-  EXPECT_EQ(option_of([&] { estimate_vertex_colors(s.mesh, s.images, scaled); }),
+  EXPECT_EQ(test::invalid_option_of([&] { estimate_vertex_colors(s.mesh, s.images, scaled); }),
             "cameras[2].camera_to_world");
   std::vector<Image> small = s.images;
   small[1] = Image::make(100, 100, 3, PixelType::UInt8);
-  EXPECT_EQ(option_of([&] { estimate_vertex_colors(s.mesh, small, s.cameras); }), "images[1]");
-  EXPECT_EQ(
-      option_of([&] { estimate_vertex_colors(s.mesh, s.images, std::span(s.cameras).first(5)); }),
-      "cameras");
+  EXPECT_EQ(test::invalid_option_of([&] { estimate_vertex_colors(s.mesh, small, s.cameras); }),
+            "images[1]");
+  EXPECT_EQ(test::invalid_option_of(
+                [&] { estimate_vertex_colors(s.mesh, s.images, std::span(s.cameras).first(5)); }),
+            "cameras");
   TriangleMesh points = s.mesh;
   points.triangles.clear();
-  EXPECT_EQ(option_of([&] { estimate_vertex_colors(points, s.images, s.cameras); }), "mesh");
-  EXPECT_EQ(
-      option_of([&] { estimate_vertex_colors(s.mesh, s.images, s.cameras, {.min_cosine = 2}); }),
-      "min_cosine");
+  EXPECT_EQ(test::invalid_option_of([&] { estimate_vertex_colors(points, s.images, s.cameras); }),
+            "mesh");
+  EXPECT_EQ(test::invalid_option_of(
+                [&] { estimate_vertex_colors(s.mesh, s.images, s.cameras, {.min_cosine = 2}); }),
+            "min_cosine");
 }

@@ -50,6 +50,18 @@ inline Rgb8 pattern(const Eigen::Vector3f& p) {
   return {byte(c.x()), byte(c.y()), byte(c.z())};
 }
 
+// The camera's view of the mesh coloured by the pattern, scaled by `exposure`.
+inline Image render_pattern(const TriangleMesh& mesh, const Camera& camera, float exposure = 1.0f) {
+  RenderOptions options;
+  options.shader = [exposure](const Eigen::Vector3f& p, std::uint32_t, const Eigen::Vector3f&) {
+    const Eigen::Vector3f c = exposure * pattern_value(p);
+    return Rgb8{static_cast<std::uint8_t>(std::lround(c.x())),
+                static_cast<std::uint8_t>(std::lround(c.y())),
+                static_cast<std::uint8_t>(std::lround(c.z()))};
+  };
+  return render_rgbd(mesh, camera, options).colour;
+}
+
 // A patterned plane z = 0 seen from 2.5 m above, and a red 0.3 m square hovering at z = 0.8
 // between them: the occlusion scene of the texture tests. The plane's faces come first.
 struct OccludedPlane {

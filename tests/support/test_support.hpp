@@ -8,6 +8,7 @@
 
 #include <gtest/gtest.h>
 
+#include "cloudforge/core/error.hpp"
 #include "cloudforge/core/point_cloud.hpp"
 
 namespace cloudforge::test {
@@ -39,5 +40,16 @@ PointCloud random_cloud(std::size_t n, std::uint32_t seed, bool with_attributes 
 // Writes `bytes` to `path` verbatim.
 void write_bytes(const std::string& path, const std::string& bytes);
 std::string read_bytes(const std::string& path);
+
+// The option an InvalidArgument from `call()` names, or "(no error)" when it throws none.
+template <class Call>
+std::string invalid_option_of(Call&& call) {
+  try {
+    call();
+  } catch (const InvalidArgument& e) {
+    return e.option();
+  }
+  return "(no error)";
+}
 
 }  // namespace cloudforge::test
