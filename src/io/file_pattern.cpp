@@ -50,8 +50,17 @@ std::vector<std::string> match_files(const std::string& pattern) {
     if (ec)
       throw IoError(pattern, "cannot list the folder " + folder.string() + ": " + ec.message());
     const std::string name = it->path().filename().string();
+    if (!matches_pattern(name, leaf)) continue;
+    // A match that is no file (a folder, a dangling link, a FIFO) is an error, not skipped:
+    // skipping one would pair the frames of two patterns wrongly.
     std::error_code type_error;
-    if (matches_pattern(name, leaf) && it->is_regular_file(type_error)) names.push_back(name);
+    if (!fs::is_regular_file(it->path(), type_error)) {
+      throw IoError((folder / name).string(),
+                    "matches " + pattern +
+                        " but is not a regular file (a folder, a dangling "
+                        "link or a device): move it away or narrow the pattern");
+    }
+    names.push_back(name);
   }
   if (names.empty()) throw IoError(pattern, "no file matches");
   std::sort(names.begin(), names.end());

@@ -45,7 +45,9 @@ PointCloud read_rgbd_frame(const RgbdReaderOptions& o) {
   try {
     return rgbd_to_cloud(depth, colour ? &*colour : nullptr, calibration.depth, r);
   } catch (const InvalidArgument& e) {
-    throw IoError(o.filename, e.what());  // the frame's files, not an option, are at fault
+    // The frame's files, not an option, are at fault: the colour image for its own problems.
+    const bool colour_fault = e.option().starts_with("colour");
+    throw IoError(colour_fault ? o.colour : o.filename, e.what());
   }
 }
 

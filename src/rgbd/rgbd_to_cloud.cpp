@@ -107,14 +107,14 @@ PointCloud rgbd_to_cloud(const Image& depth, const Image* colour,
         const float raw = is_float ? depth.at<float>(pu, pv)
                                    : static_cast<float>(depth.at<std::uint16_t>(pu, pv));
         const float z = raw * fscale;
-        const bool valid = std::isfinite(z) && z > 0 && z <= max_depth;
+        bool valid = std::isfinite(z) && z > 0 && z <= max_depth;
         Eigen::Vector3f& p = cloud.points[v * w + u];
         if (valid) {
           p = {(static_cast<float>(u) - cx) * z * inv_fx, (static_cast<float>(v) - cy) * z * inv_fy,
                z};
-        } else {
-          p.setConstant(kNaN);
+          valid = p.allFinite();  // a depth near float's limit overflows x or y to infinity
         }
+        if (!valid) p.setConstant(kNaN);
         if (colour == nullptr) continue;
         if (!project) {
           cloud.colors[v * w + u] = colour_at(*colour, pu, pv);

@@ -76,7 +76,14 @@ RgbdFusion track_and_fuse_rgbd_frames(std::span<const RgbdFrameFiles> frames,
       out.volume = TsdfVolume(o.tsdf);  // with the sequence's depth scale
       report.camera_to_world = o.first_pose;
     }
-    RgbdPyramid source = frame_pyramid(frame, k, o);
+    RgbdPyramid source = [&] {
+      try {
+        return frame_pyramid(frame, k, o);
+      } catch (const InvalidArgument& e) {  // the frame's images, named
+        throw IoError(e.option().starts_with("colour") ? frames[i].colour : frames[i].depth,
+                      e.what());
+      }
+    }();
     if (i > 0) {
       const RgbdPyramid target = o.tracking == RgbdTracking::FrameToModel
                                      ? model_pyramid(out.volume, k, reference, o)

@@ -29,15 +29,26 @@ TEST(FilePattern, LongStarRunsStayFast) {
   EXPECT_FALSE(matches_pattern(name, "*a*a*a*a*a*a*a*a*a*a*a*a*b"));
 }
 
-TEST(FilePattern, FolderFilesInNameOrderAndOnlyFiles) {
+TEST(FilePattern, FolderFilesInNameOrderAndNothingElse) {
   test::TempDir dir;
   for (const char* name : {"f_10_depth.png", "f_02_depth.png", "f_01_rgb.png", "f_01_depth.png"}) {
     test::write_bytes(dir.file(name), "x");
   }
-  std::filesystem::create_directory(dir.file("g_depth.png"));  // a folder is never a frame
   EXPECT_EQ(match_files(dir.file("*_depth.png")),
             (std::vector<std::string>{dir.file("f_01_depth.png"), dir.file("f_02_depth.png"),
                                       dir.file("f_10_depth.png")}));
+  // A folder or a dangling link among the matches is refused by name: skipping it would pair
+  // the frames of two patterns wrongly.
+  std::filesystem::create_directory(dir.file("g_depth.png"));
+  try {
+    (void)match_files(dir.file("*_depth.png"));
+    ADD_FAILURE() << "a folder matched";
+  } catch (const IoError& e) {
+    EXPECT_NE(std::string(e.what()).find("g_depth.png"), std::string::npos) << e.what();
+  }
+  std::filesystem::remove(dir.file("g_depth.png"));
+  std::filesystem::create_symlink(dir.file("gone.png"), dir.file("h_depth.png"));
+  EXPECT_THROW((void)match_files(dir.file("*_depth.png")), IoError);
   EXPECT_EQ(match_files(dir.file("f_01_rgb.png")),
             std::vector<std::string>{dir.file("f_01_rgb.png")});
 }

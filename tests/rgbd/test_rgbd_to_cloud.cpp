@@ -228,3 +228,17 @@ TEST(RgbdToCloud, BadInputIsOneInvalidArgument) {
             }),
             "type");
 }
+
+TEST(RgbdToCloud, ADepthWhosePointOverflowsIsInvalid) {
+  Image depth = Image::make(40, 30, 1, PixelType::Float32);
+  for (std::uint32_t v = 0; v < 30; ++v) {
+    for (std::uint32_t u = 0; u < 40; ++u) depth.at<float>(u, v) = 3e38f;
+  }
+  const PointCloud c = rgbd_to_cloud(depth, nullptr, kCamera);
+  std::size_t finite = 0;
+  for (const Eigen::Vector3f& p : c.points) {
+    EXPECT_TRUE(p.allFinite() || p.array().isNaN().all());  // never infinite
+    finite += p.allFinite();
+  }
+  EXPECT_LT(finite, c.size());  // off the centre column and row, x or y overflow
+}
