@@ -10,8 +10,11 @@
 
 #include "cli_context.hpp"
 #include "cloudforge/core/error.hpp"
+#include "cloudforge/core/transform.hpp"
 #include "cloudforge/io/io.hpp"
+#include "cloudforge/io/poses.hpp"
 #include "cloudforge/stats/compare.hpp"
+#include "cloudforge/stats/pose_error.hpp"
 #include "registration_cli.hpp"
 #include "write_flags.hpp"
 
@@ -19,7 +22,7 @@ namespace cloudforge::cli {
 namespace {
 
 struct CompareCliOptions {
-  std::string a, b, distance_out;
+  std::string a, b, distance_out, poses, true_poses;
   CompareOptions compare;
   bool json = false;
   WriteFlags write;
@@ -82,19 +85,76 @@ void print_directed(const char* name, const DirectedDistance& d) {
               d.summary.median, d.summary.p95, d.summary.max);
 }
 
-void print_report(const Comparison& c, const CompareCliOptions& o, const Shape& a, const Shape& b) {
+// Estimated and true poses paired by scan name when every estimated name is a true one, else in
+// order; both lists' names in that order.
+struct PosePairs {
+  std::vector<std::string> names;
+  std::vector<Eigen::Isometry3d> estimated, truth;
+};
+
+PosePairs pair_poses(const std::string& est_path, const std::string& true_path) {
+  const std::vector<ScanPose> est = read_pose_file(est_path), truth = read_pose_file(true_path);
+  PosePairs out;
+  const auto find_true = [&](const std::string& name) {
+    return std::find_if(truth.begin(), truth.end(),
+                        [&](const ScanPose& t) { return t.scan == name; });
+  };
+  const bool by_name = std::all_of(est.begin(), est.end(), [&](const ScanPose& e) {
+    return !e.scan.empty() && find_true(e.scan) != truth.end();
+  });
+  if (!by_name && est.size() != truth.size()) {
+    throw UsageError("--poses " + est_path + " has " + std::to_string(est.size()) +
+                     " poses and --true-poses " + true_path + " " + std::to_string(truth.size()) +
+                     ", and their scan names do not pair them");
+  }
+  for (std::size_t i = 0; i < est.size(); ++i) {
+    out.names.push_back(est[i].scan.empty() ? "pose " + std::to_string(i) : est[i].scan);
+    out.estimated.push_back(est[i].pose);
+    out.truth.push_back(by_name ? find_true(est[i].scan)->pose : truth[i].pose);
+  }
+  return out;
+}
+
+nlohmann::json poses_json(const PosePairs& pairs, const PoseComparison& p) {
+  nlohmann::json scans = nlohmann::json::array();
+  for (std::size_t i = 0; i < p.scans.size(); ++i) {
+    scans.push_back({{"scan", pairs.names[i]},
+                     {"rotation_deg", p.scans[i].rotation_deg},
+                     {"translation", p.scans[i].translation}});
+  }
+  return {{"scans", scans},
+          {"max_rotation_deg", p.max_rotation_deg},
+          {"max_translation", p.max_translation},
+          {"rms_rotation_deg", p.rms_rotation_deg},
+          {"rms_translation", p.rms_translation}};
+}
+
+void print_poses(const PosePairs& pairs, const PoseComparison& p) {
+  std::printf("poses: %zu scans against the true ones (worlds aligned by the best rigid fit)\n",
+              p.scans.size());
+  for (std::size_t i = 0; i < p.scans.size(); ++i) {
+    std::printf("  %s: rotation %.4f deg  translation %.2f mm\n", pairs.names[i].c_str(),
+                p.scans[i].rotation_deg, p.scans[i].translation * 1000);
+  }
+  std::printf("  max rotation %.4f deg  max translation %.2f mm\n", p.max_rotation_deg,
+              p.max_translation * 1000);
+}
+
+void print_report(const Comparison& c, const CompareCliOptions& o, const Shape& a, const Shape& b,
+                  const std::optional<nlohmann::json>& poses) {
   if (o.json) {
-    const nlohmann::json j{{"a", o.a},
-                           {"b", o.b},
-                           {"a_to_b", directed_json(c.a_to_b)},
-                           {"b_to_a", directed_json(c.b_to_a)},
-                           {"chamfer", c.chamfer},
-                           {"hausdorff", c.hausdorff},
-                           {"threshold", c.threshold},
-                           {"precision", c.precision},
-                           {"recall", c.recall},
-                           {"fscore", c.fscore},
-                           {"normal_consistency", finite_or_null(c.normal_consistency)}};
+    nlohmann::json j{{"a", o.a},
+                     {"b", o.b},
+                     {"a_to_b", directed_json(c.a_to_b)},
+                     {"b_to_a", directed_json(c.b_to_a)},
+                     {"chamfer", c.chamfer},
+                     {"hausdorff", c.hausdorff},
+                     {"threshold", c.threshold},
+                     {"precision", c.precision},
+                     {"recall", c.recall},
+                     {"fscore", c.fscore},
+                     {"normal_consistency", finite_or_null(c.normal_consistency)}};
+    if (poses) j["poses"] = *poses;
     std::printf("%s\n", j.dump(2).c_str());
     return;
   }
@@ -150,6 +210,12 @@ Runner add_compare_command(CLI::App& app, const GlobalOptions& global) {
   sub->add_option("--distance-out", o->distance_out,
                   "Write A with a float `distance` field (per point, or per vertex of a mesh) "
                   "to B here");
+  sub->add_option("--poses", o->poses,
+                  "Estimated scan poses (registration.multiway's poses_out, JSON or 4x4 text): "
+                  "report each scan's error against --true-poses and move A into B's frame by "
+                  "the fit of the two worlds first");
+  sub->add_option("--true-poses", o->true_poses,
+                  "The true poses of the same scans (paired by scan name, else in order)");
   sub->add_flag("--json", o->json, "Print the report as JSON");
   add_write_flags(sub, o->write);
   return [o, &global]() {
@@ -163,13 +229,31 @@ Runner add_compare_command(CLI::App& app, const GlobalOptions& global) {
     // Encoding problems are found before any work.
     const WriteOptions w =
         o->distance_out.empty() ? WriteOptions{} : write_options(o->write, o->distance_out, global);
-    const Shape a = read_shape(o->a), b = read_shape(o->b);
+    if (o->poses.empty() != o->true_poses.empty()) {
+      throw UsageError("--poses and --true-poses go together");
+    }
+    Shape a = read_shape(o->a);
+    const Shape b = read_shape(o->b);
+    std::optional<nlohmann::json> poses;
+    std::optional<PosePairs> pairs;
+    std::optional<PoseComparison> pose_errors;
+    if (!o->poses.empty()) {
+      pairs = pair_poses(o->poses, o->true_poses);
+      pose_errors = compare_poses(pairs->estimated, pairs->truth);
+      poses = poses_json(*pairs, *pose_errors);
+      if (a.mesh) {
+        transform_in_place(*a.mesh, pose_errors->gauge);
+      } else {
+        transform_in_place(a.cloud, pose_errors->gauge);
+      }
+    }
     if (a.mesh && ext == ".pcd") {
       throw UsageError("--distance-out " + o->distance_out + ": A is a mesh; write it as .ply");
     }
     const Comparison c = compare_shapes(a.ref(), b.ref(), o->compare);
     if (!o->distance_out.empty()) write_distances(o->distance_out, w, a, b, c);
-    print_report(c, *o, a, b);
+    if (pose_errors && !o->json) print_poses(*pairs, *pose_errors);
+    print_report(c, *o, a, b, poses);
     return 0;
   };
 }

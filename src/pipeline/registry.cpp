@@ -94,6 +94,7 @@ const StageRegistry& StageRegistry::builtin() {
     register_rgbd_stages(r);
     register_rgbd_fusion_stages(r);
     register_mesh_stages(r);
+    register_synth_stages(r);
     return r;
   }();
   return registry;

@@ -6,7 +6,6 @@
 #include "cloudforge/core/concatenate.hpp"
 #include "cloudforge/core/transform.hpp"
 #include "cloudforge/pipeline/registry.hpp"
-#include "cloudforge/synth/range_scanner.hpp"
 #include "pipeline/stage_helpers.hpp"
 
 namespace cloudforge::pipeline {
@@ -109,43 +108,6 @@ StageDefinition delay_stage() {
   return s;
 }
 
-// The scanner's options plus which of `views` viewpoints around the scene it stands at.
-struct RangeScanStageOptions : RangeScanOptions {
-  std::size_t view = 0;
-  std::size_t views = 3;
-};
-
-StageDefinition range_scan_stage() {
-  using Scan = RangeScanStageOptions;
-  StageParams<Scan> p;
-  p.add("view", &Scan::view, "", "Which of `views` viewpoints around the scene").in(0, 359);
-  p.add("views", &Scan::views, "", "Number of viewpoints the scene is seen from").in(1, 360);
-  p.add("width", &Scan::width, "px", "Scan width").in(1, 20000);
-  p.add("height", &Scan::height, "px", "Scan height").in(1, 20000);
-  p.add("fov", &Scan::horizontal_fov_deg, "deg", "Horizontal field of view").in(1, 179);
-  p.add("noise", &Scan::noise_sigma, "m", "Range noise sigma").in(0, 1);
-  p.add("seed", &Scan::seed, "", "Noise seed");
-  StageDefinition s = detail::bound_stage(
-      "synth.range_scan",
-      "Ray-cast the built-in sample scene into an organized noisy scan with a known pose", p,
-      [](const std::vector<Data>&, Scan o, StageContext&) {
-        o.sensor_to_world = sample_scene_viewpoints(o.views)[o.view];
-        return Data::of(scan_sample_scene(o));
-      },
-      detail::OptionsCheck<Scan>([](const Scan& o) {
-        std::vector<ParamProblem> out;
-        if (o.view >= o.views) {
-          out.push_back(
-              {"view", "view must be < views (" + std::to_string(o.views) + ")", {"views"}});
-        }
-        return out;
-      }));
-  s.kind = StageKind::Reader;
-  s.adds_attributes = {"normals", "colors", "intensity", "object"};
-  s.output_for = [](const ParamValues&) { return PortTypes{kPointCloud}; };
-  return s;
-}
-
 }  // namespace
 
 void register_core_stages(StageRegistry& r) {
@@ -153,7 +115,6 @@ void register_core_stages(StageRegistry& r) {
   r.add(mesh_to_points_stage());
   r.add(transform_stage());
   r.add(delay_stage());
-  r.add(range_scan_stage());
 }
 
 }  // namespace cloudforge::pipeline

@@ -2,11 +2,13 @@
 #include <string>
 
 #include "cloudforge/mesh/clean.hpp"
+#include "cloudforge/mesh/color_transfer.hpp"
 #include "cloudforge/mesh/components.hpp"
 #include "cloudforge/mesh/fill_holes.hpp"
 #include "cloudforge/mesh/simplify_clustering.hpp"
 #include "cloudforge/mesh/simplify_quadric.hpp"
 #include "cloudforge/mesh/smooth.hpp"
+#include "cloudforge/mesh/trim_to_points.hpp"
 #include "cloudforge/pipeline/registry.hpp"
 #include "pipeline/stage_helpers.hpp"
 
@@ -148,6 +150,62 @@ StageDefinition fill_holes_stage() {
       });
 }
 
+StageDefinition color_from_cloud_stage() {
+  using Transfer = ColorTransferOptions;
+  StageParams<Transfer> p;
+  p.add("k", &Transfer::k, "points", "Cloud points blended per vertex").in(1, 1000);
+  p.add("max_distance", &Transfer::max_distance, "m",
+        "Vertices farther than this from every point stay grey (0 = no limit)")
+      .at_least(0);
+  StageDefinition s = detail::bound_stage(
+      "mesh.color_from_cloud",
+      "Per-vertex colours from a coloured cloud (the points a mesh was reconstructed from): "
+      "each vertex blends its k nearest points' colours by distance",
+      std::move(p), [](const std::vector<Data>& in, const Transfer& o, StageContext& ctx) {
+        TriangleMesh mesh = *in.at(0).mesh;
+        const ColorTransferResult r = transfer_vertex_colors(mesh, *in.at(1).cloud, o);
+        if (r.too_far > 0) {
+          detail::warn(ctx, std::to_string(r.too_far) + " of " +
+                                std::to_string(mesh.vertices.size()) +
+                                " vertices are farther than max_distance from every point: grey");
+        }
+        report(ctx, mesh, ", " + std::to_string(r.colored) + " vertices coloured");
+        return Data::of(std::move(mesh));
+      });
+  s.inputs = {{"in", kMesh, false}, {"colors", kPointCloud, false}};
+  s.output = kMesh;
+  s.adds_attributes = {"colors"};
+  return s;
+}
+
+struct TrimStageOptions {
+  double max_distance = 0.05;
+  int min_near_corners = 3;
+};
+
+StageDefinition trim_to_cloud_stage() {
+  StageParams<TrimStageOptions> p;
+  p.add("max_distance", &TrimStageOptions::max_distance, "m",
+        "A corner farther than this from every point of the cloud is invented surface")
+      .above(0);
+  p.add("min_near_corners", &TrimStageOptions::min_near_corners, "",
+        "Corners of a kept face that must be near the cloud")
+      .in(1, 3);
+  StageDefinition s = detail::bound_stage(
+      "mesh.trim_to_cloud",
+      "Remove the faces far from the cloud a mesh was reconstructed from (Poisson's lips past "
+      "the data's open borders)",
+      std::move(p), [](const std::vector<Data>& in, const TrimStageOptions& o, StageContext& ctx) {
+        TrimToPointsResult r =
+            trim_to_points(*in.at(0).mesh, *in.at(1).cloud, o.max_distance, o.min_near_corners);
+        report(ctx, r.mesh, ", " + std::to_string(r.removed_faces) + " faces removed");
+        return Data::of(std::move(r.mesh));
+      });
+  s.inputs = {{"in", kMesh, false}, {"cloud", kPointCloud, false}};
+  s.output = kMesh;
+  return s;
+}
+
 }  // namespace
 
 void register_mesh_stages(StageRegistry& r) {
@@ -157,6 +215,8 @@ void register_mesh_stages(StageRegistry& r) {
   r.add(components_stage());
   r.add(taubin_stage());
   r.add(clustering_stage());
+  r.add(color_from_cloud_stage());
+  r.add(trim_to_cloud_stage());
 }
 
 }  // namespace cloudforge::pipeline

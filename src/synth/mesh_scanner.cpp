@@ -64,7 +64,7 @@ PointCloud scan_mesh(const TriangleMesh& mesh, const TriangleBvh& bvh, const Ran
           triangle_ids[i] = -1;
           continue;
         }
-        const double t = hit->t + o.noise_sigma * synth::detail::gaussian(o.seed, i);
+        const double t = synth::detail::measured_range(o, i, hit->t);
         const double cos_incidence = std::abs(hit->normal.dot(dir));
         cloud.points[i] = (rays.origin() + t * dir).cast<float>();
         cloud.normals[i] = hit->normal.cast<float>();

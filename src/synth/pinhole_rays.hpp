@@ -8,6 +8,7 @@
 
 #include "cloudforge/core/error.hpp"
 #include "cloudforge/synth/range_scanner.hpp"
+#include "synth/counter_random.hpp"
 
 namespace cloudforge::synth::detail {
 
@@ -17,6 +18,20 @@ inline void check_scan_options(const RangeScanOptions& o) {
     throw InvalidArgument("horizontal_fov_deg", "must be in (0, 180)");
   }
   if (!(o.noise_sigma >= 0)) throw InvalidArgument("noise_sigma", "must be >= 0");
+  if (!(o.outlier_fraction >= 0 && o.outlier_fraction <= 1)) {
+    throw InvalidArgument("outlier_fraction", "must be in [0, 1]");
+  }
+}
+
+// The range a pixel reports for a true hit at `t`: Gaussian noise, or for outlier_fraction of the
+// pixels a false return in [0.3, 1) * t. Depends on (seed, pixel) only.
+inline double measured_range(const RangeScanOptions& o, std::size_t pixel, double t) {
+  if (o.outlier_fraction > 0) {
+    // Streams apart from the noise's: an outlier pixel is not also a large-noise pixel.
+    const std::uint64_t bits = counter_bits(o.seed ^ 0x6f75746c69657273ull, pixel);
+    if (unit_uniform(bits) < o.outlier_fraction) return t * (0.3 + 0.7 * unit_uniform(mix(bits)));
+  }
+  return t + o.noise_sigma * gaussian(o.seed, pixel);
 }
 
 // Unit world-space ray directions of an options' pixels (square pixels, principal point centred).

@@ -4,6 +4,7 @@
 #include <limits>
 
 #include "cloudforge/core/parallel.hpp"
+#include "cloudforge/core/transform.hpp"
 #include "synth/counter_random.hpp"
 #include "synth/pinhole_rays.hpp"
 
@@ -134,6 +135,24 @@ std::vector<Eigen::Isometry3d> sample_scene_viewpoints(std::size_t count) {
   return poses;
 }
 
+Eigen::Isometry3d level_scanner_frame(const Eigen::Isometry3d& sensor_to_world) {
+  const Eigen::Vector3d view = sensor_to_world.linear().col(2);
+  Eigen::Vector3d x(view.x(), view.y(), 0);
+  x = x.norm() > 1e-9 ? x.normalized() : Eigen::Vector3d::UnitX();
+  Eigen::Isometry3d frame = Eigen::Isometry3d::Identity();
+  frame.linear().col(0) = x;
+  frame.linear().col(1) = Eigen::Vector3d::UnitZ().cross(x);
+  frame.linear().col(2) = Eigen::Vector3d::UnitZ();
+  frame.translation() = sensor_to_world.translation();
+  return frame;
+}
+
+Eigen::Isometry3d to_scanner_frame(PointCloud& scan) {
+  const Eigen::Isometry3d frame = level_scanner_frame(scan.sensor_pose.cast<double>());
+  transform_in_place(scan, frame.inverse());
+  return frame;
+}
+
 PointCloud scan_sample_scene(const RangeScanOptions& o) {
   synth::detail::check_scan_options(o);
   const synth::detail::PinholeRays rays(o);
@@ -154,7 +173,7 @@ PointCloud scan_sample_scene(const RangeScanOptions& o) {
         const Ray ray{rays.origin(), rays.direction(u, v)};
         const Hit hit = cast(ray);
         if (hit.object == 0 || hit.t > o.max_range) continue;
-        const double t = hit.t + o.noise_sigma * synth::detail::gaussian(o.seed, i);
+        const double t = synth::detail::measured_range(o, i, hit.t);
         const double cos_incidence = std::abs(hit.normal.dot(ray.dir));
         cloud.points[i] = ray.at(t).cast<float>();
         cloud.normals[i] = hit.normal.cast<float>();

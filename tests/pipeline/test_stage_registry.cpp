@@ -31,11 +31,13 @@
 #include "cloudforge/io/io.hpp"
 #include "cloudforge/io/poses.hpp"
 #include "cloudforge/mesh/clean.hpp"
+#include "cloudforge/mesh/color_transfer.hpp"
 #include "cloudforge/mesh/components.hpp"
 #include "cloudforge/mesh/fill_holes.hpp"
 #include "cloudforge/mesh/simplify_clustering.hpp"
 #include "cloudforge/mesh/simplify_quadric.hpp"
 #include "cloudforge/mesh/smooth.hpp"
+#include "cloudforge/mesh/trim_to_points.hpp"
 #include "cloudforge/pipeline/registry.hpp"
 #include "cloudforge/registration/merge_scans.hpp"
 #include "cloudforge/registration/register_pair.hpp"
@@ -44,6 +46,7 @@
 #include "cloudforge/rgbd/intrinsics.hpp"
 #include "cloudforge/rgbd/rasterize.hpp"
 #include "cloudforge/rgbd/rgbd_to_cloud.hpp"
+#include "cloudforge/search/kdtree.hpp"
 #include "cloudforge/segmentation/dbscan.hpp"
 #include "cloudforge/segmentation/euclidean_clusters.hpp"
 #include "cloudforge/segmentation/organized_planes.hpp"
@@ -310,6 +313,26 @@ void add_mesh_checks(std::map<std::string, StageCheck>& m) {
   m["mesh.smooth_taubin"] = [](Inputs& in) {
     expect_same_mesh(run_stage("mesh.smooth_taubin", {{"iterations", 3}}, {Data::of(in.mesh)}),
                      smooth_taubin(in.mesh, {.iterations = 3}), "mesh.smooth_taubin");
+  };
+  m["mesh.color_from_cloud"] = [](Inputs& in) {
+    PointCloud colored = in.mesh.to_point_cloud();
+    colored.colors.assign(colored.size(), Rgb8{10, 200, 30});
+    TriangleMesh want = in.mesh;
+    transfer_vertex_colors(want, colored, {.k = 3});
+    EXPECT_EQ(want.vertex_colors.front(), (Rgb8{10, 200, 30}));
+    expect_same_mesh(
+        run_stage("mesh.color_from_cloud", {{"k", 3}}, {Data::of(in.mesh), Data::of(colored)}),
+        want, "mesh.color_from_cloud");
+  };
+  m["mesh.trim_to_cloud"] = [](Inputs& in) {
+    const PointCloud corner = in.mesh.to_point_cloud().select(std::vector<std::size_t>{0});
+    const TrimToPointsResult want = trim_to_points(in.mesh, corner, 0.5, 1);
+    EXPECT_GT(want.removed_faces, 0u);
+    EXPECT_FALSE(want.mesh.triangles.empty());
+    expect_same_mesh(
+        run_stage("mesh.trim_to_cloud", {{"max_distance", 0.5}, {"min_near_corners", 1}},
+                  {Data::of(in.mesh), Data::of(corner)}),
+        want.mesh, "mesh.trim_to_cloud");
   };
   m["mesh.simplify_clustering"] = [](Inputs& in) {
     expect_same_mesh(
@@ -792,6 +815,44 @@ std::map<std::string, StageCheck> stage_checks() {
     RangeScanOptions o{.width = 40, .height = 30, .noise_sigma = 0.01, .seed = 5};
     o.sensor_to_world = sample_scene_viewpoints(4)[1];
     expect_same(run_stage("synth.range_scan", given, {}), scan_sample_scene(o), "synth.range_scan");
+    // In the scanner's frame, with outliers and without normals.
+    const json unknown = {{"view", 1},       {"views", 4},       {"width", 40},
+                          {"height", 30},    {"outliers", 0.05}, {"frame", "scanner"},
+                          {"normals", false}};
+    RangeScanOptions u{.width = 40, .height = 30, .outlier_fraction = 0.05};
+    u.sensor_to_world = sample_scene_viewpoints(4)[1];
+    PointCloud scan = scan_sample_scene(u);
+    to_scanner_frame(scan);
+    scan.normals.clear();
+    expect_same(run_stage("synth.range_scan", unknown, {}), scan, "synth.range_scan scanner");
+  };
+  m["synth.scene_truth"] = [](Inputs& in) {
+    const std::string poses = in.dir.file("true_poses.json");
+    const Data got =
+        run_stage("synth.scene_truth",
+                  {{"views", 2}, {"width", 40}, {"height", 30}, {"poses_out", poses}}, {});
+    const std::vector<ScanPose> written = read_pose_json(poses);
+    ASSERT_EQ(written.size(), 2u);
+    EXPECT_EQ(written[1].scan, "scan 1");
+    EXPECT_TRUE(written[1].pose.isApprox(level_scanner_frame(sample_scene_viewpoints(2)[1])));
+    // Every vertex lies on a noise-free scan of the scene from those views.
+    ASSERT_TRUE(got.mesh);
+    PointCloud both;
+    for (std::size_t v = 0; v < 2; ++v) {
+      RangeScanOptions o{.width = 40, .height = 30, .noise_sigma = 0};
+      o.sensor_to_world = sample_scene_viewpoints(2)[v];
+      const PointCloud scan = scan_sample_scene(o);
+      for (const auto& p : scan.points) {
+        if (is_finite(p)) both.points.push_back(p);
+      }
+    }
+    const KdTree tree(both.points);
+    std::vector<Neighbor> nb;
+    EXPECT_GT(got.mesh->triangles.size(), 1000u);
+    for (const auto& p : got.mesh->vertices) {
+      tree.knn(p, 1, nb);
+      ASSERT_LT(nb[0].squared_distance, 1e-12f);
+    }
   };
 
   // Readers give what the library's readers give; writers write the bytes the library writes.

@@ -39,6 +39,7 @@ void register_cluster_stages(StageRegistry& registry);
 void register_rgbd_stages(StageRegistry& registry);
 void register_rgbd_fusion_stages(StageRegistry& registry);
 void register_mesh_stages(StageRegistry& registry);
+void register_synth_stages(StageRegistry& registry);
 
 // Edit distance used for "did you mean" suggestions.
 std::size_t edit_distance(const std::string& a, const std::string& b);
