@@ -66,6 +66,8 @@ target_include_directories(cloudforge
 target_link_libraries(cloudforge PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json PRIVATE TBB::tbb nanoflann::nanoflann liblzf::liblzf Ceres::ceres Qhull::qhull_r TinyGLTF::TinyGLTF
                                  PNG::PNG TIFF::TIFF JPEG::JPEG OpenEXR::OpenEXR)
 target_compile_options(cloudforge PRIVATE ${CLOUDFORGE_WARNINGS})
+# Part of every pipeline stage's cache key (src/pipeline/build_id.cpp).
+target_compile_definitions(cloudforge PRIVATE CLOUDFORGE_VERSION="${PROJECT_VERSION}")
 # No FMA contraction, here or in the code that includes our inline distance functions: results
 # must not depend on which instruction set a kernel (or a consumer) was built for.
 target_compile_options(cloudforge PUBLIC -ffp-contract=off)

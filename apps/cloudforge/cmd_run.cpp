@@ -6,6 +6,7 @@
 #include <fstream>
 #include <map>
 
+#include "byte_size.hpp"
 #include "cli_context.hpp"
 #include "cloudforge/core/error.hpp"
 #include "cloudforge/core/printable.hpp"
@@ -40,7 +41,8 @@ struct RunCliOptions {
   std::string pipeline;
   std::vector<std::string> set, vars;
   std::string input, output, events, workdir;
-  bool keep_intermediate = false, resume = false;
+  bool keep_intermediate = false, resume = false, no_cache = false;
+  std::string cache_budget = "2GiB";
   std::size_t jobs = 2;
   bool monitor = false;
   bool mkdir = false;
@@ -158,7 +160,8 @@ std::string describe_output(const json& s) {
   return text;
 }
 
-void print_table(const RunReport& report) {
+// `run` is null without a run folder.
+void print_table(const RunReport& report, const RunOptions* run) {
   std::printf("%-24s %-28s %-9s %9s %9s %9s  %s\n", "stage", "type", "status", "wall s", "cpu s",
               "rss MB", "output");
   for (const StageReport& s : report.stages) {
@@ -167,6 +170,16 @@ void print_table(const RunReport& report) {
                 describe_output(s.summary).c_str());
   }
   std::printf("total %.3f s\n", report.wall_seconds);
+  if (run == nullptr) return;
+  const CacheReport& c = report.cache;
+  std::printf("reused %zu stage%s, ran %zu; the run folder keeps %zu result%s, %s", c.reused,
+              c.reused == 1 ? "" : "s", c.ran, c.results, c.results == 1 ? "" : "s",
+              byte_size_text(c.bytes).c_str());
+  if (run->keep_intermediate)
+    std::printf(" (--keep-intermediate: no budget)\n");
+  else
+    std::printf(" (budget %s%s)\n", byte_size_text(run->cache_budget_bytes).c_str(),
+                c.evicted ? (", " + std::to_string(c.evicted) + " older evicted").c_str() : "");
 }
 
 }  // namespace
@@ -178,12 +191,22 @@ Runner add_run_command(CLI::App& app, const GlobalOptions& global) {
   add_pipeline_options(sub, *o);
   sub->add_option("--events", o->events, "Write run events as JSON lines to this file");
   sub->add_option("--workdir", o->workdir,
-                  "Run folder: previews, events.jsonl, saved stage outputs for --resume");
-  sub->add_flag("--keep-intermediate", o->keep_intermediate,
-                "Keep every stage's output in WORKDIR/stages after success");
-  sub->add_flag(
-      "--resume", o->resume,
-      "Skip stages whose inputs and parameters are unchanged since the last run in WORKDIR");
+                  "Run folder: previews, events.jsonl and saved stage results; a run again in "
+                  "the same folder reuses the results of unchanged stages");
+  auto* budget = sub->add_option("--cache-budget", o->cache_budget,
+                                 "Results of earlier runs kept in WORKDIR (e.g. 500MiB, 2GiB; "
+                                 "least recently used removed first)")
+                     ->capture_default_str();
+  auto* keep = sub->add_flag("--keep-intermediate", o->keep_intermediate,
+                             "Keep every stage result in WORKDIR: no --cache-budget");
+  keep->excludes(budget);
+  auto* no_cache =
+      sub->add_flag("--no-cache", o->no_cache,
+                    "Recompute every stage, reusing nothing (results are still saved)");
+  sub->add_flag("--resume", o->resume,
+                "Reuse the results of unchanged stages (the default with --workdir; kept for "
+                "old scripts)")
+      ->excludes(no_cache);
   sub->add_option("--jobs", o->jobs, "Stages run at the same time")
       ->capture_default_str()
       ->check(CLI::Range(1, 64));
@@ -192,9 +215,10 @@ Runner add_run_command(CLI::App& app, const GlobalOptions& global) {
                 "after the run until Ctrl-C");
   add_serve_options(sub, o->serve);
   return [o, &global]() {
-    if ((o->resume || o->keep_intermediate) && o->workdir.empty()) {
-      throw InvalidArgument("--resume/--keep-intermediate", "need --workdir");
+    if ((o->resume || o->keep_intermediate || o->no_cache) && o->workdir.empty()) {
+      throw InvalidArgument("--resume/--no-cache/--keep-intermediate", "need --workdir");
     }
+    const std::uint64_t budget_bytes = parse_byte_size(o->cache_budget, "--cache-budget");
     const Pipeline pipeline =
         load_pipeline(o->pipeline, StageRegistry::builtin(), overrides_from(*o));
     std::shared_ptr<void> remove_temporary;  // declared before the monitor: removed after it stops
@@ -212,7 +236,8 @@ Runner add_run_command(CLI::App& app, const GlobalOptions& global) {
     RunOptions run;
     run.workdir = o->workdir;
     run.keep_intermediate = o->keep_intermediate;
-    run.resume = o->resume;
+    run.reuse = !o->no_cache;
+    run.cache_budget_bytes = budget_bytes;
     run.jobs = o->jobs;
     run.cancel = &g_interrupted;
     std::vector<std::unique_ptr<std::ofstream>> logs;
@@ -250,7 +275,7 @@ Runner add_run_command(CLI::App& app, const GlobalOptions& global) {
     const RunReport report = run_pipeline(pipeline, run);
     install_signal_cleanup();  // back to the handlers every command has
     view->clear();
-    if (!global.quiet) print_table(report);
+    if (!global.quiet) print_table(report, o->workdir.empty() ? nullptr : &run);
     if (monitor && !report.cancelled) {
       std::printf("cloudforge: run finished; the monitor stays at %s (Ctrl-C to stop)\n",
                   monitor->url().c_str());
@@ -260,7 +285,7 @@ Runner add_run_command(CLI::App& app, const GlobalOptions& global) {
     }
     if (report.cancelled) {
       std::fprintf(stderr, "cloudforge: interrupted; finished outputs are kept%s\n",
-                   o->workdir.empty() ? "" : " (rerun with --resume to go on)");
+                   o->workdir.empty() ? "" : " (run it again with this --workdir to go on)");
       return 128 + g_signal.load();  // 130 for SIGINT, 143 for SIGTERM
     }
     if (!report.ok) {

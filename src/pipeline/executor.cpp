@@ -4,17 +4,18 @@
 #include <chrono>
 #include <condition_variable>
 #include <filesystem>
+#include <limits>
 #include <mutex>
 #include <new>
 #include <optional>
+#include <set>
 #include <stdexcept>
 #include <thread>
 
 #include <sys/resource.h>
 
 #include "cloudforge/pipeline/events.hpp"
-#include "cloudforge/stats/cloud_summary.hpp"
-#include "pipeline/run_store.hpp"
+#include "pipeline/run_plan.hpp"
 
 namespace cloudforge::pipeline {
 namespace {
@@ -22,8 +23,7 @@ namespace {
 using nlohmann::json;
 using Clock = std::chrono::steady_clock;
 
-// What the executor does with a stage.
-enum class Action { Run, LoadSaved, PassThrough, Skip };
+using detail::Action;
 
 double cpu_seconds() {
   rusage u{};
@@ -38,10 +38,6 @@ double peak_rss_mb() {
   return static_cast<double>(u.ru_maxrss) / 1024.0;
 }
 
-json bbox_json(const CloudSummary& s) {
-  return {{"min", {s.min.x(), s.min.y(), s.min.z()}}, {"max", {s.max.x(), s.max.y(), s.max.z()}}};
-}
-
 class Executor {
  public:
   Executor(const Pipeline& p, const RunOptions& o)
@@ -52,6 +48,7 @@ class Executor {
         outputs_(n_),
         actions_(n_, Action::Run),
         hashes_(n_, 0),
+        tool_id_(o.tool_id.empty() ? tool_build_id() : o.tool_id),
         consumers_left_(n_, 0),
         started_(n_, false),
         finished_(n_, false),
@@ -67,7 +64,12 @@ class Executor {
     start_ = Clock::now();
     emit_started();
     try {
-      if (store_) plan_resume();
+      if (store_) {
+        detail::RunPlan plan = detail::plan_run(p_, *store_, o_.reuse, tool_id_);
+        actions_ = std::move(plan.actions);
+        hashes_ = std::move(plan.keys);
+        outputs_ = std::move(plan.loaded);
+      }
     } catch (const Error& e) {
       return finish(std::string("cannot prepare the run: ") + e.what());
     }
@@ -84,6 +86,7 @@ class Executor {
   std::vector<std::optional<Data>> outputs_;
   std::vector<Action> actions_;
   std::vector<std::uint64_t> hashes_;
+  const std::string tool_id_;
   std::vector<std::size_t> consumers_left_;
   std::vector<bool> started_, finished_;
   std::vector<Clock::time_point> last_progress_;
@@ -129,58 +132,6 @@ class Executor {
     }
     emit(events::pipeline_started(p_.source, o_.workdir.string(), stages));
     for (const Problem& w : p_.warnings) emit(events::warning(w.text()));
-  }
-
-  // Hashes every stage and decides, from the sinks back, which stages must run, which outputs
-  // can be loaded from the run directory and which need nothing at all.
-  void plan_resume() {
-    for (std::size_t i : p_.order) {
-      std::vector<std::uint64_t> in;
-      for (std::size_t j : p_.nodes[i].inputs) in.push_back(hashes_[j]);
-      hashes_[i] = detail::hash_stage(p_.nodes[i], in);
-    }
-    std::vector<bool> demanded(n_, false), has_consumer(n_, false);
-    for (const StageNode& node : p_.nodes) {
-      for (std::size_t j : node.inputs) has_consumer[j] = true;
-    }
-    for (auto it = p_.order.rbegin(); it != p_.order.rend(); ++it) {
-      const std::size_t i = *it;
-      const StageNode& node = p_.nodes[i];
-      if (!has_consumer[i]) demanded[i] = true;
-      if (!demanded[i]) {
-        actions_[i] = Action::Skip;
-        continue;
-      }
-      const bool writer = node.definition->kind == StageKind::Writer;
-      bool needs_inputs = true;
-      if (o_.resume && writer && store_->writer_done(node, i, hashes_[i])) {
-        actions_[i] = has_consumer[i] ? Action::PassThrough : Action::Skip;
-        needs_inputs = has_consumer[i];
-      } else if (o_.resume && !writer && !reads_a_file(node) && has_consumer[i] && saved(i)) {
-        actions_[i] = Action::LoadSaved;
-        needs_inputs = false;
-      }
-      if (needs_inputs) {
-        for (std::size_t j : node.inputs) demanded[j] = true;
-      }
-    }
-  }
-
-  // A file reader is re-run on resume rather than saved: its input is already on disk.
-  static bool reads_a_file(const StageNode& node) {
-    return node.definition->kind == StageKind::Reader && node.params.has("filename");
-  }
-
-  bool saved(std::size_t i) {
-    // A saved output that cannot be read (e.g. cut short by a crash) is simply recomputed.
-    try {
-      if (auto d = store_->load(p_.nodes[i], i, hashes_[i])) {
-        outputs_[i] = std::move(d);
-        return true;
-      }
-    } catch (const Error&) {
-    }
-    return false;
   }
 
   bool inputs_ready(std::size_t i) const {
@@ -233,7 +184,7 @@ class Executor {
   void complete_without_running(std::size_t i) {
     StageReport& r = reports_[i];
     r.status = StageStatus::Cached;
-    const auto saved = store_ ? store_->load_report(p_.nodes[i], i, hashes_[i]) : std::nullopt;
+    const auto saved = store_ ? store_->load_report(hashes_[i]) : std::nullopt;
     if (outputs_[i])
       r.summary = summarize_data(*outputs_[i]);
     else if (saved)
@@ -348,22 +299,19 @@ class Executor {
 
   void persist(std::size_t i, const Data& out) {
     const StageNode& node = p_.nodes[i];
-    if (hashes_[i] == 0) {
-      std::vector<std::uint64_t> in;
-      for (std::size_t j : node.inputs) in.push_back(hashes_[j]);
-      hashes_[i] = detail::hash_stage(node, in);
-    }
     if (node.definition->kind == StageKind::Writer) {
-      store_->mark_writer_done(node, i, hashes_[i]);
-    } else if (!reads_a_file(node)) {
-      store_->save(node, i, hashes_[i], out);
+      store_->mark_writer_done(node, hashes_[i]);
+    } else if (!detail::reads_a_file(node)) {
+      store_->save(hashes_[i], out);
     }
   }
 
   void save_report(std::size_t i) {
     try {
-      store_->save_report(p_.nodes[i], i, hashes_[i],
-                          {{"summary", reports_[i].summary}, {"preview", reports_[i].preview}});
+      store_->save_report(hashes_[i], {{"tag", reports_[i].tag},
+                                       {"type", reports_[i].type},
+                                       {"summary", reports_[i].summary},
+                                       {"preview", reports_[i].preview}});
     } catch (const std::exception&) {
       // Only a resumed run's report of this stage would be poorer.
     }
@@ -371,9 +319,25 @@ class Executor {
 
   void preview(std::size_t i, const Data& out) {
     try {
-      reports_[i].preview = store_->write_preview(p_.nodes[i], i, out, o_.preview_points);
+      reports_[i].preview = store_->write_preview(p_.nodes[i], hashes_[i], out, o_.preview_points);
     } catch (const Error& e) {
       emit(events::warning(reports_[i].tag, std::string("no preview: ") + e.what()));
+    }
+  }
+
+  // After any run, finished or not: the folder keeps this pipeline's results and, within the
+  // budget, the most recently used of earlier runs.
+  void keep_within_budget(CacheReport& cache) {
+    const std::uint64_t budget =
+        o_.keep_intermediate ? std::numeric_limits<std::uint64_t>::max() : o_.cache_budget_bytes;
+    try {
+      const detail::CacheUse use =
+          store_->keep_within(budget, std::set<std::uint64_t>(hashes_.begin(), hashes_.end()));
+      cache.bytes = use.bytes;
+      cache.results = use.results;
+      cache.evicted = use.evicted;
+    } catch (const std::exception& e) {
+      emit(events::warning(std::string("the run folder's cache was not trimmed: ") + e.what()));
     }
   }
 
@@ -384,7 +348,11 @@ class Executor {
     report.cancelled = error.empty() && stop_;
     report.ok = error.empty() && !stop_;
     report.wall_seconds = since_start();
-    if (report.ok && store_ && !o_.keep_intermediate) store_->drop_outputs();
+    for (const StageReport& s : reports_) {
+      report.cache.reused += s.status == StageStatus::Cached;
+      report.cache.ran += s.status == StageStatus::Done || s.status == StageStatus::Failed;
+    }
+    if (store_) keep_within_budget(report.cache);
     emit(events::pipeline_finished(report.ok          ? events::run_status::kOk
                                    : report.cancelled ? events::run_status::kCancelled
                                                       : events::run_status::kFailed,
@@ -394,52 +362,6 @@ class Executor {
 };
 
 }  // namespace
-
-const char* stage_status_name(StageStatus s) {
-  switch (s) {
-    case StageStatus::Pending:
-      return "pending";
-    case StageStatus::Running:
-      return "running";
-    case StageStatus::Done:
-      return "done";
-    case StageStatus::Cached:
-      return "cached";
-    case StageStatus::Failed:
-      return "failed";
-    case StageStatus::Cancelled:
-      return "cancelled";
-    case StageStatus::NotRun:
-      return "not_run";
-  }
-  return "?";
-}
-
-json summarize_data(const Data& data) {
-  if (data.mesh) {
-    const CloudSummary s =
-        summarize(std::span<const Eigen::Vector3f>(data.mesh->vertices), {.spacing_samples = 0});
-    json j = {{"type", "mesh"},
-              {"vertices", data.mesh->vertices.size()},
-              {"triangles", data.mesh->triangles.size()}};
-    if (s.finite > 0) j["bbox"] = bbox_json(s);
-    return j;
-  }
-  const PointCloud& c = *data.cloud;
-  const CloudSummary s = summarize(c, {.spacing_samples = 0});
-  json attributes = json::array();
-  if (c.has_normals()) attributes.push_back("normals");
-  if (c.has_colors()) attributes.push_back("colors");
-  if (c.has_intensity()) attributes.push_back("intensity");
-  for (const auto& e : c.extra) attributes.push_back(e.name);
-  json j = {{"type", "point_cloud"},
-            {"points", s.points},
-            {"finite", s.finite},
-            {"attributes", attributes}};
-  if (c.is_organized()) j["organized"] = {c.width, c.height};
-  if (s.finite > 0) j["bbox"] = bbox_json(s);
-  return j;
-}
 
 RunReport run_pipeline(const Pipeline& pipeline, const RunOptions& options) {
   Executor executor(pipeline, options);

@@ -16,7 +16,7 @@ namespace cloudforge::pipeline::detail {
 namespace {
 
 constexpr std::uint64_t kFnvOffset = 0xcbf29ce484222325ull, kFnvPrime = 0x100000001b3ull;
-constexpr const char* kFormatVersion = "cloudforge-run-1";
+constexpr const char* kFormatVersion = "cloudforge-run-2";
 
 std::uint64_t fnv(std::uint64_t h, const void* data, std::size_t size) {
   const auto* p = static_cast<const unsigned char*>(data);
@@ -34,12 +34,6 @@ std::uint64_t fnv(std::uint64_t h, const std::string& s) {
   return fnv(h, s.data(), s.size() + 1);
 }
 
-std::string hex(std::uint64_t h) {
-  char buf[17];
-  std::snprintf(buf, sizeof(buf), "%016llx", static_cast<unsigned long long>(h));
-  return buf;
-}
-
 // A file-name-safe version of a tag.
 std::string safe(const std::string& tag) {
   std::string s;
@@ -48,10 +42,9 @@ std::string safe(const std::string& tag) {
   return s;
 }
 
-std::string stem(const StageNode& node, std::size_t index) {
-  char buf[16];
-  std::snprintf(buf, sizeof(buf), "%02zu-", index);
-  return buf + safe(node.tag);
+std::int64_t mtime_of(const std::filesystem::path& file) {
+  return static_cast<std::int64_t>(
+      std::filesystem::last_write_time(file).time_since_epoch().count());
 }
 
 }  // namespace
@@ -76,8 +69,10 @@ std::uint64_t hash_file(const std::string& path) {
   return h;
 }
 
-std::uint64_t hash_stage(const StageNode& node, const std::vector<std::uint64_t>& input_hashes) {
+std::uint64_t hash_stage(const StageNode& node, const std::vector<std::uint64_t>& input_hashes,
+                         const std::string& tool_id) {
   std::uint64_t h = fnv(kFnvOffset, kFormatVersion);
+  h = fnv(h, tool_id);  // another build may compute another result
   h = fnv(h, node.definition->name);
   h = fnv(h, node.params.json().dump());  // object keys are sorted: a canonical text
   for (std::uint64_t in : input_hashes) h = fnv(h, &in, sizeof(in));
@@ -96,44 +91,74 @@ RunStore::RunStore(std::filesystem::path workdir) : root_(std::move(workdir)) {
   }
 }
 
-std::filesystem::path RunStore::output_path(const StageNode& node, std::size_t index,
-                                            std::uint64_t hash, const Data* data) const {
-  const bool mesh = data ? data->mesh != nullptr : node.output == kMesh;
-  return root_ / "stages" / (stem(node, index) + "." + hex(hash) + (mesh ? ".ply" : ".pcd"));
+std::string key_text(std::uint64_t key) {
+  char buf[17];
+  std::snprintf(buf, sizeof(buf), "%016llx", static_cast<unsigned long long>(key));
+  return buf;
 }
 
-std::optional<Data> RunStore::load(const StageNode& node, std::size_t index,
-                                   std::uint64_t hash) const {
-  const auto path = output_path(node, index, hash, nullptr);
+std::optional<std::uint64_t> key_of_file(const std::filesystem::path& file) {
+  const std::filesystem::path stem = file.stem();
+  std::string text = stem.has_extension() ? stem.extension().string().substr(1) : stem.string();
+  if (text.size() != 16 || text.find_first_not_of("0123456789abcdef") != std::string::npos) {
+    return std::nullopt;
+  }
+  return std::stoull(text, nullptr, 16);
+}
+
+std::filesystem::path RunStore::output_path(const StageNode& node, std::uint64_t hash,
+                                            const Data* data) const {
+  const bool mesh = data ? data->mesh != nullptr : node.output == kMesh;
+  return root_ / "stages" / (key_text(hash) + (mesh ? ".ply" : ".pcd"));
+}
+
+std::optional<Data> RunStore::load(const StageNode& node, std::uint64_t hash) const {
+  const auto path = output_path(node, hash, nullptr);
   if (!std::filesystem::exists(path)) return std::nullopt;
   if (node.output == kMesh) return Data::of(read_ply_mesh(path.string()));
   return Data::of(read_pcd(path.string()));
 }
 
-void RunStore::save(const StageNode& node, std::size_t index, std::uint64_t hash,
-                    const Data& data) const {
-  const auto path = output_path(node, index, hash, &data).string();
+void RunStore::save(std::uint64_t hash, const Data& data) const {
+  const auto path = (root_ / "stages" / (key_text(hash) + (data.mesh ? ".ply" : ".pcd"))).string();
   if (data.mesh)
     write_ply(path, *data.mesh);
   else
     write_pcd(path, *data.cloud, {.encoding = Encoding::Binary});
 }
 
-bool RunStore::writer_done(const StageNode& node, std::size_t index, std::uint64_t hash) const {
-  return std::filesystem::exists(root_ / "stages" /
-                                 (stem(node, index) + "." + hex(hash) + ".done")) &&
-         std::filesystem::exists(node.params.text("filename"));
+bool RunStore::writer_done(const StageNode& node, std::uint64_t hash) const {
+  std::ifstream in(root_ / "stages" / (key_text(hash) + ".done"));
+  if (!in) return false;
+  const nlohmann::json marker = nlohmann::json::parse(in, nullptr, false);
+  const std::string file = node.params.text("filename");
+  std::error_code ec;
+  if (!marker.is_object() || !std::filesystem::is_regular_file(file, ec)) return false;
+  if (marker.value("size", std::uintmax_t{0}) != std::filesystem::file_size(file, ec) || ec) {
+    return false;
+  }
+  // Same size and time: untouched; another time: the same bytes still count as what it wrote.
+  if (marker.value("mtime", std::int64_t{0}) == mtime_of(file)) return true;
+  try {
+    return marker.value("content", std::uint64_t{0}) == hash_file(file);
+  } catch (const Error&) {
+    return false;  // unreadable now: write it again
+  }
 }
 
-void RunStore::mark_writer_done(const StageNode& node, std::size_t index,
-                                std::uint64_t hash) const {
-  std::ofstream(root_ / "stages" / (stem(node, index) + "." + hex(hash) + ".done"))
-      << node.params.text("filename") << "\n";
+void RunStore::mark_writer_done(const StageNode& node, std::uint64_t hash) const {
+  const std::string file = node.params.text("filename");
+  const nlohmann::json marker = {{"filename", file},
+                                 {"size", std::filesystem::file_size(file)},
+                                 {"mtime", mtime_of(file)},
+                                 {"content", hash_file(file)}};
+  std::ofstream(root_ / "stages" / (key_text(hash) + ".done")) << marker.dump() << "\n";
 }
 
-std::string RunStore::write_preview(const StageNode& node, std::size_t index, const Data& data,
+std::string RunStore::write_preview(const StageNode& node, std::uint64_t hash, const Data& data,
                                     std::size_t max_points) const {
-  const std::string path = (root_ / "previews" / (stem(node, index) + ".ply")).string();
+  const std::string path =
+      (root_ / "previews" / (safe(node.tag) + "." + key_text(hash) + ".ply")).string();
   if (data.mesh && data.mesh->vertices.size() <= max_points) {
     write_ply(path, *data.mesh);
     return path;
@@ -159,27 +184,16 @@ std::string RunStore::write_preview(const StageNode& node, std::size_t index, co
   return path;
 }
 
-void RunStore::save_report(const StageNode& node, std::size_t index, std::uint64_t hash,
-                           const nlohmann::json& report) const {
-  std::ofstream(root_ / "stages" / (stem(node, index) + "." + hex(hash) + ".json"))
-      << report.dump() << "\n";
+void RunStore::save_report(std::uint64_t hash, const nlohmann::json& report) const {
+  std::ofstream(root_ / "stages" / (key_text(hash) + ".json")) << report.dump() << "\n";
 }
 
-std::optional<nlohmann::json> RunStore::load_report(const StageNode& node, std::size_t index,
-                                                    std::uint64_t hash) const {
-  std::ifstream in(root_ / "stages" / (stem(node, index) + "." + hex(hash) + ".json"));
+std::optional<nlohmann::json> RunStore::load_report(std::uint64_t hash) const {
+  std::ifstream in(root_ / "stages" / (key_text(hash) + ".json"));
   if (!in) return std::nullopt;
   nlohmann::json report = nlohmann::json::parse(in, nullptr, false);
   if (report.is_discarded() || !report.is_object()) return std::nullopt;
   return report;
-}
-
-void RunStore::drop_outputs() const {
-  std::error_code ec;
-  for (const auto& entry : std::filesystem::directory_iterator(root_ / "stages", ec)) {
-    const auto ext = entry.path().extension();
-    if (ext != ".done" && ext != ".json") std::filesystem::remove(entry.path(), ec);
-  }
 }
 
 }  // namespace cloudforge::pipeline::detail

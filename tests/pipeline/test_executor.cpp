@@ -155,7 +155,7 @@ TEST(PipelineExecutor, ResumeSkipsUnchangedStagesAndReusesSavedOutputs) {
   const std::string first = test::read_bytes(dir.file("b.pcd"));
 
   // Unchanged: nothing runs again.
-  o.resume = true;
+  o.reuse = true;  // the default, said for the reader
   RunReport r = run_pipeline(make(text, dir_var(dir)), o);
   ASSERT_TRUE(r.ok) << r.error;
   for (const StageReport& s : r.stages) EXPECT_EQ(s.status, StageStatus::Cached) << s.tag;

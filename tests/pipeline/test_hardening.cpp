@@ -361,7 +361,7 @@ TEST(PipelineHardening, ResumedCachedStagesReportSummaryAndPreview) {
   ASSERT_TRUE(
       run_pipeline(parse_pipeline(text, "p.json", StageRegistry::builtin(), dir_var(dir)), o).ok);
   Recorded rec;
-  o.resume = true;
+  o.reuse = true;  // the default, said for the reader
   o.sinks = {rec.sink()};
   const RunReport r =
       run_pipeline(parse_pipeline(text, "p.json", StageRegistry::builtin(), dir_var(dir)), o);

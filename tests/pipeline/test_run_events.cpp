@@ -153,7 +153,7 @@ TEST(RunEvents, RealRunsEmitOnlyWhatTheSchemaDescribes) {
     if (!resume) o.sinks.push_back([&feed](const json& e) { feed.record(e); });
     o.workdir = workdir;
     o.keep_intermediate = true;
-    o.resume = resume;
+    o.reuse = resume;
     const RunReport r = run_pipeline(make(kBusy, dir), o);
     ASSERT_TRUE(r.ok) << r.error;
     expect_conform(rec.events, seen);
