@@ -4,7 +4,6 @@
 #include <csignal>
 #include <cstdio>
 #include <fstream>
-#include <map>
 
 #include "byte_size.hpp"
 #include "cli_context.hpp"
@@ -14,6 +13,7 @@
 #include "cloudforge/pipeline/events.hpp"
 #include "cloudforge/pipeline/executor.hpp"
 #include "cloudforge/viewer/monitor_feed.hpp"
+#include "run_terminal.hpp"
 #include "signal_cleanup.hpp"
 #include "viewer_session.hpp"
 
@@ -43,6 +43,7 @@ struct RunCliOptions {
   std::string input, output, events, workdir;
   bool keep_intermediate = false, resume = false, no_cache = false;
   std::string cache_budget = "2GiB";
+  std::string progress = "auto";
   std::size_t jobs = 2;
   bool monitor = false;
   bool mkdir = false;
@@ -81,70 +82,6 @@ void add_pipeline_options(CLI::App* sub, RunCliOptions& o) {
   sub->add_option("--output", o.output, "Filename of the pipeline's only writer");
   sub->add_flag("--mkdir", o.mkdir, "Create writers' missing folders (refused otherwise)");
 }
-
-// Live terminal view: a status line of running stages, a line per finished stage.
-class TerminalView {
- public:
-  TerminalView(bool quiet) : quiet_(quiet), tty_(::isatty(STDERR_FILENO) == 1) {}
-
-  void operator()(const json& e) {
-    if (quiet_) return;
-    const std::string_view kind = events::name_of(e);
-    if (kind == events::kStageStarted) {
-      running_[e[field::kStage]] = 0.0;
-    } else if (kind == events::kProgress) {
-      running_[e[field::kStage]] = e[field::kFraction].get<double>();
-    } else if (kind == events::kStageFinished || kind == events::kError ||
-               kind == events::kStageCancelled) {
-      running_.erase(e[field::kStage].get<std::string>());
-      clear();
-      print_finished(e);
-    } else if (kind == events::kWarning) {
-      clear();
-      const std::string stage =
-          e.contains(field::kStage) ? e[field::kStage].get<std::string>() + ": " : "";
-      std::fprintf(stderr, "cloudforge: warning: %s\n",
-                   printable(stage + e[field::kMessage].get<std::string>()).c_str());
-    }
-    draw();
-  }
-
-  void clear() {
-    if (drawn_) std::fprintf(stderr, "\r\033[K");
-    drawn_ = false;
-  }
-
- private:
-  bool quiet_, tty_, drawn_ = false;
-  std::map<std::string, double> running_;
-
-  void draw() {
-    if (!tty_ || running_.empty()) return;
-    std::string line;
-    for (const auto& [tag, f] : running_) {
-      const int filled = static_cast<int>(f * 10 + 0.5);
-      line += "[" + std::string(static_cast<std::size_t>(filled), '#') +
-              std::string(static_cast<std::size_t>(10 - filled), '.') + "] " + tag + "  ";
-    }
-    std::fprintf(stderr, "\r\033[K%s", line.substr(0, 200).c_str());
-    std::fflush(stderr);
-    drawn_ = true;
-  }
-
-  static void print_finished(const json& e) {
-    const std::string_view kind = events::name_of(e);
-    const std::string stage = e[field::kStage];
-    if (kind == events::kError) {
-      std::fprintf(stderr, "  failed    %s: %s\n", stage.c_str(),
-                   e[field::kMessage].get<std::string>().c_str());
-    } else if (kind == events::kStageCancelled) {
-      std::fprintf(stderr, "  cancelled %s\n", stage.c_str());
-    } else {
-      std::fprintf(stderr, "  %-9s %s (%.2f s)\n", e[field::kStatus].get<std::string>().c_str(),
-                   stage.c_str(), e[field::kWallS].get<double>());
-    }
-  }
-};
 
 std::string describe_output(const json& s) {
   if (s.is_null()) return "";
@@ -207,6 +144,11 @@ Runner add_run_command(CLI::App& app, const GlobalOptions& global) {
                 "Reuse the results of unchanged stages (the default with --workdir; kept for "
                 "old scripts)")
       ->excludes(no_cache);
+  sub->add_option("--progress", o->progress,
+                  "Progress bars on stderr: auto (when it is a terminal), always, never "
+                  "(-q: never)")
+      ->capture_default_str()
+      ->check(CLI::IsMember({"auto", "always", "never"}));
   sub->add_option("--jobs", o->jobs, "Stages run at the same time")
       ->capture_default_str()
       ->check(CLI::Range(1, 64));
@@ -256,7 +198,10 @@ Runner add_run_command(CLI::App& app, const GlobalOptions& global) {
     check_files(pipeline, files);
     if (!o->workdir.empty()) log_to(workdir_log);
     if (!o->events.empty()) log_to(o->events);
-    auto view = std::make_shared<TerminalView>(global.quiet);
+    auto view =
+        std::make_shared<RunTerminal>(global.quiet, o->progress == "always"  ? ProgressMode::Always
+                                                    : o->progress == "never" ? ProgressMode::Never
+                                                                             : ProgressMode::Auto);
     run.sinks.push_back([view](const json& e) { (*view)(e); });
     std::unique_ptr<viewer::ViewerServer> monitor;
     std::shared_ptr<viewer::MonitorFeed> feed;
