@@ -2,6 +2,7 @@
 
 #include "cli_context.hpp"
 #include "cloudforge/core/printable.hpp"
+#include "cloudforge/pipeline/progress_board.hpp"
 
 namespace cloudforge::cli {
 
@@ -29,11 +30,10 @@ void ProgressBar::draw(double fraction) {
   }
   last_draw_ = now;
   drawn_ = true;
-  const int width = 30;
-  const int filled = static_cast<int>(fraction * width + 0.5);
-  std::fprintf(stderr, "\r%s [%.*s%*s] %3d%%", label_.c_str(), filled,
-               "##############################", width - filled, "",
-               static_cast<int>(fraction * 100 + 0.5));
+  // The same bar, elapsed time and estimate as `cloudforge run` draws for each stage.
+  const double elapsed = std::chrono::duration<double>(now - start_).count();
+  const auto lines = pipeline::render_progress_lines({{label_, fraction, 0.0}}, elapsed, 79);
+  std::fprintf(stderr, "\r\033[K%s", lines[0].c_str());
   std::fflush(stderr);
 }
 
