@@ -8,6 +8,20 @@ bool reads_a_file(const StageNode& node) {
   return node.definition->kind == StageKind::Reader && node.params.has("filename");
 }
 
+namespace {
+
+// A stage that writes files of its own (a trajectory) runs again: a saved result has no files.
+bool writes_files(const StageNode& node) {
+  for (const std::string& param : node.definition->output_files) {
+    const auto it = node.params.json().find(param);
+    if (it != node.params.json().end() && it->is_string() && !it->get<std::string>().empty())
+      return true;
+  }
+  return false;
+}
+
+}  // namespace
+
 RunPlan plan_run(const Pipeline& p, const RunStore& store, bool reuse, const std::string& tool_id) {
   const std::size_t n = p.nodes.size();
   RunPlan plan{std::vector<Action>(n, Action::Run), std::vector<std::uint64_t>(n, 0),
@@ -33,7 +47,7 @@ RunPlan plan_run(const Pipeline& p, const RunStore& store, bool reuse, const std
       // Every writer's file must exist; anything else is needed only for what it feeds.
       plan.actions[i] = Action::Skip;
       needs_inputs = false;
-    } else if (!writer && reuse && !reads_a_file(node)) {
+    } else if (!writer && reuse && !reads_a_file(node) && !writes_files(node)) {
       // A saved output that cannot be read (e.g. cut short by a crash) is simply recomputed.
       try {
         plan.loaded[i] = store.load(node, plan.keys[i]);

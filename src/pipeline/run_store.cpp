@@ -9,6 +9,7 @@
 #include <unistd.h>
 
 #include "cloudforge/core/error.hpp"
+#include "cloudforge/io/file_pattern.hpp"
 #include "cloudforge/io/pcd/pcd.hpp"
 #include "cloudforge/io/ply/ply.hpp"
 
@@ -47,6 +48,31 @@ std::int64_t mtime_of(const std::filesystem::path& file) {
       std::filesystem::last_write_time(file).time_since_epoch().count());
 }
 
+// The files a stage reads, as file_checks.cpp finds them: its path parameters (but a writer's
+// filename) and the matches of its input patterns (none when nothing matches: the stage's own
+// error then says so when it runs).
+std::vector<std::string> files_read(const StageNode& node) {
+  std::vector<std::string> files;
+  const nlohmann::json& values = node.params.json();
+  auto text_of = [&values](const std::string& name) {
+    const auto it = values.find(name);
+    return it != values.end() && it->is_string() ? it->get<std::string>() : std::string();
+  };
+  for (const ParamSpec& spec : node.definition->params) {
+    const bool written = node.definition->kind == StageKind::Writer && spec.name == "filename";
+    if (spec.type == ParamType::Path && !written && !text_of(spec.name).empty())
+      files.push_back(text_of(spec.name));
+  }
+  for (const std::string& param : node.definition->input_patterns) {
+    if (text_of(param).empty()) continue;
+    try {
+      for (std::string& f : match_files(text_of(param))) files.push_back(std::move(f));
+    } catch (const Error&) {
+    }
+  }
+  return files;
+}
+
 }  // namespace
 
 std::uint64_t hash_file(const std::string& path) {
@@ -76,8 +102,12 @@ std::uint64_t hash_stage(const StageNode& node, const std::vector<std::uint64_t>
   h = fnv(h, node.definition->name);
   h = fnv(h, node.params.json().dump());  // object keys are sorted: a canonical text
   for (std::uint64_t in : input_hashes) h = fnv(h, &in, sizeof(in));
-  if (node.definition->kind == StageKind::Reader && node.params.has("filename")) {
-    const std::uint64_t content = hash_file(node.params.text("filename"));
+  // The content of every file the stage reads: a reader's file, a pose file, frame patterns.
+  for (const std::string& file : files_read(node)) {
+    h = fnv(h, file);
+    std::error_code ec;
+    const std::uint64_t content =
+        std::filesystem::is_regular_file(file, ec) ? hash_file(file) : kFnvOffset;
     h = fnv(h, &content, sizeof(content));
   }
   return h;

@@ -133,6 +133,21 @@ TEST(RunCache, AChangedReaderFileRerunsEverythingAfterIt) {
   EXPECT_NEAR(out.points[0].x(), in.points[0].x() + 2, 1e-5f);
 }
 
+TEST(RunCache, AChangedFileAStageReadsRerunsIt) {
+  test::TempDir dir;
+  const std::string poses = dir.file("poses.txt");
+  test::write_bytes(poses, "1 0 0 1\n0 1 0 0\n0 0 1 0\n0 0 0 1\n");
+  const char* text = R"([
+    {"type": "synth.range_scan", "tag": "scan", "width": 16, "height": 12},
+    {"type": "registration.apply", "tag": "apply", "poses": "${d}/poses.txt", "index": 0},
+    {"type": "writers.pcd", "tag": "out", "filename": "${d}/out.pcd"}])";
+  const RunOptions o = in_folder(dir);
+  ASSERT_EQ(ran(run_pipeline(make(dir, {}, text), o)), (Tags{"scan", "apply", "out"}));
+  EXPECT_EQ(ran(run_pipeline(make(dir, {}, text), o)), Tags{});
+  test::write_bytes(poses, "1 0 0 3\n0 1 0 0\n0 0 1 0\n0 0 0 1\n");  // the same size
+  EXPECT_EQ(ran(run_pipeline(make(dir, {}, text), o)), (Tags{"apply", "out"}));
+}
+
 TEST(RunCache, ReusedResultsEqualRecomputedOnes) {
   test::TempDir cached, fresh;
   RunOptions o = in_folder(cached);
