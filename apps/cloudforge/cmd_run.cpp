@@ -133,7 +133,19 @@ Runner add_run_command(CLI::App& app, const GlobalOptions& global) {
   auto* budget = sub->add_option("--cache-budget", o->cache_budget,
                                  "Results of earlier runs kept in WORKDIR (e.g. 500MiB, 2GiB; "
                                  "least recently used removed first)")
-                     ->capture_default_str();
+                     ->capture_default_str()
+                     ->check(CLI::Validator(
+                         [](std::string& text) {
+                           try {
+                             parse_byte_size(text, "--cache-budget");
+                             return std::string();
+                           } catch (const Error& e) {
+                             const std::string what = e.what();  // CLI11 names the option itself
+                             const std::size_t colon = what.find(": ");
+                             return colon == std::string::npos ? what : what.substr(colon + 2);
+                           }
+                         },
+                         "SIZE"));
   auto* keep = sub->add_flag("--keep-intermediate", o->keep_intermediate,
                              "Keep every stage result in WORKDIR: no --cache-budget");
   keep->excludes(budget);

@@ -69,7 +69,7 @@ TEST(CliRunCache, TheBudgetTakesUnitsAndEvicts) {
   EXPECT_EQ(run_cli(f.run("--keep-intermediate")).code, 0);
   for (const char* bad : {"500", "2GB", "lots", "-1MiB"}) {
     const auto e = run_cli(f.run(std::string("--cache-budget ") + bad));
-    EXPECT_NE(e.code, 0) << bad;
+    EXPECT_EQ(e.code, 2) << bad;  // a usage error
     EXPECT_TRUE(has(e.err, "--cache-budget")) << e.err;
   }
   EXPECT_NE(run_cli(f.run("--keep-intermediate --cache-budget 1GiB")).code, 0);
