@@ -4,18 +4,16 @@
 #include <chrono>
 #include <condition_variable>
 #include <filesystem>
-#include <limits>
 #include <mutex>
 #include <new>
 #include <optional>
-#include <set>
 #include <stdexcept>
 #include <thread>
 
 #include <sys/resource.h>
 
 #include "cloudforge/pipeline/events.hpp"
-#include "pipeline/run_plan.hpp"
+#include "pipeline/run_folder.hpp"
 
 namespace cloudforge::pipeline {
 namespace {
@@ -47,13 +45,11 @@ class Executor {
         reports_(n_),
         outputs_(n_),
         actions_(n_, Action::Run),
-        hashes_(n_, 0),
-        tool_id_(o.tool_id.empty() ? tool_build_id() : o.tool_id),
         consumers_left_(n_, 0),
         started_(n_, false),
         finished_(n_, false),
         last_progress_(n_) {
-    if (!o.workdir.empty()) store_.emplace(o.workdir);
+    if (!o.workdir.empty()) folder_.emplace(p, o);
     for (std::size_t i = 0; i < n_; ++i) {
       reports_[i].tag = p.nodes[i].tag;
       reports_[i].type = p.nodes[i].definition->name;
@@ -64,10 +60,9 @@ class Executor {
     start_ = Clock::now();
     emit_started();
     try {
-      if (store_) {
-        detail::RunPlan plan = detail::plan_run(p_, *store_, o_.reuse, tool_id_);
+      if (folder_) {
+        detail::RunPlan plan = folder_->plan();
         actions_ = std::move(plan.actions);
-        hashes_ = std::move(plan.keys);
         outputs_ = std::move(plan.loaded);
       }
     } catch (const Error& e) {
@@ -81,12 +76,10 @@ class Executor {
   const Pipeline& p_;
   const RunOptions& o_;
   const std::size_t n_;
-  std::optional<detail::RunStore> store_;
+  std::optional<detail::RunFolder> folder_;
   std::vector<StageReport> reports_;
   std::vector<std::optional<Data>> outputs_;
   std::vector<Action> actions_;
-  std::vector<std::uint64_t> hashes_;
-  const std::string tool_id_;
   std::vector<std::size_t> consumers_left_;
   std::vector<bool> started_, finished_;
   std::vector<Clock::time_point> last_progress_;
@@ -184,17 +177,8 @@ class Executor {
   void complete_without_running(std::size_t i) {
     StageReport& r = reports_[i];
     r.status = StageStatus::Cached;
-    const auto saved = store_ ? store_->load_report(hashes_[i]) : std::nullopt;
-    if (outputs_[i])
-      r.summary = summarize_data(*outputs_[i]);
-    else if (saved)
-      r.summary = saved->value("summary", json());
-    if (saved && saved->contains("preview") && (*saved)["preview"].is_string()) {
-      const std::string path = (*saved)["preview"];
-      std::error_code ec;
-      if (!path.empty() && std::filesystem::exists(path, ec)) r.preview = path;
-    }
-    if (r.preview.empty() && outputs_[i] && store_ && o_.preview_points > 0)
+    if (folder_) folder_->report_cached(i, outputs_[i], r);
+    if (r.preview.empty() && outputs_[i] && folder_ && o_.preview_points > 0)
       preview(i, *outputs_[i]);
     emit(events::stage_finished({.stage = r.tag,
                                  .type = r.type,
@@ -240,7 +224,7 @@ class Executor {
         StageContext ctx = context(i);
         out = node.definition->run(inputs, node.params, ctx);
         carry_texture(inputs, *out, ctx);
-        if (store_) persist(i, *out);
+        if (folder_) folder_->keep(i, *out);
       }
     } catch (const Cancelled&) {
       cancelled = true;
@@ -256,7 +240,7 @@ class Executor {
     r.peak_rss_mb = peak_rss_mb();
     if (out) {
       r.summary = summarize_data(*out);
-      if (store_ && o_.preview_points > 0) {
+      if (folder_ && o_.preview_points > 0) {
         // A writer's output is its input: point at the input's preview instead of a copy.
         if (node.definition->kind == StageKind::Writer && !node.inputs.empty()) {
           std::lock_guard lock(mutex_);
@@ -264,7 +248,7 @@ class Executor {
         }
         if (r.preview.empty()) preview(i, *out);
       }
-      if (store_) save_report(i);
+      if (folder_) folder_->keep_report(i, r);
     }
     std::lock_guard lock(mutex_);
     if (out) {
@@ -297,29 +281,9 @@ class Executor {
     wake_.notify_all();
   }
 
-  void persist(std::size_t i, const Data& out) {
-    const StageNode& node = p_.nodes[i];
-    if (node.definition->kind == StageKind::Writer) {
-      store_->mark_writer_done(node, hashes_[i]);
-    } else if (!detail::reads_a_file(node)) {
-      store_->save(hashes_[i], out);
-    }
-  }
-
-  void save_report(std::size_t i) {
-    try {
-      store_->save_report(hashes_[i], {{"tag", reports_[i].tag},
-                                       {"type", reports_[i].type},
-                                       {"summary", reports_[i].summary},
-                                       {"preview", reports_[i].preview}});
-    } catch (const std::exception&) {
-      // Only a resumed run's report of this stage would be poorer.
-    }
-  }
-
   void preview(std::size_t i, const Data& out) {
     try {
-      reports_[i].preview = store_->write_preview(p_.nodes[i], hashes_[i], out, o_.preview_points);
+      reports_[i].preview = folder_->write_preview(i, out);
     } catch (const Error& e) {
       emit(events::warning(reports_[i].tag, std::string("no preview: ") + e.what()));
     }
@@ -328,14 +292,8 @@ class Executor {
   // After any run, finished or not: the folder keeps this pipeline's results and, within the
   // budget, the most recently used of earlier runs.
   void keep_within_budget(CacheReport& cache) {
-    const std::uint64_t budget =
-        o_.keep_intermediate ? std::numeric_limits<std::uint64_t>::max() : o_.cache_budget_bytes;
     try {
-      const detail::CacheUse use =
-          store_->keep_within(budget, std::set<std::uint64_t>(hashes_.begin(), hashes_.end()));
-      cache.bytes = use.bytes;
-      cache.results = use.results;
-      cache.evicted = use.evicted;
+      folder_->keep_within_budget(cache);
     } catch (const std::exception& e) {
       emit(events::warning(std::string("the run folder's cache was not trimmed: ") + e.what()));
     }
@@ -352,7 +310,7 @@ class Executor {
       report.cache.reused += s.status == StageStatus::Cached;
       report.cache.ran += s.status == StageStatus::Done || s.status == StageStatus::Failed;
     }
-    if (store_) keep_within_budget(report.cache);
+    if (folder_) keep_within_budget(report.cache);
     emit(events::pipeline_finished(report.ok          ? events::run_status::kOk
                                    : report.cancelled ? events::run_status::kCancelled
                                                       : events::run_status::kFailed,
