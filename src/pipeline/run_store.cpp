@@ -16,8 +16,17 @@
 namespace cloudforge::pipeline::detail {
 namespace {
 
-constexpr std::uint64_t kFnvOffset = 0xcbf29ce484222325ull, kFnvPrime = 0x100000001b3ull;
+constexpr std::uint64_t kFnvOffset = 0xcbf29ce484222325ull;
+constexpr std::uint64_t kMultiplier = 0x9e3779b97f4a7c15ull;  // odd, bits well spread
 constexpr const char* kFormatVersion = "cloudforge-run-2";
+
+// One step per 8-byte word: the multiply carries low bits up, the shift carries high bits down
+// (with the multiply alone, two words differing only in their top bit, e.g. two floats' signs,
+// hashed the same).
+inline std::uint64_t mix(std::uint64_t h, std::uint64_t w) {
+  h = (h ^ w) * kMultiplier;
+  return h ^ (h >> 31);
+}
 
 std::uint64_t fnv(std::uint64_t h, const void* data, std::size_t size) {
   const auto* p = static_cast<const unsigned char*>(data);
@@ -25,9 +34,9 @@ std::uint64_t fnv(std::uint64_t h, const void* data, std::size_t size) {
   for (; i + 8 <= size; i += 8) {
     std::uint64_t w;
     std::memcpy(&w, p + i, 8);
-    h = (h ^ w) * kFnvPrime;
+    h = mix(h, w);
   }
-  for (; i < size; ++i) h = (h ^ p[i]) * kFnvPrime;
+  for (; i < size; ++i) h = mix(h, p[i]);
   return h;
 }
 

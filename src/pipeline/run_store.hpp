@@ -11,7 +11,8 @@
 
 namespace cloudforge::pipeline::detail {
 
-// 64-bit content hash of a file's bytes (FNV-1a over 8-byte words); throws IoError.
+// 64-bit content hash of a file's bytes (a multiply-xorshift step per 8-byte word); throws
+// IoError.
 std::uint64_t hash_file(const std::string& path);
 // A stage's key: the tool's id, its type, parameters, its inputs' keys and, for readers, the
 // content of the file read.

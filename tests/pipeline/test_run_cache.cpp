@@ -205,3 +205,14 @@ TEST(RunCache, TheBudgetEvictsTheLeastRecentlyUsedFirst) {
         << key;
   }
 }
+
+TEST(RunCache, FilesDifferingOnlyInTopBitsHashApart) {
+  test::TempDir dir;
+  // Two floats' signs flipped (bit 63 of two 8-byte words): a multiply-only hash missed it.
+  std::string a(16, '\0'), b(16, '\0');
+  b[7] = static_cast<char>(0x80);
+  b[15] = static_cast<char>(0x80);
+  test::write_bytes(dir.file("a"), a);
+  test::write_bytes(dir.file("b"), b);
+  EXPECT_NE(detail::hash_file(dir.file("a")), detail::hash_file(dir.file("b")));
+}
