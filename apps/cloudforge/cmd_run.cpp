@@ -4,8 +4,8 @@
 #include <csignal>
 #include <cstdio>
 #include <fstream>
-#include <map>
 
+#include "byte_size.hpp"
 #include "cli_context.hpp"
 #include "cloudforge/core/error.hpp"
 #include "cloudforge/core/printable.hpp"
@@ -13,6 +13,7 @@
 #include "cloudforge/pipeline/events.hpp"
 #include "cloudforge/pipeline/executor.hpp"
 #include "cloudforge/viewer/monitor_feed.hpp"
+#include "run_terminal.hpp"
 #include "signal_cleanup.hpp"
 #include "viewer_session.hpp"
 
@@ -40,7 +41,9 @@ struct RunCliOptions {
   std::string pipeline;
   std::vector<std::string> set, vars;
   std::string input, output, events, workdir;
-  bool keep_intermediate = false, resume = false;
+  bool keep_intermediate = false, resume = false, no_cache = false;
+  std::string cache_budget = "2GiB";
+  std::string progress = "auto";
   std::size_t jobs = 2;
   bool monitor = false;
   bool mkdir = false;
@@ -80,70 +83,6 @@ void add_pipeline_options(CLI::App* sub, RunCliOptions& o) {
   sub->add_flag("--mkdir", o.mkdir, "Create writers' missing folders (refused otherwise)");
 }
 
-// Live terminal view: a status line of running stages, a line per finished stage.
-class TerminalView {
- public:
-  TerminalView(bool quiet) : quiet_(quiet), tty_(::isatty(STDERR_FILENO) == 1) {}
-
-  void operator()(const json& e) {
-    if (quiet_) return;
-    const std::string_view kind = events::name_of(e);
-    if (kind == events::kStageStarted) {
-      running_[e[field::kStage]] = 0.0;
-    } else if (kind == events::kProgress) {
-      running_[e[field::kStage]] = e[field::kFraction].get<double>();
-    } else if (kind == events::kStageFinished || kind == events::kError ||
-               kind == events::kStageCancelled) {
-      running_.erase(e[field::kStage].get<std::string>());
-      clear();
-      print_finished(e);
-    } else if (kind == events::kWarning) {
-      clear();
-      const std::string stage =
-          e.contains(field::kStage) ? e[field::kStage].get<std::string>() + ": " : "";
-      std::fprintf(stderr, "cloudforge: warning: %s\n",
-                   printable(stage + e[field::kMessage].get<std::string>()).c_str());
-    }
-    draw();
-  }
-
-  void clear() {
-    if (drawn_) std::fprintf(stderr, "\r\033[K");
-    drawn_ = false;
-  }
-
- private:
-  bool quiet_, tty_, drawn_ = false;
-  std::map<std::string, double> running_;
-
-  void draw() {
-    if (!tty_ || running_.empty()) return;
-    std::string line;
-    for (const auto& [tag, f] : running_) {
-      const int filled = static_cast<int>(f * 10 + 0.5);
-      line += "[" + std::string(static_cast<std::size_t>(filled), '#') +
-              std::string(static_cast<std::size_t>(10 - filled), '.') + "] " + tag + "  ";
-    }
-    std::fprintf(stderr, "\r\033[K%s", line.substr(0, 200).c_str());
-    std::fflush(stderr);
-    drawn_ = true;
-  }
-
-  static void print_finished(const json& e) {
-    const std::string_view kind = events::name_of(e);
-    const std::string stage = e[field::kStage];
-    if (kind == events::kError) {
-      std::fprintf(stderr, "  failed    %s: %s\n", stage.c_str(),
-                   e[field::kMessage].get<std::string>().c_str());
-    } else if (kind == events::kStageCancelled) {
-      std::fprintf(stderr, "  cancelled %s\n", stage.c_str());
-    } else {
-      std::fprintf(stderr, "  %-9s %s (%.2f s)\n", e[field::kStatus].get<std::string>().c_str(),
-                   stage.c_str(), e[field::kWallS].get<double>());
-    }
-  }
-};
-
 std::string describe_output(const json& s) {
   if (s.is_null()) return "";
   if (s["type"] == "mesh") {
@@ -158,7 +97,8 @@ std::string describe_output(const json& s) {
   return text;
 }
 
-void print_table(const RunReport& report) {
+// `run` is null without a run folder.
+void print_table(const RunReport& report, const RunOptions* run) {
   std::printf("%-24s %-28s %-9s %9s %9s %9s  %s\n", "stage", "type", "status", "wall s", "cpu s",
               "rss MB", "output");
   for (const StageReport& s : report.stages) {
@@ -167,6 +107,16 @@ void print_table(const RunReport& report) {
                 describe_output(s.summary).c_str());
   }
   std::printf("total %.3f s\n", report.wall_seconds);
+  if (run == nullptr) return;
+  const CacheReport& c = report.cache;
+  std::printf("reused %zu stage%s, ran %zu; the run folder keeps %zu result%s, %s", c.reused,
+              c.reused == 1 ? "" : "s", c.ran, c.results, c.results == 1 ? "" : "s",
+              byte_size_text(c.bytes).c_str());
+  if (run->keep_intermediate)
+    std::printf(" (--keep-intermediate: no budget)\n");
+  else
+    std::printf(" (budget %s%s)\n", byte_size_text(run->cache_budget_bytes).c_str(),
+                c.evicted ? (", " + std::to_string(c.evicted) + " older evicted").c_str() : "");
 }
 
 }  // namespace
@@ -178,12 +128,39 @@ Runner add_run_command(CLI::App& app, const GlobalOptions& global) {
   add_pipeline_options(sub, *o);
   sub->add_option("--events", o->events, "Write run events as JSON lines to this file");
   sub->add_option("--workdir", o->workdir,
-                  "Run folder: previews, events.jsonl, saved stage outputs for --resume");
-  sub->add_flag("--keep-intermediate", o->keep_intermediate,
-                "Keep every stage's output in WORKDIR/stages after success");
-  sub->add_flag(
-      "--resume", o->resume,
-      "Skip stages whose inputs and parameters are unchanged since the last run in WORKDIR");
+                  "Run folder: previews, events.jsonl and saved stage results; a run again in "
+                  "the same folder reuses the results of unchanged stages");
+  auto* budget = sub->add_option("--cache-budget", o->cache_budget,
+                                 "Results of earlier runs kept in WORKDIR (e.g. 500MiB, 2GiB; "
+                                 "least recently used removed first)")
+                     ->capture_default_str()
+                     ->check(CLI::Validator(
+                         [](std::string& text) {
+                           try {
+                             parse_byte_size(text, "--cache-budget");
+                             return std::string();
+                           } catch (const Error& e) {
+                             const std::string what = e.what();  // CLI11 names the option itself
+                             const std::size_t colon = what.find(": ");
+                             return colon == std::string::npos ? what : what.substr(colon + 2);
+                           }
+                         },
+                         "SIZE"));
+  auto* keep = sub->add_flag("--keep-intermediate", o->keep_intermediate,
+                             "Keep every stage result in WORKDIR: no --cache-budget");
+  keep->excludes(budget);
+  auto* no_cache =
+      sub->add_flag("--no-cache", o->no_cache,
+                    "Recompute every stage, reusing nothing (results are still saved)");
+  sub->add_flag("--resume", o->resume,
+                "Reuse the results of unchanged stages (the default with --workdir; kept for "
+                "old scripts)")
+      ->excludes(no_cache);
+  sub->add_option("--progress", o->progress,
+                  "Progress bars on stderr: auto (when it is a terminal), always, never "
+                  "(-q: never)")
+      ->capture_default_str()
+      ->check(CLI::IsMember({"auto", "always", "never"}));
   sub->add_option("--jobs", o->jobs, "Stages run at the same time")
       ->capture_default_str()
       ->check(CLI::Range(1, 64));
@@ -192,9 +169,10 @@ Runner add_run_command(CLI::App& app, const GlobalOptions& global) {
                 "after the run until Ctrl-C");
   add_serve_options(sub, o->serve);
   return [o, &global]() {
-    if ((o->resume || o->keep_intermediate) && o->workdir.empty()) {
-      throw InvalidArgument("--resume/--keep-intermediate", "need --workdir");
+    if ((o->resume || o->keep_intermediate || o->no_cache) && o->workdir.empty()) {
+      throw InvalidArgument("--resume/--no-cache/--keep-intermediate", "need --workdir");
     }
+    const std::uint64_t budget_bytes = parse_byte_size(o->cache_budget, "--cache-budget");
     const Pipeline pipeline =
         load_pipeline(o->pipeline, StageRegistry::builtin(), overrides_from(*o));
     std::shared_ptr<void> remove_temporary;  // declared before the monitor: removed after it stops
@@ -212,7 +190,8 @@ Runner add_run_command(CLI::App& app, const GlobalOptions& global) {
     RunOptions run;
     run.workdir = o->workdir;
     run.keep_intermediate = o->keep_intermediate;
-    run.resume = o->resume;
+    run.reuse = !o->no_cache;
+    run.cache_budget_bytes = budget_bytes;
     run.jobs = o->jobs;
     run.cancel = &g_interrupted;
     std::vector<std::unique_ptr<std::ofstream>> logs;
@@ -231,7 +210,10 @@ Runner add_run_command(CLI::App& app, const GlobalOptions& global) {
     check_files(pipeline, files);
     if (!o->workdir.empty()) log_to(workdir_log);
     if (!o->events.empty()) log_to(o->events);
-    auto view = std::make_shared<TerminalView>(global.quiet);
+    auto view =
+        std::make_shared<RunTerminal>(global.quiet, o->progress == "always"  ? ProgressMode::Always
+                                                    : o->progress == "never" ? ProgressMode::Never
+                                                                             : ProgressMode::Auto);
     run.sinks.push_back([view](const json& e) { (*view)(e); });
     std::unique_ptr<viewer::ViewerServer> monitor;
     std::shared_ptr<viewer::MonitorFeed> feed;
@@ -250,7 +232,7 @@ Runner add_run_command(CLI::App& app, const GlobalOptions& global) {
     const RunReport report = run_pipeline(pipeline, run);
     install_signal_cleanup();  // back to the handlers every command has
     view->clear();
-    if (!global.quiet) print_table(report);
+    if (!global.quiet) print_table(report, o->workdir.empty() ? nullptr : &run);
     if (monitor && !report.cancelled) {
       std::printf("cloudforge: run finished; the monitor stays at %s (Ctrl-C to stop)\n",
                   monitor->url().c_str());
@@ -260,7 +242,7 @@ Runner add_run_command(CLI::App& app, const GlobalOptions& global) {
     }
     if (report.cancelled) {
       std::fprintf(stderr, "cloudforge: interrupted; finished outputs are kept%s\n",
-                   o->workdir.empty() ? "" : " (rerun with --resume to go on)");
+                   o->workdir.empty() ? "" : " (run it again with this --workdir to go on)");
       return 128 + g_signal.load();  // 130 for SIGINT, 143 for SIGTERM
     }
     if (!report.ok) {
