@@ -163,6 +163,11 @@ StageDefinition color_from_cloud_stage() {
       "each vertex blends its k nearest points' colours by distance",
       std::move(p), [](const std::vector<Data>& in, const Transfer& o, StageContext& ctx) {
         TriangleMesh mesh = *in.at(0).mesh;
+        if (!in.at(1).cloud->has_colors()) {
+          // A general pipeline meets uncoloured scans too: say so rather than fail the run.
+          detail::warn(ctx, "the cloud has no colours: the mesh is left uncoloured");
+          return Data::of(std::move(mesh));
+        }
         const ColorTransferResult r = transfer_vertex_colors(mesh, *in.at(1).cloud, o);
         if (r.too_far > 0) {
           detail::warn(ctx, std::to_string(r.too_far) + " of " +
