@@ -39,6 +39,48 @@ TEST(CliScanToModel, ShippedPipelineRecoversThePosesAndTheSurface) {
   EXPECT_GT(j["normal_consistency"].get<double>(), 0.98);
 }
 
+// The pipeline the README gives for a user's own scans: three scans in their scanners' frames,
+// with outliers, read from files (as a user's), to a coloured mesh and the poses.
+TEST(CliScanToModel, YourOwnScansPipelineRegistersThreeScanFiles) {
+  test::TempDir dir;
+  const std::string cd = "cd " + std::string(CLOUDFORGE_FIXTURES_DIR) + "/../.. && ";
+  std::string scans = "[";
+  for (int v = 0; v < 3; ++v) {
+    scans += std::string(v ? "," : "") + R"({"type": "synth.range_scan", "view": )" +
+             std::to_string(v) + R"(, "views": 4, "frame": "scanner", "normals": false, "seed": )" +
+             std::to_string(v + 1) + R"(, "noise": 0.003, "outliers": 0.01}, )" +
+             R"({"type": "writers.pcd", "filename": ")" +
+             dir.file("s" + std::to_string(v) + ".pcd") + "\"}";
+  }
+  scans += R"(, {"type": "synth.scene_truth", "tag": "truth", "views": 4, "poses_out": ")" +
+           dir.file("true_poses.json") +
+           R"("}, {"type": "writers.ply", "inputs": "truth", "filename": ")" +
+           dir.file("truth.ply") + "\"}]";
+  test::write_bytes(dir.file("scans.json"), scans);
+  auto r = run_cli("run " + dir.file("scans.json") + " -q");
+  ASSERT_EQ(r.code, 0) << r.err;
+  const std::string vars = " --var a=" + dir.file("s0.pcd") + " --var b=" + dir.file("s1.pcd") +
+                           " --var c=" + dir.file("s2.pcd") + " --var out=" + dir.file("model");
+  r = run_cli("run pipelines/scans_to_model.json" + vars +
+                  " --mkdir -q --set registered.voxel_size=0.02 --set poisson.depth=8",
+              cd);
+  ASSERT_EQ(r.code, 0) << r.err;
+  const TriangleMesh model = read_mesh(dir.file("model/model.ply"));
+  EXPECT_GT(model.triangles.size(), 50000u);
+  EXPECT_EQ(model.vertex_colors.size(), model.vertices.size());
+  // Three of the four true poses: paired by name ("scan 0" ... "scan 2").
+  const auto c = run_cli("compare " + dir.file("model/model.ply") + " " + dir.file("truth.ply") +
+                         " --poses " + dir.file("model/poses.json") + " --true-poses " +
+                         dir.file("true_poses.json") + " --json");
+  ASSERT_EQ(c.code, 0) << c.err;
+  const nlohmann::json j = nlohmann::json::parse(c.out);
+  EXPECT_EQ(j["poses"]["scans"].size(), 3u);
+  EXPECT_LT(j["poses"]["max_translation"].get<double>(), 0.002);
+  EXPECT_LT(j["poses"]["max_rotation_deg"].get<double>(), 0.02);
+  // Three scans see less than four do: the truth's far corners count against recall.
+  EXPECT_GT(j["precision"].get<double>(), 0.99);
+}
+
 // Poses without their truth, or lists that cannot be paired, are usage errors.
 TEST(CliScanToModel, ComparePosesNeedBothListsThatPair) {
   test::TempDir dir;
