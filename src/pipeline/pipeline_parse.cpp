@@ -99,6 +99,7 @@ class Parser {
     apply_overrides();
     validate_params();
     check_formats();
+    if (!overrides_.base_dir.empty()) rebase_file_names();
     Pipeline out;
     out.source = problems_.source;
     for (const Draft& d : drafts_) {
@@ -363,6 +364,19 @@ class Parser {
     }
   }
 
+  // Relative file names become names under base_dir, so the run reads what validation checked.
+  void rebase_file_names() {
+    for (std::size_t i = 0; i < drafts_.size() && i < params_.size(); ++i) {
+      if (drafts_[i].def == nullptr) continue;
+      for (const std::string& name : file_params(*drafts_[i].def)) {
+        const auto it = params_[i].find(name);
+        if (it == params_[i].end() || !it->is_string() || it->get<std::string>().empty()) continue;
+        const std::filesystem::path file = it->get<std::string>();
+        if (file.is_relative()) *it = (overrides_.base_dir / file).string();
+      }
+    }
+  }
+
   void validate_params() {
     for (Draft& d : drafts_) {
       json values = json::object();
@@ -621,6 +635,19 @@ class Parser {
 };
 
 }  // namespace
+
+std::vector<std::string> file_params(const StageDefinition& definition) {
+  std::vector<std::string> names;
+  for (const ParamSpec& spec : definition.params) {
+    if (spec.type == ParamType::Path) names.push_back(spec.name);
+  }
+  for (const auto* list : {&definition.input_patterns, &definition.output_files}) {
+    for (const std::string& name : *list) {
+      if (std::find(names.begin(), names.end(), name) == names.end()) names.push_back(name);
+    }
+  }
+  return names;
+}
 
 std::string Problem::text() const {
   std::string s = source;

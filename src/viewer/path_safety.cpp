@@ -39,6 +39,22 @@ std::optional<fs::path> resolve_under_root(const fs::path& root, std::string_vie
   return target;
 }
 
+std::optional<fs::path> confine_under_root(const fs::path& root, std::string_view file) {
+  if (file.empty() || file.find('\0') != std::string_view::npos) return std::nullopt;
+  const fs::path given{std::string(file)};
+  for (const fs::path& part : given) {
+    if (part == "..") return std::nullopt;
+  }
+  std::error_code ec;
+  const fs::path canonical_root = fs::canonical(root, ec);
+  if (ec) return std::nullopt;
+  // weakly_canonical resolves the part that exists (every symlink in it) and appends the rest.
+  const fs::path target =
+      fs::weakly_canonical(given.is_absolute() ? given : canonical_root / given, ec);
+  if (ec || !is_inside(canonical_root, target)) return std::nullopt;
+  return target;
+}
+
 std::string_view content_type_for(const fs::path& path) {
   static constexpr std::array<std::pair<std::string_view, std::string_view>, 12> kTypes{{
       {".html", "text/html; charset=utf-8"},

@@ -25,6 +25,8 @@
 #include "cloudforge/io/format.hpp"
 #include "cloudforge/viewer/path_safety.hpp"
 #include "connection_pool.hpp"
+#include "editor_routes.hpp"
+#include "http_json.hpp"
 
 namespace cloudforge::viewer {
 namespace {
@@ -32,15 +34,8 @@ namespace {
 namespace fs = std::filesystem;
 using nlohmann::json;
 
-void send_json(httplib::Response& res, const json& body, int status = 200) {
-  res.status = status;
-  res.set_header("Cache-Control", "no-store");
-  res.set_content(body.dump(), "application/json");
-}
-
-void send_error(httplib::Response& res, int status, const std::string& message) {
-  send_json(res, {{"error", message}}, status);
-}
+using detail::send_error;
+using detail::send_json;
 
 // Serves `size` bytes at `data`, kept alive by `owner`, without copying them; a single byte range
 // is clamped to them (206), one past their end is 416, anything else gets them whole.
@@ -195,6 +190,8 @@ struct ViewerServer::Impl {
   bool loopback = true;                  // bound to a loopback address (Host names checked)
   std::vector<std::string> host_names;   // lower-case Host values answered on loopback
   std::vector<std::string> own_origins;  // "http://NAME:PORT" of our own page
+  std::string token;                     // the editor's; "" without it
+  std::unique_ptr<detail::EditorRoutes> editor;
 
   // An error message as the page may see it: paths relative to the browse root (or file names).
   std::string public_message(const std::string& message) const {
@@ -360,6 +357,7 @@ struct ViewerServer::Impl {
       send_json(res, {{"mode", options.mode},
                       {"browse", !options.browse_root.empty()},
                       {"monitor", events != nullptr},
+                      {"editor", editor != nullptr},
                       {"point_budget", layers->point_budget()},
                       {"color_mode", options.color_mode.empty() ? "auto" : options.color_mode}});
     });
@@ -402,7 +400,13 @@ struct ViewerServer::Impl {
       send_blob(req, res, blob, *blob);
     });
     if (!options.browse_root.empty()) browse_routes();
-    if (events) event_routes();
+    if (options.editor) {
+      editor = std::make_unique<detail::EditorRoutes>(options.browse_root, layers, token);
+      editor->add_to(http, [this](httplib::Response& res, const std::function<void()>& body) {
+        guarded(res, body);
+      });
+    }
+    if (events || editor) event_routes();
     get(".*",
         [this](const httplib::Request& req, httplib::Response& res) { static_file(req, res); });
   }
@@ -448,7 +452,10 @@ struct ViewerServer::Impl {
   }
 
   void event_routes() {
-    get("/api/events", [this](const httplib::Request&, httplib::Response& res) {
+    get("/api/events", [this](const httplib::Request& req, httplib::Response& res) {
+      // The monitor's run, or with the editor one of its runs (?run=ID; none: the latest).
+      auto log = events ? events : editor->events(req.get_param_value("run"));
+      if (!log) return send_error(res, 404, "no such run");
       auto slot = stream_slots->try_acquire();
       if (!slot) {
         res.set_header("Retry-After", "5");
@@ -459,7 +466,6 @@ struct ViewerServer::Impl {
       }
       res.set_header("Cache-Control", "no-store");
       auto next = std::make_shared<std::size_t>(0);
-      auto log = events;
       res.set_chunked_content_provider(
           "text/event-stream", [log, next, slot](std::size_t, httplib::DataSink& sink) {
             const auto batch = log->wait_since(*next, std::chrono::milliseconds(500));
@@ -514,6 +520,10 @@ int ViewerServer::start() {
   if (s.options.host.empty()) {
     throw InvalidArgument("host", "empty: give an address such as 127.0.0.1 or 0.0.0.0");
   }
+  if (s.options.editor && s.options.browse_root.empty()) {
+    throw InvalidArgument("editor", "needs a workspace root (browse_root)");
+  }
+  if (s.options.editor) s.token = detail::random_token();
   if (!is_color_mode(s.options.color_mode)) {
     throw InvalidArgument("color_mode", "'" + s.options.color_mode +
                                             "': give rgb, height, normal, solid or field:NAME");
@@ -553,7 +563,12 @@ void ViewerServer::stop() {
 std::string ViewerServer::url() const {
   const std::string& host = impl_->options.host;
   const bool v6 = host.find(':') != std::string::npos;
-  return "http://" + (v6 ? "[" + host + "]" : host) + ":" + std::to_string(impl_->port) + "/";
+  return "http://" + (v6 ? "[" + host + "]" : host) + ":" + std::to_string(impl_->port) + "/" +
+         (impl_->token.empty() ? "" : "?token=" + impl_->token);
+}
+
+std::string ViewerServer::token() const {
+  return impl_->token;
 }
 
 // The bundle's folder relative to the installed executable's (src/viewer/CMakeLists.txt).

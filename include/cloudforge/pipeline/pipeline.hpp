@@ -6,6 +6,7 @@
 // several stages — a writer, chosen by extension) or an object {"type": "filters.merge", "tag":
 // "m", "inputs": ["a", "b"], params...}. A stage without "inputs" takes the previous stage, or all
 // consecutive readers just before it.
+#include <filesystem>
 #include <map>
 #include <optional>
 #include <string>
@@ -57,7 +58,14 @@ struct PipelineOverrides {
   std::map<std::string, std::string> variables;          // replace ${name} in string values
   std::optional<std::string> input;                      // filename of the only reader
   std::optional<std::string> output;                     // filename of the only writer
+  // Relative file names (path parameters, file patterns, other written files) are taken
+  // against this folder, as if the run started there; empty: the working directory.
+  std::filesystem::path base_dir;
 };
+
+// The parameters of `definition` that name files: every path-typed one, the file patterns it
+// reads and the other files it writes.
+std::vector<std::string> file_params(const StageDefinition& definition);
 
 // Every problem found; nothing has run when this is thrown. what() is one problem per line.
 class PipelineError : public Error {

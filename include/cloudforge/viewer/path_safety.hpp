@@ -13,6 +13,12 @@ namespace cloudforge::viewer {
 std::optional<std::filesystem::path> resolve_under_root(const std::filesystem::path& root,
                                                         std::string_view request);
 
+// Where a file a pipeline names (absolute, or relative to `root`; it need not exist yet) lies,
+// when that is inside `root`: no `..` component, no NUL, and the longest existing prefix
+// canonicalised (symlinks followed) inside the canonical root; nullopt otherwise.
+std::optional<std::filesystem::path> confine_under_root(const std::filesystem::path& root,
+                                                        std::string_view file);
+
 // True when `path` is `root` or inside it, comparing canonical paths component by component.
 bool is_inside(const std::filesystem::path& root, const std::filesystem::path& path);
 

@@ -20,6 +20,9 @@ struct ServerOptions {
   std::filesystem::path web_dir;      // the built front end (index.html, app.js)
   std::filesystem::path browse_root;  // `serve --root`: files under it may be listed and opened
   std::string mode = "view";          // "view", "serve" or "monitor": what the page opens with
+  // `serve --root`: the pipeline editor's API (stages, validate, open/save, run). Its POSTs that
+  // change state need the per-server token url() carries, sent as X-Cloudforge-Token.
+  bool editor = false;
   // The page's first colour mode: "" (auto), rgb, height, normal, solid or field:NAME (a layer
   // without it falls back as the viewer's menu does).
   std::string color_mode;
@@ -52,7 +55,10 @@ class ViewerServer {
   // Blocks until stop() (from another thread or a signal handler's watcher).
   void wait();
   void stop();
+  // The page's address; with the editor, "?token=..." that the page sends back.
   std::string url() const;
+  // The editor's random token (128 bits, hex), made by start(); "" without the editor.
+  std::string token() const;
 
  private:
   struct Impl;
