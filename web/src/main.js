@@ -1,8 +1,9 @@
 // Entry point: asks the server what it serves (files, a folder, a pipeline run) and sets up the
-// viewer, the folder browser or the monitor.
+// viewer, the folder browser with the pipeline editor, or the monitor.
 import { Viewer } from './viewer.js';
 import { Panel } from './panel.js';
 import { Monitor } from './monitor.js';
+import { Editor } from './editor.js';
 import { fetchJson } from './layers.js';
 
 const $ = (id) => document.getElementById(id);
@@ -90,6 +91,10 @@ async function main() {
   } else if (config.mode === 'serve') {
     $('browser').hidden = false;
     await browse(viewer, panel, '', errors);
+    if (config.editor) {
+      state.editor = new Editor(viewer, panel, errors);
+      await state.editor.start();
+    }
   } else {
     const layers = await fetchJson('/api/layers');
     await Promise.all(layers.map((l) => openLayer(viewer, panel, l.id, errors)));

@@ -1,6 +1,8 @@
-// The live monitor: the pipeline as a graph of stages whose states follow the run's events
-// (server-sent events), and each stage's preview shown in the viewer.
+// The live monitor: the pipeline as a graph of stages (graph_view.js, the editor's component)
+// whose states follow the run's events (server-sent events), and each stage's preview shown in
+// the viewer.
 import { fetchJson } from './layers.js';
+import { GraphView } from './graph_view.js';
 import { formatNumber } from './colormap.js';
 import { RunEvent } from './run_events.js';
 
@@ -14,9 +16,11 @@ function describe(summary) {
 }
 
 export class Monitor {
-  constructor(viewer, panel) {
+  // `graph`: the editor's canvas when a run takes it over; else the page's own.
+  constructor(viewer, panel, graph = null) {
     this.viewer = viewer;
     this.panel = panel;
+    this.graph = graph || new GraphView($('stage-graph'), { onSelect: (tag) => this.select(tag) });
     this.stages = new Map();
     this.pinned = null; // a stage the user clicked: its preview stays shown
     this.shown = null; // {tag, layer}
@@ -25,11 +29,25 @@ export class Monitor {
     this.finished = false;
   }
 
-  start() {
+  start(url = '/api/events') {
     $('monitor').hidden = false;
-    const source = new EventSource('/api/events');
+    $('workbench').hidden = false;
+    const source = new EventSource(url);
+    this.source = source;
     source.onmessage = (m) => this.handle(JSON.parse(m.data));
     source.addEventListener('end', () => source.close()); // a finished run is not replayed
+  }
+
+  stop() {
+    if (this.source) this.source.close();
+  }
+
+  // A click on a stage: its preview stays shown.
+  select(tag) {
+    const stage = this.stages.get(tag);
+    if (!stage) return;
+    this.pinned = stage;
+    this.showPreview(stage);
   }
 
   handle(e) {
@@ -48,7 +66,9 @@ export class Monitor {
         if (!stage) break;
         this.setState(stage, e.status);
         stage.bar.style.width = '100%';
-        stage.detail.textContent = `${formatNumber(e.wall_s)} s · ${describe(e.summary)}`;
+        stage.detail.textContent =
+          `${formatNumber(e.wall_s)} s · ${formatNumber(e.peak_rss_mb)} MB · ` +
+          describe(e.summary);
         if (e.preview_layer !== undefined) {
           stage.previewLayer = e.preview_layer;
           if (!this.pinned) this.showPreview(stage);
@@ -74,60 +94,27 @@ export class Monitor {
     }
   }
 
-  // Columns by depth: readers first, each stage one column right of its deepest input.
+  // The run's stages as the DAG, every one waiting.
   build(stages) {
-    const depth = new Map();
-    const depthOf = (s) => {
-      if (depth.has(s.tag)) return depth.get(s.tag);
-      depth.set(s.tag, 0);
-      let d = 0;
-      for (const input of s.inputs) {
-        const from = stages.find((x) => x.tag === input);
-        if (from) d = Math.max(d, depthOf(from) + 1);
-      }
-      depth.set(s.tag, d);
-      return d;
-    };
-    const columns = [];
-    for (const s of stages) (columns[depthOf(s)] ||= []).push(s);
-    const graph = $('stage-graph');
-    graph.replaceChildren();
+    this.graph.setGraph(stages.map((s) => ({ id: s.tag, type: s.type, inputs: s.inputs })));
     this.stages.clear();
     $('run-status').textContent = 'running';
     $('run-status').dataset.status = 'running';
-    for (const column of columns) {
-      const col = document.createElement('div');
-      col.className = 'stage-column';
-      for (const s of column || []) {
-        const box = document.createElement('div');
-        box.className = 'stage';
-        box.dataset.tag = s.tag;
-        const bar = document.createElement('div');
-        box.innerHTML = `<div class="tag"></div><div class="type"></div><div class="inputs"></div><div class="state"></div><div class="bar"></div><div class="detail"></div>`;
-        box.querySelector('.tag').textContent = s.tag;
-        box.querySelector('.type').textContent = s.type;
-        box.querySelector('.inputs').textContent = s.inputs.length
-          ? `← ${s.inputs.join(', ')}`
-          : '';
-        box.querySelector('.bar').append(bar);
-        const stage = {
-          tag: s.tag,
-          box,
-          bar,
-          detail: box.querySelector('.detail'),
-          stateText: box.querySelector('.state'),
-          history: [],
-          previewLayer: undefined,
-        };
-        box.addEventListener('click', () => {
-          this.pinned = stage;
-          this.showPreview(stage);
-        });
-        this.stages.set(s.tag, stage);
-        this.setState(stage, 'waiting');
-        col.append(box);
-      }
-      graph.append(col);
+    for (const s of stages) {
+      const box = this.graph.box(s.tag);
+      const stage = {
+        tag: s.tag,
+        box,
+        bar: box.querySelector('.bar div'),
+        detail: box.querySelector('.detail'),
+        stateText: box.querySelector('.state'),
+        history: [],
+        previewLayer: undefined,
+      };
+      stage.bar.style.width = '0%';
+      stage.detail.textContent = '';
+      this.stages.set(s.tag, stage);
+      this.setState(stage, 'waiting');
     }
   }
 

@@ -31,7 +31,7 @@ function run(cli, ...argv) {
   return execFileSync(cli, argv, { encoding: 'utf8' });
 }
 
-// Starts `cloudforge ARGS...` and resolves {url, proc} once it prints its URL.
+// Starts `cloudforge ARGS...` and resolves {url, printed, proc} once it prints its URL.
 function startServer(cli, argv, timeoutMs = 60000) {
   return new Promise((resolve, reject) => {
     const proc = spawn(cli, argv, { stdio: ['ignore', 'pipe', 'pipe'] });
@@ -43,10 +43,12 @@ function startServer(cli, argv, timeoutMs = 60000) {
     }, timeoutMs);
     proc.stdout.on('data', (d) => {
       out += d;
-      const m = out.match(/(http:\/\/[^\s]+\/) \(Ctrl-C/);
+      // serve prints the editor's token in the URL (?token=): `url` is the address without it.
+      const m = out.match(/(http:\/\/[^\s?]+\/)(\?\S*)? \(Ctrl-C/);
       if (m) {
         clearTimeout(timer);
-        resolve({ url: m[1], proc, output: () => out, errors: () => err });
+        const printed = m[1] + (m[2] || '');
+        resolve({ url: m[1], printed, proc, output: () => out, errors: () => err });
       }
     });
     proc.stderr.on('data', (d) => {
