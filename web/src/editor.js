@@ -56,7 +56,7 @@ export class Editor {
 
   say(text, isError = false) {
     $('editor-message').textContent = text;
-    $('editor-message').className = isError ? 'error' : '';
+    $('editor-message').className = isError ? 'failure' : '';
     if (isError) this.errors.push(text);
   }
 
