@@ -92,6 +92,7 @@ StageDefinition icp_stage() {
         return run_pair(in, o, t, 1, ctx);
       });
   s.inputs = {{"source", kPointCloud, false}, {"target", kPointCloud, false}};
+  s.output_files = {"transform_out"};
   return s;
 }
 
@@ -108,6 +109,7 @@ StageDefinition global_stage() {
         return run_pair(in, o, std::nullopt, o.seed, ctx);
       });
   s.inputs = {{"source", kPointCloud, false}, {"target", kPointCloud, false}};
+  s.output_files = {"transform_out"};
   return s;
 }
 

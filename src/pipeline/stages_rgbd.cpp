@@ -83,6 +83,7 @@ StageDefinition rgbd_reader() {
         return Data::of(std::move(c));
       });
   s.kind = StageKind::Reader;
+  s.input_patterns = {"colour"};  // a file name: checked with the pipeline's other files
   s.extensions = {".png", ".tif", ".tiff", ".pgm", ".exr"};
   s.output = kPointCloud;
   return s;

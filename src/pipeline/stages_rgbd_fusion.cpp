@@ -229,7 +229,7 @@ StageDefinition fusion_stage() {
         return fuse_frames(o, ctx);
       });
   s.kind = StageKind::Reader;
-  s.input_patterns = {"depth", "colour"};
+  s.input_patterns = {"depth", "colour", "poses"};
   s.output_files = {"trajectory_out"};
   s.output = kPointCloud | kMesh;
   s.output_for = [p](const ParamValues& v) {
@@ -312,7 +312,7 @@ StageDefinition texture_stage() {
       });
   s.inputs = {{"in", kMesh, false}};
   s.output = kMesh;
-  s.input_patterns = {"colour"};
+  s.input_patterns = {"colour", "poses"};
   s.check = [](const ParamValues& v) {
     std::vector<ParamProblem> out;
     if (v.text("colour").empty()) out.push_back({"colour", "must name the colour images", {}});

@@ -61,6 +61,23 @@ struct EditorFixture : ServerFixture {
   }
 };
 
+// Confinement knows a stage's files only from its declaration: a string parameter that names a
+// file (an image, a file pattern, a pose file, an output) must be declared as one.
+TEST(EditorConfinement, EveryParameterNamingAFileIsDeclared) {
+  for (const auto* s : pipeline::StageRegistry::builtin().all()) {
+    const auto declared = pipeline::file_params(*s);
+    for (const pipeline::ParamSpec& p : s->params) {
+      const bool names_file = p.name.ends_with("_out") ||
+                              p.description.find("image") != std::string::npos ||
+                              p.description.find("file pattern") != std::string::npos ||
+                              p.description.find(".json") != std::string::npos;
+      if (p.type != pipeline::ParamType::String || !names_file) continue;
+      EXPECT_NE(std::find(declared.begin(), declared.end(), p.name), declared.end())
+          << s->name << "." << p.name << " names a file but is not declared as one";
+    }
+  }
+}
+
 TEST_F(EditorFixture, TheUrlCarriesA128BitToken) {
   const std::string token = server->token();
   EXPECT_EQ(token.size(), 32u);
@@ -167,6 +184,16 @@ TEST_F(EditorFixture, ReadersAndWritersOutsideTheWorkspaceAreRefused) {
     EXPECT_EQ(json::parse(run.body)["check"]["problems"][0]["param"], c.param);
   }
   EXPECT_FALSE(fs::exists(dir.path() / "out.ply"));
+  // A stage's other outputs are confined too (registration.icp's transform_out).
+  const json icp = {
+      {"pipeline",
+       {{{"type", "readers.pcd"}, {"tag", "a"}, {"filename", "sub/scan.pcd"}},
+        {{"type", "readers.pcd"}, {"tag", "b"}, {"filename", "sub/scan.pcd"}},
+        {{"type", "registration.icp"}, {"inputs", {"a", "b"}}, {"transform_out", "../pose.txt"}},
+        {{"type", "writers.ply"}, {"filename", "out.ply"}}}}};
+  const json report = json::parse(post("/api/validate", icp.dump(), "").body);
+  ASSERT_FALSE(report["problems"].empty()) << report.dump();
+  EXPECT_EQ(report["problems"][0]["param"], "transform_out") << report.dump();
 }
 
 TEST_F(EditorFixture, AGoodSaveAndRunWorksAndOneRunsAtATime) {
