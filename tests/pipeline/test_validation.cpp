@@ -176,3 +176,15 @@ TEST(PipelineValidation, EveryRegisteredStageHasACompleteSchema) {
     }
   }
 }
+
+// The editor runs pipelines with relative file names taken against its workspace.
+TEST(PipelineValidation, RelativeFileNamesAreTakenAgainstTheBaseFolder) {
+  PipelineOverrides o;
+  o.base_dir = "/work/space";
+  const Pipeline p = parse_pipeline(
+      R"(["in.pcd", {"type": "filters.pass_through", "field": "z"}, "/abs/out.ply"])", "p.json",
+      StageRegistry::builtin(), o);
+  EXPECT_EQ(p.nodes[0].params.text("filename"), "/work/space/in.pcd");
+  EXPECT_EQ(p.nodes[1].params.text("field"), "z");  // not a file
+  EXPECT_EQ(p.nodes[2].params.text("filename"), "/abs/out.ply");
+}

@@ -52,6 +52,23 @@ TEST(PathSafety, RefusesSymlinksOutOfTheRoot) {
   EXPECT_FALSE(resolve_under_root(t.root, "escape_dir"));
 }
 
+// Files a pipeline names need not exist yet (a writer's output): the existing part is resolved.
+TEST(PathSafety, ConfinesFilesThatNeedNotExist) {
+  ServedTree t;
+  const fs::path root = fs::canonical(t.root);
+  EXPECT_EQ(confine_under_root(t.root, "sub/a.pcd"), root / "sub" / "a.pcd");
+  EXPECT_EQ(confine_under_root(t.root, "new/folder/out.ply"), root / "new" / "folder" / "out.ply");
+  EXPECT_EQ(confine_under_root(t.root, (root / "out.ply").string()), root / "out.ply");
+  EXPECT_EQ(confine_under_root(t.root, "inside_link.pcd"), root / "sub" / "a.pcd");
+  EXPECT_FALSE(confine_under_root(t.root, "../out.ply"));
+  EXPECT_FALSE(confine_under_root(t.root, "sub/../a.pcd"));  // `..` is refused even inside
+  EXPECT_FALSE(confine_under_root(t.root, (t.dir.path() / "out.ply").string()));
+  EXPECT_FALSE(confine_under_root(t.root, "escape_dir/new.ply"));  // a link out, then more
+  EXPECT_FALSE(confine_under_root(t.root, "escape.txt"));
+  EXPECT_FALSE(confine_under_root(t.root, std::string("a\0b", 3)));
+  EXPECT_FALSE(confine_under_root(t.root, ""));
+}
+
 TEST(PathSafety, IsInsideComparesWholeComponents) {
   EXPECT_TRUE(is_inside("/srv/data", "/srv/data/a.pcd"));
   EXPECT_TRUE(is_inside("/srv/data", "/srv/data"));

@@ -73,5 +73,24 @@ export function fromPipeline(json, resolved, defs) {
       Object.assign(nodes[i], { tag: r.tag, type: r.type, inputs: r.inputs }),
     );
   }
+  return withWritableTags(nodes);
+}
+
+// A stage without a tag is named after its type by the parser (writers.ply, filters.voxel#2),
+// which a pipeline may not spell (the dot separates --set TAG.PARAM): such stages get a tag
+// from the type's last part, and the inputs naming them follow.
+function withWritableTags(nodes) {
+  const taken = new Set(nodes.map((n) => n.tag));
+  const renamed = new Map();
+  for (const n of nodes) {
+    if (!/[.#]/.test(n.tag)) continue;
+    const base = n.type.split('.').pop();
+    let tag = base;
+    for (let i = 2; taken.has(tag); ++i) tag = `${base}${i}`;
+    taken.add(tag);
+    renamed.set(n.tag, tag);
+    n.tag = tag;
+  }
+  for (const n of nodes) n.inputs = n.inputs.map((i) => renamed.get(i) || i);
   return nodes;
 }

@@ -140,6 +140,39 @@ main('browser.editor', async (t) => {
     );
     check((await page.$$('#stage-graph path.edge')).length === 3, 'with its three wires');
     await page.screenshot({ path: path.join(t.opts.artifacts, 'editor-reopened.png') });
+
+    // A hand-written diamond (implicit chaining into a writer named by its file) opens laid out
+    // left to right: the two branches in one column, the merge after them.
+    fs.writeFileSync(
+      path.join(ws, 'diamond.json'),
+      JSON.stringify([
+        { type: 'readers.pcd', tag: 'scan', filename: 'data/scan_00.pcd' },
+        { type: 'filters.voxel', tag: 'coarse', inputs: 'scan', voxel_size: 0.2 },
+        { type: 'filters.voxel', tag: 'fine', inputs: ['scan'], voxel_size: 0.05 },
+        { type: 'filters.merge', tag: 'both', inputs: ['coarse', 'fine'] },
+        'diamond.ply',
+      ]),
+    );
+    await page.evaluate(() => window.cloudforge.editor.refreshLists());
+    await page.selectOption('#pipeline-list', 'diamond.json');
+    await page.waitForFunction(() => document.querySelectorAll('#stage-graph .stage').length === 5);
+    const box = async (tag) => page.locator(`.stage[data-tag="${tag}"]`).boundingBox();
+    const [scan, coarse, fine, both] = await Promise.all(
+      ['scan', 'coarse', 'fine', 'both'].map(box),
+    );
+    check(
+      coarse.x === fine.x && coarse.y !== fine.y && scan.x < coarse.x && both.x > coarse.x,
+      'a diamond opens with its branches side by side in one layer',
+    );
+    check((await page.$$('#stage-graph path.edge')).length === 5, 'and its five wires');
+    await page.waitForFunction(
+      () => document.getElementById('editor-message').textContent === 'opened diamond.json',
+    );
+    check(
+      (await page.evaluate(() => document.body.dataset.validation)) === 'ok',
+      `the hand-written pipeline validates (${await page.textContent('#problems')})`,
+    );
+    await page.screenshot({ path: path.join(t.opts.artifacts, 'editor-diamond.png') });
     await t.stop(server);
   } finally {
     fs.rmSync(ws, { recursive: true, force: true });

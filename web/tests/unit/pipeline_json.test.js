@@ -16,6 +16,7 @@ const defs = new Map([
   stage('writers.ply', 'writer', [false], ['ply']),
 ]);
 
+// Untagged stages get tags a pipeline may spell (the parser's writers.ply may not be written).
 test('a hand-written pipeline: file names typed by extension, implicit chaining', () => {
   const nodes = fromPipeline(
     [
@@ -31,11 +32,11 @@ test('a hand-written pipeline: file names typed by extension, implicit chaining'
   assert.deepEqual(
     nodes.map((n) => [n.tag, n.type, n.inputs]),
     [
-      ['readers.pcd', 'readers.pcd', []],
-      ['readers.ply', 'readers.ply', []],
-      ['filters.merge', 'filters.merge', ['readers.pcd', 'readers.ply']],
-      ['filters.voxel', 'filters.voxel', ['filters.merge']],
-      ['writers.ply', 'writers.ply', ['filters.voxel']],
+      ['pcd', 'readers.pcd', []],
+      ['ply', 'readers.ply', []],
+      ['merge', 'filters.merge', ['pcd', 'ply']],
+      ['voxel', 'filters.voxel', ['merge']],
+      ['ply2', 'writers.ply', ['voxel']],
     ],
   );
   assert.deepEqual(nodes[0].params, { filename: 'a.pcd' });
