@@ -67,8 +67,8 @@ export class Monitor {
         this.setState(stage, e.status);
         stage.bar.style.width = '100%';
         stage.detail.textContent =
-          `${formatNumber(e.wall_s)} s · ${formatNumber(e.peak_rss_mb)} MB · ` +
-          describe(e.summary);
+          `${e.wall_s < 10 ? e.wall_s.toFixed(3) : e.wall_s.toFixed(1)} s · ` +
+          `${Math.round(e.peak_rss_mb)} MB · ${describe(e.summary)}`;
         if (e.preview_layer !== undefined) {
           stage.previewLayer = e.preview_layer;
           if (!this.pinned) this.showPreview(stage);
