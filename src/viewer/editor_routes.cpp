@@ -95,7 +95,8 @@ void EditorRoutes::add_to(httplib::Server& http, Guard guard) {
 
 void EditorRoutes::save(const httplib::Request& req, httplib::Response& res) {
   const std::string rel = req.get_param_value("path");
-  const json parsed = json::parse(req.body, nullptr, false);
+  // In the page's key order (type, tag, inputs, parameters), as a person would write it.
+  const nlohmann::ordered_json parsed = nlohmann::ordered_json::parse(req.body, nullptr, false);
   if (parsed.is_discarded()) return send_error(res, 400, "the body is not JSON");
   try {
     save_pipeline(root_, rel, parsed.dump(2) + "\n");

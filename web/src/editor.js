@@ -106,18 +106,29 @@ export class Editor {
     if (this.monitor) this.monitor.select(tag);
     if (!node) return;
     this.selected = tag;
-    renderForm(
-      $('stage-form'),
-      node,
-      this.defs.get(node.type),
-      (param, value) => {
+    renderForm($('stage-form'), node, this.defs.get(node.type), {
+      change: (param, value) => {
         if (value === undefined) delete node.params[param];
         else node.params[param] = value;
         this.validate();
       },
-      (name) => this.rename(node, name),
-    );
+      rename: (name) => this.rename(node, name),
+      disconnect: (input) => {
+        node.inputs = node.inputs.filter((i) => i !== input);
+        this.changed();
+        this.select(node.tag);
+      },
+      remove: () => this.remove(node.tag),
+    });
     this.showProblems();
+  }
+
+  remove(tag) {
+    this.nodes = this.nodes.filter((n) => n.tag !== tag);
+    for (const n of this.nodes) n.inputs = n.inputs.filter((i) => i !== tag);
+    this.selected = null;
+    $('stage-form').hidden = true;
+    this.changed();
   }
 
   rename(node, name) {

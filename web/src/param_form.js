@@ -32,9 +32,10 @@ function help(spec) {
   return `${parts.join(' · ')} — ${spec.description}`;
 }
 
-// Fills `form` for `node` ({tag, type, params}) of stage `def`; `onChange(param, value)` on
-// every edit (value undefined: back to the default).
-export function renderForm(form, node, def, onChange, onRename) {
+// Fills `form` for `node` ({tag, type, inputs, params}) of stage `def`. handlers: change(param,
+// value) on every edit (value undefined: back to the default), rename(tag), disconnect(input),
+// remove().
+export function renderForm(form, node, def, handlers) {
   form.replaceChildren();
   form.hidden = false;
   form.dataset.tag = node.tag;
@@ -43,16 +44,32 @@ export function renderForm(form, node, def, onChange, onRename) {
   const description = document.createElement('div');
   description.className = 'help';
   description.textContent = def.description;
-  form.append(title, description);
+  const remove = document.createElement('button');
+  remove.id = 'remove-stage';
+  remove.textContent = 'Remove stage';
+  remove.addEventListener('click', () => handlers.remove());
+  form.append(title, description, remove);
   const tagField = document.createElement('label');
   tagField.className = 'field';
   tagField.textContent = 'tag ';
   const tagInput = document.createElement('input');
   tagInput.id = 'stage-tag';
   tagInput.value = node.tag;
-  tagInput.addEventListener('change', () => onRename(tagInput.value.trim()));
+  tagInput.addEventListener('change', () => handlers.rename(tagInput.value.trim()));
   tagField.append(tagInput);
   form.append(tagField);
+  for (const input of node.inputs) {
+    const row = document.createElement('div');
+    row.className = 'input-row';
+    row.dataset.input = input;
+    row.textContent = `← ${input} `;
+    const cut = document.createElement('button');
+    cut.textContent = '×';
+    cut.title = `disconnect ${input}`;
+    cut.addEventListener('click', () => handlers.disconnect(input));
+    row.append(cut);
+    form.append(row);
+  }
   for (const spec of def.params) {
     const field = document.createElement('div');
     field.className = 'field';
@@ -69,17 +86,19 @@ export function renderForm(form, node, def, onChange, onRename) {
         input.append(option);
       }
       input.value = textOf(given ?? spec.default);
-      input.addEventListener('change', () => onChange(spec.name, input.value));
+      input.addEventListener('change', () => handlers.change(spec.name, input.value));
     } else if (spec.type === 'bool') {
       input = document.createElement('input');
       input.type = 'checkbox';
       input.checked = Boolean(given ?? spec.default);
-      input.addEventListener('change', () => onChange(spec.name, input.checked));
+      input.addEventListener('change', () => handlers.change(spec.name, input.checked));
     } else {
       input = document.createElement('input');
       input.value = textOf(given);
       input.placeholder = textOf(spec.default);
-      input.addEventListener('change', () => onChange(spec.name, valueOf(spec, input.value)));
+      input.addEventListener('change', () =>
+        handlers.change(spec.name, valueOf(spec, input.value)),
+      );
     }
     input.name = spec.name;
     const hint = document.createElement('div');

@@ -9,7 +9,12 @@ const { main, check, openPage, run, tempDir } = require('./harness.cjs');
 
 const graphOf = (page) =>
   page.evaluate(() =>
-    window.cloudforge.editor.nodes.map((n) => ({ tag: n.tag, type: n.type, inputs: n.inputs })),
+    window.cloudforge.editor.nodes.map((n) => ({
+      tag: n.tag,
+      type: n.type,
+      inputs: n.inputs,
+      params: Object.fromEntries(Object.entries(n.params).sort()),
+    })),
   );
 
 async function addStage(page, type, x, y) {
@@ -67,6 +72,23 @@ main('browser.editor', async (t) => {
     await addStage(page, 'filters.voxel', 100, 220);
     await addStage(page, 'filters.statistical_outlier', 300, 60);
     await addStage(page, 'writers.ply', 300, 220);
+    // A stage too many, removed again from its form.
+    await addStage(page, 'filters.voxel', 480, 300);
+    await page.click('.stage[data-tag="voxel2"]');
+    await page.click('#remove-stage');
+    await page.waitForFunction(() => document.querySelectorAll('#stage-graph .stage').length === 4);
+    check((await page.$('.stage[data-tag="voxel2"]')) === null, 'a stage is removed from its form');
+    // Boxes move by hand.
+    const before = await page.locator('.stage[data-tag="ply"]').boundingBox();
+    await page.mouse.move(before.x + 60, before.y + 20);
+    await page.mouse.down();
+    await page.mouse.move(before.x + 100, before.y + 50, { steps: 4 });
+    await page.mouse.up();
+    const after = await page.locator('.stage[data-tag="ply"]').boundingBox();
+    check(
+      after.x - before.x === 40 && after.y - before.y === 30,
+      `a box is dragged by hand (moved ${after.x - before.x}, ${after.y - before.y})`,
+    );
     const tags = ['pcd', 'voxel', 'statistical_outlier', 'ply'];
     for (let i = 0; i + 1 < tags.length; ++i) {
       await page.dragAndDrop(
@@ -173,6 +195,23 @@ main('browser.editor', async (t) => {
       `the hand-written pipeline validates (${await page.textContent('#problems')})`,
     );
     await page.screenshot({ path: path.join(t.opts.artifacts, 'editor-diamond.png') });
+
+    // The finished run reopens from the runs list, every stage done.
+    const runId = await page.evaluate(() => window.cloudforge.editor.runs[0].id);
+    await page.selectOption('#run-list', runId);
+    await page.click('#reopen-run');
+    await page.waitForFunction(
+      () => document.getElementById('run-status').dataset.status === 'ok',
+      null,
+      { timeout: 60000 },
+    );
+    const reopenedRun = await page.$$eval('#stage-graph .stage', (s) =>
+      s.map((e) => e.dataset.state),
+    );
+    check(
+      reopenedRun.length === 4 && reopenedRun.every((s) => s === 'done'),
+      `the finished run reopens (${reopenedRun.join(', ')})`,
+    );
     await t.stop(server);
   } finally {
     fs.rmSync(ws, { recursive: true, force: true });
