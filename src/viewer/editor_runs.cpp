@@ -91,8 +91,9 @@ void EditorRuns::start(pipeline::Pipeline p, const std::string& id, const std::s
                    {events::field::kError, e.what()}});
       log->close();
     }
-    std::ofstream(dir / "run.json", std::ios::trunc) << summary.dump() << '\n';
+    // Under the lock: whoever reads the final run.json can start the next run at once.
     std::lock_guard done(mutex_);
+    std::ofstream(dir / "run.json", std::ios::trunc) << summary.dump() << '\n';
     current_.clear();
   });
 }

@@ -224,5 +224,41 @@ TEST_F(EditorFixture, AGoodSaveAndRunWorksAndOneRunsAtATime) {
   EXPECT_EQ(parse_raw_response(raw_get(port(), "/api/events?run=nope")).status, 404);
 }
 
+TEST_F(EditorFixture, AFailedRunIsReportedAndTheNextOneMayStart) {
+  std::ofstream(root / "broken.pcd") << "not a point cloud";
+  RawResponse r = post_with_token(
+      "/api/run",
+      json{{"path", "p.json"}, {"pipeline", json::parse(pipeline("broken.pcd", "out.ply"))}}
+          .dump());
+  ASSERT_EQ(r.status, 202) << r.body;
+  const json runs = wait_for_runs();
+  ASSERT_FALSE(runs.empty());
+  EXPECT_EQ(runs[0]["status"], "failed");
+  EXPECT_NE(runs[0]["error"].get<std::string>().find("broken.pcd"), std::string::npos)
+      << runs.dump();
+  r = post_with_token(
+      "/api/run",
+      json{{"path", "p.json"}, {"pipeline", json::parse(pipeline("sub/scan.pcd", "out.ply"))}}
+          .dump());
+  EXPECT_EQ(r.status, 202) << r.body;
+  EXPECT_EQ(wait_for_runs()[0]["status"], "ok");
+}
+
+// Stopping the server cancels a run in progress instead of waiting for it (a minute here).
+TEST_F(EditorFixture, StoppingTheServerCancelsItsRun) {
+  const json slow = {{"pipeline",
+                      {{{"type", "readers.pcd"}, {"filename", "sub/scan.pcd"}},
+                       {{"type", "filters.delay"}, {"seconds", 60}},
+                       {{"type", "writers.ply"}, {"filename", "out.ply"}}}}};
+  const RawResponse r =
+      post_with_token("/api/run", json{{"path", "p.json"}, {"pipeline", slow}}.dump());
+  ASSERT_EQ(r.status, 202) << r.body;
+  const std::string id = json::parse(r.body)["run"];
+  server.reset();
+  std::ifstream in(root / ".cloudforge" / "runs" / id / "run.json");
+  EXPECT_EQ(json::parse(in)["status"], "cancelled");
+  EXPECT_FALSE(fs::exists(root / "out.ply"));
+}
+
 }  // namespace
 }  // namespace cloudforge::viewer
