@@ -118,8 +118,10 @@ void EditorRoutes::run(const httplib::Request& req, httplib::Response& res) {
   const auto reserved = runs_.reserve();
   if (!reserved) return send_error(res, 409, "a run is in progress: wait for it to finish");
   const auto& [id, dir] = *reserved;
-  WorkspaceCheck checked = check_in_workspace(
-      text, rel, root_, {{"the run's event log", (dir / "events.jsonl").string()}});
+  // Named by its place in the workspace, so the file checks compare it with the run's own files.
+  WorkspaceCheck checked =
+      check_in_workspace(text, (root_ / rel).string(), root_,
+                         {{"the run's event log", (dir / "events.jsonl").string()}});
   if (!checked.pipeline) {
     runs_.release(id);
     return send_json(res, {{"error", "the pipeline is not valid"}, {"check", checked.report}}, 422);

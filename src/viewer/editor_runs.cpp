@@ -17,6 +17,27 @@ namespace fs = std::filesystem;
 using nlohmann::json;
 namespace events = pipeline::events;
 
+namespace {
+
+// run.json through a rename, so /api/runs never reads it half written.
+void write_summary(const fs::path& dir, const json& summary) {
+  const fs::path temp = dir / "run.json.tmp";
+  std::ofstream(temp, std::ios::trunc) << summary.dump() << '\n';
+  std::error_code ec;
+  fs::rename(temp, dir / "run.json", ec);
+}
+
+// A message as the page shows it: file names relative to the workspace.
+std::string relative_to(std::string message, const fs::path& root) {
+  const std::string prefix = root.string() + "/";
+  for (std::size_t at; (at = message.find(prefix)) != std::string::npos;) {
+    message.erase(at, prefix.size());
+  }
+  return message;
+}
+
+}  // namespace
+
 bool is_run_id(const std::string& id) {
   return !id.empty() && id.size() <= 64 && std::all_of(id.begin(), id.end(), [](char c) {
     return std::isalnum(static_cast<unsigned char>(c)) || c == '-';
@@ -66,8 +87,7 @@ void EditorRuns::start(pipeline::Pipeline p, const std::string& id, const std::s
   logs_[id] = log;
   latest_ = id;
   cancel_ = false;
-  std::ofstream(dir / "run.json", std::ios::trunc)
-      << json{{"id", id}, {"pipeline", source}, {"status", "running"}}.dump() << '\n';
+  write_summary(dir, {{"id", id}, {"pipeline", source}, {"status", "running"}});
   worker_ = std::thread([this, p = std::move(p), id, dir, source, log, feed] {
     std::ofstream file(dir / "events.jsonl", std::ios::trunc);
     pipeline::RunOptions options;
@@ -80,20 +100,20 @@ void EditorRuns::start(pipeline::Pipeline p, const std::string& id, const std::s
       const pipeline::RunReport report = pipeline::run_pipeline(p, options);
       summary["status"] = report.ok ? "ok" : report.cancelled ? "cancelled" : "failed";
       summary["wall_s"] = report.wall_seconds;
-      summary["error"] = report.error;
+      summary["error"] = relative_to(report.error, root_);
     } catch (const std::exception& e) {
       // No stage ran: the page still needs the end of the run.
       summary["status"] = "failed";
-      summary["error"] = e.what();
+      summary["error"] = relative_to(e.what(), root_);
       log->append({{events::field::kEvent, events::kPipelineFinished},
                    {events::field::kStatus, "failed"},
                    {events::field::kWallS, 0.0},
-                   {events::field::kError, e.what()}});
+                   {events::field::kError, relative_to(e.what(), root_)}});
       log->close();
     }
     // Under the lock: whoever reads the final run.json can start the next run at once.
     std::lock_guard done(mutex_);
-    std::ofstream(dir / "run.json", std::ios::trunc) << summary.dump() << '\n';
+    write_summary(dir, summary);
     current_.clear();
   });
 }

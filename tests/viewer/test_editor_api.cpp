@@ -234,8 +234,9 @@ TEST_F(EditorFixture, AFailedRunIsReportedAndTheNextOneMayStart) {
   const json runs = wait_for_runs();
   ASSERT_FALSE(runs.empty());
   EXPECT_EQ(runs[0]["status"], "failed");
-  EXPECT_NE(runs[0]["error"].get<std::string>().find("broken.pcd"), std::string::npos)
-      << runs.dump();
+  const std::string error = runs[0]["error"];
+  EXPECT_NE(error.find("broken.pcd"), std::string::npos) << error;
+  EXPECT_EQ(error.find(root.string()), std::string::npos) << "no server path: " << error;
   r = post_with_token(
       "/api/run",
       json{{"path", "p.json"}, {"pipeline", json::parse(pipeline("sub/scan.pcd", "out.ply"))}}
