@@ -124,10 +124,11 @@ json EditorRuns::list() const {
   if (!fs::is_directory(runs_, ec)) return runs;
   for (const fs::directory_entry& entry : fs::directory_iterator(runs_, ec)) {
     const std::string id = entry.path().filename().string();
-    if (!is_run_id(id) || !fs::is_regular_file(entry.path() / "events.jsonl", ec)) continue;
+    // run.json exists once start() has returned (events.jsonl only once the thread began).
+    if (!is_run_id(id) || !fs::is_regular_file(entry.path() / "run.json", ec)) continue;
     std::ifstream in(entry.path() / "run.json");
     json run = json::parse(in, nullptr, false);
-    if (!run.is_object()) run = {{"id", id}, {"status", "unknown"}};
+    if (!run.is_object()) continue;
     run["id"] = id;
     runs.push_back(std::move(run));
   }

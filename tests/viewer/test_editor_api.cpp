@@ -109,6 +109,11 @@ TEST_F(EditorFixture, ValidateReportsWhatValidateReports) {
     EXPECT_EQ(p["message"], e.problems().at(0).message);
     EXPECT_EQ(p["text"], e.what());
   }
+  // Not JSON at all: one problem, as validate says it.
+  const json broken = json::parse(post("/api/validate", "[{", "").body);
+  EXPECT_FALSE(broken["ok"].get<bool>());
+  ASSERT_EQ(broken["problems"].size(), 1u) << broken.dump();
+  EXPECT_FALSE(broken["problems"][0]["message"].get<std::string>().empty());
   const json good =
       json::parse(post("/api/validate", pipeline("sub/scan.pcd", "out.ply"), "").body);
   EXPECT_TRUE(good["ok"].get<bool>()) << good.dump();
@@ -139,6 +144,9 @@ TEST_F(EditorFixture, CrossOriginSavesAreRefusedEvenWithTheToken) {
                              token_header() + "Origin: http://evil.example\r\n");
   EXPECT_EQ(r.status, 403);
   EXPECT_FALSE(fs::exists(root / "p.json"));
+  EXPECT_EQ(post("/api/run", R"({"path":"p.json"})", token_header() + "Origin: null\r\n").status,
+            403);
+  EXPECT_FALSE(fs::exists(root / ".cloudforge" / "runs"));
   const std::string own = "Origin: http://127.0.0.1:" + std::to_string(port()) + "\r\n";
   EXPECT_EQ(post("/api/pipeline?path=p.json", "[]", token_header() + own).status, 200);
 }
