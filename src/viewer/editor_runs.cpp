@@ -45,7 +45,10 @@ bool is_run_id(const std::string& id) {
 }
 
 EditorRuns::EditorRuns(fs::path root, std::shared_ptr<LayerStore> layers)
-    : root_(std::move(root)), runs_(root_ / ".cloudforge" / "runs"), layers_(std::move(layers)) {}
+    : root_(std::move(root)),
+      runs_(root_ / ".cloudforge" / "runs"),
+      cache_(root_ / ".cloudforge" / "cache"),
+      layers_(std::move(layers)) {}
 
 EditorRuns::~EditorRuns() {
   cancel_ = true;
@@ -83,7 +86,7 @@ void EditorRuns::start(pipeline::Pipeline p, const std::string& id, const std::s
   if (worker_.joinable()) worker_.join();  // the previous run has finished: current_ was free
   const fs::path dir = runs_ / id;
   auto log = std::make_shared<EventLog>();
-  auto feed = std::make_shared<MonitorFeed>(dir, layers_, log);
+  auto feed = std::make_shared<MonitorFeed>(cache_, layers_, log);
   logs_[id] = log;
   latest_ = id;
   cancel_ = false;
@@ -91,7 +94,7 @@ void EditorRuns::start(pipeline::Pipeline p, const std::string& id, const std::s
   worker_ = std::thread([this, p = std::move(p), id, dir, source, log, feed] {
     std::ofstream file(dir / "events.jsonl", std::ios::trunc);
     pipeline::RunOptions options;
-    options.workdir = dir;
+    options.workdir = cache_;
     options.cancel = &cancel_;
     options.sinks.push_back([&file](const json& e) { file << e.dump() << '\n' << std::flush; });
     options.sinks.push_back([feed](const json& e) { feed->record(e); });
@@ -145,7 +148,7 @@ std::shared_ptr<EventLog> EditorRuns::events(const std::string& wanted) {
   if (!is_run_id(id) || !fs::is_regular_file(runs_ / id / "events.jsonl", ec)) return nullptr;
   // A finished run (or one from an earlier server): its log read back once.
   auto log = std::make_shared<EventLog>();
-  MonitorFeed feed(runs_ / id, layers_, log);
+  MonitorFeed feed(cache_, layers_, log);
   std::ifstream in(runs_ / id / "events.jsonl");
   for (std::string line; std::getline(in, line);) {
     json event = json::parse(line, nullptr, false);

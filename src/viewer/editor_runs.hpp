@@ -40,7 +40,9 @@ class EditorRuns {
   std::filesystem::path runs_dir() const { return runs_; }
 
  private:
-  std::filesystem::path root_, runs_;
+  // cache_: every run's stage results and previews, so pressing run again after a change
+  // recomputes only the stages after it (runs_/ID keeps each run's events and summary).
+  std::filesystem::path root_, runs_, cache_;
   std::shared_ptr<LayerStore> layers_;
   mutable std::mutex mutex_;
   std::string current_;  // reserved or running; "" when idle

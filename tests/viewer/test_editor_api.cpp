@@ -3,6 +3,7 @@
 // to the workspace (no `..`, absolute paths or symlinks out) for saves, readers and writers.
 #include <chrono>
 #include <fstream>
+#include <map>
 #include <thread>
 
 #include "cloudforge/io/io.hpp"
@@ -230,6 +231,40 @@ TEST_F(EditorFixture, AGoodSaveAndRunWorksAndOneRunsAtATime) {
   EXPECT_NE(events.body.find("pipeline_finished"), std::string::npos);
   EXPECT_NE(events.body.find("event: end"), std::string::npos);
   EXPECT_EQ(parse_raw_response(raw_get(port(), "/api/events?run=nope")).status, 404);
+}
+
+// Runs share one cache: run again after changing the last stage, and only it runs.
+TEST_F(EditorFixture, RunningAgainRecomputesOnlyWhatChanged) {
+  json p = {{"pipeline",
+             {{{"type", "readers.pcd"}, {"tag", "read"}, {"filename", "sub/scan.pcd"}},
+              {{"type", "filters.voxel"}, {"tag", "voxel"}, {"voxel_size", 0.05}},
+              {{"type", "writers.ply"}, {"tag", "write"}, {"filename", "out.ply"}}}}};
+  const auto run_and_statuses = [&] {
+    const RawResponse r =
+        post_with_token("/api/run", json{{"path", "p.json"}, {"pipeline", p}}.dump());
+    EXPECT_EQ(r.status, 202) << r.body;
+    const std::string id = json::parse(r.body)["run"];
+    EXPECT_EQ(wait_for_runs()[0]["status"], "ok");
+    std::map<std::string, std::string> status;
+    std::ifstream in(root / ".cloudforge" / "runs" / id / "events.jsonl");
+    for (std::string line; std::getline(in, line);) {
+      const json e = json::parse(line);
+      if (e["event"] == "stage_finished") status[e["stage"]] = e["status"];
+    }
+    return status;
+  };
+  EXPECT_EQ(run_and_statuses()["voxel"], "done");
+  auto again = run_and_statuses();
+  EXPECT_EQ(again["voxel"], "cached");
+  EXPECT_EQ(again["write"], "cached");
+  p["pipeline"][2]["encoding"] = "ascii";
+  again = run_and_statuses();
+  EXPECT_EQ(again["voxel"], "cached");
+  EXPECT_EQ(again["write"], "done");
+  p["pipeline"][1]["voxel_size"] = 0.1;
+  again = run_and_statuses();
+  EXPECT_EQ(again["voxel"], "done");
+  EXPECT_EQ(again["write"], "done");
 }
 
 TEST_F(EditorFixture, AFailedRunIsReportedAndTheNextOneMayStart) {
