@@ -56,6 +56,7 @@ LiveServer& live_server() {
     options.web_dir = s->dir / "web";
     options.browse_root = s->dir / "root";
     options.mode = "serve";
+    options.editor = true;  // validate, open and save are fuzzed too (runs are refused below)
     // One request per connection, and a short wait for the rest of an incomplete one: every
     // input ends with the server closing (httplib answers nothing on a half-closed connection,
     // and ignores a pipelined second request until its idle timeout).
@@ -106,7 +107,15 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     std::fprintf(stderr, "fuzz_http: the server stopped accepting connections\n");
     std::abort();
   }
-  send_all(fd, data, size);
+  // A save carries the real token where the input says @TOKEN@, so the fuzzer gets past the
+  // check into the body and path handling; runs never do (a valid heavy pipeline is no bug).
+  std::string request(reinterpret_cast<const char*>(data), size);
+  if (request.rfind("POST /api/pipeline", 0) == 0) {
+    for (std::size_t at; (at = request.find("@TOKEN@")) != std::string::npos;) {
+      request.replace(at, 7, s.server->token());
+    }
+  }
+  send_all(fd, reinterpret_cast<const std::uint8_t*>(request.data()), request.size());
   // Ends most header blocks that the mutations left open, so the server answers at once
   // instead of waiting out its idle timeout (a body it still expects does wait).
   static constexpr std::uint8_t kEnd[] = {'\r', '\n', '\r', '\n'};

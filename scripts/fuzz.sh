@@ -68,6 +68,11 @@ printf "POST /api/open?path=tri.obj HTTP/1.1\r\n${host}Content-Length: 2\r\n\r\n
 printf "POST /api/open?path=sub/scan.xyz HTTP/1.1\r\n${host}Transfer-Encoding: chunked\r\n\r\n2\r\n{}\r\n0\r\n\r\n" >"$seeds/http/chunked"
 printf "GET /api/files?path=sub HTTP/1.1\r\n${host}\r\nGET /api/events HTTP/1.1\r\n${host}\r\n" >"$seeds/http/files"
 printf "GET /../app.js?x=%%2e%%2e HTTP/1.0\r\n\r\n" >"$seeds/http/traversal"
+# The editor: validate a pipeline, save one (the harness puts the real token for @TOKEN@).
+p='{"pipeline":[{"type":"readers.xyz","filename":"sub/scan.xyz"},{"type":"filters.voxel","voxel_size":0.5},"out.ply"]}'
+printf "POST /api/validate HTTP/1.1\r\n${host}Content-Length: ${#p}\r\n\r\n%s" "$p" >"$seeds/http/validate"
+printf "POST /api/pipeline?path=sub/p.json HTTP/1.1\r\n${host}X-Cloudforge-Token: @TOKEN@\r\nContent-Length: ${#p}\r\n\r\n%s" "$p" >"$seeds/http/save"
+printf "GET /api/pipeline?path=sub/p.json HTTP/1.1\r\n${host}\r\nGET /api/stages HTTP/1.1\r\n${host}\r\n" >"$seeds/http/open_pipeline"
 status=0
 for name in "${targets[@]}"; do
   regress="$root/tests/fixtures/fuzz_regressions/$name"

@@ -14,6 +14,15 @@ namespace {
 
 using test::run_cli;
 
+// `cloudforge compare MODEL TRUTH --poses POSES --true-poses TRUE_POSES --json`, parsed.
+nlohmann::json compare_with_truth(const std::string& model, const std::string& truth,
+                                  const std::string& poses, const std::string& true_poses) {
+  const auto c = run_cli("compare " + model + " " + truth + " --poses " + poses + " --true-poses " +
+                         true_poses + " --json");
+  EXPECT_EQ(c.code, 0) << c.err;
+  return c.code == 0 ? nlohmann::json::parse(c.out) : nlohmann::json::object();
+}
+
 TEST(CliScanToModel, ShippedPipelineRecoversThePosesAndTheSurface) {
   test::TempDir dir;
   const std::string out = dir.path().string();
@@ -25,11 +34,9 @@ TEST(CliScanToModel, ShippedPipelineRecoversThePosesAndTheSurface) {
   EXPECT_EQ(model.vertex_colors.size(), model.vertices.size());
   EXPECT_EQ(read_mesh(dir.file("model.glb")).triangles.size(), model.triangles.size());
 
-  const auto c =
-      run_cli("compare " + dir.file("model.ply") + " " + dir.file("truth.ply") + " --poses " +
-              dir.file("poses.json") + " --true-poses " + dir.file("true_poses.json") + " --json");
-  ASSERT_EQ(c.code, 0) << c.err;
-  const nlohmann::json j = nlohmann::json::parse(c.out);
+  const nlohmann::json j = compare_with_truth(dir.file("model.ply"), dir.file("truth.ply"),
+                                              dir.file("poses.json"), dir.file("true_poses.json"));
+  ASSERT_TRUE(j.contains("poses"));
   // Reached on 2026-12-18: 0.0009 degree, 0.11 mm; Chamfer 2.9 mm, F-score 0.9985.
   EXPECT_EQ(j["poses"]["scans"].size(), 4u);
   EXPECT_LT(j["poses"]["max_rotation_deg"].get<double>(), 0.02);
@@ -69,11 +76,10 @@ TEST(CliScanToModel, YourOwnScansPipelineRegistersThreeScanFiles) {
   EXPECT_GT(model.triangles.size(), 50000u);
   EXPECT_EQ(model.vertex_colors.size(), model.vertices.size());
   // Three of the four true poses: paired by name ("scan 0" ... "scan 2").
-  const auto c = run_cli("compare " + dir.file("model/model.ply") + " " + dir.file("truth.ply") +
-                         " --poses " + dir.file("model/poses.json") + " --true-poses " +
-                         dir.file("true_poses.json") + " --json");
-  ASSERT_EQ(c.code, 0) << c.err;
-  const nlohmann::json j = nlohmann::json::parse(c.out);
+  const nlohmann::json j =
+      compare_with_truth(dir.file("model/model.ply"), dir.file("truth.ply"),
+                         dir.file("model/poses.json"), dir.file("true_poses.json"));
+  ASSERT_TRUE(j.contains("poses"));
   EXPECT_EQ(j["poses"]["scans"].size(), 3u);
   EXPECT_LT(j["poses"]["max_translation"].get<double>(), 0.002);
   EXPECT_LT(j["poses"]["max_rotation_deg"].get<double>(), 0.02);
