@@ -5,6 +5,8 @@ foreach(src ${CLOUDFORGE_BENCH_SOURCES})
   target_link_libraries(${name} PRIVATE cloudforge::cloudforge benchmark::benchmark)
   target_compile_options(${name} PRIVATE ${CLOUDFORGE_WARNINGS})
 endforeach()
+# The LOD tree and its cache live in the viewer library.
+target_link_libraries(bench_lod PRIVATE cloudforge::viewer)
 
 add_executable(read_timer read_timer.cpp)
 target_link_libraries(read_timer PRIVATE cloudforge::cloudforge)

@@ -1,4 +1,5 @@
 // `cloudforge view`: files shown in the browser front end served by the tool itself.
+#include <cstdio>
 #include <string>
 #include <vector>
 
@@ -27,6 +28,9 @@ Runner add_view_command(CLI::App& app, const GlobalOptions&) {
     for (const std::string& f : o->files) {
       detect_format(f);
       loaded.push_back(layers->get(layers->add(f)));
+      for (const std::string& note : loaded.back()->notes) {
+        std::fprintf(stderr, "cloudforge: note: %s\n", note.c_str());
+      }
     }
     viewer::ServerOptions options = server_options(o->serve, "view");
     options.color_mode = color_mode_from_flag(o->serve.color, &loaded);

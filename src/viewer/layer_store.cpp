@@ -8,6 +8,7 @@
 #include "cloudforge/core/error.hpp"
 #include "cloudforge/io/format.hpp"
 #include "cloudforge/io/io.hpp"
+#include "cloudforge/viewer/lod_cache.hpp"
 
 namespace cloudforge::viewer {
 namespace {
@@ -61,7 +62,9 @@ json info_json(const LoadedLayer& layer, const FileDescription& description) {
   };
   if (layer.cloud.is_organized()) info["organized"] = {layer.cloud.width, layer.cloud.height};
   if (layer.lod) {
-    info["lod"] = {{"nodes", layer.lod->nodes.size()}, {"points", layer.lod->point_count}};
+    info["lod"] = {{"nodes", layer.lod->nodes.size()},
+                   {"points", layer.lod->point_count},
+                   {"from_cache", layer.lod_from_cache}};
   }
   return info;
 }
@@ -109,7 +112,11 @@ std::shared_ptr<const LoadedLayer> load_layer(const fs::path& path, std::string 
   }
   layer->layout = layout_of(cloud, layer->sent);
   if (!layer->is_mesh && layer->sent.size() > point_budget) {
-    layer->lod = build_lod_tree(cloud.points, lod_options_for(point_budget));
+    // Kept on disk by content hash: the next view of the same bytes skips the build.
+    CachedLod lod = cached_lod_tree(path, cloud.points, lod_options_for(point_budget));
+    layer->lod = std::move(lod.tree);
+    layer->lod_from_cache = lod.from_cache;
+    layer->notes = std::move(lod.notes);
   } else {
     layer->points_blob = encode_points(cloud, layer->sent, layer->layout);
     layer->triangles_blob = encode_triangles(layer->triangles);

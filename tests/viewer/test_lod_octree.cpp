@@ -5,6 +5,7 @@
 #include <limits>
 
 #include "cloudforge/core/error.hpp"
+#include "cloudforge/core/parallel.hpp"
 #include "cloudforge/viewer/lod_octree.hpp"
 #include "support/test_support.hpp"
 
@@ -55,6 +56,32 @@ TEST(LodOctree, NodesAreNestedCoarseToFine) {
     }
   }
   expect_exact_cover(cloud, tree);
+}
+
+// Nodes of a level run in parallel and the root's cells in chunks: the tree must not depend on
+// how many threads did it.
+TEST(LodOctree, SameTreeWhateverTheThreadCount) {
+  PointCloud cloud = test::random_cloud(600000, 3, false);  // root above the chunked size
+  for (std::size_t i = 0; i < 5000; ++i) cloud.points[i] = cloud.points[i + 7];  // duplicates
+  const LodOptions options{.max_leaf_points = 3000, .grid_resolution = 12};
+  set_thread_limit(1);
+  const LodTree one = build_lod_tree(cloud.points, options);
+  set_thread_limit(4);
+  const LodTree several = build_lod_tree(cloud.points, options);
+  set_thread_limit(0);
+  ASSERT_GT(one.nodes.size(), 50u);
+  EXPECT_EQ(one.indices, several.indices);
+  ASSERT_EQ(one.nodes.size(), several.nodes.size());
+  for (std::size_t i = 0; i < one.nodes.size(); ++i) {
+    const LodNode &a = one.nodes[i], &b = several.nodes[i];
+    ASSERT_EQ(a.min, b.min) << i;
+    ASSERT_EQ(a.size, b.size) << i;
+    ASSERT_EQ(a.parent, b.parent) << i;
+    ASSERT_EQ(a.children, b.children) << i;
+    ASSERT_EQ(a.begin, b.begin) << i;
+    ASSERT_EQ(a.end, b.end) << i;
+  }
+  expect_exact_cover(cloud, one);
 }
 
 TEST(LodOctree, SmallCloudIsOneLeafAndDuplicatesTerminate) {

@@ -30,13 +30,16 @@ struct LoadedLayer {
   std::vector<std::uint32_t> sent;  // indices of the points sent: finite ones (all of a mesh)
   PointLayout layout;
   std::optional<LodTree> lod;          // clouds with more points than the budget
+  bool lod_from_cache = false;         // read from its on-disk cache, not built
+  std::vector<std::string> notes;      // one line each, for stderr (an ignored cache...)
   std::vector<std::byte> points_blob;  // every sent point (empty when streamed by LOD)
   std::vector<std::byte> triangles_blob;
   nlohmann::json info;  // name, kind, counts, fields, bbox, lod summary
 };
 
 // Reads a cloud or mesh for viewing (OBJ and PLY with faces are meshes, the rest clouds) and
-// encodes it; builds the LOD tree when more than `point_budget` points would be sent. Throws
+// encodes it; builds the LOD tree (or reads it from its cache, see lod_cache.hpp) when more than
+// `point_budget` points would be sent. Throws
 // IoError / InvalidArgument for unreadable files.
 std::shared_ptr<const LoadedLayer> load_layer(const std::filesystem::path& path, std::string name,
                                               std::size_t point_budget);
