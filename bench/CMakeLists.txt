@@ -86,3 +86,8 @@ add_executable(rgbd_sequence_writer rgbd_sequence_writer.cpp)
 target_include_directories(rgbd_sequence_writer PRIVATE ${PROJECT_SOURCE_DIR}/tests)
 target_link_libraries(rgbd_sequence_writer PRIVATE cloudforge::cloudforge)
 target_compile_options(rgbd_sequence_writer PRIVATE ${CLOUDFORGE_WARNINGS})
+
+# The synthetic big cloud of bench/viewer_large_cloud.sh.
+add_executable(large_cloud_writer large_cloud_writer.cpp)
+target_link_libraries(large_cloud_writer PRIVATE cloudforge::cloudforge)
+target_compile_options(large_cloud_writer PRIVATE ${CLOUDFORGE_WARNINGS})

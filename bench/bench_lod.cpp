@@ -1,15 +1,18 @@
 // Google Benchmark of the viewer's LOD tree build on a synthetic terrain-like cloud
 // (CLOUDFORGE_BENCH_POINTS points, default 16M) at 1, 2, ... threads (the argument), and of the
-// content hash the LOD cache is keyed by. Counters: points/s in all and per thread.
+// content hash the LOD cache is keyed by (in memory and through a file). Counters: points/s in all
+// and per thread.
 #include <cmath>
 #include <cstdlib>
+#include <filesystem>
+#include <fstream>
 #include <random>
 #include <vector>
 
 #include <benchmark/benchmark.h>
 
 #include "cloudforge/core/parallel.hpp"
-#include "cloudforge/viewer/lod_cache.hpp"
+#include "cloudforge/viewer/content_hash.hpp"
 #include "cloudforge/viewer/lod_octree.hpp"
 
 namespace {
@@ -65,7 +68,21 @@ void BM_ContentHash(benchmark::State& state) {
   for (auto _ : state) benchmark::DoNotOptimize(viewer::content_hash(bytes));
   state.SetBytesProcessed(static_cast<std::int64_t>(bytes.size()) * state.iterations());
 }
-BENCHMARK(BM_ContentHash)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_ContentHash)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+// The same bytes from a file (in the page cache after the first run): mmap and page faults too.
+void BM_HashFile(benchmark::State& state) {
+  const auto& points = terrain();
+  const auto file = std::filesystem::temp_directory_path() / "cloudforge-bench-lod-hash.bin";
+  std::ofstream(file, std::ios::binary)
+      .write(reinterpret_cast<const char*>(points.data()),
+             static_cast<std::streamsize>(points.size() * sizeof(points[0])));
+  for (auto _ : state) benchmark::DoNotOptimize(viewer::hash_file_content(file));
+  state.SetBytesProcessed(static_cast<std::int64_t>(points.size() * sizeof(points[0])) *
+                          state.iterations());
+  std::filesystem::remove(file);
+}
+BENCHMARK(BM_HashFile)->Unit(benchmark::kMillisecond)->UseRealTime();
 
 }  // namespace
 

@@ -13,8 +13,8 @@ sanitize="-fsanitize=address,undefined -fno-sanitize-recover=undefined -fsanitiz
 cmake -S "$root" -B "$build" -G Ninja -DCMAKE_BUILD_TYPE=Fuzz -DCMAKE_CXX_FLAGS_FUZZ="-O1 -gline-tables-only" \
   -DCMAKE_CXX_COMPILER=clang++ -DCMAKE_CXX_FLAGS="$sanitize" \
   -DCLOUDFORGE_BUILD_FUZZ=ON -DCLOUDFORGE_BUILD_TESTS=OFF -DCLOUDFORGE_BUILD_BENCH=OFF >/dev/null
-targets=(${CLOUDFORGE_FUZZ_TARGETS:-pcd ply obj xyz poses gltf image calibration pipeline http})
-ninja -C "$build" "${targets[@]/#/fuzz_}" make_image_seeds >/dev/null
+targets=(${CLOUDFORGE_FUZZ_TARGETS:-pcd ply obj xyz poses gltf image calibration pipeline http lod_cache})
+ninja -C "$build" "${targets[@]/#/fuzz_}" make_image_seeds make_lod_cache_seeds >/dev/null
 # Seed files come from the regular build's CLI (built here if the tests have not built it).
 [[ -x "$root/build/cloudforge" ]] || "$root/scripts/build.sh" cloudforge >/dev/null
 cf="$root/build/cloudforge"
@@ -22,7 +22,7 @@ cf="$root/build/cloudforge"
 # Seed corpora: small files of every encoding from our own writers, plus the regressions.
 seeds="$build/seeds"
 rm -rf "$seeds"
-mkdir -p "$seeds"/{pcd,ply,obj,xyz,poses,gltf,image,calibration,pipeline,http}
+mkdir -p "$seeds"/{pcd,ply,obj,xyz,poses,gltf,image,calibration,pipeline,http,lod_cache}
 "$cf" -q sample "$seeds/scan" --scans 1 --width 6 --height 4 >/dev/null
 for enc in ascii binary compressed; do
   "$cf" -q convert "$seeds/scan/scan_00.pcd" "$seeds/pcd/$enc.pcd" --$enc
@@ -68,6 +68,8 @@ printf "POST /api/open?path=tri.obj HTTP/1.1\r\n${host}Content-Length: 2\r\n\r\n
 printf "POST /api/open?path=sub/scan.xyz HTTP/1.1\r\n${host}Transfer-Encoding: chunked\r\n\r\n2\r\n{}\r\n0\r\n\r\n" >"$seeds/http/chunked"
 printf "GET /api/files?path=sub HTTP/1.1\r\n${host}\r\nGET /api/events HTTP/1.1\r\n${host}\r\n" >"$seeds/http/files"
 printf "GET /../app.js?x=%%2e%%2e HTTP/1.0\r\n\r\n" >"$seeds/http/traversal"
+# LOD caches: small valid ones from the library's own writer (tests write them beside clouds).
+"$build/fuzz/make_lod_cache_seeds" "$seeds/lod_cache"
 status=0
 for name in "${targets[@]}"; do
   regress="$root/tests/fixtures/fuzz_regressions/$name"

@@ -6,6 +6,7 @@
 #include <limits>
 
 #include "cloudforge/core/error.hpp"
+#include "cloudforge/core/parallel.hpp"
 #include "cloudforge/io/format.hpp"
 #include "cloudforge/io/io.hpp"
 #include "cloudforge/viewer/lod_cache.hpp"
@@ -79,6 +80,33 @@ LodOptions lod_options_for(std::size_t point_budget) {
   return options;
 }
 
+// Indices of the finite points (every point of a mesh, whose triangles index them all), in
+// order; counted then filled chunk by chunk in parallel (a big cloud's open waits on this).
+std::vector<std::uint32_t> sent_points(const PointCloud& cloud, bool is_mesh) {
+  constexpr std::size_t kChunk = std::size_t{1} << 16;
+  const std::size_t n = cloud.size();
+  const std::size_t chunks = (n + kChunk - 1) / kChunk;
+  auto keep = [&](std::size_t i) { return is_mesh || is_finite(cloud.points[i]); };
+  std::vector<std::size_t> start(chunks + 1, 0);
+  parallel_for(chunks, 1, [&](std::size_t b, std::size_t e) {
+    for (std::size_t c = b; c < e; ++c) {
+      for (std::size_t i = c * kChunk; i < std::min(n, (c + 1) * kChunk); ++i)
+        start[c + 1] += keep(i);
+    }
+  });
+  for (std::size_t c = 0; c < chunks; ++c) start[c + 1] += start[c];
+  std::vector<std::uint32_t> sent(start[chunks]);
+  parallel_for(chunks, 1, [&](std::size_t b, std::size_t e) {
+    for (std::size_t c = b; c < e; ++c) {
+      std::uint32_t* out = sent.data() + start[c];
+      for (std::size_t i = c * kChunk; i < std::min(n, (c + 1) * kChunk); ++i) {
+        if (keep(i)) *out++ = static_cast<std::uint32_t>(i);
+      }
+    }
+  });
+  return sent;
+}
+
 bool is_mesh_file(const fs::path& path) {
   const FileFormat format = format_from_extension(path.string());
   return format == FileFormat::Obj || format == FileFormat::Ply || format == FileFormat::Gltf;
@@ -105,11 +133,7 @@ std::shared_ptr<const LoadedLayer> load_layer(const fs::path& path, std::string 
   if (cloud.size() >= std::numeric_limits<std::uint32_t>::max()) {
     throw IoError(path.string(), "more than 2^32-2 points cannot be viewed");
   }
-  layer->sent.reserve(cloud.size());
-  for (std::uint32_t i = 0; i < cloud.size(); ++i) {
-    // Mesh triangles index every vertex, so a mesh keeps even its non-finite ones.
-    if (layer->is_mesh || is_finite(cloud.points[i])) layer->sent.push_back(i);
-  }
+  layer->sent = sent_points(cloud, layer->is_mesh);
   layer->layout = layout_of(cloud, layer->sent);
   if (!layer->is_mesh && layer->sent.size() > point_budget) {
     // Kept on disk by content hash: the next view of the same bytes skips the build.

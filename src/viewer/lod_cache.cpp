@@ -2,6 +2,7 @@
 #include "cloudforge/viewer/lod_cache.hpp"
 
 #include <fcntl.h>
+#include <sys/mman.h>
 #include <sys/stat.h>
 #include <unistd.h>
 
@@ -17,26 +18,33 @@ namespace {
 
 namespace fs = std::filesystem;
 
-// The whole file, or nullopt when it is not a readable regular file.
-std::optional<std::vector<std::byte>> read_all(const fs::path& path) {
-  const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
-  if (fd < 0) return std::nullopt;
-  struct stat st {};
-  if (::fstat(fd, &st) != 0 || !S_ISREG(st.st_mode)) {
+// A cache file mapped read-only (no copy: the tree is decoded straight from the page cache);
+// empty when it is not a readable regular file.
+class MappedFile {
+ public:
+  explicit MappedFile(const fs::path& path) {
+    const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
+    if (fd < 0) return;
+    struct stat st {};
+    if (::fstat(fd, &st) == 0 && S_ISREG(st.st_mode) && st.st_size > 0) {
+      size_ = static_cast<std::size_t>(st.st_size);
+      void* map = ::mmap(nullptr, size_, PROT_READ, MAP_PRIVATE | MAP_POPULATE, fd, 0);
+      data_ = map == MAP_FAILED ? nullptr : map;
+    }
     ::close(fd);
-    return std::nullopt;
   }
-  std::vector<std::byte> bytes(static_cast<std::size_t>(st.st_size));
-  std::size_t done = 0;
-  while (done < bytes.size()) {
-    const ssize_t n = ::read(fd, bytes.data() + done, bytes.size() - done);
-    if (n <= 0) break;
-    done += static_cast<std::size_t>(n);
+  ~MappedFile() {
+    if (data_) ::munmap(data_, size_);
   }
-  ::close(fd);
-  if (done != bytes.size()) return std::nullopt;
-  return bytes;
-}
+  MappedFile(const MappedFile&) = delete;
+  MappedFile& operator=(const MappedFile&) = delete;
+  bool ok() const { return data_ != nullptr; }
+  std::span<const std::byte> bytes() const { return {static_cast<const std::byte*>(data_), size_}; }
+
+ private:
+  void* data_ = nullptr;
+  std::size_t size_ = 0;
+};
 
 // Written under a temporary name in the same folder, then renamed: a reader sees the old file
 // or the whole new one, never a partial one (and a crash leaves at most a stray temporary).
@@ -109,8 +117,8 @@ CachedLod cached_lod_tree(const fs::path& file, std::span<const Eigen::Vector3f>
     std::error_code ec;
     if (!fs::exists(place, ec)) continue;
     std::string why = "not a readable file";
-    if (const auto bytes = read_all(place)) {
-      if (auto tree = decode_lod_cache(*bytes, key, &why)) {
+    if (const MappedFile mapped(place); mapped.ok()) {
+      if (auto tree = decode_lod_cache(mapped.bytes(), key, &why)) {
         out.tree = std::move(*tree);
         out.from_cache = true;
         return out;
