@@ -59,6 +59,7 @@ struct Builder {
   std::vector<std::uint8_t> taken;              // per octree position: an ancestor kept it
   std::vector<std::vector<std::uint32_t>> own;  // per octree node: the positions it keeps
   std::uint32_t resolution = 0;
+  std::vector<std::uint32_t> cell;  // per position: big nodes' cells (their ranges are disjoint)
 
   void keep(std::uint32_t node, std::uint32_t k) {
     taken[k] = 1;
@@ -81,15 +82,13 @@ struct Builder {
       return;
     }
     // Cells in parallel, then the first point of each cell (in order) claims it.
-    std::vector<std::uint32_t> cell(on.point_count());
-    parallel_for(cell.size(), kGrain, [&](std::size_t b, std::size_t e) {
-      for (std::size_t j = b; j < e; ++j) {
-        const std::size_t k = on.begin + j;
-        cell[j] = taken[k] ? kTaken : grid.cell(sorted[k]);
+    parallel_for(on.point_count(), kGrain, [&](std::size_t b, std::size_t e) {
+      for (std::size_t k = on.begin + b; k < on.begin + e; ++k) {
+        cell[k] = taken[k] ? kTaken : grid.cell(sorted[k]);
       }
     });
-    for (std::uint32_t j = 0; j < cell.size(); ++j) {
-      if (cell[j] != kTaken && cells.claim(cell[j])) keep(id, on.begin + j);
+    for (std::uint32_t k = on.begin; k < on.end; ++k) {
+      if (cell[k] != kTaken && cells.claim(cell[k])) keep(id, k);
     }
   }
 };
@@ -116,6 +115,7 @@ LodTree build_lod_tree(std::span<const Eigen::Vector3f> points, const LodOptions
   });
   Builder builder{sorted, std::vector<std::uint8_t>(m, 0),
                   std::vector<std::vector<std::uint32_t>>(onodes.size()), options.grid_resolution};
+  if (m > kSplitNodeAbove) builder.cell.resize(m);  // one buffer for every big node of every level
   for (std::size_t level = 0; level < onodes.size();) {
     std::size_t next = level;
     while (next < onodes.size() && onodes[next].depth == onodes[level].depth) ++next;
