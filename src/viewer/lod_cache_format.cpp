@@ -139,7 +139,7 @@ std::optional<LodTree> decode_lod_cache(std::span<const std::byte> bytes, const 
   const std::size_t body = bytes.size() - sizeof(h);
   if (h.node_count > body / sizeof(NodeRecord) || h.index_count > body / 4 ||
       h.node_count * sizeof(NodeRecord) + h.index_count * 4 != body) {
-    return reject(why, "size does not match its counts (truncated?)");
+    return reject(why, "truncated or padded: size does not match its counts");
   }
   if (h.index_count > key.cloud_size || (h.node_count == 0) != (h.index_count == 0) ||
       h.node_count >= LodNode::kNone) {
