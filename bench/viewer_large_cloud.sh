@@ -28,7 +28,7 @@ python3 "$root/bench/viewer_open_timer.py" "$cf" "$cloud"
 deps="$root/build/web/deps/node_modules"
 if command -v chromium >/dev/null && [[ -d "$deps/playwright-core" ]]; then
   echo "== headless chromium (warm server, software WebGL)"
-  NODE_PATH="$deps" node "$root/bench/viewer_orbit.cjs" --cli "$cf" --file "$cloud"
+  CLOUDFORGE_LOD_CACHE=beside NODE_PATH="$deps" node "$root/bench/viewer_orbit.cjs" --cli "$cf" --file "$cloud"
 else
   echo "== headless chromium skipped (no chromium or no $deps/playwright-core)"
 fi

@@ -112,7 +112,19 @@ CachedLod cached_lod_tree(const fs::path& file, std::span<const Eigen::Vector3f>
   key.file_size = fs::file_size(file);
   key.cloud_size = points.size();
   key.options = options;
-  const fs::path places[] = {lod_cache_beside(file), lod_cache_in_user_dir(file)};
+  std::vector<fs::path> places;
+  const char* mode = std::getenv("CLOUDFORGE_LOD_CACHE");
+  const std::string_view where = mode ? mode : "";
+  if (where == "off") {
+    out.tree = build_lod_tree(points, options);
+    return out;
+  }
+  if (where != "user") places.push_back(lod_cache_beside(file));
+  places.push_back(lod_cache_in_user_dir(file));
+  if (!where.empty() && where != "user" && where != "beside") {
+    out.notes.push_back("CLOUDFORGE_LOD_CACHE=" + std::string(where) +
+                        " is not off, user or beside; using beside");
+  }
   for (const fs::path& place : places) {
     std::error_code ec;
     if (!fs::exists(place, ec)) continue;
@@ -130,7 +142,7 @@ CachedLod cached_lod_tree(const fs::path& file, std::span<const Eigen::Vector3f>
   const std::vector<std::byte> bytes = encode_lod_cache(out.tree, key);
   std::string why;
   for (const fs::path& place : places) {
-    if (place == places[0] && !folder_writable(place.parent_path())) continue;
+    if (place != places.back() && !folder_writable(place.parent_path())) continue;
     if (write_atomically(place, bytes, &why)) return out;
   }
   out.notes.push_back("LOD cache not kept: " + why);

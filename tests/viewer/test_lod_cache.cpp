@@ -5,6 +5,7 @@
 #include <cstdlib>
 #include <cstring>
 #include <filesystem>
+#include <optional>
 
 #include "cloudforge/core/parallel.hpp"
 #include "cloudforge/viewer/content_hash.hpp"
@@ -149,6 +150,39 @@ TEST(LodCache, FallsBackToTheUserCacheFolder) {
   EXPECT_TRUE(second.from_cache);
   EXPECT_EQ(user.parent_path(), dir.path() / "xdg" / "cloudforge");
   EXPECT_TRUE(fs::exists(user));
+}
+
+// Sets an environment variable for one scope (tests here run one at a time).
+class ScopedEnv {
+ public:
+  ScopedEnv(const char* name, const std::string& value) : name_(name) {
+    if (const char* old = std::getenv(name)) saved_ = old;
+    ::setenv(name, value.c_str(), 1);
+  }
+  ~ScopedEnv() { saved_ ? ::setenv(name_, saved_->c_str(), 1) : ::unsetenv(name_); }
+
+ private:
+  const char* name_;
+  std::optional<std::string> saved_;
+};
+
+TEST(LodCache, EnvironmentKeepsCachesAwayFromTheData) {
+  const test::TempDir dir;
+  const Fixture f;
+  const fs::path file = dir.path() / "cloud.bin";
+  test::write_bytes(file.string(), "shared, read-only data");
+  const ScopedEnv xdg("XDG_CACHE_HOME", (dir.path() / "xdg").string());
+  {
+    const ScopedEnv off("CLOUDFORGE_LOD_CACHE", "off");
+    EXPECT_FALSE(cached_lod_tree(file, f.cloud.points, kOptions).from_cache);
+    EXPECT_FALSE(cached_lod_tree(file, f.cloud.points, kOptions).from_cache);
+    EXPECT_FALSE(fs::exists(dir.path() / "xdg"));
+  }
+  const ScopedEnv user("CLOUDFORGE_LOD_CACHE", "user");
+  EXPECT_FALSE(cached_lod_tree(file, f.cloud.points, kOptions).from_cache);
+  EXPECT_TRUE(cached_lod_tree(file, f.cloud.points, kOptions).from_cache);
+  EXPECT_FALSE(fs::exists(lod_cache_beside(file)));
+  EXPECT_TRUE(fs::exists(lod_cache_in_user_dir(file)));
 }
 
 TEST(ContentHash, SeesEveryBitAndIgnoresTheThreadCount) {

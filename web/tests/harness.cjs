@@ -34,7 +34,9 @@ function run(cli, ...argv) {
 // Starts `cloudforge ARGS...` and resolves {url, proc} once it prints its URL.
 function startServer(cli, argv, timeoutMs = 60000) {
   return new Promise((resolve, reject) => {
-    const proc = spawn(cli, argv, { stdio: ['ignore', 'pipe', 'pipe'] });
+    // No LOD cache files beside the clouds (they may be shared, read-only data).
+    const env = { ...process.env, CLOUDFORGE_LOD_CACHE: process.env.CLOUDFORGE_LOD_CACHE || 'off' };
+    const proc = spawn(cli, argv, { stdio: ['ignore', 'pipe', 'pipe'], env });
     let out = '',
       err = '';
     const timer = setTimeout(() => {

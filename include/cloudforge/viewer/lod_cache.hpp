@@ -44,6 +44,8 @@ struct CachedLod {
 // The LOD tree of `file` (whose points are `points`): read from its cache when one matches,
 // else built and written to the first writable cache place (atomically: a temporary file
 // renamed over it). A bad cache file is ignored with a note and replaced, never trusted.
+// $CLOUDFORGE_LOD_CACHE: "beside" (the default: beside the file, else the user folder), "user"
+// (only the user folder: for read-only or shared data) or "off" (build, read and write nothing).
 CachedLod cached_lod_tree(const std::filesystem::path& file,
                           std::span<const Eigen::Vector3f> points, const LodOptions& options);
 
