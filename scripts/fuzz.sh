@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # Builds the libFuzzer targets (clang, ASan + UBSan) and fuzzes each parser (the file formats, the
-# pipeline front end, the HTTP server, the LOD cache) for SECONDS (default 60). A crash input is copied into
-# tests/fixtures/fuzz_regressions/<name>/, where the test suite replays it, and the script fails.
+# pipeline front end, the HTTP server, the LOD cache) for SECONDS (default 60). A crash input is
+# copied into tests/fixtures/fuzz_regressions/<name>/, where the test suite replays it, and the
+# script fails.
 # CLOUDFORGE_FUZZ_TARGETS="image pcd" builds and runs only those targets.
 set -euo pipefail
 seconds=${1:-60}
