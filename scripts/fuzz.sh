@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # Builds the libFuzzer targets (clang, ASan + UBSan) and fuzzes each parser (the file formats, the
-# pipeline front end, the HTTP server) for SECONDS (default 60). A crash input is copied into
-# tests/fixtures/fuzz_regressions/<name>/, where the test suite replays it, and the script fails.
+# pipeline front end, the HTTP server, the LOD cache) for SECONDS (default 60). A crash input is
+# copied into tests/fixtures/fuzz_regressions/<name>/, where the test suite replays it, and the
+# script fails.
 # CLOUDFORGE_FUZZ_TARGETS="image pcd" builds and runs only those targets.
 set -euo pipefail
 seconds=${1:-60}
@@ -13,8 +14,8 @@ sanitize="-fsanitize=address,undefined -fno-sanitize-recover=undefined -fsanitiz
 cmake -S "$root" -B "$build" -G Ninja -DCMAKE_BUILD_TYPE=Fuzz -DCMAKE_CXX_FLAGS_FUZZ="-O1 -gline-tables-only" \
   -DCMAKE_CXX_COMPILER=clang++ -DCMAKE_CXX_FLAGS="$sanitize" \
   -DCLOUDFORGE_BUILD_FUZZ=ON -DCLOUDFORGE_BUILD_TESTS=OFF -DCLOUDFORGE_BUILD_BENCH=OFF >/dev/null
-targets=(${CLOUDFORGE_FUZZ_TARGETS:-pcd ply obj xyz poses gltf image calibration pipeline http})
-ninja -C "$build" "${targets[@]/#/fuzz_}" make_image_seeds >/dev/null
+targets=(${CLOUDFORGE_FUZZ_TARGETS:-pcd ply obj xyz poses gltf image calibration pipeline http lod_cache})
+ninja -C "$build" "${targets[@]/#/fuzz_}" make_image_seeds make_lod_cache_seeds >/dev/null
 # Seed files come from the regular build's CLI (built here if the tests have not built it).
 [[ -x "$root/build/cloudforge" ]] || "$root/scripts/build.sh" cloudforge >/dev/null
 cf="$root/build/cloudforge"
@@ -22,7 +23,7 @@ cf="$root/build/cloudforge"
 # Seed corpora: small files of every encoding from our own writers, plus the regressions.
 seeds="$build/seeds"
 rm -rf "$seeds"
-mkdir -p "$seeds"/{pcd,ply,obj,xyz,poses,gltf,image,calibration,pipeline,http}
+mkdir -p "$seeds"/{pcd,ply,obj,xyz,poses,gltf,image,calibration,pipeline,http,lod_cache}
 "$cf" -q sample "$seeds/scan" --scans 1 --width 6 --height 4 >/dev/null
 for enc in ascii binary compressed; do
   "$cf" -q convert "$seeds/scan/scan_00.pcd" "$seeds/pcd/$enc.pcd" --$enc
@@ -73,6 +74,8 @@ p='{"pipeline":[{"type":"readers.xyz","filename":"sub/scan.xyz"},{"type":"filter
 printf "POST /api/validate HTTP/1.1\r\n${host}Content-Length: ${#p}\r\n\r\n%s" "$p" >"$seeds/http/validate"
 printf "POST /api/pipeline?path=sub/p.json HTTP/1.1\r\n${host}X-Cloudforge-Token: @TOKEN@\r\nContent-Length: ${#p}\r\n\r\n%s" "$p" >"$seeds/http/save"
 printf "GET /api/pipeline?path=sub/p.json HTTP/1.1\r\n${host}\r\nGET /api/stages HTTP/1.1\r\n${host}\r\n" >"$seeds/http/open_pipeline"
+# LOD caches: small valid ones from the library's own writer (tests write them beside clouds).
+"$build/fuzz/make_lod_cache_seeds" "$seeds/lod_cache"
 status=0
 for name in "${targets[@]}"; do
   regress="$root/tests/fixtures/fuzz_regressions/$name"
