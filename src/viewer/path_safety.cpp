@@ -20,6 +20,24 @@ bool is_inside(const fs::path& root, const fs::path& path) {
   return true;
 }
 
+namespace {
+
+// True when a prefix of `path` is a link to nothing: weakly_canonical keeps such a link as a
+// plain name, yet a writer follows it and creates the file it names, wherever that is.
+bool has_dangling_link(const fs::path& path) {
+  fs::path prefix;
+  for (const fs::path& part : path) {
+    prefix /= part;
+    std::error_code ec;
+    const fs::file_status link = fs::symlink_status(prefix, ec);
+    if (ec || !fs::exists(link)) return false;  // the rest does not exist yet
+    if (fs::is_symlink(link) && !fs::exists(fs::status(prefix, ec))) return true;
+  }
+  return false;
+}
+
+}  // namespace
+
 std::optional<fs::path> resolve_under_root(const fs::path& root, std::string_view request) {
   if (request.find('\0') != std::string_view::npos) return std::nullopt;
   if (request.find('\\') != std::string_view::npos) return std::nullopt;  // no Windows tricks
@@ -48,6 +66,7 @@ std::optional<fs::path> confine_under_root(const fs::path& root, std::string_vie
   std::error_code ec;
   const fs::path canonical_root = fs::canonical(root, ec);
   if (ec) return std::nullopt;
+  if (has_dangling_link(given.is_absolute() ? given : canonical_root / given)) return std::nullopt;
   // weakly_canonical resolves the part that exists (every symlink in it) and appends the rest.
   const fs::path target =
       fs::weakly_canonical(given.is_absolute() ? given : canonical_root / given, ec);

@@ -84,5 +84,16 @@ TEST(ContentTypes, FollowTheExtension) {
   EXPECT_EQ(content_type_for("scan.pcd"), "application/octet-stream");
 }
 
+// A dangling link does not "exist", so weakly_canonical keeps it as a plain name inside the root;
+// a writer then follows it and creates the file it names, outside.
+TEST(PathSafety, RefusesDanglingLinksThatAWriterWouldFollowOut) {
+  ServedTree t;
+  fs::create_symlink(t.dir.path() / "created_outside.ply", t.root / "dangling.ply");
+  fs::create_symlink(t.dir.path() / "no_folder", t.root / "dangling_dir");
+  EXPECT_FALSE(confine_under_root(t.root, "dangling.ply"));
+  EXPECT_FALSE(confine_under_root(t.root, (t.root / "dangling.ply").string()));
+  EXPECT_FALSE(confine_under_root(t.root, "dangling_dir/out.ply"));
+}
+
 }  // namespace
 }  // namespace cloudforge::viewer

@@ -1,0 +1,61 @@
+// The editor attacked over raw HTTP: files a pipeline would reach outside the workspace through
+// links (dangling ones, a writer's derived names), the server's own .cloudforge folder, and
+// bodies that cost far more than their size.
+#include <fstream>
+#include <thread>
+
+#include "cloudforge/io/io.hpp"
+#include "viewer/server_fixture.hpp"
+
+namespace cloudforge::viewer {
+namespace {
+
+using nlohmann::json;
+
+struct HostileEditor : ServerFixture {
+  fs::path victim = dir.path() / "victim.txt";
+  void SetUp() override {
+    ServerFixture::SetUp();
+    std::ofstream(victim) << "precious";
+    ServerOptions options;
+    options.browse_root = root;
+    options.mode = "serve";
+    options.editor = true;
+    start(options);
+  }
+  RawResponse post(const std::string& target, const std::string& body) {
+    return parse_raw_response(raw_exchange(
+        port(), "POST " + target + " HTTP/1.1\r\nHost: 127.0.0.1:" + std::to_string(port()) +
+                    "\r\nX-Cloudforge-Token: " + server->token() + "\r\nContent-Length: " +
+                    std::to_string(body.size()) + "\r\nConnection: close\r\n\r\n" + body));
+  }
+  // Validation and a run of `stages` both refuse it, naming `param`.
+  void expect_refused(const json& stages, const std::string& param) {
+    const json text = {{"pipeline", stages}};
+    const json report = json::parse(post("/api/validate", text.dump()).body);
+    ASSERT_FALSE(report["ok"].get<bool>()) << stages.dump();
+    EXPECT_EQ(report["problems"][0]["param"], param) << report.dump();
+    EXPECT_NE(report["problems"][0]["message"].get<std::string>().find("outside the workspace"),
+              std::string::npos)
+        << report.dump();
+    const RawResponse run = post("/api/run", json{{"path", "p.json"}, {"pipeline", text}}.dump());
+    EXPECT_EQ(run.status, 422) << run.body;
+  }
+  std::string victim_text() const {
+    std::ifstream in(victim);
+    return std::string(std::istreambuf_iterator<char>(in), {});
+  }
+  static json reader() {
+    return {{"type", "readers.pcd"}, {"tag", "read"}, {"filename", "sub/scan.pcd"}};
+  }
+};
+
+// A dangling link inside the workspace names a file outside: the writer would create it there.
+TEST_F(HostileEditor, AWriterThroughADanglingLinkIsRefused) {
+  fs::create_symlink(dir.path() / "created.ply", root / "dangling.ply");
+  expect_refused({reader(), {{"type", "writers.ply"}, {"filename", "dangling.ply"}}}, "filename");
+  EXPECT_FALSE(fs::exists(dir.path() / "created.ply"));
+}
+
+}  // namespace
+}  // namespace cloudforge::viewer
