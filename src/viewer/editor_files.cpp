@@ -47,6 +47,11 @@ fs::path save_target(const fs::path& root, const std::string& rel) {
   const fs::path folder = fs::canonical(root / given.parent_path(), ec);
   if (ec || !fs::is_directory(folder)) refuse(rel, "is in a folder that does not exist");
   if (!is_inside(fs::canonical(root), folder)) refuse(rel, "is in a folder outside the workspace");
+  // Run records and the stage cache are the server's: a forged run.json or cache entry would be
+  // listed, or trusted by the next run.
+  if (is_inside(fs::canonical(root) / ".cloudforge", folder)) {
+    refuse(rel, "is in the server's own folder .cloudforge");
+  }
   const fs::path file = folder / given.filename();
   if (!fs::exists(fs::symlink_status(file, ec))) return file;
   const fs::path target = fs::canonical(file, ec);
@@ -54,6 +59,9 @@ fs::path save_target(const fs::path& root, const std::string& rel) {
     refuse(rel, "is a link out of the workspace");
   }
   if (!fs::is_regular_file(target)) refuse(rel, "is not a regular file");
+  if (is_inside(fs::canonical(root) / ".cloudforge", target)) {
+    refuse(rel, "is a link into the server's own folder .cloudforge");
+  }
   return target;
 }
 

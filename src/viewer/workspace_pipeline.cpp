@@ -51,6 +51,17 @@ json problem_json(const Problem& p, const std::vector<std::string>& tags, const 
           {"text", shown(p.text(), root)}};
 }
 
+// Why a stage may not use `file` ("" when it may): outside the root, or in the server's own
+// folder (other runs' records, and the cache a later run trusts instead of recomputing).
+std::string refusal(const fs::path& root, const std::string& file) {
+  const auto target = confine_under_root(root, file);
+  if (!target) return "is outside the workspace (no '..', no absolute path or symlink out of it)";
+  if (is_inside(root / ".cloudforge", *target)) {
+    return "is in the server's own folder .cloudforge (run records and the stage cache)";
+  }
+  return "";
+}
+
 // Every file a stage names that lies outside `root`.
 std::vector<Problem> files_outside(const pipeline::Pipeline& p, const fs::path& root) {
   std::vector<Problem> problems;
@@ -62,17 +73,16 @@ std::vector<Problem> files_outside(const pipeline::Pipeline& p, const fs::path& 
       if (!value.is_string() || value.get<std::string>().empty()) continue;
       const std::string file = value.get<std::string>();
       const bool pattern = std::find(patterns.begin(), patterns.end(), param) != patterns.end();
-      if (confine_under_root(root, pattern ? literal_part(file) : file)) continue;
-      problems.push_back(Problem{
-          .source = p.source,
-          .where = n.json_path + "." + param,
-          .stage = n.definition->name,
-          .stage_index = i,
-          .param = param,
-          .value = file,
-          .message = "'" + shown(file, root) +
-                     "' is outside the workspace (no '..', no absolute path or symlink out of it)",
-          .hint = "name a file under the workspace folder"});
+      const std::string why = refusal(root, pattern ? literal_part(file) : file);
+      if (why.empty()) continue;
+      problems.push_back(Problem{.source = p.source,
+                                 .where = n.json_path + "." + param,
+                                 .stage = n.definition->name,
+                                 .stage_index = i,
+                                 .param = param,
+                                 .value = file,
+                                 .message = "'" + shown(file, root) + "' " + why,
+                                 .hint = "name a file under the workspace folder"});
     }
   }
   return problems;

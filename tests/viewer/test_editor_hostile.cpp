@@ -30,13 +30,13 @@ struct HostileEditor : ServerFixture {
                     std::to_string(body.size()) + "\r\nConnection: close\r\n\r\n" + body));
   }
   // Validation and a run of `stages` both refuse it, naming `param`.
-  void expect_refused(const json& stages, const std::string& param) {
+  void expect_refused(const json& stages, const std::string& param,
+                      const std::string& why = "outside the workspace") {
     const json text = {{"pipeline", stages}};
     const json report = json::parse(post("/api/validate", text.dump()).body);
     ASSERT_FALSE(report["ok"].get<bool>()) << stages.dump();
     EXPECT_EQ(report["problems"][0]["param"], param) << report.dump();
-    EXPECT_NE(report["problems"][0]["message"].get<std::string>().find("outside the workspace"),
-              std::string::npos)
+    EXPECT_NE(report["problems"][0]["message"].get<std::string>().find(why), std::string::npos)
         << report.dump();
     const RawResponse run = post("/api/run", json{{"path", "p.json"}, {"pipeline", text}}.dump());
     EXPECT_EQ(run.status, 422) << run.body;
@@ -55,6 +55,35 @@ TEST_F(HostileEditor, AWriterThroughADanglingLinkIsRefused) {
   fs::create_symlink(dir.path() / "created.ply", root / "dangling.ply");
   expect_refused({reader(), {{"type", "writers.ply"}, {"filename", "dangling.ply"}}}, "filename");
   EXPECT_FALSE(fs::exists(dir.path() / "created.ply"));
+}
+
+// The server's own folder holds other runs' records and the cache a later run trusts: a
+// pipeline overwriting a cached stage result would poison every run after it.
+TEST_F(HostileEditor, PipelinesAndSavesStayOutOfTheServersFolder) {
+  fs::create_directories(root / ".cloudforge" / "cache" / "stages");
+  fs::create_directories(root / ".cloudforge" / "runs" / "old");
+  for (const std::string& file : {std::string(".cloudforge/cache/stages/0123456789abcdef.ply"),
+                                  std::string(".cloudforge/x.ply"),
+                                  (root / ".cloudforge" / "runs" / "old" / "x.ply").string()}) {
+    expect_refused({reader(), {{"type", "writers.ply"}, {"filename", file}}}, "filename",
+                   ".cloudforge");
+    EXPECT_FALSE(fs::exists(root / file)) << file;
+  }
+  expect_refused({{{"type", "readers.ply"}, {"filename", ".cloudforge/cache/stages/a.ply"}},
+                  {{"type", "writers.ply"}, {"filename", "out.ply"}}},
+                 "filename", ".cloudforge");
+  // Saving: a forged run record would be listed by /api/runs, a cache entry trusted.
+  std::ofstream(root / ".cloudforge" / "runs" / "old" / "run.json") << R"({"status":"ok"})";
+  fs::create_symlink(root / ".cloudforge" / "runs" / "old" / "run.json", root / "alias.json");
+  for (const std::string& path :
+       {std::string(".cloudforge/runs/old/run.json"),
+        std::string(".cloudforge/cache/stages/a.json"), std::string("alias.json")}) {
+    const RawResponse r = post("/api/pipeline?path=" + path, R"({"status":"forged"})");
+    EXPECT_EQ(r.status, 403) << path << " " << r.body;
+  }
+  std::ifstream record(root / ".cloudforge" / "runs" / "old" / "run.json");
+  EXPECT_EQ(std::string(std::istreambuf_iterator<char>(record), {}), R"({"status":"ok"})");
+  EXPECT_FALSE(fs::exists(root / ".cloudforge" / "cache" / "stages" / "a.json"));
 }
 
 }  // namespace
