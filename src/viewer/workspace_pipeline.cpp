@@ -62,18 +62,43 @@ std::string refusal(const fs::path& root, const std::string& file) {
   return "";
 }
 
+// Why a writer may not write `file`: besides the file itself, every existing file it may derive
+// from the name beside it (NAME_3.pcd per label of split_field, NAME.mtl and NAME.png of a
+// textured OBJ) is written through any link it is.
+std::string output_refusal(const fs::path& root, const std::string& file) {
+  if (std::string why = refusal(root, file); !why.empty()) return why;
+  // The name as given, not a link's target: the writer derives names from what it was given.
+  const fs::path given = fs::path(file).is_absolute() ? fs::path(file) : root / file;
+  const std::string stem = given.stem().string();
+  std::error_code ec;
+  for (fs::directory_iterator it(given.parent_path(), ec), end; !ec && it != end;
+       it.increment(ec)) {
+    const std::string name = it->path().filename().string();
+    if (!name.starts_with(stem + "_") && !name.starts_with(stem + ".")) continue;
+    if (std::string why = refusal(root, it->path().string()); !why.empty()) {
+      return "would also write '" + name + "' beside it, and that " + why;
+    }
+  }
+  return "";
+}
+
 // Every file a stage names that lies outside `root`.
 std::vector<Problem> files_outside(const pipeline::Pipeline& p, const fs::path& root) {
   std::vector<Problem> problems;
   for (std::size_t i = 0; i < p.nodes.size(); ++i) {
     const pipeline::StageNode& n = p.nodes[i];
     const auto& patterns = n.definition->input_patterns;
+    const auto& outputs = n.definition->output_files;
     for (const std::string& param : pipeline::file_params(*n.definition)) {
       const json& value = n.params.json().value(param, json());
       if (!value.is_string() || value.get<std::string>().empty()) continue;
       const std::string file = value.get<std::string>();
       const bool pattern = std::find(patterns.begin(), patterns.end(), param) != patterns.end();
-      const std::string why = refusal(root, pattern ? literal_part(file) : file);
+      const bool output = n.definition->kind == pipeline::StageKind::Writer ||
+                          std::find(outputs.begin(), outputs.end(), param) != outputs.end();
+      const std::string why = pattern  ? refusal(root, literal_part(file))
+                              : output ? output_refusal(root, file)
+                                       : refusal(root, file);
       if (why.empty()) continue;
       problems.push_back(Problem{.source = p.source,
                                  .where = n.json_path + "." + param,

@@ -86,5 +86,29 @@ TEST_F(HostileEditor, PipelinesAndSavesStayOutOfTheServersFolder) {
   EXPECT_FALSE(fs::exists(root / ".cloudforge" / "cache" / "stages" / "a.json"));
 }
 
+// A writer derives names from its filename (NAME_LABEL.pcd per label of split_field, NAME.mtl and
+// NAME.png beside a textured OBJ) and writes through a link any of them is.
+TEST_F(HostileEditor, AWritersDerivedFilesMayNotBeLinksOut) {
+  fs::create_symlink(victim, root / "parts_0.pcd");
+  const json clusters = {{"type", "segmentation.euclidean_clusters"}, {"tolerance", 0.5}};
+  expect_refused(
+      {reader(),
+       clusters,
+       {{"type", "writers.pcd"}, {"filename", "parts.pcd"}, {"split_field", "cluster_id"}}},
+      "filename");
+  fs::create_symlink(victim, root / "model.mtl");
+  fs::create_symlink(dir.path() / "nowhere.png", root / "model.png");
+  expect_refused({reader(), {{"type", "writers.obj"}, {"filename", "model.obj"}}}, "filename");
+  EXPECT_EQ(victim_text(), "precious");
+  // Links inside the workspace stay fine.
+  fs::create_symlink(root / "sub" / "scan.pcd", root / "inside_0.pcd");
+  const json ok = json::parse(
+      post("/api/validate",
+           json{{"pipeline", {reader(), {{"type", "writers.pcd"}, {"filename", "inside.pcd"}}}}}
+               .dump())
+          .body);
+  EXPECT_TRUE(ok["ok"].get<bool>()) << ok.dump();
+}
+
 }  // namespace
 }  // namespace cloudforge::viewer
