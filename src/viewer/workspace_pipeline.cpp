@@ -1,6 +1,7 @@
 // Editor pipelines: validate's checks plus confinement to the workspace root.
 #include "cloudforge/viewer/workspace_pipeline.hpp"
 
+#include "cloudforge/io/file_pattern.hpp"
 #include "cloudforge/pipeline/registry.hpp"
 #include "cloudforge/viewer/path_safety.hpp"
 
@@ -82,6 +83,26 @@ std::string output_refusal(const fs::path& root, const std::string& file) {
   return "";
 }
 
+// Why a stage may not read the files of `pattern`: its folder, or any file it matches (each may
+// be a link out, and a folder part may itself be a link, as wildcards there are not expanded).
+std::string pattern_refusal(const fs::path& root, const std::string& pattern) {
+  if (std::string why = refusal(root, literal_part(pattern)); !why.empty()) return why;
+  const fs::path given(pattern);
+  const std::string leaf = given.filename().string();
+  if (leaf.find_first_of("*?") == std::string::npos) return refusal(root, pattern);
+  const fs::path folder = given.has_parent_path() ? given.parent_path() : root;
+  if (std::string why = refusal(root, folder.string()); !why.empty()) return why;
+  std::error_code ec;
+  for (fs::directory_iterator it(folder, ec), end; !ec && it != end; it.increment(ec)) {
+    const std::string name = it->path().filename().string();
+    if (!matches_pattern(name, leaf)) continue;
+    if (std::string why = refusal(root, it->path().string()); !why.empty()) {
+      return "matches '" + name + "', and that " + why;
+    }
+  }
+  return "";
+}
+
 // Every file a stage names that lies outside `root`.
 std::vector<Problem> files_outside(const pipeline::Pipeline& p, const fs::path& root) {
   std::vector<Problem> problems;
@@ -96,7 +117,7 @@ std::vector<Problem> files_outside(const pipeline::Pipeline& p, const fs::path& 
       const bool pattern = std::find(patterns.begin(), patterns.end(), param) != patterns.end();
       const bool output = n.definition->kind == pipeline::StageKind::Writer ||
                           std::find(outputs.begin(), outputs.end(), param) != outputs.end();
-      const std::string why = pattern  ? refusal(root, literal_part(file))
+      const std::string why = pattern  ? pattern_refusal(root, file)
                               : output ? output_refusal(root, file)
                                        : refusal(root, file);
       if (why.empty()) continue;

@@ -110,5 +110,20 @@ TEST_F(HostileEditor, AWritersDerivedFilesMayNotBeLinksOut) {
   EXPECT_TRUE(ok["ok"].get<bool>()) << ok.dump();
 }
 
+// A frame pattern's folder is inside, but one of its matches may be a link out (read, fused and
+// written back inside the workspace, where the viewer shows it).
+TEST_F(HostileEditor, AFramePatternMayNotMatchALinkOut) {
+  fs::create_directories(root / "frames");
+  std::ofstream(root / "frames" / "a_depth.png") << "x";
+  fs::create_symlink(victim, root / "frames" / "b_depth.png");
+  fs::create_symlink(dir.path(), root / "x*");  // wildcards in a folder part are taken literally
+  for (const std::string& depth :
+       {std::string("frames/*_depth.png"), std::string("x*/victim.txt"), std::string("x*/*.txt")}) {
+    expect_refused({{{"type", "rgbd.fuse"}, {"depth", depth}, {"intrinsics", "intrinsics.json"}},
+                    {{"type", "writers.ply"}, {"filename", "mesh.ply"}}},
+                   "depth");
+  }
+}
+
 }  // namespace
 }  // namespace cloudforge::viewer
