@@ -93,11 +93,29 @@ void EditorRoutes::add_to(httplib::Server& http, Guard guard) {
                   [this](const httplib::Request& req, httplib::Response& res) { run(req, res); });
 }
 
+namespace {
+
+// True when `value` nests deeper than `limit` arrays and objects (looks no deeper than that).
+bool nested_deeper_than(const nlohmann::ordered_json& value, int limit) {
+  if (!value.is_structured()) return false;
+  if (limit == 0) return true;
+  for (const auto& child : value) {
+    if (nested_deeper_than(child, limit - 1)) return true;
+  }
+  return false;
+}
+
+}  // namespace
+
 void EditorRoutes::save(const httplib::Request& req, httplib::Response& res) {
   const std::string rel = req.get_param_value("path");
   // In the page's key order (type, tag, inputs, parameters), as a person would write it.
   const nlohmann::ordered_json parsed = nlohmann::ordered_json::parse(req.body, nullptr, false);
   if (parsed.is_discarded()) return send_error(res, 400, "the body is not JSON");
+  // Indented, n nested brackets take n^2 bytes: 64 KiB of them would be a 2 GB file.
+  if (nested_deeper_than(parsed, 64)) {
+    return send_error(res, 400, "the body nests deeper than 64 levels: no pipeline does");
+  }
   try {
     save_pipeline(root_, rel, parsed.dump(2) + "\n");
   } catch (const InvalidArgument& e) {

@@ -125,5 +125,16 @@ TEST_F(HostileEditor, AFramePatternMayNotMatchALinkOut) {
   }
 }
 
+// Saved indented, n nested brackets take n^2 bytes: a 20 KB body made a 200 MB file.
+TEST_F(HostileEditor, ASaveNestedFarDeeperThanAPipelineIsRefused) {
+  const std::size_t depth = 10000;
+  const RawResponse r =
+      post("/api/pipeline?path=deep.json", std::string(depth, '[') + std::string(depth, ']'));
+  EXPECT_EQ(r.status, 400) << r.body;
+  EXPECT_FALSE(fs::exists(root / "deep.json"));
+  const std::string nested_64 = std::string(64, '[') + std::string(64, ']');
+  EXPECT_EQ(post("/api/pipeline?path=ok.json", nested_64).status, 200);
+}
+
 }  // namespace
 }  // namespace cloudforge::viewer
