@@ -136,5 +136,20 @@ TEST_F(HostileEditor, ASaveNestedFarDeeperThanAPipelineIsRefused) {
   EXPECT_EQ(post("/api/pipeline?path=ok.json", nested_64).status, 200);
 }
 
+// A file name that is not UTF-8 (any byte string is a Linux name) made every JSON answer that
+// named it throw: one such file in the workspace broke the whole pipeline list.
+TEST_F(HostileEditor, NamesThatAreNotUtf8AreAnsweredNotThrown) {
+  std::ofstream(root / "sub" / "\xff.json") << "[]";
+  std::ofstream(root / "sub" / "good.json") << "[]";
+  const RawResponse list = parse_raw_response(raw_get(port(), "/api/pipelines"));
+  ASSERT_EQ(list.status, 200) << list.body;
+  EXPECT_NE(json::parse(list.body)["pipelines"].dump().find("sub/good.json"), std::string::npos);
+  const RawResponse read = parse_raw_response(raw_get(port(), "/api/pipeline?path=%C0%AE.json"));
+  EXPECT_EQ(read.status, 404) << read.body;
+  EXPECT_NE(json::parse(read.body)["error"].get<std::string>().find("no .json file"),
+            std::string::npos)
+      << read.body;
+}
+
 }  // namespace
 }  // namespace cloudforge::viewer
