@@ -12,10 +12,13 @@ namespace fs = std::filesystem;
 using nlohmann::json;
 using pipeline::Problem;
 
-// A name as the user wrote it: the root that rebasing put in front is cut off again.
-std::string shown(const std::string& file, const fs::path& root) {
+// A name as the user wrote it: the root that rebasing put in front is cut off again, wherever
+// it appears (a message quotes the file and its folder).
+std::string shown(std::string text, const fs::path& root) {
   const std::string prefix = root.string() + "/";
-  return file.rfind(prefix, 0) == 0 ? file.substr(prefix.size()) : file;
+  for (std::size_t at; (at = text.find(prefix)) != std::string::npos;)
+    text.erase(at, prefix.size());
+  return text;
 }
 
 // The part of a file pattern (frames/*_depth.png) that names a folder, not a match.

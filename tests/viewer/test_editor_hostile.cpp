@@ -151,5 +151,19 @@ TEST_F(HostileEditor, NamesThatAreNotUtf8AreAnsweredNotThrown) {
       << read.body;
 }
 
+// Problems name files as the user wrote them: the server's own path to the workspace is cut
+// wherever it appears, not only at the start of a message.
+TEST_F(HostileEditor, ProblemsDoNotShowTheServersPath) {
+  const json report = json::parse(
+      post("/api/validate",
+           json{{"pipeline", {reader(), {{"type", "writers.ply"}, {"filename", "nofolder/o.ply"}}}}}
+               .dump())
+          .body);
+  ASSERT_FALSE(report["ok"].get<bool>()) << report.dump();
+  const std::string message = report["problems"][0]["message"];
+  EXPECT_NE(message.find("nofolder/o.ply"), std::string::npos) << message;
+  EXPECT_EQ(report.dump().find(fs::canonical(root).string()), std::string::npos) << report.dump();
+}
+
 }  // namespace
 }  // namespace cloudforge::viewer
