@@ -15,7 +15,8 @@ std::optional<std::filesystem::path> resolve_under_root(const std::filesystem::p
 
 // Where a file a pipeline names (absolute, or relative to `root`; it need not exist yet) lies,
 // when that is inside `root`: no `..` component, no NUL, and the longest existing prefix
-// canonicalised (symlinks followed) inside the canonical root; nullopt otherwise.
+// canonicalised (symlinks followed) inside the canonical root, and no dangling link on the way
+// (a writer would create the file it names); nullopt otherwise.
 std::optional<std::filesystem::path> confine_under_root(const std::filesystem::path& root,
                                                         std::string_view file);
 
