@@ -1,6 +1,7 @@
 // Editor pipelines: validate's checks plus confinement to the workspace root.
 #include "cloudforge/viewer/workspace_pipeline.hpp"
 
+#include "cloudforge/io/file_pattern.hpp"
 #include "cloudforge/pipeline/registry.hpp"
 #include "cloudforge/viewer/path_safety.hpp"
 
@@ -11,10 +12,13 @@ namespace fs = std::filesystem;
 using nlohmann::json;
 using pipeline::Problem;
 
-// A name as the user wrote it: the root that rebasing put in front is cut off again.
-std::string shown(const std::string& file, const fs::path& root) {
+// A name as the user wrote it: the root that rebasing put in front is cut off again, wherever
+// it appears (a message quotes the file and its folder).
+std::string shown(std::string text, const fs::path& root) {
   const std::string prefix = root.string() + "/";
-  return file.rfind(prefix, 0) == 0 ? file.substr(prefix.size()) : file;
+  for (std::size_t at; (at = text.find(prefix)) != std::string::npos;)
+    text.erase(at, prefix.size());
+  return text;
 }
 
 // The part of a file pattern (frames/*_depth.png) that names a folder, not a match.
@@ -51,28 +55,83 @@ json problem_json(const Problem& p, const std::vector<std::string>& tags, const 
           {"text", shown(p.text(), root)}};
 }
 
+// Why a stage may not use `file` ("" when it may): outside the root, or in the server's own
+// folder (other runs' records, and the cache a later run trusts instead of recomputing).
+std::string refusal(const fs::path& root, const std::string& file) {
+  const auto target = confine_under_root(root, file);
+  if (!target) return "is outside the workspace (no '..', no absolute path or symlink out of it)";
+  if (is_inside(root / ".cloudforge", *target)) {
+    return "is in the server's own folder .cloudforge (run records and the stage cache)";
+  }
+  return "";
+}
+
+// Why a writer may not write `file`: besides the file itself, every existing file it may derive
+// from the name beside it (NAME_3.pcd per label of split_field, NAME.mtl and NAME.png of a
+// textured OBJ) is written through any link it is.
+std::string output_refusal(const fs::path& root, const std::string& file) {
+  if (std::string why = refusal(root, file); !why.empty()) return why;
+  // The name as given, not a link's target: the writer derives names from what it was given.
+  const fs::path given = fs::path(file).is_absolute() ? fs::path(file) : root / file;
+  const std::string stem = given.stem().string();
+  std::error_code ec;
+  for (fs::directory_iterator it(given.parent_path(), ec), end; !ec && it != end;
+       it.increment(ec)) {
+    const std::string name = it->path().filename().string();
+    if (!name.starts_with(stem + "_") && !name.starts_with(stem + ".")) continue;
+    if (std::string why = refusal(root, it->path().string()); !why.empty()) {
+      return "would also write '" + name + "' beside it, and that " + why;
+    }
+  }
+  return "";
+}
+
+// Why a stage may not read the files of `pattern`: its folder, or any file it matches (each may
+// be a link out, and a folder part may itself be a link, as wildcards there are not expanded).
+std::string pattern_refusal(const fs::path& root, const std::string& pattern) {
+  if (std::string why = refusal(root, literal_part(pattern)); !why.empty()) return why;
+  const fs::path given(pattern);
+  const std::string leaf = given.filename().string();
+  if (leaf.find_first_of("*?") == std::string::npos) return refusal(root, pattern);
+  const fs::path folder = given.has_parent_path() ? given.parent_path() : root;
+  if (std::string why = refusal(root, folder.string()); !why.empty()) return why;
+  std::error_code ec;
+  for (fs::directory_iterator it(folder, ec), end; !ec && it != end; it.increment(ec)) {
+    const std::string name = it->path().filename().string();
+    if (!matches_pattern(name, leaf)) continue;
+    if (std::string why = refusal(root, it->path().string()); !why.empty()) {
+      return "matches '" + name + "', and that " + why;
+    }
+  }
+  return "";
+}
+
 // Every file a stage names that lies outside `root`.
 std::vector<Problem> files_outside(const pipeline::Pipeline& p, const fs::path& root) {
   std::vector<Problem> problems;
   for (std::size_t i = 0; i < p.nodes.size(); ++i) {
     const pipeline::StageNode& n = p.nodes[i];
     const auto& patterns = n.definition->input_patterns;
+    const auto& outputs = n.definition->output_files;
     for (const std::string& param : pipeline::file_params(*n.definition)) {
       const json& value = n.params.json().value(param, json());
       if (!value.is_string() || value.get<std::string>().empty()) continue;
       const std::string file = value.get<std::string>();
       const bool pattern = std::find(patterns.begin(), patterns.end(), param) != patterns.end();
-      if (confine_under_root(root, pattern ? literal_part(file) : file)) continue;
-      problems.push_back(Problem{
-          .source = p.source,
-          .where = n.json_path + "." + param,
-          .stage = n.definition->name,
-          .stage_index = i,
-          .param = param,
-          .value = file,
-          .message = "'" + shown(file, root) +
-                     "' is outside the workspace (no '..', no absolute path or symlink out of it)",
-          .hint = "name a file under the workspace folder"});
+      const bool output = n.definition->kind == pipeline::StageKind::Writer ||
+                          std::find(outputs.begin(), outputs.end(), param) != outputs.end();
+      const std::string why = pattern  ? pattern_refusal(root, file)
+                              : output ? output_refusal(root, file)
+                                       : refusal(root, file);
+      if (why.empty()) continue;
+      problems.push_back(Problem{.source = p.source,
+                                 .where = n.json_path + "." + param,
+                                 .stage = n.definition->name,
+                                 .stage_index = i,
+                                 .param = param,
+                                 .value = file,
+                                 .message = "'" + shown(file, root) + "' " + why,
+                                 .hint = "name a file under the workspace folder"});
     }
   }
   return problems;
