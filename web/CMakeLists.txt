@@ -39,7 +39,7 @@ install(DIRECTORY ${CLOUDFORGE_WEB_DIST}/ DESTINATION ${CMAKE_INSTALL_DATADIR}/c
 if(CLOUDFORGE_BUILD_TESTS)
   # Exit code 77: chromium is not installed (the only reason these tests skip).
   set(browser_artifacts ${PROJECT_BINARY_DIR}/browser-artifacts)
-  foreach(name viewer labels monitor editor scan_to_model)
+  foreach(name viewer labels monitor editor scan_to_model mesh_stream)
     add_test(NAME browser.${name}
              COMMAND ${NODE_PROGRAM} ${CMAKE_CURRENT_SOURCE_DIR}/tests/${name}.test.cjs
                      --cli $<TARGET_FILE:cloudforge_cli> --artifacts ${browser_artifacts}/${name})

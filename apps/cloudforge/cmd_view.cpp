@@ -20,8 +20,9 @@ Runner add_view_command(CLI::App& app, const GlobalOptions&) {
   sub->add_option("files", o->files, "Files to show (PCD, PLY, OBJ, XYZ)")->required();
   add_serve_options(sub, o->serve);
   add_color_option(sub, o->serve);
+  add_face_budget_option(sub, o->serve);
   return [o]() {
-    auto layers = std::make_shared<viewer::LayerStore>(o->serve.point_budget);
+    auto layers = std::make_shared<viewer::LayerStore>(o->serve.point_budget, o->serve.face_budget);
     // Every file is read (and big ones get their LOD tree) before the URL is printed, so a bad
     // file or --color field is one error line and exit 1, never a broken page.
     std::vector<std::shared_ptr<const viewer::LoadedLayer>> loaded;

@@ -33,6 +33,13 @@ void add_serve_options(CLI::App* sub, ServeCliOptions& o) {
       ->check(CLI::Range(std::size_t{1000}, std::size_t{1} << 31));
 }
 
+void add_face_budget_option(CLI::App* sub, ServeCliOptions& o) {
+  sub->add_option("--face-budget", o.face_budget,
+                  "Faces sent alone; larger meshes show a coarse version first, then the full one")
+      ->capture_default_str()
+      ->check(CLI::Range(std::size_t{1000}, std::size_t{1} << 31));
+}
+
 void add_color_option(CLI::App* sub, ServeCliOptions& o) {
   sub->add_option("--color", o.color,
                   "First colour mode: rgb, height, normal, solid or a field name such as "

@@ -17,12 +17,15 @@ struct ServeCliOptions {
   std::string host = "127.0.0.1";
   int port = 0;
   std::size_t point_budget = viewer::kDefaultPointBudget;
+  std::size_t face_budget = viewer::kDefaultFaceBudget;  // --face-budget (view only for now)
   std::string color;  // --color: the page's first colour mode ("" = auto)
 };
 
 void add_serve_options(CLI::App* sub, ServeCliOptions& o);
 // --color MODE (view and serve: the pages that show layers).
 void add_color_option(CLI::App* sub, ServeCliOptions& o);
+// --face-budget N: meshes with more faces are sent as a coarse mesh first, then whole.
+void add_face_budget_option(CLI::App* sub, ServeCliOptions& o);
 
 // The page's colour mode for `--color WORD`: "" (auto), a built-in mode as is, or field:NAME for
 // a field name (field:NAME is also taken, for a field named like a built-in mode). With

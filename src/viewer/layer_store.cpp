@@ -9,6 +9,7 @@
 #include "cloudforge/core/parallel.hpp"
 #include "cloudforge/io/format.hpp"
 #include "cloudforge/io/io.hpp"
+#include "cloudforge/viewer/coarse_mesh.hpp"
 #include "cloudforge/viewer/lod_cache.hpp"
 
 namespace cloudforge::viewer {
@@ -179,17 +180,29 @@ std::size_t LayerStore::add(const fs::path& file, std::string name) {
   return slots_.size() - 1;
 }
 
+LayerStore::Slot& LayerStore::slot(std::size_t id) {
+  std::lock_guard lock(mutex_);
+  if (id >= slots_.size()) throw InvalidArgument("layer", "no layer " + std::to_string(id));
+  return *slots_[id];
+}
+
 std::shared_ptr<const LoadedLayer> LayerStore::get(std::size_t id) {
-  Slot* slot = nullptr;
-  {
-    std::lock_guard lock(mutex_);
-    if (id >= slots_.size()) throw InvalidArgument("layer", "no layer " + std::to_string(id));
-    slot = slots_[id].get();
-  }
+  Slot& s = slot(id);
   // One loader per file; readers of other layers are not held up.
-  std::lock_guard loading(slot->loading);
-  if (!slot->loaded) slot->loaded = load_layer(slot->path, slot->name, budget_);
-  return slot->loaded;
+  std::lock_guard loading(s.loading);
+  if (!s.loaded) s.loaded = load_layer(s.path, s.name, budget_);
+  return s.loaded;
+}
+
+std::shared_ptr<const CoarseMesh> LayerStore::coarse(std::size_t id) {
+  const std::shared_ptr<const LoadedLayer> layer = get(id);
+  Slot& s = slot(id);
+  std::lock_guard coarsening(s.coarsening);
+  if (!s.coarse_built && layer->triangles.size() > face_budget_) {
+    s.coarse = build_coarse_mesh(*layer, coarse_target_faces(face_budget_));
+  }
+  s.coarse_built = true;
+  return s.coarse;
 }
 
 json LayerStore::list() const {

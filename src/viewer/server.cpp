@@ -23,6 +23,7 @@
 #include "byte_range.hpp"
 #include "cloudforge/core/error.hpp"
 #include "cloudforge/io/format.hpp"
+#include "cloudforge/viewer/coarse_mesh.hpp"
 #include "cloudforge/viewer/path_safety.hpp"
 #include "connection_pool.hpp"
 #include "editor_routes.hpp"
@@ -359,6 +360,7 @@ struct ViewerServer::Impl {
                       {"monitor", events != nullptr},
                       {"editor", editor != nullptr},
                       {"point_budget", layers->point_budget()},
+                      {"face_budget", layers->face_budget()},
                       {"color_mode", options.color_mode.empty() ? "auto" : options.color_mode}});
     });
     get("/api/layers", [this](const httplib::Request&, httplib::Response& res) {
@@ -368,8 +370,15 @@ struct ViewerServer::Impl {
       auto layer = layers->get(parse_index(req.matches[1]));
       json info = layer->info;
       info["id"] = parse_index(req.matches[1]);
+      // Built here, before the page asks for any geometry, so it never waits on the full mesh.
+      const auto coarse = layers->coarse(parse_index(req.matches[1]));
+      info["coarse"] = coarse ? json{{"vertices", coarse->vertices},
+                                     {"triangles", coarse->triangles},
+                                     {"cell_size", coarse->cell_size}}
+                              : json(nullptr);
       send_json(res, info);
     });
+    coarse_routes();
     get(R"(/api/layers/(\d+)/points\.bin)",
         [this](const httplib::Request& req, httplib::Response& res) {
           auto layer = layers->get(parse_index(req.matches[1]));
@@ -409,6 +418,19 @@ struct ViewerServer::Impl {
     if (events || editor) event_routes();
     get(".*",
         [this](const httplib::Request& req, httplib::Response& res) { static_file(req, res); });
+  }
+
+  // A big mesh's coarse version (announced in the info), drawn before the full mesh arrives.
+  void coarse_routes() {
+    for (const std::string part : {"points", "triangles"}) {
+      get(R"(/api/layers/(\d+)/coarse/)" + part + R"(\.bin)",
+          [this, part](const httplib::Request& req, httplib::Response& res) {
+            auto coarse = layers->coarse(parse_index(req.matches[1]));
+            if (!coarse) return send_error(res, 404, "no coarse mesh: the layer is sent whole");
+            send_blob(req, res, coarse,
+                      part == "points" ? coarse->points_blob : coarse->triangles_blob);
+          });
+    }
   }
 
   void browse_routes() {

@@ -102,20 +102,67 @@ export class Layer {
     this.mesh = null;
     this.wire = null;
     this.normalLines = null;
+    this.level = null; // 'coarse' or 'full' for what is shown
+    this.levels = []; // each level shown, in order: {level, triangles, vertices, frames}
+    this.levelFrames = 0; // frames drawn with the shown level
+    this.triangleCount = 0;
+    this.pendingFull = null; // a big mesh's full geometry, fetched, not yet shown
+    this.refineError = null;
+    this.onChange = () => {};
+    this.onLevelChange = () => {};
     this.box = new THREE.Box3Helper(bboxOf(info), 0xffaa33);
     this.group.add(this.box);
   }
 
   async load(settings) {
-    const buffer = await fetchBinary(`/api/layers/${this.id}/points.bin`);
-    this.data = decodePoints(
+    if (this.info.kind === 'mesh' && this.info.coarse) {
+      // A big mesh: the coarse version is drawn at once, the full one swapped in when it is here.
+      this.build(await this.fetchGeometry('coarse/'), 'coarse', settings);
+      this.refine(settings);
+      return;
+    }
+    this.build(await this.fetchGeometry(''), 'full', settings);
+  }
+
+  // The points (and a mesh's triangles) at /api/layers/ID/PREFIXpoints.bin.
+  async fetchGeometry(prefix) {
+    const buffer = await fetchBinary(`/api/layers/${this.id}/${prefix}points.bin`);
+    const data = decodePoints(
       buffer,
       this.info.fields.map((f) => f.name),
     );
+    const indices =
+      this.info.kind === 'mesh'
+        ? new Uint32Array(await fetchBinary(`/api/layers/${this.id}/${prefix}triangles.bin`))
+        : null;
+    return { data, indices };
+  }
+
+  // Fetches the full mesh; update() swaps it in once the coarse one has been drawn.
+  refine(settings) {
+    this.settings = settings;
+    this.fetchGeometry('')
+      .then((full) => {
+        this.pendingFull = full;
+      })
+      .catch((e) => {
+        this.refineError = e.message;
+        console.error(e);
+        this.onLevelChange(this); // the panel says so
+      })
+      .finally(() => this.onChange());
+  }
+
+  // Makes the scene objects for `geometry` ('coarse' or 'full'), replacing any shown before.
+  build({ data, indices }, level, settings) {
+    this.disposeObjects();
+    this.data = data;
+    this.level = level;
+    this.levelFrames = 0;
+    this.triangleCount = indices ? indices.length / 3 : 0;
     this.points = makePoints(this.data, this.info, settings);
     this.group.add(this.points);
-    if (this.info.kind === 'mesh') {
-      const indices = new Uint32Array(await fetchBinary(`/api/layers/${this.id}/triangles.bin`));
+    if (indices) {
       const geometry = new THREE.BufferGeometry();
       geometry.setAttribute('position', this.points.geometry.getAttribute('position'));
       geometry.setAttribute('color', this.points.geometry.getAttribute('color'));
@@ -143,8 +190,20 @@ export class Layer {
       );
       this.group.add(this.mesh, this.wire);
     }
+    this.levels.push({ level, triangles: this.triangleCount, vertices: data.count });
     this.loaded = true; // apply() from other layers' loads may run while this one awaits
     this.apply(settings);
+  }
+
+  // The points, mesh, wireframe and normal lines of the geometry shown (not the box).
+  disposeObjects() {
+    for (const o of [this.points, this.mesh, this.wire, this.normalLines]) {
+      if (!o) continue;
+      this.group.remove(o);
+      if (o !== this.wire) o.geometry.dispose(); // the wireframe shares the mesh's geometry
+      o.material.dispose();
+    }
+    this.points = this.mesh = this.wire = this.normalLines = null;
   }
 
   // Shown points (for the status line and picking).
@@ -153,6 +212,9 @@ export class Layer {
   }
   shownPoints() {
     return this.data ? this.data.count : 0;
+  }
+  shownTriangles() {
+    return this.triangleCount;
   }
 
   apply(settings) {
@@ -187,8 +249,15 @@ export class Layer {
     this.group.visible = this.visible;
   }
 
+  // Called before each frame: swaps in a fetched full mesh once its coarse one was drawn.
   update() {
-    return false;
+    if (this.levels.length) this.levels[this.levels.length - 1].frames = ++this.levelFrames;
+    if (!this.pendingFull || this.levelFrames < 2) return this.pendingFull !== null;
+    const full = this.pendingFull;
+    this.pendingFull = null;
+    this.build(full, 'full', this.settings);
+    this.onLevelChange(this);
+    return true;
   }
 
   dispose() {

@@ -35,12 +35,22 @@ function vec(v) {
   return v.map(formatNumber).join(', ');
 }
 
+// What a big mesh's layer shows: its coarse version while the full one loads, or the full one.
+function levelText(layer) {
+  if (layer.level !== 'coarse') return 'full mesh';
+  const of = `coarse mesh, ${layer.shownTriangles()} of ${layer.info.triangles} triangles`;
+  return layer.refineError
+    ? `${of} (full mesh failed: ${layer.refineError})`
+    : `${of} (full mesh loading)`;
+}
+
 export class Panel {
   constructor(viewer) {
     this.viewer = viewer;
     this.picks = [];
     this.measuring = false;
     this.errors = []; // shown after the status line until the page is reloaded
+    viewer.onLayerChange = () => this.refresh();
     const s = viewer.settings;
     const bind = (id, key, parse = (v) => v) => {
       $(id).value = s[key];
@@ -119,9 +129,11 @@ export class Panel {
     const indexLabel =
       node !== undefined
         ? `point # in LOD node ${node}`
-        : layer.info.points_in_file !== layer.info.points
-          ? 'point # (finite points only)'
-          : 'index';
+        : layer.level === 'coarse'
+          ? 'vertex # in the coarse mesh'
+          : layer.info.points_in_file !== layer.info.points
+            ? 'point # (finite points only)'
+            : 'index';
     const pairs = [
       ['layer', layer.info.name],
       [indexLabel, String(index)],
@@ -191,6 +203,7 @@ export class Panel {
       if (i.points_in_file !== i.points)
         pairs.push(['in file', `${i.points_in_file} (non-finite dropped)`]);
       if (i.kind === 'mesh') pairs.push(['triangles', String(i.triangles)]);
+      if (i.coarse) pairs.push(['shown', levelText(layer)]);
       if (i.organized) pairs.push(['organized', `${i.organized[0]} x ${i.organized[1]}`]);
       pairs.push(['fields', i.file_fields.join(' ')]);
       pairs.push(['bbox min', vec(i.bbox.min)], ['bbox max', vec(i.bbox.max)]);
@@ -199,6 +212,8 @@ export class Panel {
         class: 'layer-info',
         'data-layer': String(layer.id),
         'data-points': String(i.points),
+        'data-level': layer.level || '',
+        'data-triangles': String(layer.shownTriangles()),
       });
       block.append(dl(pairs));
       info.append(block);
@@ -259,7 +274,7 @@ export class Panel {
     for (const layer of this.viewer.layers) {
       if (!layer.visible) continue;
       points += layer.shownPoints();
-      if (layer.info.kind === 'mesh') triangles += layer.info.triangles;
+      triangles += layer.shownTriangles();
       if (layer.info.lod) streamed = true;
     }
     const status = $('status');

@@ -37,6 +37,7 @@ export class Viewer {
     this.renderPending = false;
     this.frames = 0;
     this.onFrame = () => {};
+    this.onLayerChange = () => {}; // a layer's shown geometry changed (a mesh's coarse -> full)
     new ResizeObserver(() => this.resize()).observe(container);
     this.resize();
   }
@@ -73,6 +74,10 @@ export class Viewer {
   async addLayer(id, info, pointBudget) {
     const layer = info.lod ? new LodLayer(id, info, pointBudget) : new Layer(id, info);
     layer.onChange = () => this.requestRender();
+    layer.onLevelChange = () => {
+      this.requestRender();
+      this.onLayerChange(layer);
+    };
     this.layers.push(layer);
     this.scene.add(layer.group);
     this.updateRanges(); // its info is known: colour it with the union from the start

@@ -19,6 +19,9 @@
 namespace cloudforge::viewer {
 
 constexpr std::size_t kDefaultPointBudget = 5000000;  // points sent whole; above: LOD streaming
+constexpr std::size_t kDefaultFaceBudget = 500000;  // faces sent alone; above: a coarse mesh first
+
+struct CoarseMesh;  // coarse_mesh.hpp
 
 // One file as the viewer sees it.
 struct LoadedLayer {
@@ -49,7 +52,9 @@ nlohmann::json lod_hierarchy_json(const LoadedLayer& layer);
 
 class LayerStore {
  public:
-  explicit LayerStore(std::size_t point_budget = kDefaultPointBudget) : budget_(point_budget) {}
+  explicit LayerStore(std::size_t point_budget = kDefaultPointBudget,
+                      std::size_t face_budget = kDefaultFaceBudget)
+      : budget_(point_budget), face_budget_(face_budget) {}
 
   // Registers a file (its canonical path; the same file twice gives the same id). Throws IoError
   // when it does not exist.
@@ -57,10 +62,14 @@ class LayerStore {
   // The loaded layer (reading it on first use, other layers stay usable meanwhile); throws
   // InvalidArgument for an unknown id and the reader's error for a bad file (every time).
   std::shared_ptr<const LoadedLayer> get(std::size_t id);
+  // A mesh layer's coarse version when it has more faces than the face budget, else null; built
+  // on first use (loading the layer if needed) and kept with the layer. Throws as get() does.
+  std::shared_ptr<const CoarseMesh> coarse(std::size_t id);
   // [{id, name}] in registration order.
   nlohmann::json list() const;
   std::size_t size() const;
   std::size_t point_budget() const { return budget_; }
+  std::size_t face_budget() const { return face_budget_; }
 
  private:
   struct Slot {
@@ -68,8 +77,13 @@ class LayerStore {
     std::string name;
     std::mutex loading;
     std::shared_ptr<const LoadedLayer> loaded;
+    std::mutex coarsening;  // held while the coarse mesh is built; get() is not held up
+    bool coarse_built = false;
+    std::shared_ptr<const CoarseMesh> coarse;
   };
+  Slot& slot(std::size_t id);
   std::size_t budget_;
+  std::size_t face_budget_;
   mutable std::mutex mutex_;
   std::vector<std::unique_ptr<Slot>> slots_;
 };

@@ -1,0 +1,112 @@
+// Headless chromium (software WebGL) on `cloudforge view MESH` for a big grid mesh written under
+// $TMPDIR (removed afterwards): from page load to the first frame with the mesh, the bytes moved
+// by then, and until the full mesh is shown; once with the coarse mesh first (the default face
+// budget) and once sent whole (--face-budget 2^31: the viewer before streaming). One JSON line
+// each.
+// usage: NODE_PATH=build/web/deps/node_modules node bench/viewer_mesh_first_frame.cjs \
+//          --cli build/cloudforge [--faces 5000000]
+const fs = require("fs");
+const os = require("os");
+const path = require("path");
+const tests = path.join(__dirname, "..", "web", "tests");
+const { startServer, stopServer, launchBrowser } = require(
+  path.join(tests, "harness.cjs"),
+);
+const { writeGridMesh } = require(path.join(tests, "big_mesh.cjs"));
+
+function option(name, fallback) {
+  const i = process.argv.indexOf(`--${name}`);
+  return i > 0 ? process.argv[i + 1] : fallback;
+}
+
+async function measure(cli, file, budget) {
+  const launched = Date.now();
+  const server = await startServer(
+    cli,
+    ["view", file, "--face-budget", String(budget)],
+    600000,
+  );
+  const urlS = (Date.now() - launched) / 1000;
+  const browser = await launchBrowser();
+  try {
+    const page = await browser.newPage({
+      viewport: { width: 1280, height: 720 },
+    });
+    const cdp = await page.context().newCDPSession(page);
+    await cdp.send("Network.enable");
+    let bytes = 0;
+    cdp.on("Network.loadingFinished", (e) => (bytes += e.encodedDataLength));
+    const start = Date.now();
+    await page.goto(server.url);
+    const drawn = (level) => {
+      const l = window.cloudforge && window.cloudforge.viewer.layers[0];
+      return (
+        l &&
+        l.levels.some(
+          (x) => (level === "any" || x.level === level) && x.frames >= 1,
+        )
+      );
+    };
+    const wait = { timeout: 600000, polling: "raf" };
+    await page.waitForFunction(drawn, "any", wait);
+    const firstFrameS = (Date.now() - start) / 1000;
+    const bytesAtFirstFrame = bytes;
+    const first = await page.evaluate(
+      () => window.cloudforge.viewer.layers[0].levels[0],
+    );
+    await page.waitForFunction(drawn, "full", wait);
+    const fullS = (Date.now() - start) / 1000;
+    // One frame's time with the full mesh (software GL: the orbit cost).
+    const frameMs = await page.evaluate(() => {
+      const v = window.cloudforge.viewer;
+      const t0 = performance.now();
+      for (let i = 0; i < 3; ++i) {
+        v.render();
+        v.renderer.getContext().finish();
+      }
+      return (performance.now() - t0) / 3;
+    });
+    return {
+      face_budget: budget,
+      url_s: urlS,
+      first_frame_s: firstFrameS,
+      first_frame_level: first.level,
+      first_frame_triangles: first.triangles,
+      bytes_at_first_frame: bytesAtFirstFrame,
+      full_mesh_s: fullS,
+      bytes_total: bytes,
+      full_frame_ms: frameMs,
+    };
+  } finally {
+    await browser.close();
+    await stopServer(server);
+  }
+}
+
+async function main() {
+  const cli = option("cli");
+  const faces = Number(option("faces", 5000000));
+  const n = Math.round(Math.sqrt(faces / 2)) + 1;
+  const dir = fs.mkdtempSync(path.join(os.tmpdir(), "cloudforge-mesh-bench-"));
+  try {
+    const file = path.join(dir, "grid.ply");
+    const mesh = writeGridMesh(file, n);
+    console.log(
+      JSON.stringify({
+        ...mesh,
+        bytes: fs.statSync(file).size,
+        cores: os.cpus().length,
+      }),
+    );
+    for (const budget of [2 ** 31, 500000]) {
+      console.log(JSON.stringify(await measure(cli, file, budget)));
+    }
+  } finally {
+    fs.rmSync(dir, { recursive: true, force: true });
+  }
+}
+
+main().catch((e) => {
+  console.error(e);
+  process.exit(1);
+});
