@@ -56,13 +56,18 @@ async function measure(cli, file, budget) {
     );
     await page.waitForFunction(drawn, "full", wait);
     const fullS = (Date.now() - start) / 1000;
-    // One frame's time with the full mesh (software GL: the orbit cost).
+    // One frame's time with the full mesh (software GL: what each orbit step costs); reading a
+    // pixel back waits for the frame to be drawn.
     const frameMs = await page.evaluate(() => {
       const v = window.cloudforge.viewer;
+      const gl = v.renderer.getContext();
+      const px = new Uint8Array(4);
       const t0 = performance.now();
       for (let i = 0; i < 3; ++i) {
+        v.camera.position.applyAxisAngle(v.camera.up, 0.2);
+        v.camera.lookAt(v.controls.target);
         v.render();
-        v.renderer.getContext().finish();
+        gl.readPixels(0, 0, 1, 1, gl.RGBA, gl.UNSIGNED_BYTE, px);
       }
       return (performance.now() - t0) / 3;
     });
