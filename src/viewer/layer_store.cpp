@@ -190,18 +190,22 @@ std::shared_ptr<const LoadedLayer> LayerStore::get(std::size_t id) {
   Slot& s = slot(id);
   // One loader per file; readers of other layers are not held up.
   std::lock_guard loading(s.loading);
-  if (!s.loaded) s.loaded = load_layer(s.path, s.name, budget_);
+  if (s.loaded) return s.loaded;
+  s.loaded = load_layer(s.path, s.name, budget_);
+  if (s.loaded->triangles.size() > face_budget_) {
+    std::lock_guard coarsening(s.coarsening);
+    s.coarse_build = std::async(std::launch::async, [layer = s.loaded, faces = face_budget_] {
+      return build_coarse_mesh(*layer, coarse_target_faces(faces));
+    });
+  }
   return s.loaded;
 }
 
 std::shared_ptr<const CoarseMesh> LayerStore::coarse(std::size_t id) {
-  const std::shared_ptr<const LoadedLayer> layer = get(id);
+  get(id);  // loads the layer (and starts the build) on first use
   Slot& s = slot(id);
   std::lock_guard coarsening(s.coarsening);
-  if (!s.coarse_built && layer->triangles.size() > face_budget_) {
-    s.coarse = build_coarse_mesh(*layer, coarse_target_faces(face_budget_));
-  }
-  s.coarse_built = true;
+  if (s.coarse_build.valid()) s.coarse = s.coarse_build.get();
   return s.coarse;
 }
 

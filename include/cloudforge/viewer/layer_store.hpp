@@ -3,6 +3,7 @@
 // geometry and, for clouds above the point budget, their LOD tree (built once, then cached).
 #include <cstddef>
 #include <filesystem>
+#include <future>
 #include <memory>
 #include <mutex>
 #include <optional>
@@ -62,8 +63,9 @@ class LayerStore {
   // The loaded layer (reading it on first use, other layers stay usable meanwhile); throws
   // InvalidArgument for an unknown id and the reader's error for a bad file (every time).
   std::shared_ptr<const LoadedLayer> get(std::size_t id);
-  // A mesh layer's coarse version when it has more faces than the face budget, else null; built
-  // on first use (loading the layer if needed) and kept with the layer. Throws as get() does.
+  // A mesh layer's coarse version when it has more faces than the face budget, else null; its
+  // build starts on a background thread when the layer is loaded (so it overlaps the page
+  // opening) and it is kept with the layer. Throws as get() does.
   std::shared_ptr<const CoarseMesh> coarse(std::size_t id);
   // [{id, name}] in registration order.
   nlohmann::json list() const;
@@ -77,8 +79,8 @@ class LayerStore {
     std::string name;
     std::mutex loading;
     std::shared_ptr<const LoadedLayer> loaded;
-    std::mutex coarsening;  // held while the coarse mesh is built; get() is not held up
-    bool coarse_built = false;
+    std::mutex coarsening;  // held while waiting for the coarse mesh; get() is not held up
+    std::future<std::shared_ptr<const CoarseMesh>> coarse_build;  // waited for on destruction
     std::shared_ptr<const CoarseMesh> coarse;
   };
   Slot& slot(std::size_t id);
