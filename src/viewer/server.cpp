@@ -370,7 +370,7 @@ struct ViewerServer::Impl {
       auto layer = layers->get(parse_index(req.matches[1]));
       json info = layer->info;
       info["id"] = parse_index(req.matches[1]);
-      // Built here, before the page asks for any geometry, so it never waits on the full mesh.
+      // Ready (waited for) before the page asks for any geometry: it never waits on the full mesh.
       const auto coarse = layers->coarse(parse_index(req.matches[1]));
       info["coarse"] = coarse ? json{{"vertices", coarse->vertices},
                                      {"triangles", coarse->triangles},
