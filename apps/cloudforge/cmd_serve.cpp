@@ -21,14 +21,15 @@ Runner add_serve_command(CLI::App& app, const GlobalOptions&) {
       "Serve a folder to the browser viewer and pipeline editor (only files under --root)");
   sub->add_option("--root", o->root, "Folder whose files may be listed and viewed")->required();
   add_serve_options(sub, o->serve);
+  add_face_budget_option(sub, o->serve);
   add_color_option(sub, o->serve);
   return [o]() {
     if (!fs::is_directory(o->root)) throw Error("--root " + o->root + ": not a folder");
     viewer::ServerOptions options = server_options(o->serve, "serve");
     options.browse_root = fs::canonical(o->root);
     options.editor = true;  // the pipeline editor works in the same folder
-    viewer::ViewerServer server(options,
-                                std::make_shared<viewer::LayerStore>(o->serve.point_budget));
+    viewer::ViewerServer server(
+        options, std::make_shared<viewer::LayerStore>(o->serve.point_budget, o->serve.face_budget));
     return serve_until_interrupted(server, "viewer of " + options.browse_root.string());
   };
 }

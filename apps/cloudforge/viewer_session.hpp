@@ -17,7 +17,7 @@ struct ServeCliOptions {
   std::string host = "127.0.0.1";
   int port = 0;
   std::size_t point_budget = viewer::kDefaultPointBudget;
-  std::size_t face_budget = viewer::kDefaultFaceBudget;  // --face-budget (view only for now)
+  std::size_t face_budget = viewer::kDefaultFaceBudget;  // --face-budget (view and serve)
   std::string color;  // --color: the page's first colour mode ("" = auto)
 };
 
