@@ -59,8 +59,9 @@ target_include_directories(fuzz_http PRIVATE ${PROJECT_SOURCE_DIR}/src)
 target_link_libraries(fuzz_http PRIVATE cloudforge_fuzz_pipeline PkgConfig::HTTPLIB Threads::Threads)
 target_link_options(fuzz_http PRIVATE -fsanitize=fuzzer)
 
-# The viewer's LOD cache file: any bytes are a tree that passes its checks or a miss.
+# The viewer's LOD cache file: any bytes are contents that pass their checks or a miss.
 add_executable(fuzz_lod_cache fuzz_lod_cache.cpp ${PROJECT_SOURCE_DIR}/src/viewer/lod_cache_format.cpp
+                              ${PROJECT_SOURCE_DIR}/src/viewer/lod_cache_info.cpp
                               ${PROJECT_SOURCE_DIR}/src/viewer/content_hash.cpp)
 target_link_libraries(fuzz_lod_cache PRIVATE cloudforge_fuzz_io)
 target_link_options(fuzz_lod_cache PRIVATE -fsanitize=fuzzer)
@@ -68,5 +69,7 @@ target_link_options(fuzz_lod_cache PRIVATE -fsanitize=fuzzer)
 add_executable(make_lod_cache_seeds make_lod_cache_seeds.cpp
                ${PROJECT_SOURCE_DIR}/src/viewer/lod_octree.cpp
                ${PROJECT_SOURCE_DIR}/src/viewer/lod_cache_format.cpp
+               ${PROJECT_SOURCE_DIR}/src/viewer/lod_cache_info.cpp
+               ${PROJECT_SOURCE_DIR}/src/viewer/geometry_encoding.cpp
                ${PROJECT_SOURCE_DIR}/src/viewer/content_hash.cpp)
 target_link_libraries(make_lod_cache_seeds PRIVATE cloudforge_fuzz_algorithms)

@@ -1,6 +1,6 @@
-// libFuzzer entry for the LOD cache reader: any bytes give a tree whose every range and index is
-// in bounds, or a miss with a reason; never a crash. The key is taken from the input's own header
-// (so mutations get past the key check) with the cloud capped, as a real cloud's size would be.
+// libFuzzer entry for the LOD cache reader: any bytes give contents whose every node range and
+// blob is in bounds, or a miss with a reason; never a crash. The key is taken from the input's
+// own header (so mutations get past the key check).
 #include <cstddef>
 #include <cstdint>
 #include <cstdlib>
@@ -13,34 +13,28 @@
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   using namespace cloudforge::viewer;
   const auto bytes = std::as_bytes(std::span(data, size));
-  LodCacheKey key;
-  if (size >= 72) {
-    std::uint32_t grid = 0;
-    std::memcpy(&grid, data + 12, 4);
-    std::memcpy(&key.options.max_leaf_points, data + 16, 8);
-    std::memcpy(&key.content_hash, data + 24, 8);
-    std::memcpy(&key.file_size, data + 32, 8);
-    std::memcpy(&key.cloud_size, data + 40, 8);
-    key.options.grid_resolution = grid;
-    if (key.cloud_size > (1u << 20)) key.cloud_size = 1u << 20;
-  }
+  const LodCacheKey key = peek_lod_cache_key(bytes).value_or(LodCacheKey{});
   std::string why;
-  const auto tree = decode_lod_cache(bytes, key, &why);
-  if (!tree) {
+  const auto contents = decode_lod_cache(bytes, key, &why);
+  if (!contents) {
     if (why.empty()) std::abort();  // a miss always says why
     return 0;
   }
-  // What the server does with a tree: every node's points read through the indices.
+  // What the server does: each node's blob read (its hash checked) and its header looked at.
+  const LodTree& tree = contents->tree;
+  if (contents->blobs.size() != tree.nodes.size()) std::abort();
   std::size_t sum = 0;
-  for (const LodNode& n : tree->nodes) {
-    for (std::uint32_t k = n.begin; k < n.end; ++k) {
-      if (tree->indices.at(k) >= key.cloud_size) std::abort();
-      sum += tree->indices[k];
-    }
-    for (const std::uint32_t c : n.children) {
-      if (c >= tree->nodes.size() || tree->nodes[c].parent >= tree->nodes.size()) std::abort();
+  for (std::size_t i = 0; i < tree.nodes.size(); ++i) {
+    const BlobRange& blob = contents->blobs[i];
+    if (blob.offset > size || blob.size > size - blob.offset || blob.size < 16) std::abort();
+    if (blob.size != point_blob_size(tree.nodes[i].point_count(), contents->layout)) std::abort();
+    sum += check_node_blob(bytes, blob);
+    sum += data[blob.offset + blob.size - 1];
+    for (const std::uint32_t c : tree.nodes[i].children) {
+      if (c >= tree.nodes.size() || tree.nodes[c].parent != i) std::abort();
     }
   }
+  sum += contents->info.dump().size() + contents->layout.fields.size();
   volatile std::size_t keep = sum;  // the reads above are not optimised away
   (void)keep;
   return 0;

@@ -119,15 +119,20 @@ PointLayout layout_of(const PointCloud& cloud, std::span<const std::uint32_t> in
 std::vector<std::byte> encode_points(const PointCloud& cloud,
                                      std::span<const std::uint32_t> indices,
                                      const PointLayout& layout) {
+  std::vector<std::byte> blob(point_blob_size(indices.size(), layout));
+  encode_points_into(cloud, indices, layout, blob);
+  return blob;
+}
+
+void encode_points_into(const PointCloud& cloud, std::span<const std::uint32_t> indices,
+                        const PointLayout& layout, std::span<std::byte> blob) {
   const std::size_t n = indices.size();
   if (n > std::numeric_limits<std::uint32_t>::max()) {
     throw InvalidArgument("points", "more than 2^32-1 points in one blob");
   }
-  std::size_t bytes = kHeaderBytes + 12 * n;
-  if (layout.colors) bytes += aligned4(3 * n);
-  if (layout.normals) bytes += aligned4(3 * n);
-  bytes += layout.fields.size() * 4 * n;
-  std::vector<std::byte> blob(bytes);
+  if (blob.size() != point_blob_size(n, layout)) {
+    throw InvalidArgument("points", "blob buffer of the wrong size");
+  }
   std::byte* at = blob.data();
   put_u32(at, kPointBlobMagic);
   put_u32(at + 4, kPointBlobVersion);
@@ -145,6 +150,7 @@ std::vector<std::byte> encode_points(const PointCloud& cloud,
       at[0] = std::byte{c.r}, at[1] = std::byte{c.g}, at[2] = std::byte{c.b};
       at += 3;
     }
+    std::fill(at, start + aligned4(3 * n), std::byte{0});  // padding: same bytes every time
     at = start + aligned4(3 * n);
   }
   if (layout.normals) {
@@ -155,6 +161,7 @@ std::vector<std::byte> encode_points(const PointCloud& cloud,
       }
       at += 3;
     }
+    std::fill(at, start + aligned4(3 * n), std::byte{0});  // padding: same bytes every time
     at = start + aligned4(3 * n);
   }
   for (const ScalarField& field : layout.fields) {
@@ -165,7 +172,6 @@ std::vector<std::byte> encode_points(const PointCloud& cloud,
       at += 4;
     }
   }
-  return blob;
 }
 
 std::vector<std::byte> encode_triangles(const std::vector<Triangle>& triangles) {

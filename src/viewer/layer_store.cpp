@@ -9,6 +9,7 @@
 #include "cloudforge/core/parallel.hpp"
 #include "cloudforge/io/format.hpp"
 #include "cloudforge/io/io.hpp"
+#include "cloudforge/viewer/content_hash.hpp"
 #include "cloudforge/viewer/lod_cache.hpp"
 
 namespace cloudforge::viewer {
@@ -107,6 +108,46 @@ std::vector<std::uint32_t> sent_points(const PointCloud& cloud, bool is_mesh) {
   return sent;
 }
 
+// Notes said twice (by the cache read and its rewrite) are printed once.
+void drop_repeated(std::vector<std::string>& notes) {
+  std::vector<std::string> once;
+  for (std::string& note : notes) {
+    if (std::find(once.begin(), once.end(), note) == once.end()) once.push_back(std::move(note));
+  }
+  notes = std::move(once);
+}
+
+// A warm open: the tree, the info and the node blobs all come from the cache.
+void serve_from_cache(LoadedLayer& layer, std::shared_ptr<const LodCacheFile> cache) {
+  const LodCacheContents& contents = cache->contents();
+  layer.lod = contents.tree;
+  layer.layout = contents.layout;
+  layer.info = contents.info;
+  layer.info["name"] = layer.name;
+  layer.info["lod"]["from_cache"] = true;
+  layer.lod_from_cache = true;
+  layer.lod_cache = std::move(cache);
+}
+
+// Writes the cache of a cold open (node blobs in node order, the info) and serves from it.
+void keep_lod_cache(LoadedLayer& layer, const std::pair<std::uint64_t, SourceStamp>& before,
+                    const LodOptions& options) {
+  if (lod_cache_places(layer.path, &layer.notes).empty()) return;  // CLOUDFORGE_LOD_CACHE=off
+  LodCacheKey key{hash_file_content(layer.path), before.first, before.second, options};
+  if (source_stamp(layer.path) != before) {
+    layer.notes.push_back("LOD cache not kept: " + layer.path.string() + " changed while read");
+    return;
+  }
+  const LodTree& tree = *layer.lod;
+  const std::vector<std::byte> bytes =
+      encode_lod_cache(tree, key, layer.info, layer.layout, [&](std::size_t i, auto out) {
+        const LodNode& n = tree.nodes[i];
+        encode_points_into(layer.cloud, std::span(tree.indices).subspan(n.begin, n.point_count()),
+                           layer.layout, out);
+      });
+  layer.lod_cache = write_lod_cache(layer.path, bytes, &layer.notes);
+}
+
 bool is_mesh_file(const fs::path& path) {
   const FileFormat format = format_from_extension(path.string());
   return format == FileFormat::Obj || format == FileFormat::Ply || format == FileFormat::Gltf;
@@ -119,6 +160,14 @@ std::shared_ptr<const LoadedLayer> load_layer(const fs::path& path, std::string 
   auto layer = std::make_shared<LoadedLayer>();
   layer->name = name.empty() ? path.filename().string() : std::move(name);
   layer->path = path;
+  const auto before = source_stamp(path);  // a file changed while read is not cached
+  if (!is_mesh_file(path)) {
+    auto cache = open_lod_cache(path, lod_options_for(point_budget), &layer->notes);
+    if (cache && cache->contents().tree.point_count > point_budget) {
+      serve_from_cache(*layer, std::move(cache));
+      return layer;
+    }
+  }
   FileDescription description;
   if (is_mesh_file(path)) {
     TriangleMesh mesh = read_mesh(path.string(), &description);
@@ -136,17 +185,29 @@ std::shared_ptr<const LoadedLayer> load_layer(const fs::path& path, std::string 
   layer->sent = sent_points(cloud, layer->is_mesh);
   layer->layout = layout_of(cloud, layer->sent);
   if (!layer->is_mesh && layer->sent.size() > point_budget) {
-    // Kept on disk by content hash: the next view of the same bytes skips the build.
-    CachedLod lod = cached_lod_tree(path, cloud.points, lod_options_for(point_budget));
-    layer->lod = std::move(lod.tree);
-    layer->lod_from_cache = lod.from_cache;
-    layer->notes = std::move(lod.notes);
+    const LodOptions options = lod_options_for(point_budget);
+    layer->lod = build_lod_tree(cloud.points, options);
+    layer->info = info_json(*layer, description);
+    keep_lod_cache(*layer, before, options);
+    drop_repeated(layer->notes);
   } else {
     layer->points_blob = encode_points(cloud, layer->sent, layer->layout);
     layer->triangles_blob = encode_triangles(layer->triangles);
+    layer->info = info_json(*layer, description);
   }
-  layer->info = info_json(*layer, description);
   return layer;
+}
+
+NodeBlob lod_node_blob(const std::shared_ptr<const LoadedLayer>& layer, std::size_t node) {
+  if (!layer->lod || node >= layer->lod->nodes.size()) {
+    throw InvalidArgument("node", "no LOD node " + std::to_string(node));
+  }
+  if (layer->lod_cache) return {layer, layer->lod_cache->node_blob(node)};
+  const LodNode& n = layer->lod->nodes[node];
+  const std::span<const std::uint32_t> ids(layer->lod->indices.data() + n.begin, n.point_count());
+  auto blob =
+      std::make_shared<std::vector<std::byte>>(encode_points(layer->cloud, ids, layer->layout));
+  return {blob, *blob};
 }
 
 json lod_hierarchy_json(const LoadedLayer& layer) {

@@ -18,8 +18,8 @@ namespace {
 
 namespace fs = std::filesystem;
 
-// A cache file mapped read-only (no copy: the tree is decoded straight from the page cache);
-// empty when it is not a readable regular file.
+// A cache file mapped read-only (no copy: node blobs are served straight from the page cache,
+// and only the pages of the nodes asked for are read); empty when it is not a readable file.
 class MappedFile {
  public:
   explicit MappedFile(const fs::path& path) {
@@ -28,7 +28,7 @@ class MappedFile {
     struct stat st {};
     if (::fstat(fd, &st) == 0 && S_ISREG(st.st_mode) && st.st_size > 0) {
       size_ = static_cast<std::size_t>(st.st_size);
-      void* map = ::mmap(nullptr, size_, PROT_READ, MAP_PRIVATE | MAP_POPULATE, fd, 0);
+      void* map = ::mmap(nullptr, size_, PROT_READ, MAP_PRIVATE, fd, 0);
       data_ = map == MAP_FAILED ? nullptr : map;
     }
     ::close(fd);
@@ -83,6 +83,20 @@ std::string hex(std::uint64_t v) {
   return text;
 }
 
+// Writes the source's new stamp over the old in the cache header (outside its checksum): a
+// reader that sees it half written finds no match and re-hashes, nothing worse.
+void refresh_stamp(const fs::path& place, std::span<const std::byte> bytes,
+                   const SourceStamp& stamp) {
+  constexpr off_t kStampOffset = 72;
+  const auto old = peek_lod_cache_key(bytes);
+  if (!old || old->stamp == stamp) return;
+  const int fd = ::open(place.c_str(), O_WRONLY | O_CLOEXEC);
+  if (fd < 0) return;  // read-only: it is re-hashed next time, still correct
+  const std::uint64_t words[3] = {stamp.mtime_ns, stamp.inode, stamp.device};
+  [[maybe_unused]] const ssize_t n = ::pwrite(fd, words, sizeof(words), kStampOffset);
+  ::close(fd);
+}
+
 }  // namespace
 
 fs::path lod_cache_beside(const fs::path& file) {
@@ -104,49 +118,90 @@ fs::path lod_cache_in_user_dir(const fs::path& file) {
   return root / "cloudforge" / (hex(tag) + "-" + file.filename().string() + ".cloudforge-lod");
 }
 
-CachedLod cached_lod_tree(const fs::path& file, std::span<const Eigen::Vector3f> points,
-                          const LodOptions& options) {
-  CachedLod out;
-  LodCacheKey key;
-  key.content_hash = hash_file_content(file);
-  key.file_size = fs::file_size(file);
-  key.cloud_size = points.size();
-  key.options = options;
-  std::vector<fs::path> places;
+std::pair<std::uint64_t, SourceStamp> source_stamp(const fs::path& file) {
+  struct stat st {};
+  if (::stat(file.c_str(), &st) != 0) throw IoError(file.string(), "cannot stat");
+  const auto mtime = static_cast<std::uint64_t>(st.st_mtim.tv_sec) * 1000000000u +
+                     static_cast<std::uint64_t>(st.st_mtim.tv_nsec);
+  return {static_cast<std::uint64_t>(st.st_size),
+          SourceStamp{mtime, static_cast<std::uint64_t>(st.st_ino),
+                      static_cast<std::uint64_t>(st.st_dev)}};
+}
+
+std::vector<fs::path> lod_cache_places(const fs::path& file, std::vector<std::string>* notes) {
   const char* mode = std::getenv("CLOUDFORGE_LOD_CACHE");
   const std::string_view where = mode ? mode : "";
-  if (where == "off") {
-    out.tree = build_lod_tree(points, options);
-    return out;
-  }
+  if (where == "off") return {};
+  std::vector<fs::path> places;
   if (where != "user") places.push_back(lod_cache_beside(file));
   places.push_back(lod_cache_in_user_dir(file));
   if (!where.empty() && where != "user" && where != "beside") {
-    out.notes.push_back("CLOUDFORGE_LOD_CACHE=" + std::string(where) +
-                        " is not off, user or beside; using beside");
+    notes->push_back("CLOUDFORGE_LOD_CACHE=" + std::string(where) +
+                     " is not off, user or beside; using beside");
   }
-  for (const fs::path& place : places) {
+  return places;
+}
+
+std::span<const std::byte> LodCacheFile::node_blob(std::size_t node) const {
+  const BlobRange& blob = contents_.blobs.at(node);
+  if (!check_node_blob(bytes_, blob)) {
+    std::error_code ec;
+    fs::remove(path_, ec);  // the next open rebuilds it
+    throw IoError(path_.string(), "LOD cache damaged (node " + std::to_string(node) +
+                                      "); removed: open the file again to rebuild it");
+  }
+  return bytes_.subspan(blob.offset, blob.size);
+}
+
+std::shared_ptr<const LodCacheFile> open_lod_cache(const fs::path& file, const LodOptions& options,
+                                                   std::vector<std::string>* notes) {
+  const auto [size, stamp] = source_stamp(file);
+  for (const fs::path& place : lod_cache_places(file, notes)) {
     std::error_code ec;
     if (!fs::exists(place, ec)) continue;
     std::string why = "not a readable file";
-    if (const MappedFile mapped(place); mapped.ok()) {
-      if (auto tree = decode_lod_cache(mapped.bytes(), key, &why)) {
-        out.tree = std::move(*tree);
-        out.from_cache = true;
-        return out;
+    auto mapped = std::make_shared<MappedFile>(place);
+    if (mapped->ok()) {
+      auto key = peek_lod_cache_key(mapped->bytes());
+      if (key && key->file_size == size && key->stamp != stamp) {
+        // Touched, copied or moved: the same bytes keep the cache (and its stamp is refreshed).
+        key->content_hash = hash_file_content(file);
+        key->stamp = stamp;
+      }
+      key = key.value_or(LodCacheKey{});
+      key->file_size = size;  // a cache of another size is refused below
+      key->options = options;
+      if (auto contents = decode_lod_cache(mapped->bytes(), *key, &why)) {
+        refresh_stamp(place, mapped->bytes(), stamp);
+        const auto bytes = mapped->bytes();
+        return std::make_shared<const LodCacheFile>(place, std::move(mapped), bytes,
+                                                    std::move(*contents));
       }
     }
-    out.notes.push_back("ignoring LOD cache " + place.string() + " (" + why + "); rebuilding");
+    notes->push_back("ignoring LOD cache " + place.string() + " (" + why + "); rebuilding");
   }
-  out.tree = build_lod_tree(points, options);
-  const std::vector<std::byte> bytes = encode_lod_cache(out.tree, key);
-  std::string why;
+  return nullptr;
+}
+
+std::shared_ptr<const LodCacheFile> write_lod_cache(const fs::path& file,
+                                                    const std::vector<std::byte>& bytes,
+                                                    std::vector<std::string>* notes) {
+  const std::vector<fs::path> places = lod_cache_places(file, notes);
+  std::string why = "no cache place (CLOUDFORGE_LOD_CACHE=off)";
   for (const fs::path& place : places) {
     if (place != places.back() && !folder_writable(place.parent_path())) continue;
-    if (write_atomically(place, bytes, &why)) return out;
+    if (!write_atomically(place, bytes, &why)) continue;
+    auto mapped = std::make_shared<MappedFile>(place);
+    const auto key = peek_lod_cache_key(bytes);
+    auto contents =
+        mapped->ok() && key ? decode_lod_cache(mapped->bytes(), *key, &why) : std::nullopt;
+    if (!contents) break;
+    const auto view = mapped->bytes();
+    return std::make_shared<const LodCacheFile>(place, std::move(mapped), view,
+                                                std::move(*contents));
   }
-  out.notes.push_back("LOD cache not kept: " + why);
-  return out;
+  if (!places.empty()) notes->push_back("LOD cache not kept: " + why);
+  return nullptr;
 }
 
 }  // namespace cloudforge::viewer

@@ -385,20 +385,17 @@ struct ViewerServer::Impl {
         [this](const httplib::Request& req, httplib::Response& res) {
           send_json(res, lod_hierarchy_json(*layers->get(parse_index(req.matches[1]))));
         });
-    get(R"(/api/layers/(\d+)/lod/(\d+)\.bin)", [this](const httplib::Request& req,
-                                                      httplib::Response& res) {
-      auto layer = layers->get(parse_index(req.matches[1]));
-      const std::size_t node = parse_index(req.matches[2]);
-      if (!layer->lod || node >= layer->lod->nodes.size()) {
-        return send_error(res, 404, "no such LOD node");
-      }
-      const LodNode& n = layer->lod->nodes[node];
-      const std::span<const std::uint32_t> ids(layer->lod->indices.data() + n.begin,
-                                               n.point_count());
-      auto blob =
-          std::make_shared<std::vector<std::byte>>(encode_points(layer->cloud, ids, layer->layout));
-      send_blob(req, res, blob, *blob);
-    });
+    get(R"(/api/layers/(\d+)/lod/(\d+)\.bin)",
+        [this](const httplib::Request& req, httplib::Response& res) {
+          auto layer = layers->get(parse_index(req.matches[1]));
+          const std::size_t node = parse_index(req.matches[2]);
+          if (!layer->lod || node >= layer->lod->nodes.size()) {
+            return send_error(res, 404, "no such LOD node");
+          }
+          const NodeBlob blob = lod_node_blob(layer, node);  // from the mapped cache when kept
+          send_bytes(req, res, blob.owner, reinterpret_cast<const char*>(blob.bytes.data()),
+                     blob.bytes.size(), "application/octet-stream", "no-store");
+        });
     if (!options.browse_root.empty()) browse_routes();
     if (options.editor) {
       editor = std::make_unique<detail::EditorRoutes>(options.browse_root, layers, token);

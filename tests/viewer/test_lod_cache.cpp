@@ -1,11 +1,9 @@
-// The on-disk LOD cache: a round trip gives the same tree, and any damage, truncation or key
-// mismatch is a miss (with a reason), never a tree with out-of-range ranges or indices.
+// The on-disk LOD cache format: a round trip gives the same tree, info and node blobs, and any
+// damage, truncation or key mismatch is a miss (with a reason), never out-of-range contents.
 #include <gtest/gtest.h>
 
-#include <cstdlib>
+#include <algorithm>
 #include <cstring>
-#include <filesystem>
-#include <optional>
 
 #include "cloudforge/core/parallel.hpp"
 #include "cloudforge/viewer/content_hash.hpp"
@@ -15,53 +13,105 @@
 namespace cloudforge::viewer {
 namespace {
 
-namespace fs = std::filesystem;
-
 constexpr LodOptions kOptions{.max_leaf_points = 500, .grid_resolution = 8};
-constexpr std::size_t kChecksumOffset = 64;  // the header's last field
+constexpr std::size_t kHeaderBytes = 96;
+constexpr std::size_t kChecksumOffset = 64;
+constexpr std::size_t kRecordBytes = 80;
 
-struct Fixture {
-  PointCloud cloud = test::random_cloud(20000, 4, false);
-  LodTree tree = build_lod_tree(cloud.points, kOptions);
-  LodCacheKey key{.content_hash = 42, .file_size = 7, .cloud_size = 20000, .options = kOptions};
-};
-
-void expect_same(const LodTree& a, const LodTree& b) {
-  EXPECT_EQ(a.indices, b.indices);
-  EXPECT_EQ(a.point_count, b.point_count);
-  ASSERT_EQ(a.nodes.size(), b.nodes.size());
-  for (std::size_t i = 0; i < a.nodes.size(); ++i) {
-    EXPECT_EQ(a.nodes[i].min, b.nodes[i].min);
-    EXPECT_EQ(a.nodes[i].spacing, b.nodes[i].spacing);
-    EXPECT_EQ(a.nodes[i].children, b.nodes[i].children);
-    EXPECT_EQ(a.nodes[i].begin, b.nodes[i].begin);
-    EXPECT_EQ(a.nodes[i].end, b.nodes[i].end);
-  }
+std::vector<std::uint32_t> all_points(std::size_t n) {
+  std::vector<std::uint32_t> all(n);
+  for (std::size_t i = 0; i < n; ++i) all[i] = static_cast<std::uint32_t>(i);
+  return all;
 }
 
+struct Fixture {
+  PointCloud cloud = test::random_cloud(20000, 4);
+  LodTree tree = build_lod_tree(cloud.points, kOptions);
+  PointLayout layout = layout_of(cloud, all_points(cloud.size()));
+  LodCacheKey key{.content_hash = 42, .file_size = 7, .stamp = {1, 2, 3}, .options = kOptions};
+  nlohmann::json info = {
+      {"name", "c"},
+      {"kind", "cloud"},
+      {"format", "pcd"},
+      {"encoding", "bin"},
+      {"file_fields", {"x"}},
+      {"points_in_file", 20000},
+      {"points", 20000},
+      {"triangles", 0},
+      {"colors", layout.colors},
+      {"normals", layout.normals},
+      {"fields", nlohmann::json::array()},
+      {"bbox", {{"min", {0, 0, 0}}, {"max", {1, 1, 1}}}},
+      {"lod", {{"nodes", tree.nodes.size()}, {"points", 20000}, {"from_cache", false}}}};
+  Fixture() {
+    for (const ScalarField& field : layout.fields) {
+      nlohmann::json j = {{"name", field.name}, {"min", field.min}, {"max", field.max}};
+      if (field.label) {
+        j["label"] = true;
+        j["labels"] = field.labels;
+        j["label_count"] = field.label_count;
+      }
+      info["fields"].push_back(j);
+    }
+  }
+  std::vector<std::byte> encode() const {
+    return encode_lod_cache(tree, key, info, layout, [&](std::size_t i, std::span<std::byte> out) {
+      const LodNode& n = tree.nodes[i];
+      encode_points_into(cloud, std::span(tree.indices).subspan(n.begin, n.point_count()), layout,
+                         out);
+    });
+  }
+};
+
 // Rewrites the checksum so a crafted body reaches the structure checks.
-void reseal(std::vector<std::byte>& bytes) {
-  const std::uint64_t sum = content_hash(std::span(bytes).subspan(72));
+void reseal(std::vector<std::byte>& bytes, std::size_t nodes, std::size_t info_bytes) {
+  const std::uint64_t sum =
+      content_hash(std::span(bytes).subspan(kHeaderBytes, nodes * kRecordBytes + info_bytes));
   std::memcpy(bytes.data() + kChecksumOffset, &sum, 8);
 }
 
-TEST(LodCache, RoundTripGivesTheSameTree) {
+TEST(LodCache, RoundTripGivesTheTreeInfoAndBlobs) {
   const Fixture f;
   ASSERT_GT(f.tree.nodes.size(), 10u);
+  ASSERT_EQ(f.layout.fields.size(), 3u);  // intensity, curvature, label
+  const std::vector<std::byte> bytes = f.encode();
   std::string why;
-  const auto back = decode_lod_cache(encode_lod_cache(f.tree, f.key), f.key, &why);
+  const auto back = decode_lod_cache(bytes, f.key, &why);
   ASSERT_TRUE(back) << why;
-  expect_same(f.tree, *back);
+  EXPECT_EQ(back->tree.point_count, f.tree.point_count);
+  ASSERT_EQ(back->tree.nodes.size(), f.tree.nodes.size());
+  EXPECT_TRUE(back->tree.indices.empty());  // the blobs hold the points
+  for (std::size_t i = 0; i < f.tree.nodes.size(); ++i) {
+    const LodNode& a = f.tree.nodes[i];
+    const LodNode& b = back->tree.nodes[i];
+    EXPECT_EQ(a.min, b.min);
+    EXPECT_EQ(a.spacing, b.spacing);
+    EXPECT_EQ(a.children, b.children);
+    EXPECT_EQ(a.begin, b.begin);
+    EXPECT_EQ(a.end, b.end);
+    const auto ids = std::span(f.tree.indices).subspan(a.begin, a.point_count());
+    const std::vector<std::byte> expected = encode_points(f.cloud, ids, f.layout);
+    const BlobRange& blob = back->blobs[i];
+    ASSERT_TRUE(check_node_blob(bytes, blob));
+    EXPECT_TRUE(std::equal(expected.begin(), expected.end(), bytes.begin() + blob.offset,
+                           bytes.begin() + blob.offset + blob.size));
+  }
+  EXPECT_EQ(back->info, f.info);
+  ASSERT_EQ(back->layout.fields.size(), f.layout.fields.size());
+  EXPECT_EQ(back->layout.fields[2].labels, f.layout.fields[2].labels);
+  EXPECT_TRUE(back->layout.fields[2].label);
+  const auto peeked = peek_lod_cache_key(bytes);
+  ASSERT_TRUE(peeked);
+  EXPECT_EQ(peeked->stamp, f.key.stamp);
 }
 
 TEST(LodCache, OtherKeyIsAMiss) {
   const Fixture f;
-  const std::vector<std::byte> bytes = encode_lod_cache(f.tree, f.key);
-  std::vector<LodCacheKey> others(4, f.key);
+  const std::vector<std::byte> bytes = f.encode();
+  std::vector<LodCacheKey> others(3, f.key);
   others[0].content_hash ^= 1;
   others[1].file_size += 1;
   others[2].options.grid_resolution = 16;
-  others[3].cloud_size -= 1;
   for (std::size_t i = 0; i < others.size(); ++i) {
     std::string why;
     EXPECT_FALSE(decode_lod_cache(bytes, others[i], &why)) << i;
@@ -71,118 +121,70 @@ TEST(LodCache, OtherKeyIsAMiss) {
 
 TEST(LodCache, TruncatedOrFlippedBytesAreRefused) {
   const Fixture f;
-  const std::vector<std::byte> bytes = encode_lod_cache(f.tree, f.key);
-  for (std::size_t cut = 0; cut < bytes.size(); cut += 97) {
+  const std::vector<std::byte> bytes = f.encode();
+  for (std::size_t cut = 0; cut < bytes.size(); cut += 997) {
     EXPECT_FALSE(decode_lod_cache(std::span(bytes).first(cut), f.key, nullptr)) << cut;
   }
+  const auto good = decode_lod_cache(bytes, f.key, nullptr);
+  ASSERT_TRUE(good);
   for (std::size_t at = 0; at < bytes.size(); at += 61) {
+    if (at >= 72 && at < kHeaderBytes) continue;  // the stamp: only says when to re-hash
     std::vector<std::byte> damaged = bytes;
     damaged[at] ^= std::byte{0x10};
-    EXPECT_FALSE(decode_lod_cache(damaged, f.key, nullptr)) << at;
+    // Damage in a blob's payload is found when that blob is served.
+    const auto back = decode_lod_cache(damaged, f.key, nullptr);
+    if (!back) continue;
+    std::size_t bad = 0;
+    for (const BlobRange& blob : back->blobs) bad += !check_node_blob(damaged, blob);
+    EXPECT_EQ(bad, 1u) << at;
   }
 }
 
 TEST(LodCache, SealedButInconsistentContentIsRefused) {
   const Fixture f;
-  const std::vector<std::byte> good = encode_lod_cache(f.tree, f.key);
-  const std::size_t indices_at = 72 + f.tree.nodes.size() * 56;
+  const std::vector<std::byte> good = f.encode();
+  const std::size_t nodes = f.tree.nodes.size();
+  const std::size_t info_at = kHeaderBytes + nodes * kRecordBytes;
+  const std::size_t info_bytes = f.info.dump().size();
   auto refused = [&](std::vector<std::byte> bytes, const std::string& reason_part) {
-    reseal(bytes);
+    reseal(bytes, nodes, info_bytes);
     std::string why;
     EXPECT_FALSE(decode_lod_cache(bytes, f.key, &why));
     EXPECT_NE(why.find(reason_part), std::string::npos) << why;
   };
   std::vector<std::byte> bytes = good;
-  const std::uint32_t too_big = 20000;
-  std::memcpy(bytes.data() + indices_at, &too_big, 4);
-  refused(bytes, "out of range");
-  bytes = good;
-  std::memcpy(bytes.data() + indices_at, bytes.data() + indices_at + 4, 4);
-  refused(bytes, "two nodes");
-  bytes = good;
   const std::uint32_t past_end = 0xfffffff0u;
-  std::memcpy(bytes.data() + 72 + 56 + 52, &past_end, 4);  // node 1's end
-  refused(bytes, "node 1");
+  std::memcpy(bytes.data() + kHeaderBytes + kRecordBytes + 52, &past_end, 4);  // node 1's end
+  refused(bytes, "node 2");  // node 2 no longer follows
   bytes = good;
   const std::uint32_t self = 1;
-  std::memcpy(bytes.data() + 72 + 56 + 44, &self, 4);  // node 1 its own parent
+  std::memcpy(bytes.data() + kHeaderBytes + kRecordBytes + 44, &self, 4);  // its own parent
   refused(bytes, "parent");
+  bytes = good;
+  const std::uint64_t shifted = 4;
+  std::memcpy(bytes.data() + kHeaderBytes + kRecordBytes + 56, &shifted, 8);  // blob offset
+  refused(bytes, "node 1's blob");
+  bytes = good;
+  bytes[info_at] = std::byte{'['};  // the info no longer an object
+  refused(bytes, "layer info");
+  bytes = good;
+  const std::string info_text = f.info.dump();
+  const std::size_t colors_at = info_text.find("\"colors\":true");
+  ASSERT_NE(colors_at, std::string::npos);
+  std::memcpy(bytes.data() + info_at + colors_at + 9, "1   ", 4);  // colors: 1, not a bool
+  refused(bytes, "layer info");
 }
 
-TEST(LodCache, SecondCallReadsTheCacheAndDamageRebuilds) {
-  const test::TempDir dir;
+TEST(LodCache, BlobHeaderMustMatchItsNode) {
   const Fixture f;
-  const fs::path file = dir.path() / "cloud.bin";
-  test::write_bytes(file.string(), std::string(reinterpret_cast<const char*>(f.cloud.points.data()),
-                                               f.cloud.points.size() * 12));
-  const CachedLod first = cached_lod_tree(file, f.cloud.points, kOptions);
-  EXPECT_FALSE(first.from_cache);
-  EXPECT_TRUE(first.notes.empty());
-  ASSERT_TRUE(fs::exists(lod_cache_beside(file)));
-  const CachedLod second = cached_lod_tree(file, f.cloud.points, kOptions);
-  EXPECT_TRUE(second.from_cache);
-  expect_same(first.tree, second.tree);
-
-  fs::resize_file(lod_cache_beside(file), 100);  // truncated
-  const CachedLod third = cached_lod_tree(file, f.cloud.points, kOptions);
-  EXPECT_FALSE(third.from_cache);
-  ASSERT_EQ(third.notes.size(), 1u);
-  EXPECT_NE(third.notes[0].find("ignoring"), std::string::npos);
-  expect_same(first.tree, third.tree);
-  EXPECT_TRUE(cached_lod_tree(file, f.cloud.points, kOptions).from_cache);  // rewritten
-}
-
-TEST(LodCache, FallsBackToTheUserCacheFolder) {
-  const test::TempDir dir;
-  const Fixture f;
-  const fs::path file = dir.path() / "cloud.bin";
-  test::write_bytes(file.string(), "some bytes");
-  // A folder where the cache beside the file would go: not readable as one, not replaceable.
-  fs::create_directories(lod_cache_beside(file) / "x");
-  const char* old = std::getenv("XDG_CACHE_HOME");
-  const std::string saved = old ? old : "";
-  ::setenv("XDG_CACHE_HOME", (dir.path() / "xdg").c_str(), 1);
-  const CachedLod first = cached_lod_tree(file, f.cloud.points, kOptions);
-  const CachedLod second = cached_lod_tree(file, f.cloud.points, kOptions);
-  const fs::path user = lod_cache_in_user_dir(file);
-  old ? ::setenv("XDG_CACHE_HOME", saved.c_str(), 1) : ::unsetenv("XDG_CACHE_HOME");
-  EXPECT_FALSE(first.from_cache);
-  EXPECT_TRUE(second.from_cache);
-  EXPECT_EQ(user.parent_path(), dir.path() / "xdg" / "cloudforge");
-  EXPECT_TRUE(fs::exists(user));
-}
-
-// Sets an environment variable for one scope (tests here run one at a time).
-class ScopedEnv {
- public:
-  ScopedEnv(const char* name, const std::string& value) : name_(name) {
-    if (const char* old = std::getenv(name)) saved_ = old;
-    ::setenv(name, value.c_str(), 1);
-  }
-  ~ScopedEnv() { saved_ ? ::setenv(name_, saved_->c_str(), 1) : ::unsetenv(name_); }
-
- private:
-  const char* name_;
-  std::optional<std::string> saved_;
-};
-
-TEST(LodCache, EnvironmentKeepsCachesAwayFromTheData) {
-  const test::TempDir dir;
-  const Fixture f;
-  const fs::path file = dir.path() / "cloud.bin";
-  test::write_bytes(file.string(), "shared, read-only data");
-  const ScopedEnv xdg("XDG_CACHE_HOME", (dir.path() / "xdg").string());
-  {
-    const ScopedEnv off("CLOUDFORGE_LOD_CACHE", "off");
-    EXPECT_FALSE(cached_lod_tree(file, f.cloud.points, kOptions).from_cache);
-    EXPECT_FALSE(cached_lod_tree(file, f.cloud.points, kOptions).from_cache);
-    EXPECT_FALSE(fs::exists(dir.path() / "xdg"));
-  }
-  const ScopedEnv user("CLOUDFORGE_LOD_CACHE", "user");
-  EXPECT_FALSE(cached_lod_tree(file, f.cloud.points, kOptions).from_cache);
-  EXPECT_TRUE(cached_lod_tree(file, f.cloud.points, kOptions).from_cache);
-  EXPECT_FALSE(fs::exists(lod_cache_beside(file)));
-  EXPECT_TRUE(fs::exists(lod_cache_in_user_dir(file)));
+  std::vector<std::byte> bytes = f.encode();
+  const auto good = decode_lod_cache(bytes, f.key, nullptr);
+  ASSERT_TRUE(good);
+  const std::uint32_t other_count = 3;
+  std::memcpy(bytes.data() + good->blobs[2].offset + 8, &other_count, 4);
+  std::string why;
+  EXPECT_FALSE(decode_lod_cache(bytes, f.key, &why));
+  EXPECT_NE(why.find("node 2's blob"), std::string::npos) << why;
 }
 
 TEST(ContentHash, SeesEveryBitAndIgnoresTheThreadCount) {

@@ -47,10 +47,20 @@ constexpr std::uint32_t kPointBlobVersion = 1;
 // with one value per point (multi-valued descriptors such as FPFH are not colourable).
 PointLayout layout_of(const PointCloud& cloud, std::span<const std::uint32_t> indices);
 
+// Bytes of the blob of n points with `layout`.
+inline std::size_t point_blob_size(std::size_t n, const PointLayout& layout) {
+  const std::size_t bytes3 = (3 * n + 3) & ~std::size_t{3};
+  return 16 + 12 * n + (layout.colors ? bytes3 : 0) + (layout.normals ? bytes3 : 0) +
+         layout.fields.size() * 4 * n;
+}
+
 // The points at `indices` (in that order) encoded as described by `layout`. O(n * fields).
 std::vector<std::byte> encode_points(const PointCloud& cloud,
                                      std::span<const std::uint32_t> indices,
                                      const PointLayout& layout);
+// The same into `out`, which holds point_blob_size(indices.size(), layout) bytes.
+void encode_points_into(const PointCloud& cloud, std::span<const std::uint32_t> indices,
+                        const PointLayout& layout, std::span<std::byte> out);
 
 // The triangles as uint32 x 3t.
 std::vector<std::byte> encode_triangles(const std::vector<Triangle>& triangles);

@@ -14,6 +14,7 @@
 #include "cloudforge/core/point_cloud.hpp"
 #include "cloudforge/core/triangle_mesh.hpp"
 #include "cloudforge/viewer/geometry_encoding.hpp"
+#include "cloudforge/viewer/lod_cache.hpp"
 #include "cloudforge/viewer/lod_octree.hpp"
 
 namespace cloudforge::viewer {
@@ -25,24 +26,33 @@ struct LoadedLayer {
   std::string name;
   std::filesystem::path path;
   bool is_mesh = false;
-  PointCloud cloud;  // a mesh's vertices (with normals, colours, fields)
+  PointCloud cloud;  // a mesh's vertices (with normals, colours, fields); empty on a warm open
   std::vector<Triangle> triangles;
   std::vector<std::uint32_t> sent;  // indices of the points sent: finite ones (all of a mesh)
   PointLayout layout;
-  std::optional<LodTree> lod;          // clouds with more points than the budget
-  bool lod_from_cache = false;         // read from its on-disk cache, not built
-  std::vector<std::string> notes;      // one line each, for stderr (an ignored cache...)
-  std::vector<std::byte> points_blob;  // every sent point (empty when streamed by LOD)
+  std::optional<LodTree> lod;                     // clouds with more points than the budget
+  bool lod_from_cache = false;                    // read from its on-disk cache, not built
+  std::shared_ptr<const LodCacheFile> lod_cache;  // where node blobs are served from, if kept
+  std::vector<std::string> notes;                 // one line each, for stderr (an ignored cache...)
+  std::vector<std::byte> points_blob;             // every sent point (empty when streamed by LOD)
   std::vector<std::byte> triangles_blob;
   nlohmann::json info;  // name, kind, counts, fields, bbox, lod summary
 };
 
 // Reads a cloud or mesh for viewing (OBJ and PLY with faces are meshes, the rest clouds) and
-// encodes it; builds the LOD tree (or reads it from its cache, see lod_cache.hpp) when more than
-// `point_budget` points would be sent. Throws
+// encodes it; builds the LOD tree when more than `point_budget` points would be sent. A cloud
+// with a valid LOD cache (see lod_cache.hpp) is served from it without reading the file. Throws
 // IoError / InvalidArgument for unreadable files.
 std::shared_ptr<const LoadedLayer> load_layer(const std::filesystem::path& path, std::string name,
                                               std::size_t point_budget);
+
+// LOD node `node`'s point blob and what keeps its bytes alive: the mapped cache's range, else
+// encoded now from the cloud. Throws IoError when the cache's bytes were damaged since.
+struct NodeBlob {
+  std::shared_ptr<const void> owner;
+  std::span<const std::byte> bytes;
+};
+NodeBlob lod_node_blob(const std::shared_ptr<const LoadedLayer>& layer, std::size_t node);
 
 // The LOD hierarchy as JSON for the viewer: per node its box, spacing, point count, children.
 nlohmann::json lod_hierarchy_json(const LoadedLayer& layer);
