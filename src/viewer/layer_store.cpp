@@ -161,12 +161,11 @@ std::shared_ptr<const LoadedLayer> load_layer(const fs::path& path, std::string 
   layer->name = name.empty() ? path.filename().string() : std::move(name);
   layer->path = path;
   const auto before = source_stamp(path);  // a file changed while read is not cached
-  if (!is_mesh_file(path)) {
-    auto cache = open_lod_cache(path, lod_options_for(point_budget), &layer->notes);
-    if (cache && cache->contents().tree.point_count > point_budget) {
-      serve_from_cache(*layer, std::move(cache));
-      return layer;
-    }
+  // Only a cloud (a PLY without faces too) above the budget ever gets a cache.
+  auto cache = open_lod_cache(path, lod_options_for(point_budget), &layer->notes);
+  if (cache && cache->contents().tree.point_count > point_budget) {
+    serve_from_cache(*layer, std::move(cache));
+    return layer;
   }
   FileDescription description;
   if (is_mesh_file(path)) {

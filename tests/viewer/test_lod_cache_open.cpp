@@ -176,6 +176,18 @@ TEST(LodCacheOpen, EnvironmentKeepsCachesAwayFromTheData) {
   EXPECT_TRUE(fs::exists(lod_cache_in_user_dir(scene.file)));
 }
 
+TEST(LodCacheOpen, APlyCloudWithoutFacesIsServedWarmToo) {
+  const test::TempDir dir;
+  const ScopedEnv xdg("XDG_CACHE_HOME", (dir.path() / "xdg").string());
+  const fs::path file = dir.path() / "cloud.ply";
+  write_point_cloud(file.string(), test::random_cloud(20000, 6));
+  const auto cold = load_layer(file, "cloud", kBudget);
+  const auto warm = load_layer(file, "cloud", kBudget);
+  EXPECT_FALSE(cold->lod_from_cache);
+  EXPECT_TRUE(warm->lod_from_cache);
+  expect_same_page(cold, warm);
+}
+
 TEST(LodCacheOpen, ASmallerCloudThanTheBudgetIgnoresItsCache) {
   const Scene scene;
   EXPECT_TRUE(scene.open()->lod);
