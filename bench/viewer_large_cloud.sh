@@ -2,7 +2,7 @@
 # The large-cloud viewer figures of docs/BENCHMARKS.md: a synthetic terrain cloud of POINTS points
 # (default 50M, xyz + rgb binary PCD, written under ${TMPDIR:-/tmp} and removed afterwards), then
 #   1. cold open: `cloudforge view` from launch to the first LOD node served, the tree built;
-#   2. warm open: the same with the tree read from its on-disk cache (twice, both printed);
+#   2. warm open: the same served from its on-disk cache without reading the file (twice);
 #   3. headless chromium (software WebGL): time to first frame, bytes moved, orbit frame time
 #      (skipped without chromium or the web packages).
 # Also the LOD build rate on its own (bench_lod, 1 and 2 threads) and the hash rate.
@@ -22,7 +22,7 @@ echo "file: $(du -h "$cloud" | cut -f1)  cores: $(nproc)  load: $(cut -d' ' -f1-
 echo "== cold open (LOD tree built)"
 python3 "$root/bench/viewer_open_timer.py" "$cf" "$cloud"
 echo "cache: $(du -h "$work/.terrain.pcd.cloudforge-lod" | cut -f1)"
-echo "== warm open (LOD tree from the cache)"
+echo "== warm open (served from the cache, the file not read)"
 python3 "$root/bench/viewer_open_timer.py" "$cf" "$cloud"
 python3 "$root/bench/viewer_open_timer.py" "$cf" "$cloud"
 deps="$root/build/web/deps/node_modules"

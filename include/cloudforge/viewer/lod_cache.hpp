@@ -115,9 +115,10 @@ std::shared_ptr<const LodCacheFile> open_lod_cache(const std::filesystem::path& 
                                                    const LodOptions& options,
                                                    std::vector<std::string>* notes);
 
-// Writes the cache of `file` (atomically: a temporary renamed over it) in the first writable
-// place and opens it; nullptr with a note when none could be written. `key.stamp` must be the
-// stamp taken before the source was read: a source changed since is not cached.
+// Writes `bytes` (from encode_lod_cache) as the cache of `file` in the first writable place
+// (atomically: a temporary renamed over it) and opens it; nullptr with a note when none could be
+// written. The caller takes the key's stamp before reading the source and does not cache a
+// source whose stamp changed meanwhile.
 std::shared_ptr<const LodCacheFile> write_lod_cache(const std::filesystem::path& file,
                                                     const std::vector<std::byte>& bytes,
                                                     std::vector<std::string>* notes);
