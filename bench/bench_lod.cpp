@@ -11,8 +11,8 @@
 
 #include <benchmark/benchmark.h>
 
+#include "cloudforge/core/content_hash.hpp"
 #include "cloudforge/core/parallel.hpp"
-#include "cloudforge/viewer/content_hash.hpp"
 #include "cloudforge/viewer/lod_octree.hpp"
 
 namespace {
@@ -65,7 +65,7 @@ BENCHMARK(BM_BuildLodTree)
 void BM_ContentHash(benchmark::State& state) {
   const auto& points = terrain();
   const std::span<const std::byte> bytes = std::as_bytes(std::span(points));
-  for (auto _ : state) benchmark::DoNotOptimize(viewer::content_hash(bytes));
+  for (auto _ : state) benchmark::DoNotOptimize(content_hash(bytes));
   state.SetBytesProcessed(static_cast<std::int64_t>(bytes.size()) * state.iterations());
 }
 BENCHMARK(BM_ContentHash)->Unit(benchmark::kMillisecond)->UseRealTime();
@@ -77,7 +77,7 @@ void BM_HashFile(benchmark::State& state) {
   std::ofstream(file, std::ios::binary)
       .write(reinterpret_cast<const char*>(points.data()),
              static_cast<std::streamsize>(points.size() * sizeof(points[0])));
-  for (auto _ : state) benchmark::DoNotOptimize(viewer::hash_file_content(file));
+  for (auto _ : state) benchmark::DoNotOptimize(hash_file_content(file));
   state.SetBytesProcessed(static_cast<std::int64_t>(points.size() * sizeof(points[0])) *
                           state.iterations());
   std::filesystem::remove(file);

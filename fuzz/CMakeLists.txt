@@ -62,7 +62,7 @@ target_link_options(fuzz_http PRIVATE -fsanitize=fuzzer)
 # The viewer's LOD cache file: any bytes are contents that pass their checks or a miss.
 add_executable(fuzz_lod_cache fuzz_lod_cache.cpp ${PROJECT_SOURCE_DIR}/src/viewer/lod_cache_format.cpp
                               ${PROJECT_SOURCE_DIR}/src/viewer/lod_cache_info.cpp
-                              ${PROJECT_SOURCE_DIR}/src/viewer/content_hash.cpp)
+                              ${PROJECT_SOURCE_DIR}/src/core/content_hash.cpp)
 target_link_libraries(fuzz_lod_cache PRIVATE cloudforge_fuzz_io)
 target_link_options(fuzz_lod_cache PRIVATE -fsanitize=fuzzer)
 # Its seeds: small caches from the library's own writer.
@@ -71,5 +71,5 @@ add_executable(make_lod_cache_seeds make_lod_cache_seeds.cpp
                ${PROJECT_SOURCE_DIR}/src/viewer/lod_cache_format.cpp
                ${PROJECT_SOURCE_DIR}/src/viewer/lod_cache_info.cpp
                ${PROJECT_SOURCE_DIR}/src/viewer/geometry_encoding.cpp
-               ${PROJECT_SOURCE_DIR}/src/viewer/content_hash.cpp)
+               ${PROJECT_SOURCE_DIR}/src/core/content_hash.cpp)
 target_link_libraries(make_lod_cache_seeds PRIVATE cloudforge_fuzz_algorithms)

@@ -95,23 +95,19 @@ struct PosePairs {
 PosePairs pair_poses(const std::string& est_path, const std::string& true_path) {
   const std::vector<ScanPose> est = read_pose_file(est_path), truth = read_pose_file(true_path);
   PosePairs out;
-  const auto find_true = [&](const std::string& name) {
-    return std::find_if(truth.begin(), truth.end(),
-                        [&](const ScanPose& t) { return t.scan == name; });
-  };
-  const bool by_name = std::all_of(est.begin(), est.end(), [&](const ScanPose& e) {
-    return !e.scan.empty() && find_true(e.scan) != truth.end();
-  });
-  if (!by_name && est.size() != truth.size()) {
+  for (std::size_t i = 0; i < est.size(); ++i) {
+    out.names.push_back(est[i].scan.empty() ? "pose " + std::to_string(i) : est[i].scan);
+    out.estimated.push_back(est[i].pose);
+  }
+  std::vector<std::string> names;
+  for (const ScanPose& e : est) names.push_back(e.scan);
+  auto paired = poses_for(truth, names);
+  if (!paired) {
     throw UsageError("--poses " + est_path + " has " + std::to_string(est.size()) +
                      " poses and --true-poses " + true_path + " " + std::to_string(truth.size()) +
                      ", and their scan names do not pair them");
   }
-  for (std::size_t i = 0; i < est.size(); ++i) {
-    out.names.push_back(est[i].scan.empty() ? "pose " + std::to_string(i) : est[i].scan);
-    out.estimated.push_back(est[i].pose);
-    out.truth.push_back(by_name ? find_true(est[i].scan)->pose : truth[i].pose);
-  }
+  out.truth = std::move(*paired);
   return out;
 }
 

@@ -3,6 +3,7 @@
 #include "cloudforge/io/poses.hpp"
 
 #include <algorithm>
+#include <filesystem>
 #include <iterator>
 #include <map>
 #include <string_view>
@@ -202,6 +203,24 @@ std::vector<ScanPose> parse_pose_json(std::span<const std::byte> bytes, const st
       }
     }
   }
+  return out;
+}
+
+std::optional<std::vector<Eigen::Isometry3d>> poses_for(std::span<const ScanPose> poses,
+                                                        std::span<const std::string> names) {
+  std::vector<Eigen::Isometry3d> out;
+  for (const std::string& name : names) {
+    const auto named = std::find_if(poses.begin(), poses.end(), [&](const ScanPose& p) {
+      return !name.empty() && (p.scan == name || std::filesystem::path(p.scan).filename() ==
+                                                     std::filesystem::path(name).filename());
+    });
+    if (named == poses.end()) break;
+    out.push_back(named->pose);
+  }
+  if (out.size() == names.size()) return out;
+  if (poses.size() != names.size()) return std::nullopt;
+  out.clear();
+  for (const ScanPose& p : poses) out.push_back(p.pose);
   return out;
 }
 

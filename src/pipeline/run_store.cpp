@@ -3,11 +3,7 @@
 #include <cstring>
 #include <fstream>
 
-#include <fcntl.h>
-#include <sys/mman.h>
-#include <sys/stat.h>
-#include <unistd.h>
-
+#include "cloudforge/core/content_hash.hpp"
 #include "cloudforge/core/error.hpp"
 #include "cloudforge/io/file_pattern.hpp"
 #include "cloudforge/io/pcd/pcd.hpp"
@@ -85,23 +81,7 @@ std::vector<std::string> files_read(const StageNode& node) {
 }  // namespace
 
 std::uint64_t hash_file(const std::string& path) {
-  const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
-  if (fd < 0) throw IoError(path, "cannot open to hash it");
-  struct stat st {};
-  ::fstat(fd, &st);
-  const auto size = static_cast<std::size_t>(st.st_size);
-  std::uint64_t h = fnv(kFnvOffset, &size, sizeof(size));
-  if (size > 0) {
-    void* p = ::mmap(nullptr, size, PROT_READ, MAP_PRIVATE, fd, 0);
-    if (p == MAP_FAILED) {
-      ::close(fd);
-      throw IoError(path, "cannot map to hash it");
-    }
-    h = fnv(h, p, size);
-    ::munmap(p, size);
-  }
-  ::close(fd);
-  return h;
+  return hash_file_content(path);
 }
 
 std::uint64_t hash_stage(const StageNode& node, const std::vector<std::uint64_t>& input_hashes,

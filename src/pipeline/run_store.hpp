@@ -11,7 +11,7 @@
 
 namespace cloudforge::pipeline::detail {
 
-// 64-bit content hash of a file's bytes (a multiply-xorshift step per 8-byte word); throws
+// core/content_hash.hpp's hash_file_content (parallel, mmap): the content part of a key; throws
 // IoError.
 std::uint64_t hash_file(const std::string& path);
 // A stage's key: the tool's id, its type, parameters, its inputs' keys and, for readers, the

@@ -55,19 +55,7 @@ std::vector<Eigen::Isometry3d> read_frame_poses(const std::string& file,
                             std::to_string(frames.size()) + " frames " + pattern +
                             " matches: one per frame, in name order");
   }
-  std::vector<Eigen::Isometry3d> poses;
-  for (const std::string& frame : frames) {
-    const auto named = std::find_if(all.begin(), all.end(), [&](const ScanPose& p) {
-      return p.scan == frame ||
-             std::filesystem::path(p.scan).filename() == std::filesystem::path(frame).filename();
-    });
-    if (named == all.end()) break;
-    poses.push_back(named->pose);
-  }
-  if (poses.size() == frames.size()) return poses;
-  poses.clear();
-  for (const ScanPose& p : all) poses.push_back(p.pose);
-  return poses;
+  return *poses_for(all, frames);  // the counts agree, so an order exists
 }
 
 // Float vertices resolve a coordinate c to about c / 2^23: beyond a tenth of a voxel, say so.

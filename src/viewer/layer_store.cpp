@@ -10,7 +10,7 @@
 #include "cloudforge/io/format.hpp"
 #include "cloudforge/io/io.hpp"
 #include "cloudforge/viewer/coarse_mesh.hpp"
-#include "cloudforge/viewer/content_hash.hpp"
+#include "cloudforge/core/content_hash.hpp"
 #include "cloudforge/viewer/lod_cache.hpp"
 
 namespace cloudforge::viewer {

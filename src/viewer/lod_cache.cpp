@@ -11,7 +11,7 @@
 #include <random>
 
 #include "cloudforge/core/error.hpp"
-#include "cloudforge/viewer/content_hash.hpp"
+#include "cloudforge/core/content_hash.hpp"
 
 namespace cloudforge::viewer {
 namespace {

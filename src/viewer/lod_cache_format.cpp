@@ -6,7 +6,7 @@
 #include <cstring>
 
 #include "cloudforge/core/parallel.hpp"
-#include "cloudforge/viewer/content_hash.hpp"
+#include "cloudforge/core/content_hash.hpp"
 #include "cloudforge/viewer/lod_cache.hpp"
 #include "lod_cache_info.hpp"
 

@@ -152,5 +152,21 @@ TEST(PoseFiles, AMissingFileIsAnIoError) {
   EXPECT_THROW(read_pose_text("/nonexistent/poses.txt"), IoError);
 }
 
+// Poses paired with names: by name (or file name) when all are found, else in order.
+TEST(PosesFor, ByNameThenInOrderElseNothing) {
+  Eigen::Isometry3d a = Eigen::Isometry3d::Identity(), b = a;
+  b.translation() = Eigen::Vector3d(1, 2, 3);
+  const std::vector<ScanPose> poses = {{"dir/a.png", a}, {"b.png", b}};
+  auto got = poses_for(poses, std::vector<std::string>{"b.png", "other/a.png"});
+  ASSERT_TRUE(got);
+  EXPECT_TRUE((*got)[0].isApprox(b));
+  EXPECT_TRUE((*got)[1].isApprox(a));
+  got = poses_for(poses, std::vector<std::string>{"x", ""});  // unnamed: in order
+  ASSERT_TRUE(got);
+  EXPECT_TRUE((*got)[1].isApprox(b));
+  EXPECT_FALSE(poses_for(poses, std::vector<std::string>{"x"}));     // neither pairs them
+  EXPECT_TRUE(poses_for(poses, std::vector<std::string>{"b.png"}));  // a subset, by name
+}
+
 }  // namespace
 }  // namespace cloudforge

@@ -2,6 +2,7 @@
 // Pose files: one rigid scan -> world transform per scan, as JSON or as 4x4 text blocks. Written
 // by multiway registration, read by registration.apply and by other tools.
 #include <cstddef>
+#include <optional>
 #include <span>
 #include <string>
 #include <vector>
@@ -46,6 +47,13 @@ std::vector<ScanPose> read_pose_text(const std::string& path);
 
 // read_pose_json for a .json file, read_pose_text for any other.
 std::vector<ScanPose> read_pose_file(const std::string& path);
+
+// The pose for each of `names` (scans, frame files): by name when every name is some pose's
+// `scan`, or that scan's file name is the name's (paths written elsewhere), else the poses in
+// their order; nullopt when neither pairs them (names unmatched and the counts differ). An empty
+// name matches nothing. O(names * poses).
+std::optional<std::vector<Eigen::Isometry3d>> poses_for(std::span<const ScanPose> poses,
+                                                        std::span<const std::string> names);
 
 // The same two readers on bytes in memory; `path` names them in errors (the fuzz targets).
 std::vector<ScanPose> parse_pose_json(std::span<const std::byte> bytes, const std::string& path);

@@ -7,11 +7,11 @@
 #include <filesystem>
 #include <span>
 
-namespace cloudforge::viewer {
+namespace cloudforge {
 
 std::uint64_t content_hash(std::span<const std::byte> bytes);
 
 // content_hash of a file's bytes, read through mmap. Throws IoError when it cannot be read.
 std::uint64_t hash_file_content(const std::filesystem::path& file);
 
-}  // namespace cloudforge::viewer
+}  // namespace cloudforge

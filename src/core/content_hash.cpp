@@ -1,6 +1,6 @@
 // Four independent multiply-xorshift lanes per block (the multiplies overlap, so a core hashes
 // faster than memory delivers), blocks of 4 MiB hashed in parallel and folded left to right.
-#include "cloudforge/viewer/content_hash.hpp"
+#include "cloudforge/core/content_hash.hpp"
 
 #include <fcntl.h>
 #include <sys/mman.h>
@@ -13,7 +13,7 @@
 #include "cloudforge/core/error.hpp"
 #include "cloudforge/core/parallel.hpp"
 
-namespace cloudforge::viewer {
+namespace cloudforge {
 namespace {
 
 constexpr std::uint64_t kOdd = 0x9e3779b97f4a7c15ull;  // odd: the multiply is a bijection
@@ -91,4 +91,4 @@ std::uint64_t hash_file_content(const std::filesystem::path& file) {
   return h;
 }
 
-}  // namespace cloudforge::viewer
+}  // namespace cloudforge
