@@ -5,12 +5,12 @@
 #include <cmath>
 #include <limits>
 
+#include "cloudforge/core/content_hash.hpp"
 #include "cloudforge/core/error.hpp"
 #include "cloudforge/core/parallel.hpp"
 #include "cloudforge/io/format.hpp"
 #include "cloudforge/io/io.hpp"
 #include "cloudforge/viewer/coarse_mesh.hpp"
-#include "cloudforge/core/content_hash.hpp"
 #include "cloudforge/viewer/lod_cache.hpp"
 
 namespace cloudforge::viewer {

@@ -10,8 +10,8 @@
 #include <cstdlib>
 #include <random>
 
-#include "cloudforge/core/error.hpp"
 #include "cloudforge/core/content_hash.hpp"
+#include "cloudforge/core/error.hpp"
 
 namespace cloudforge::viewer {
 namespace {

@@ -5,8 +5,8 @@
 #include <algorithm>
 #include <cstring>
 
-#include "cloudforge/core/parallel.hpp"
 #include "cloudforge/core/content_hash.hpp"
+#include "cloudforge/core/parallel.hpp"
 #include "cloudforge/viewer/lod_cache.hpp"
 #include "support/test_support.hpp"
 
