@@ -2,25 +2,27 @@
 // a big mesh for the streaming test and bench/viewer_mesh_first_frame.cjs, written in one pass.
 const fs = require('fs');
 
+// The header of a PLY mesh with float x y z, uchar colours and int faces, without the final newline.
+function plyMeshHeader(format, vertices, faces) {
+  return [
+    'ply',
+    `format ${format} 1.0`,
+    `element vertex ${vertices}`,
+    'property float x',
+    'property float y',
+    'property float z',
+    'property uchar red',
+    'property uchar green',
+    'property uchar blue',
+    `element face ${faces}`,
+    'property list uchar int vertex_indices',
+    'end_header',
+  ].join('\n');
+}
+
 function writeGridMesh(file, n) {
   const faces = 2 * (n - 1) * (n - 1);
-  const header = Buffer.from(
-    [
-      'ply',
-      'format binary_little_endian 1.0',
-      `element vertex ${n * n}`,
-      'property float x',
-      'property float y',
-      'property float z',
-      'property uchar red',
-      'property uchar green',
-      'property uchar blue',
-      `element face ${faces}`,
-      'property list uchar int vertex_indices',
-      'end_header',
-      '',
-    ].join('\n'),
-  );
+  const header = Buffer.from(plyMeshHeader('binary_little_endian', n * n, faces) + '\n');
   const vertices = Buffer.alloc(15 * n * n);
   for (let j = 0, at = 0; j < n; ++j) {
     for (let i = 0; i < n; ++i, at += 15) {
@@ -57,4 +59,4 @@ function writeGridMesh(file, n) {
   return { vertices: n * n, triangles: faces };
 }
 
-module.exports = { writeGridMesh };
+module.exports = { plyMeshHeader, writeGridMesh };

@@ -3,6 +3,7 @@
 // streaming kicks in above the point budget, and (with $CLOUDFORGE_DATA) every sample file loads.
 const fs = require('fs');
 const path = require('path');
+const { plyMeshHeader } = require('./big_mesh.cjs');
 const { main, check, openPage, run, tempDir } = require('./harness.cjs');
 
 // An ASCII PLY UV sphere with vertex colours: a mesh that needs no data files.
@@ -28,26 +29,7 @@ function writeSphere(file, rings = 16, segments = 24) {
       f.push(`3 ${a} ${a + segments} ${b}`, `3 ${b} ${a + segments} ${b + segments}`);
     }
   }
-  fs.writeFileSync(
-    file,
-    [
-      'ply',
-      'format ascii 1.0',
-      `element vertex ${v.length}`,
-      'property float x',
-      'property float y',
-      'property float z',
-      'property uchar red',
-      'property uchar green',
-      'property uchar blue',
-      `element face ${f.length}`,
-      'property list uchar int vertex_indices',
-      'end_header',
-      ...v,
-      ...f,
-      '',
-    ].join('\n'),
-  );
+  fs.writeFileSync(file, [plyMeshHeader('ascii', v.length, f.length), ...v, ...f, ''].join('\n'));
   return { vertices: v.length, triangles: f.length };
 }
 
