@@ -9,35 +9,17 @@ const fs = require("fs");
 const os = require("os");
 const path = require("path");
 const tests = path.join(__dirname, "..", "web", "tests");
-const { startServer, stopServer, launchBrowser } = require(
-  path.join(tests, "harness.cjs"),
-);
 const { writeGridMesh } = require(path.join(tests, "big_mesh.cjs"));
-
-function option(name, fallback) {
-  const i = process.argv.indexOf(`--${name}`);
-  return i > 0 ? process.argv[i + 1] : fallback;
-}
+const { option, openViewer } = require(path.join(__dirname, "viewer_page.cjs"));
 
 async function measure(cli, file, budget) {
-  const launched = Date.now();
-  const server = await startServer(
-    cli,
-    ["view", file, "--face-budget", String(budget)],
-    600000,
-  );
-  const urlS = (Date.now() - launched) / 1000;
-  const browser = await launchBrowser();
+  const { page, urlS, start, bytes, close } = await openViewer(cli, [
+    "view",
+    file,
+    "--face-budget",
+    String(budget),
+  ]);
   try {
-    const page = await browser.newPage({
-      viewport: { width: 1280, height: 720 },
-    });
-    const cdp = await page.context().newCDPSession(page);
-    await cdp.send("Network.enable");
-    let bytes = 0;
-    cdp.on("Network.loadingFinished", (e) => (bytes += e.encodedDataLength));
-    const start = Date.now();
-    await page.goto(server.url);
     const drawn = (level) => {
       const l = window.cloudforge && window.cloudforge.viewer.layers[0];
       return (
@@ -50,7 +32,7 @@ async function measure(cli, file, budget) {
     const wait = { timeout: 600000, polling: "raf" };
     await page.waitForFunction(drawn, "any", wait);
     const firstFrameS = (Date.now() - start) / 1000;
-    const bytesAtFirstFrame = bytes;
+    const bytesAtFirstFrame = bytes();
     const first = await page.evaluate(
       () => window.cloudforge.viewer.layers[0].levels[0],
     );
@@ -79,12 +61,11 @@ async function measure(cli, file, budget) {
       first_frame_triangles: first.triangles,
       bytes_at_first_frame: bytesAtFirstFrame,
       full_mesh_s: fullS,
-      bytes_total: bytes,
+      bytes_total: bytes(),
       full_frame_ms: frameMs,
     };
   } finally {
-    await browser.close();
-    await stopServer(server);
+    await close();
   }
 }
 

@@ -3,37 +3,20 @@
 // 10-degree steps, and the bytes moved over the network. Prints one JSON line.
 // usage: NODE_PATH=build/web/deps/node_modules node bench/viewer_orbit.cjs --cli build/cloudforge --file F.pcd
 const path = require("path");
-const { startServer, stopServer, launchBrowser } = require(
-  path.join(__dirname, "..", "web", "tests", "harness.cjs"),
-);
-
-function option(name) {
-  const i = process.argv.indexOf(`--${name}`);
-  return i > 0 ? process.argv[i + 1] : null;
-}
+const { option, openViewer } = require(path.join(__dirname, "viewer_page.cjs"));
 
 async function main() {
   const cli = option("cli");
   const file = option("file");
   const extra = option("budget") ? ["--point-budget", option("budget")] : [];
-  const launched = Date.now();
-  const server = await startServer(
-    cli,
-    ["view", file, "--port", "0", ...extra],
-    600000,
-  );
-  const urlS = (Date.now() - launched) / 1000;
-  const browser = await launchBrowser();
+  const { page, launched, urlS, start, bytes, close } = await openViewer(cli, [
+    "view",
+    file,
+    "--port",
+    "0",
+    ...extra,
+  ]);
   try {
-    const page = await browser.newPage({
-      viewport: { width: 1280, height: 720 },
-    });
-    const cdp = await page.context().newCDPSession(page);
-    await cdp.send("Network.enable");
-    let bytes = 0;
-    cdp.on("Network.loadingFinished", (e) => (bytes += e.encodedDataLength));
-    const start = Date.now();
-    await page.goto(server.url);
     await page.waitForFunction(
       () => {
         const v = window.cloudforge && window.cloudforge.viewer;
@@ -45,7 +28,7 @@ async function main() {
       { timeout: 600000, polling: "raf" },
     );
     const firstFrameS = (Date.now() - start) / 1000;
-    const bytesAtFirstFrame = bytes;
+    const bytesAtFirstFrame = bytes();
     await page.waitForFunction(
       () => window.cloudforge.viewer.layers[0].inFlight === 0,
       null,
@@ -55,7 +38,7 @@ async function main() {
       },
     );
     const settledS = (Date.now() - start) / 1000;
-    const bytesSettled = bytes;
+    const bytesSettled = bytes();
     const orbit = await page.evaluate(() => {
       const v = window.cloudforge.viewer;
       const gl = v.renderer.getContext();
@@ -96,12 +79,11 @@ async function main() {
         orbit_frame_p90_ms: Math.round(orbit.p90_ms),
         shown_points: orbit.shown_points,
         loaded_nodes: orbit.loaded_nodes,
-        bytes_after_orbit: bytes,
+        bytes_after_orbit: bytes(),
       }),
     );
   } finally {
-    await browser.close();
-    await stopServer(server);
+    await close();
   }
 }
 
