@@ -208,7 +208,12 @@ Runner add_run_command(CLI::App& app, const GlobalOptions& global) {
     // The run folder first: the README's main job puts the outputs' folder around it.
     if (!o->workdir.empty()) std::filesystem::create_directories(o->workdir);
     check_files(pipeline, files);
-    if (!o->workdir.empty()) log_to(workdir_log);
+    if (!o->workdir.empty()) {
+      std::error_code
+          ec;  // the run folder's own log: a link planted there is removed, not followed
+      std::filesystem::remove(workdir_log, ec);
+      log_to(workdir_log);
+    }
     if (!o->events.empty()) log_to(o->events);
     auto view =
         std::make_shared<RunTerminal>(global.quiet, o->progress == "always"  ? ProgressMode::Always

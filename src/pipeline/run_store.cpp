@@ -105,9 +105,21 @@ std::uint64_t hash_stage(const StageNode& node, const std::vector<std::uint64_t>
 RunStore::RunStore(std::filesystem::path workdir) : root_(std::move(workdir)) {
   std::error_code ec;
   for (const char* sub : {"stages", "previews"}) {
+    // The folder's own files are written blindly: a link planted here would send them elsewhere.
+    if (std::filesystem::is_symlink(std::filesystem::symlink_status(root_ / sub, ec))) {
+      throw IoError((root_ / sub).string(),
+                    "is a symbolic link: a run folder's own folders "
+                    "must be real folders");
+    }
     std::filesystem::create_directories(root_ / sub, ec);
     if (ec) throw IoError((root_ / sub).string(), "cannot create the run folder: " + ec.message());
   }
+}
+
+std::string own_file(const std::filesystem::path& path) {
+  std::error_code ec;
+  std::filesystem::remove(path, ec);  // a link is removed, never written through (the writers
+  return path.string();               // follow links to keep a user's link to their output)
 }
 
 std::string key_text(std::uint64_t key) {
@@ -139,7 +151,7 @@ std::optional<Data> RunStore::load(const StageNode& node, std::uint64_t hash) co
 }
 
 void RunStore::save(std::uint64_t hash, const Data& data) const {
-  const auto path = (root_ / "stages" / (key_text(hash) + (data.mesh ? ".ply" : ".pcd"))).string();
+  const auto path = own_file(root_ / "stages" / (key_text(hash) + (data.mesh ? ".ply" : ".pcd")));
   if (data.mesh)
     write_ply(path, *data.mesh);
   else
@@ -171,13 +183,13 @@ void RunStore::mark_writer_done(const StageNode& node, std::uint64_t hash) const
                                  {"size", std::filesystem::file_size(file)},
                                  {"mtime", mtime_of(file)},
                                  {"content", hash_file(file)}};
-  std::ofstream(root_ / "stages" / (key_text(hash) + ".done")) << marker.dump() << "\n";
+  std::ofstream(own_file(root_ / "stages" / (key_text(hash) + ".done"))) << marker.dump() << "\n";
 }
 
 std::string RunStore::write_preview(const StageNode& node, std::uint64_t hash, const Data& data,
                                     std::size_t max_points) const {
   const std::string path =
-      (root_ / "previews" / (safe(node.tag) + "." + key_text(hash) + ".ply")).string();
+      own_file(root_ / "previews" / (safe(node.tag) + "." + key_text(hash) + ".ply"));
   if (data.mesh && data.mesh->vertices.size() <= max_points) {
     write_ply(path, *data.mesh);
     return path;
@@ -204,7 +216,7 @@ std::string RunStore::write_preview(const StageNode& node, std::uint64_t hash, c
 }
 
 void RunStore::save_report(std::uint64_t hash, const nlohmann::json& report) const {
-  std::ofstream(root_ / "stages" / (key_text(hash) + ".json")) << report.dump() << "\n";
+  std::ofstream(own_file(root_ / "stages" / (key_text(hash) + ".json"))) << report.dump() << "\n";
 }
 
 std::optional<nlohmann::json> RunStore::load_report(std::uint64_t hash) const {

@@ -26,6 +26,10 @@ struct CacheUse {
   std::size_t evicted = 0;  // results removed by this call
 };
 
+// `path` (a file of the run folder) with whatever was there removed, a link included, so that
+// writing it never writes through a link planted in the folder.
+std::string own_file(const std::filesystem::path& path);
+
 class RunStore {
  public:
   // Creates workdir/stages and workdir/previews; throws IoError when it cannot.

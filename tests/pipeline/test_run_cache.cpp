@@ -3,8 +3,10 @@
 // reused results equal recomputed ones.
 #include <gtest/gtest.h>
 
+#include <filesystem>
 #include <set>
 
+#include "cloudforge/core/error.hpp"
 #include "cloudforge/io/pcd/pcd.hpp"
 #include "cloudforge/pipeline/executor.hpp"
 #include "pipeline/run_store.hpp"
@@ -215,4 +217,36 @@ TEST(RunCache, FilesDifferingOnlyInTopBitsHashApart) {
   test::write_bytes(dir.file("a"), a);
   test::write_bytes(dir.file("b"), b);
   EXPECT_NE(detail::hash_file(dir.file("a")), detail::hash_file(dir.file("b")));
+}
+
+// The run folder's own files never write through a link planted in it (a shared or reused folder
+// must not let anyone overwrite another file), and its subfolders must be real folders.
+TEST(RunCache, LinksPlantedInTheRunFolderAreNotWrittenThrough) {
+  namespace fs = std::filesystem;
+  test::TempDir dir;
+  const RunOptions o = in_folder(dir);
+  ASSERT_TRUE(run_pipeline(make(dir), o).ok);
+  test::write_bytes(dir.file("victim.txt"), "KEEP");
+  std::size_t planted = 0;
+  for (const char* sub : {"stages", "previews"}) {
+    for (const auto& e : fs::directory_iterator(o.workdir / sub)) {
+      fs::remove(e.path());
+      fs::create_symlink(dir.file("victim.txt"), e.path());
+      ++planted;
+    }
+  }
+  ASSERT_GT(planted, 3u);
+  RunOptions again = o;
+  again.reuse = false;
+  ASSERT_TRUE(run_pipeline(make(dir), again).ok);
+  EXPECT_EQ(test::read_bytes(dir.file("victim.txt")), "KEEP");
+  fs::remove_all(o.workdir / "previews");
+  fs::create_directory_symlink(dir.path(), o.workdir / "previews");
+  bool refused = false;
+  try {
+    refused = !run_pipeline(make(dir), again).ok;
+  } catch (const Error&) {
+    refused = true;
+  }
+  EXPECT_TRUE(refused);
 }
