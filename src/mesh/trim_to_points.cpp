@@ -12,7 +12,9 @@
 namespace cloudforge {
 
 TrimToPointsResult trim_to_points(const TriangleMesh& mesh, const PointCloud& cloud,
-                                  double max_distance, int min_near_corners) {
+                                  const TrimToPointsOptions& options) {
+  const double max_distance = options.max_distance;
+  const int min_near_corners = options.min_near_corners;
   if (!(max_distance > 0) || !std::isfinite(max_distance)) {
     throw InvalidArgument("max_distance", "must be finite and > 0");
   }

@@ -183,26 +183,21 @@ StageDefinition color_from_cloud_stage() {
   return s;
 }
 
-struct TrimStageOptions {
-  double max_distance = 0.05;
-  int min_near_corners = 3;
-};
-
 StageDefinition trim_to_cloud_stage() {
-  StageParams<TrimStageOptions> p;
-  p.add("max_distance", &TrimStageOptions::max_distance, "m",
+  StageParams<TrimToPointsOptions> p;
+  p.add("max_distance", &TrimToPointsOptions::max_distance, "m",
         "A corner farther than this from every point of the cloud is invented surface")
       .above(0);
-  p.add("min_near_corners", &TrimStageOptions::min_near_corners, "",
+  p.add("min_near_corners", &TrimToPointsOptions::min_near_corners, "",
         "Corners of a kept face that must be near the cloud")
       .in(1, 3);
   StageDefinition s = detail::bound_stage(
       "mesh.trim_to_cloud",
       "Remove the faces far from the cloud a mesh was reconstructed from (Poisson's lips past "
       "the data's open borders)",
-      std::move(p), [](const std::vector<Data>& in, const TrimStageOptions& o, StageContext& ctx) {
-        TrimToPointsResult r =
-            trim_to_points(*in.at(0).mesh, *in.at(1).cloud, o.max_distance, o.min_near_corners);
+      std::move(p),
+      [](const std::vector<Data>& in, const TrimToPointsOptions& o, StageContext& ctx) {
+        TrimToPointsResult r = trim_to_points(*in.at(0).mesh, *in.at(1).cloud, o);
         report(ctx, r.mesh, ", " + std::to_string(r.removed_faces) + " faces removed");
         return Data::of(std::move(r.mesh));
       });

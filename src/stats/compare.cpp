@@ -136,6 +136,16 @@ SidePoints points_of(const ShapeRef& s, const CompareOptions& o) {
 Comparison compare_shapes(const ShapeRef& a, const ShapeRef& b, const CompareOptions& o) {
   check_side(a, "a");
   check_side(b, "b");
+  // Float distances between points 1e9 m out step by ~100 m: nothing left to measure (and the
+  // search trees' cells overflow beyond it). Survey coordinates (UTM, ECEF) stay below 1e8 m.
+  for (const auto& [side, name] : {std::pair{&a, "a"}, std::pair{&b, "b"}}) {
+    const Eigen::AlignedBox3d box = box_of(*side);
+    if (box.min().cwiseAbs().maxCoeff() > 1e9 || box.max().cwiseAbs().maxCoeff() > 1e9) {
+      throw InvalidArgument(name,
+                            "has coordinates beyond 1e9 m from the origin: move it nearer "
+                            "first (a global shift)");
+    }
+  }
   if (o.mesh_samples == 0) throw InvalidArgument("mesh_samples", "must be > 0");
   if (!(o.threshold >= 0) || !std::isfinite(o.threshold)) {
     throw InvalidArgument("threshold", "must be a finite distance >= 0 metres");

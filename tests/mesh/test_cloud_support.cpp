@@ -63,7 +63,7 @@ TEST(TrimToPoints, FacesBeyondTheDataGoAndTheRestStays) {
   // A 2 m square mesh over data covering only its middle metre.
   const TriangleMesh mesh = test::square_grid_mesh(1.0f, 20);
   const PointCloud middle = two_colour_square(0.5f, 0.02f);
-  const TrimToPointsResult r = trim_to_points(mesh, middle, 0.03);
+  const TrimToPointsResult r = trim_to_points(mesh, middle, {.max_distance = 0.03});
   ASSERT_FALSE(r.mesh.triangles.empty());
   EXPECT_EQ(r.removed_faces + r.mesh.triangles.size(), mesh.triangles.size());
   for (const auto& v : r.mesh.vertices) {
@@ -72,8 +72,11 @@ TEST(TrimToPoints, FacesBeyondTheDataGoAndTheRestStays) {
   // The middle square's 10 x 10 cells (0.1 m each) are all kept: 200 triangles.
   EXPECT_EQ(r.mesh.triangles.size(), 200u);
   // One near corner is enough to keep the ring of faces around it.
-  EXPECT_GT(trim_to_points(mesh, middle, 0.03, 1).mesh.triangles.size(), 200u);
-  EXPECT_THROW(trim_to_points(mesh, middle, 0.0), InvalidArgument);
-  EXPECT_THROW(trim_to_points(mesh, middle, 0.1, 4), InvalidArgument);
-  EXPECT_THROW(trim_to_points(mesh, PointCloud{}, 0.1), InvalidArgument);
+  EXPECT_GT(trim_to_points(mesh, middle, {.max_distance = 0.03, .min_near_corners = 1})
+                .mesh.triangles.size(),
+            200u);
+  EXPECT_THROW(trim_to_points(mesh, middle, {.max_distance = 0.0}), InvalidArgument);
+  EXPECT_THROW(trim_to_points(mesh, middle, {.max_distance = 0.1, .min_near_corners = 4}),
+               InvalidArgument);
+  EXPECT_THROW(trim_to_points(mesh, PointCloud{}, {.max_distance = 0.1}), InvalidArgument);
 }

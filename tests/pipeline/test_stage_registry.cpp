@@ -326,7 +326,8 @@ void add_mesh_checks(std::map<std::string, StageCheck>& m) {
   };
   m["mesh.trim_to_cloud"] = [](Inputs& in) {
     const PointCloud corner = in.mesh.to_point_cloud().select(std::vector<std::size_t>{0});
-    const TrimToPointsResult want = trim_to_points(in.mesh, corner, 0.5, 1);
+    const TrimToPointsResult want =
+        trim_to_points(in.mesh, corner, {.max_distance = 0.5, .min_near_corners = 1});
     EXPECT_GT(want.removed_faces, 0u);
     EXPECT_FALSE(want.mesh.triangles.empty());
     expect_same_mesh(

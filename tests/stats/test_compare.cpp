@@ -152,5 +152,16 @@ TEST(CompareShapes, BadInputIsOneClearError) {
   EXPECT_THROW(compare_shapes({.mesh = &cube}, {.mesh = &no_faces}), InvalidArgument);
 }
 
+// Points 1e20 m out crashed the search (the hostile review): refused by name instead.
+TEST(CompareShapes, CoordinatesFarBeyondAnySurveyAreRefused) {
+  PointCloud near, far;
+  near.points = {{0, 0, 0}, {1, 0, 0}};
+  far.points = {{1e20f, 0, 0}, {1e20f, 1, 0}};
+  EXPECT_THROW(compare_shapes({.cloud = &far}, {.cloud = &near}), InvalidArgument);
+  EXPECT_THROW(compare_shapes({.cloud = &near}, {.cloud = &far}), InvalidArgument);
+  far.points = {{3e8f, 0, 0}, {3e8f, 1, 0}};  // beyond the globe, still measured
+  EXPECT_NO_THROW(compare_shapes({.cloud = &far}, {.cloud = &near}));
+}
+
 }  // namespace
 }  // namespace cloudforge
