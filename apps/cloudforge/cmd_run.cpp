@@ -63,6 +63,8 @@ PipelineOverrides overrides_from(const RunCliOptions& o) {
   for (const auto& s : o.set) ov.set.push_back(split_assignment(s, "--set"));
   for (const auto& v : o.vars) {
     auto [name, value] = split_assignment(v, "--var");
+    // "${out}/model.ply" with out empty is "/model.ply": a file in the root, never meant.
+    if (value.empty()) throw UsageError("--var " + v + ": the value is empty (give a folder: .)");
     // A repeated variable is a mistake (which one was meant?), never silently the first or last.
     if (auto [it, fresh] = ov.variables.emplace(name, value); !fresh) {
       throw UsageError("--var " + v + ": " + name + " is already set to '" + it->second +

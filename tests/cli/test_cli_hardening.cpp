@@ -82,6 +82,16 @@ TEST(CliHardening, RepeatedVarIsAUsageError) {
   EXPECT_FALSE(std::filesystem::exists(dir.file("b.pcd")));
 }
 
+// An empty value turned "${out}/s.pcd" into "/s.pcd" (the hostile user's run wrote to /).
+TEST(CliHardening, EmptyVarIsAUsageError) {
+  test::TempDir dir;
+  test::write_bytes(dir.file("p.json"),
+                    R"([{"type": "synth.range_scan", "width": 8, "height": 6}, "${out}/s.pcd"])");
+  const Result r = run_cli("run " + dir.file("p.json") + " --var out=");
+  EXPECT_EQ(r.code, 2) << r.err;
+  EXPECT_TRUE(has(r.err, "the value is empty")) << r.err;
+}
+
 TEST(CliHardening, EventsOnAnOutputOrAnOutputOnTheInputIsRefused) {
   test::TempDir dir;
   const std::string scan = sample_scan(dir);
