@@ -41,6 +41,11 @@ find_package(JPEG REQUIRED)
 # Float depth from depth cameras and renderers (io/image/exr_codec.cpp): Debian's OpenEXR 3.1
 # (libopenexr-dev) through its own CMake package (OpenEXR::OpenEXR).
 find_package(OpenEXR 3.1 CONFIG REQUIRED)
+# Photogrammetry (sfm/): OpenCV 4.6's SIFT and seeded USAC estimators, from Debian's per-module
+# packages (cmake/FindOpenCVModules.cmake), and exiv2 0.27 for the EXIF focal length.
+list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)
+find_package(OpenCVModules REQUIRED)
+find_package(exiv2 CONFIG REQUIRED)
 
 # Option structs are filled with designated initializers that leave defaulted members out.
 set(CLOUDFORGE_WARNINGS -Wall -Wextra -Wpedantic -Wshadow -Wconversion -Wno-sign-conversion
@@ -64,7 +69,8 @@ target_include_directories(cloudforge
          $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>
   PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_link_libraries(cloudforge PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json PRIVATE TBB::tbb nanoflann::nanoflann liblzf::liblzf Ceres::ceres Qhull::qhull_r TinyGLTF::TinyGLTF
-                                 PNG::PNG TIFF::TIFF JPEG::JPEG OpenEXR::OpenEXR)
+                                 PNG::PNG TIFF::TIFF JPEG::JPEG OpenEXR::OpenEXR
+                                 OpenCVModules::OpenCVModules exiv2lib)
 target_compile_options(cloudforge PRIVATE ${CLOUDFORGE_WARNINGS})
 # Part of every pipeline stage's cache key (src/pipeline/build_id.cpp).
 target_compile_definitions(cloudforge PRIVATE CLOUDFORGE_VERSION="${PROJECT_VERSION}")
@@ -118,4 +124,5 @@ write_basic_package_version_file(${PROJECT_BINARY_DIR}/cloudforgeConfigVersion.c
   COMPATIBILITY SameMinorVersion)
 install(FILES ${PROJECT_BINARY_DIR}/cloudforgeConfig.cmake
               ${PROJECT_BINARY_DIR}/cloudforgeConfigVersion.cmake
+              cmake/FindOpenCVModules.cmake
         DESTINATION ${CLOUDFORGE_CMAKE_DIR})
