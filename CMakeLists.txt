@@ -70,7 +70,12 @@ target_include_directories(cloudforge
   PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_link_libraries(cloudforge PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json PRIVATE TBB::tbb nanoflann::nanoflann liblzf::liblzf Ceres::ceres Qhull::qhull_r TinyGLTF::TinyGLTF
                                  PNG::PNG TIFF::TIFF JPEG::JPEG OpenEXR::OpenEXR
-                                 OpenCVModules::OpenCVModules exiv2lib)
+                                 $<LINK_ONLY:OpenCVModules::OpenCVModules> $<LINK_ONLY:exiv2lib>)
+# Only sfm/ sees OpenCV's headers (and nothing above the library does): the other sources keep
+# their compile lines, and OpenCV's types never reach a public header.
+file(GLOB_RECURSE CLOUDFORGE_SFM_SOURCES CONFIGURE_DEPENDS src/sfm/*.cpp)
+set_property(SOURCE ${CLOUDFORGE_SFM_SOURCES} APPEND PROPERTY INCLUDE_DIRECTORIES
+             ${OpenCVModules_INCLUDE_DIR})
 target_compile_options(cloudforge PRIVATE ${CLOUDFORGE_WARNINGS})
 # Part of every pipeline stage's cache key (src/pipeline/build_id.cpp).
 target_compile_definitions(cloudforge PRIVATE CLOUDFORGE_VERSION="${PROJECT_VERSION}")
