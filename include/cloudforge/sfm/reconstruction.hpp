@@ -67,6 +67,12 @@ struct SfmObservation {
   std::uint32_t keypoint = 0;  // index into that image's points
 };
 
+// A putative or verified correspondence between keypoint a of one image and keypoint b of another.
+struct KeypointMatch {
+  std::uint32_t a = 0, b = 0;
+  bool operator==(const KeypointMatch&) const = default;
+};
+
 struct SfmPoint {
   Eigen::Vector3d position = Eigen::Vector3d::Zero();  // world
   Rgb8 color{};
