@@ -42,10 +42,11 @@ find_package(JPEG REQUIRED)
 # (libopenexr-dev) through its own CMake package (OpenEXR::OpenEXR).
 find_package(OpenEXR 3.1 CONFIG REQUIRED)
 # Photogrammetry (sfm/): OpenCV 4.6's SIFT and seeded USAC estimators, from Debian's per-module
-# packages (cmake/FindOpenCVModules.cmake), and exiv2 0.27 for the EXIF focal length.
+# packages (cmake/FindOpenCVModules.cmake), exiv2 0.27 for the EXIF focal length, and METIS.
 list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)
 find_package(OpenCVModules REQUIRED)
 find_package(exiv2 CONFIG REQUIRED)
+find_package(METIS REQUIRED)  # image grouping: cmake/FindMETIS.cmake
 
 # Option structs are filled with designated initializers that leave defaulted members out.
 set(CLOUDFORGE_WARNINGS -Wall -Wextra -Wpedantic -Wshadow -Wconversion -Wno-sign-conversion
@@ -70,7 +71,8 @@ target_include_directories(cloudforge
   PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_link_libraries(cloudforge PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json PRIVATE TBB::tbb nanoflann::nanoflann liblzf::liblzf Ceres::ceres Qhull::qhull_r TinyGLTF::TinyGLTF
                                  PNG::PNG TIFF::TIFF JPEG::JPEG OpenEXR::OpenEXR
-                                 $<LINK_ONLY:OpenCVModules::OpenCVModules> $<LINK_ONLY:exiv2lib>)
+                                 $<LINK_ONLY:OpenCVModules::OpenCVModules> $<LINK_ONLY:exiv2lib>
+                                 $<LINK_ONLY:METIS::METIS>)
 # Only sfm/ sees OpenCV's headers (and nothing above the library does): the other sources keep
 # their compile lines, and OpenCV's types never reach a public header.
 file(GLOB_RECURSE CLOUDFORGE_SFM_SOURCES CONFIGURE_DEPENDS src/sfm/*.cpp)
@@ -129,5 +131,5 @@ write_basic_package_version_file(${PROJECT_BINARY_DIR}/cloudforgeConfigVersion.c
   COMPATIBILITY SameMinorVersion)
 install(FILES ${PROJECT_BINARY_DIR}/cloudforgeConfig.cmake
               ${PROJECT_BINARY_DIR}/cloudforgeConfigVersion.cmake
-              cmake/FindOpenCVModules.cmake
+              cmake/FindOpenCVModules.cmake cmake/FindMETIS.cmake
         DESTINATION ${CLOUDFORGE_CMAKE_DIR})

@@ -7,7 +7,7 @@ set -euo pipefail
 packages=(cmake ninja-build g++ ccache pkg-config
   libeigen3-dev libnanoflann-dev liblzf-dev libceres-dev libcli11-dev nlohmann-json3-dev libtbb-dev
   libqhull-dev libtinygltf-dev libpng-dev libtiff-dev libjpeg62-turbo-dev libopenexr-dev
-  libopencv-core-dev libopencv-imgproc-dev libopencv-features2d-dev libopencv-calib3d-dev libexiv2-dev
+  libopencv-core-dev libopencv-imgproc-dev libopencv-features2d-dev libopencv-calib3d-dev libexiv2-dev libmetis-dev
   libgtest-dev libbenchmark-dev clang libclang-rt-14-dev util-linux
   libcpp-httplib-dev nodejs chromium
   clang-format python3 curl)  # the checks: scripts/check_format.sh, check_layering.py, check_install.sh

@@ -57,6 +57,8 @@ Runner add_monitor_command(CLI::App& app, const GlobalOptions& global);
 Runner add_register_command(CLI::App& app, const GlobalOptions& global);
 Runner add_merge_command(CLI::App& app, const GlobalOptions& global);
 Runner add_compare_command(CLI::App& app, const GlobalOptions& global);
+Runner add_sfm_command(CLI::App& app, const GlobalOptions& global);
+Runner add_sfm_compare_command(CLI::App& app, const GlobalOptions& global);
 Runner add_mesh_command(CLI::App& app, const GlobalOptions& global);
 Runner add_segment_command(CLI::App& app, const GlobalOptions& global);
 Runner add_rgbd_command(CLI::App& app, const GlobalOptions& global);

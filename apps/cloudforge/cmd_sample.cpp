@@ -1,10 +1,14 @@
-// `cloudforge sample DIR`: synthetic range scans of the built-in scene, as PCD and PLY.
+// `cloudforge sample DIR`: synthetic range scans of the built-in scene, as PCD and PLY; with
+// --photos, photographs of the built-in photo scene with K.txt and the true cameras.
 #include <cstdio>
 #include <filesystem>
 
 #include "cli_context.hpp"
 #include "cloudforge/core/error.hpp"
+#include "cloudforge/io/image/image_io.hpp"
 #include "cloudforge/io/io.hpp"
+#include "cloudforge/sfm/camera_evaluation.hpp"
+#include "cloudforge/synth/photo_scene.hpp"
 #include "cloudforge/synth/range_scanner.hpp"
 #include "write_flags.hpp"
 
@@ -16,7 +20,44 @@ struct SampleOptions {
   std::size_t scans = 3;
   RangeScanOptions scan;
   WriteFlags write;  // --force only: the encodings are fixed (compressed PCD, binary PLY)
+  bool photos = false;
+  PhotoSceneOptions photo;
 };
+
+// view_NN.png, K.txt and gt_cameras/view_NN.png.camera (Strecha's layout, for sfm-compare).
+void write_photos(const SampleOptions& o, bool quiet) {
+  namespace fs = std::filesystem;
+  const fs::path dir(o.directory), truth = dir / "gt_cameras";
+  std::error_code ec;
+  fs::create_directories(truth, ec);
+  if (ec) throw IoError(truth.string(), "cannot create the folder: " + ec.message());
+  const PinholeIntrinsics k = photo_scene_intrinsics(o.photo);
+  const auto poses = photo_scene_world_to_camera(o.photo);
+  for (std::size_t i = 0; i < poses.size(); ++i) {
+    char name[32];
+    std::snprintf(name, sizeof(name), "view_%02zu.png", i);
+    write_image((dir / name).string(), render_photo_scene(o.photo, poses[i]));
+    TrueCamera camera;
+    camera.name = name;
+    camera.pose.rotation = Eigen::Quaterniond(poses[i].linear());
+    camera.pose.translation = poses[i].translation();
+    camera.intrinsics = k.matrix();
+    camera.width = k.width;
+    camera.height = k.height;
+    write_strecha_camera((truth / (std::string(name) + ".camera")).string(), camera);
+    if (!quiet) std::printf("%s\n", (dir / name).c_str());
+  }
+  const Eigen::Matrix3d m = k.matrix();
+  std::string text;
+  for (int r = 0; r < 3; ++r) {
+    text += std::to_string(m(r, 0)) + " " + std::to_string(m(r, 1)) + " " +
+            std::to_string(m(r, 2)) + "\n";
+  }
+  std::FILE* f = std::fopen((dir / "K.txt").c_str(), "w");
+  if (!f || std::fwrite(text.data(), 1, text.size(), f) != text.size() || std::fclose(f) != 0) {
+    throw IoError((dir / "K.txt").string(), "cannot write");
+  }
+}
 
 }  // namespace
 
@@ -42,8 +83,18 @@ Runner add_sample_command(CLI::App& app, const GlobalOptions& global) {
       ->capture_default_str()
       ->check(CLI::Range(1.0, 179.0));
   sub->add_option("--seed", o->scan.seed, "Noise seed")->capture_default_str();
+  sub->add_flag("--photos", o->photos,
+                "Instead: photographs of the built-in photo scene (view_NN.png, --views of them, "
+                "640x480), K.txt, and the true cameras in gt_cameras/ (for sfm and sfm-compare)");
+  sub->add_option("--views", o->photo.views, "With --photos: photographs on an arc")
+      ->capture_default_str()
+      ->check(CLI::Range(2, 360));
   add_force_flag(sub, o->write);
   return [o, &global]() {
+    if (o->photos) {
+      write_photos(*o, global.quiet);
+      return 0;
+    }
     std::error_code ec;
     std::filesystem::create_directories(o->directory, ec);
     if (ec) throw IoError(o->directory, "cannot create the folder: " + ec.message());

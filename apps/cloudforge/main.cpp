@@ -85,6 +85,8 @@ int main(int argc, char** argv) {
   add(cli::add_rgbd_command);
   add(cli::add_fuse_command);
   add(cli::add_compare_command);
+  add(cli::add_sfm_command);
+  add(cli::add_sfm_compare_command);
   add(cli::add_serve_command);
   add(cli::add_monitor_command);
 
