@@ -38,8 +38,8 @@ struct SiftOptions {
 
 struct SiftKeypoint {
   float x = 0, y = 0;     // pixels, COLMAP's convention (top-left pixel centre (0.5, 0.5))
-  float scale = 0;        // pixels, the keypoint's sigma in the input image
-  float orientation = 0;  // radians, counter-clockwise from +x in the y-down image
+  float scale = 0;        // pixels, the keypoint's sigma in the input image (OpenCV's size / 2)
+  float orientation = 0;  // radians in [0, 2 pi), from +x towards +y (clockwise on screen)
   float response = 0;     // |DoG| at the extremum (image in [0, 1])
 };
 
