@@ -166,11 +166,12 @@ ImageSet scan_image_folder(const std::string& folder, const ImageSetOptions& opt
                          ? (from_35mm ? FocalSource::Exif35mm : FocalSource::ExifFocalPlane)
                          : FocalSource::Default;
     if (e.focal_source == FocalSource::Default) ++defaulted;
+    // One camera per K.txt size, whatever the EXIF says; else per make, model, focal and size.
     GroupKey key =
-        options.single_camera
-            ? GroupKey{0, "", "", 0.0, 0u, 0u}
-            : GroupKey{
-                  static_cast<int>(e.focal_source), e.make, e.model, exif_f, e.width, e.height};
+        options.single_camera ? GroupKey{0, "", "", 0.0, 0u, 0u}
+        : use_k               ? GroupKey{-1, "", "", 0.0, e.width, e.height}
+                              : GroupKey{
+                      static_cast<int>(e.focal_source), e.make, e.model, exif_f, e.width, e.height};
     auto [it, fresh] = groups.try_emplace(key, static_cast<std::uint32_t>(set.cameras.size()));
     if (fresh) {
       SfmCamera c;
