@@ -43,7 +43,8 @@ int run_sfm(const SfmCliOptions& o, const GlobalOptions& global) {
   options.images.max_image_size = o.max_image_size;
   options.images.single_camera = o.single_camera;
   options.images.k_file = o.k_file;
-  options.images.model = *value_named(std::span(kCameraModelNames), o.camera_model);
+  options.images.model =
+      *value_named(std::span<const NamedValue<CameraModel>>(kCameraModelNames), o.camera_model);
   options.sift.max_num_features = o.max_features;
   options.verification.seed = o.seed;
   options.mapper.seed = o.seed;

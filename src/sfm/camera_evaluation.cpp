@@ -68,8 +68,9 @@ CameraComparison compare_cameras(const SfmReconstruction& model,
     }
   }
   if (source.size() < 3) {
-    throw InvalidArgument("compare_cameras: " + std::to_string(source.size()) +
-                          " registered images match a true camera by name (3 or more needed)");
+    throw InvalidArgument("truth",
+                          std::to_string(source.size()) +
+                              " registered images match a true camera by name (3 or more needed)");
   }
   // Centred in double before the float fit, so that survey coordinates keep their precision.
   Eigen::Vector3d mean_source = Eigen::Vector3d::Zero(), mean_target = Eigen::Vector3d::Zero();

@@ -27,15 +27,15 @@ constexpr std::size_t kNumbersPerLine[] = {3, 3, 3, 3, 3, 3, 3, 3, 2};
 std::string read_small_file(const std::string& path) {
   std::error_code ec;
   const auto size = fs::file_size(path, ec);
-  if (ec) throw IoError(path + ": cannot read: " + ec.message());
+  if (ec) throw IoError(path, "cannot read: " + ec.message());
   if (size > kMaxCameraFileBytes) {
-    throw IoError(path + ": " + std::to_string(size) +
-                  " bytes is not a camera file (expected nine lines of numbers)");
+    throw IoError(path, std::to_string(size) +
+                            " bytes is not a camera file (expected nine lines of numbers)");
   }
   std::ifstream in(path, std::ios::binary);
   std::ostringstream text;
   text << in.rdbuf();
-  if (!in) throw IoError(path + ": cannot read");
+  if (!in) throw IoError(path, "cannot read");
   return text.str();
 }
 
@@ -52,21 +52,23 @@ TrueCamera read_strecha_camera(const std::string& path) {
     split_tokens(line, tokens);
     if (tokens.empty()) continue;
     const std::size_t want = kNumbersPerLine[row];
-    const auto where = path + ":" + std::to_string(lines.line_number()) + ": ";
+    const std::uint64_t at = lines.line_number();
     if (tokens.size() != want) {
-      throw IoError(where + "expected " + std::to_string(want) + " numbers, found " +
-                    std::to_string(tokens.size()));
+      throw IoError(
+          path, PositionKind::Line, at,
+          "expected " + std::to_string(want) + " numbers, found " + std::to_string(tokens.size()));
     }
     for (std::size_t i = 0; i < want; ++i) {
       if (!parse_number(tokens[i], v[row][i]) || !std::isfinite(v[row][i])) {
-        throw IoError(where + "'" + std::string(tokens[i]) + "' is not a finite number");
+        throw IoError(path, PositionKind::Line, at,
+                      "'" + std::string(tokens[i]) + "' is not a finite number");
       }
     }
     ++row;
   }
   if (row < 9) {
-    throw IoError(path + ": ends after " + std::to_string(row) +
-                  " lines of numbers (expected 9: K, distortion, R, centre, size)");
+    throw IoError(path, "ends after " + std::to_string(row) +
+                            " lines of numbers (expected 9: K, distortion, R, centre, size)");
   }
   TrueCamera camera;
   camera.name = fs::path(path).stem().string();  // NNNN.jpg.camera -> NNNN.jpg
@@ -78,11 +80,11 @@ TrueCamera read_strecha_camera(const std::string& path) {
     }
   }
   if ((r.transpose() * r - Eigen::Matrix3d::Identity()).norm() > 1e-3 || r.determinant() < 0) {
-    throw IoError(path + ":5: lines 5-7 are not a rotation matrix");
+    throw IoError(path, PositionKind::Line, 5, "lines 5-7 are not a rotation matrix");
   }
   const Eigen::Vector3d centre(v[7][0], v[7][1], v[7][2]);
   if (v[8][0] < 1 || v[8][1] < 1 || v[8][0] > 1e6 || v[8][1] > 1e6) {
-    throw IoError(path + ":9: the image size must be two positive pixel counts");
+    throw IoError(path, PositionKind::Line, 9, "the image size must be two positive pixel counts");
   }
   camera.width = static_cast<std::uint32_t>(v[8][0]);
   camera.height = static_cast<std::uint32_t>(v[8][1]);
@@ -126,8 +128,8 @@ std::vector<TrueCamera> read_strecha_cameras(const std::string& folder) {
       paths.push_back(entry.path().string());
     }
   }
-  if (ec) throw IoError(folder + ": cannot list: " + ec.message());
-  if (paths.empty()) throw IoError(folder + ": holds no .camera file");
+  if (ec) throw IoError(folder, "cannot list: " + ec.message());
+  if (paths.empty()) throw IoError(folder, "holds no .camera file");
   std::sort(paths.begin(), paths.end());
   std::vector<TrueCamera> cameras;
   for (const auto& p : paths) cameras.push_back(read_strecha_camera(p));

@@ -37,8 +37,10 @@ json sfm_report_json(const SfmRunResult& r) {
     images.push_back(
         {{"name", e.name},
          {"camera", e.camera},
-         {"focal_source", std::string(name_of(std::span(kFocalSourceNames), e.focal_source))},
-         {"features", i < r.features.size() ? r.features[i] : 0}});
+         {"focal_source",
+          std::string(name_of(std::span<const NamedValue<FocalSource>>(kFocalSourceNames),
+                              e.focal_source))},
+         {"features", i < r.features.size() ? r.features[i] : std::size_t{0}}});
   }
   json models = json::array();
   for (const SfmModelStats& s : r.stats) {

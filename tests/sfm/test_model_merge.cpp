@@ -7,6 +7,7 @@
 #include <cmath>
 #include <set>
 
+#include "cloudforge/core/error.hpp"
 #include "cloudforge/core/split_mix.hpp"
 #include "cloudforge/sfm/camera_evaluation.hpp"
 #include "cloudforge/sfm/image_groups.hpp"
