@@ -35,7 +35,9 @@ struct BundleAdjustmentOptions {
   double function_tolerance = 1e-6;   // relative cost change that counts as converged
   double gradient_tolerance = 1e-10;  // Ceres' gradient tolerance
   double parameter_tolerance = 1e-8;  // Ceres' relative step tolerance
-  std::size_t num_threads = 0;        // Ceres threads; 0: the project's thread limit
+  // Ceres threads (0: the project's thread limit). Ceres 2.1 sums costs, gradients and Schur
+  // complements in thread-scheduling order, so only 1 gives bit-identical results run to run.
+  std::size_t num_threads = 1;
 };
 
 struct BundleAdjustmentReport {
@@ -47,8 +49,9 @@ struct BundleAdjustmentReport {
 };
 
 // Refines `model` in place. Points' `error` fields are updated (mean reprojection error over
-// their tracks). Deterministic whatever num_threads (Schur-complement solvers). InvalidArgument
-// for an unregistered or out-of-range image in `images`, invalid camera or option.
+// their tracks). Bit-identical run to run with num_threads 1 (the default); with more threads the
+// results agree to rounding only. InvalidArgument for an unregistered or out-of-range image in
+// `images`, invalid camera or option.
 BundleAdjustmentReport bundle_adjust(SfmReconstruction& model,
                                      const BundleAdjustmentOptions& options = {});
 

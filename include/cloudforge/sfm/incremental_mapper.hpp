@@ -38,13 +38,13 @@ struct SfmMapperProgress {
 };
 
 struct SfmMapperOptions {
-  std::size_t init_min_inliers = 50;    // matches, the initial pair has at least this many
-  double init_min_angle = 8;            // degrees, median triangulation angle of the initial pair
-  std::size_t init_max_tries = 20;      // initial pairs tried per model before giving up
-  std::size_t min_pnp_inliers = 25;     // 2D-3D inliers to register an image
-  double min_pnp_inlier_ratio = 0.2;    // inliers / visible triangulated points at least this
-  double max_error = 4;                 // pixels, reprojection error of a kept observation
-  double min_angle = 1.5;               // degrees, triangulation angle of a kept point
+  std::size_t init_min_inliers = 50;  // matches, the initial pair has at least this many
+  double init_min_angle = 8;          // degrees, median triangulation angle of the initial pair
+  std::size_t init_max_tries = 20;    // initial pairs tried per model before giving up
+  std::size_t min_pnp_inliers = 25;   // 2D-3D inliers to register an image
+  double min_pnp_inlier_ratio = 0.2;  // inliers / visible triangulated points at least this
+  double max_error = 4;    // pixels at a 3072-pixel side (scaled), error of a kept observation
+  double min_angle = 1.5;  // degrees, triangulation angle of a kept point
   std::size_t local_ba_images = 6;      // images refined in the local BA (new + best connected)
   std::size_t global_ba_every = 5;      // a global BA after this many new images (and at end)
   double loss_scale = 1;                // pixels, the Cauchy loss scale of every BA
