@@ -1,4 +1,5 @@
 #include <algorithm>
+#include <iterator>
 #include <numeric>
 #include <string>
 
@@ -27,6 +28,11 @@ std::vector<std::vector<SfmObservation>> build_tracks(const SfmMapperInput& inpu
   }
   std::vector<std::size_t> parent(offset.back());
   std::iota(parent.begin(), parent.end(), std::size_t{0});
+  // The images each component holds (sorted), kept at its root.
+  std::vector<std::vector<std::uint32_t>> images(parent.size());
+  for (std::uint32_t i = 0; i < input.images.size(); ++i) {
+    for (std::size_t node = offset[i]; node < offset[i + 1]; ++node) images[node] = {i};
+  }
   for (const SfmVerifiedPair& pair : input.pairs) {
     if (pair.image_a >= input.images.size() || pair.image_b >= input.images.size() ||
         pair.image_a == pair.image_b) {
@@ -41,10 +47,30 @@ std::vector<std::vector<SfmObservation>> build_tracks(const SfmMapperInput& inpu
                                            std::to_string(pair.image_a) + ", " +
                                            std::to_string(pair.image_b) + ")");
       }
+    }
+  }
+  // Pairs with more matches first (stronger evidence), then in input order.
+  std::vector<std::size_t> order(input.pairs.size());
+  std::iota(order.begin(), order.end(), std::size_t{0});
+  std::stable_sort(order.begin(), order.end(), [&](std::size_t x, std::size_t y) {
+    return input.pairs[x].matches.size() > input.pairs[y].matches.size();
+  });
+  for (std::size_t k : order) {
+    const SfmVerifiedPair& pair = input.pairs[k];
+    for (const KeypointMatch& m : pair.matches) {
       const std::size_t ra = find_root(parent, offset[pair.image_a] + m.a);
       const std::size_t rb = find_root(parent, offset[pair.image_b] + m.b);
+      if (ra == rb) continue;
+      // A union that would give one track two keypoints of an image is refused (a wrong match).
+      std::vector<std::uint32_t> merged;
+      std::set_union(images[ra].begin(), images[ra].end(), images[rb].begin(), images[rb].end(),
+                     std::back_inserter(merged));
+      if (merged.size() != images[ra].size() + images[rb].size()) continue;
       // The smaller root wins, so components do not depend on the union order.
-      if (ra != rb) parent[std::max(ra, rb)] = std::min(ra, rb);
+      const std::size_t root = std::min(ra, rb), other = std::max(ra, rb);
+      parent[other] = root;
+      images[root] = std::move(merged);
+      images[other].clear();
     }
   }
   // Gather components in node order (= sorted by (image, keypoint)); singletons are skipped.
@@ -63,17 +89,7 @@ std::vector<std::vector<SfmObservation>> build_tracks(const SfmMapperInput& inpu
       tracks[track_of[root]].push_back({image, static_cast<std::uint32_t>(k)});
     }
   }
-  // Drop tracks that hold two keypoints of one image (inconsistent matches).
-  std::vector<std::vector<SfmObservation>> kept;
-  kept.reserve(tracks.size());
-  for (auto& track : tracks) {
-    bool twice = false;
-    for (std::size_t i = 1; i < track.size() && !twice; ++i) {
-      twice = track[i].image == track[i - 1].image;
-    }
-    if (!twice) kept.push_back(std::move(track));
-  }
-  return kept;
+  return tracks;
 }
 
 SfmModelStats model_stats(const SfmReconstruction& model) {

@@ -94,15 +94,20 @@ TEST(SfmIncrementalMapper, TracksFromMatches) {
     image.points.assign(4, Eigen::Vector2d(1, 1));
     in.images.push_back(image);
   }
-  // 0:0-1:1-2:2 one track; 0:1-1:2 and 1:2-2:3... plus 1:3 linking 0:2 and 0:3 (inconsistent).
+  // 0:0-1:1-2:2 and 0:1-1:2-2:0 are tracks; 1:3 matches both 0:2 and 0:3: the second (weaker
+  // pair order, later) union is refused, leaving 0:2-1:3.
   in.pairs.push_back({0, 1, {{0, 1}, {1, 2}, {2, 3}, {3, 3}}, {}});
   in.pairs.push_back({1, 2, {{1, 2}, {2, 0}}, {}});
   const auto tracks = build_tracks(in);
-  ASSERT_EQ(tracks.size(), 2u);  // {0:0,1:1,2:2} and {0:1,1:2,2:0}; {0:2,0:3,1:3} dropped
+  ASSERT_EQ(tracks.size(), 3u);
   EXPECT_EQ(tracks[0].size(), 3u);
   EXPECT_EQ(tracks[0][0].image, 0u);
   EXPECT_EQ(tracks[0][2].keypoint, 2u);
   EXPECT_EQ(tracks[1][2].keypoint, 0u);
+  ASSERT_EQ(tracks[2].size(), 2u);
+  EXPECT_EQ(tracks[2][0].keypoint, 2u);
+  EXPECT_EQ(tracks[2][1].image, 1u);
+  EXPECT_EQ(tracks[2][1].keypoint, 3u);
   in.pairs.push_back({0, 5, {}, {}});
   EXPECT_EQ(test::invalid_option_of([&] { build_tracks(in); }), "pairs");
 }
@@ -145,6 +150,53 @@ TEST(SfmIncrementalMapper, DeterministicAndDisconnectedComponents) {
     ASSERT_EQ(again.models[k].points.size(), r.models[k].points.size());
     for (std::size_t i = 0; i < r.models[k].images.size(); ++i) {
       EXPECT_EQ(again.models[k].images[i].pose.translation, r.models[k].images[i].pose.translation);
+    }
+  }
+}
+
+}  // namespace
+}  // namespace cloudforge
+
+namespace cloudforge {
+namespace {
+
+TEST(SfmIncrementalMapper, SurvivesOutlierTracksPastVerification) {
+  MapperCase c;
+  add_ring(c, test::ring_scene(10, 500, 44), 2, 4);
+  // 8% wrong matches slipped past verification: they merge tracks (dropped when one image
+  // appears twice) or add wrong observations the triangulation and filtering must reject.
+  test::SceneRandom rng(9);
+  for (SfmVerifiedPair& pair : c.input.pairs) {
+    const std::size_t extra = pair.matches.size() * 8 / 100;
+    const auto na = static_cast<std::uint32_t>(c.input.images[pair.image_a].points.size());
+    const auto nb = static_cast<std::uint32_t>(c.input.images[pair.image_b].points.size());
+    for (std::size_t k = 0; k < extra; ++k) {
+      pair.matches.push_back(
+          {static_cast<std::uint32_t>(rng.below(na)), static_cast<std::uint32_t>(rng.below(nb))});
+    }
+  }
+  std::size_t calls = 0, last = 0;
+  SfmMapperOptions o;
+  o.progress = [&](const SfmMapperProgress& p) {
+    ++calls;
+    EXPECT_GE(p.registered, last);
+    last = p.registered;
+    EXPECT_EQ(p.total, 10u);
+  };
+  const SfmMapperResult r = reconstruct_incremental(c.input, o);
+  ASSERT_EQ(r.models.size(), 1u);
+  EXPECT_EQ(r.stats[0].registered_images, 10u);
+  EXPECT_LT(r.stats[0].mean_reprojection_error, 0.8);
+  EXPECT_LT(centre_error(r.models[0], c, 0, 10), 0.02);
+  EXPECT_EQ(calls, 8u);  // one per image after the initial pair
+  EXPECT_EQ(last, 10u);
+  // No observation of a kept point reprojects badly.
+  for (const SfmPoint& p : r.models[0].points) {
+    for (const SfmObservation& ob : p.track) {
+      const SfmImage& im = r.models[0].images[ob.image];
+      const Eigen::Vector2d px =
+          camera_project(r.models[0].cameras[im.camera], im.pose.to_camera(p.position));
+      ASSERT_LT((px - im.points[ob.keypoint]).norm(), scaled_max_error(4, 1600, 1200));
     }
   }
 }

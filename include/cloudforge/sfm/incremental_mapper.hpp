@@ -80,9 +80,10 @@ struct SfmMapperResult {
   std::vector<std::string> warnings;
 };
 
-// Tracks: connected components of keypoints linked by the pairs' matches (union-find), sorted by
-// their smallest (image, keypoint); a component with two keypoints of one image is dropped.
-// Observations in a track are sorted by (image, keypoint).
+// Tracks: connected components of keypoints linked by the pairs' matches (union-find; pairs with
+// more matches first), where a union that would put two keypoints of one image into one track is
+// refused (one of the matches is wrong). Sorted by their smallest (image, keypoint); observations
+// sorted by (image, keypoint); single keypoints are no track.
 std::vector<std::vector<SfmObservation>> build_tracks(const SfmMapperInput& input);
 
 // Runs the mapper. Deterministic for a seed whatever the thread count. InvalidArgument for an
