@@ -192,7 +192,20 @@ SfmMapperResult reconstruct_incremental(const SfmMapperInput& input,
         break;
       }
     }
-    if (!initialized) break;
+    if (!initialized) {
+      if (models.empty()) {
+        std::size_t candidates = 0;
+        for (const SfmVerifiedPair& pair : input.pairs) {
+          candidates += pair.geometry.has_pose && pair.matches.size() >= options.init_min_inliers;
+        }
+        result.warnings.push_back("no initial pair: " + std::to_string(candidates) + " of " +
+                                  std::to_string(input.pairs.size()) +
+                                  " pairs have a relative pose and at least " +
+                                  std::to_string(options.init_min_inliers) +
+                                  " matches, and none of those triangulated enough points");
+      }
+      break;
+    }
     grow(s, used, reason, models.size());
     for (int round = 0; round < 2; ++round) {
       sfm_detail::global_bundle_adjustment(s);

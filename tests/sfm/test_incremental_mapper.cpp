@@ -203,3 +203,24 @@ TEST(SfmIncrementalMapper, SurvivesOutlierTracksPastVerification) {
 
 }  // namespace
 }  // namespace cloudforge
+
+namespace cloudforge {
+namespace {
+
+TEST(SfmIncrementalMapper, NoInitialPairIsReportedNotThrown) {
+  MapperCase c;
+  add_ring(c, test::ring_scene(6, 200, 45), 1, 5);
+  SfmMapperOptions o;
+  o.init_min_inliers = 100000;  // no pair qualifies
+  const SfmMapperResult r = reconstruct_incremental(c.input, o);
+  EXPECT_TRUE(r.models.empty());
+  ASSERT_EQ(r.unregistered.size(), 6u);
+  ASSERT_FALSE(r.warnings.empty());
+  EXPECT_NE(r.warnings[0].find("no initial pair"), std::string::npos);
+  // A bad camera index is an InvalidArgument.
+  c.input.images[0].camera = 7;
+  EXPECT_EQ(test::invalid_option_of([&] { reconstruct_incremental(c.input); }), "images");
+}
+
+}  // namespace
+}  // namespace cloudforge
