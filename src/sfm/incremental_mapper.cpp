@@ -126,6 +126,7 @@ void grow(MapperState& s, const std::vector<char>& used, std::vector<std::string
       failed[c.second] = 1;
       reason[c.second] = r.reason;
     }
+    if (s.options.cancel != nullptr && s.options.cancel->load()) throw Cancelled();
     if (added == kInvalidId) break;
     std::fill(failed.begin(), failed.end(), 0);
     sfm_detail::triangulate_tracks(s, added);

@@ -5,6 +5,7 @@
 
 #include <gtest/gtest.h>
 
+#include "cloudforge/core/parallel.hpp"
 #include "sfm/geom_synthetic.hpp"
 #include "support/test_support.hpp"
 
@@ -135,6 +136,7 @@ TEST(SfmIncrementalMapper, DeterministicAndDisconnectedComponents) {
   lonely.name = "lonely";
   lonely.points.assign(5, Eigen::Vector2d(10, 10));
   c.input.images.push_back(lonely);
+  set_thread_limit(1);
   const SfmMapperResult r = reconstruct_incremental(c.input);
   ASSERT_EQ(r.models.size(), 2u);
   EXPECT_EQ(r.stats[0].registered_images, 8u);
@@ -144,7 +146,9 @@ TEST(SfmIncrementalMapper, DeterministicAndDisconnectedComponents) {
   ASSERT_EQ(r.unregistered.size(), 1u);
   EXPECT_EQ(r.unregistered[0].image, 14u);
   EXPECT_FALSE(r.unregistered[0].reason.empty());
+  set_thread_limit(2);
   const SfmMapperResult again = reconstruct_incremental(c.input);
+  set_thread_limit(0);
   ASSERT_EQ(again.models.size(), 2u);
   for (std::size_t k = 0; k < 2; ++k) {
     ASSERT_EQ(again.models[k].points.size(), r.models[k].points.size());
@@ -217,6 +221,11 @@ TEST(SfmIncrementalMapper, NoInitialPairIsReportedNotThrown) {
   ASSERT_EQ(r.unregistered.size(), 6u);
   ASSERT_FALSE(r.warnings.empty());
   EXPECT_NE(r.warnings[0].find("no initial pair"), std::string::npos);
+  // Cancellation.
+  std::atomic<bool> cancel{true};
+  SfmMapperOptions co;
+  co.cancel = &cancel;
+  EXPECT_THROW(reconstruct_incremental(c.input, co), Cancelled);
   // A bad camera index is an InvalidArgument.
   c.input.images[0].camera = 7;
   EXPECT_EQ(test::invalid_option_of([&] { reconstruct_incremental(c.input); }), "images");

@@ -3,6 +3,7 @@
 // verified matches, an initial pair, then image after image registered by PnP, new points
 // triangulated, local and global bundle adjustment, re-triangulation and outlier filtering. Each
 // connected component of the view graph becomes its own model.
+#include <atomic>
 #include <cstddef>
 #include <cstdint>
 #include <functional>
@@ -56,6 +57,7 @@ struct SfmMapperOptions {
   std::size_t max_models = 50;                // models built at most
   std::uint64_t seed = 0;                     // seeds every RANSAC
   std::function<void(const SfmMapperProgress&)> progress;  // optional
+  const std::atomic<bool>* cancel = nullptr;  // optional; when raised, throws Cancelled
 };
 
 struct SfmModelStats {
@@ -86,7 +88,8 @@ struct SfmMapperResult {
 // sorted by (image, keypoint); single keypoints are no track.
 std::vector<std::vector<SfmObservation>> build_tracks(const SfmMapperInput& input);
 
-// Runs the mapper. Deterministic for a seed whatever the thread count. InvalidArgument for an
+// Runs the mapper. Deterministic for a seed whatever the thread count (its RANSACs and Ceres run
+// on one thread; see BundleAdjustmentOptions::num_threads). InvalidArgument for an
 // image whose camera index, or a pair whose image or keypoint index, is out of range.
 SfmMapperResult reconstruct_incremental(const SfmMapperInput& input,
                                         const SfmMapperOptions& options = {});
