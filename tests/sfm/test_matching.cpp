@@ -106,3 +106,44 @@ TEST(SfmMatching, ExhaustivePairs) {
   EXPECT_EQ(exhaustive_pairs(3), (std::vector<ImagePair>{{0, 1}, {0, 2}, {1, 2}}));
   EXPECT_EQ(exhaustive_pairs(100).size(), 4950u);
 }
+
+TEST(SfmMatching, RetrievalPairsImagesOfTheSameScene) {
+  // 40 images of 4 scenes: each image sees 150 of its scene's 400 descriptors (with noise) and
+  // 30 random ones. Images of one scene must find each other.
+  std::vector<SiftFeatures> scenes;
+  for (std::uint32_t s = 0; s < 4; ++s) scenes.push_back(random_features(400, 100 + s));
+  std::mt19937 rng(12);
+  std::vector<SiftFeatures> images;
+  std::vector<std::size_t> scene_of;
+  for (std::size_t i = 0; i < 40; ++i) {
+    const std::size_t s = i % 4;
+    SiftFeatures f;
+    std::uniform_int_distribution<std::size_t> pick(0, 399);
+    for (int k = 0; k < 150; ++k) append_noisy(scenes[s], pick(rng), 4, rng, f);
+    const SiftFeatures noise = random_features(30, static_cast<std::uint32_t>(1000 + i));
+    for (std::size_t k = 0; k < noise.size(); ++k) append_noisy(noise, k, 0, rng, f);
+    images.push_back(f);
+    scene_of.push_back(s);
+  }
+  const PairSelectionOptions options{
+      .exhaustive_limit = 10, .neighbours = 5, .vocabulary_size = 16, .vocabulary_sample = 3000};
+  const std::vector<ImagePair> pairs = select_image_pairs(images, options);
+  ASSERT_FALSE(pairs.empty());
+  std::size_t same = 0;
+  std::vector<std::size_t> degree(images.size(), 0);
+  for (const ImagePair& p : pairs) {
+    ASSERT_LT(p.a, p.b);
+    same += scene_of[p.a] == scene_of[p.b] ? 1 : 0;
+    ++degree[p.a];
+    ++degree[p.b];
+  }
+  EXPECT_EQ(same, pairs.size());
+  for (std::size_t d : degree) EXPECT_GE(d, 5u);
+  EXPECT_LT(pairs.size(), exhaustive_pairs(40).size() / 3);
+  EXPECT_EQ(select_image_pairs(images, options), pairs);  // deterministic
+  EXPECT_EQ(
+      select_image_pairs(std::vector<SiftFeatures>(images.begin(), images.begin() + 10), options),
+      exhaustive_pairs(10));
+  EXPECT_EQ(test::invalid_option_of([&] { select_image_pairs(images, {.neighbours = 0}); }),
+            "neighbours");
+}
