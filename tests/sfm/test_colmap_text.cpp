@@ -1,5 +1,6 @@
 // COLMAP's text model: exact round trips, COLMAP's own layout and IDs, and every malformed-file
 // error naming its file and line.
+#include <filesystem>
 #include <random>
 
 #include <gtest/gtest.h>
@@ -7,6 +8,7 @@
 #include "cloudforge/core/error.hpp"
 #include "cloudforge/io/ply/ply.hpp"
 #include "cloudforge/sfm/colmap_text.hpp"
+#include "colmap_text_fuzz_input.hpp"
 #include "support/test_support.hpp"
 
 using namespace cloudforge;
@@ -217,8 +219,10 @@ TEST(SfmColmapText, MalformedFilesNameFileLineAndProblem) {
   has(error_of(kCams, kImgs, "1 0 0 5 10 20\n"), "points3D.txt:1: expected B, the line ends");
   has(error_of(kCams, kImgs, "1 0 0 5 10 20 30 0.5 1 0 2 0 1 0\n"), "lists 3 elements but 2");
   has(error_of(kCams, kImgs, "1 0 0 5 10 20 30 0.5 1 0\n"), "lists 1 elements but 2");
-  has(error_of(kCams, kImgs, "1 0 0 5 10 20 30 0.5 2 0\n"), "points3D.txt:1: the track of POINT3D_ID 1 lists 1");
-  has(error_of(kCams, kImgs, "1 0 0 5 10 20 30 0.5 1 0 2 0\n1 0 0 0 0 0 0 0\n"), "points3D.txt:2: POINT3D_ID 1 again");
+  has(error_of(kCams, kImgs, "1 0 0 5 10 20 30 0.5 2 0\n"),
+      "points3D.txt:1: the track of POINT3D_ID 1 lists 1");
+  has(error_of(kCams, kImgs, "1 0 0 5 10 20 30 0.5 1 0 2 0\n1 0 0 0 0 0 0 0\n"),
+      "points3D.txt:2: POINT3D_ID 1 again");
   // A missing folder names the file.
   try {
     read_colmap_text("/nonexistent/model");
@@ -255,5 +259,23 @@ TEST(SfmColmapText, SparsePlyHasPositionsAndColours) {
   for (std::size_t i = 0; i < c.points.size(); ++i) {
     EXPECT_EQ(c.points[i], r.points[i].position.cast<float>());
     EXPECT_EQ(c.colors[i], r.points[i].color);
+  }
+}
+
+TEST(SfmColmapText, FuzzInputLayoutSplitsAtNulBytes) {
+  const std::string input = kCams + std::string(1, '\0') + kImgs + std::string(1, '\0') + kPts;
+  const ColmapTextModel m = parse_colmap_fuzz_input(input);
+  EXPECT_EQ(m.reconstruction.points.size(), 1u);
+  EXPECT_THROW(parse_colmap_fuzz_input(kCams + std::string(1, '\0') + "1 1 0 0 0 0 0 0 1 a\n"),
+               IoError);
+  // Fuzz findings, if any, replay here: each must parse or throw IoError.
+  const std::filesystem::path dir =
+      std::filesystem::path(CLOUDFORGE_FIXTURES_DIR) / "fuzz_regressions" / "colmap_text";
+  if (!std::filesystem::exists(dir)) return;
+  for (const auto& entry : std::filesystem::directory_iterator(dir)) {
+    try {
+      parse_colmap_fuzz_input(test::read_bytes(entry.path().string()));
+    } catch (const IoError&) {
+    }
   }
 }
