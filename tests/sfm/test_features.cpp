@@ -7,6 +7,7 @@
 
 #include <gtest/gtest.h>
 
+#include "cloudforge/core/parallel.hpp"
 #include "cloudforge/sfm/features.hpp"
 #include "cloudforge/sfm/matching.hpp"
 #include "support/test_support.hpp"
@@ -143,6 +144,22 @@ TEST(SfmFeatures, DeterministicAndTopKIsAPrefix) {
   ASSERT_EQ(top.size(), 50u);
   for (std::size_t i = 0; i < 50; ++i) EXPECT_EQ(top.keypoints[i].x, one.keypoints[i].x);
   EXPECT_TRUE(std::equal(top.descriptors.begin(), top.descriptors.end(), one.descriptors.begin()));
+}
+
+TEST(SfmFeatures, ConcurrentCallsGiveTheSequentialResults) {
+  std::vector<Image> images;
+  for (std::uint32_t k = 0; k < 4; ++k)
+    images.push_back(render(random_blobs(300, 160, 20 + k), 160, 160, kIdentity));
+  std::vector<SiftFeatures> sequential, parallel(images.size());
+  for (const Image& im : images) sequential.push_back(extract_sift(im));
+  parallel_for(images.size(), 1, [&](std::size_t b, std::size_t e) {
+    for (std::size_t i = b; i < e; ++i) parallel[i] = extract_sift(images[i]);
+  });
+  for (std::size_t i = 0; i < images.size(); ++i) {
+    EXPECT_EQ(parallel[i].descriptors, sequential[i].descriptors);
+    ASSERT_EQ(parallel[i].size(), sequential[i].size());
+    EXPECT_GT(parallel[i].size(), 20u);
+  }
 }
 
 TEST(SfmFeatures, RootSiftDescriptorsAreUnitLengthTimes512) {
