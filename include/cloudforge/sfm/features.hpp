@@ -11,8 +11,9 @@
 // pixel's centre is (0.5, 0.5)).
 //
 // Deterministic whatever the thread count: keypoints are sorted by (response desc, x, y, scale,
-// orientation) and the first max_num_features kept. Thread-safe: each call owns its detector;
-// OpenCV parallelises inside a call with its own pool (see set_sift_threads).
+// orientation) and the first max_num_features kept. Thread-safe: each call owns its detector, so
+// images may be extracted in parallel (tested). Debian's OpenCV 4.6 runs its internal loops on
+// oneTBB, the project's backend, so they share its worker pool and thread limit.
 //
 // Memory: OpenCV builds the whole pyramid of the 2x-upsampled image in float, about 240 bytes
 // per input pixel at peak (1.6 GB for 3200 x 2133); sift_peak_bytes gives the estimate so a
@@ -62,7 +63,7 @@ std::size_t sift_peak_bytes(std::uint32_t width, std::uint32_t height);
 
 // OpenCV's own thread count inside one extract_sift call (cv::setNumThreads; 0 = OpenCV's
 // default). A process-wide setting: call it before extracting, not concurrently with a call.
-// When images are extracted in parallel by the caller, 1 avoids oversubscription.
+// Rarely needed: with OpenCV on oneTBB the project's thread limit already applies.
 void set_sift_threads(int threads);
 
 }  // namespace cloudforge
