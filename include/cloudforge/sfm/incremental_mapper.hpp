@@ -3,6 +3,7 @@
 // verified matches, an initial pair, then image after image registered by PnP, new points
 // triangulated, local and global bundle adjustment, re-triangulation and outlier filtering. Each
 // connected component of the view graph becomes its own model.
+#include <atomic>
 #include <cstddef>
 #include <cstdint>
 #include <functional>
@@ -38,13 +39,13 @@ struct SfmMapperProgress {
 };
 
 struct SfmMapperOptions {
-  std::size_t init_min_inliers = 50;    // matches, the initial pair has at least this many
-  double init_min_angle = 8;            // degrees, median triangulation angle of the initial pair
-  std::size_t init_max_tries = 20;      // initial pairs tried per model before giving up
-  std::size_t min_pnp_inliers = 25;     // 2D-3D inliers to register an image
-  double min_pnp_inlier_ratio = 0.2;    // inliers / visible triangulated points at least this
-  double max_error = 4;                 // pixels, reprojection error of a kept observation
-  double min_angle = 1.5;               // degrees, triangulation angle of a kept point
+  std::size_t init_min_inliers = 50;  // matches, the initial pair has at least this many
+  double init_min_angle = 8;          // degrees, median triangulation angle of the initial pair
+  std::size_t init_max_tries = 20;    // initial pairs tried per model before giving up
+  std::size_t min_pnp_inliers = 25;   // 2D-3D inliers to register an image
+  double min_pnp_inlier_ratio = 0.2;  // inliers / visible triangulated points at least this
+  double max_error = 4;    // pixels at a 3072-pixel side (scaled), error of a kept observation
+  double min_angle = 1.5;  // degrees, triangulation angle of a kept point
   std::size_t local_ba_images = 6;      // images refined in the local BA (new + best connected)
   std::size_t global_ba_every = 5;      // a global BA after this many new images (and at end)
   double loss_scale = 1;                // pixels, the Cauchy loss scale of every BA
@@ -56,6 +57,7 @@ struct SfmMapperOptions {
   std::size_t max_models = 50;                // models built at most
   std::uint64_t seed = 0;                     // seeds every RANSAC
   std::function<void(const SfmMapperProgress&)> progress;  // optional
+  const std::atomic<bool>* cancel = nullptr;  // optional; when raised, throws Cancelled
 };
 
 struct SfmModelStats {
@@ -80,12 +82,14 @@ struct SfmMapperResult {
   std::vector<std::string> warnings;
 };
 
-// Tracks: connected components of keypoints linked by the pairs' matches (union-find), sorted by
-// their smallest (image, keypoint); a component with two keypoints of one image is dropped.
-// Observations in a track are sorted by (image, keypoint).
+// Tracks: connected components of keypoints linked by the pairs' matches (union-find; pairs with
+// more matches first), where a union that would put two keypoints of one image into one track is
+// refused (one of the matches is wrong). Sorted by their smallest (image, keypoint); observations
+// sorted by (image, keypoint); single keypoints are no track.
 std::vector<std::vector<SfmObservation>> build_tracks(const SfmMapperInput& input);
 
-// Runs the mapper. Deterministic for a seed whatever the thread count. InvalidArgument for an
+// Runs the mapper. Deterministic for a seed whatever the thread count (its RANSACs and Ceres run
+// on one thread; see BundleAdjustmentOptions::num_threads). InvalidArgument for an
 // image whose camera index, or a pair whose image or keypoint index, is out of range.
 SfmMapperResult reconstruct_incremental(const SfmMapperInput& input,
                                         const SfmMapperOptions& options = {});
