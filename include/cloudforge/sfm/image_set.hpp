@@ -76,8 +76,8 @@ ImageSet scan_image_folder(const std::string& folder, const ImageSetOptions& opt
 // file (and line) otherwise.
 Eigen::Matrix3d read_k_file(const std::string& path);
 
-// The scaled size for max_image_size (longest side <= max_size, aspect kept, truncated as COLMAP; unchanged
-// when already small enough or max_size == 0).
+// The scaled size for max_image_size (longest side <= max_size, aspect kept, truncated as COLMAP;
+// unchanged when already small enough or max_size == 0).
 void scaled_size(std::uint32_t width, std::uint32_t height, std::uint32_t max_size,
                  std::uint32_t& scaled_width, std::uint32_t& scaled_height);
 
