@@ -21,6 +21,11 @@ foreach(name pcd ply obj xyz poses gltf image calibration)
   target_link_libraries(fuzz_${name} PRIVATE cloudforge_fuzz_io)
   target_link_options(fuzz_${name} PRIVATE -fsanitize=fuzzer)
 endforeach()
+# COLMAP's text model (sfm/): the reader alone, on the io library.
+add_executable(fuzz_colmap_text fuzz_colmap_text.cpp ${PROJECT_SOURCE_DIR}/src/sfm/colmap_text_read.cpp)
+target_include_directories(fuzz_colmap_text PRIVATE ${PROJECT_SOURCE_DIR}/src)
+target_link_libraries(fuzz_colmap_text PRIVATE cloudforge_fuzz_io)
+target_link_options(fuzz_colmap_text PRIVATE -fsanitize=fuzzer)
 # The image fuzzer's seeds come from our own encoders (scripts/fuzz.sh runs it).
 add_executable(make_image_seeds make_image_seeds.cpp)
 # It also writes the EXR layouts our encoder does not (HALF, tiled, other compressions).

@@ -14,7 +14,7 @@ sanitize="-fsanitize=address,undefined -fno-sanitize-recover=undefined -fsanitiz
 cmake -S "$root" -B "$build" -G Ninja -DCMAKE_BUILD_TYPE=Fuzz -DCMAKE_CXX_FLAGS_FUZZ="-O1 -gline-tables-only" \
   -DCMAKE_CXX_COMPILER=clang++ -DCMAKE_CXX_FLAGS="$sanitize" \
   -DCLOUDFORGE_BUILD_FUZZ=ON -DCLOUDFORGE_BUILD_TESTS=OFF -DCLOUDFORGE_BUILD_BENCH=OFF >/dev/null
-targets=(${CLOUDFORGE_FUZZ_TARGETS:-pcd ply obj xyz poses gltf image calibration pipeline http lod_cache})
+targets=(${CLOUDFORGE_FUZZ_TARGETS:-pcd ply obj xyz poses gltf image calibration pipeline http lod_cache colmap_text})
 ninja -C "$build" "${targets[@]/#/fuzz_}" make_image_seeds make_lod_cache_seeds >/dev/null
 # Seed files come from the regular build's CLI (built here if the tests have not built it).
 [[ -x "$root/build/cloudforge" ]] || "$root/scripts/build.sh" cloudforge >/dev/null
@@ -23,7 +23,7 @@ cf="$root/build/cloudforge"
 # Seed corpora: small files of every encoding from our own writers, plus the regressions.
 seeds="$build/seeds"
 rm -rf "$seeds"
-mkdir -p "$seeds"/{pcd,ply,obj,xyz,poses,gltf,image,calibration,pipeline,http,lod_cache}
+mkdir -p "$seeds"/{pcd,ply,obj,xyz,poses,gltf,image,calibration,pipeline,http,lod_cache,colmap_text}
 "$cf" -q sample "$seeds/scan" --scans 1 --width 6 --height 4 >/dev/null
 for enc in ascii binary compressed; do
   "$cf" -q convert "$seeds/scan/scan_00.pcd" "$seeds/pcd/$enc.pcd" --$enc
@@ -76,6 +76,9 @@ printf "POST /api/pipeline?path=sub/p.json HTTP/1.1\r\n${host}X-Cloudforge-Token
 printf "GET /api/pipeline?path=sub/p.json HTTP/1.1\r\n${host}\r\nGET /api/stages HTTP/1.1\r\n${host}\r\n" >"$seeds/http/open_pipeline"
 # LOD caches: small valid ones from the library's own writer (tests write them beside clouds).
 "$build/fuzz/make_lod_cache_seeds" "$seeds/lod_cache"
+# A COLMAP text model: cameras.txt, NUL, images.txt, NUL, points3D.txt (fuzz/colmap_text_fuzz_input.hpp).
+printf '1 PINHOLE 100 80 50 50 50 40\n\000# images\n1 1 0 0 0 0 0 0 1 a.jpg\n10 10 1 20 20 -1\n2 1 0 0 0 1 0 0 1 b.jpg\n30 30 1\n\000# points\n1 0 0 5 10 20 30 0.5 1 0 2 0\n' \
+  >"$seeds/colmap_text/model"
 status=0
 for name in "${targets[@]}"; do
   regress="$root/tests/fixtures/fuzz_regressions/$name"

@@ -177,6 +177,23 @@ SfmMapperResult map_in_groups(const SfmMapperInput& input, const SfmOptions& opt
   return out;
 }
 
+// Cameras and keypoints from the downscaled images back to the photographs' own pixels, as
+// COLMAP keeps them (pixel centres at +0.5 scale exactly), so that the model fits the originals.
+void to_original_pixels(const ImageSet& set, SfmReconstruction& model) {
+  std::vector<bool> scaled(model.cameras.size(), false);
+  for (std::size_t i = 0; i < set.images.size(); ++i) {
+    const ImageSetEntry& e = set.images[i];
+    if (e.width == e.scaled_width && e.height == e.scaled_height) continue;
+    const double sx = static_cast<double>(e.width) / e.scaled_width;
+    const double sy = static_cast<double>(e.height) / e.scaled_height;
+    for (Eigen::Vector2d& p : model.images[i].points) p = Eigen::Vector2d(p.x() * sx, p.y() * sy);
+    if (!scaled[e.camera]) {
+      model.cameras[e.camera] = scale_camera(model.cameras[e.camera], e.width, e.height);
+      scaled[e.camera] = true;
+    }
+  }
+}
+
 }  // namespace
 
 SfmRunResult reconstruct_images(const std::string& folder, const SfmOptions& options,
@@ -268,6 +285,7 @@ SfmRunResult reconstruct_images(const std::string& folder, const SfmOptions& opt
     color_points(set, result.models, progress.part(0.95, 1));
   }
   result.seconds.coloring = seconds_since(step);
+  for (SfmReconstruction& model : result.models) to_original_pixels(set, model);
   result.seconds.total = seconds_since(start);
   progress.update(1, "done");
   return result;
