@@ -43,6 +43,36 @@ std::size_t run_model(Estimate estimate, std::size_t n, Eigen::Matrix3d& model,
   return model.allFinite() ? count : 0;
 }
 
+// Inliers of a fundamental matrix: squared Sampson distance at most threshold^2.
+std::size_t count_epipolar_inliers(const Eigen::Matrix3d& f, const std::vector<cv::Point2d>& a,
+                                   const std::vector<cv::Point2d>& b, double threshold,
+                                   std::vector<unsigned char>& mask) {
+  std::size_t count = 0;
+  for (std::size_t i = 0; i < a.size(); ++i) {
+    const Eigen::Vector3d xa(a[i].x, a[i].y, 1), xb(b[i].x, b[i].y, 1);
+    const Eigen::Vector3d fa = f * xa, fb = f.transpose() * xb;
+    const double num = xb.dot(fa);
+    const double den = fa.head<2>().squaredNorm() + fb.head<2>().squaredNorm();
+    mask[i] = den > 0 && num * num <= threshold * threshold * den;
+    count += mask[i];
+  }
+  return count;
+}
+
+// Inliers of a homography: |b - H a| at most threshold.
+std::size_t count_homography_inliers(const Eigen::Matrix3d& h, const std::vector<cv::Point2d>& a,
+                                     const std::vector<cv::Point2d>& b, double threshold,
+                                     std::vector<unsigned char>& mask) {
+  std::size_t count = 0;
+  for (std::size_t i = 0; i < a.size(); ++i) {
+    const Eigen::Vector3d p = h * Eigen::Vector3d(a[i].x, a[i].y, 1);
+    const Eigen::Vector2d d = p.head<2>() / p.z() - Eigen::Vector2d(b[i].x, b[i].y);
+    mask[i] = p.z() != 0 && d.squaredNorm() <= threshold * threshold;
+    count += mask[i];
+  }
+  return count;
+}
+
 // Essential matrix closest to m (two equal singular values, one zero).
 Eigen::Matrix3d project_to_essential(const Eigen::Matrix3d& m) {
   Eigen::JacobiSVD<Eigen::Matrix3d> svd(m, Eigen::ComputeFullU | Eigen::ComputeFullV);
@@ -193,6 +223,27 @@ TwoViewGeometry verify_two_view(const SfmCamera& a, std::span<const Eigen::Vecto
                 g.fundamental, mask_f);
   g.num_inliers_h = run_model([&](cv::Mat& mask) { return cv::findHomography(ua, ub, mask, ph); },
                               n, g.homography, mask_h);
+  // The three models' inliers recounted with one metric and threshold (Sampson distance for E
+  // and F, transfer error for H, in undistorted pixels), so their counts compare like COLMAP's.
+  {
+    Eigen::Matrix3d eka, ekb;
+    for (int r = 0; r < 3; ++r) {
+      for (int c = 0; c < 3; ++c) {
+        eka(r, c) = ka(r, c);
+        ekb(r, c) = kb(r, c);
+      }
+    }
+    if (g.num_inliers_e > 0) {
+      const Eigen::Matrix3d fe = ekb.inverse().transpose() * g.essential * eka.inverse();
+      g.num_inliers_e = count_epipolar_inliers(fe, ua, ub, threshold, mask_e);
+    }
+    if (g.num_inliers_f > 0) {
+      g.num_inliers_f = count_epipolar_inliers(g.fundamental, ua, ub, threshold, mask_f);
+    }
+    if (g.num_inliers_h > 0) {
+      g.num_inliers_h = count_homography_inliers(g.homography, ua, ub, threshold, mask_h);
+    }
+  }
 
   // COLMAP's decision (two_view_geometry.cc, EstimateCalibrated).
   const double ne = static_cast<double>(g.num_inliers_e);
