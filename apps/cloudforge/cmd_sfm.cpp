@@ -20,7 +20,7 @@ namespace fs = std::filesystem;
 using nlohmann::json;
 
 struct SfmCliOptions {
-  std::string images, output, k_file, camera_model = "SIMPLE_RADIAL";
+  std::string images, output, k_file, camera_model = "SIMPLE_RADIAL", loss = "cauchy";
   std::uint32_t max_image_size = 3200;
   std::size_t max_features = 8192;
   std::size_t group_size = 0;
@@ -48,6 +48,7 @@ int run_sfm(const SfmCliOptions& o, const GlobalOptions& global) {
   options.sift.max_num_features = o.max_features;
   options.verification.seed = o.seed;
   options.mapper.seed = o.seed;
+  options.mapper.loss = *value_named(std::span<const NamedValue<SfmLoss>>(kSfmLossNames), o.loss);
   if (o.group_size > 0) {
     options.grouped = true;
     options.grouping.max_group_images = o.group_size;
@@ -167,6 +168,10 @@ Runner add_sfm_command(CLI::App& app, const GlobalOptions& global) {
   sub->add_option("--camera-model", o->camera_model,
                   "Camera model of images without K.txt (COLMAP's names)")
       ->check(CLI::IsMember({"SIMPLE_PINHOLE", "PINHOLE", "SIMPLE_RADIAL", "RADIAL", "OPENCV"}))
+      ->capture_default_str();
+  sub->add_option("--ba-loss", o->loss,
+                  "Robust loss of the bundle adjustments (trivial = least squares; 1 px scale)")
+      ->check(CLI::IsMember({"cauchy", "huber", "trivial"}))
       ->capture_default_str();
   sub->add_flag("--single-camera", o->single_camera, "One camera (intrinsics) for every image");
   sub->add_option(

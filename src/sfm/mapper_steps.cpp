@@ -226,6 +226,7 @@ void local_bundle_adjustment(MapperState& s, std::uint32_t image) {
     ba.images.push_back(r.second);
   }
   ba.refine_focal = ba.refine_principal_point = ba.refine_distortion = false;
+  ba.loss = s.options.loss;
   ba.loss_scale = s.options.loss_scale;
   ba.gauge_first = s.init_a;
   ba.gauge_second = s.init_b;
@@ -241,6 +242,7 @@ void global_bundle_adjustment(MapperState& s) {
   ba.refine_focal = intrinsics && s.options.refine_focal;
   ba.refine_principal_point = intrinsics && s.options.refine_principal_point;
   ba.refine_distortion = intrinsics && s.options.refine_distortion;
+  ba.loss = s.options.loss;
   ba.loss_scale = s.options.loss_scale;
   ba.gauge_first = s.init_a;
   ba.gauge_second = s.init_b;

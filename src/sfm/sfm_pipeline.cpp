@@ -9,6 +9,7 @@
 
 #include "cloudforge/core/parallel.hpp"
 #include "cloudforge/sfm/bundle_adjustment.hpp"
+#include "cloudforge/sfm/camera_models.hpp"
 
 namespace cloudforge {
 namespace {
@@ -160,6 +161,7 @@ SfmMapperResult map_in_groups(const SfmMapperInput& input, const SfmOptions& opt
   ModelMergeResult merged = merge_models(models, options.merge);
   out.warnings.insert(out.warnings.end(), merged.notes.begin(), merged.notes.end());
   BundleAdjustmentOptions ba;
+  ba.loss = options.mapper.loss;
   ba.loss_scale = options.mapper.loss_scale;
   ba.refine_focal = options.mapper.refine_focal;
   ba.refine_principal_point = options.mapper.refine_principal_point;
@@ -191,6 +193,16 @@ void to_original_pixels(const ImageSet& set, SfmReconstruction& model) {
       model.cameras[e.camera] = scale_camera(model.cameras[e.camera], e.width, e.height);
       scaled[e.camera] = true;
     }
+  }
+  for (SfmPoint& p : model.points) {  // errors in the same pixels
+    double sum = 0;
+    for (const SfmObservation& o : p.track) {
+      const SfmImage& image = model.images[o.image];
+      sum += (camera_project(model.cameras[image.camera], image.pose.to_camera(p.position)) -
+              image.points[o.keypoint])
+                 .norm();
+    }
+    if (!p.track.empty()) p.error = sum / static_cast<double>(p.track.size());
   }
 }
 
@@ -285,7 +297,10 @@ SfmRunResult reconstruct_images(const std::string& folder, const SfmOptions& opt
     color_points(set, result.models, progress.part(0.95, 1));
   }
   result.seconds.coloring = seconds_since(step);
-  for (SfmReconstruction& model : result.models) to_original_pixels(set, model);
+  for (std::size_t m = 0; m < result.models.size(); ++m) {
+    to_original_pixels(set, result.models[m]);
+    result.stats[m] = model_stats(result.models[m]);
+  }
   result.seconds.total = seconds_since(start);
   progress.update(1, "done");
   return result;

@@ -11,6 +11,7 @@
 #include <string_view>
 #include <vector>
 
+#include "cloudforge/sfm/bundle_adjustment.hpp"
 #include "cloudforge/sfm/reconstruction.hpp"
 #include "cloudforge/sfm/two_view.hpp"
 
@@ -48,7 +49,8 @@ struct SfmMapperOptions {
   double min_angle = 1.5;  // degrees, triangulation angle of a kept point
   std::size_t local_ba_images = 6;      // images refined in the local BA (new + best connected)
   std::size_t global_ba_every = 5;      // a global BA after this many new images (and at end)
-  double loss_scale = 1;                // pixels, the Cauchy loss scale of every BA
+  SfmLoss loss = SfmLoss::Cauchy;       // robust loss of every bundle adjustment
+  double loss_scale = 1;                // pixels, where that loss departs from least squares
   bool refine_focal = true;             // refine focal lengths in global BA
   bool refine_principal_point = false;  // refine principal points in global BA
   bool refine_distortion = true;        // refine distortion in global BA
