@@ -7,6 +7,7 @@
 #include <unordered_map>
 
 #include "cloudforge/core/error.hpp"
+#include "cloudforge/sfm/camera_models.hpp"
 #include "cloudforge/sfm/colmap_text.hpp"
 #include "sfm/colmap_text_lines.hpp"
 
@@ -17,22 +18,6 @@ using sfm::detail::Lines;
 
 constexpr std::uint64_t kMaxId32 = 0xffffffffu - 1;  // kInvalidId stays free
 constexpr std::uint64_t kMaxPointId = std::uint64_t{1} << 62;
-
-std::size_t param_count(CameraModel m) {
-  switch (m) {
-    case CameraModel::SimplePinhole:
-      return 3;
-    case CameraModel::Pinhole:
-      return 4;
-    case CameraModel::SimpleRadial:
-      return 4;
-    case CameraModel::Radial:
-      return 5;
-    case CameraModel::OpenCV:
-      return 8;
-  }
-  return 0;
-}
 
 // Indices in ascending ID order.
 template <typename Id>
@@ -97,7 +82,7 @@ ColmapTextModel parse_colmap_text(std::string_view cameras, std::string_view ima
     c.model = *m;
     c.width = static_cast<std::uint32_t>(cl.integer(2, "WIDTH", 1, 1u << 30));
     c.height = static_cast<std::uint32_t>(cl.integer(3, "HEIGHT", 1, 1u << 30));
-    const std::size_t n = param_count(c.model);
+    const std::size_t n = camera_num_params(c.model);
     if (cl.words().size() != 4 + n) {
       cl.fail(std::string(model) + " takes " + std::to_string(n) + " parameters, the line has " +
               std::to_string(cl.words().size() < 4 ? 0 : cl.words().size() - 4));

@@ -5,27 +5,12 @@
 
 #include "cloudforge/core/error.hpp"
 #include "cloudforge/io/ply/ply.hpp"
+#include "cloudforge/sfm/camera_models.hpp"
 #include "cloudforge/sfm/colmap_text.hpp"
 #include "io/atomic_file.hpp"
 
 namespace cloudforge {
 namespace {
-
-std::size_t param_count(CameraModel m) {
-  switch (m) {
-    case CameraModel::SimplePinhole:
-      return 3;
-    case CameraModel::Pinhole:
-      return 4;
-    case CameraModel::SimpleRadial:
-      return 4;
-    case CameraModel::Radial:
-      return 5;
-    case CameraModel::OpenCV:
-      return 8;
-  }
-  return 0;
-}
 
 // As an ostream with precision(17) prints a double (%g with 17 significant digits).
 void put(std::string& s, double v) {
@@ -99,11 +84,11 @@ void write_colmap_text(const std::string& folder, const SfmReconstruction& r) {
       std::to_string(r.cameras.size()) + "\n";
   for (std::size_t c = 0; c < r.cameras.size(); ++c) {
     const SfmCamera& cam = r.cameras[c];
-    if (cam.params.size() != param_count(cam.model)) {
+    if (cam.params.size() != camera_num_params(cam.model)) {
       throw InvalidArgument("reconstruction", "camera " + std::to_string(c) + " has " +
                                                   std::to_string(cam.params.size()) +
                                                   " parameters, its model takes " +
-                                                  std::to_string(param_count(cam.model)));
+                                                  std::to_string(camera_num_params(cam.model)));
     }
     put(cams, c + 1);
     cams += ' ';

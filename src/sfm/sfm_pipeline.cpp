@@ -10,6 +10,7 @@
 #include "cloudforge/core/parallel.hpp"
 #include "cloudforge/sfm/bundle_adjustment.hpp"
 #include "cloudforge/sfm/camera_models.hpp"
+#include "sfm/track_completion.hpp"
 
 namespace cloudforge {
 namespace {
@@ -160,6 +161,8 @@ SfmMapperResult map_in_groups(const SfmMapperInput& input, const SfmOptions& opt
   const auto merge_start = Clock::now();
   ModelMergeResult merged = merge_models(models, options.merge);
   out.warnings.insert(out.warnings.end(), merged.notes.begin(), merged.notes.end());
+  // Matches across group borders join the tracks the groups saw apart, then one BA over all.
+  sfm_detail::complete_tracks(merged.model, input.pairs, options.mapper.max_error);
   BundleAdjustmentOptions ba;
   ba.loss = options.mapper.loss;
   ba.loss_scale = options.mapper.loss_scale;

@@ -12,6 +12,7 @@
 #include "cloudforge/sfm/camera_evaluation.hpp"
 #include "cloudforge/sfm/image_groups.hpp"
 #include "cloudforge/sfm/model_merge.hpp"
+#include "sfm/track_completion.hpp"
 
 namespace cloudforge {
 namespace {
@@ -112,6 +113,44 @@ TEST(SfmModelMerge, LeavesOutAModelThatSharesNothing) {
   ASSERT_EQ(r.notes.size(), 1u);
   EXPECT_NE(r.notes[0].find("shares 0 points"), std::string::npos) << r.notes[0];
   EXPECT_FALSE(r.model.images[7].registered);
+}
+
+TEST(SfmTrackCompletion, JoinsTracksThatMatchesLinkAcrossGroups) {
+  // Two groups saw the same points apart: images 0-4 and 5-9 share no image, so each true point
+  // is two points of 5 observations. The matches between images 4 and 5 link them.
+  const SfmReconstruction truth = ring_scene(10, 200);
+  SfmReconstruction m = sub_model(truth, 0, 4);
+  const SfmReconstruction b = sub_model(truth, 5, 9);
+  for (std::uint32_t i = 5; i < 10; ++i) m.images[i] = b.images[i];
+  for (const SfmPoint& p : b.points) {
+    const auto index = static_cast<std::uint32_t>(m.points.size());
+    for (const auto& o : p.track) m.images[o.image].point3d[o.keypoint] = index;
+    m.points.push_back(p);
+  }
+  ASSERT_EQ(m.points.size(), 400u);
+  SfmVerifiedPair link;
+  link.image_a = 4;
+  link.image_b = 5;
+  for (std::uint32_t k = 0; k < 200; ++k) link.matches.push_back({k, k});
+  // One wrong match (keypoint 0 to keypoint 1: another point) must not join two points.
+  link.matches[0] = {0, 1};
+  const auto counts = sfm_detail::complete_tracks(m, std::span(&link, 1), 4);
+  EXPECT_EQ(counts.points_merged, 199u);
+  EXPECT_EQ(m.points.size(), 201u);
+  std::size_t full = 0;
+  for (const SfmPoint& p : m.points) full += p.track.size() == 10;
+  EXPECT_EQ(full, 199u);
+  for (std::uint32_t i = 0; i < 10; ++i) {
+    for (std::uint32_t k = 0; k < 200; ++k) {
+      const std::uint32_t p = m.images[i].point3d[k];
+      ASSERT_NE(p, kInvalidId);
+      const auto& track = m.points[p].track;
+      EXPECT_EQ(
+          std::count_if(track.begin(), track.end(),
+                        [&](const SfmObservation& o) { return o.image == i && o.keypoint == k; }),
+          1);
+    }
+  }
 }
 
 TEST(SfmImageGroups, CutsALongRingIntoOverlappingBoundedGroups) {
