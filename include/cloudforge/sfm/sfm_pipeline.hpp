@@ -45,14 +45,14 @@ struct SfmStepSeconds {
 };
 
 struct SfmRunResult {
-  ImageSet image_set;                     // the images read and their camera guesses
-  std::vector<std::size_t> features;      // keypoints per image
-  std::size_t pairs_matched = 0;          // image pairs matched
-  std::size_t pairs_verified = 0;         // pairs with a usable geometry and enough inliers
+  ImageSet image_set;                 // the images read and their camera guesses
+  std::vector<std::size_t> features;  // keypoints per image
+  std::size_t pairs_matched = 0;      // image pairs matched
+  std::size_t pairs_verified = 0;     // pairs with a usable geometry and enough inliers
   // Most registered images first; cameras and keypoints in the photographs' own pixels (as
   // COLMAP's), whatever size the features were found at.
   std::vector<SfmReconstruction> models;
-  std::vector<SfmModelStats> stats;       // per model
+  std::vector<SfmModelStats> stats;  // per model
   std::vector<SfmUnregisteredImage> unregistered;
   std::vector<std::string> notes;  // image set notes, mapper warnings, one line each
   SfmStepSeconds seconds;
