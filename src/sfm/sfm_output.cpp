@@ -4,6 +4,8 @@
 #include <filesystem>
 
 #include "cloudforge/core/error.hpp"
+#include "cloudforge/io/io.hpp"
+#include "cloudforge/sfm/camera_models.hpp"
 #include "cloudforge/sfm/colmap_text.hpp"
 #include "io/atomic_file.hpp"
 
@@ -26,9 +28,53 @@ void write_model(const fs::path& folder, const SfmReconstruction& model) {
   make_folder(folder);
   write_colmap_text(folder.string(), model);
   write_sparse_ply((folder / "points.ply").string(), model);
+  write_mesh((folder / "cameras.ply").string(), camera_frustums(model));
+}
+
+double median_depth(const SfmReconstruction& model) {
+  std::vector<double> d;
+  for (const SfmPoint& p : model.points) {
+    if (!p.track.empty())
+      d.push_back((p.position - model.images[p.track[0].image].pose.centre()).norm());
+  }
+  if (d.empty()) return 1;
+  std::nth_element(d.begin(), d.begin() + static_cast<std::ptrdiff_t>(d.size() / 2), d.end());
+  return d[d.size() / 2];
 }
 
 }  // namespace
+
+TriangleMesh camera_frustums(const SfmReconstruction& model, double depth) {
+  if (!(depth > 0)) depth = 0.1 * median_depth(model);
+  std::size_t registered = 0, k = 0;
+  for (const SfmImage& image : model.images) registered += image.registered;
+  TriangleMesh mesh;
+  for (const SfmImage& image : model.images) {
+    if (!image.registered) continue;
+    const SfmCamera& camera = model.cameras[image.camera];
+    const double w = camera.width, h = camera.height;
+    const auto base = static_cast<std::uint32_t>(mesh.vertices.size());
+    mesh.vertices.push_back(image.pose.centre().cast<float>());
+    for (const Eigen::Vector2d& corner : {Eigen::Vector2d(0, 0), Eigen::Vector2d(w, 0),
+                                          Eigen::Vector2d(w, h), Eigen::Vector2d(0, h)}) {
+      const Eigen::Vector2d ray = camera_pixel_to_normalized(camera, corner);
+      const Eigen::Vector3d in_camera = depth * Eigen::Vector3d(ray.x(), ray.y(), 1);
+      mesh.vertices.push_back(
+          (image.pose.rotation.conjugate() * (in_camera - image.pose.translation)).cast<float>());
+    }
+    for (std::uint32_t s = 0; s < 4; ++s)
+      mesh.triangles.push_back({base, base + 1 + s, base + 1 + (s + 1) % 4});
+    mesh.triangles.push_back({base + 1, base + 3, base + 2});  // the image plane, two triangles
+    mesh.triangles.push_back({base + 1, base + 4, base + 3});
+    const double t =
+        registered > 1 ? static_cast<double>(k) / static_cast<double>(registered - 1) : 0;
+    const Rgb8 colour{static_cast<std::uint8_t>(255 * (1 - t)), 64,
+                      static_cast<std::uint8_t>(255 * t)};
+    for (int v = 0; v < 5; ++v) mesh.vertex_colors.push_back(colour);
+    ++k;
+  }
+  return mesh;
+}
 
 json sfm_report_json(const SfmRunResult& r) {
   json images = json::array();

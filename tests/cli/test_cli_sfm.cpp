@@ -23,7 +23,8 @@ TEST(CliSfm, PhotographsOfTheBuiltInSceneBecomeAModelNearTheTruth) {
   const auto sfm = run_cli("sfm " + photos + " " + model + " --single-camera");
   ASSERT_EQ(sfm.code, 0) << sfm.err;
   EXPECT_NE(sfm.out.find("5 of 5 images registered"), std::string::npos) << sfm.out;
-  for (const char* f : {"cameras.txt", "images.txt", "points3D.txt", "points.ply", "report.json"}) {
+  for (const char* f :
+       {"cameras.txt", "images.txt", "points3D.txt", "points.ply", "cameras.ply", "report.json"}) {
     EXPECT_TRUE(fs::exists(fs::path(model) / f)) << f;
   }
   const auto compare = run_cli("sfm-compare " + model + " " + photos + "/gt_cameras --json");

@@ -76,7 +76,8 @@ TEST(SfmPipeline, RecoversTheCamerasOfThePhotoScene) {
 
   test::TempDir out;
   write_sfm_outputs(out.path().string(), r);
-  for (const char* f : {"cameras.txt", "images.txt", "points3D.txt", "points.ply", "report.json"}) {
+  for (const char* f :
+       {"cameras.txt", "images.txt", "points3D.txt", "points.ply", "cameras.ply", "report.json"}) {
     EXPECT_TRUE(std::filesystem::exists(out.path() / f)) << f;
   }
 }
