@@ -25,7 +25,7 @@ struct SfmCliOptions {
   std::size_t max_features = 8192;
   std::size_t group_size = 0;
   double group_overlap = 0.25;
-  bool single_camera = false;
+  bool single_camera = false, refine_k = false;
   std::uint64_t seed = 0;
 };
 
@@ -49,6 +49,10 @@ int run_sfm(const SfmCliOptions& o, const GlobalOptions& global) {
   options.verification.seed = o.seed;
   options.mapper.seed = o.seed;
   options.mapper.loss = *value_named(std::span<const NamedValue<SfmLoss>>(kSfmLossNames), o.loss);
+  options.refine_given_intrinsics = o.refine_k;
+  if (o.group_size > 0 && o.group_size < 3) {
+    throw UsageError("--group-size: must be 0 (one reconstruction) or at least 3");
+  }
   if (o.group_size > 0) {
     options.grouped = true;
     options.grouping.max_group_images = o.group_size;
@@ -122,7 +126,7 @@ int run_compare(const std::string& model_path, const std::string& truth_path, bo
                     {"mean_reprojection_error", stats.mean_reprojection_error},
                     {"points", stats.points},
                     {"cameras", cameras}};
-    std::printf("%s\n", j.dump(2).c_str());
+    std::printf("%s\n", j.dump(2, ' ', false, json::error_handler_t::replace).c_str());
     return 0;
   }
   std::printf(
@@ -173,6 +177,8 @@ Runner add_sfm_command(CLI::App& app, const GlobalOptions& global) {
                   "Robust loss of the bundle adjustments (trivial = least squares; 1 px scale)")
       ->check(CLI::IsMember({"cauchy", "huber", "trivial"}))
       ->capture_default_str();
+  sub->add_flag("--refine-k", o->refine_k,
+                "Refine intrinsics given by K.txt too (default: a given calibration is kept)");
   sub->add_flag("--single-camera", o->single_camera, "One camera (intrinsics) for every image");
   sub->add_option(
       "--k-file", o->k_file,

@@ -72,6 +72,11 @@ CameraComparison compare_cameras(const SfmReconstruction& model,
                           std::to_string(source.size()) +
                               " registered images match a true camera by name (3 or more needed)");
   }
+  if (!(result.scene_extent > 0) || !std::isfinite(result.scene_extent)) {
+    throw InvalidArgument("truth",
+                          "the true camera centres coincide (or are not finite): "
+                          "no similarity can be fitted to them");
+  }
   // Centred in double before the float fit, so that survey coordinates keep their precision.
   Eigen::Vector3d mean_source = Eigen::Vector3d::Zero(), mean_target = Eigen::Vector3d::Zero();
   for (std::size_t i = 0; i < truth.size(); ++i) {

@@ -24,6 +24,29 @@ void make_folder(const fs::path& folder) {
   }
 }
 
+constexpr const char* kModelFiles[] = {"cameras.txt", "images.txt", "points3D.txt", "points.ply",
+                                       "cameras.ply"};
+
+// Our own files from an earlier run (never anything else): a failed or smaller run must not
+// leave an old model beside the new report. Links among them are removed, not followed.
+void remove_earlier_outputs(const fs::path& out) {
+  std::error_code ec;
+  for (const char* name : kModelFiles) fs::remove(out / name, ec);
+  fs::remove(out / "report.json", ec);
+  const fs::path models = out / "models";
+  if (fs::is_symlink(models, ec) || !fs::is_directory(models, ec)) return;
+  for (const auto& entry : fs::directory_iterator(models, ec)) {
+    const std::string n = entry.path().filename().string();
+    if (n.empty() || n.find_first_not_of("0123456789") != std::string::npos ||
+        fs::is_symlink(entry.path(), ec)) {
+      continue;
+    }
+    for (const char* name : kModelFiles) fs::remove(entry.path() / name, ec);
+    fs::remove(entry.path(), ec);  // only when now empty
+  }
+  fs::remove(models, ec);  // only when now empty
+}
+
 void write_model(const fs::path& folder, const SfmReconstruction& model) {
   make_folder(folder);
   write_colmap_text(folder.string(), model);
@@ -123,6 +146,7 @@ json sfm_report_json(const SfmRunResult& r) {
 void write_sfm_outputs(const std::string& folder, const SfmRunResult& result) {
   const fs::path out(folder);
   make_folder(out);
+  remove_earlier_outputs(out);
   for (std::size_t m = 0; m < result.models.size(); ++m) {
     if (m == 0) {
       write_model(out, result.models[m]);
@@ -132,7 +156,7 @@ void write_sfm_outputs(const std::string& folder, const SfmRunResult& result) {
     }
   }
   AtomicFile report((out / "report.json").string());
-  report.write(sfm_report_json(result).dump(2) + "\n");
+  report.write(sfm_report_json(result).dump(2, ' ', false, json::error_handler_t::replace) + "\n");
   report.commit();
 }
 

@@ -7,6 +7,7 @@
 #include <chrono>
 #include <mutex>
 
+#include "cloudforge/core/error.hpp"
 #include "cloudforge/core/parallel.hpp"
 #include "cloudforge/sfm/bundle_adjustment.hpp"
 #include "cloudforge/sfm/camera_models.hpp"
@@ -24,12 +25,23 @@ double seconds_since(Clock::time_point start) {
 constexpr std::uint64_t kDefaultMemoryBudget = std::uint64_t{4} << 30;
 
 // Images whose SIFT pyramids fit the budget together (at least one).
+// Images whose SIFT pyramids fit the budget together (at least one); an image that alone does
+// not fit is refused before anything is extracted (a 12000 x 12000 photograph needs 35 GB).
 std::size_t images_at_once(const ImageSet& set, std::uint64_t budget) {
+  if (budget == 0) budget = kDefaultMemoryBudget;
   std::size_t largest = 1;
   for (const auto& e : set.images) {
-    largest = std::max(largest, sift_peak_bytes(e.scaled_width, e.scaled_height));
+    const std::size_t bytes = sift_peak_bytes(e.scaled_width, e.scaled_height);
+    if (bytes > budget) {
+      throw IoError(e.path, std::to_string(e.scaled_width) + " x " +
+                                std::to_string(e.scaled_height) + " pixels need about " +
+                                std::to_string(bytes >> 20) + " MiB for SIFT, more than the " +
+                                std::to_string(budget >> 20) +
+                                " MiB memory budget: downscale it (max_image_size)");
+    }
+    largest = std::max(largest, bytes);
   }
-  const std::uint64_t fit = (budget == 0 ? kDefaultMemoryBudget : budget) / largest;
+  const std::uint64_t fit = budget / largest;
   return std::clamp<std::size_t>(static_cast<std::size_t>(fit), 1, thread_limit());
 }
 
@@ -122,7 +134,7 @@ void color_points(const ImageSet& set, std::vector<SfmReconstruction>& models,
 // Each group mapped alone (its pairs only), the groups' largest models merged by similarities,
 // then one global bundle adjustment over everything.
 SfmMapperResult map_in_groups(const SfmMapperInput& input, const SfmOptions& options,
-                              SfmRunResult& result) {
+                              const SfmMapperOptions& mapping, SfmRunResult& result) {
   result.groups = group_images(input.images.size(), input.pairs, options.grouping);
   const std::size_t g = result.groups.size();
   std::vector<SfmMapperResult> parts(g);
@@ -139,7 +151,7 @@ SfmMapperResult map_in_groups(const SfmMapperInput& input, const SfmOptions& opt
           sub.pairs.push_back(p);
         }
       }
-      SfmMapperOptions mapper = options.mapper;
+      SfmMapperOptions mapper = mapping;
       mapper.progress = nullptr;  // groups run concurrently
       parts[k] = reconstruct_incremental(sub, mapper);
     }
@@ -162,13 +174,13 @@ SfmMapperResult map_in_groups(const SfmMapperInput& input, const SfmOptions& opt
   ModelMergeResult merged = merge_models(models, options.merge);
   out.warnings.insert(out.warnings.end(), merged.notes.begin(), merged.notes.end());
   // Matches across group borders join the tracks the groups saw apart, then one BA over all.
-  sfm_detail::complete_tracks(merged.model, input.pairs, options.mapper.max_error);
+  sfm_detail::complete_tracks(merged.model, input.pairs, mapping.max_error);
   BundleAdjustmentOptions ba;
-  ba.loss = options.mapper.loss;
-  ba.loss_scale = options.mapper.loss_scale;
-  ba.refine_focal = options.mapper.refine_focal;
-  ba.refine_principal_point = options.mapper.refine_principal_point;
-  ba.refine_distortion = options.mapper.refine_distortion;
+  ba.loss = mapping.loss;
+  ba.loss_scale = mapping.loss_scale;
+  ba.refine_focal = mapping.refine_focal;
+  ba.refine_principal_point = mapping.refine_principal_point;
+  ba.refine_distortion = mapping.refine_distortion;
   bundle_adjust(merged.model, ba);
   result.seconds.merging = seconds_since(merge_start);
   out.stats.push_back(model_stats(merged.model));
@@ -216,8 +228,18 @@ SfmRunResult reconstruct_images(const std::string& folder, const SfmOptions& opt
   const auto start = Clock::now();
   SfmRunResult result;
   result.image_set = scan_image_folder(folder, options.images);
+  result.notes = result.image_set.notes;
+  // COLMAP's text model ends a line with the name: blanks or line breaks cannot be written.
+  std::erase_if(result.image_set.images, [&](const ImageSetEntry& e) {
+    if (e.name.find_first_of(" \t\r\n") == std::string::npos) return false;
+    result.notes.push_back(e.name +
+                           ": skipped, COLMAP's text model cannot hold a name with blanks");
+    return true;
+  });
+  if (result.image_set.images.empty()) {
+    throw IoError(folder, "no photograph left to reconstruct (see the notes)");
+  }
   const ImageSet& set = result.image_set;
-  result.notes = set.notes;
   const std::size_t n = set.images.size();
 
   auto step = Clock::now();
@@ -279,6 +301,14 @@ SfmRunResult reconstruct_images(const std::string& folder, const SfmOptions& opt
 
   step = Clock::now();
   SfmMapperOptions mapper = options.mapper;
+  // A given calibration (K.txt) is trusted: refining fx and fy apart lets them drift on weak
+  // geometry (cameras on one level arc) while the reprojection error still looks excellent.
+  const bool all_given = std::all_of(set.images.begin(), set.images.end(), [](const auto& e) {
+    return e.focal_source == FocalSource::KFile;
+  });
+  if (all_given && !options.refine_given_intrinsics) {
+    mapper.refine_focal = mapper.refine_principal_point = mapper.refine_distortion = false;
+  }
   const Progress mapping = progress.part(0.75, 0.95);
   if (!mapper.progress && mapping.report) {
     mapper.progress = [&](const SfmMapperProgress& p) {
@@ -287,7 +317,7 @@ SfmRunResult reconstruct_images(const std::string& folder, const SfmOptions& opt
                      p.message);
     };
   }
-  SfmMapperResult mapped = options.grouped ? map_in_groups(input, options, result)
+  SfmMapperResult mapped = options.grouped ? map_in_groups(input, options, mapper, result)
                                            : reconstruct_incremental(input, mapper);
   result.models = std::move(mapped.models);
   result.stats = std::move(mapped.stats);

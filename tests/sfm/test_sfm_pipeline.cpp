@@ -71,8 +71,8 @@ TEST(SfmPipeline, RecoversTheCamerasOfThePhotoScene) {
   // The views span about 9 m; SIFT on rendered texture is accurate to a fraction of a pixel.
   EXPECT_LT(c.max_centre_error, 0.05) << "median " << c.median_centre_error;
   EXPECT_LT(c.max_rotation_error_deg, 0.3);
-  // The K.txt focal length is kept within a percent by bundle adjustment.
-  EXPECT_NEAR(r.models[0].cameras[0].params[0], scene.focal, scene.focal * 0.01);
+  // A given calibration is kept (fx of the K.txt's pinhole camera).
+  EXPECT_DOUBLE_EQ(r.models[0].cameras[0].params[0], scene.focal);
 
   test::TempDir out;
   write_sfm_outputs(out.path().string(), r);

@@ -36,7 +36,10 @@ struct SfmOptions {
   // Bytes the feature extraction may hold at once (SIFT's pyramids); 0 = 4 GiB. Bounds how many
   // images are extracted in parallel, never below one at a time.
   std::uint64_t memory_budget = 0;
-  bool color_points = true;  // each point's colour: the mean of its observations' pixels
+  bool color_points = true;
+  // Refine intrinsics that every image got from a K.txt (false: a given calibration is kept).
+  bool refine_given_intrinsics =
+      false;  // each point's colour: the mean of its observations' pixels
 };
 
 struct SfmStepSeconds {
