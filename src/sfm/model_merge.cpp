@@ -27,17 +27,6 @@ std::vector<std::uint32_t> shared_points(const SfmReconstruction& merged,
   return out;
 }
 
-double median_viewing_distance(const SfmReconstruction& model) {
-  std::vector<double> d;
-  for (const SfmPoint& p : model.points) {
-    if (p.track.empty()) continue;
-    d.push_back((p.position - model.images[p.track[0].image].pose.centre()).norm());
-  }
-  if (d.empty()) return 1;
-  std::nth_element(d.begin(), d.begin() + static_cast<std::ptrdiff_t>(d.size() / 2), d.end());
-  return d[d.size() / 2];
-}
-
 SfmPose transformed(const SfmPose& pose, const SimilarityTransform& t) {
   // x_cam = R X + t_cam; with X = T^-1(X'), the new rotation is R R_T^T and the centre T(c).
   SfmPose out;
@@ -94,6 +83,17 @@ void absorb(SfmReconstruction& merged, const SfmReconstruction& model, const Sim
 }
 
 }  // namespace
+
+double median_viewing_distance(const SfmReconstruction& model) {
+  std::vector<double> d;
+  for (const SfmPoint& p : model.points) {
+    if (p.track.empty()) continue;
+    d.push_back((p.position - model.images[p.track[0].image].pose.centre()).norm());
+  }
+  if (d.empty()) return 1;
+  std::nth_element(d.begin(), d.begin() + static_cast<std::ptrdiff_t>(d.size() / 2), d.end());
+  return d[d.size() / 2];
+}
 
 ModelMergeResult merge_models(const std::vector<SfmReconstruction>& models,
                               const ModelMergeOptions& options) {

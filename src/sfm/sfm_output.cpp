@@ -7,6 +7,7 @@
 #include "cloudforge/io/io.hpp"
 #include "cloudforge/sfm/camera_models.hpp"
 #include "cloudforge/sfm/colmap_text.hpp"
+#include "cloudforge/sfm/model_merge.hpp"
 #include "io/atomic_file.hpp"
 
 namespace cloudforge {
@@ -54,21 +55,10 @@ void write_model(const fs::path& folder, const SfmReconstruction& model) {
   write_mesh((folder / "cameras.ply").string(), camera_frustums(model));
 }
 
-double median_depth(const SfmReconstruction& model) {
-  std::vector<double> d;
-  for (const SfmPoint& p : model.points) {
-    if (!p.track.empty())
-      d.push_back((p.position - model.images[p.track[0].image].pose.centre()).norm());
-  }
-  if (d.empty()) return 1;
-  std::nth_element(d.begin(), d.begin() + static_cast<std::ptrdiff_t>(d.size() / 2), d.end());
-  return d[d.size() / 2];
-}
-
 }  // namespace
 
 TriangleMesh camera_frustums(const SfmReconstruction& model, double depth) {
-  if (!(depth > 0)) depth = 0.1 * median_depth(model);
+  if (!(depth > 0)) depth = 0.1 * median_viewing_distance(model);
   std::size_t registered = 0, k = 0;
   for (const SfmImage& image : model.images) registered += image.registered;
   TriangleMesh mesh;

@@ -30,6 +30,10 @@ struct ModelMergeResult {
   std::vector<std::string> notes;               // models that could not be merged, and why
 };
 
+// The median distance from a point to the first camera that sees it (1 without points): the
+// model's own length scale, for thresholds and drawing sizes.
+double median_viewing_distance(const SfmReconstruction& model);
+
 // Models must hold the same images and cameras (the mapper's models of one input do). The first
 // model is the reference; the others are merged in the order of most shared points with what is
 // merged so far; a model sharing too few points is left out with a note. InvalidArgument when
