@@ -141,6 +141,8 @@ std::vector<std::vector<std::uint32_t>> group_images(std::size_t num_images,
     groups.push_back(std::move(group));
   }
   std::sort(groups.begin(), groups.end());
+  // A small component cut in two can grow back into one group twice: keep it once.
+  groups.erase(std::unique(groups.begin(), groups.end()), groups.end());
   return groups;
 }
 

@@ -189,6 +189,10 @@ TEST(SfmImageGroups, CutsALongRingIntoOverlappingBoundedGroups) {
   ASSERT_EQ(small.size(), 3u);
   EXPECT_EQ(small[0].size(), n);
   EXPECT_THROW(group_images(n, pairs, {.max_group_images = 2}), InvalidArgument);
+  // Four images cut in two, each half grown by the other: one group, not the same one twice.
+  const std::vector<SfmVerifiedPair> four(pairs.begin(), pairs.begin() + 5);
+  const auto few = group_images(4, four, {.max_group_images = 3});
+  for (std::size_t g = 1; g < few.size(); ++g) EXPECT_NE(few[g], few[g - 1]);
 }
 
 }  // namespace
