@@ -5,10 +5,8 @@
 
 #include "cli_context.hpp"
 #include "cloudforge/core/error.hpp"
-#include "cloudforge/io/image/image_io.hpp"
 #include "cloudforge/io/io.hpp"
 #include "cloudforge/sfm/camera_evaluation.hpp"
-#include "cloudforge/synth/photo_scene.hpp"
 #include "cloudforge/synth/range_scanner.hpp"
 #include "write_flags.hpp"
 
@@ -23,41 +21,6 @@ struct SampleOptions {
   bool photos = false;
   PhotoSceneOptions photo;
 };
-
-// view_NN.png, K.txt and gt_cameras/view_NN.png.camera (Strecha's layout, for sfm-compare).
-void write_photos(const SampleOptions& o, bool quiet) {
-  namespace fs = std::filesystem;
-  const fs::path dir(o.directory), truth = dir / "gt_cameras";
-  std::error_code ec;
-  fs::create_directories(truth, ec);
-  if (ec) throw IoError(truth.string(), "cannot create the folder: " + ec.message());
-  const PinholeIntrinsics k = photo_scene_intrinsics(o.photo);
-  const auto poses = photo_scene_world_to_camera(o.photo);
-  for (std::size_t i = 0; i < poses.size(); ++i) {
-    char name[32];
-    std::snprintf(name, sizeof(name), "view_%02zu.png", i);
-    write_image((dir / name).string(), render_photo_scene(o.photo, poses[i]));
-    TrueCamera camera;
-    camera.name = name;
-    camera.pose.rotation = Eigen::Quaterniond(poses[i].linear());
-    camera.pose.translation = poses[i].translation();
-    camera.intrinsics = k.matrix();
-    camera.width = k.width;
-    camera.height = k.height;
-    write_strecha_camera((truth / (std::string(name) + ".camera")).string(), camera);
-    if (!quiet) std::printf("%s\n", (dir / name).c_str());
-  }
-  const Eigen::Matrix3d m = k.matrix();
-  std::string text;
-  for (int r = 0; r < 3; ++r) {
-    text += std::to_string(m(r, 0)) + " " + std::to_string(m(r, 1)) + " " +
-            std::to_string(m(r, 2)) + "\n";
-  }
-  std::FILE* f = std::fopen((dir / "K.txt").c_str(), "w");
-  if (!f || std::fwrite(text.data(), 1, text.size(), f) != text.size() || std::fclose(f) != 0) {
-    throw IoError((dir / "K.txt").string(), "cannot write");
-  }
-}
 
 }  // namespace
 
@@ -92,7 +55,10 @@ Runner add_sample_command(CLI::App& app, const GlobalOptions& global) {
   add_force_flag(sub, o->write);
   return [o, &global]() {
     if (o->photos) {
-      write_photos(*o, global.quiet);
+      for (const TrueCamera& c : write_photo_scene_folder(o->directory, o->photo)) {
+        if (!global.quiet)
+          std::printf("%s\n", (std::filesystem::path(o->directory) / c.name).c_str());
+      }
       return 0;
     }
     std::error_code ec;

@@ -3,12 +3,10 @@
 // against the true ones (Strecha's .camera files or another COLMAP text model).
 #include <cstdio>
 #include <filesystem>
-#include <fstream>
 
 #include <nlohmann/json.hpp>
 
 #include "cli_context.hpp"
-#include "cloudforge/core/parallel.hpp"
 #include "cloudforge/sfm/camera_evaluation.hpp"
 #include "cloudforge/sfm/colmap_text.hpp"
 #include "cloudforge/sfm/sfm_output.hpp"

@@ -55,21 +55,23 @@ CameraComparison compare_cameras(const SfmReconstruction& model,
   }
   CameraComparison result;
   std::vector<const SfmImage*> paired(truth.size(), nullptr);
-  std::vector<Eigen::Vector3f> source, target;  // model centres -> true centres
+  std::vector<std::size_t> pairs;  // true cameras the model registered
+  Eigen::Vector3d mean_source = Eigen::Vector3d::Zero(), mean_target = Eigen::Vector3d::Zero();
   for (std::size_t i = 0; i < truth.size(); ++i) {
     const auto it = by_name.find(file_name(truth[i].name));
     if (it == by_name.end()) continue;
     paired[i] = it->second;
-    source.push_back(it->second->pose.centre().cast<float>());
-    target.push_back(truth[i].pose.centre().cast<float>());
-    for (std::size_t j = 0; j < i; ++j) {
+    for (const std::size_t j : pairs) {
       result.scene_extent =
           std::max(result.scene_extent, (truth[i].pose.centre() - truth[j].pose.centre()).norm());
     }
+    pairs.push_back(i);
+    mean_source += paired[i]->pose.centre();
+    mean_target += truth[i].pose.centre();
   }
-  if (source.size() < 3) {
+  if (pairs.size() < 3) {
     throw InvalidArgument("truth",
-                          std::to_string(source.size()) +
+                          std::to_string(pairs.size()) +
                               " registered images match a true camera by name (3 or more needed)");
   }
   if (!(result.scene_extent > 0) || !std::isfinite(result.scene_extent)) {
@@ -78,19 +80,12 @@ CameraComparison compare_cameras(const SfmReconstruction& model,
                           "no similarity can be fitted to them");
   }
   // Centred in double before the float fit, so that survey coordinates keep their precision.
-  Eigen::Vector3d mean_source = Eigen::Vector3d::Zero(), mean_target = Eigen::Vector3d::Zero();
-  for (std::size_t i = 0; i < truth.size(); ++i) {
-    if (!paired[i]) continue;
-    mean_source += paired[i]->pose.centre();
-    mean_target += truth[i].pose.centre();
-  }
-  mean_source /= static_cast<double>(source.size());
-  mean_target /= static_cast<double>(source.size());
-  for (std::size_t i = 0, k = 0; i < truth.size(); ++i) {
-    if (!paired[i]) continue;
-    source[k] = (paired[i]->pose.centre() - mean_source).cast<float>();
-    target[k] = (truth[i].pose.centre() - mean_target).cast<float>();
-    ++k;
+  mean_source /= static_cast<double>(pairs.size());
+  mean_target /= static_cast<double>(pairs.size());
+  std::vector<Eigen::Vector3f> source, target;  // model centres -> true centres
+  for (const std::size_t i : pairs) {
+    source.push_back((paired[i]->pose.centre() - mean_source).cast<float>());
+    target.push_back((truth[i].pose.centre() - mean_target).cast<float>());
   }
   const SimilarityEstimate fit = estimate_similarity(source, target);
   SimilarityTransform& a = result.alignment;

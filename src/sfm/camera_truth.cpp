@@ -1,6 +1,7 @@
 // Strecha's camera files (the herzjesu / castle benchmarks), read strictly: nine lines of numbers.
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -9,6 +10,7 @@
 #include <Eigen/SVD>
 
 #include "cloudforge/core/error.hpp"
+#include "cloudforge/io/image/image_io.hpp"
 #include "cloudforge/sfm/camera_evaluation.hpp"
 #include "io/atomic_file.hpp"
 #include "io/text_scan.hpp"
@@ -118,6 +120,43 @@ void write_strecha_camera(const std::string& path, const TrueCamera& camera) {
   io::detail::AtomicFile file(path);
   file.write(text);
   file.commit();
+}
+
+std::vector<TrueCamera> write_photo_scene_folder(const std::string& folder,
+                                                 const PhotoSceneOptions& options) {
+  const fs::path dir(folder), truth_dir = dir / "gt_cameras";
+  std::error_code ec;
+  fs::create_directories(truth_dir, ec);
+  if (ec) throw IoError(truth_dir.string(), "cannot create the folder: " + ec.message());
+  const PinholeIntrinsics k = photo_scene_intrinsics(options);
+  const auto poses = photo_scene_world_to_camera(options);
+  std::vector<TrueCamera> truth;
+  for (std::size_t i = 0; i < poses.size(); ++i) {
+    char name[32];
+    std::snprintf(name, sizeof(name), "view_%02zu.png", i);
+    write_image((dir / name).string(), render_photo_scene(options, poses[i]));
+    TrueCamera camera;
+    camera.name = name;
+    camera.pose.rotation = Eigen::Quaterniond(poses[i].linear());
+    camera.pose.translation = poses[i].translation();
+    camera.intrinsics = k.matrix();
+    camera.width = k.width;
+    camera.height = k.height;
+    write_strecha_camera((truth_dir / (std::string(name) + ".camera")).string(), camera);
+    truth.push_back(std::move(camera));
+  }
+  std::string text;
+  const Eigen::Matrix3d m = k.matrix();
+  for (int r = 0; r < 3; ++r) {
+    for (int c = 0; c < 3; ++c) {
+      io::detail::append_number(text, m(r, c));
+      text += c < 2 ? ' ' : '\n';
+    }
+  }
+  io::detail::AtomicFile file((dir / "K.txt").string());
+  file.write(text);
+  file.commit();
+  return truth;
 }
 
 std::vector<TrueCamera> read_strecha_cameras(const std::string& folder) {

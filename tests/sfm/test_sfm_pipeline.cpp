@@ -7,7 +7,6 @@
 #include <filesystem>
 
 #include "cloudforge/core/parallel.hpp"
-#include "cloudforge/io/image/image_io.hpp"
 #include "cloudforge/sfm/camera_evaluation.hpp"
 #include "cloudforge/sfm/sfm_output.hpp"
 #include "cloudforge/sfm/sfm_pipeline.hpp"
@@ -16,30 +15,6 @@
 
 namespace cloudforge {
 namespace {
-
-// Writes the views as PNG (and K.txt when asked) and returns the true cameras.
-std::vector<TrueCamera> write_photos(const std::string& folder, const PhotoSceneOptions& o,
-                                     bool k_file) {
-  std::vector<TrueCamera> truth;
-  const auto poses = photo_scene_world_to_camera(o);
-  for (std::size_t i = 0; i < poses.size(); ++i) {
-    char name[32];
-    std::snprintf(name, sizeof(name), "view_%02zu.png", i);
-    write_image((std::filesystem::path(folder) / name).string(), render_photo_scene(o, poses[i]));
-    TrueCamera c;
-    c.name = name;
-    c.pose.rotation = Eigen::Quaterniond(poses[i].linear());
-    c.pose.translation = poses[i].translation();
-    truth.push_back(c);
-  }
-  if (k_file) {
-    const PinholeIntrinsics k = photo_scene_intrinsics(o);
-    test::write_bytes((std::filesystem::path(folder) / "K.txt").string(),
-                      std::to_string(k.fx) + " 0 " + std::to_string(k.cx) + "\n0 " +
-                          std::to_string(k.fy) + " " + std::to_string(k.cy) + "\n0 0 1\n");
-  }
-  return truth;
-}
 
 TEST(SfmPhotoScene, RendersTexturedViews) {
   const PhotoSceneOptions o{.width = 160, .height = 120, .focal = 130, .views = 3};
@@ -58,7 +33,7 @@ TEST(SfmPhotoScene, RendersTexturedViews) {
 TEST(SfmPipeline, RecoversTheCamerasOfThePhotoScene) {
   test::TempDir dir;
   const PhotoSceneOptions scene{.views = 8};
-  const std::vector<TrueCamera> truth = write_photos(dir.path().string(), scene, true);
+  const std::vector<TrueCamera> truth = write_photo_scene_folder(dir.path().string(), scene);
   SfmOptions options;
   options.images.single_camera = true;
   const SfmRunResult r = reconstruct_images(dir.path().string(), options);
@@ -85,7 +60,7 @@ TEST(SfmPipeline, RecoversTheCamerasOfThePhotoScene) {
 TEST(SfmPipeline, GivesTheSameModelForEveryThreadCount) {
   test::TempDir dir;
   const PhotoSceneOptions scene{.width = 480, .height = 360, .focal = 390, .views = 5};
-  write_photos(dir.path().string(), scene, true);
+  write_photo_scene_folder(dir.path().string(), scene);
   SfmOptions options;
   options.images.single_camera = true;
   const std::size_t before = thread_limit();

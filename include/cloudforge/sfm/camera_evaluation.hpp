@@ -13,6 +13,7 @@
 
 #include "cloudforge/core/transform.hpp"
 #include "cloudforge/sfm/reconstruction.hpp"
+#include "cloudforge/synth/photo_scene.hpp"
 
 namespace cloudforge {
 
@@ -30,6 +31,11 @@ struct TrueCamera {
 TrueCamera read_strecha_camera(const std::string& path);
 // Writes `camera` in that layout (no distortion), numbers in shortest round-trip form; atomic.
 void write_strecha_camera(const std::string& path, const TrueCamera& camera);
+// The built-in photo scene (synth/photo_scene.hpp) as a photo folder: view_NN.png, K.txt and
+// gt_cameras/view_NN.png.camera, each written atomically into `folder` (created when missing);
+// returns the true cameras. For tests, `cloudforge sample --photos` and the README example.
+std::vector<TrueCamera> write_photo_scene_folder(const std::string& folder,
+                                                 const PhotoSceneOptions& options);
 // Every `*.camera` file of a folder, sorted by name; IoError when there is none.
 std::vector<TrueCamera> read_strecha_cameras(const std::string& folder);
 // The registered images of a model as true cameras (to compare one model with another).
