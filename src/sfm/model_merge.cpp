@@ -50,6 +50,7 @@ void absorb(SfmReconstruction& merged, const SfmReconstruction& model, const Sim
     if (!src.registered || dst.registered) continue;
     dst.registered = true;
     dst.pose = transformed(src.pose, t);
+    if (dst.points.empty()) dst.points = src.points;  // models may carry only their own keypoints
     ensure_keypoint_slots(dst);
   }
   for (std::size_t p = 0; p < model.points.size(); ++p) {

@@ -144,7 +144,15 @@ SfmMapperResult map_in_groups(const SfmMapperInput& input, const SfmOptions& opt
       if (group.size() < 2) continue;
       SfmMapperInput sub;
       sub.cameras = input.cameras;
-      sub.images = input.images;
+      // Every image keeps its index; only the group's carry their keypoints (a copy per group).
+      sub.images.resize(input.images.size());
+      for (std::size_t i = 0; i < input.images.size(); ++i) {
+        sub.images[i].name = input.images[i].name;
+        sub.images[i].camera = input.images[i].camera;
+        if (std::binary_search(group.begin(), group.end(), static_cast<std::uint32_t>(i))) {
+          sub.images[i].points = input.images[i].points;
+        }
+      }
       for (const SfmVerifiedPair& p : input.pairs) {
         if (std::binary_search(group.begin(), group.end(), p.image_a) &&
             std::binary_search(group.begin(), group.end(), p.image_b)) {
@@ -292,7 +300,8 @@ SfmRunResult reconstruct_images(const std::string& folder, const SfmOptions& opt
         g.inliers.size() < options.verification.min_num_inliers) {
       continue;
     }
-    SfmVerifiedPair pair{pairs[p].a, pairs[p].b, g.inliers, std::move(g)};
+    std::vector<KeypointMatch> inliers = std::move(g.inliers);  // the mapper reads them once
+    SfmVerifiedPair pair{pairs[p].a, pairs[p].b, std::move(inliers), std::move(g)};
     input.pairs.push_back(std::move(pair));
   }
   result.pairs_verified = input.pairs.size();
